@@ -1,0 +1,75 @@
+# Build skeleton for attrition-kit.  GNU make; recipes are tab-indented.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DELETE_ON_ERROR:
+.DEFAULT_GOAL := setup
+
+# Debian packages the project needs (checked one by one, installed only if missing).
+APT_PACKAGES := python3 python3-venv python3-dev g++ make cmake \
+                liggghts libliggghts-dev libopenmpi-dev openmpi-bin
+
+# Use Debian's interpreter for the venv, never whatever python3 is first on PATH.
+SYSTEM_PYTHON := /usr/bin/python3
+VENV          := .venv
+VENV_CFG      := $(VENV)/pyvenv.cfg
+STAMP         := $(VENV)/.installed
+PY            := $(VENV)/bin/python
+PIP           := $(VENV)/bin/pip
+
+# Only directories that exist are linted.
+LINT_DIRS := $(wildcard refmodel service harness tests bench)
+
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+export PIP_DISABLE_PIP_VERSION_CHECK := 1
+# REQUIRE_LIGGGHTS is deliberately not set here: it is inherited from the environment.
+
+.PHONY: setup apt addon lint test run bench clean distclean
+
+setup: apt $(STAMP) addon
+
+apt:
+	@missing=""; \
+	for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' "$$p" 2>/dev/null | grep -q 'install ok installed' \
+	    || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "apt: installing$$missing"; \
+	  $(SUDO) apt-get update; \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive \
+	    apt-get install -y --no-install-recommends $$missing; \
+	fi
+
+$(VENV_CFG): | apt
+	$(SYSTEM_PYTHON) -m venv $(VENV) || { rm -rf $(VENV); exit 1; }
+
+$(STAMP): pyproject.toml requirements.lock $(VENV_CFG)
+	$(PIP) install -c requirements.lock -e '.[dev]'
+	touch $@
+
+# Hook for the C++ add-on (built by a later task).
+addon: apt $(STAMP)
+	@echo "no add-on yet"
+
+lint: setup
+	$(VENV)/bin/ruff check $(LINT_DIRS)
+	$(VENV)/bin/mypy
+
+test: setup lint
+	$(VENV)/bin/pytest -n 2
+
+run: setup
+	$(VENV)/bin/attrition run-all --out out
+
+bench: setup
+	@if [ -d bench ]; then $(PY) -m bench; else echo "no bench/ yet"; fi
+
+clean:
+	rm -rf out build dist .mypy_cache .ruff_cache .pytest_cache .hypothesis
+	rm -rf *.egg-info
+	find . -path ./$(VENV) -prune -o -type d -name __pycache__ -print0 | xargs -0 rm -rf
+
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,1 @@
+"""LIGGGHTS cross-check harness (later issue)."""

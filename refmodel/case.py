@@ -1,0 +1,419 @@
+"""The case format: one TOML file a scene, validated here.
+
+This module is the contract shared by the reference model, the HTTP service and
+the LIGGGHTS harness. Field names at the edge are the seed's keywords
+(``useVelocityLimit``, ``abrasiveWearSeverity`` ...); inside Python they are
+snake_case attributes with the seed name as alias. Fields may be added later,
+never renamed.
+
+Units are SI throughout: m, s, kg, Pa, N.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+OnOff = Literal["on", "off"]
+Vector3 = tuple[float, float, float]
+
+#: Effects a scene may ask for in ``simulation.effects``.
+EFFECTS = (
+    "erosion",
+    "abrasion",
+    "attrition_limit",
+    "coating",
+    "species",
+    "heating",
+    "mass_change",
+    "size_change",
+)
+Effect = Literal[
+    "erosion",
+    "abrasion",
+    "attrition_limit",
+    "coating",
+    "species",
+    "heating",
+    "mass_change",
+    "size_change",
+]
+
+#: A bound on the initial overlap of two bodies, as a fraction of the smaller radius.
+MAX_INITIAL_OVERLAP = 0.05
+
+#: LIGGGHTS 3.8 refuses youngsModulus below this in SI units (global_properties.cpp).
+MIN_YOUNGS_MODULUS = 5.0e6
+#: LIGGGHTS 3.8 requires 0.05 < coefficientRestitution <= 1.
+MIN_RESTITUTION = 0.05
+#: LIGGGHTS 3.8 requires characteristicVelocity >= 1e-2 m/s in SI units.
+MIN_CHARACTERISTIC_VELOCITY = 1.0e-2
+#: A guard against cases that would run for ever.
+MAX_STEPS = 100_000_000
+
+NAME_PATTERN = r"^[a-z0-9_]+$"
+SPECIES_PATTERN = r"^[A-Za-z][A-Za-z0-9_]{0,63}$"
+
+
+class CaseError(ValueError):
+    """A case that cannot be used; the message names the file, the field and the reason."""
+
+
+def _finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError("must be a finite number")
+    return value
+
+
+Finite = Annotated[float, AfterValidator(_finite)]
+NonNegative = Annotated[float, Field(ge=0.0), AfterValidator(_finite)]
+Positive = Annotated[float, Field(gt=0.0), AfterValidator(_finite)]
+Fraction = Annotated[float, Field(ge=0.0, le=1.0)]
+FiniteVector = tuple[Finite, Finite, Finite]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, frozen=True)
+
+
+class Simulation(_Strict):
+    """Time integration: ``timestep`` and ``duration`` in s, ``gravity`` in m/s^2."""
+
+    timestep: Positive
+    duration: Positive
+    gravity: FiniteVector = (0.0, 0.0, 0.0)
+    output_every: int = Field(default=100, ge=1)
+    effects: tuple[Effect, ...] | None = None
+
+    @property
+    def steps(self) -> int:
+        """Number of time steps, ``round(duration / timestep)``."""
+        return round(self.duration / self.timestep)
+
+    @model_validator(mode="after")
+    def _steps_in_range(self) -> Simulation:
+        if self.steps < 1:
+            raise ValueError("duration must be at least one timestep")
+        if self.steps > MAX_STEPS:
+            raise ValueError(f"duration / timestep gives {self.steps} steps, more than {MAX_STEPS}")
+        if self.effects is not None and len(set(self.effects)) != len(self.effects):
+            raise ValueError("effects lists an effect twice")
+        return self
+
+
+class ContactSettings(_Strict):
+    """The seed's keywords of ``tangential history/attrition``, with the seed's defaults."""
+
+    use_velocity_limit: OnOff = Field("off", alias="useVelocityLimit")
+    use_force_limit: OnOff = Field("off", alias="useForceLimit")
+    use_attrition_limit: OnOff = Field("off", alias="useAttritionLimit")
+    output_attrition_separate: OnOff = Field("off", alias="outputAttritionSeparate")
+    heating_tangential_history: OnOff = Field("off", alias="heating_tangential_history")
+    coating_species_name: Annotated[str, Field(pattern=SPECIES_PATTERN)] | None = Field(
+        None, alias="coatingSpeciesName"
+    )
+    change_particle_mass: OnOff = Field("off", alias="changeParticleMass")
+    change_particle_size: OnOff = Field("off", alias="changeParticleSize")
+    coating_attrition: OnOff = Field("off", alias="coatingAttrition")
+
+    @model_validator(mode="after")
+    def _one_coating_mechanism(self) -> ContactSettings:
+        if self.coating_species_name is not None and self.coating_attrition == "on":
+            raise ValueError(
+                "coatingSpeciesName and coatingAttrition are two alternative ways to tie "
+                "attrition to a species; use one"
+            )
+        return self
+
+    def on(self, field: str) -> bool:
+        """Whether the on/off keyword stored in attribute ``field`` is on."""
+        return bool(getattr(self, field) == "on")
+
+
+class Contact(_Strict):
+    """The contact model: ``pair_style gran model NORMAL tangential TANGENTIAL``."""
+
+    normal: Literal["hertz", "hooke"] = "hertz"
+    tangential: Literal["history", "no_history", "history/attrition"] = "history/attrition"
+    settings: ContactSettings = ContactSettings()
+
+    @model_validator(mode="after")
+    def _settings_need_attrition(self) -> Contact:
+        if self.tangential != "history/attrition":
+            defaults = ContactSettings()
+            for name, info in ContactSettings.model_fields.items():
+                if name == "heating_tangential_history":
+                    continue  # also a keyword of plain `history`
+                if getattr(self.settings, name) != getattr(defaults, name):
+                    raise ValueError(
+                        f"settings.{info.alias} applies only to tangential "
+                        f"'history/attrition', not '{self.tangential}'"
+                    )
+            if self.tangential == "no_history" and self.settings.on("heating_tangential_history"):
+                raise ValueError(
+                    "settings.heating_tangential_history applies to 'history' or "
+                    "'history/attrition', not 'no_history'"
+                )
+        return self
+
+
+class Material(_Strict):
+    """Per-atom-type properties; ``youngsModulus`` in Pa."""
+
+    youngs_modulus: Annotated[float, Field(ge=MIN_YOUNGS_MODULUS), AfterValidator(_finite)] = (
+        Field(alias="youngsModulus")
+    )
+    poissons_ratio: Annotated[float, Field(gt=0.0, lt=0.5)] = Field(alias="poissonsRatio")
+    attrition_limit: Fraction | None = Field(None, alias="attritionLimit")
+    max_moisture: NonNegative | None = Field(None, alias="maxMoisture")
+
+
+class Interaction(_Strict):
+    """Per-type-pair properties. Severities in 1/(N m) and 1/(Pa m); limits in m/s and N."""
+
+    coefficient_restitution: Annotated[float, Field(gt=MIN_RESTITUTION, le=1.0)] = Field(
+        alias="coefficientRestitution"
+    )
+    coefficient_friction: NonNegative = Field(alias="coefficientFriction")
+    abrasive_wear_severity: NonNegative | None = Field(None, alias="abrasiveWearSeverity")
+    erosive_wear_severity: NonNegative | None = Field(None, alias="erosiveWearSeverity")
+    velocity_limit: NonNegative | None = Field(None, alias="velocityLimit")
+    force_limit: NonNegative | None = Field(None, alias="forceLimit")
+
+
+class Globals(_Strict):
+    """Global scalars: ``coatingInit`` (volume fraction), ``characteristicVelocity`` (m/s)."""
+
+    coating_init: Fraction | None = Field(None, alias="coatingInit")
+    characteristic_velocity: (
+        Annotated[float, Field(ge=MIN_CHARACTERISTIC_VELOCITY), AfterValidator(_finite)] | None
+    ) = Field(None, alias="characteristicVelocity")
+
+
+class Particle(_Strict):
+    """One sphere: ``diameter`` in m, ``density`` in kg/m^3, ``omega`` in rad/s."""
+
+    id: int | None = Field(None, ge=1)
+    type: int = Field(ge=1)
+    diameter: Positive
+    density: Positive
+    position: FiniteVector
+    velocity: FiniteVector = (0.0, 0.0, 0.0)
+    omega: FiniteVector = (0.0, 0.0, 0.0)
+    coating: Fraction | None = None
+    surface_liquid_content: NonNegative | None = Field(None, alias="surfaceLiquidContent")
+    species_mass: dict[Annotated[str, Field(pattern=SPECIES_PATTERN)], NonNegative] = Field(
+        default_factory=dict
+    )
+
+    @property
+    def radius(self) -> float:
+        return 0.5 * self.diameter
+
+
+class Wall(_Strict):
+    """An infinite plane ``plane`` at ``offset`` (m), as a LIGGGHTS primitive wall."""
+
+    type: int = Field(ge=1)
+    plane: Literal["xplane", "yplane", "zplane"]
+    offset: Finite
+
+    @property
+    def axis(self) -> int:
+        return "xyz".index(self.plane[0])
+
+
+def _pair_key(key: str) -> tuple[int, int]:
+    parts = key.split("-")
+    if len(parts) != 2 or not all(p.isdigit() and int(p) >= 1 for p in parts):
+        raise ValueError(f"interaction key '{key}' must look like 'I-J' with types I, J >= 1")
+    i, j = int(parts[0]), int(parts[1])
+    return (i, j) if i <= j else (j, i)
+
+
+class Case(_Strict):
+    """A whole scene. ``materials`` keys are atom types '1', '2', ...; ``interactions`` keys
+    are type pairs 'I-J' (symmetric)."""
+
+    name: Annotated[str, Field(pattern=NAME_PATTERN, max_length=80)]
+    description: str = ""
+    simulation: Simulation
+    contact: Contact = Contact()
+    materials: dict[str, Material]
+    interactions: dict[str, Interaction]
+    globals: Globals = Field(default_factory=Globals)
+    particles: list[Particle] = Field(min_length=1)
+    walls: list[Wall] = Field(default_factory=list)
+
+    @field_validator("materials")
+    @classmethod
+    def _types_contiguous(cls, value: dict[str, Material]) -> dict[str, Material]:
+        keys = sorted(value)
+        if not all(k.isdigit() for k in keys):
+            raise ValueError("material keys must be atom types 1, 2, ...")
+        if sorted(int(k) for k in keys) != list(range(1, len(keys) + 1)):
+            raise ValueError("material types must be 1..N without gaps, as in LIGGGHTS")
+        return value
+
+    @property
+    def n_types(self) -> int:
+        return len(self.materials)
+
+    def material(self, t: int) -> Material:
+        return self.materials[str(t)]
+
+    def interaction(self, ti: int, tj: int) -> Interaction:
+        """The properties of type pair (ti, tj), in either order."""
+        return self._pairs()[(min(ti, tj), max(ti, tj))]
+
+    def _pairs(self) -> dict[tuple[int, int], Interaction]:
+        return {_pair_key(k): v for k, v in self.interactions.items()}
+
+    @model_validator(mode="after")
+    def _cross_checks(self) -> Case:
+        self._check_interactions()
+        self._check_types_and_ids()
+        self._check_required_properties()
+        self._check_overlaps()
+        return self
+
+    def _check_interactions(self) -> None:
+        seen: dict[tuple[int, int], str] = {}
+        for key in self.interactions:
+            pair = _pair_key(key)
+            if pair in seen:
+                raise ValueError(f"interactions '{key}' and '{seen[pair]}' name the same type pair")
+            if max(pair) > self.n_types:
+                raise ValueError(f"interactions.{key}: type {max(pair)} has no [materials] entry")
+            seen[pair] = key
+        for i in range(1, self.n_types + 1):
+            for j in range(i, self.n_types + 1):
+                if (i, j) not in seen:
+                    raise ValueError(f'interactions."{i}-{j}" is missing')
+
+    def _check_types_and_ids(self) -> None:
+        for n, p in enumerate(self.particles):
+            if p.type > self.n_types:
+                raise ValueError(f"particles[{n}].type: type {p.type} has no [materials] entry")
+        for n, w in enumerate(self.walls):
+            if w.type > self.n_types:
+                raise ValueError(f"walls[{n}].type: type {w.type} has no [materials] entry")
+        ids = [p.id for p in self.particles]
+        given = [i for i in ids if i is not None]
+        if given and len(given) != len(ids):
+            raise ValueError("particles: give an id to every particle or to none")
+        if len(set(given)) != len(given):
+            raise ValueError("particles: ids must be unique")
+
+    def _check_required_properties(self) -> None:
+        s = self.contact.settings
+        attrition = self.contact.tangential == "history/attrition"
+        particle_types = sorted({p.type for p in self.particles})
+        pairs = self._pairs()
+        if self.contact.normal == "hooke" and self.globals.characteristic_velocity is None:
+            raise ValueError("globals.characteristicVelocity is required by normal model hooke")
+        if not attrition:
+            return
+        for (i, j), inter in pairs.items():
+            where = f'interactions."{i}-{j}"'
+            for field in ("abrasive_wear_severity", "erosive_wear_severity"):
+                if getattr(inter, field) is None:
+                    alias = Interaction.model_fields[field].alias
+                    raise ValueError(f"{where}.{alias} is required by tangential history/attrition")
+            if s.on("use_velocity_limit") and inter.velocity_limit is None:
+                raise ValueError(f"{where}.velocityLimit is required by useVelocityLimit on")
+            if s.on("use_force_limit") and inter.force_limit is None:
+                raise ValueError(f"{where}.forceLimit is required by useForceLimit on")
+        for t in particle_types:
+            mat = self.material(t)
+            if s.on("use_attrition_limit") and mat.attrition_limit is None:
+                raise ValueError(f"materials.{t}.attritionLimit is required by useAttritionLimit on")
+            if s.on("coating_attrition") and mat.max_moisture is None:
+                raise ValueError(f"materials.{t}.maxMoisture is required by coatingAttrition on")
+        if s.on("coating_attrition") and self.globals.coating_init is None:
+            if any(p.coating is None for p in self.particles):
+                raise ValueError(
+                    "globals.coatingInit is required by coatingAttrition on "
+                    "(unless every particle sets coating)"
+                )
+        name = s.coating_species_name
+        if name is not None:
+            for n, p in enumerate(self.particles):
+                if name not in p.species_mass:
+                    raise ValueError(
+                        f"particles[{n}].species_mass.{name} is required by coatingSpeciesName"
+                    )
+                mass = p.density * math.pi * p.diameter**3 / 6.0
+                if p.species_mass[name] > mass:
+                    raise ValueError(
+                        f"particles[{n}].species_mass.{name} exceeds the particle's mass "
+                        f"({mass:.6g} kg)"
+                    )
+
+    def _check_overlaps(self) -> None:
+        ps = self.particles
+        for a in range(len(ps)):
+            for b in range(a + 1, len(ps)):
+                dist = math.dist(ps[a].position, ps[b].position)
+                overlap = ps[a].radius + ps[b].radius - dist
+                bound = MAX_INITIAL_OVERLAP * min(ps[a].radius, ps[b].radius)
+                if overlap > bound:
+                    raise ValueError(
+                        f"particles[{a}] and particles[{b}] overlap by {overlap:.6g} m, more than "
+                        f"{MAX_INITIAL_OVERLAP:g} of the smaller radius"
+                    )
+            for n, w in enumerate(self.walls):
+                gap = abs(ps[a].position[w.axis] - w.offset) - ps[a].radius
+                if -gap > MAX_INITIAL_OVERLAP * ps[a].radius:
+                    raise ValueError(
+                        f"particles[{a}] overlaps walls[{n}] by {-gap:.6g} m, more than "
+                        f"{MAX_INITIAL_OVERLAP:g} of its radius"
+                    )
+
+
+def _format_errors(source: str, err: ValidationError) -> str:
+    lines = []
+    for e in err.errors():
+        loc = ".".join(str(p) for p in e["loc"]) or "(top level)"
+        msg = e["msg"].removeprefix("Value error, ")
+        lines.append(f"{source}: {loc}: {msg}")
+    return "\n".join(lines)
+
+
+def parse_case(data: dict[str, Any], source: str = "<case>") -> Case:
+    """Validate a case given as a mapping (from TOML or JSON); raise CaseError on bad input."""
+    try:
+        return Case.model_validate(data)
+    except ValidationError as err:
+        raise CaseError(_format_errors(source, err)) from None
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate one case file; its ``name`` must equal the file stem."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise CaseError(f"{path}: cannot read: {err.strerror}") from None
+    except UnicodeDecodeError:
+        raise CaseError(f"{path}: not UTF-8 text") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"{path}: not valid TOML: {err}") from None
+    case = parse_case(data, str(path))
+    if case.name != path.stem:
+        raise CaseError(f"{path}: name: '{case.name}' must equal the file stem '{path.stem}'")
+    return case
