@@ -1,0 +1,167 @@
+"""What a run writes: ``summary.json``, ``timeseries.csv`` and ``attrition.png``.
+
+Per-particle output names are the seed's (``attrition``, ``attritionFlux``,
+``attrition_erosive``, ``attrition_abrasive``, ``coating``,
+``surfaceLiquidContent``); an output appears only when its setting is on.
+Every file is written to a temporary name first and renamed, so a failed run
+never leaves a half-written file behind.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .integrate import Result
+
+MAX_PLOTTED_PARTICLES = 12
+
+
+def _columns(result: Result) -> dict[str, bool]:
+    s = result.scene.case.contact.settings
+    pipe = result.pipeline
+    return {
+        "separate": s.on("output_attrition_separate"),
+        "coating": pipe.active("coating"),
+        "species": pipe.active("species"),
+        "heating": pipe.active("heating"),
+    }
+
+
+def summary(result: Result) -> dict[str, Any]:
+    """The run's summary as a JSON-ready mapping (units: SI)."""
+    scene, wear, p = result.scene, result.wear, result.scene.particles
+    cols = _columns(result)
+    species = scene.case.contact.settings.coating_species_name
+    particles = []
+    for k in range(p.n):
+        row: dict[str, Any] = {
+            "id": int(p.ids[k]),
+            "type": int(p.type[k]) + 1,
+            "radius": float(p.radius[k]),
+            "mass": float(p.mass[k]),
+            "position": p.x[k].tolist(),
+            "velocity": p.v[k].tolist(),
+            "omega": p.omega[k].tolist(),
+            "attrition": float(wear.attrition[k]),
+            "attritionFlux": float(wear.flux[k]),
+        }
+        if cols["separate"]:
+            row["attrition_erosive"] = float(wear.erosive[k])
+            row["attrition_abrasive"] = float(wear.abrasive[k])
+        if cols["coating"]:
+            row["coating"] = float(result.coating[k])
+            row["surfaceLiquidContent"] = float(p.surface_liquid[k])
+        if cols["species"] and species is not None:
+            row["species_mass"] = {species: float(result.species_mass[k])}
+        if cols["heating"]:
+            row["frictionalHeatingPower"] = float(wear.heating_power[k])
+            row["frictionalHeat"] = float(wear.heat[k])
+        particles.append(row)
+    return {
+        "case": scene.case.name,
+        "steps": scene.steps,
+        "time": scene.steps * scene.dt,
+        "timestep": scene.dt,
+        "effects": result.pipeline.effects,
+        "elapsed_s": result.elapsed_s,
+        "impacts": len(result.impacts),
+        "particles": particles,
+    }
+
+
+def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]:
+    """Header and rows of the time series: one row per sample and particle."""
+    cols = _columns(result)
+    header = ["step", "time", "id", "x", "y", "z", "vx", "vy", "vz",
+              "omegax", "omegay", "omegaz", "radius", "mass", "attrition", "attritionFlux"]
+    if cols["separate"]:
+        header += ["attrition_erosive", "attrition_abrasive"]
+    if cols["coating"]:
+        header += ["coating"]
+    if cols["heating"]:
+        header += ["frictionalHeatingPower"]
+    s, p = result.samples, result.scene.particles
+    dt = result.scene.dt
+    rows: list[list[float | int]] = []
+    for n, step in enumerate(s.step):
+        for k in range(p.n):
+            row: list[float | int] = [step, step * dt, int(p.ids[k]), *s.x[n][k], *s.v[n][k], *s.omega[n][k],
+                   s.radius[n][k], s.mass[n][k], s.attrition[n][k], s.flux[n][k]]
+            if cols["separate"]:
+                row += [s.erosive[n][k], s.abrasive[n][k]]
+            if cols["coating"]:
+                row += [max(p.coating0[k] - s.attrition[n][k], 0.0)]
+            if cols["heating"]:
+                row += [s.heating_power[n][k]]
+            rows.append([v if isinstance(v, int) else float(v) for v in row])
+    return header, rows
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def plot_attrition(result: Result) -> bytes:
+    """PNG of attrition against time, one line a particle (the first few)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s, p = result.samples, result.scene.particles
+    t = np.asarray(s.step) * result.scene.dt
+    a = np.asarray(s.attrition)
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
+    for k in range(min(p.n, MAX_PLOTTED_PARTICLES)):
+        ax.plot(t * 1e3, a[:, k], label=f"particle {p.ids[k]}")
+    if p.n > MAX_PLOTTED_PARTICLES:
+        ax.plot(t * 1e3, a.mean(axis=1), "k--", label="mean of all")
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("attrition (volume fraction)")
+    ax.set_title(result.scene.case.name)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def write_outputs(result: Result, out_dir: str | Path) -> dict[str, Path]:
+    """Write the three files into ``out_dir`` (created if needed); return their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    header, rows = timeseries_rows(result)
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows([[repr(v) if isinstance(v, float) else v for v in r] for r in rows])
+    files = {
+        "summary": out / "summary.json",
+        "timeseries": out / "timeseries.csv",
+        "plot": out / "attrition.png",
+    }
+    payloads = {
+        "summary": (json.dumps(summary(result), indent=2, allow_nan=False) + "\n").encode(),
+        "timeseries": text.getvalue().encode(),
+        "plot": plot_attrition(result),
+    }
+    for key, path in files.items():
+        _atomic_write(path, payloads[key])
+    return files
