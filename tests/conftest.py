@@ -1,0 +1,52 @@
+"""Shared helpers: bundled cases as dicts, variants of them, and runs."""
+
+from __future__ import annotations
+
+import copy
+import functools
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from refmodel.case import Case, parse_case
+from refmodel.integrate import Result, run_case
+
+ROOT = Path(__file__).resolve().parent.parent
+CASES = ROOT / "cases"
+
+
+def case_dict(name: str) -> dict[str, Any]:
+    """A bundled case as a plain mapping, to be varied by a test."""
+    with open(CASES / f"{name}.toml", "rb") as fh:
+        return tomllib.load(fh)
+
+
+def variant(name: str, **changes: Any) -> Case:
+    """A bundled case with dotted-path changes, e.g. ``**{"contact.settings.useForceLimit": "on"}``.
+
+    A path ending in ``[k]`` indexes a list; the value ``None`` deletes the key."""
+    data = copy.deepcopy(case_dict(name))
+    for path, value in changes.items():
+        node: Any = data
+        parts = path.split(".")
+        for part in parts[:-1]:
+            node = _step(node, part)
+        last = parts[-1]
+        if value is None:
+            del node[last]
+        else:
+            node[last] = value
+    return parse_case(data, name)
+
+
+def _step(node: Any, part: str) -> Any:
+    if part.endswith("]"):
+        key, index = part[:-1].split("[")
+        return node[key][int(index)]
+    return node.setdefault(part, {})
+
+
+@functools.cache
+def run_named(name: str) -> Result:
+    """A bundled case, run once per test process (tests only read the result)."""
+    return run_case(variant(name))

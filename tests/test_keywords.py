@@ -1,0 +1,257 @@
+"""Every keyword of the seed, on and off, and at each threshold's edge.
+
+Expected values come from the closed forms of the wear laws applied to what the
+model saw (impact speed, steady normal force), never from a stored output."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import run_named, variant
+
+from refmodel import analytic
+from refmodel.integrate import run_case
+from refmodel.output import summary
+from refmodel.wear import abrasion, erosion
+
+SETTINGS = "contact.settings."
+
+
+# -- useVelocityLimit ------------------------------------------------------------------
+
+def test_velocity_limit_off_always_erodes() -> None:
+    result = run_case(variant("velocity_limit_below", **{SETTINGS + "useVelocityLimit": "off"}))
+    (impact,) = result.impacts
+    assert result.wear.erosive[0] == pytest.approx(
+        analytic.erosion_normal_impact(2.0e-7, impact.u, 2500.0, 0.01), rel=1e-12
+    )
+
+
+def test_velocity_limit_on_below_threshold_does_not_erode() -> None:
+    result = run_named("velocity_limit_below")
+    (impact,) = result.impacts
+    assert impact.u < 1.5
+    assert result.wear.erosive[0] == 0.0
+
+
+def test_velocity_limit_on_above_threshold_erodes() -> None:
+    result = run_named("velocity_limit_above")
+    (impact,) = result.impacts
+    assert impact.u > 1.5
+    assert result.wear.erosive[0] == pytest.approx(
+        analytic.erosion_normal_impact(2.0e-7, impact.u, 2500.0, 0.01), rel=1e-12
+    )
+
+
+def test_velocity_limit_edge_in_a_simulation() -> None:
+    """u must be strictly larger than u_0: a limit equal to the speed seen stops erosion."""
+    u = run_named("velocity_limit_above").impacts[0].u
+    at_edge = run_case(variant("velocity_limit_above", **{'interactions.1-2.velocityLimit': u}))
+    assert at_edge.impacts[0].u == u
+    assert at_edge.wear.erosive[0] == 0.0
+    just_below = run_case(
+        variant("velocity_limit_above", **{'interactions.1-2.velocityLimit': u * (1 - 1e-12)})
+    )
+    assert just_below.wear.erosive[0] > 0.0
+
+
+def test_velocity_limit_edge_in_the_kernel() -> None:
+    xi = erosion([1.0, 1.0, 1.0], 2500.0, 0.01, 1e-7, velocity_limit=[1.0 - 1e-15, 1.0, 1.0 + 1e-15])
+    assert xi[0] > 0.0 and xi[1] == 0.0 and xi[2] == 0.0
+
+
+# -- useForceLimit ---------------------------------------------------------------------
+
+def _weight() -> float:
+    return analytic.sphere_mass(0.01, 2500.0) * 9.81
+
+
+def test_force_limit_off_abrades() -> None:
+    result = run_case(variant("force_limit_below", **{SETTINGS + "useForceLimit": "off"}))
+    expected = analytic.slide_to_roll_abrasion(1e-3, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
+    assert result.wear.abrasive[0] == pytest.approx(expected, rel=5e-3)
+
+
+def test_force_limit_on_below_threshold_does_not_abrade() -> None:
+    assert 0.0257 > _weight()
+    assert run_named("force_limit_below").wear.abrasive[0] == 0.0
+
+
+def test_force_limit_on_above_threshold_abrades() -> None:
+    assert 0.0064 < _weight()
+    expected = analytic.slide_to_roll_abrasion(1e-3, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
+    assert run_named("force_limit_above").wear.abrasive[0] == pytest.approx(expected, rel=5e-3)
+
+
+def test_force_limit_edge_in_the_kernel() -> None:
+    """Abrasion is zero only while |F_n| < F_n,min: at equality it abrades."""
+    xi = abrasion([1.0, 1.0, 1.0], 1e-3, 1e-3, force_limit=[1.0 - 1e-15, 1.0, 1.0 + 1e-15])
+    assert xi[0] > 0.0 and xi[1] > 0.0 and xi[2] == 0.0
+    assert abrasion(-2.0, 1e-3, 1e-3, force_limit=1.5) > 0.0  # the magnitude counts
+
+
+# -- useAttritionLimit -----------------------------------------------------------------
+
+def test_attrition_limit_on_caps_exactly() -> None:
+    result = run_named("attrition_limit_reached")
+    assert result.wear.attrition[0] == 0.001
+    a = np.asarray(result.samples.attrition)[:, 0]
+    assert np.all(a <= 0.001)
+    assert np.all(np.diff(a) >= 0.0)
+
+
+def test_attrition_limit_off_goes_past_the_limit() -> None:
+    result = run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
+    expected = analytic.slide_to_roll_abrasion(10.0, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
+    assert result.wear.attrition[0] == pytest.approx(expected, rel=5e-3)
+    assert result.wear.attrition[0] > 0.001
+
+
+@pytest.mark.parametrize("limit", [0.0, 1.0])
+def test_attrition_limit_edges(limit: float) -> None:
+    result = run_case(variant("attrition_limit_reached", **{"materials.1.attritionLimit": limit}))
+    if limit == 0.0:
+        assert result.wear.attrition[0] == 0.0
+    else:  # a limit of the whole particle does not bite here
+        free = run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
+        assert result.wear.attrition[0] == free.wear.attrition[0]
+
+
+# -- outputAttritionSeparate -----------------------------------------------------------
+
+def test_output_attrition_separate_on_splits_the_total() -> None:
+    result = run_named("oblique_pp_30")
+    for row in summary(result)["particles"]:
+        assert row["attrition_erosive"] > 0.0 and row["attrition_abrasive"] > 0.0
+        assert row["attrition_erosive"] + row["attrition_abrasive"] == pytest.approx(
+            row["attrition"], rel=1e-12
+        )
+
+
+def test_output_attrition_separate_off_hides_the_split() -> None:
+    result = run_case(variant("oblique_pp_30", **{SETTINGS + "outputAttritionSeparate": "off"}))
+    row = summary(result)["particles"][0]
+    assert "attrition_erosive" not in row and "attrition_abrasive" not in row
+    assert row["attrition"] == summary(run_named("oblique_pp_30"))["particles"][0]["attrition"]
+
+
+# -- heating_tangential_history --------------------------------------------------------
+
+def test_heating_on_reports_liggghts_slip_power() -> None:
+    """While sliding, LIGGGHTS' history model reports (Fs^2 - Ff^2) / (dt kt), which for a
+    shear aligned with the slip is 2 mu |Fn| s + kt s^2 dt; each surface takes half."""
+    result = run_named("heating_sliding")
+    s, scene = result.samples, result.scene
+    n = 10  # a sample early in the slip
+    r = s.radius[n][0]
+    delta = r - s.x[n][0, 2]
+    slip = s.v[n][0, 0] - s.omega[n][0, 1] * (r - delta / 2)
+    g_eff = 1.0 / (2 * 2 * (2 - 0.45) * (1 + 0.45) / 5.0e6)
+    kt = 8 * g_eff * math.sqrt(r * delta)
+    ff = 0.3 * _weight()
+    dt = scene.dt
+    # velocities are sampled at full steps, the shear grows with half-step velocities
+    expected = 0.5 * (2 * ff * slip + kt * slip**2 * dt)
+    assert s.heating_power[n][0] == pytest.approx(expected, rel=2e-3)
+    row = summary(result)["particles"][0]
+    assert row["frictionalHeat"] > 0.0
+
+
+def test_heating_off_reports_nothing() -> None:
+    row = summary(run_named("slide_to_roll"))["particles"][0]
+    assert "frictionalHeatingPower" not in row and "frictionalHeat" not in row
+
+
+# -- coatingAttrition and maxMoisture --------------------------------------------------
+
+def test_coating_on_depletes_the_dry_particle_only() -> None:
+    result = run_named("coating_moisture")
+    rows = summary(result)["particles"]
+    dry, wet = rows
+    assert dry["attrition"] == 0.001 and dry["coating"] == 0.0
+    assert wet["attrition"] == 0.0 and wet["coating"] == 0.001
+    assert wet["surfaceLiquidContent"] == 0.2
+
+
+def test_coating_off_attrition_is_not_bounded_by_coating() -> None:
+    result = run_case(variant("coating_moisture", **{SETTINGS + "coatingAttrition": "off"}))
+    assert np.all(result.wear.attrition > 0.001)
+    assert "coating" not in summary(result)["particles"][0]
+
+
+@pytest.mark.parametrize(
+    ("liquid", "max_moisture", "wears"),
+    [(0.1, 0.1, False), (0.0999999, 0.1, True), (0.5, 0.0, True)],
+    ids=["at-the-limit", "just-below", "zero-maxMoisture-does-not-gate"],
+)
+def test_moisture_edge(liquid: float, max_moisture: float, wears: bool) -> None:
+    result = run_case(variant(
+        "coating_moisture",
+        **{"particles[0].surfaceLiquidContent": liquid, "materials.1.maxMoisture": max_moisture},
+    ))
+    assert bool(result.wear.attrition[0] > 0.0) is wears
+
+
+def test_coating_with_attrition_limit_takes_a_fraction_of_the_coating() -> None:
+    result = run_case(variant(
+        "coating_moisture",
+        **{SETTINGS + "useAttritionLimit": "on", "materials.1.attritionLimit": 0.25},
+    ))
+    assert result.wear.attrition[0] == pytest.approx(0.25 * 0.001, rel=1e-15)
+    assert result.coating[0] == pytest.approx(0.75 * 0.001, rel=1e-12)
+
+
+# -- coatingSpeciesName, changeParticleMass, changeParticleSize --------------------------
+
+def test_species_is_consumed_and_stops_attrition() -> None:
+    result = run_named("species_mass_size")
+    m0 = analytic.sphere_mass(0.01, 2500.0)
+    assert result.wear.attrition[0] == pytest.approx(1.0e-6 / m0, rel=1e-12)
+    assert result.species_mass[0] == pytest.approx(0.0, abs=1e-18)
+    row = summary(result)["particles"][0]
+    assert row["species_mass"]["coat"] == pytest.approx(0.0, abs=1e-18)
+
+
+def test_change_mass_and_size_on_follow_the_attrition() -> None:
+    result = run_named("species_mass_size")
+    p, a = result.scene.particles, result.wear.attrition[0]
+    assert p.mass[0] == pytest.approx(analytic.sphere_mass(0.01, 2500.0) - 1.0e-6, rel=1e-12)
+    assert p.radius[0] == pytest.approx(0.005 * (1 - a) ** (1 / 3), rel=1e-12)
+
+
+@pytest.mark.parametrize("keyword", ["changeParticleMass", "changeParticleSize"])
+def test_change_mass_or_size_off_keeps_it(keyword: str) -> None:
+    result = run_case(variant("species_mass_size", **{SETTINGS + keyword: "off"}))
+    p = result.scene.particles
+    kept = p.mass if keyword == "changeParticleMass" else p.radius
+    initial = p.mass0 if keyword == "changeParticleMass" else p.radius0
+    assert kept[0] == initial[0]
+    assert result.wear.attrition[0] > 0.0
+
+
+def test_without_species_attrition_is_not_bounded_by_it() -> None:
+    result = run_case(variant(
+        "species_mass_size", **{SETTINGS + "coatingSpeciesName": None, SETTINGS + "changeParticleMass": "off", SETTINGS + "changeParticleSize": "off"}
+    ))
+    m0 = analytic.sphere_mass(0.01, 2500.0)
+    assert result.wear.attrition[0] > 1.0e-6 / m0
+
+
+# -- tangential model and simulation.effects ------------------------------------------
+
+def test_history_without_attrition_wears_nothing() -> None:
+    case = variant("oblique_pp_30", **{"contact.tangential": "history", "contact.settings": {}})
+    result = run_case(case)
+    assert np.all(result.wear.attrition == 0.0)
+    worn = run_named("oblique_pp_30")
+    # the mechanics are those of history: identical trajectories
+    assert np.array_equal(result.scene.particles.x, worn.scene.particles.x)
+
+
+def test_effects_restrict_the_stages() -> None:
+    only_erosion = run_case(variant("oblique_pp_30", **{"simulation.effects": ["erosion"]}))
+    assert np.all(only_erosion.wear.abrasive == 0.0)
+    assert np.all(only_erosion.wear.erosive > 0.0)
+    assert "abrasion" not in only_erosion.pipeline.effects
