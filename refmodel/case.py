@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import (
-    AfterValidator,
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     ValidationError,
@@ -71,16 +71,19 @@ class CaseError(ValueError):
     """A case that cannot be used; the message names the file, the field and the reason."""
 
 
-def _finite(value: float) -> float:
-    if not math.isfinite(value):
+def _finite(value: Any) -> Any:
+    # runs before the range checks, so that NaN and inf get their own message
+    if isinstance(value, float) and not math.isfinite(value):
         raise ValueError("must be a finite number")
     return value
 
 
-Finite = Annotated[float, AfterValidator(_finite)]
-NonNegative = Annotated[float, Field(ge=0.0), AfterValidator(_finite)]
-Positive = Annotated[float, Field(gt=0.0), AfterValidator(_finite)]
-Fraction = Annotated[float, Field(ge=0.0, le=1.0)]
+# strict: a quoted "0.01" or a boolean is refused rather than converted
+Finite = Annotated[float, Field(strict=True), BeforeValidator(_finite)]
+NonNegative = Annotated[float, Field(strict=True, ge=0.0), BeforeValidator(_finite)]
+Positive = Annotated[float, Field(strict=True, gt=0.0), BeforeValidator(_finite)]
+Fraction = Annotated[float, Field(strict=True, ge=0.0, le=1.0), BeforeValidator(_finite)]
+Count = Annotated[int, Field(strict=True, ge=1)]
 FiniteVector = tuple[Finite, Finite, Finite]
 
 
@@ -94,7 +97,7 @@ class Simulation(_Strict):
     timestep: Positive
     duration: Positive
     gravity: FiniteVector = (0.0, 0.0, 0.0)
-    output_every: int = Field(default=100, ge=1)
+    output_every: Count = 100
     effects: tuple[Effect, ...] | None = None
 
     @property
@@ -104,7 +107,7 @@ class Simulation(_Strict):
 
     @model_validator(mode="after")
     def _steps_in_range(self) -> Simulation:
-        if self.steps < 1:
+        if self.duration < self.timestep * (1.0 - 1e-9):
             raise ValueError("duration must be at least one timestep")
         if self.steps > MAX_STEPS:
             raise ValueError(f"duration / timestep gives {self.steps} steps, more than {MAX_STEPS}")
@@ -172,10 +175,12 @@ class Contact(_Strict):
 class Material(_Strict):
     """Per-atom-type properties; ``youngsModulus`` in Pa."""
 
-    youngs_modulus: Annotated[float, Field(ge=MIN_YOUNGS_MODULUS), AfterValidator(_finite)] = (
-        Field(alias="youngsModulus")
-    )
-    poissons_ratio: Annotated[float, Field(gt=0.0, lt=0.5)] = Field(alias="poissonsRatio")
+    youngs_modulus: Annotated[
+        float, Field(strict=True, ge=MIN_YOUNGS_MODULUS), BeforeValidator(_finite)
+    ] = Field(alias="youngsModulus")
+    poissons_ratio: Annotated[
+        float, Field(strict=True, gt=0.0, lt=0.5), BeforeValidator(_finite)
+    ] = Field(alias="poissonsRatio")
     attrition_limit: Fraction | None = Field(None, alias="attritionLimit")
     max_moisture: NonNegative | None = Field(None, alias="maxMoisture")
 
@@ -183,9 +188,9 @@ class Material(_Strict):
 class Interaction(_Strict):
     """Per-type-pair properties. Severities in 1/(N m) and 1/(Pa m); limits in m/s and N."""
 
-    coefficient_restitution: Annotated[float, Field(gt=MIN_RESTITUTION, le=1.0)] = Field(
-        alias="coefficientRestitution"
-    )
+    coefficient_restitution: Annotated[
+        float, Field(strict=True, gt=MIN_RESTITUTION, le=1.0), BeforeValidator(_finite)
+    ] = Field(alias="coefficientRestitution")
     coefficient_friction: NonNegative = Field(alias="coefficientFriction")
     abrasive_wear_severity: NonNegative | None = Field(None, alias="abrasiveWearSeverity")
     erosive_wear_severity: NonNegative | None = Field(None, alias="erosiveWearSeverity")
@@ -198,15 +203,18 @@ class Globals(_Strict):
 
     coating_init: Fraction | None = Field(None, alias="coatingInit")
     characteristic_velocity: (
-        Annotated[float, Field(ge=MIN_CHARACTERISTIC_VELOCITY), AfterValidator(_finite)] | None
+        Annotated[
+            float, Field(strict=True, ge=MIN_CHARACTERISTIC_VELOCITY), BeforeValidator(_finite)
+        ]
+        | None
     ) = Field(None, alias="characteristicVelocity")
 
 
 class Particle(_Strict):
     """One sphere: ``diameter`` in m, ``density`` in kg/m^3, ``omega`` in rad/s."""
 
-    id: int | None = Field(None, ge=1)
-    type: int = Field(ge=1)
+    id: Count | None = None
+    type: Count
     diameter: Positive
     density: Positive
     position: FiniteVector
@@ -226,7 +234,7 @@ class Particle(_Strict):
 class Wall(_Strict):
     """An infinite plane ``plane`` at ``offset`` (m), as a LIGGGHTS primitive wall."""
 
-    type: int = Field(ge=1)
+    type: Count
     plane: Literal["xplane", "yplane", "zplane"]
     offset: Finite
 
@@ -237,8 +245,8 @@ class Wall(_Strict):
 
 def _pair_key(key: str) -> tuple[int, int]:
     parts = key.split("-")
-    if len(parts) != 2 or not all(p.isdigit() and int(p) >= 1 for p in parts):
-        raise ValueError(f"interaction key '{key}' must look like 'I-J' with types I, J >= 1")
+    if len(parts) != 2 or not all(p.isdigit() and p == str(int(p)) and int(p) >= 1 for p in parts):
+        raise ValueError(f"interactions: key '{key}' must look like 'I-J' with types I, J >= 1")
     i, j = int(parts[0]), int(parts[1])
     return (i, j) if i <= j else (j, i)
 
@@ -261,8 +269,11 @@ class Case(_Strict):
     @classmethod
     def _types_contiguous(cls, value: dict[str, Material]) -> dict[str, Material]:
         keys = sorted(value)
-        if not all(k.isdigit() for k in keys):
-            raise ValueError("material keys must be atom types 1, 2, ...")
+        for k in keys:
+            if not (k.isdigit() and k == str(int(k))):
+                raise ValueError(
+                    f"key '{k}' is not one of the atom types 1, 2, ... written plainly"
+                )
         if sorted(int(k) for k in keys) != list(range(1, len(keys) + 1)):
             raise ValueError("material types must be 1..N without gaps, as in LIGGGHTS")
         return value
@@ -296,7 +307,7 @@ class Case(_Strict):
             if pair in seen:
                 raise ValueError(f"interactions '{key}' and '{seen[pair]}' name the same type pair")
             if max(pair) > self.n_types:
-                raise ValueError(f"interactions.{key}: type {max(pair)} has no [materials] entry")
+                raise ValueError(f'interactions."{key}": type {max(pair)} has no [materials] entry')
             seen[pair] = key
         for i in range(1, self.n_types + 1):
             for j in range(i, self.n_types + 1):
@@ -339,7 +350,9 @@ class Case(_Strict):
         for t in particle_types:
             mat = self.material(t)
             if s.on("use_attrition_limit") and mat.attrition_limit is None:
-                raise ValueError(f"materials.{t}.attritionLimit is required by useAttritionLimit on")
+                raise ValueError(
+                    f"materials.{t}.attritionLimit is required by useAttritionLimit on"
+                )
             if s.on("coating_attrition") and mat.max_moisture is None:
                 raise ValueError(f"materials.{t}.maxMoisture is required by coatingAttrition on")
         if s.on("coating_attrition") and self.globals.coating_init is None:
@@ -383,12 +396,25 @@ class Case(_Strict):
                     )
 
 
+def _field_path(loc: tuple[int | str, ...]) -> str:
+    """``particles[0].type``, ``interactions."1-2".velocityLimit``: one style everywhere."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            key = part if part.replace("_", "a").isalnum() else f'"{part}"'
+            out += f".{key}" if out else key
+    return out
+
+
 def _format_errors(source: str, err: ValidationError) -> str:
     lines = []
     for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"]) or "(top level)"
         msg = e["msg"].removeprefix("Value error, ")
-        lines.append(f"{source}: {loc}: {msg}")
+        path = _field_path(e["loc"])
+        # whole-scene checks carry the field path in their message
+        lines.append(f"{source}: {path}: {msg}" if path else f"{source}: {msg}")
     return "\n".join(lines)
 
 

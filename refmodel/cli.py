@@ -39,8 +39,13 @@ def _load(path: Path) -> Case:
 def _run_with_progress(case: Case, quiet: bool) -> Result:
     scene = build_scene(case)
     with Progress(
-        TextColumn(f"[bold]{case.name}"), BarColumn(), TextColumn("{task.completed}/{task.total} steps"),
-        TimeRemainingColumn(), console=err_console, disable=quiet, transient=True,
+        TextColumn(f"[bold]{case.name}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total} steps"),
+        TimeRemainingColumn(),
+        console=err_console,
+        disable=quiet,
+        transient=True,
     ) as bar:
         task = bar.add_task("run", total=scene.steps)
         return run(scene, progress=lambda step, _total: bar.update(task, completed=step))
@@ -49,8 +54,10 @@ def _run_with_progress(case: Case, quiet: bool) -> Result:
 def _summary_table(result: Result) -> Table:
     """One row a per-particle quantity, one column a particle (the first few)."""
     data = summary(result)
-    table = Table(title=f"{data['case']}: {data['steps']} steps of {data['timestep']:.3g} s "
-                        f"in {data['elapsed_s']:.2f} s")
+    table = Table(
+        title=f"{data['case']}: {data['steps']} steps of {data['timestep']:.3g} s "
+        f"in {data['elapsed_s']:.2f} s"
+    )
     shown = data["particles"][:8]
     table.add_column("quantity")
     for row in shown:
@@ -102,8 +109,13 @@ def run_all_command(
     for case in cases:
         result = _run_with_progress(case, quiet)
         write_outputs(result, out / case.name)
-        table.add_row(case.name, str(result.scene.steps), str(result.scene.particles.n),
-                      f"{result.wear.attrition.max():.4g}", f"{result.elapsed_s:.2f}")
+        table.add_row(
+            case.name,
+            str(result.scene.steps),
+            str(result.scene.particles.n),
+            f"{result.wear.attrition.max():.4g}",
+            f"{result.elapsed_s:.2f}",
+        )
     console.print(table)
     console.print(f"outputs in {out}/<case>/", highlight=False)
 

@@ -169,8 +169,14 @@ class Stepper:
                 s.pair_i[pair_touch], s.pair_j[pair_touch], p.x, p.v, p.omega, p.radius, p.mass
             ),
             kinematics.wall_contacts(
-                s.wall_i[wall_touch], axis[wall_touch], s.walls.offset[s.wall_k[wall_touch]],
-                p.x, p.v, p.omega, p.radius, p.mass,
+                s.wall_i[wall_touch],
+                axis[wall_touch],
+                s.walls.offset[s.wall_k[wall_touch]],
+                p.x,
+                p.v,
+                p.omega,
+                p.radius,
+                p.mass,
             ),
         )
         touching = np.concatenate([pair_touch, len(s.pair_i) + wall_touch])
@@ -181,7 +187,7 @@ class Stepper:
 
     def forces(self, update_history: bool) -> None:
         """Forces and torques at the current positions and (half-step) velocities."""
-        s, p, t, dt = self.scene, self.scene.particles, self.scene.tables, self.scene.dt
+        s, p = self.scene, self.scene.particles
         kin, idx, wall_of = self._touching()
         # contacts that ended lose their history (surfacesClose / wall zeroing)
         ended = np.ones(self.n_candidates, dtype=bool)
@@ -221,21 +227,38 @@ class Stepper:
         f += p.mass[:, None] * s.gravity
         self.f, self.torque = f, torque
 
-    def _normal(self, kin: Kinematics, ti: NDArray[np.intp], tj: NDArray[np.intp]) -> normal.NormalForce:
+    def _normal(
+        self, kin: Kinematics, ti: NDArray[np.intp], tj: NDArray[np.intp]
+    ) -> normal.NormalForce:
         t = self.scene.tables
         if self.scene.case.contact.normal == "hertz":
             return normal.hertz(
-                kin.deltan, kin.vn, kin.reff, kin.meff, t.youngs_eff[ti, tj], t.shear_eff[ti, tj],
+                kin.deltan,
+                kin.vn,
+                kin.reff,
+                kin.meff,
+                t.youngs_eff[ti, tj],
+                t.shear_eff[ti, tj],
                 t.beta_eff[ti, tj],
             )
         return normal.hooke(
-            kin.deltan, kin.vn, kin.reff, kin.meff, t.youngs_eff[ti, tj],
-            t.restitution_log[ti, tj], t.characteristic_velocity,
+            kin.deltan,
+            kin.vn,
+            kin.reff,
+            kin.meff,
+            t.youngs_eff[ti, tj],
+            t.restitution_log[ti, tj],
+            t.characteristic_velocity,
         )
 
     def _tangential(
-        self, kin: Kinematics, cn: normal.NormalForce, shear: Array, ti: NDArray[np.intp],
-        tj: NDArray[np.intp], update_history: bool,
+        self,
+        kin: Kinematics,
+        cn: normal.NormalForce,
+        shear: Array,
+        ti: NDArray[np.intp],
+        tj: NDArray[np.intp],
+        update_history: bool,
     ) -> tangential.TangentialForce:
         mu = self.scene.tables.friction[ti, tj]
         if self.scene.case.contact.tangential == "no_history":
@@ -245,8 +268,13 @@ class Stepper:
         )
 
     def _wear(
-        self, kin: Kinematics, cn: normal.NormalForce, idx: NDArray[np.intp],
-        ti: NDArray[np.intp], tj: NDArray[np.intp], wall_of: NDArray[np.intp],
+        self,
+        kin: Kinematics,
+        cn: normal.NormalForce,
+        idx: NDArray[np.intp],
+        ti: NDArray[np.intp],
+        tj: NDArray[np.intp],
+        wall_of: NDArray[np.intp],
     ) -> None:
         """Erosion and abrasion requests of this step, summed per particle, then capped."""
         p, t, dt, w = self.scene.particles, self.scene.tables, self.scene.dt, self.wear
@@ -270,8 +298,15 @@ class Stepper:
                 np.add.at(req_e, i, xi_i)
                 np.add.at(req_e, j[pair[k]], xi_j[pair[k]])
                 self.impacts.extend(
-                    Impact(self.step, int(i[m]), int(kin.j[kk]), int(wall_of[kk]),
-                           float(u[m]), float(xi_i[m]), float(xi_j[m]))
+                    Impact(
+                        self.step,
+                        int(i[m]),
+                        int(kin.j[kk]),
+                        int(wall_of[kk]),
+                        float(u[m]),
+                        float(xi_i[m]),
+                        float(xi_j[m]),
+                    )
                     for m, kk in enumerate(k)
                 )
         if self.pipe.active("abrasion"):

@@ -80,8 +80,24 @@ def summary(result: Result) -> dict[str, Any]:
 def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]:
     """Header and rows of the time series: one row per sample and particle."""
     cols = _columns(result)
-    header = ["step", "time", "id", "x", "y", "z", "vx", "vy", "vz",
-              "omegax", "omegay", "omegaz", "radius", "mass", "attrition", "attritionFlux"]
+    header = [
+        "step",
+        "time",
+        "id",
+        "x",
+        "y",
+        "z",
+        "vx",
+        "vy",
+        "vz",
+        "omegax",
+        "omegay",
+        "omegaz",
+        "radius",
+        "mass",
+        "attrition",
+        "attritionFlux",
+    ]
     if cols["separate"]:
         header += ["attrition_erosive", "attrition_abrasive"]
     if cols["coating"]:
@@ -93,8 +109,18 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
     rows: list[list[float | int]] = []
     for n, step in enumerate(s.step):
         for k in range(p.n):
-            row: list[float | int] = [step, step * dt, int(p.ids[k]), *s.x[n][k], *s.v[n][k], *s.omega[n][k],
-                   s.radius[n][k], s.mass[n][k], s.attrition[n][k], s.flux[n][k]]
+            row: list[float | int] = [
+                step,
+                step * dt,
+                int(p.ids[k]),
+                *s.x[n][k],
+                *s.v[n][k],
+                *s.omega[n][k],
+                s.radius[n][k],
+                s.mass[n][k],
+                s.attrition[n][k],
+                s.flux[n][k],
+            ]
             if cols["separate"]:
                 row += [s.erosive[n][k], s.abrasive[n][k]]
             if cols["coating"]:

@@ -82,12 +82,16 @@ def compile_pipeline(case: Case) -> Pipeline:
             stages.append(Stage(name, True, why))
 
     wear_stage(
-        "erosion", severities("erosive_wear_severity"),
-        "erosiveWearSeverity is zero for every type pair", "erosiveWearSeverity > 0",
+        "erosion",
+        severities("erosive_wear_severity"),
+        "erosiveWearSeverity is zero for every type pair",
+        "erosiveWearSeverity > 0",
     )
     wear_stage(
-        "abrasion", severities("abrasive_wear_severity"),
-        "abrasiveWearSeverity is zero for every type pair", "abrasiveWearSeverity > 0",
+        "abrasion",
+        severities("abrasive_wear_severity"),
+        "abrasiveWearSeverity is zero for every type pair",
+        "abrasiveWearSeverity > 0",
     )
     any_wear = any(st.active for st in stages if st.name in ("erosion", "abrasion"))
     for name, keyword, attr in (

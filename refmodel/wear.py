@@ -28,7 +28,10 @@ Array = NDArray[np.float64]
 
 
 def erosion(
-    u: ArrayLike, density: ArrayLike, diameter: ArrayLike, severity: ArrayLike,
+    u: ArrayLike,
+    density: ArrayLike,
+    diameter: ArrayLike,
+    severity: ArrayLike,
     velocity_limit: ArrayLike | None = None,
 ) -> Array:
     """Erosive volume fraction of one impact at normal speed |u| (m/s).
@@ -43,7 +46,9 @@ def erosion(
 
 
 def abrasion(
-    normal_force: ArrayLike, sliding_distance: ArrayLike, severity: ArrayLike,
+    normal_force: ArrayLike,
+    sliding_distance: ArrayLike,
+    severity: ArrayLike,
     force_limit: ArrayLike | None = None,
 ) -> Array:
     """Abrasive volume fraction for normal force |F_n| (N) over sliding distance ds (m).

@@ -21,6 +21,7 @@ SETTINGS = "contact.settings."
 
 # -- useVelocityLimit ------------------------------------------------------------------
 
+
 def test_velocity_limit_off_always_erodes() -> None:
     result = run_case(variant("velocity_limit_below", **{SETTINGS + "useVelocityLimit": "off"}))
     (impact,) = result.impacts
@@ -48,21 +49,24 @@ def test_velocity_limit_on_above_threshold_erodes() -> None:
 def test_velocity_limit_edge_in_a_simulation() -> None:
     """u must be strictly larger than u_0: a limit equal to the speed seen stops erosion."""
     u = run_named("velocity_limit_above").impacts[0].u
-    at_edge = run_case(variant("velocity_limit_above", **{'interactions.1-2.velocityLimit': u}))
+    at_edge = run_case(variant("velocity_limit_above", **{"interactions.1-2.velocityLimit": u}))
     assert at_edge.impacts[0].u == u
     assert at_edge.wear.erosive[0] == 0.0
     just_below = run_case(
-        variant("velocity_limit_above", **{'interactions.1-2.velocityLimit': u * (1 - 1e-12)})
+        variant("velocity_limit_above", **{"interactions.1-2.velocityLimit": u * (1 - 1e-12)})
     )
     assert just_below.wear.erosive[0] > 0.0
 
 
 def test_velocity_limit_edge_in_the_kernel() -> None:
-    xi = erosion([1.0, 1.0, 1.0], 2500.0, 0.01, 1e-7, velocity_limit=[1.0 - 1e-15, 1.0, 1.0 + 1e-15])
+    xi = erosion(
+        [1.0, 1.0, 1.0], 2500.0, 0.01, 1e-7, velocity_limit=[1.0 - 1e-15, 1.0, 1.0 + 1e-15]
+    )
     assert xi[0] > 0.0 and xi[1] == 0.0 and xi[2] == 0.0
 
 
 # -- useForceLimit ---------------------------------------------------------------------
+
 
 def _weight() -> float:
     return analytic.sphere_mass(0.01, 2500.0) * 9.81
@@ -94,6 +98,7 @@ def test_force_limit_edge_in_the_kernel() -> None:
 
 # -- useAttritionLimit -----------------------------------------------------------------
 
+
 def test_attrition_limit_on_caps_exactly() -> None:
     result = run_named("attrition_limit_reached")
     assert result.wear.attrition[0] == 0.001
@@ -115,11 +120,14 @@ def test_attrition_limit_edges(limit: float) -> None:
     if limit == 0.0:
         assert result.wear.attrition[0] == 0.0
     else:  # a limit of the whole particle does not bite here
-        free = run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
+        free = run_case(
+            variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"})
+        )
         assert result.wear.attrition[0] == free.wear.attrition[0]
 
 
 # -- outputAttritionSeparate -----------------------------------------------------------
+
 
 def test_output_attrition_separate_on_splits_the_total() -> None:
     result = run_named("oblique_pp_30")
@@ -138,6 +146,7 @@ def test_output_attrition_separate_off_hides_the_split() -> None:
 
 
 # -- heating_tangential_history --------------------------------------------------------
+
 
 def test_heating_on_reports_liggghts_slip_power() -> None:
     """While sliding, LIGGGHTS' history model reports (Fs^2 - Ff^2) / (dt kt), which for a
@@ -166,6 +175,7 @@ def test_heating_off_reports_nothing() -> None:
 
 # -- coatingAttrition and maxMoisture --------------------------------------------------
 
+
 def test_coating_on_depletes_the_dry_particle_only() -> None:
     result = run_named("coating_moisture")
     rows = summary(result)["particles"]
@@ -187,23 +197,31 @@ def test_coating_off_attrition_is_not_bounded_by_coating() -> None:
     ids=["at-the-limit", "just-below", "zero-maxMoisture-does-not-gate"],
 )
 def test_moisture_edge(liquid: float, max_moisture: float, wears: bool) -> None:
-    result = run_case(variant(
-        "coating_moisture",
-        **{"particles[0].surfaceLiquidContent": liquid, "materials.1.maxMoisture": max_moisture},
-    ))
+    result = run_case(
+        variant(
+            "coating_moisture",
+            **{
+                "particles[0].surfaceLiquidContent": liquid,
+                "materials.1.maxMoisture": max_moisture,
+            },
+        )
+    )
     assert bool(result.wear.attrition[0] > 0.0) is wears
 
 
 def test_coating_with_attrition_limit_takes_a_fraction_of_the_coating() -> None:
-    result = run_case(variant(
-        "coating_moisture",
-        **{SETTINGS + "useAttritionLimit": "on", "materials.1.attritionLimit": 0.25},
-    ))
+    result = run_case(
+        variant(
+            "coating_moisture",
+            **{SETTINGS + "useAttritionLimit": "on", "materials.1.attritionLimit": 0.25},
+        )
+    )
     assert result.wear.attrition[0] == pytest.approx(0.25 * 0.001, rel=1e-15)
     assert result.coating[0] == pytest.approx(0.75 * 0.001, rel=1e-12)
 
 
 # -- coatingSpeciesName, changeParticleMass, changeParticleSize --------------------------
+
 
 def test_species_is_consumed_and_stops_attrition() -> None:
     result = run_named("species_mass_size")
@@ -232,14 +250,22 @@ def test_change_mass_or_size_off_keeps_it(keyword: str) -> None:
 
 
 def test_without_species_attrition_is_not_bounded_by_it() -> None:
-    result = run_case(variant(
-        "species_mass_size", **{SETTINGS + "coatingSpeciesName": None, SETTINGS + "changeParticleMass": "off", SETTINGS + "changeParticleSize": "off"}
-    ))
+    result = run_case(
+        variant(
+            "species_mass_size",
+            **{
+                SETTINGS + "coatingSpeciesName": None,
+                SETTINGS + "changeParticleMass": "off",
+                SETTINGS + "changeParticleSize": "off",
+            },
+        )
+    )
     m0 = analytic.sphere_mass(0.01, 2500.0)
     assert result.wear.attrition[0] > 1.0e-6 / m0
 
 
 # -- tangential model and simulation.effects ------------------------------------------
+
 
 def test_history_without_attrition_wears_nothing() -> None:
     case = variant("oblique_pp_30", **{"contact.tangential": "history", "contact.settings": {}})

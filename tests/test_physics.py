@@ -16,7 +16,9 @@ from refmodel.integrate import Result, run_case
 Y, NU, RHO, D = 5.0e6, 0.45, 2500.0, 0.01
 
 
-def _two_spheres(v: float, restitution: float, steps_per_contact: int, wall: bool) -> tuple[dict, float]:
+def _two_spheres(
+    v: float, restitution: float, steps_per_contact: int, wall: bool
+) -> tuple[dict, float]:
     """A head-on impact at approach speed v, time step t_c / steps_per_contact."""
     m = analytic.sphere_mass(D, RHO)
     y_eff = analytic.youngs_eff(Y, NU, Y, NU)
@@ -41,8 +43,14 @@ def _two_spheres(v: float, restitution: float, steps_per_contact: int, wall: boo
         "simulation": {"timestep": dt, "duration": 1.6 * tc, "output_every": 1000},
         "contact": {"normal": "hertz", "tangential": "history/attrition"},
         "materials": {"1": {"youngsModulus": Y, "poissonsRatio": NU}},
-        "interactions": {"1-1": {"coefficientRestitution": restitution, "coefficientFriction": 0.3,
-                                 "abrasiveWearSeverity": 0.0, "erosiveWearSeverity": 1.0e-7}},
+        "interactions": {
+            "1-1": {
+                "coefficientRestitution": restitution,
+                "coefficientFriction": 0.3,
+                "abrasiveWearSeverity": 0.0,
+                "erosiveWearSeverity": 1.0e-7,
+            }
+        },
         "particles": particles,
         "walls": walls,
     }
@@ -126,13 +134,16 @@ def test_slip_lasts_as_long_as_the_closed_form() -> None:
 @pytest.mark.parametrize("name", ["oblique_pp_30", "headon_pp_damped"])
 def test_linear_momentum_of_an_isolated_pair_is_conserved(name: str) -> None:
     case = variant(name)
-    initial = sum(analytic.sphere_mass(p.diameter, p.density) * np.array(p.velocity)
-                  for p in case.particles)
+    initial = sum(
+        analytic.sphere_mass(p.diameter, p.density) * np.array(p.velocity) for p in case.particles
+    )
     result = run_case(case)
     p = result.scene.particles
     final = (p.mass[:, None] * p.v).sum(axis=0)
-    scale = sum(analytic.sphere_mass(q.diameter, q.density) * np.linalg.norm(q.velocity)
-                for q in case.particles)
+    scale = sum(
+        analytic.sphere_mass(q.diameter, q.density) * np.linalg.norm(q.velocity)
+        for q in case.particles
+    )
     assert np.max(np.abs(final - initial)) <= 1e-12 * scale
 
 
@@ -161,8 +172,13 @@ def _energy(result: Result, n: int) -> float:
 
 
 DISSIPATIVE = [
-    "headon_pp_damped", "oblique_pp_30", "normal_pw", "oblique_pw_45", "slide_to_roll",
-    "pressed_sliding_pair", "velocity_limit_below",
+    "headon_pp_damped",
+    "oblique_pp_30",
+    "normal_pw",
+    "oblique_pw_45",
+    "slide_to_roll",
+    "pressed_sliding_pair",
+    "velocity_limit_below",
 ]
 
 

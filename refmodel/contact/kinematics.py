@@ -100,7 +100,13 @@ def pair_contacts(
 
 
 def wall_contacts(
-    pi: Index, axis: Index, offset: Array, x: Array, v: Array, omega: Array, radius: Array,
+    pi: Index,
+    axis: Index,
+    offset: Array,
+    x: Array,
+    v: Array,
+    omega: Array,
+    radius: Array,
     mass: Array,
 ) -> Kinematics:
     """Kinematics of particles pi[k] touching plane walls (axis[k], offset[k])."""

@@ -38,8 +38,14 @@ class NormalForce:
 
 
 def hertz(
-    deltan: Array, vn: Array, reff: Array, meff: Array, youngs_eff: Array, shear_eff: Array,
-    beta: Array, tangential_damping: bool = True,
+    deltan: Array,
+    vn: Array,
+    reff: Array,
+    meff: Array,
+    youngs_eff: Array,
+    shear_eff: Array,
+    beta: Array,
+    tangential_damping: bool = True,
 ) -> NormalForce:
     """Hertz normal force with LIGGGHTS' viscoelastic damping."""
     sqrtval = np.sqrt(reff * deltan)
@@ -57,13 +63,22 @@ def hertz(
 
 
 def hooke(
-    deltan: Array, vn: Array, reff: Array, meff: Array, youngs_eff: Array,
-    restitution_log: Array, characteristic_velocity: float, tangential_damping: bool = True,
+    deltan: Array,
+    vn: Array,
+    reff: Array,
+    meff: Array,
+    youngs_eff: Array,
+    restitution_log: Array,
+    characteristic_velocity: float,
+    tangential_damping: bool = True,
 ) -> NormalForce:
     """Hooke normal force, stiffness from the characteristic velocity, as LIGGGHTS."""
     sqrtval = np.sqrt(reff)
     kn = (
-        16.0 / 15.0 * sqrtval * youngs_eff
+        16.0
+        / 15.0
+        * sqrtval
+        * youngs_eff
         * (15.0 * meff * characteristic_velocity**2 / (16.0 * sqrtval * youngs_eff)) ** 0.2
     )
     log_sq = restitution_log * restitution_log

@@ -31,8 +31,15 @@ class TangentialForce:
 
 
 def history(
-    shear: Array, vtr: Array, en: Array, fn: Array, kt: Array, gammat: Array, mu: Array,
-    dt: float, update_history: bool,
+    shear: Array,
+    vtr: Array,
+    en: Array,
+    fn: Array,
+    kt: Array,
+    gammat: Array,
+    mu: Array,
+    dt: float,
+    update_history: bool,
 ) -> TangentialForce:
     """History (spring-slider) tangential force. ``shear`` (C, 3), in m, is updated in place.
 
@@ -53,9 +60,7 @@ def history(
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(shrmag[s] != 0.0, ft_friction[s] / ft_shear[s], 0.0)
         ft[s] *= ratio[:, None]
-        p_diss[s] = (
-            (ft_shear[s] - ft_friction[s]) * (ft_shear[s] + ft_friction[s]) / (dt * kt[s])
-        )
+        p_diss[s] = (ft_shear[s] - ft_friction[s]) * (ft_shear[s] + ft_friction[s]) / (dt * kt[s])
         if update_history:
             shear[s] = -ft[s] / kt[s][:, None]
     stick = ~sliding
