@@ -79,7 +79,8 @@ def build_scene(case: Case) -> Scene:
     n = len(ps)
     radius = np.array([p.radius for p in ps])
     density = np.array([p.density for p in ps])
-    mass = density * (4.0 / 3.0) * np.pi * radius**3
+    # LIGGGHTS' expression (atom_vec_sphere, set density), for bit-identical masses
+    mass = 4.0 * np.pi / 3.0 * radius * radius * radius * density
     coating_init = case.globals.coating_init
     coating0 = np.array([p.coating if p.coating is not None else (coating_init or 0.0) for p in ps])
     species = case.contact.settings.coating_species_name

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import copy
 import functools
+import os
 import tomllib
 from pathlib import Path
 from typing import Any
+
+import pytest
 
 from refmodel.case import Case, parse_case
 from refmodel.integrate import Result, run_case
@@ -50,3 +53,18 @@ def _step(node: Any, part: str) -> Any:
 def run_named(name: str) -> Result:
     """A bundled case, run once per test process (tests only read the result)."""
     return run_case(variant(name))
+
+
+@pytest.fixture(scope="session")
+def liggghts() -> str:
+    """The stock LIGGGHTS binary. With REQUIRE_LIGGGHTS=1 (as in CI) a missing one fails."""
+    from harness.engine import find_liggghts
+
+    binary = find_liggghts()
+    if binary is None:
+        if os.environ.get("REQUIRE_LIGGGHTS") == "1":
+            pytest.fail(
+                "REQUIRE_LIGGGHTS=1 but no LIGGGHTS binary was found (make setup installs it)"
+            )
+        pytest.skip("no LIGGGHTS binary (set REQUIRE_LIGGGHTS=1 to make this a failure)")
+    return binary

@@ -1,0 +1,67 @@
+"""Finding and running a LIGGGHTS binary."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+
+class LiggghtsError(RuntimeError):
+    """A LIGGGHTS run that failed: non-zero exit, an ERROR line, or a time-out."""
+
+
+def find_liggghts(explicit: str | None = None) -> str | None:
+    """The path of a LIGGGHTS binary: ``explicit``, ``$LIGGGHTS``, or ``liggghts`` on PATH."""
+    for candidate in (explicit, os.environ.get("LIGGGHTS"), "liggghts"):
+        if candidate:
+            found = shutil.which(candidate)
+            if found:
+                return found
+    return None
+
+
+@dataclass
+class RunOutput:
+    """A finished run: its folder and its log."""
+
+    workdir: Path
+    log: str
+
+
+def run_liggghts(
+    binary: str,
+    script: str,
+    workdir: Path,
+    files: Mapping[str, str] | None = None,
+    timeout_s: float = 300.0,
+) -> RunOutput:
+    """Run ``script`` in ``workdir`` (created, with ``files`` written into it) with
+    ``binary``; raise LiggghtsError on failure."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "in.liggghts").write_text(script, encoding="ascii")
+    for file_name, text in (files or {}).items():
+        (workdir / file_name).write_text(text, encoding="ascii")
+    try:
+        proc = subprocess.run(
+            [binary, "-in", "in.liggghts", "-log", "log.liggghts", "-echo", "none"],
+            cwd=workdir,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+            check=False,
+            stdin=subprocess.DEVNULL,
+        )
+    except subprocess.TimeoutExpired as err:
+        raise LiggghtsError(f"LIGGGHTS timed out after {timeout_s:g} s") from err
+    log = proc.stdout + proc.stderr
+    errors = [line for line in log.splitlines() if "ERROR" in line]
+    if proc.returncode != 0 or errors:
+        tail = "\n".join(errors or log.splitlines()[-15:])
+        raise LiggghtsError(f"LIGGGHTS failed (exit {proc.returncode}):\n{tail}")
+    if "Lost atoms" in log:
+        raise LiggghtsError("LIGGGHTS lost atoms")
+    return RunOutput(workdir, log)

@@ -1,0 +1,186 @@
+"""The LIGGGHTS input writer: a validated case becomes a LIGGGHTS 3.8 input script.
+
+LIGGGHTS scripts can run shell commands, so nothing from a case reaches the script
+but numbers (formatted here from validated floats and ints) and names that match
+a strict pattern. Text fields such as ``description`` never appear.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from refmodel.case import Case
+
+NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
+DUMP_COLUMNS = (
+    "id",
+    "type",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "omegax",
+    "omegay",
+    "omegaz",
+    "radius",
+    "mass",
+)
+
+
+def number(value: float | int) -> str:
+    """A finite number written so that LIGGGHTS reads back the same double."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise TypeError(f"not a number: {value!r}")
+    if isinstance(value, int):
+        return str(value)
+    if not math.isfinite(value):
+        raise ValueError(f"not a finite number: {value!r}")
+    return repr(float(value))
+
+
+def name(value: str) -> str:
+    """A name checked against a strict pattern (letters, digits, underscore)."""
+    if not NAME.fullmatch(value):
+        raise ValueError(f"not an allowed name: {value!r}")
+    return value
+
+
+def file_name(value: str) -> str:
+    """A plain file name in the run folder: no path, no spaces, no shell characters."""
+    if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,63}", value):
+        raise ValueError(f"not an allowed file name: {value!r}")
+    return value
+
+
+def numbers(values: Iterable[float | int]) -> str:
+    return " ".join(number(v) for v in values)
+
+
+@dataclass(frozen=True)
+class ScriptOptions:
+    """What the script asks LIGGGHTS for. ``tangential`` overrides the case's model
+    (stock LIGGGHTS knows only ``history`` and ``no_history``)."""
+
+    dump_file: str = "dump.atoms"
+    data_file: str = "data.atoms"
+    tangential: str | None = None
+    steps: int | None = None
+
+
+def _box(case: Case) -> tuple[list[float], list[float]]:
+    """A box holding every particle's reach over the run and every wall."""
+    lo = [math.inf] * 3
+    hi = [-math.inf] * 3
+    t = case.simulation.duration
+    g = case.simulation.gravity
+    for p in case.particles:
+        for d in range(3):
+            reach = abs(p.velocity[d]) * t + 0.5 * abs(g[d]) * t * t + 2 * p.diameter
+            lo[d] = min(lo[d], p.position[d] - reach)
+            hi[d] = max(hi[d], p.position[d] + reach)
+    for w in case.walls:
+        lo[w.axis] = min(lo[w.axis], w.offset - 1e-3)
+        hi[w.axis] = max(hi[w.axis], w.offset + 1e-3)
+    return lo, hi
+
+
+def _pair_matrix(case: Case, field: str) -> list[float]:
+    n = case.n_types
+    return [
+        getattr(case.interaction(i, j), field) for i in range(1, n + 1) for j in range(1, n + 1)
+    ]
+
+
+def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
+    """The input script of ``case`` (mechanics: the case's normal model and the
+    tangential model of ``options``)."""
+    c = case.contact
+    tangential = options.tangential or c.tangential
+    if tangential not in ("history", "no_history"):
+        raise ValueError(f"stock LIGGGHTS has no tangential model {tangential!r}")
+    normal = {"hertz": "hertz", "hooke": "hooke"}[c.normal]
+    model = f"model {normal} tangential {tangential}"
+    n = case.n_types
+    dump_file = file_name(options.dump_file)
+    data_file = file_name(options.data_file)
+    steps = options.steps if options.steps is not None else case.simulation.steps
+    min_diameter = min(p.diameter for p in case.particles)
+    lines = [
+        f"# generated from case {name(case.name)}",
+        "atom_style granular",
+        "atom_modify map array",
+        "boundary f f f",
+        "newton off",
+        "communicate single vel yes",
+        "units si",
+        f"read_data {data_file}",
+        f"neighbor {number(0.5 * min_diameter)} bin",
+        "neigh_modify delay 0",
+        "fix m1 all property/global youngsModulus peratomtype "
+        + numbers(case.material(t).youngs_modulus for t in range(1, n + 1)),
+        "fix m2 all property/global poissonsRatio peratomtype "
+        + numbers(case.material(t).poissons_ratio for t in range(1, n + 1)),
+        f"fix m3 all property/global coefficientRestitution peratomtypepair {number(n)} "
+        + numbers(_pair_matrix(case, "coefficient_restitution")),
+        f"fix m4 all property/global coefficientFriction peratomtypepair {number(n)} "
+        + numbers(_pair_matrix(case, "coefficient_friction")),
+    ]
+    if c.normal == "hooke":
+        vc = case.globals.characteristic_velocity
+        assert vc is not None  # the validator requires it for hooke
+        lines.append(f"fix m5 all property/global characteristicVelocity scalar {number(vc)}")
+    lines += [
+        f"pair_style gran {model}",
+        "pair_coeff * *",
+        f"timestep {number(case.simulation.timestep)}",
+    ]
+    for k, w in enumerate(case.walls, start=1):
+        lines.append(
+            f"fix wall{number(k)} all wall/gran {model} primitive type {number(w.type)} "
+            f"{name(w.plane)} {number(w.offset)}"
+        )
+    g = case.simulation.gravity
+    g_mag = math.sqrt(sum(v * v for v in g))
+    if g_mag > 0.0:
+        lines.append(f"fix grav all gravity {number(g_mag)} vector {numbers(v / g_mag for v in g)}")
+    every = case.simulation.output_every
+    lines += [
+        "fix integr all nve/sphere",
+        f"dump atoms all custom {number(every)} {dump_file} {' '.join(DUMP_COLUMNS)}",
+        'dump_modify atoms format "%d %d' + " %.17g" * (len(DUMP_COLUMNS) - 2) + '"',
+        f"run {number(steps)}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def write_data(case: Case) -> str:
+    """The ``read_data`` file of ``case``: box, atoms (type, diameter, density,
+    position) and velocities (with spins), for atom_style granular."""
+    lo, hi = _box(case)
+    lines = [
+        f"LIGGGHTS data file of case {name(case.name)}",
+        "",
+        f"{number(len(case.particles))} atoms",
+        f"{number(case.n_types)} atom types",
+        "",
+        *(f"{number(lo[d])} {number(hi[d])} {ax}lo {ax}hi" for d, ax in enumerate("xyz")),
+        "",
+        "Atoms",
+        "",
+    ]
+    lines += [
+        f"{number(k)} {number(p.type)} {number(p.diameter)} {number(p.density)} "
+        f"{numbers(p.position)}"
+        for k, p in enumerate(case.particles, start=1)
+    ]
+    lines += ["", "Velocities", ""]
+    lines += [
+        f"{number(k)} {numbers(p.velocity)} {numbers(p.omega)}"
+        for k, p in enumerate(case.particles, start=1)
+    ]
+    return "\n".join(lines) + "\n"
