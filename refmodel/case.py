@@ -67,6 +67,13 @@ NAME_PATTERN = r"^[a-z0-9_]+$"
 SPECIES_PATTERN = r"^[A-Za-z][A-Za-z0-9_]{0,63}$"
 
 
+def sphere_mass(diameter: float, density: float) -> float:
+    """kg; LIGGGHTS' expression (atom_vec_sphere, ``set density``), so that masses agree
+    to the last bit."""
+    radius = 0.5 * diameter
+    return 4.0 * math.pi / 3.0 * radius * radius * radius * density
+
+
 class CaseError(ValueError):
     """A case that cannot be used; the message names the file, the field and the reason."""
 
@@ -297,6 +304,7 @@ class Case(_Strict):
         self._check_interactions()
         self._check_types_and_ids()
         self._check_required_properties()
+        self._check_bounded_shrinking()
         self._check_overlaps()
         return self
 
@@ -368,12 +376,53 @@ class Case(_Strict):
                     raise ValueError(
                         f"particles[{n}].species_mass.{name} is required by coatingSpeciesName"
                     )
-                mass = p.density * math.pi * p.diameter**3 / 6.0
+                mass = sphere_mass(p.diameter, p.density)
                 if p.species_mass[name] > mass:
                     raise ValueError(
                         f"particles[{n}].species_mass.{name} exceeds the particle's mass "
                         f"({mass:.6g} kg)"
                     )
+
+    def effect_allowed(self, effect: str) -> bool:
+        """Whether ``simulation.effects`` (if given) lets ``effect`` run."""
+        effects = self.simulation.effects
+        return effects is None or effect in effects
+
+    def _check_bounded_shrinking(self) -> None:
+        """With changeParticleMass or changeParticleSize on, every particle's attrition
+        must stay below 1: a particle that wore away whole would get zero mass or size."""
+        s = self.contact.settings
+        shrinking = [
+            k
+            for k, effect in (
+                ("changeParticleMass", "mass_change"),
+                ("changeParticleSize", "size_change"),
+            )
+            if s.on("change_particle_mass" if effect == "mass_change" else "change_particle_size")
+            and self.effect_allowed(effect)
+        ]
+        if not shrinking or self.contact.tangential != "history/attrition":
+            return
+        for n, p in enumerate(self.particles):
+            bounds = []
+            coating0 = p.coating if p.coating is not None else self.globals.coating_init
+            coating = s.on("coating_attrition") and self.effect_allowed("coating")
+            if s.on("use_attrition_limit") and self.effect_allowed("attrition_limit"):
+                limit = self.material(p.type).attrition_limit
+                assert limit is not None  # checked before
+                bounds.append(limit * (coating0 or 0.0) if coating else limit)
+            if coating:
+                bounds.append(coating0 or 0.0)
+            name = s.coating_species_name
+            if name is not None and self.effect_allowed("species"):
+                bounds.append(p.species_mass[name] / sphere_mass(p.diameter, p.density))
+            if not bounds or min(bounds) >= 1.0:
+                raise ValueError(
+                    f"particles[{n}]: {' and '.join(shrinking)} on needs the particle's "
+                    "attrition bounded below 1 (useAttritionLimit with attritionLimit < 1, a "
+                    "coating below 1, or a species mass below the particle's mass): a particle "
+                    "that wore away whole would have no mass or size left"
+                )
 
     def _check_overlaps(self) -> None:
         ps = self.particles

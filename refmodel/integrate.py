@@ -133,7 +133,7 @@ class Stepper:
     def _cap(self) -> Array:
         """The largest attrition each particle may reach (see docs/model.md)."""
         p, t = self.scene.particles, self.scene.tables
-        cap = np.full(p.n, np.inf)
+        cap = np.ones(p.n)  # no particle loses more than its whole volume
         coating = self.pipe.active("coating")
         if self.pipe.active("attrition_limit"):
             limit = t.attrition_limit[p.type]

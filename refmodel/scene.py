@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .case import Case
+from .case import Case, sphere_mass
 from .materials import PropertyTables, build_tables
 
 Array = NDArray[np.float64]
@@ -79,8 +79,7 @@ def build_scene(case: Case) -> Scene:
     n = len(ps)
     radius = np.array([p.radius for p in ps])
     density = np.array([p.density for p in ps])
-    # LIGGGHTS' expression (atom_vec_sphere, set density), for bit-identical masses
-    mass = 4.0 * np.pi / 3.0 * radius * radius * radius * density
+    mass = np.array([sphere_mass(p.diameter, p.density) for p in ps])
     coating_init = case.globals.coating_init
     coating0 = np.array([p.coating if p.coating is not None else (coating_init or 0.0) for p in ps])
     species = case.contact.settings.coating_species_name

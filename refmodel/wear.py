@@ -9,9 +9,10 @@ All quantities are volume fractions of a particle's initial volume (dimensionles
 - Abrasion (Archard), every step in contact: ``xi_a = alpha_a |F_n| ds`` with ds the
   relative tangential displacement of that step at the contact point (m). With
   useForceLimit on, steps with |F_n| < F_n,min do not abrade.
-- A particle's total loss never exceeds its cap (attrition limit, coating or
-  species left); a step that would exceed it is scaled down, erosive and abrasive
-  parts alike, so that the total lands exactly on the cap.
+- A particle's total loss never exceeds its cap (its whole volume, and the
+  attrition limit, coating or species left where those apply); a step that would
+  exceed it is scaled down, erosive and abrasive parts alike, so that the total
+  lands exactly on the cap.
 
 These functions are the batch kernel: the time stepper, the HTTP API and the
 benchmarks all call them on arrays of contacts.
@@ -84,8 +85,11 @@ def clamp(erosive: ArrayLike, abrasive: ArrayLike, so_far: ArrayLike, cap: Array
     requested = e + a
     room = np.maximum(cap_arr - done, 0.0)
     limited = requested > room
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scale = np.where(limited, room / requested, 1.0)
+    scale = np.ones(np.broadcast_shapes(requested.shape, room.shape))
+    scale[limited] = (
+        np.broadcast_to(room, scale.shape)[limited]
+        / np.broadcast_to(requested, scale.shape)[limited]
+    )
     total = np.where(limited, np.maximum(cap_arr, done), done + requested)
     return Clamped(erosive=e * scale, abrasive=a * scale, total=total, limited=limited)
 
@@ -119,7 +123,8 @@ def wear_batch(
     """Wear of N independent contacts of one particle each: one impact at
     ``impact_speed`` plus sliding ``sliding_distance`` under ``normal_force``.
 
-    A ``None`` limit means the matching ``use...Limit`` switch is off."""
+    A ``None`` limit means the matching ``use...Limit`` switch is off; the total never
+    exceeds 1 (the whole particle) either way."""
     xi_e = erosion(impact_speed, density, diameter, erosive_severity, velocity_limit)
     xi_a = abrasion(normal_force, sliding_distance, abrasive_severity, force_limit)
     u_abs = np.abs(np.asarray(impact_speed, dtype=float))
@@ -130,7 +135,8 @@ def wear_batch(
     force_limited = (
         np.zeros(xi_a.shape, dtype=bool) if force_limit is None else fn_abs < force_limit
     )
-    cap = np.inf if attrition_limit is None else attrition_limit
+    # with or without a limit, no particle loses more than its whole volume
+    cap = 1.0 if attrition_limit is None else np.minimum(attrition_limit, 1.0)
     shape = np.broadcast_shapes(xi_e.shape, xi_a.shape, np.shape(attrition_so_far), np.shape(cap))
     clamped = clamp(
         np.broadcast_to(xi_e, shape), np.broadcast_to(xi_a, shape), attrition_so_far, cap
