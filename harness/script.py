@@ -13,23 +13,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from refmodel.case import Case
+from refmodel.output import STATE_COLUMNS
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
-DUMP_COLUMNS = (
-    "id",
-    "type",
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "omegax",
-    "omegay",
-    "omegaz",
-    "radius",
-    "mass",
-)
+DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)
 
 
 def number(value: float | int) -> str:

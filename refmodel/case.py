@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import (
     BaseModel,
@@ -30,16 +30,6 @@ OnOff = Literal["on", "off"]
 Vector3 = tuple[float, float, float]
 
 #: Effects a scene may ask for in ``simulation.effects``.
-EFFECTS = (
-    "erosion",
-    "abrasion",
-    "attrition_limit",
-    "coating",
-    "species",
-    "heating",
-    "mass_change",
-    "size_change",
-)
 Effect = Literal[
     "erosion",
     "abrasion",
@@ -50,6 +40,7 @@ Effect = Literal[
     "mass_change",
     "size_change",
 ]
+EFFECTS: tuple[str, ...] = get_args(Effect)
 
 #: A bound on the initial overlap of two bodies, as a fraction of the smaller radius.
 MAX_INITIAL_OVERLAP = 0.05

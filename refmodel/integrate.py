@@ -199,8 +199,8 @@ class Stepper:
         if len(idx):
             is_wall = kin.is_wall
             ti = p.type[kin.i]
-            tj = np.where(is_wall, s.walls.type[wall_of] if s.walls.n else 0, 0)
-            tj = np.where(is_wall, tj, p.type[np.maximum(kin.j, 0)])
+            tj = p.type[np.maximum(kin.j, 0)]
+            tj[is_wall] = s.walls.type[wall_of[is_wall]]
             cn = self._normal(kin, ti, tj)
             shear = self.shear[idx]
             tan = self._tangential(kin, cn, shear, ti, tj, update_history)
@@ -336,6 +336,7 @@ class Stepper:
     # -- integration ------------------------------------------------------------------
 
     def _half_kick(self) -> None:
+        """v += dt/2 f/m and w += dt/2 T/(0.4 m r^2), in LIGGGHTS' arithmetic."""
         p, dtf = self.scene.particles, 0.5 * self.scene.dt
         dtfm = dtf / p.mass
         p.v += dtfm[:, None] * self.f
@@ -347,13 +348,9 @@ class Stepper:
 
     def advance(self) -> None:
         """One velocity-Verlet step, as fix nve/sphere."""
-        p = self.scene.particles
         self.step += 1
-        p.v += (0.5 * self.scene.dt / p.mass)[:, None] * self.f
-        p.x += self.scene.dt * p.v
-        p.omega += ((0.5 * self.scene.dt / INERTIA) / (p.radius * p.radius * p.mass))[
-            :, None
-        ] * self.torque
+        self._half_kick()
+        self.scene.particles.x += self.scene.dt * self.scene.particles.v
         self.forces(update_history=True)
         self._half_kick()
         self._end_of_step()

@@ -22,6 +22,10 @@ import numpy as np
 from .integrate import Result
 
 MAX_PLOTTED_PARTICLES = 12
+#: Per-particle state columns, named as LIGGGHTS' ``dump custom`` names them.
+STATE_COLUMNS = (
+    "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
+)  # fmt: skip
 
 
 def _columns(result: Result) -> dict[str, bool]:
@@ -80,24 +84,7 @@ def summary(result: Result) -> dict[str, Any]:
 def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]:
     """Header and rows of the time series: one row per sample and particle."""
     cols = _columns(result)
-    header = [
-        "step",
-        "time",
-        "id",
-        "x",
-        "y",
-        "z",
-        "vx",
-        "vy",
-        "vz",
-        "omegax",
-        "omegay",
-        "omegaz",
-        "radius",
-        "mass",
-        "attrition",
-        "attritionFlux",
-    ]
+    header = ["step", "time", "id", *STATE_COLUMNS, "attrition", "attritionFlux"]
     if cols["separate"]:
         header += ["attrition_erosive", "attrition_abrasive"]
     if cols["coating"]:
