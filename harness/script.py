@@ -96,7 +96,6 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     dump_file = file_name(options.dump_file)
     data_file = file_name(options.data_file)
     steps = options.steps if options.steps is not None else case.simulation.steps
-    min_diameter = min(p.diameter for p in case.particles)
     lines = [
         f"# generated from case {name(case.name)}",
         "atom_style granular",
@@ -106,7 +105,7 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         "communicate single vel yes",
         "units si",
         f"read_data {data_file}",
-        f"neighbor {number(0.5 * min_diameter)} bin",
+        f"neighbor {number(case.skin)} bin",
         "neigh_modify delay 0",
         "fix m1 all property/global youngsModulus peratomtype "
         + numbers(case.material(t).youngs_modulus for t in range(1, n + 1)),

@@ -97,6 +97,7 @@ class Simulation(_Strict):
     gravity: FiniteVector = (0.0, 0.0, 0.0)
     output_every: Count = 100
     effects: tuple[Effect, ...] | None = None
+    skin: Positive | None = None  # m; neighbour-list skin, default half the smallest diameter
 
     @property
     def steps(self) -> int:
@@ -275,6 +276,12 @@ class Case(_Strict):
         if sorted(int(k) for k in keys) != list(range(1, len(keys) + 1)):
             raise ValueError("material types must be 1..N without gaps, as in LIGGGHTS")
         return value
+
+    @property
+    def skin(self) -> float:
+        """Neighbour-list skin (m): ``simulation.skin``, else half the smallest diameter."""
+        given = self.simulation.skin
+        return given if given is not None else 0.5 * min(p.diameter for p in self.particles)
 
     @property
     def n_types(self) -> int:

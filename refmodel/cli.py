@@ -113,7 +113,7 @@ def run_all_command(
             case.name,
             str(result.scene.steps),
             str(result.scene.particles.n),
-            f"{result.wear.attrition.max():.4g}",
+            f"{result.attrition.max():.4g}",
             f"{result.elapsed_s:.2f}",
         )
     console.print(table)

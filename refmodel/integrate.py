@@ -9,39 +9,38 @@ One run:
   forces (pairs, then walls, then gravity), updating history and wear;
   ``v += dt/2 f/m``, ``w += dt/2 T/(0.4 m r^2)``; then, at the end of the step, the
   particles' size and mass follow their attrition when those stages are on.
+
+Candidate contacts come from :mod:`refmodel.neighbors`: every pair for a few
+bodies, else a neighbour list with a skin, checked after the position update as
+LIGGGHTS does. Every per-contact quantity is a NumPy array over the touching
+contacts; per-particle sums are ``np.bincount``.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .accounting import HeatingState, WearState
+from .case import Case
 from .contact import kinematics, normal, tangential
 from .contact.kinematics import Kinematics
+from .neighbors import Candidates, NeighborList, all_pairs, all_walls
 from .pipeline import Pipeline, compile_pipeline
 from .scene import Scene, build_scene
-from .wear import abrasion, clamp, erosion
+from .wear import abrasion, erosion
 
 Array = NDArray[np.float64]
+Index = NDArray[np.intp]
 INERTIA = 0.4  # moment of inertia of a solid sphere, in units of m r^2
-
-
-@dataclass
-class WearState:
-    """Per-particle wear totals (volume fractions of the initial volume)."""
-
-    attrition: Array
-    erosive: Array
-    abrasive: Array
-    flux: Array  # 1/s, this step's loss / dt
-    heating_power: Array  # W, this step
-    heat: Array  # J, cumulative
-    cap: Array  # the most a particle may lose
-    allowed: NDArray[np.bool_]  # False where moisture stops coating attrition
+#: Scenes with at most this many particles test every pair instead of a neighbour list.
+ALL_PAIRS_MAX = 16
+#: History that belongs to one contact and is cleared when the bodies part.
+CONTACT_SLOTS = ("shear", "eroded")
 
 
 @dataclass
@@ -50,11 +49,56 @@ class Impact:
 
     step: int
     i: int
-    j: int  # -1 for a wall
+    j: int  # partner particle, -1 for a wall
     wall: int  # wall index, -1 for a particle pair
     u: float  # m/s, normal relative speed the model saw
     xi_i: float  # erosive fraction requested for particle i
     xi_j: float  # and for j (0 for a wall)
+
+
+@dataclass
+class Impacts:
+    """All erosion events of a run, as arrays (one entry an impact)."""
+
+    step: NDArray[np.int64]
+    i: Index
+    j: Index
+    wall: Index
+    u: Array
+    xi_i: Array
+    xi_j: Array
+
+    def __len__(self) -> int:
+        return len(self.step)
+
+    def __getitem__(self, k: int) -> Impact:
+        return Impact(
+            int(self.step[k]), int(self.i[k]), int(self.j[k]), int(self.wall[k]),
+            float(self.u[k]), float(self.xi_i[k]), float(self.xi_j[k]),
+        )  # fmt: skip
+
+    def __iter__(self) -> Iterator[Impact]:
+        return (self[k] for k in range(len(self)))
+
+
+class ImpactLog:
+    """Collects impacts step by step without a Python loop over contacts."""
+
+    FIELDS = ("step", "i", "j", "wall", "u", "xi_i", "xi_j")
+
+    def __init__(self) -> None:
+        self.parts: list[tuple[NDArray, ...]] = []
+
+    def add(self, step: int, i: Index, j: Index, wall: Index, u: Array, xi_i: Array,
+            xi_j: Array) -> None:  # fmt: skip
+        self.parts.append((np.full(len(i), step, dtype=np.int64), i, j, wall, u, xi_i, xi_j))
+
+    def impacts(self) -> Impacts:
+        if not self.parts:
+            none = np.zeros(0, dtype=np.intp)
+            return Impacts(none.astype(np.int64), none, none, none, *[np.zeros(0)] * 3)
+        step, i, j, wall, u, xi_i, xi_j = (np.concatenate(c) for c in zip(*self.parts, strict=True))
+        return Impacts(step, i, j, wall, u, xi_i, xi_j)
 
 
 @dataclass
@@ -75,263 +119,291 @@ class Samples:
 
 
 @dataclass
+class Diagnostics:
+    """Per candidate contact (pairs, then walls): steps in contact and largest overlap (m).
+
+    With a neighbour list they follow a candidate across rebuilds while it stays a
+    candidate."""
+
+    contact_steps: NDArray[np.int64]
+    max_overlap: Array
+
+
+@dataclass
 class Result:
-    """What one run produced."""
+    """What one run produced. Per-particle outputs of stages that did not run are zeros."""
 
     scene: Scene
     pipeline: Pipeline
-    wear: WearState
+    wear_state: WearState | None
+    heating_state: HeatingState | None
     samples: Samples
-    impacts: list[Impact]
-    contact_steps: NDArray[np.int64]  # per candidate contact (pairs, then walls)
-    max_overlap: Array  # m, per candidate contact
+    impacts: Impacts
+    diagnostics: Diagnostics | None
+    neighbor_builds: int
     elapsed_s: float
+
+    def _zeros(self) -> Array:
+        return np.zeros(self.scene.particles.n)
+
+    @property
+    def attrition(self) -> Array:
+        """Volume fraction lost, per particle."""
+        return self._zeros() if self.wear_state is None else self.wear_state.attrition
+
+    @property
+    def flux(self) -> Array:
+        """attritionFlux of the last step, 1/s."""
+        return self._zeros() if self.wear_state is None else self.wear_state.flux
+
+    @property
+    def erosive(self) -> Array:
+        w = self.wear_state
+        return self._zeros() if w is None or w.erosive is None else w.erosive
+
+    @property
+    def abrasive(self) -> Array:
+        w = self.wear_state
+        return self._zeros() if w is None or w.abrasive is None else w.abrasive
+
+    @property
+    def heating_power(self) -> Array:
+        """W, the last step's frictional heating power."""
+        return self._zeros() if self.heating_state is None else self.heating_state.power
+
+    @property
+    def heat(self) -> Array:
+        """J, cumulative frictional heat."""
+        return self._zeros() if self.heating_state is None else self.heating_state.heat
 
     @property
     def coating(self) -> Array:
         """Coating left, as a fraction of the particle volume (coatingAttrition)."""
         p = self.scene.particles
-        return np.maximum(p.coating0 - self.wear.attrition, 0.0)
+        return np.maximum(p.coating0 - self.attrition, 0.0)
 
     @property
     def species_mass(self) -> Array:
         """kg of the coating species left (coatingSpeciesName)."""
         p = self.scene.particles
-        return np.maximum(p.species0 - self.wear.attrition * p.mass0, 0.0)
+        return np.maximum(p.species0 - self.attrition * p.mass0, 0.0)
+
+    @property
+    def contact_steps(self) -> NDArray[np.int64]:
+        assert self.diagnostics is not None, "run with diagnostics=True"
+        return self.diagnostics.contact_steps
+
+    @property
+    def max_overlap(self) -> Array:
+        assert self.diagnostics is not None, "run with diagnostics=True"
+        return self.diagnostics.max_overlap
+
+
+def _sum_per_particle(n: int, index: Index, weights: Array) -> Array:
+    """Sum of ``weights`` (C,) or (C, 3) per particle ``index`` (C,), in contact order."""
+    if weights.ndim == 1:
+        return np.bincount(index, weights=weights, minlength=n).astype(np.float64, copy=False)
+    return np.column_stack(
+        [np.bincount(index, weights=weights[:, d], minlength=n) for d in range(weights.shape[1])]
+    )
 
 
 class Stepper:
-    """Advances one scene in time. ``forces`` is the force evaluation of one step."""
+    """Advances one scene in time. ``forces`` is the force evaluation of one step.
 
-    def __init__(self, scene: Scene, pipeline: Pipeline) -> None:
+    ``neighbors``: "all" tests every pair, "list" keeps a neighbour list with a skin,
+    "auto" picks "all" for at most ALL_PAIRS_MAX particles."""
+
+    def __init__(
+        self, scene: Scene, pipeline: Pipeline, neighbors: str = "auto",
+        diagnostics: bool = False,
+    ) -> None:  # fmt: skip
         self.scene = scene
         self.pipe = pipeline
         p = scene.particles
-        n_pairs, n_walls = len(scene.pair_i), len(scene.wall_i)
-        self.n_candidates = n_pairs + n_walls
-        self.shear = np.zeros((self.n_candidates, 3))
-        self.eroded = np.zeros(self.n_candidates, dtype=bool)
-        self.contact_steps = np.zeros(self.n_candidates, dtype=np.int64)
-        self.max_overlap = np.zeros(self.n_candidates)
-        self.impacts: list[Impact] = []
+        use_list = neighbors == "list" or (neighbors == "auto" and p.n > ALL_PAIRS_MAX)
+        self.neighbor_list = NeighborList(scene.skin) if use_list else None
+        self.slots: dict[str, tuple[int | None, type]] = {}
+        if scene.case.contact.tangential != "no_history":
+            self.slots["shear"] = (3, float)
+        if pipeline.active("erosion"):
+            self.slots["eroded"] = (None, bool)
+        if diagnostics:
+            self.slots["contact_steps"] = (None, np.int64)
+            self.slots["max_overlap"] = (None, float)
+        self.pairs, self.wall_candidates = self._candidates()
+        for c in (self.pairs, self.wall_candidates):
+            for name, (width, dtype) in self.slots.items():
+                c.add_history(name, width, dtype)
+        self.wear = WearState.for_scene(scene, pipeline)
+        self.heating = HeatingState.for_scene(scene, pipeline)
+        self.impacts = ImpactLog()
         self.step = 0
-        self.wear = WearState(
-            attrition=np.zeros(p.n),
-            erosive=np.zeros(p.n),
-            abrasive=np.zeros(p.n),
-            flux=np.zeros(p.n),
-            heating_power=np.zeros(p.n),
-            heat=np.zeros(p.n),
-            cap=self._cap(),
-            allowed=self._allowed(),
-        )
         self.f = np.zeros((p.n, 3))
         self.torque = np.zeros((p.n, 3))
 
-    # -- set-up --------------------------------------------------------------------
+    # -- candidates ------------------------------------------------------------------
 
-    def _cap(self) -> Array:
-        """The largest attrition each particle may reach (see docs/model.md)."""
-        p, t = self.scene.particles, self.scene.tables
-        cap = np.ones(p.n)  # no particle loses more than its whole volume
-        coating = self.pipe.active("coating")
-        if self.pipe.active("attrition_limit"):
-            limit = t.attrition_limit[p.type]
-            cap = np.minimum(cap, limit * p.coating0 if coating else limit)
-        if coating:
-            cap = np.minimum(cap, p.coating0)
-        if self.pipe.active("species"):
-            cap = np.minimum(cap, p.species0 / p.mass0)
-        return cap
+    def _candidates(self) -> tuple[Candidates, Candidates]:
+        p, w = self.scene.particles, self.scene.walls
+        if self.neighbor_list is None:
+            return all_pairs(p.n), all_walls(p.n, w.n)
+        return self.neighbor_list.build(p.x, p.radius, w.axis, w.offset)
 
-    def _allowed(self) -> NDArray[np.bool_]:
-        p, t = self.scene.particles, self.scene.tables
-        if not self.pipe.active("coating"):
-            return np.ones(p.n, dtype=bool)
-        max_moisture = t.max_moisture[p.type]
-        return np.asarray((max_moisture <= 0.0) | (p.surface_liquid < max_moisture))
+    def _update_neighbors(self) -> None:
+        nl = self.neighbor_list
+        if nl is None or not nl.needs_rebuild(self.scene.particles.x):
+            return
+        pairs, walls = self._candidates()
+        self.pairs.carry_history_to(pairs)
+        self.wall_candidates.carry_history_to(walls)
+        self.pairs, self.wall_candidates = pairs, walls
 
     # -- one force evaluation ---------------------------------------------------------
 
-    def _touching(self) -> tuple[Kinematics, NDArray[np.intp], NDArray[np.intp]]:
-        """Kinematics of the touching contacts, their candidate indices, and the wall
-        index of each (-1 for a particle pair)."""
-        s, p = self.scene, self.scene.particles
-        d = p.x[s.pair_i] - p.x[s.pair_j]
-        rsq = np.einsum("ij,ij->i", d, d)
-        radsum = p.radius[s.pair_i] + p.radius[s.pair_j]
-        pair_touch = np.flatnonzero(rsq < radsum * radsum)  # strict, as pair_gran
-        axis = s.walls.axis[s.wall_k]
-        gap = np.abs(p.x[s.wall_i, axis] - s.walls.offset[s.wall_k]) - p.radius[s.wall_i]
-        wall_touch = np.flatnonzero(gap <= 0.0)  # inclusive, as fix wall/gran
+    def _touching(self) -> tuple[Kinematics, Index, Index]:
+        """Kinematics of the touching contacts (pairs first, then walls) and the
+        candidate indices of the touching pairs and walls. Candidates that do not
+        touch lose their contact history (surfacesClose / wall zeroing)."""
+        p, w = self.scene.particles, self.scene.walls
+        pc, wc = self.pairs, self.wall_candidates
+        d = p.x[pc.i] - p.x[pc.j]
+        radsum = p.radius[pc.i] + p.radius[pc.j]
+        pair_touch = np.einsum("ij,ij->i", d, d) < radsum * radsum  # strict, as pair_gran
+        axis = w.axis[wc.j]
+        gap = np.abs(p.x[wc.i, axis] - w.offset[wc.j]) - p.radius[wc.i]
+        wall_touch = gap <= 0.0  # inclusive, as fix wall/gran
+        for c, touch in ((pc, pair_touch), (wc, wall_touch)):
+            for name in CONTACT_SLOTS:
+                if name in c.history:
+                    c.history[name][~touch] = 0
+        pt, wt = np.flatnonzero(pair_touch), np.flatnonzero(wall_touch)
         kin = kinematics.concatenate(
-            kinematics.pair_contacts(
-                s.pair_i[pair_touch], s.pair_j[pair_touch], p.x, p.v, p.omega, p.radius, p.mass
-            ),
+            kinematics.pair_contacts(pc.i[pt], pc.j[pt], p.x, p.v, p.omega, p.radius, p.mass),
             kinematics.wall_contacts(
-                s.wall_i[wall_touch],
-                axis[wall_touch],
-                s.walls.offset[s.wall_k[wall_touch]],
-                p.x,
-                p.v,
-                p.omega,
-                p.radius,
-                p.mass,
+                wc.i[wt], axis[wt], w.offset[wc.j[wt]], p.x, p.v, p.omega, p.radius, p.mass
             ),
         )
-        touching = np.concatenate([pair_touch, len(s.pair_i) + wall_touch])
-        wall_index = np.concatenate(
-            [np.full(len(pair_touch), -1, dtype=np.intp), s.wall_k[wall_touch]]
+        return kin, pt, wt
+
+    def _history(self, name: str, pt: Index, wt: Index) -> NDArray:
+        return np.concatenate(
+            [self.pairs.history[name][pt], self.wall_candidates.history[name][wt]]
         )
-        return kin, touching, wall_index
+
+    def _set_history(self, name: str, pt: Index, wt: Index, values: NDArray) -> None:
+        self.pairs.history[name][pt] = values[: len(pt)]
+        self.wall_candidates.history[name][wt] = values[len(pt) :]
 
     def forces(self, update_history: bool) -> None:
         """Forces and torques at the current positions and (half-step) velocities."""
         s, p = self.scene, self.scene.particles
-        kin, idx, wall_of = self._touching()
-        # contacts that ended lose their history (surfacesClose / wall zeroing)
-        ended = np.ones(self.n_candidates, dtype=bool)
-        ended[idx] = False
-        self.shear[ended] = 0.0
-        self.eroded[ended] = False
-        f = np.zeros((p.n, 3))
-        torque = np.zeros((p.n, 3))
-        if len(idx):
-            is_wall = kin.is_wall
+        kin, pt, wt = self._touching()
+        n_pair = len(pt)
+        if len(kin.i) == 0:
+            self.f = np.zeros((p.n, 3))
+            self.torque = np.zeros((p.n, 3))
+            if update_history and self.wear is not None:
+                self.wear.quiet_step()
+            if update_history and self.heating is not None:
+                self.heating.apply(np.zeros(p.n), s.dt)
+        else:
             ti = p.type[kin.i]
-            tj = p.type[np.maximum(kin.j, 0)]
-            tj[is_wall] = s.walls.type[wall_of[is_wall]]
+            tj = np.concatenate([p.type[kin.j[:n_pair]], s.walls.type[self.wall_candidates.j[wt]]])
             cn = self._normal(kin, ti, tj)
-            shear = self.shear[idx]
+            shear = self._history("shear", pt, wt) if "shear" in self.slots else None
             tan = self._tangential(kin, cn, shear, ti, tj, update_history)
             if update_history:
-                self.shear[idx] = shear
-                self.contact_steps[idx] += 1
-                np.maximum.at(self.max_overlap, idx, kin.deltan)
-                if self.pipe.wear:
-                    self._wear(kin, cn, idx, ti, tj, wall_of)
-                if self.pipe.active("heating"):
-                    self._heating(kin, tan.p_diss)
+                if shear is not None:
+                    self._set_history("shear", pt, wt, shear)
+                if "contact_steps" in self.slots:
+                    self._set_history("contact_steps", pt, wt,
+                                      self._history("contact_steps", pt, wt) + 1)  # fmt: skip
+                    overlap = np.maximum(self._history("max_overlap", pt, wt), kin.deltan)
+                    self._set_history("max_overlap", pt, wt, overlap)
+                if self.wear is not None:
+                    self._wear(kin, cn, pt, wt, ti, tj)
+                if self.heating is not None:
+                    self._heating(kin, n_pair, tan.p_diss)
             df = cn.fn[:, None] * kin.en + tan.ft
             tor = kinematics.cross(kin.en, tan.ft)
-            pair = ~is_wall
-            np.add.at(f, kin.i[pair], df[pair])
-            np.add.at(f, kin.j[pair], -df[pair])
-            np.add.at(torque, kin.i[pair], -kin.cri[pair, None] * tor[pair])
-            np.add.at(torque, kin.j[pair], -kin.crj[pair, None] * tor[pair])
-            np.add.at(f, kin.i[is_wall], df[is_wall])
-            np.add.at(torque, kin.i[is_wall], -kin.cri[is_wall, None] * tor[is_wall])
-        elif update_history:
-            self.wear.flux[:] = 0.0
-            self.wear.heating_power[:] = 0.0
-        f += p.mass[:, None] * s.gravity
-        self.f, self.torque = f, torque
+            # LIGGGHTS' order: each pair adds to i and to j, then the walls add to i
+            index = np.concatenate([kin.i[:n_pair], kin.j[:n_pair], kin.i[n_pair:]])
+            self.f = _sum_per_particle(
+                p.n, index, np.concatenate([df[:n_pair], -df[:n_pair], df[n_pair:]])
+            )
+            lever = np.concatenate([kin.cri[:n_pair], kin.crj[:n_pair], kin.cri[n_pair:]])
+            tor_all = np.concatenate([tor[:n_pair], tor[:n_pair], tor[n_pair:]])
+            self.torque = _sum_per_particle(p.n, index, -lever[:, None] * tor_all)
+        self.f += p.mass[:, None] * s.gravity
 
-    def _normal(
-        self, kin: Kinematics, ti: NDArray[np.intp], tj: NDArray[np.intp]
-    ) -> normal.NormalForce:
+    def _normal(self, kin: Kinematics, ti: Index, tj: Index) -> normal.NormalForce:
         t = self.scene.tables
         if self.scene.case.contact.normal == "hertz":
             return normal.hertz(
-                kin.deltan,
-                kin.vn,
-                kin.reff,
-                kin.meff,
-                t.youngs_eff[ti, tj],
-                t.shear_eff[ti, tj],
-                t.beta_eff[ti, tj],
-            )
+                kin.deltan, kin.vn, kin.reff, kin.meff,
+                t.youngs_eff[ti, tj], t.shear_eff[ti, tj], t.beta_eff[ti, tj],
+            )  # fmt: skip
         return normal.hooke(
-            kin.deltan,
-            kin.vn,
-            kin.reff,
-            kin.meff,
-            t.youngs_eff[ti, tj],
-            t.restitution_log[ti, tj],
-            t.characteristic_velocity,
-        )
+            kin.deltan, kin.vn, kin.reff, kin.meff,
+            t.youngs_eff[ti, tj], t.restitution_log[ti, tj], t.characteristic_velocity,
+        )  # fmt: skip
 
     def _tangential(
-        self,
-        kin: Kinematics,
-        cn: normal.NormalForce,
-        shear: Array,
-        ti: NDArray[np.intp],
-        tj: NDArray[np.intp],
-        update_history: bool,
-    ) -> tangential.TangentialForce:
+        self, kin: Kinematics, cn: normal.NormalForce, shear: Array | None, ti: Index,
+        tj: Index, update_history: bool,
+    ) -> tangential.TangentialForce:  # fmt: skip
         mu = self.scene.tables.friction[ti, tj]
-        if self.scene.case.contact.tangential == "no_history":
+        if shear is None:
             return tangential.no_history(kin.vtr, cn.fn, cn.gammat, mu)
         return tangential.history(
-            shear, kin.vtr, kin.en, cn.fn, cn.kt, cn.gammat, mu, self.scene.dt, update_history
-        )
+            shear, kin.vtr, kin.en, cn.fn, cn.kt, cn.gammat, mu, self.scene.dt, update_history,
+            heating=self.heating is not None,
+        )  # fmt: skip
 
     def _wear(
-        self,
-        kin: Kinematics,
-        cn: normal.NormalForce,
-        idx: NDArray[np.intp],
-        ti: NDArray[np.intp],
-        tj: NDArray[np.intp],
-        wall_of: NDArray[np.intp],
-    ) -> None:
+        self, kin: Kinematics, cn: normal.NormalForce, pt: Index, wt: Index, ti: Index,
+        tj: Index,
+    ) -> None:  # fmt: skip
         """Erosion and abrasion requests of this step, summed per particle, then capped."""
-        p, t, dt, w = self.scene.particles, self.scene.tables, self.scene.dt, self.wear
-        s = self.scene.case.contact.settings
-        n = p.n
-        pair = ~kin.is_wall
-        jj = np.maximum(kin.j, 0)
-        req_e = np.zeros(n)
-        req_a = np.zeros(n)
+        assert self.wear is not None
+        p, t, dt = self.scene.particles, self.scene.tables, self.scene.dt
+        settings = self.scene.case.contact.settings
+        n, n_pair = p.n, len(pt)
+        req_e = req_a = None
         if self.pipe.active("erosion"):
-            first = ~self.eroded[idx]
-            self.eroded[idx] = True
-            if np.any(first):
-                k = np.flatnonzero(first)
+            eroded = self._history("eroded", pt, wt)
+            self._set_history("eroded", pt, wt, np.ones(len(eroded), dtype=bool))
+            k = np.flatnonzero(~eroded)  # a contact's first step in contact
+            if len(k):
                 u = np.abs(kin.vn[k])
                 a_e = t.erosive_severity[ti[k], tj[k]]
-                u0 = t.velocity_limit[ti[k], tj[k]] if s.on("use_velocity_limit") else None
-                i, j = kin.i[k], jj[k]
+                u0 = t.velocity_limit[ti[k], tj[k]] if settings.on("use_velocity_limit") else None
+                i = kin.i[k]
                 xi_i = erosion(u, p.density[i], 2.0 * p.radius[i], a_e, u0)
-                xi_j = np.where(pair[k], erosion(u, p.density[j], 2.0 * p.radius[j], a_e, u0), 0.0)
-                np.add.at(req_e, i, xi_i)
-                np.add.at(req_e, j[pair[k]], xi_j[pair[k]])
-                self.impacts.extend(
-                    Impact(
-                        self.step,
-                        int(i[m]),
-                        int(kin.j[kk]),
-                        int(wall_of[kk]),
-                        float(u[m]),
-                        float(xi_i[m]),
-                        float(xi_j[m]),
-                    )
-                    for m, kk in enumerate(k)
-                )
+                is_pair = k < n_pair
+                j = np.where(is_pair, kin.j[k], 0)
+                xi_j = np.where(is_pair, erosion(u, p.density[j], 2.0 * p.radius[j], a_e, u0), 0.0)
+                req_e = _sum_per_particle(n, np.concatenate([i, j]), np.concatenate([xi_i, xi_j]))
+                wall_of = np.concatenate([np.full(n_pair, -1), self.wall_candidates.j[wt]])
+                self.impacts.add(self.step, i, np.where(is_pair, j, -1), wall_of[k], u, xi_i, xi_j)
         if self.pipe.active("abrasion"):
             ds = np.sqrt(np.einsum("ij,ij->i", kin.vtr, kin.vtr)) * dt
-            fmin = t.force_limit[ti, tj] if s.on("use_force_limit") else None
+            fmin = t.force_limit[ti, tj] if settings.on("use_force_limit") else None
             xi = abrasion(cn.fn, ds, t.abrasive_severity[ti, tj], fmin)
-            np.add.at(req_a, kin.i, xi)
-            np.add.at(req_a, jj[pair], xi[pair])
-        req_e *= w.allowed
-        req_a *= w.allowed
-        c = clamp(req_e, req_a, w.attrition, w.cap)
-        w.attrition = c.total
-        w.erosive += c.erosive
-        w.abrasive += c.abrasive
-        w.flux = (c.erosive + c.abrasive) / dt
+            index = np.concatenate([kin.i, kin.j[:n_pair]])
+            req_a = _sum_per_particle(n, index, np.concatenate([xi, xi[:n_pair]]))
+        self.wear.apply(req_e, req_a, dt)
 
-    def _heating(self, kin: Kinematics, p_diss: Array) -> None:
+    def _heating(self, kin: Kinematics, n_pair: int, p_diss: Array) -> None:
         """Each surface of a contact takes half its dissipated power (docs/model.md)."""
-        p, w = self.scene.particles, self.wear
-        power = np.zeros(p.n)
-        pair = ~kin.is_wall
-        np.add.at(power, kin.i, 0.5 * p_diss)
-        np.add.at(power, kin.j[pair], 0.5 * p_diss[pair])
-        w.heating_power = power
-        w.heat += power * self.scene.dt
+        assert self.heating is not None
+        half = 0.5 * p_diss
+        index = np.concatenate([kin.i, kin.j[:n_pair]])
+        power = _sum_per_particle(
+            self.scene.particles.n, index, np.concatenate([half, half[:n_pair]])
+        )
+        self.heating.apply(power, self.scene.dt)
 
     # -- integration ------------------------------------------------------------------
 
@@ -351,42 +423,63 @@ class Stepper:
         self.step += 1
         self._half_kick()
         self.scene.particles.x += self.scene.dt * self.scene.particles.v
+        self._update_neighbors()
         self.forces(update_history=True)
         self._half_kick()
         self._end_of_step()
 
     def _end_of_step(self) -> None:
+        if self.wear is None:
+            return
         p, a = self.scene.particles, self.wear.attrition
         if self.pipe.active("size_change"):
             p.radius = p.radius0 * np.cbrt(1.0 - a)
         if self.pipe.active("mass_change"):
             p.mass = p.mass0 * (1.0 - a)
 
+    def diagnostics(self) -> Diagnostics | None:
+        if "contact_steps" not in self.slots:
+            return None
+        pc, wc = self.pairs, self.wall_candidates
+        return Diagnostics(
+            contact_steps=np.concatenate(
+                [pc.history["contact_steps"], wc.history["contact_steps"]]
+            ),
+            max_overlap=np.concatenate([pc.history["max_overlap"], wc.history["max_overlap"]]),
+        )
+
 
 def record(samples: Samples, stepper: Stepper) -> None:
-    p, w = stepper.scene.particles, stepper.wear
+    p, n = stepper.scene.particles, stepper.scene.particles.n
+    w, h = stepper.wear, stepper.heating
+
+    def kept(values: Array | None) -> Array:
+        return np.zeros(n) if values is None else values.copy()
+
     samples.step.append(stepper.step)
     samples.x.append(p.x.copy())
     samples.v.append(p.v.copy())
     samples.omega.append(p.omega.copy())
     samples.radius.append(p.radius.copy())
     samples.mass.append(p.mass.copy())
-    samples.attrition.append(w.attrition.copy())
-    samples.flux.append(w.flux.copy())
-    samples.erosive.append(w.erosive.copy())
-    samples.abrasive.append(w.abrasive.copy())
-    samples.heating_power.append(w.heating_power.copy())
+    samples.attrition.append(kept(None if w is None else w.attrition))
+    samples.flux.append(kept(None if w is None else w.flux))
+    samples.erosive.append(kept(None if w is None else w.erosive))
+    samples.abrasive.append(kept(None if w is None else w.abrasive))
+    samples.heating_power.append(kept(None if h is None else h.power))
 
 
 def run(
     scene: Scene,
     pipeline: Pipeline | None = None,
     progress: Callable[[int, int], None] | None = None,
+    neighbors: str = "auto",
+    diagnostics: bool = False,
 ) -> Result:
     """Run ``scene`` for its number of steps. ``progress(step, steps)`` is called now
     and then. The scene's particle arrays are advanced in place."""
     pipe = pipeline or compile_pipeline(scene.case)
-    stepper = Stepper(scene, pipe)
+    stepper = Stepper(scene, pipe, neighbors=neighbors, diagnostics=diagnostics)
     samples = Samples()
     start = time.perf_counter()
     stepper.setup()
@@ -402,18 +495,21 @@ def run(
     return Result(
         scene=scene,
         pipeline=pipe,
-        wear=stepper.wear,
+        wear_state=stepper.wear,
+        heating_state=stepper.heating,
         samples=samples,
-        impacts=stepper.impacts,
-        contact_steps=stepper.contact_steps,
-        max_overlap=stepper.max_overlap,
+        impacts=stepper.impacts.impacts(),
+        diagnostics=stepper.diagnostics(),
+        neighbor_builds=stepper.neighbor_list.builds if stepper.neighbor_list else 0,
         elapsed_s=elapsed,
     )
 
 
-def run_case(case: object, progress: Callable[[int, int], None] | None = None) -> Result:
+def run_case(
+    case: Case,
+    progress: Callable[[int, int], None] | None = None,
+    neighbors: str = "auto",
+    diagnostics: bool = False,
+) -> Result:
     """Build the scene of a validated case and run it."""
-    from .case import Case
-
-    assert isinstance(case, Case)
-    return run(build_scene(case), progress=progress)
+    return run(build_scene(case), progress=progress, neighbors=neighbors, diagnostics=diagnostics)

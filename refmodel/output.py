@@ -41,7 +41,7 @@ def _columns(result: Result) -> dict[str, bool]:
 
 def summary(result: Result) -> dict[str, Any]:
     """The run's summary as a JSON-ready mapping (units: SI)."""
-    scene, wear, p = result.scene, result.wear, result.scene.particles
+    scene, p = result.scene, result.scene.particles
     cols = _columns(result)
     species = scene.case.contact.settings.coating_species_name
     particles = []
@@ -54,20 +54,20 @@ def summary(result: Result) -> dict[str, Any]:
             "position": p.x[k].tolist(),
             "velocity": p.v[k].tolist(),
             "omega": p.omega[k].tolist(),
-            "attrition": float(wear.attrition[k]),
-            "attritionFlux": float(wear.flux[k]),
+            "attrition": float(result.attrition[k]),
+            "attritionFlux": float(result.flux[k]),
         }
         if cols["separate"]:
-            row["attrition_erosive"] = float(wear.erosive[k])
-            row["attrition_abrasive"] = float(wear.abrasive[k])
+            row["attrition_erosive"] = float(result.erosive[k])
+            row["attrition_abrasive"] = float(result.abrasive[k])
         if cols["coating"]:
             row["coating"] = float(result.coating[k])
             row["surfaceLiquidContent"] = float(p.surface_liquid[k])
         if cols["species"] and species is not None:
             row["species_mass"] = {species: float(result.species_mass[k])}
         if cols["heating"]:
-            row["frictionalHeatingPower"] = float(wear.heating_power[k])
-            row["frictionalHeat"] = float(wear.heat[k])
+            row["frictionalHeatingPower"] = float(result.heating_power[k])
+            row["frictionalHeat"] = float(result.heat[k])
         particles.append(row)
     return {
         "case": scene.case.name,

@@ -6,7 +6,7 @@ Units: m, s, kg. Particle indices are 0-based in the order of the case file;
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,17 +66,12 @@ class Scene:
     steps: int
     gravity: Array
     output_every: int
-    pair_i: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
-    pair_j: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
-    wall_i: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
-    wall_k: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    skin: float  # m, of the neighbour list
 
 
 def build_scene(case: Case) -> Scene:
-    """Arrays for ``case``. Every particle pair and particle-wall pair is a candidate
-    contact (the two-body and small scenes of this kit need no neighbour search)."""
+    """Arrays for ``case``."""
     ps = case.particles
-    n = len(ps)
     radius = np.array([p.radius for p in ps])
     density = np.array([p.density for p in ps])
     mass = np.array([sphere_mass(p.diameter, p.density) for p in ps])
@@ -105,8 +100,6 @@ def build_scene(case: Case) -> Scene:
         offset=np.array([w.offset for w in case.walls], dtype=float),
         type=np.array([w.type - 1 for w in case.walls], dtype=np.intp),
     )
-    pair_i, pair_j = np.triu_indices(n, k=1)
-    wall_i, wall_k = np.meshgrid(np.arange(n), np.arange(walls.n), indexing="ij")
     sim = case.simulation
     return Scene(
         case=case,
@@ -117,8 +110,5 @@ def build_scene(case: Case) -> Scene:
         steps=sim.steps,
         gravity=np.array(sim.gravity, dtype=float),
         output_every=sim.output_every,
-        pair_i=pair_i.astype(np.intp),
-        pair_j=pair_j.astype(np.intp),
-        wall_i=wall_i.ravel().astype(np.intp),
-        wall_k=wall_k.ravel().astype(np.intp),
+        skin=case.skin,
     )

@@ -52,7 +52,7 @@ def _step(node: Any, part: str) -> Any:
 @functools.cache
 def run_named(name: str) -> Result:
     """A bundled case, run once per test process (tests only read the result)."""
-    return run_case(variant(name))
+    return run_case(variant(name), diagnostics=True)
 
 
 @pytest.fixture(scope="session")

@@ -25,7 +25,7 @@ SETTINGS = "contact.settings."
 def test_velocity_limit_off_always_erodes() -> None:
     result = run_case(variant("velocity_limit_below", **{SETTINGS + "useVelocityLimit": "off"}))
     (impact,) = result.impacts
-    assert result.wear.erosive[0] == pytest.approx(
+    assert result.erosive[0] == pytest.approx(
         analytic.erosion_normal_impact(2.0e-7, impact.u, 2500.0, 0.01), rel=1e-12
     )
 
@@ -34,14 +34,14 @@ def test_velocity_limit_on_below_threshold_does_not_erode() -> None:
     result = run_named("velocity_limit_below")
     (impact,) = result.impacts
     assert impact.u < 1.5
-    assert result.wear.erosive[0] == 0.0
+    assert result.erosive[0] == 0.0
 
 
 def test_velocity_limit_on_above_threshold_erodes() -> None:
     result = run_named("velocity_limit_above")
     (impact,) = result.impacts
     assert impact.u > 1.5
-    assert result.wear.erosive[0] == pytest.approx(
+    assert result.erosive[0] == pytest.approx(
         analytic.erosion_normal_impact(2.0e-7, impact.u, 2500.0, 0.01), rel=1e-12
     )
 
@@ -51,11 +51,11 @@ def test_velocity_limit_edge_in_a_simulation() -> None:
     u = run_named("velocity_limit_above").impacts[0].u
     at_edge = run_case(variant("velocity_limit_above", **{"interactions.1-2.velocityLimit": u}))
     assert at_edge.impacts[0].u == u
-    assert at_edge.wear.erosive[0] == 0.0
+    assert at_edge.erosive[0] == 0.0
     just_below = run_case(
         variant("velocity_limit_above", **{"interactions.1-2.velocityLimit": u * (1 - 1e-12)})
     )
-    assert just_below.wear.erosive[0] > 0.0
+    assert just_below.erosive[0] > 0.0
 
 
 def test_velocity_limit_edge_in_the_kernel() -> None:
@@ -75,18 +75,18 @@ def _weight() -> float:
 def test_force_limit_off_abrades() -> None:
     result = run_case(variant("force_limit_below", **{SETTINGS + "useForceLimit": "off"}))
     expected = analytic.slide_to_roll_abrasion(1e-3, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
-    assert result.wear.abrasive[0] == pytest.approx(expected, rel=5e-3)
+    assert result.abrasive[0] == pytest.approx(expected, rel=5e-3)
 
 
 def test_force_limit_on_below_threshold_does_not_abrade() -> None:
     assert 0.0257 > _weight()
-    assert run_named("force_limit_below").wear.abrasive[0] == 0.0
+    assert run_named("force_limit_below").abrasive[0] == 0.0
 
 
 def test_force_limit_on_above_threshold_abrades() -> None:
     assert 0.0064 < _weight()
     expected = analytic.slide_to_roll_abrasion(1e-3, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
-    assert run_named("force_limit_above").wear.abrasive[0] == pytest.approx(expected, rel=5e-3)
+    assert run_named("force_limit_above").abrasive[0] == pytest.approx(expected, rel=5e-3)
 
 
 def test_force_limit_edge_in_the_kernel() -> None:
@@ -101,7 +101,7 @@ def test_force_limit_edge_in_the_kernel() -> None:
 
 def test_attrition_limit_on_caps_exactly() -> None:
     result = run_named("attrition_limit_reached")
-    assert result.wear.attrition[0] == 0.001
+    assert result.attrition[0] == 0.001
     a = np.asarray(result.samples.attrition)[:, 0]
     assert np.all(a <= 0.001)
     assert np.all(np.diff(a) >= 0.0)
@@ -110,20 +110,20 @@ def test_attrition_limit_on_caps_exactly() -> None:
 def test_attrition_limit_off_goes_past_the_limit() -> None:
     result = run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
     expected = analytic.slide_to_roll_abrasion(10.0, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
-    assert result.wear.attrition[0] == pytest.approx(expected, rel=5e-3)
-    assert result.wear.attrition[0] > 0.001
+    assert result.attrition[0] == pytest.approx(expected, rel=5e-3)
+    assert result.attrition[0] > 0.001
 
 
 @pytest.mark.parametrize("limit", [0.0, 1.0])
 def test_attrition_limit_edges(limit: float) -> None:
     result = run_case(variant("attrition_limit_reached", **{"materials.1.attritionLimit": limit}))
     if limit == 0.0:
-        assert result.wear.attrition[0] == 0.0
+        assert result.attrition[0] == 0.0
     else:  # a limit of the whole particle does not bite here
         free = run_case(
             variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"})
         )
-        assert result.wear.attrition[0] == free.wear.attrition[0]
+        assert result.attrition[0] == free.attrition[0]
 
 
 # -- outputAttritionSeparate -----------------------------------------------------------
@@ -187,7 +187,7 @@ def test_coating_on_depletes_the_dry_particle_only() -> None:
 
 def test_coating_off_attrition_is_not_bounded_by_coating() -> None:
     result = run_case(variant("coating_moisture", **{SETTINGS + "coatingAttrition": "off"}))
-    assert np.all(result.wear.attrition > 0.001)
+    assert np.all(result.attrition > 0.001)
     assert "coating" not in summary(result)["particles"][0]
 
 
@@ -206,7 +206,7 @@ def test_moisture_edge(liquid: float, max_moisture: float, wears: bool) -> None:
             },
         )
     )
-    assert bool(result.wear.attrition[0] > 0.0) is wears
+    assert bool(result.attrition[0] > 0.0) is wears
 
 
 def test_coating_with_attrition_limit_takes_a_fraction_of_the_coating() -> None:
@@ -216,7 +216,7 @@ def test_coating_with_attrition_limit_takes_a_fraction_of_the_coating() -> None:
             **{SETTINGS + "useAttritionLimit": "on", "materials.1.attritionLimit": 0.25},
         )
     )
-    assert result.wear.attrition[0] == pytest.approx(0.25 * 0.001, rel=1e-15)
+    assert result.attrition[0] == pytest.approx(0.25 * 0.001, rel=1e-15)
     assert result.coating[0] == pytest.approx(0.75 * 0.001, rel=1e-12)
 
 
@@ -226,7 +226,7 @@ def test_coating_with_attrition_limit_takes_a_fraction_of_the_coating() -> None:
 def test_species_is_consumed_and_stops_attrition() -> None:
     result = run_named("species_mass_size")
     m0 = analytic.sphere_mass(0.01, 2500.0)
-    assert result.wear.attrition[0] == pytest.approx(1.0e-6 / m0, rel=1e-12)
+    assert result.attrition[0] == pytest.approx(1.0e-6 / m0, rel=1e-12)
     assert result.species_mass[0] == pytest.approx(0.0, abs=1e-18)
     row = summary(result)["particles"][0]
     assert row["species_mass"]["coat"] == pytest.approx(0.0, abs=1e-18)
@@ -234,7 +234,7 @@ def test_species_is_consumed_and_stops_attrition() -> None:
 
 def test_change_mass_and_size_on_follow_the_attrition() -> None:
     result = run_named("species_mass_size")
-    p, a = result.scene.particles, result.wear.attrition[0]
+    p, a = result.scene.particles, result.attrition[0]
     assert p.mass[0] == pytest.approx(analytic.sphere_mass(0.01, 2500.0) - 1.0e-6, rel=1e-12)
     assert p.radius[0] == pytest.approx(0.005 * (1 - a) ** (1 / 3), rel=1e-12)
 
@@ -246,7 +246,7 @@ def test_change_mass_or_size_off_keeps_it(keyword: str) -> None:
     kept = p.mass if keyword == "changeParticleMass" else p.radius
     initial = p.mass0 if keyword == "changeParticleMass" else p.radius0
     assert kept[0] == initial[0]
-    assert result.wear.attrition[0] > 0.0
+    assert result.attrition[0] > 0.0
 
 
 def test_without_species_attrition_is_not_bounded_by_it() -> None:
@@ -261,7 +261,7 @@ def test_without_species_attrition_is_not_bounded_by_it() -> None:
         )
     )
     m0 = analytic.sphere_mass(0.01, 2500.0)
-    assert result.wear.attrition[0] > 1.0e-6 / m0
+    assert result.attrition[0] > 1.0e-6 / m0
 
 
 # -- tangential model and simulation.effects ------------------------------------------
@@ -270,7 +270,7 @@ def test_without_species_attrition_is_not_bounded_by_it() -> None:
 def test_history_without_attrition_wears_nothing() -> None:
     case = variant("oblique_pp_30", **{"contact.tangential": "history", "contact.settings": {}})
     result = run_case(case)
-    assert np.all(result.wear.attrition == 0.0)
+    assert np.all(result.attrition == 0.0)
     worn = run_named("oblique_pp_30")
     # the mechanics are those of history: identical trajectories
     assert np.array_equal(result.scene.particles.x, worn.scene.particles.x)
@@ -278,6 +278,6 @@ def test_history_without_attrition_wears_nothing() -> None:
 
 def test_effects_restrict_the_stages() -> None:
     only_erosion = run_case(variant("oblique_pp_30", **{"simulation.effects": ["erosion"]}))
-    assert np.all(only_erosion.wear.abrasive == 0.0)
-    assert np.all(only_erosion.wear.erosive > 0.0)
+    assert np.all(only_erosion.abrasive == 0.0)
+    assert np.all(only_erosion.erosive > 0.0)
     assert "abrasion" not in only_erosion.pipeline.effects

@@ -3,6 +3,7 @@ model's own output)."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -66,7 +67,7 @@ def _approach(result: Result, wall: bool) -> float:
 def test_elastic_hertz_impact_matches_closed_form(wall: bool) -> None:
     v = 2.0
     data, tc = _two_spheres(v, restitution=1.0, steps_per_contact=2000, wall=wall)
-    result = run_case(parse_case(data))
+    result = run_case(parse_case(data), diagnostics=True)
     m = analytic.sphere_mass(D, RHO)
     y_eff = analytic.youngs_eff(Y, NU, Y, NU)
     m_eff, r_eff = (m, D / 2) if wall else (m / 2, D / 4)
@@ -86,7 +87,7 @@ def test_damped_hertz_gives_the_restitution_asked_for(restitution: float) -> Non
     step misses it by the time-step error only."""
     v = 2.0
     data, _ = _two_spheres(v, restitution, steps_per_contact=2000, wall=False)
-    result = run_case(parse_case(data))
+    result = run_case(parse_case(data), diagnostics=True)
     assert result.contact_steps[0] < result.scene.steps - 20  # the spheres have parted
     assert _approach(result, wall=False) / v == pytest.approx(restitution, rel=2e-3)
 
@@ -99,7 +100,7 @@ def test_erosion_of_a_normal_impact_is_ghadiri_zhang_for_the_speed_seen() -> Non
     for k, xi in ((impact.i, impact.xi_i), (impact.j, impact.xi_j)):
         expected = analytic.erosion_normal_impact(severity, impact.u, p.density[k], 2 * p.radius[k])
         assert xi == pytest.approx(expected, rel=1e-12)
-        assert result.wear.erosive[k] == pytest.approx(expected, rel=1e-12)
+        assert result.erosive[k] == pytest.approx(expected, rel=1e-12)
     # the speed seen is the approach speed within one step of free flight
     assert impact.u == pytest.approx(2.5, rel=1e-9)
 
@@ -115,8 +116,8 @@ def test_sliding_into_rolling_abrasion_matches_closed_form() -> None:
     p = result.scene.particles
     v0, mu, severity = 0.5, 0.3, 1.0e-3
     expected = analytic.slide_to_roll_abrasion(severity, p.mass0[0], v0, mu)
-    assert result.wear.abrasive[0] == pytest.approx(expected, rel=5e-3)
-    assert result.wear.erosive[0] == 0.0
+    assert result.abrasive[0] == pytest.approx(expected, rel=5e-3)
+    assert result.erosive[0] == 0.0
     # it ends rolling at 5/7 v0: m v - I w / r is conserved by the contact
     assert p.v[0, 0] == pytest.approx(5 * v0 / 7, rel=2e-3)
 
@@ -159,12 +160,12 @@ def _energy(result: Result, n: int) -> float:
     elastic = 0.0
     y_eff = scene.tables.youngs_eff
     x = s.x[n]
-    for a, b in zip(scene.pair_i, scene.pair_j, strict=True):
+    for a, b in itertools.combinations(range(p.n), 2):
         delta = r[a] + r[b] - np.linalg.norm(x[a] - x[b])
         if delta > 0:
             r_eff = r[a] * r[b] / (r[a] + r[b])
             elastic += 8 / 15 * y_eff[p.type[a], p.type[b]] * math.sqrt(r_eff) * delta**2.5
-    for a, w in zip(scene.wall_i, scene.wall_k, strict=True):
+    for a, w in itertools.product(range(p.n), range(scene.walls.n)):
         delta = r[a] - abs(x[a, scene.walls.axis[w]] - scene.walls.offset[w])
         if delta > 0:
             elastic += 8 / 15 * y_eff[p.type[a], scene.walls.type[w]] * math.sqrt(r[a]) * delta**2.5

@@ -462,7 +462,7 @@ def _check_scene(case_dict: dict[str, Any]) -> Result:
         "heating_power",
     ):
         assert np.all(np.isfinite(np.array(getattr(s, name)))), f"non-finite {name}"
-    assert np.array_equal(a[-1], res.wear.attrition)
+    assert np.array_equal(a[-1], res.attrition)
 
     assert np.all(a >= 0.0)
     assert np.all(np.diff(a, axis=0) >= 0.0), "attrition decreased"

@@ -40,11 +40,13 @@ def history(
     mu: Array,
     dt: float,
     update_history: bool,
+    heating: bool = True,
 ) -> TangentialForce:
     """History (spring-slider) tangential force. ``shear`` (C, 3), in m, is updated in place.
 
     The dissipated power is ``(Fs^2 - Ff^2) / (dt kt)`` while sliding and
-    ``gammat |vtr|^2`` while sticking, as LIGGGHTS computes it."""
+    ``gammat |vtr|^2`` while sticking, as LIGGGHTS computes it; with ``heating``
+    False it is not computed (zeros)."""
     if update_history:
         shear += vtr * dt
         rsht = np.einsum("ij,ij->i", shear, en)
@@ -65,7 +67,8 @@ def history(
             shear[s] = -ft[s] / kt[s][:, None]
     stick = ~sliding
     ft[stick] -= gammat[stick][:, None] * vtr[stick]
-    p_diss[stick] = gammat[stick] * np.einsum("ij,ij->i", vtr[stick], vtr[stick])
+    if heating:
+        p_diss[stick] = gammat[stick] * np.einsum("ij,ij->i", vtr[stick], vtr[stick])
     return TangentialForce(ft=ft, p_diss=p_diss)
 
 

@@ -1,0 +1,127 @@
+"""Candidate contacts: particle pairs and particle-wall pairs that may touch.
+
+Two ways to find them:
+
+- ``all_pairs``: every pair, for scenes of a few bodies (no rebuilds ever);
+- a neighbour list with a skin, as LIGGGHTS builds it: candidates are the pairs
+  closer than ``r_i + r_j + skin`` (walls: gap below ``skin``), and the list is
+  rebuilt only when some particle has moved more than half the skin since the
+  last build (LIGGGHTS' ``neigh_modify check yes``).
+
+Each candidate carries its contact history (shear displacement, whether it has
+eroded, diagnostics); a rebuild carries the history of every candidate that is
+still a candidate, so a contact that persists across a rebuild is the same
+contact. Candidates are kept sorted by (i, j), which makes the order, and so the
+floating-point sums, the same on every machine.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+Array = NDArray[np.float64]
+Index = NDArray[np.intp]
+
+
+@dataclass
+class Candidates:
+    """Candidate contacts of one kind: particle ``i`` with partner ``j`` (a particle
+    index for pairs, a wall index for walls), sorted by (i, j), and their history."""
+
+    i: Index
+    j: Index
+    n_partners: int  # number of particles (pairs) or walls (walls), for the sort key
+    history: dict[str, NDArray] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.i)
+
+    @property
+    def keys(self) -> NDArray[np.int64]:
+        return self.i.astype(np.int64) * self.n_partners + self.j
+
+    def add_history(self, name: str, width: int | None, dtype: type = float) -> None:
+        """Allocate a zeroed history slot (``width`` None: one value a contact)."""
+        shape = (len(self),) if width is None else (len(self), width)
+        self.history[name] = np.zeros(shape, dtype=dtype)
+
+    def carry_history_to(self, new: Candidates) -> None:
+        """Give ``new`` the history slots of ``self``, values kept for the candidates in both."""
+        old_keys, new_keys = self.keys, new.keys
+        pos = np.searchsorted(new_keys, old_keys)
+        pos = np.minimum(pos, max(len(new_keys) - 1, 0))
+        kept = (new_keys[pos] == old_keys) if len(new_keys) else np.zeros(len(old_keys), bool)
+        for name, values in self.history.items():
+            fresh = np.zeros((len(new),) + values.shape[1:], dtype=values.dtype)
+            fresh[pos[kept]] = values[kept]
+            new.history[name] = fresh
+
+
+def _sorted(i: Index, j: Index, n_partners: int) -> tuple[Index, Index]:
+    order = np.argsort(i.astype(np.int64) * n_partners + j, kind="stable")
+    return i[order], j[order]
+
+
+def all_pairs(n: int) -> Candidates:
+    """Every particle pair i < j."""
+    i, j = np.triu_indices(n, k=1)
+    return Candidates(i.astype(np.intp), j.astype(np.intp), n)
+
+
+def all_walls(n: int, n_walls: int) -> Candidates:
+    """Every particle with every wall."""
+    i, k = np.meshgrid(np.arange(n), np.arange(n_walls), indexing="ij")
+    return Candidates(i.ravel().astype(np.intp), k.ravel().astype(np.intp), n_walls)
+
+
+def pair_candidates(x: Array, radius: Array, skin: float) -> Candidates:
+    """Pairs i < j with centre distance below r_i + r_j + skin."""
+    n = len(x)
+    if n < 2:
+        return Candidates(np.zeros(0, np.intp), np.zeros(0, np.intp), n)
+    tree = cKDTree(x)
+    pairs = tree.query_pairs(2.0 * float(radius.max()) + skin, output_type="ndarray")
+    i, j = pairs[:, 0].astype(np.intp), pairs[:, 1].astype(np.intp)
+    d = x[i] - x[j]
+    reach = radius[i] + radius[j] + skin
+    close = np.einsum("ij,ij->i", d, d) < reach * reach
+    i, j = _sorted(i[close], j[close], n)
+    return Candidates(i, j, n)
+
+
+def wall_candidates(x: Array, radius: Array, axis: Index, offset: Array, skin: float) -> Candidates:
+    """Particles whose gap to a plane wall is below the skin."""
+    n_walls = len(axis)
+    gap = np.abs(x[:, axis] - offset[None, :]) - radius[:, None]  # (N, W)
+    i, k = np.nonzero(gap < skin)
+    i, k = _sorted(i.astype(np.intp), k.astype(np.intp), n_walls)
+    return Candidates(i, k, n_walls)
+
+
+@dataclass
+class NeighborList:
+    """Rebuilds candidates when a particle moved more than half the skin (m)."""
+
+    skin: float
+    x_at_build: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    builds: int = 0
+
+    def needs_rebuild(self, x: Array) -> bool:
+        if self.builds == 0 or len(x) != len(self.x_at_build):
+            return True
+        moved = x - self.x_at_build
+        return bool(np.max(np.einsum("ij,ij->i", moved, moved)) > (0.5 * self.skin) ** 2)
+
+    def build(
+        self, x: Array, radius: Array, axis: Index, offset: Array
+    ) -> tuple[Candidates, Candidates]:
+        self.x_at_build = x.copy()
+        self.builds += 1
+        return (
+            pair_candidates(x, radius, self.skin),
+            wall_candidates(x, radius, axis, offset, self.skin),
+        )
