@@ -65,7 +65,7 @@ def _box(case: Case) -> tuple[list[float], list[float]]:
     hi = [-math.inf] * 3
     t = case.simulation.duration
     g = case.simulation.gravity
-    for p in case.particles:
+    for p in case.bodies:
         for d in range(3):
             reach = abs(p.velocity[d]) * t + 0.5 * abs(g[d]) * t * t + 2 * p.diameter
             lo[d] = min(lo[d], p.position[d] - reach)
@@ -74,6 +74,14 @@ def _box(case: Case) -> tuple[list[float], list[float]]:
         lo[w.axis] = min(lo[w.axis], w.offset - 1e-3)
         hi[w.axis] = max(hi[w.axis], w.offset + 1e-3)
     return lo, hi
+
+
+def _shear(velocity: tuple[float, float, float]) -> str:
+    """`` shear DIM SPEED`` for a wall moving in its plane, else nothing."""
+    for dim, speed in zip("xyz", velocity, strict=True):
+        if speed != 0.0:
+            return f" shear {dim} {number(speed)}"
+    return ""
 
 
 def _pair_matrix(case: Case, field: str) -> list[float]:
@@ -128,7 +136,7 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     for k, w in enumerate(case.walls, start=1):
         lines.append(
             f"fix wall{number(k)} all wall/gran {model} primitive type {number(w.type)} "
-            f"{name(w.plane)} {number(w.offset)}"
+            f"{name(w.plane)} {number(w.offset)}{_shear(w.velocity)}"
         )
     g = case.simulation.gravity
     g_mag = math.sqrt(sum(v * v for v in g))
@@ -151,7 +159,7 @@ def write_data(case: Case) -> str:
     lines = [
         f"LIGGGHTS data file of case {name(case.name)}",
         "",
-        f"{number(len(case.particles))} atoms",
+        f"{number(len(case.bodies))} atoms",
         f"{number(case.n_types)} atom types",
         "",
         *(f"{number(lo[d])} {number(hi[d])} {ax}lo {ax}hi" for d, ax in enumerate("xyz")),
@@ -162,11 +170,11 @@ def write_data(case: Case) -> str:
     lines += [
         f"{number(k)} {number(p.type)} {number(p.diameter)} {number(p.density)} "
         f"{numbers(p.position)}"
-        for k, p in enumerate(case.particles, start=1)
+        for k, p in enumerate(case.bodies, start=1)
     ]
     lines += ["", "Velocities", ""]
     lines += [
         f"{number(k)} {numbers(p.velocity)} {numbers(p.omega)}"
-        for k, p in enumerate(case.particles, start=1)
+        for k, p in enumerate(case.bodies, start=1)
     ]
     return "\n".join(lines) + "\n"

@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import math
 import tomllib
+from functools import cached_property
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
 
+import numpy as np
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -25,6 +27,9 @@ from pydantic import (
     field_validator,
     model_validator,
 )
+from scipy.spatial import cKDTree
+
+from .generate import generate_block
 
 OnOff = Literal["on", "off"]
 Vector3 = tuple[float, float, float]
@@ -230,16 +235,102 @@ class Particle(_Strict):
         return 0.5 * self.diameter
 
 
+def _vector(values: Any) -> tuple[float, float, float]:
+    return (float(values[0]), float(values[1]), float(values[2]))
+
+
+class ParticleBlock(_Strict):
+    """Generated particles: a ``lattice`` block or a seeded ``random`` loose packing in
+    the box [lo, hi] (m). One of ``diameter`` / ``diameter_range`` (uniform), one of
+    ``type`` / ``types`` (fractions by type). Same block, same particles, everywhere."""
+
+    kind: Literal["lattice", "random"]
+    lo: FiniteVector
+    hi: FiniteVector
+    count: Count | None = None
+    spacing: Positive | None = None
+    diameter: Positive | None = None
+    diameter_range: tuple[Positive, Positive] | None = None
+    density: Positive
+    type: Count | None = None
+    types: dict[Annotated[str, Field(pattern=r"^[1-9][0-9]*$")], Fraction] | None = None
+    velocity: FiniteVector = (0.0, 0.0, 0.0)
+    velocity_spread: NonNegative = 0.0
+    seed: Annotated[int, Field(strict=True, ge=0)] = 0
+    coating: Fraction | None = None
+    surface_liquid_content: NonNegative | None = Field(None, alias="surfaceLiquidContent")
+    species_mass: dict[Annotated[str, Field(pattern=SPECIES_PATTERN)], NonNegative] = Field(
+        default_factory=dict
+    )
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ParticleBlock:
+        if (self.diameter is None) == (self.diameter_range is None):
+            raise ValueError("give exactly one of diameter and diameter_range")
+        if self.diameter_range is not None and self.diameter_range[0] > self.diameter_range[1]:
+            raise ValueError("diameter_range must be [smallest, largest]")
+        if (self.type is None) == (self.types is None):
+            raise ValueError("give exactly one of type and types")
+        if self.types is not None and not math.isclose(sum(self.types.values()), 1.0):
+            raise ValueError("types fractions must add up to 1")
+        if any(h <= lo for lo, h in zip(self.lo, self.hi, strict=True)):
+            raise ValueError("hi must exceed lo on every axis")
+        if self.kind == "random" and self.count is None:
+            raise ValueError("a random block needs count")
+        d_max = self.diameter if self.diameter is not None else max(self.diameter_range or (0,))
+        if self.spacing is not None and self.spacing < d_max:
+            raise ValueError(
+                f"spacing {self.spacing:g} m is below the largest diameter {d_max:g} m"
+            )
+        return self
+
+    def particles(self) -> list[Particle]:
+        """The block's particles, in generation order."""
+        types = {self.type: 1.0} if self.type is not None else {
+            int(k): v for k, v in (self.types or {}).items()
+        }  # fmt: skip
+        gen = generate_block(
+            kind=self.kind, lo=self.lo, hi=self.hi, seed=self.seed, diameter=self.diameter,
+            diameter_range=self.diameter_range, types=types, velocity=self.velocity,
+            velocity_spread=self.velocity_spread, count=self.count, spacing=self.spacing,
+        )  # fmt: skip
+        return [
+            Particle.model_construct(
+                id=None,
+                type=int(gen.type[k]),
+                diameter=float(gen.diameter[k]),
+                density=self.density,
+                position=_vector(gen.position[k]),
+                velocity=_vector(gen.velocity[k]),
+                omega=(0.0, 0.0, 0.0),
+                coating=self.coating,
+                surface_liquid_content=self.surface_liquid_content,
+                species_mass=dict(self.species_mass),
+            )  # fmt: skip
+            for k in range(len(gen.diameter))
+        ]
+
+
 class Wall(_Strict):
-    """An infinite plane ``plane`` at ``offset`` (m), as a LIGGGHTS primitive wall."""
+    """An infinite plane ``plane`` at ``offset`` (m), as a LIGGGHTS primitive wall; a
+    non-zero in-plane ``velocity`` makes it shear (``fix wall/gran ... shear``)."""
 
     type: Count
     plane: Literal["xplane", "yplane", "zplane"]
     offset: Finite
+    velocity: FiniteVector = (0.0, 0.0, 0.0)  # m/s, in the plane: the wall shears
 
     @property
     def axis(self) -> int:
         return "xyz".index(self.plane[0])
+
+    @model_validator(mode="after")
+    def _shears_in_plane(self) -> Wall:
+        if self.velocity[self.axis] != 0.0:
+            raise ValueError("velocity: a plane wall moves only within its plane")
+        if sum(v != 0.0 for v in self.velocity) > 1:
+            raise ValueError("velocity: LIGGGHTS shears a plane wall along one axis only")
+        return self
 
 
 def _pair_key(key: str) -> tuple[int, int]:
@@ -261,8 +352,28 @@ class Case(_Strict):
     materials: dict[str, Material]
     interactions: dict[str, Interaction]
     globals: Globals = Field(default_factory=Globals)
-    particles: list[Particle] = Field(min_length=1)
+    particles: list[Particle] = Field(default_factory=list)
+    particle_blocks: list[ParticleBlock] = Field(default_factory=list)
     walls: list[Wall] = Field(default_factory=list)
+
+    @cached_property
+    def bodies(self) -> tuple[Particle, ...]:
+        """Every particle: the listed ones, then each block's, in order. LIGGGHTS atom
+        IDs follow this order unless the listed particles give ids."""
+        generated = [p for block in self.particle_blocks for p in block.particles()]
+        return (*self.particles, *generated)
+
+    def label(self, n: int) -> str:
+        """Where body ``n`` comes from, as a field path."""
+        if n < len(self.particles):
+            return f"particles[{n}]"
+        n -= len(self.particles)
+        for b, block in enumerate(self.particle_blocks):
+            count = len(block.particles())
+            if n < count:
+                return f"particle_blocks[{b}] (its particle {n})"
+            n -= count
+        raise IndexError(n)
 
     @field_validator("materials")
     @classmethod
@@ -281,7 +392,7 @@ class Case(_Strict):
     def skin(self) -> float:
         """Neighbour-list skin (m): ``simulation.skin``, else half the smallest diameter."""
         given = self.simulation.skin
-        return given if given is not None else 0.5 * min(p.diameter for p in self.particles)
+        return given if given is not None else 0.5 * min(p.diameter for p in self.bodies)
 
     @property
     def n_types(self) -> int:
@@ -299,12 +410,25 @@ class Case(_Strict):
 
     @model_validator(mode="after")
     def _cross_checks(self) -> Case:
+        self._check_blocks()
         self._check_interactions()
         self._check_types_and_ids()
         self._check_required_properties()
         self._check_bounded_shrinking()
         self._check_overlaps()
         return self
+
+    def _check_blocks(self) -> None:
+        for b, block in enumerate(self.particle_blocks):
+            try:
+                if not block.particles():
+                    raise ValueError("the box holds no particle")
+            except ValueError as err:
+                raise ValueError(f"particle_blocks[{b}]: {err}") from None
+        if not self.bodies:
+            raise ValueError("particles: a case needs at least one particle or particle block")
+        if self.particle_blocks and any(p.id is not None for p in self.particles):
+            raise ValueError("particles: ids cannot be given together with particle_blocks")
 
     def _check_interactions(self) -> None:
         seen: dict[tuple[int, int], str] = {}
@@ -321,9 +445,9 @@ class Case(_Strict):
                     raise ValueError(f'interactions."{i}-{j}" is missing')
 
     def _check_types_and_ids(self) -> None:
-        for n, p in enumerate(self.particles):
+        for n, p in enumerate(self.bodies):
             if p.type > self.n_types:
-                raise ValueError(f"particles[{n}].type: type {p.type} has no [materials] entry")
+                raise ValueError(f"{self.label(n)}.type: type {p.type} has no [materials] entry")
         for n, w in enumerate(self.walls):
             if w.type > self.n_types:
                 raise ValueError(f"walls[{n}].type: type {w.type} has no [materials] entry")
@@ -337,7 +461,7 @@ class Case(_Strict):
     def _check_required_properties(self) -> None:
         s = self.contact.settings
         attrition = self.contact.tangential == "history/attrition"
-        particle_types = sorted({p.type for p in self.particles})
+        particle_types = sorted({p.type for p in self.bodies})
         pairs = self._pairs()
         if self.contact.normal == "hooke" and self.globals.characteristic_velocity is None:
             raise ValueError("globals.characteristicVelocity is required by normal model hooke")
@@ -362,22 +486,22 @@ class Case(_Strict):
             if s.on("coating_attrition") and mat.max_moisture is None:
                 raise ValueError(f"materials.{t}.maxMoisture is required by coatingAttrition on")
         if s.on("coating_attrition") and self.globals.coating_init is None:
-            if any(p.coating is None for p in self.particles):
+            if any(p.coating is None for p in self.bodies):
                 raise ValueError(
                     "globals.coatingInit is required by coatingAttrition on "
                     "(unless every particle sets coating)"
                 )
         name = s.coating_species_name
         if name is not None:
-            for n, p in enumerate(self.particles):
+            for n, p in enumerate(self.bodies):
                 if name not in p.species_mass:
                     raise ValueError(
-                        f"particles[{n}].species_mass.{name} is required by coatingSpeciesName"
+                        f"{self.label(n)}.species_mass.{name} is required by coatingSpeciesName"
                     )
                 mass = sphere_mass(p.diameter, p.density)
                 if p.species_mass[name] > mass:
                     raise ValueError(
-                        f"particles[{n}].species_mass.{name} exceeds the particle's mass "
+                        f"{self.label(n)}.species_mass.{name} exceeds the particle's mass "
                         f"({mass:.6g} kg)"
                     )
 
@@ -401,7 +525,7 @@ class Case(_Strict):
         ]
         if not shrinking or self.contact.tangential != "history/attrition":
             return
-        for n, p in enumerate(self.particles):
+        for n, p in enumerate(self.bodies):
             bounds = []
             coating0 = p.coating if p.coating is not None else self.globals.coating_init
             coating = s.on("coating_attrition") and self.effect_allowed("coating")
@@ -416,31 +540,37 @@ class Case(_Strict):
                 bounds.append(p.species_mass[name] / sphere_mass(p.diameter, p.density))
             if not bounds or min(bounds) >= 1.0:
                 raise ValueError(
-                    f"particles[{n}]: {' and '.join(shrinking)} on needs the particle's "
+                    f"{self.label(n)}: {' and '.join(shrinking)} on needs the particle's "
                     "attrition bounded below 1 (useAttritionLimit with attritionLimit < 1, a "
                     "coating below 1, or a species mass below the particle's mass): a particle "
                     "that wore away whole would have no mass or size left"
                 )
 
     def _check_overlaps(self) -> None:
-        ps = self.particles
-        for a in range(len(ps)):
-            for b in range(a + 1, len(ps)):
-                dist = math.dist(ps[a].position, ps[b].position)
-                overlap = ps[a].radius + ps[b].radius - dist
-                bound = MAX_INITIAL_OVERLAP * min(ps[a].radius, ps[b].radius)
-                if overlap > bound:
-                    raise ValueError(
-                        f"particles[{a}] and particles[{b}] overlap by {overlap:.6g} m, more than "
-                        f"{MAX_INITIAL_OVERLAP:g} of the smaller radius"
-                    )
-            for n, w in enumerate(self.walls):
-                gap = abs(ps[a].position[w.axis] - w.offset) - ps[a].radius
-                if -gap > MAX_INITIAL_OVERLAP * ps[a].radius:
-                    raise ValueError(
-                        f"particles[{a}] overlaps walls[{n}] by {-gap:.6g} m, more than "
-                        f"{MAX_INITIAL_OVERLAP:g} of its radius"
-                    )
+        ps = self.bodies
+        x = np.array([p.position for p in ps])
+        r = np.array([p.radius for p in ps])
+        if len(ps) > 1:
+            pairs = cKDTree(x).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+            a, b = pairs[:, 0], pairs[:, 1]
+            overlap = r[a] + r[b] - np.linalg.norm(x[a] - x[b], axis=1)
+            bad = np.flatnonzero(overlap > MAX_INITIAL_OVERLAP * np.minimum(r[a], r[b]))
+            if len(bad):
+                k = bad[np.argmin(np.minimum(a[bad], b[bad]))]
+                first, second = sorted((int(a[k]), int(b[k])))
+                raise ValueError(
+                    f"{self.label(first)} and {self.label(second)} overlap by "
+                    f"{overlap[k]:.6g} m, more than {MAX_INITIAL_OVERLAP:g} of the smaller radius"
+                )
+        for n, w in enumerate(self.walls):
+            overlap = r - np.abs(x[:, w.axis] - w.offset)
+            bad = np.flatnonzero(overlap > MAX_INITIAL_OVERLAP * r)
+            if len(bad):
+                k = int(bad[0])
+                raise ValueError(
+                    f"{self.label(k)} overlaps walls[{n}] by {overlap[k]:.6g} m, more than "
+                    f"{MAX_INITIAL_OVERLAP:g} of its radius"
+                )
 
 
 def _field_path(loc: tuple[int | str, ...]) -> str:

@@ -39,8 +39,10 @@ Index = NDArray[np.intp]
 INERTIA = 0.4  # moment of inertia of a solid sphere, in units of m r^2
 #: Scenes with at most this many particles test every pair instead of a neighbour list.
 ALL_PAIRS_MAX = 16
-#: History that belongs to one contact and is cleared when the bodies part.
-CONTACT_SLOTS = ("shear", "eroded")
+#: History cleared as soon as a contact is not touching. LIGGGHTS 3.8 clears a wall
+#: contact's shear at once, but a particle pair's shear only at the next neighbour
+#: rebuild (see docs/model.md, "Contact history"); erosion's flag always at once.
+CLEARED_AT_ONCE = {"pairs": ("eroded",), "walls": ("shear", "eroded")}
 
 
 @dataclass
@@ -221,8 +223,9 @@ class Stepper:
         self.scene = scene
         self.pipe = pipeline
         p = scene.particles
-        use_list = neighbors == "list" or (neighbors == "auto" and p.n > ALL_PAIRS_MAX)
-        self.neighbor_list = NeighborList(scene.skin) if use_list else None
+        self.use_list = neighbors == "list" or (neighbors == "auto" and p.n > ALL_PAIRS_MAX)
+        # rebuild events matter even when every pair is a candidate: they clear history
+        self.neighbor_list = NeighborList(scene.skin)
         self.slots: dict[str, tuple[int | None, type]] = {}
         if scene.case.contact.tangential != "no_history":
             self.slots["shear"] = (3, float)
@@ -246,25 +249,31 @@ class Stepper:
 
     def _candidates(self) -> tuple[Candidates, Candidates]:
         p, w = self.scene.particles, self.scene.walls
-        if self.neighbor_list is None:
-            return all_pairs(p.n), all_walls(p.n, w.n)
-        return self.neighbor_list.build(p.x, p.radius, w.axis, w.offset)
+        built = self.neighbor_list.build(p.x, p.radius, w.axis, w.offset)
+        return built if self.use_list else (all_pairs(p.n), all_walls(p.n, w.n))
 
     def _update_neighbors(self) -> None:
-        nl = self.neighbor_list
-        if nl is None or not nl.needs_rebuild(self.scene.particles.x):
+        """A rebuild, when due: new candidates keep the history of the old ones, and
+        pairs not touching now lose theirs (LIGGGHTS copies history at a rebuild only
+        for pairs closer than the sum of their radii)."""
+        p = self.scene.particles
+        if not self.neighbor_list.needs_rebuild(p.x):
             return
         pairs, walls = self._candidates()
         self.pairs.carry_history_to(pairs)
         self.wall_candidates.carry_history_to(walls)
         self.pairs, self.wall_candidates = pairs, walls
+        if "shear" in pairs.history:
+            d = p.x[pairs.i] - p.x[pairs.j]
+            radsum = p.radius[pairs.i] + p.radius[pairs.j]
+            pairs.history["shear"][np.einsum("ij,ij->i", d, d) >= radsum * radsum] = 0.0
 
     # -- one force evaluation ---------------------------------------------------------
 
     def _touching(self) -> tuple[Kinematics, Index, Index]:
         """Kinematics of the touching contacts (pairs first, then walls) and the
         candidate indices of the touching pairs and walls. Candidates that do not
-        touch lose their contact history (surfacesClose / wall zeroing)."""
+        touch lose the history of CLEARED_AT_ONCE."""
         p, w = self.scene.particles, self.scene.walls
         pc, wc = self.pairs, self.wall_candidates
         d = p.x[pc.i] - p.x[pc.j]
@@ -273,16 +282,24 @@ class Stepper:
         axis = w.axis[wc.j]
         gap = np.abs(p.x[wc.i, axis] - w.offset[wc.j]) - p.radius[wc.i]
         wall_touch = gap <= 0.0  # inclusive, as fix wall/gran
-        for c, touch in ((pc, pair_touch), (wc, wall_touch)):
-            for name in CONTACT_SLOTS:
+        for c, touch, kind in ((pc, pair_touch, "pairs"), (wc, wall_touch, "walls")):
+            for name in CLEARED_AT_ONCE[kind]:
                 if name in c.history:
                     c.history[name][~touch] = 0
         pt, wt = np.flatnonzero(pair_touch), np.flatnonzero(wall_touch)
         kin = kinematics.concatenate(
             kinematics.pair_contacts(pc.i[pt], pc.j[pt], p.x, p.v, p.omega, p.radius, p.mass),
             kinematics.wall_contacts(
-                wc.i[wt], axis[wt], w.offset[wc.j[wt]], p.x, p.v, p.omega, p.radius, p.mass
-            ),
+                wc.i[wt],
+                axis[wt],
+                w.offset[wc.j[wt]],
+                w.velocity[wc.j[wt]],
+                p.x,
+                p.v,
+                p.omega,
+                p.radius,
+                p.mass,
+            ),  # fmt: skip
         )
         return kin, pt, wt
 
@@ -500,7 +517,7 @@ def run(
         samples=samples,
         impacts=stepper.impacts.impacts(),
         diagnostics=stepper.diagnostics(),
-        neighbor_builds=stepper.neighbor_list.builds if stepper.neighbor_list else 0,
+        neighbor_builds=stepper.neighbor_list.builds,
         elapsed_s=elapsed,
     )
 

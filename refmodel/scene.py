@@ -43,11 +43,13 @@ class Particles:
 
 @dataclass
 class Walls:
-    """Plane walls: ``axis`` 0/1/2 for x/y/z plane, ``offset`` in m, 0-based ``type``."""
+    """Plane walls: ``axis`` 0/1/2 for x/y/z plane, ``offset`` in m, 0-based ``type``,
+    in-plane ``velocity`` in m/s."""
 
     axis: Index
     offset: Array
     type: Index
+    velocity: Array  # (W, 3) m/s, in-plane
 
     @property
     def n(self) -> int:
@@ -71,7 +73,7 @@ class Scene:
 
 def build_scene(case: Case) -> Scene:
     """Arrays for ``case``."""
-    ps = case.particles
+    ps = case.bodies
     radius = np.array([p.radius for p in ps])
     density = np.array([p.density for p in ps])
     mass = np.array([sphere_mass(p.diameter, p.density) for p in ps])
@@ -99,6 +101,7 @@ def build_scene(case: Case) -> Scene:
         axis=np.array([w.axis for w in case.walls], dtype=np.intp),
         offset=np.array([w.offset for w in case.walls], dtype=float),
         type=np.array([w.type - 1 for w in case.walls], dtype=np.intp),
+        velocity=np.array([w.velocity for w in case.walls], dtype=float).reshape(-1, 3),
     )
     sim = case.simulation
     return Scene(

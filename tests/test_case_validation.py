@@ -517,7 +517,9 @@ BAD = [
     ),
     Bad("particle_type_zero", put("particles.0.type", 0), "particles.0.type", "greater than or"),
     Bad("particle_type_float", put("particles.0.type", 1.5), "particles.0.type", "integer"),
-    Bad("no_particles", put("particles", []), "particles", "at least 1 item"),
+    Bad(
+        "no_particles", put("particles", []), "particles", "at least one particle or particle block"
+    ),
     Bad(
         "particle_ids_duplicate",
         both(put("particles.0.id", 7), put("particles.1.id", 7)),

@@ -103,13 +103,15 @@ def wall_contacts(
     pi: Index,
     axis: Index,
     offset: Array,
+    wall_velocity: Array,
     x: Array,
     v: Array,
     omega: Array,
     radius: Array,
     mass: Array,
 ) -> Kinematics:
-    """Kinematics of particles pi[k] touching plane walls (axis[k], offset[k])."""
+    """Kinematics of particles pi[k] touching plane walls (axis[k], offset[k]) that
+    move in their plane at ``wall_velocity[k]`` (m/s)."""
     n = len(pi)
     delta = np.zeros((n, 3))
     rows = np.arange(n)
@@ -119,7 +121,7 @@ def wall_contacts(
     deltan = ri - r
     cri = ri - 0.5 * deltan
     w_lever = cri[:, None] * omega[pi]
-    en, deltan, vn, vtr = _relative_motion(delta, r, ri, v[pi], w_lever)
+    en, deltan, vn, vtr = _relative_motion(delta, r, ri, v[pi] - wall_velocity, w_lever)
     return Kinematics(
         i=pi,
         j=np.full(n, -1, dtype=np.intp),
