@@ -67,10 +67,6 @@ class WearState:
             self.abrasive += granted.abrasive
         self.flux = (granted.erosive + granted.abrasive) / dt
 
-    def quiet_step(self) -> None:
-        """A step with no contact: nothing lost."""
-        self.flux[:] = 0.0
-
 
 @dataclass
 class HeatingState:

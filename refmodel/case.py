@@ -278,9 +278,12 @@ class ParticleBlock(_Strict):
         if self.kind == "random" and self.count is None:
             raise ValueError("a random block needs count")
         d_max = self.diameter if self.diameter is not None else max(self.diameter_range or (0,))
-        if self.spacing is not None and self.spacing < d_max:
+        # a lattice may be pre-compressed, within the initial-overlap bound
+        least = d_max * (1.0 - 0.5 * MAX_INITIAL_OVERLAP)
+        if self.spacing is not None and self.spacing < least:
             raise ValueError(
-                f"spacing {self.spacing:g} m is below the largest diameter {d_max:g} m"
+                f"spacing {self.spacing:g} m is below the largest diameter {d_max:g} m by more "
+                f"than the initial-overlap bound ({MAX_INITIAL_OVERLAP:g} of the radius)"
             )
         return self
 

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 from .accounting import HeatingState, WearState
 from .case import Case
 from .contact import kinematics, normal, tangential
-from .contact.kinematics import Kinematics
+from .contact.kinematics import Kinematics, ParticleColumns
 from .neighbors import Candidates, NeighborList, all_pairs, all_walls
 from .pipeline import Pipeline, compile_pipeline
 from .scene import Scene, build_scene
@@ -39,6 +39,8 @@ Index = NDArray[np.intp]
 INERTIA = 0.4  # moment of inertia of a solid sphere, in units of m r^2
 #: Scenes with at most this many particles test every pair instead of a neighbour list.
 ALL_PAIRS_MAX = 16
+#: Contacts per chunk of the per-contact stages: small enough to stay in cache.
+CHUNK = 65536
 #: History cleared as soon as a contact is not touching. LIGGGHTS 3.8 clears a wall
 #: contact's shear at once, but a particle pair's shear only at the next neighbour
 #: rebuild (see docs/model.md, "Contact history"); erosion's flag always at once.
@@ -202,12 +204,64 @@ class Result:
 
 
 def _sum_per_particle(n: int, index: Index, weights: Array) -> Array:
-    """Sum of ``weights`` (C,) or (C, 3) per particle ``index`` (C,), in contact order."""
+    """Sum of ``weights`` (C,) or (3, C) per particle ``index`` (C,), in contact
+    order; (N,) or (N, 3)."""
     if weights.ndim == 1:
         return np.bincount(index, weights=weights, minlength=n).astype(np.float64, copy=False)
-    return np.column_stack(
-        [np.bincount(index, weights=weights[:, d], minlength=n) for d in range(weights.shape[1])]
-    )
+    return np.column_stack([np.bincount(index, weights=row, minlength=n) for row in weights])
+
+
+@dataclass
+class Group:
+    """The touching contacts of one kind in one force evaluation: particle pairs
+    (``wall`` None) or particle-wall contacts (``wall``: the wall of each).
+    Kinematics are computed a chunk at a time (:meth:`kinematics`)."""
+
+    candidates: Candidates
+    touching: Index  # their indices among the candidates
+    i: Index
+    j: Index  # partner particle (pairs)
+    tj: Index  # 0-based type of the partner (particle or wall)
+    wall: Index | None = None
+    delta: Array | None = None  # pairs: x_i - x_j, (3, C)
+    rsq: Array | None = None  # pairs: |delta|^2
+    axis: Index | None = None  # walls
+    offset: Array | None = None  # walls
+    velocity: Array | None = None  # walls, (3, C)
+
+    def __len__(self) -> int:
+        return len(self.touching)
+
+    def kinematics(self, cols: ParticleColumns, sl: slice) -> Kinematics:
+        if self.wall is None:
+            assert self.delta is not None and self.rsq is not None
+            return kinematics.pair_contacts(
+                self.i[sl], self.j[sl], cols, delta=self.delta[:, sl], rsq=self.rsq[sl]
+            )
+        assert self.axis is not None and self.offset is not None and self.velocity is not None
+        return kinematics.wall_contacts(
+            self.i[sl], self.axis[sl], self.offset[sl], self.velocity[:, sl], cols
+        )
+
+
+class Requests:
+    """One step's wear requests and heating power, per contact; summed per particle
+    once at the end (:meth:`total`)."""
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+        self.parts: dict[str, list[tuple[Index, Array]]] = {}
+
+    def add(self, kind: str, index: Index, values: Array) -> None:
+        self.parts.setdefault(kind, []).append((index, values))
+
+    def total(self, kind: str) -> Array | None:
+        """Per-particle sum of ``kind``, None if nothing was added."""
+        parts = self.parts.get(kind)
+        if not parts:
+            return None
+        index = np.concatenate([ix for ix, _ in parts])
+        return _sum_per_particle(self.n, index, np.concatenate([v for _, v in parts]))
 
 
 class Stepper:
@@ -264,95 +318,125 @@ class Stepper:
         self.wall_candidates.carry_history_to(walls)
         self.pairs, self.wall_candidates = pairs, walls
         if "shear" in pairs.history:
-            d = p.x[pairs.i] - p.x[pairs.j]
-            radsum = p.radius[pairs.i] + p.radius[pairs.j]
-            pairs.history["shear"][np.einsum("ij,ij->i", d, d) >= radsum * radsum] = 0.0
+            cols = self._columns()
+            d = np.take(cols.x, pairs.i, axis=1) - np.take(cols.x, pairs.j, axis=1)
+            radsum = np.take(p.radius, pairs.i) + np.take(p.radius, pairs.j)
+            pairs.history["shear"][:, kinematics.dot(d, d) >= radsum * radsum] = 0.0
 
     # -- one force evaluation ---------------------------------------------------------
 
-    def _touching(self) -> tuple[Kinematics, Index, Index]:
-        """Kinematics of the touching contacts (pairs first, then walls) and the
-        candidate indices of the touching pairs and walls. Candidates that do not
+    def _columns(self) -> ParticleColumns:
+        p = self.scene.particles
+        return ParticleColumns.of(p.x, p.v, p.omega, p.radius, p.mass)
+
+    def _touching(self, cols: ParticleColumns) -> list[Group]:
+        """The touching pairs and wall contacts, as groups. Candidates that do not
         touch lose the history of CLEARED_AT_ONCE."""
         p, w = self.scene.particles, self.scene.walls
         pc, wc = self.pairs, self.wall_candidates
-        d = p.x[pc.i] - p.x[pc.j]
-        radsum = p.radius[pc.i] + p.radius[pc.j]
-        pair_touch = np.einsum("ij,ij->i", d, d) < radsum * radsum  # strict, as pair_gran
+        d = np.take(cols.x, pc.i, axis=1) - np.take(cols.x, pc.j, axis=1)
+        rsq = kinematics.dot(d, d)
+        radsum = np.take(p.radius, pc.i) + np.take(p.radius, pc.j)
+        pair_touch = rsq < radsum * radsum  # strict, as pair_gran
         axis = w.axis[wc.j]
         gap = np.abs(p.x[wc.i, axis] - w.offset[wc.j]) - p.radius[wc.i]
         wall_touch = gap <= 0.0  # inclusive, as fix wall/gran
         for c, touch, kind in ((pc, pair_touch, "pairs"), (wc, wall_touch, "walls")):
             for name in CLEARED_AT_ONCE[kind]:
                 if name in c.history:
-                    c.history[name][~touch] = 0
-        pt, wt = np.flatnonzero(pair_touch), np.flatnonzero(wall_touch)
-        kin = kinematics.concatenate(
-            kinematics.pair_contacts(pc.i[pt], pc.j[pt], p.x, p.v, p.omega, p.radius, p.mass),
-            kinematics.wall_contacts(
-                wc.i[wt],
-                axis[wt],
-                w.offset[wc.j[wt]],
-                w.velocity[wc.j[wt]],
-                p.x,
-                p.v,
-                p.omega,
-                p.radius,
-                p.mass,
-            ),  # fmt: skip
-        )
-        return kin, pt, wt
-
-    def _history(self, name: str, pt: Index, wt: Index) -> NDArray:
-        return np.concatenate(
-            [self.pairs.history[name][pt], self.wall_candidates.history[name][wt]]
-        )
-
-    def _set_history(self, name: str, pt: Index, wt: Index, values: NDArray) -> None:
-        self.pairs.history[name][pt] = values[: len(pt)]
-        self.wall_candidates.history[name][wt] = values[len(pt) :]
+                    c.history[name][..., ~touch] = 0
+        groups = []
+        pt = np.flatnonzero(pair_touch)
+        if len(pt):
+            j = pc.j[pt]
+            groups.append(
+                Group(pc, pt, pc.i[pt], j, p.type[j], delta=np.take(d, pt, axis=1), rsq=rsq[pt])
+            )
+        wt = np.flatnonzero(wall_touch)
+        if len(wt):
+            k = wc.j[wt]
+            groups.append(
+                Group(
+                    wc,
+                    wt,
+                    wc.i[wt],
+                    np.full(len(wt), -1, dtype=np.intp),
+                    w.type[k],
+                    wall=k,
+                    axis=axis[wt],
+                    offset=w.offset[k],
+                    velocity=np.ascontiguousarray(w.velocity[k].T),
+                )  # fmt: skip
+            )
+        return groups
 
     def forces(self, update_history: bool) -> None:
-        """Forces and torques at the current positions and (half-step) velocities."""
+        """Forces and torques at the current positions and (half-step) velocities:
+        particle pairs first, then walls, then gravity, as LIGGGHTS adds them.
+
+        Contacts go through the stages CHUNK at a time, so that the temporaries of
+        the many NumPy operations stay in the processor's cache."""
         s, p = self.scene, self.scene.particles
-        kin, pt, wt = self._touching()
-        n_pair = len(pt)
-        if len(kin.i) == 0:
-            self.f = np.zeros((p.n, 3))
-            self.torque = np.zeros((p.n, 3))
-            if update_history and self.wear is not None:
-                self.wear.quiet_step()
-            if update_history and self.heating is not None:
-                self.heating.apply(np.zeros(p.n), s.dt)
-        else:
-            ti = p.type[kin.i]
-            tj = np.concatenate([p.type[kin.j[:n_pair]], s.walls.type[self.wall_candidates.j[wt]]])
-            cn = self._normal(kin, ti, tj)
-            shear = self._history("shear", pt, wt) if "shear" in self.slots else None
-            tan = self._tangential(kin, cn, shear, ti, tj, update_history)
-            if update_history:
-                if shear is not None:
-                    self._set_history("shear", pt, wt, shear)
-                if "contact_steps" in self.slots:
-                    self._set_history("contact_steps", pt, wt,
-                                      self._history("contact_steps", pt, wt) + 1)  # fmt: skip
-                    overlap = np.maximum(self._history("max_overlap", pt, wt), kin.deltan)
-                    self._set_history("max_overlap", pt, wt, overlap)
-                if self.wear is not None:
-                    self._wear(kin, cn, pt, wt, ti, tj)
-                if self.heating is not None:
-                    self._heating(kin, n_pair, tan.p_diss)
-            df = cn.fn[:, None] * kin.en + tan.ft
-            tor = kinematics.cross(kin.en, tan.ft)
-            # LIGGGHTS' order: each pair adds to i and to j, then the walls add to i
-            index = np.concatenate([kin.i[:n_pair], kin.j[:n_pair], kin.i[n_pair:]])
-            self.f = _sum_per_particle(
-                p.n, index, np.concatenate([df[:n_pair], -df[:n_pair], df[n_pair:]])
-            )
-            lever = np.concatenate([kin.cri[:n_pair], kin.crj[:n_pair], kin.cri[n_pair:]])
-            tor_all = np.concatenate([tor[:n_pair], tor[:n_pair], tor[n_pair:]])
-            self.torque = _sum_per_particle(p.n, index, -lever[:, None] * tor_all)
-        self.f += p.mass[:, None] * s.gravity
+        n = p.n
+        f, torque = np.zeros((n, 3)), np.zeros((n, 3))
+        requests = Requests(n)
+        cols = self._columns()
+        for g in self._touching(cols):
+            m = len(g)
+            df, tor = np.empty((3, m)), np.empty((3, m))
+            cri, crj = np.empty(m), np.empty(m)
+            for start in range(0, m, CHUNK):
+                sl = slice(start, min(start + CHUNK, m))
+                df[:, sl], tor[:, sl], cri[sl], crj[sl] = self._chunk(
+                    g, cols, sl, update_history, requests
+                )
+            if g.wall is None:  # each pair adds to i and to j
+                index = np.concatenate([g.i, g.j])
+                f += _sum_per_particle(n, index, np.concatenate([df, -df], axis=1))
+                lever = np.concatenate([cri, crj])
+                torque += _sum_per_particle(n, index, -lever * np.concatenate([tor, tor], axis=1))
+            else:
+                f += _sum_per_particle(n, g.i, df)
+                torque += _sum_per_particle(n, g.i, -cri * tor)
+        if update_history and self.wear is not None:
+            self.wear.apply(requests.total("erosive"), requests.total("abrasive"), s.dt)
+        if update_history and self.heating is not None:
+            power = requests.total("power")
+            self.heating.apply(np.zeros(n) if power is None else power, s.dt)
+        f += p.mass[:, None] * s.gravity
+        self.f, self.torque = f, torque
+
+    def _chunk(
+        self, g: Group, cols: ParticleColumns, sl: slice, update_history: bool,
+        requests: Requests,
+    ) -> tuple[Array, Array, Array, Array]:  # fmt: skip
+        """The stages for contacts ``sl`` of group ``g``: their force on i, the
+        cross product en x Ft, and the two lever arms."""
+        p = self.scene.particles
+        kin = g.kinematics(cols, sl)
+        touching, hist, tj = g.touching[sl], g.candidates.history, g.tj[sl]
+        ti = p.type[kin.i]
+        cn = self._normal(kin, ti, tj)
+        shear = np.take(hist["shear"], touching, axis=1) if "shear" in hist else None
+        tan = self._tangential(kin, cn, shear, ti, tj, update_history)
+        if update_history:
+            if shear is not None:
+                hist["shear"][:, touching] = shear
+            if "contact_steps" in hist:
+                hist["contact_steps"][touching] += 1
+                hist["max_overlap"][touching] = np.maximum(
+                    hist["max_overlap"][touching], kin.deltan
+                )
+            if self.wear is not None:
+                self._wear(g, sl, kin, cn, ti, tj, requests)
+            if self.heating is not None:
+                # each surface of a contact takes half its dissipated power (docs/model.md)
+                half = 0.5 * tan.p_diss
+                requests.add("power", kin.i, half)
+                if g.wall is None:
+                    requests.add("power", kin.j, half)
+        df = cn.fn * kin.en + tan.ft
+        return df, kinematics.cross(kin.en, tan.ft), kin.cri, kin.crj
 
     def _normal(self, kin: Kinematics, ti: Index, tj: Index) -> normal.NormalForce:
         t = self.scene.tables
@@ -379,48 +463,41 @@ class Stepper:
         )  # fmt: skip
 
     def _wear(
-        self, kin: Kinematics, cn: normal.NormalForce, pt: Index, wt: Index, ti: Index,
-        tj: Index,
+        self, g: Group, sl: slice, kin: Kinematics, cn: normal.NormalForce, ti: Index,
+        tj: Index, requests: Requests,
     ) -> None:  # fmt: skip
-        """Erosion and abrasion requests of this step, summed per particle, then capped."""
-        assert self.wear is not None
+        """Erosion (first step of each contact) and abrasion requests of a chunk."""
         p, t, dt = self.scene.particles, self.scene.tables, self.scene.dt
         settings = self.scene.case.contact.settings
-        n, n_pair = p.n, len(pt)
-        req_e = req_a = None
+        pair = g.wall is None
         if self.pipe.active("erosion"):
-            eroded = self._history("eroded", pt, wt)
-            self._set_history("eroded", pt, wt, np.ones(len(eroded), dtype=bool))
-            k = np.flatnonzero(~eroded)  # a contact's first step in contact
+            eroded, touching = g.candidates.history["eroded"], g.touching[sl]
+            k = np.flatnonzero(~eroded[touching])  # a contact's first step in contact
+            eroded[touching] = True
             if len(k):
                 u = np.abs(kin.vn[k])
                 a_e = t.erosive_severity[ti[k], tj[k]]
                 u0 = t.velocity_limit[ti[k], tj[k]] if settings.on("use_velocity_limit") else None
                 i = kin.i[k]
                 xi_i = erosion(u, p.density[i], 2.0 * p.radius[i], a_e, u0)
-                is_pair = k < n_pair
-                j = np.where(is_pair, kin.j[k], 0)
-                xi_j = np.where(is_pair, erosion(u, p.density[j], 2.0 * p.radius[j], a_e, u0), 0.0)
-                req_e = _sum_per_particle(n, np.concatenate([i, j]), np.concatenate([xi_i, xi_j]))
-                wall_of = np.concatenate([np.full(n_pair, -1), self.wall_candidates.j[wt]])
-                self.impacts.add(self.step, i, np.where(is_pair, j, -1), wall_of[k], u, xi_i, xi_j)
+                requests.add("erosive", i, xi_i)
+                none = np.full(len(k), -1, dtype=np.intp)
+                if pair:
+                    j = kin.j[k]
+                    xi_j = erosion(u, p.density[j], 2.0 * p.radius[j], a_e, u0)
+                    requests.add("erosive", j, xi_j)
+                    self.impacts.add(self.step, i, j, none, u, xi_i, xi_j)
+                else:
+                    assert g.wall is not None
+                    wall = g.wall[sl][k]
+                    self.impacts.add(self.step, i, none, wall, u, xi_i, np.zeros(len(k)))
         if self.pipe.active("abrasion"):
-            ds = np.sqrt(np.einsum("ij,ij->i", kin.vtr, kin.vtr)) * dt
+            ds = np.sqrt(kinematics.dot(kin.vtr, kin.vtr)) * dt
             fmin = t.force_limit[ti, tj] if settings.on("use_force_limit") else None
             xi = abrasion(cn.fn, ds, t.abrasive_severity[ti, tj], fmin)
-            index = np.concatenate([kin.i, kin.j[:n_pair]])
-            req_a = _sum_per_particle(n, index, np.concatenate([xi, xi[:n_pair]]))
-        self.wear.apply(req_e, req_a, dt)
-
-    def _heating(self, kin: Kinematics, n_pair: int, p_diss: Array) -> None:
-        """Each surface of a contact takes half its dissipated power (docs/model.md)."""
-        assert self.heating is not None
-        half = 0.5 * p_diss
-        index = np.concatenate([kin.i, kin.j[:n_pair]])
-        power = _sum_per_particle(
-            self.scene.particles.n, index, np.concatenate([half, half[:n_pair]])
-        )
-        self.heating.apply(power, self.scene.dt)
+            requests.add("abrasive", kin.i, xi)
+            if pair:  # both particles of a pair lose the same fraction
+                requests.add("abrasive", kin.j, xi)
 
     # -- integration ------------------------------------------------------------------
 

@@ -45,8 +45,9 @@ class Candidates:
         return self.i.astype(np.int64) * self.n_partners + self.j
 
     def add_history(self, name: str, width: int | None, dtype: type = float) -> None:
-        """Allocate a zeroed history slot (``width`` None: one value a contact)."""
-        shape = (len(self),) if width is None else (len(self), width)
+        """Allocate a zeroed history slot: one value a contact (``width`` None), or a
+        vector, stored component-major as (width, C)."""
+        shape = (len(self),) if width is None else (width, len(self))
         self.history[name] = np.zeros(shape, dtype=dtype)
 
     def carry_history_to(self, new: Candidates) -> None:
@@ -56,8 +57,8 @@ class Candidates:
         pos = np.minimum(pos, max(len(new_keys) - 1, 0))
         kept = (new_keys[pos] == old_keys) if len(new_keys) else np.zeros(len(old_keys), bool)
         for name, values in self.history.items():
-            fresh = np.zeros((len(new),) + values.shape[1:], dtype=values.dtype)
-            fresh[pos[kept]] = values[kept]
+            fresh = np.zeros(values.shape[:-1] + (len(new),), dtype=values.dtype)
+            fresh[..., pos[kept]] = values[..., kept]
             new.history[name] = fresh
 
 

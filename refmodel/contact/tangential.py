@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .kinematics import dot
+
 Array = NDArray[np.float64]
 
 
@@ -42,17 +44,18 @@ def history(
     update_history: bool,
     heating: bool = True,
 ) -> TangentialForce:
-    """History (spring-slider) tangential force. ``shear`` (C, 3), in m, is updated in place.
+    """History (spring-slider) tangential force. ``shear`` (3, C), in m, is updated in
+    place; vectors are (3, C).
 
     The dissipated power is ``(Fs^2 - Ff^2) / (dt kt)`` while sliding and
     ``gammat |vtr|^2`` while sticking, as LIGGGHTS computes it; with ``heating``
     False it is not computed (zeros)."""
     if update_history:
         shear += vtr * dt
-        rsht = np.einsum("ij,ij->i", shear, en)
-        shear -= rsht[:, None] * en
-    shrmag = np.sqrt(np.einsum("ij,ij->i", shear, shear))
-    ft = -(kt[:, None] * shear)
+        rsht = dot(shear, en)
+        shear -= rsht * en
+    shrmag = np.sqrt(dot(shear, shear))
+    ft = -(kt * shear)
     ft_shear = kt * shrmag
     ft_friction = mu * np.abs(fn)
     sliding = ft_shear > ft_friction
@@ -61,22 +64,26 @@ def history(
         s = sliding
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(shrmag[s] != 0.0, ft_friction[s] / ft_shear[s], 0.0)
-        ft[s] *= ratio[:, None]
-        p_diss[s] = (ft_shear[s] - ft_friction[s]) * (ft_shear[s] + ft_friction[s]) / (dt * kt[s])
+        ft[:, s] *= ratio
+        if heating:
+            p_diss[s] = (
+                (ft_shear[s] - ft_friction[s]) * (ft_shear[s] + ft_friction[s]) / (dt * kt[s])
+            )
         if update_history:
-            shear[s] = -ft[s] / kt[s][:, None]
+            shear[:, s] = -ft[:, s] / kt[s]
     stick = ~sliding
-    ft[stick] -= gammat[stick][:, None] * vtr[stick]
+    # damping only while sticking; adding 0 * vtr elsewhere leaves those forces exact
+    ft -= np.where(stick, gammat, 0.0) * vtr
     if heating:
-        p_diss[stick] = gammat[stick] * np.einsum("ij,ij->i", vtr[stick], vtr[stick])
+        p_diss[stick] = gammat[stick] * dot(vtr[:, stick], vtr[:, stick])
     return TangentialForce(ft=ft, p_diss=p_diss)
 
 
 def no_history(vtr: Array, fn: Array, gammat: Array, mu: Array) -> TangentialForce:
     """Viscous tangential force capped by Coulomb friction."""
-    vrel = np.sqrt(np.einsum("ij,ij->i", vtr, vtr))
+    vrel = np.sqrt(dot(vtr, vtr))
     ft_friction = mu * np.abs(fn)
     capped = ft_friction < gammat * vrel
     with np.errstate(divide="ignore", invalid="ignore"):
         gamma = np.where(capped, ft_friction / vrel, gammat)
-    return TangentialForce(ft=-gamma[:, None] * vtr, p_diss=np.zeros(len(fn)))
+    return TangentialForce(ft=-gamma * vtr, p_diss=np.zeros(len(fn)))
