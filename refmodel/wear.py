@@ -14,8 +14,10 @@ All quantities are volume fractions of a particle's initial volume (dimensionles
   exceed it is scaled down, erosive and abrasive parts alike, so that the total
   lands exactly on the cap.
 
-These functions are the batch kernel: the time stepper, the HTTP API and the
-benchmarks all call them on arrays of contacts.
+These functions are the batch kernel: the time stepper calls ``erosion``,
+``abrasion`` and ``clamp`` on the contacts of a step, and ``wear_batch`` (the HTTP
+API's and the benchmarks' entry) calls the same three on cache-sized chunks of
+many contacts, writing in place into preallocated outputs.
 """
 
 from __future__ import annotations
@@ -28,22 +30,34 @@ from numpy.typing import ArrayLike, NDArray
 Array = NDArray[np.float64]
 
 
+def _output(out: Array | None, *inputs: ArrayLike | None) -> Array:
+    """``out``, or a new array of the inputs' broadcast shape."""
+    if out is not None:
+        return out
+    return np.empty(np.broadcast_shapes(*(np.shape(v) for v in inputs if v is not None)))
+
+
 def erosion(
     u: ArrayLike,
     density: ArrayLike,
     diameter: ArrayLike,
     severity: ArrayLike,
     velocity_limit: ArrayLike | None = None,
+    out: Array | None = None,
 ) -> Array:
     """Erosive volume fraction of one impact at normal speed |u| (m/s).
 
     ``velocity_limit`` (m/s), when given, is u_0 of useVelocityLimit on: no erosion
-    unless |u| > u_0."""
-    u_abs = np.abs(np.asarray(u, dtype=float))
-    xi = np.asarray(severity, dtype=float) * u_abs**2 * density * diameter
-    if velocity_limit is not None:
-        xi = np.where(u_abs > velocity_limit, xi, 0.0)
-    return np.asarray(xi, dtype=float)
+    unless |u| > u_0. ``out``: where to write the result (same shape as u)."""
+    xi = np.abs(u, out=_output(out, u, density, diameter, severity, velocity_limit))
+    fast = None if velocity_limit is None else xi > velocity_limit
+    np.multiply(xi, xi, out=xi)
+    xi *= severity
+    xi *= density
+    xi *= diameter
+    if fast is not None:
+        xi *= fast
+    return xi
 
 
 def abrasion(
@@ -51,16 +65,21 @@ def abrasion(
     sliding_distance: ArrayLike,
     severity: ArrayLike,
     force_limit: ArrayLike | None = None,
+    out: Array | None = None,
 ) -> Array:
     """Abrasive volume fraction for normal force |F_n| (N) over sliding distance ds (m).
 
     ``force_limit`` (N), when given, is F_n,min of useForceLimit on: no abrasion
-    while |F_n| < F_n,min."""
-    fn_abs = np.abs(np.asarray(normal_force, dtype=float))
-    xi = np.asarray(severity, dtype=float) * fn_abs * np.abs(sliding_distance)
-    if force_limit is not None:
-        xi = np.where(fn_abs < force_limit, 0.0, xi)
-    return np.asarray(xi, dtype=float)
+    while |F_n| < F_n,min. ``out``: where to write the result."""
+    xi = np.abs(
+        normal_force, out=_output(out, normal_force, sliding_distance, severity, force_limit)
+    )
+    strong = None if force_limit is None else xi >= force_limit
+    np.multiply(xi, severity, out=xi)
+    xi *= np.abs(sliding_distance)
+    if strong is not None:
+        xi *= strong
+    return xi
 
 
 @dataclass
@@ -73,25 +92,38 @@ class Clamped:
     limited: NDArray[np.bool_]  # the cap acted on this increment
 
 
-def clamp(erosive: ArrayLike, abrasive: ArrayLike, so_far: ArrayLike, cap: ArrayLike) -> Clamped:
+def clamp(
+    erosive: ArrayLike, abrasive: ArrayLike, so_far: ArrayLike, cap: ArrayLike,
+    out: Clamped | None = None,
+) -> Clamped:  # fmt: skip
     """Apply the cap to requested increments. ``cap`` may be ``inf`` (no limit).
 
     A request that fits is granted whole; one that does not is scaled so that the
-    total equals the cap exactly, never more."""
+    total equals the cap exactly, never more. ``out``: preallocated results (the
+    requests may be the same arrays as ``out.erosive`` and ``out.abrasive``)."""
     e = np.asarray(erosive, dtype=float)
     a = np.asarray(abrasive, dtype=float)
     done = np.asarray(so_far, dtype=float)
     cap_arr = np.asarray(cap, dtype=float)
-    requested = e + a
-    room = np.maximum(cap_arr - done, 0.0)
-    limited = requested > room
-    scale = np.ones(np.broadcast_shapes(requested.shape, room.shape))
-    scale[limited] = (
-        np.broadcast_to(room, scale.shape)[limited]
-        / np.broadcast_to(requested, scale.shape)[limited]
-    )
-    total = np.where(limited, np.maximum(cap_arr, done), done + requested)
-    return Clamped(erosive=e * scale, abrasive=a * scale, total=total, limited=limited)
+    shape = np.broadcast_shapes(e.shape, a.shape, done.shape, cap_arr.shape)
+    if out is None:
+        out = Clamped(np.empty(shape), np.empty(shape), np.empty(shape), np.empty(shape, bool))
+    total = np.add(e, a, out=out.total)  # the request, for now
+    room = np.subtract(cap_arr, done, out=np.empty(shape))
+    np.maximum(room, 0.0, out=room)
+    limited = np.greater(total, room, out=out.limited)
+    if limited.any():
+        scale = np.divide(room, total, out=room, where=limited)
+        scale[~limited] = 1.0
+        np.multiply(e, scale, out=out.erosive)
+        np.multiply(a, scale, out=out.abrasive)
+        granted = np.add(done, total, out=total)
+        np.copyto(granted, np.maximum(cap_arr, done), where=limited)
+    else:
+        np.copyto(out.erosive, e)
+        np.copyto(out.abrasive, a)
+        np.add(done, total, out=total)
+    return out
 
 
 @dataclass
@@ -104,6 +136,10 @@ class BatchWear:
     velocity_limited: NDArray[np.bool_]
     force_limited: NDArray[np.bool_]
     attrition_limited: NDArray[np.bool_]
+
+
+#: Contacts per chunk of wear_batch: the temporaries of a chunk stay in cache.
+BATCH_CHUNK = 32768
 
 
 def wear_batch(
@@ -124,28 +160,36 @@ def wear_batch(
     ``impact_speed`` plus sliding ``sliding_distance`` under ``normal_force``.
 
     A ``None`` limit means the matching ``use...Limit`` switch is off; the total never
-    exceeds 1 (the whole particle) either way."""
-    xi_e = erosion(impact_speed, density, diameter, erosive_severity, velocity_limit)
-    xi_a = abrasion(normal_force, sliding_distance, abrasive_severity, force_limit)
-    u_abs = np.abs(np.asarray(impact_speed, dtype=float))
-    fn_abs = np.abs(np.asarray(normal_force, dtype=float))
-    velocity_limited = (
-        np.zeros(xi_e.shape, dtype=bool) if velocity_limit is None else ~(u_abs > velocity_limit)
-    )
-    force_limited = (
-        np.zeros(xi_a.shape, dtype=bool) if force_limit is None else fn_abs < force_limit
-    )
+    exceeds 1 (the whole particle) either way. Inputs broadcast against each other."""
     # with or without a limit, no particle loses more than its whole volume
     cap = 1.0 if attrition_limit is None else np.minimum(attrition_limit, 1.0)
-    shape = np.broadcast_shapes(xi_e.shape, xi_a.shape, np.shape(attrition_so_far), np.shape(cap))
-    clamped = clamp(
-        np.broadcast_to(xi_e, shape), np.broadcast_to(xi_a, shape), attrition_so_far, cap
+    named = {
+        "fn": normal_force, "ds": sliding_distance, "u": impact_speed, "rho": density,
+        "d": diameter, "a_a": abrasive_severity, "a_e": erosive_severity,
+        "done": attrition_so_far, "cap": cap, "u0": velocity_limit, "fmin": force_limit,
+    }  # fmt: skip
+    given = {k: np.asarray(v, dtype=float) for k, v in named.items() if v is not None}
+    shape = np.broadcast_shapes(*(v.shape for v in given.values()))
+    flat = {k: np.broadcast_to(v, shape).reshape(-1) for k, v in given.items()}
+    n = int(np.prod(shape))
+    out = Clamped(np.empty(n), np.empty(n), np.empty(n), np.empty(n, dtype=bool))
+    fn, ds, u, rho, d, a_a, a_e, done, cap_ = (
+        flat[k] for k in ("fn", "ds", "u", "rho", "d", "a_a", "a_e", "done", "cap")
     )
+    u0, fmin = flat.get("u0"), flat.get("fmin")
+    for start in range(0, n, BATCH_CHUNK):
+        sl = slice(start, start + BATCH_CHUNK)
+        part = Clamped(out.erosive[sl], out.abrasive[sl], out.total[sl], out.limited[sl])
+        erosion(u[sl], rho[sl], d[sl], a_e[sl], None if u0 is None else u0[sl], out=part.erosive)
+        abrasion(fn[sl], ds[sl], a_a[sl], None if fmin is None else fmin[sl], out=part.abrasive)
+        clamp(part.erosive, part.abrasive, done[sl], cap_[sl], out=part)
+    slow = np.zeros(n, dtype=bool) if u0 is None else np.abs(u) <= u0
+    weak = np.zeros(n, dtype=bool) if fmin is None else np.abs(fn) < fmin
     return BatchWear(
-        xi_erosive=clamped.erosive,
-        xi_abrasive=clamped.abrasive,
-        attrition=clamped.total,
-        velocity_limited=np.broadcast_to(velocity_limited, shape).copy(),
-        force_limited=np.broadcast_to(force_limited, shape).copy(),
-        attrition_limited=clamped.limited,
+        xi_erosive=out.erosive.reshape(shape),
+        xi_abrasive=out.abrasive.reshape(shape),
+        attrition=out.total.reshape(shape),
+        velocity_limited=slow.reshape(shape),
+        force_limited=weak.reshape(shape),
+        attrition_limited=out.limited.reshape(shape),
     )

@@ -1,0 +1,40 @@
+"""``python -m bench [kernel] [step] [gating] [memory]``: run the benchmarks (all by
+default), print Markdown tables, write plots to out/bench/."""
+
+from __future__ import annotations
+
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import gating, kernel, memory, step
+
+
+def main(argv: list[str]) -> None:
+    chosen = argv or ["kernel", "step", "gating", "memory"]
+    out = Path("out/bench")
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"Machine: {platform.machine()}, {platform.processor() or 'cpu'}, "
+          f"Python {platform.python_version()}, NumPy {np.__version__}\n")  # fmt: skip
+    for name in chosen:
+        print(f"running {name} ...", file=sys.stderr, flush=True)
+        if name == "kernel":
+            print(kernel.report(kernel.run()))
+        elif name == "step":
+            rows = step.run()
+            print(step.report(rows))
+            step.plot(rows, out / "step_cost.png")
+            print(f"\nPlot: {out / 'step_cost.png'}")
+        elif name == "gating":
+            print(gating.report(gating.run()))
+        elif name == "memory":
+            print(memory.report(memory.run()))
+        else:
+            raise SystemExit(f"unknown benchmark {name!r}: kernel, step, gating, memory")
+        print()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
