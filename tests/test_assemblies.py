@@ -1,0 +1,320 @@
+"""Assemblies of many bodies: conservation laws, no energy gain, bounded and monotone
+attrition, determinism, erosion once per contact across neighbour-list rebuilds, and
+the neighbour-list code against the every-pair code. Expectations come from physics
+(momentum, energy, the trajectory itself), never from the model's stored output."""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import CASES, run_named, variant
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from refmodel import analytic
+from refmodel.case import Case, parse_case, sphere_mass
+from refmodel.integrate import Result, run_case
+
+SETTINGS = "contact.settings."
+
+# Assembly runs shared by several tests (once per test process): the changes only
+# sample more often, or shorten a long run.
+SCENES: dict[str, dict[str, Any]] = {
+    "bed_settling": {"simulation.duration": 0.05, "simulation.output_every": 50},
+    "colliding_cloud": {"simulation.output_every": 20},
+    "stream_on_layer": {"simulation.output_every": 50},
+}
+
+
+@functools.cache
+def _scene(name: str) -> Result:
+    if name not in SCENES:
+        return run_named(name)
+    return run_case(variant(name, **SCENES[name]))
+
+
+def _initial_momentum(case: Case) -> tuple[NDArray[np.float64], float]:
+    """Total momentum (kg m/s) of the case's bodies and its scale, sum of m |v|."""
+    m = np.array([sphere_mass(b.diameter, b.density) for b in case.bodies])
+    v = np.array([b.velocity for b in case.bodies])
+    return (m[:, None] * v).sum(axis=0), float(np.sum(m * np.linalg.norm(v, axis=1)))
+
+
+# -- 1. linear momentum ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["colliding_cloud", "newtons_cradle"])
+def test_linear_momentum_is_conserved_without_walls_and_gravity(name: str) -> None:
+    result = _scene(name)
+    case = result.scene.case
+    assert not case.walls and case.simulation.gravity == (0.0, 0.0, 0.0)
+    assert case.simulation.steps == variant(name).simulation.steps  # the full run
+    initial, scale = _initial_momentum(case)
+    p = result.scene.particles
+    final = (p.mass[:, None] * p.v).sum(axis=0)
+    assert len(result.impacts) > 0  # the bodies did collide
+    assert np.max(np.abs(final - initial)) <= 1e-12 * scale
+
+
+# -- 2. no energy gain -------------------------------------------------------------------
+
+
+def _energy(result: Result, n: int) -> float:
+    """Kinetic + rotational + gravitational energy (J) of sample n, plus the Hertz
+    elastic energy 8/15 Y* sqrt(R*) delta^(5/2) of every touching pair and wall contact.
+    (The tangential springs store energy too, >= 0 and zero at the start: leaving it out
+    can only lower the sum.)"""
+    s, scene = result.samples, result.scene
+    p, w = scene.particles, scene.walls
+    m, r, x, v, omega = s.mass[n], s.radius[n], s.x[n], s.v[n], s.omega[n]
+    kinetic = 0.5 * np.sum(m * np.einsum("ij,ij->i", v, v))
+    rotational = 0.5 * np.sum(0.4 * m * r**2 * np.einsum("ij,ij->i", omega, omega))
+    gravitational = -np.sum(m * (x @ scene.gravity))
+    y_eff = scene.tables.youngs_eff
+    elastic = 0.0
+    if p.n > 1:
+        pairs = cKDTree(x).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+        a, b = pairs[:, 0], pairs[:, 1]
+        delta = r[a] + r[b] - np.linalg.norm(x[a] - x[b], axis=1)
+        t = delta > 0.0
+        a, b, delta = a[t], b[t], delta[t]
+        r_eff = r[a] * r[b] / (r[a] + r[b])
+        elastic += np.sum(8 / 15 * y_eff[p.type[a], p.type[b]] * np.sqrt(r_eff) * delta**2.5)
+    for k in range(w.n):
+        delta = r - np.abs(x[:, w.axis[k]] - w.offset[k])
+        t = delta > 0.0
+        elastic += np.sum(8 / 15 * y_eff[p.type[t], w.type[k]] * np.sqrt(r[t]) * delta[t] ** 2.5)
+    return float(kinetic + rotational + gravitational + elastic)
+
+
+@pytest.mark.parametrize(
+    "name", ["bed_settling", "colliding_cloud", "stream_on_layer", "newtons_cradle"]
+)
+def test_no_energy_gain_in_dissipative_assemblies(name: str) -> None:
+    result = _scene(name)
+    energies = np.array([_energy(result, n) for n in range(len(result.samples.step))])
+    e0 = energies[0]
+    assert len(energies) > 10
+    assert np.all(energies <= e0 + 1e-9 * abs(e0)), (energies.max() - e0) / abs(e0)
+    assert energies[-1] < e0  # and the contacts did dissipate
+
+
+# -- 3. attrition monotone and bounded ---------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["stream_on_layer", "bed_settling"])
+def test_attrition_is_monotone_and_bounded_for_every_particle(name: str) -> None:
+    result = _scene(name)
+    a = np.asarray(result.samples.attrition)  # (samples, particles)
+    assert np.all(np.diff(a, axis=0) >= 0.0)
+    assert np.all(a >= 0.0) and np.all(a <= 1.0)  # no particle loses more than itself
+    assert np.count_nonzero(a[-1]) > result.scene.particles.n // 2  # most did wear
+    # the split adds up to the total (outputAttritionSeparate on)
+    np.testing.assert_allclose(result.erosive + result.abrasive, result.attrition, rtol=1e-9)
+    assert np.any(result.erosive > 0.0) and np.any(result.abrasive > 0.0)
+
+
+def test_attrition_limit_in_an_assembly_caps_every_particle_exactly() -> None:
+    limit = 2.0e-6
+    case = variant(
+        "stream_on_layer",
+        **{
+            SETTINGS + "useAttritionLimit": "on",
+            "materials.1.attritionLimit": limit,
+            "materials.2.attritionLimit": limit / 2,
+            "simulation.duration": 0.01,  # the stream hits the layer after 3 ms
+        },
+    )
+    result = run_case(case)
+    p = result.scene.particles
+    cap = np.where(p.type == 0, limit, limit / 2)
+    a = np.asarray(result.samples.attrition)
+    assert np.all(np.diff(a, axis=0) >= 0.0)
+    assert np.all(a <= cap)
+    reached = result.attrition == cap
+    for t in (0, 1):  # some particles of each type reach their type's limit exactly
+        assert np.any(reached[p.type == t])
+
+
+# -- 4. determinism ----------------------------------------------------------------------
+
+
+def test_same_case_twice_gives_bit_identical_samples() -> None:
+    case = variant("stream_on_layer", **{"simulation.duration": 0.01})
+    first, second = run_case(case), run_case(case)
+    assert len(first.impacts) > 0 and first.neighbor_builds > 1
+    for name in ("x", "v", "omega", "attrition"):
+        a, b = getattr(first.samples, name), getattr(second.samples, name)
+        assert len(a) == len(b)
+        assert all(np.array_equal(u, w) for u, w in zip(a, b, strict=True)), name
+    assert np.array_equal(first.impacts.u, second.impacts.u)
+
+
+# -- 5. a contact that opens and closes again erodes again --------------------------------
+
+
+def _bouncing_ball() -> dict[str, Any]:
+    """A 10 mm sphere thrown down at 0.2 m/s onto a floor from just above it, e = 0.9;
+    it bounces five times in 0.15 s."""
+    diameter = 0.01
+    return {
+        "name": "bouncing_ball",
+        "simulation": {
+            "timestep": 1.5e-5,
+            "duration": 0.15,
+            "gravity": [0.0, 0.0, -9.81],
+            "output_every": 1,
+        },
+        "materials": {"1": {"youngsModulus": 5.0e6, "poissonsRatio": 0.45}},
+        "interactions": {
+            "1-1": {
+                "coefficientRestitution": 0.9,
+                "coefficientFriction": 0.3,
+                "abrasiveWearSeverity": 0.0,
+                "erosiveWearSeverity": 1.0e-7,
+            }
+        },
+        "particles": [
+            {
+                "type": 1,
+                "diameter": diameter,
+                "density": 2500.0,
+                "position": [0.0, 0.0, diameter / 2 + 1.0e-4],
+                "velocity": [0.0, 0.0, -0.2],
+            }
+        ],
+        "walls": [{"type": 1, "plane": "zplane", "offset": 0.0}],
+    }
+
+
+@pytest.mark.parametrize("neighbors", ["auto", "list"])
+def test_each_bounce_of_a_ball_erodes_once(neighbors: str) -> None:
+    result = run_case(parse_case(_bouncing_ball()), neighbors=neighbors)
+    s = result.samples
+    assert s.step == list(range(result.scene.steps + 1))  # every step recorded
+    vz = np.array([v[0, 2] for v in s.v])
+    z = np.array([x[0, 2] for x in s.x])
+    r = result.scene.particles.radius[0]
+    assert z[-1] > r  # the run ends in flight, not inside a contact
+    bounces = int(np.count_nonzero((vz[:-1] < 0.0) & (vz[1:] > 0.0)))
+    assert bounces == 5
+    impacts = result.impacts
+    assert len(impacts) == bounces
+    assert np.all(impacts.i == 0) and np.all(impacts.j == -1) and np.all(impacts.wall == 0)
+    # the speed seen is the approach speed of the step before the touch
+    approach = -vz[impacts.step - 1]
+    assert np.all(z[impacts.step - 1] > r)  # that step was still in flight
+    np.testing.assert_allclose(impacts.u, approach, rtol=1e-3)
+    assert np.all(np.diff(impacts.u) < 0.0)  # each bounce slower than the last
+    expected = analytic.erosion_normal_impact(1.0e-7, impacts.u, 2500.0, 2 * r)
+    np.testing.assert_allclose(impacts.xi_i, expected, rtol=1e-12)
+    assert result.erosive[0] == pytest.approx(np.sum(expected), rel=1e-12)
+
+
+# -- 6. a contact that persists across rebuilds erodes once -------------------------------
+
+
+@pytest.mark.parametrize("neighbors", ["auto", "list"])
+def test_a_rolling_contact_across_many_rebuilds_erodes_once(neighbors: str) -> None:
+    # still sliding at 0.03 s (the slip lasts 2 v0 / (7 mu g) = 0.049 s)
+    erodes = {"interactions.1-1.erosiveWearSeverity": 1.0e-7, "simulation.duration": 0.03}
+    tiny = run_case(
+        variant("slide_to_roll", **erodes, **{"simulation.skin": 1.0e-7}), neighbors=neighbors
+    )
+    s, r = tiny.samples, tiny.scene.particles.radius[0]
+    assert tiny.neighbor_builds > 20
+    assert all(x[0, 2] < r for x in s.x)  # in contact with the floor throughout
+    assert len(tiny.impacts) == 1
+    default = run_case(variant("slide_to_roll", **erodes), neighbors=neighbors)
+    assert default.neighbor_builds < tiny.neighbor_builds
+    np.testing.assert_allclose(tiny.attrition, default.attrition, rtol=1e-12, atol=0.0)
+    assert tiny.attrition[0] > 0.0
+
+
+@pytest.mark.parametrize("neighbors", ["auto", "list"])
+def test_a_pressed_pair_across_many_rebuilds_erodes_once(neighbors: str) -> None:
+    erodes = {"interactions.1-1.erosiveWearSeverity": 1.0e-7}
+    tiny = run_case(
+        variant("pressed_sliding_pair", **erodes, **{"simulation.skin": 1.0e-7}),
+        neighbors=neighbors,
+    )
+    assert tiny.neighbor_builds > 20
+    r = tiny.scene.particles.radius
+    # the pair touches in every sample
+    assert all(np.linalg.norm(x[0] - x[1]) < r[0] + r[1] for x in tiny.samples.x)
+    assert np.count_nonzero(tiny.impacts.j >= 0) == 1
+    assert np.count_nonzero(tiny.impacts.wall >= 0) == 1  # the lower sphere on the floor
+    default = run_case(variant("pressed_sliding_pair", **erodes), neighbors=neighbors)
+    np.testing.assert_allclose(tiny.attrition, default.attrition, rtol=1e-12, atol=0.0)
+
+
+# -- 7. the neighbour-list code agrees with the every-pair code ---------------------------
+
+FEW_BODIES = sorted(
+    path.stem for path in CASES.glob("*.toml") if len(variant(path.stem).bodies) <= 2
+)
+
+
+def _agree(reference: list[NDArray[np.float64]], other: list[NDArray[np.float64]]) -> bool:
+    a, b = np.asarray(reference), np.asarray(other)
+    scale = float(np.max(np.abs(a))) if a.size else 0.0
+    return a.shape == b.shape and bool(np.max(np.abs(a - b), initial=0.0) <= 1e-12 * scale)
+
+
+#: The sliding cases touch from the first step on and run 6000 steps; their first 2000
+#: go through every code path (the impact cases need their 3000 steps in full).
+MAX_STEPS = 3000
+SLIDING_STEPS = 2000
+
+
+@pytest.mark.parametrize("name", FEW_BODIES)
+def test_neighbor_list_agrees_with_every_pair_on_few_bodies(name: str) -> None:
+    """The every-pair run against neighbour-list runs with the default skin and with a
+    small one that rebuilds the list nearly every step. (No pair of these scenes parts
+    and touches again, so the skin does not change the physics; see docs/model.md,
+    "Contact history".)"""
+    sim = variant(name).simulation
+    steps = sim.steps if sim.steps <= MAX_STEPS else SLIDING_STEPS
+    short = {"simulation.duration": steps * sim.timestep}
+    every_pair = run_case(variant(name, **short), neighbors="all")
+    listed = run_case(variant(name, **short), neighbors="list")
+    rebuilt = run_case(variant(name, **short, **{"simulation.skin": 1.0e-6}), neighbors="list")
+    assert rebuilt.neighbor_builds > 20  # the small skin forced rebuilds
+    for other in (listed, rebuilt):
+        for q in ("x", "v", "omega", "attrition"):
+            assert _agree(getattr(every_pair.samples, q), getattr(other.samples, q)), q
+        assert np.array_equal(every_pair.impacts.step, other.impacts.step)
+
+
+def test_few_body_cases_are_bundled() -> None:
+    assert len(FEW_BODIES) >= 10
+
+
+# -- 8. Newton's cradle ------------------------------------------------------------------
+
+
+def test_newtons_cradle_passes_the_momentum_down_the_line() -> None:
+    result = _scene("newtons_cradle")
+    case = result.scene.case
+    x0 = np.array([b.position for b in case.bodies])
+    striker, last = int(np.argmin(x0[:, 0])), int(np.argmax(x0[:, 0]))
+    m = np.array([sphere_mass(b.diameter, b.density) for b in case.bodies])
+    v_striker = np.array(case.bodies[striker].velocity)
+    p0 = m[striker] * np.linalg.norm(v_striker)
+    v = result.scene.particles.v
+    assert m[last] * v[last, 0] > 0.8 * p0
+    assert np.linalg.norm(v[striker]) < 0.1 * np.linalg.norm(v_striker)
+    # every neighbouring pair of the line touched once and eroded once
+    pair = result.impacts.j >= 0
+    assert np.count_nonzero(pair) == 5
+    order = np.argsort(x0[:, 0])
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    touched = {
+        tuple(sorted((int(rank[i]), int(rank[j]))))
+        for i, j in zip(result.impacts.i[pair], result.impacts.j[pair], strict=True)
+    }
+    assert touched == {(k, k + 1) for k in range(5)}
