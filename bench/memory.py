@@ -1,5 +1,6 @@
-"""Peak memory (maximum resident set) of the 20,000-particle bed, in a fresh
-process, against the same process that builds the scene but does not run it."""
+"""Peak memory of the 20,000-particle bed, in a fresh process: the process's
+maximum resident set, and the peak of what the run itself allocates (tracemalloc,
+which NumPy reports its arrays to)."""
 
 from __future__ import annotations
 
@@ -7,38 +8,33 @@ import subprocess
 import sys
 
 SCRIPT = """
-import resource
+import resource, tracemalloc
 from bench.scenes import dense_bed
 from refmodel.integrate import run
 from refmodel.scene import build_scene
-case = dense_bed(20000, max({steps}, 1))
+case = dense_bed(20000, 20)
 scene = build_scene(case)
-if {steps}:
-    run(scene)
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+built = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+tracemalloc.start()
+run(scene)
+_, peak = tracemalloc.get_traced_memory()
+print(built, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, peak)
 """
 
 
-def _peak_kib(steps: int) -> int:
-    out = subprocess.run(
-        [sys.executable, "-c", SCRIPT.format(steps=steps)],
-        capture_output=True, text=True, check=True,
-    )  # fmt: skip
-    return int(out.stdout.split()[-1])
-
-
 def run() -> dict[str, float]:
-    built, ran = _peak_kib(0), _peak_kib(20)
-    return {"built_mib": built / 1024, "ran_mib": ran / 1024}
+    out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, check=True)
+    built, total, peak = (int(v) for v in out.stdout.split()[-3:])
+    return {"built_mib": built / 1024, "total_mib": total / 1024, "run_peak_mib": peak / 2**20}
 
 
 def report(r: dict[str, float]) -> str:
     return "\n".join([
-        "### Peak memory, 20,000-particle bed (maximum resident set of the process)",
+        "### Peak memory, 20,000-particle bed (fresh process)",
         "",
-        "| process | MiB |",
+        "| what | MiB |",
         "| --- | --- |",
-        f"| scene built, not run | {r['built_mib']:.0f} |",
-        f"| scene built and run 20 steps | {r['ran_mib']:.0f} |",
-        f"| the run itself | {r['ran_mib'] - r['built_mib']:.0f} |",
+        f"| maximum resident set after validating and building the scene | {r['built_mib']:.0f} |",
+        f"| maximum resident set after running 20 steps | {r['total_mib']:.0f} |",
+        f"| peak allocated by the run itself (tracemalloc) | {r['run_peak_mib']:.0f} |",
     ])  # fmt: skip
