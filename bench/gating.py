@@ -4,14 +4,12 @@ is off must cost nothing measurable (line 2 against line 1)."""
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
-from refmodel.integrate import Stepper
 from refmodel.pipeline import compile_pipeline
-from refmodel.scene import build_scene
 
 from .scenes import dense_bed
+from .step import stepping_ns
 
 N, STEPS, ROUNDS = 2000, 60, 3
 
@@ -51,15 +49,7 @@ def _lines() -> list[tuple[str, dict[str, Any]]]:
 
 def _time(kwargs: dict[str, Any]) -> tuple[float, list[str]]:
     case = dense_bed(N, STEPS, **kwargs)
-    pipe = compile_pipeline(case)
-    stepper = Stepper(build_scene(case), pipe)
-    stepper.setup()
-    for _ in range(3):
-        stepper.advance()
-    start = time.perf_counter()
-    for _ in range(STEPS):
-        stepper.advance()
-    return (time.perf_counter() - start) / STEPS / N * 1e9, pipe.effects
+    return stepping_ns(case, STEPS), compile_pipeline(case).effects
 
 
 def run() -> list[dict[str, Any]]:

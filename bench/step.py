@@ -10,6 +10,7 @@ from pathlib import Path
 
 from harness.engine import find_liggghts, run_liggghts
 from harness.script import ScriptOptions, write_data, write_script
+from refmodel.case import Case
 from refmodel.integrate import Stepper
 from refmodel.pipeline import compile_pipeline
 from refmodel.scene import build_scene
@@ -21,9 +22,9 @@ LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with
 STEPS = {2: 2000, 200: 400, 2000: 100, 20000: 30}
 
 
-def refmodel_ns(n: int, steps: int) -> float:
-    """ns per particle-step of the reference, stepping only (set-up excluded)."""
-    case = dense_bed(n, steps)
+def stepping_ns(case: Case, steps: int) -> float:
+    """ns per particle-step of the reference on ``case``, stepping only (set-up and
+    three warm-up steps excluded)."""
     scene = build_scene(case)
     stepper = Stepper(scene, compile_pipeline(case))
     stepper.setup()
@@ -32,7 +33,7 @@ def refmodel_ns(n: int, steps: int) -> float:
     start = time.perf_counter()
     for _ in range(steps):
         stepper.advance()
-    return (time.perf_counter() - start) / steps / n * 1e9
+    return (time.perf_counter() - start) / steps / scene.particles.n * 1e9
 
 
 def liggghts_ns(n: int, steps: int, binary: str) -> float:
@@ -54,7 +55,7 @@ def run() -> list[dict[str, float]]:
     binary = find_liggghts()
     rows = []
     for n, steps in STEPS.items():
-        ours = refmodel_ns(n, steps)
+        ours = stepping_ns(dense_bed(n, steps), steps)
         theirs = liggghts_ns(n, steps, binary) if binary else float("nan")
         rows.append({"particles": n, "refmodel_ns": ours, "liggghts_ns": theirs,
                      "ratio": ours / theirs})  # fmt: skip
