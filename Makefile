@@ -49,9 +49,23 @@ $(STAMP): pyproject.toml requirements.lock $(VENV_CFG)
 	$(PIP) install -c requirements.lock -e '.[dev]'
 	touch $@
 
-# Hook for the C++ add-on (built by a later task).
-addon: apt $(STAMP)
-	@echo "no add-on yet"
+# The C++ add-on: liggghts-attrition = Debian's LIGGGHTS + tangential history/attrition.
+ADDON_DIR     := harness/liggghts_addon
+ADDON_BUILD   := build/addon
+ADDON         := $(ADDON_BUILD)/liggghts-attrition
+ADDON_SOURCES := $(wildcard $(ADDON_DIR)/CMakeLists.txt $(ADDON_DIR)/src/*.cpp \
+                   $(ADDON_DIR)/src/*.h $(ADDON_DIR)/src/*/*.h)
+
+addon: $(ADDON)
+
+# -O2 as Debian builds LIGGGHTS itself (no fast-math: results stay IEEE)
+$(ADDON): $(ADDON_SOURCES) | apt
+	@mkdir -p $(ADDON_BUILD)
+	cmake -S $(ADDON_DIR) -B $(ADDON_BUILD) -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_CXX_FLAGS_RELEASE=-O2 > $(ADDON_BUILD).cmake.log 2>&1 \
+	  || { cat $(ADDON_BUILD).cmake.log; exit 1; }
+	cmake --build $(ADDON_BUILD) -j2
+	@touch $@
 
 lint: setup
 	$(VENV)/bin/ruff check $(LINT_DIRS)

@@ -14,6 +14,20 @@ class LiggghtsError(RuntimeError):
     """A LIGGGHTS run that failed: non-zero exit, an ERROR line, or a time-out."""
 
 
+ADDON_BUILT = Path(__file__).resolve().parent.parent / "build" / "addon" / "liggghts-attrition"
+
+
+def find_addon(explicit: str | None = None) -> str | None:
+    """The add-on launcher: ``explicit``, ``$LIGGGHTS_ATTRITION``, or the one
+    ``make setup`` builds (build/addon/liggghts-attrition)."""
+    for candidate in (explicit, os.environ.get("LIGGGHTS_ATTRITION"), str(ADDON_BUILT)):
+        if candidate:
+            found = shutil.which(candidate)
+            if found:
+                return found
+    return None
+
+
 def find_liggghts(explicit: str | None = None) -> str | None:
     """The path of a LIGGGHTS binary: ``explicit``, ``$LIGGGHTS``, or ``liggghts`` on PATH."""
     for candidate in (explicit, os.environ.get("LIGGGHTS"), "liggghts"):

@@ -12,11 +12,55 @@ import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from refmodel.case import Case
+from refmodel.case import Case, ContactSettings, Interaction
 from refmodel.output import STATE_COLUMNS
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)
+#: per-atom outputs of the add-on's history/attrition (fix property/atom IDs)
+ATTRITION_COLUMNS = ("f_attrition", "f_attritionFlux")
+SEPARATE_COLUMNS = ("f_attrition_erosive", "f_attrition_abrasive")
+#: output settings the add-on implements (no property of their own)
+ADDON_OUTPUTS = (("outputAttritionSeparate", "output_attrition_separate"),)
+#: the settings the add-on implements so far: (keyword, attribute, its pair property)
+ADDON_SWITCHES = (
+    ("useVelocityLimit", "use_velocity_limit", "velocity_limit"),
+    ("useForceLimit", "use_force_limit", "force_limit"),
+)
+
+
+class UnsupportedByAddon(ValueError):
+    """A case that the add-on's history/attrition cannot run yet; names what."""
+
+
+def _addon_switches(case: Case) -> list[tuple[str, str, str]]:
+    """(keyword, LIGGGHTS property, case field) of the add-on switches that are on."""
+    s = case.contact.settings
+    return [
+        (key, Interaction.model_fields[field].alias or field, field)
+        for key, attr, field in ADDON_SWITCHES
+        if s.on(attr)
+    ]
+
+
+def check_addon_supports(case: Case) -> None:
+    """Raise UnsupportedByAddon unless the add-on implements every setting the case uses."""
+    s = case.contact.settings
+    implemented = {attr for _, attr, _ in ADDON_SWITCHES} | {a for _, a in ADDON_OUTPUTS}
+    defaults = ContactSettings()
+    for attr, info in ContactSettings.model_fields.items():
+        if attr not in implemented and getattr(s, attr) != getattr(defaults, attr):
+            raise UnsupportedByAddon(f"the add-on does not implement {info.alias} yet")
+    if case.simulation.effects is not None:
+        raise UnsupportedByAddon("the add-on does not implement simulation.effects yet")
+
+
+def addon_supports(case: Case) -> bool:
+    try:
+        check_addon_supports(case)
+    except UnsupportedByAddon:
+        return False
+    return True
 
 
 def number(value: float | int) -> str:
@@ -92,14 +136,24 @@ def _pair_matrix(case: Case, field: str) -> list[float]:
 
 
 def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
-    """The input script of ``case`` (mechanics: the case's normal model and the
-    tangential model of ``options``)."""
+    """The input script of ``case``: its normal model and the tangential model of
+    ``options`` (default the case's). ``history`` and ``no_history`` run in stock
+    LIGGGHTS; ``history/attrition`` needs the add-on (``liggghts-attrition``), and
+    then the wear properties, settings and per-atom outputs are written too."""
     c = case.contact
     tangential = options.tangential or c.tangential
-    if tangential not in ("history", "no_history"):
-        raise ValueError(f"stock LIGGGHTS has no tangential model {tangential!r}")
+    if tangential not in ("history", "no_history", "history/attrition"):
+        raise ValueError(f"no LIGGGHTS tangential model {tangential!r}")
+    attrition = tangential == "history/attrition"
+    if attrition:
+        check_addon_supports(case)
     normal = {"hertz": "hertz", "hooke": "hooke"}[c.normal]
     model = f"model {normal} tangential {tangential}"
+    # settings go after the model keywords in pair_style, at the end of fix wall/gran
+    on = [key for key, _, _ in _addon_switches(case)] + [
+        key for key, attr in ADDON_OUTPUTS if c.settings.on(attr)
+    ]
+    settings = "".join(f" {key} on" for key in on) if attrition else ""
     n = case.n_types
     dump_file = file_name(options.dump_file)
     data_file = file_name(options.data_file)
@@ -128,25 +182,39 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         vc = case.globals.characteristic_velocity
         assert vc is not None  # the validator requires it for hooke
         lines.append(f"fix m5 all property/global characteristicVelocity scalar {number(vc)}")
+    if attrition:
+        wear = [("abrasiveWearSeverity", "abrasive_wear_severity"),
+                ("erosiveWearSeverity", "erosive_wear_severity")]  # fmt: skip
+        wear += [(prop, field) for _, prop, field in _addon_switches(case)]
+        for prop, field in wear:
+            lines.append(
+                f"fix {prop} all property/global {prop} peratomtypepair {number(n)} "
+                + numbers(_pair_matrix(case, field))
+            )
     lines += [
-        f"pair_style gran {model}",
+        f"pair_style gran {model}{settings}",
         "pair_coeff * *",
         f"timestep {number(case.simulation.timestep)}",
     ]
     for k, w in enumerate(case.walls, start=1):
         lines.append(
             f"fix wall{number(k)} all wall/gran {model} primitive type {number(w.type)} "
-            f"{name(w.plane)} {number(w.offset)}{_shear(w.velocity)}"
+            f"{name(w.plane)} {number(w.offset)}{_shear(w.velocity)}{settings}"
         )
     g = case.simulation.gravity
     g_mag = math.sqrt(sum(v * v for v in g))
     if g_mag > 0.0:
         lines.append(f"fix grav all gravity {number(g_mag)} vector {numbers(v / g_mag for v in g)}")
     every = case.simulation.output_every
+    columns: tuple[str, ...] = DUMP_COLUMNS
+    if attrition:
+        columns = (*columns, *ATTRITION_COLUMNS)
+        if c.settings.on("output_attrition_separate"):
+            columns = (*columns, *SEPARATE_COLUMNS)
     lines += [
         "fix integr all nve/sphere",
-        f"dump atoms all custom {number(every)} {dump_file} {' '.join(DUMP_COLUMNS)}",
-        'dump_modify atoms format "%d %d' + " %.17g" * (len(DUMP_COLUMNS) - 2) + '"',
+        f"dump atoms all custom {number(every)} {dump_file} {' '.join(columns)}",
+        'dump_modify atoms format "%d %d' + " %.17g" * (len(columns) - 2) + '"',
         f"run {number(steps)}",
     ]
     return "\n".join(lines) + "\n"

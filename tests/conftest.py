@@ -68,3 +68,18 @@ def liggghts() -> str:
             )
         pytest.skip("no LIGGGHTS binary (set REQUIRE_LIGGGHTS=1 to make this a failure)")
     return binary
+
+
+@pytest.fixture(scope="session")
+def liggghts_attrition() -> str:
+    """The add-on launcher built by make setup. With REQUIRE_LIGGGHTS=1 a missing one fails."""
+    from harness.engine import find_addon
+
+    binary = find_addon()
+    if binary is None:
+        if os.environ.get("REQUIRE_LIGGGHTS") == "1":
+            pytest.fail(
+                "REQUIRE_LIGGGHTS=1 but build/addon/liggghts-attrition is missing: make setup"
+            )
+        pytest.skip("no liggghts-attrition (make setup builds it)")
+    return binary
