@@ -20,8 +20,19 @@ DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)
 #: per-atom outputs of the add-on's history/attrition (fix property/atom IDs)
 ATTRITION_COLUMNS = ("f_attrition", "f_attritionFlux")
 SEPARATE_COLUMNS = ("f_attrition_erosive", "f_attrition_abrasive")
-#: output settings the add-on implements (no property of their own)
-ADDON_OUTPUTS = (("outputAttritionSeparate", "output_attrition_separate"),)
+COATING_COLUMNS = ("f_coating", "f_surfaceLiquidContent")
+HEATING_COLUMNS = ("f_frictionalHeatingPower", "f_frictionalHeat")
+#: settings the add-on implements without a per-type-pair property of their own
+#: (useAttritionLimit and coatingAttrition have per-type ones, written separately)
+ADDON_OUTPUTS = (
+    ("useAttritionLimit", "use_attrition_limit"),
+    ("coatingAttrition", "coating_attrition"),
+    ("outputAttritionSeparate", "output_attrition_separate"),
+    ("heating_tangential_history", "heating_tangential_history"),
+    ("changeParticleMass", "change_particle_mass"),
+    ("changeParticleSize", "change_particle_size"),
+)
+SPECIES_COLUMNS = ("f_species_mass",)
 #: the settings the add-on implements so far: (keyword, attribute, its pair property)
 ADDON_SWITCHES = (
     ("useVelocityLimit", "use_velocity_limit", "velocity_limit"),
@@ -47,12 +58,21 @@ def check_addon_supports(case: Case) -> None:
     """Raise UnsupportedByAddon unless the add-on implements every setting the case uses."""
     s = case.contact.settings
     implemented = {attr for _, attr, _ in ADDON_SWITCHES} | {a for _, a in ADDON_OUTPUTS}
+    implemented.add("coating_species_name")
     defaults = ContactSettings()
     for attr, info in ContactSettings.model_fields.items():
         if attr not in implemented and getattr(s, attr) != getattr(defaults, attr):
             raise UnsupportedByAddon(f"the add-on does not implement {info.alias} yet")
     if case.simulation.effects is not None:
         raise UnsupportedByAddon("the add-on does not implement simulation.effects yet")
+    if not s.on("coating_attrition") and any(
+        p.coating is not None or p.surface_liquid_content for p in case.bodies
+    ):
+        # harmless for the reference, but the add-on would not write them anywhere
+        raise UnsupportedByAddon(
+            "the add-on writes per-particle coating / surfaceLiquidContent only with "
+            "coatingAttrition on"
+        )
 
 
 def addon_supports(case: Case) -> bool:
@@ -61,6 +81,32 @@ def addon_supports(case: Case) -> bool:
     except UnsupportedByAddon:
         return False
     return True
+
+
+def _per_particle_sets(case: Case) -> list[str]:
+    """``set atom K property/atom NAME VALUE`` for every particle whose initial coating
+    or surfaceLiquidContent differs from the value its fix property/atom starts with
+    (coatingInit, 0), and for every particle's species_mass (coatingSpeciesName)."""
+    s = case.contact.settings
+    lines = []
+    species = s.coating_species_name
+    if species is not None:
+        for k, p in enumerate(case.bodies, start=1):
+            lines.append(
+                f"set atom {number(k)} property/atom species_mass {number(p.species_mass[species])}"
+            )
+    if not s.on("coating_attrition"):
+        return lines
+    coating_init = case.globals.coating_init or 0.0
+    for k, p in enumerate(case.bodies, start=1):
+        if p.coating is not None and p.coating != coating_init:
+            lines.append(f"set atom {number(k)} property/atom coating {number(p.coating)}")
+        if p.surface_liquid_content:
+            lines.append(
+                f"set atom {number(k)} property/atom surfaceLiquidContent "
+                f"{number(p.surface_liquid_content)}"
+            )
+    return lines
 
 
 def number(value: float | int) -> str:
@@ -154,6 +200,8 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         key for key, attr in ADDON_OUTPUTS if c.settings.on(attr)
     ]
     settings = "".join(f" {key} on" for key in on) if attrition else ""
+    if attrition and c.settings.coating_species_name is not None:
+        settings += f" coatingSpeciesName {name(c.settings.coating_species_name)}"
     n = case.n_types
     dump_file = file_name(options.dump_file)
     data_file = file_name(options.data_file)
@@ -191,16 +239,41 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
                 f"fix {prop} all property/global {prop} peratomtypepair {number(n)} "
                 + numbers(_pair_matrix(case, field))
             )
+        per_type = []
+        if c.settings.on("use_attrition_limit"):
+            per_type.append(("attritionLimit", "attrition_limit"))
+        if c.settings.on("coating_attrition"):
+            per_type.append(("maxMoisture", "max_moisture"))
+            coating_init = case.globals.coating_init or 0.0
+            lines.append(
+                f"fix coatingInit all property/global coatingInit scalar {number(coating_init)}"
+            )
+        # a type only walls use needs no value (the validator asks only particle
+        # types); LIGGGHTS wants one for every type: no limit, no moisture gate
+        unused = {"attrition_limit": 1.0, "max_moisture": 0.0}
+        for prop, field in per_type:
+            values = [getattr(case.material(t), field) for t in range(1, n + 1)]
+            values = [unused[field] if v is None else v for v in values]
+            lines.append(f"fix {prop} all property/global {prop} peratomtype " + numbers(values))
     lines += [
         f"pair_style gran {model}{settings}",
         "pair_coeff * *",
         f"timestep {number(case.simulation.timestep)}",
     ]
+    sets = _per_particle_sets(case) if attrition else []
+    if sets:
+        # LIGGGHTS 3.8 refuses `set ... property/atom` right after the fix property/atom
+        # (created by pair_style) without a run in between; the set-up of `run 0`
+        # updates no contact history and counts no wear (R9)
+        lines += ["run 0", *sets]
     for k, w in enumerate(case.walls, start=1):
         lines.append(
             f"fix wall{number(k)} all wall/gran {model} primitive type {number(w.type)} "
             f"{name(w.plane)} {number(w.offset)}{_shear(w.velocity)}{settings}"
         )
+    if attrition:
+        # grants the step's wear requests of the pair and all wall passes (R6 clamp)
+        lines.append("fix attrition_step all attrition/step")
     g = case.simulation.gravity
     g_mag = math.sqrt(sum(v * v for v in g))
     if g_mag > 0.0:
@@ -211,6 +284,12 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         columns = (*columns, *ATTRITION_COLUMNS)
         if c.settings.on("output_attrition_separate"):
             columns = (*columns, *SEPARATE_COLUMNS)
+        if c.settings.on("coating_attrition"):
+            columns = (*columns, *COATING_COLUMNS)
+        if c.settings.on("heating_tangential_history"):
+            columns = (*columns, *HEATING_COLUMNS)
+        if c.settings.coating_species_name is not None:
+            columns = (*columns, *SPECIES_COLUMNS)
     lines += [
         "fix integr all nve/sphere",
         f"dump atoms all custom {number(every)} {dump_file} {' '.join(columns)}",

@@ -2,9 +2,12 @@
 
 Each bundled case whose settings the add-on implements is run by
 ``liggghts-attrition`` and by refmodel at the same time step; the per-atom
-``attrition`` of every dumped sample must agree to 1e-9 of its scale for two
-bodies, and to 1e-6 over the first ASSEMBLY_HORIZON steps of an assembly (see
-test_liggghts_mechanics.py for why)."""
+``attrition`` (and ``attritionFlux``, the separate erosive / abrasive parts, the
+coating and surfaceLiquidContent, the frictional heating power where the case
+has them) of every dumped sample must agree to 1e-9 of its scale for two bodies,
+and to 1e-6 over the first ASSEMBLY_HORIZON steps of an assembly (see
+test_liggghts_mechanics.py for why); the cumulative frictionalHeat is compared
+at the last step (the reference keeps only its final value)."""
 
 from __future__ import annotations
 
@@ -51,23 +54,68 @@ def test_attrition_matches_the_reference(
     result = run_case(case)
     s = result.samples
     rel = 1e-9 if len(case.bodies) <= 2 else 1e-6
-    scale = max(float(np.max(np.asarray(s.attrition))), 1e-300)
+    settings = case.contact.settings
+    p = result.scene.particles
+
+    def scale_of(series: list[np.ndarray]) -> float:
+        return max(float(np.max(np.abs(np.asarray(series)))), 1e-300)
+
+    # column -> (reference per sample, scale)
+    expected: dict[str, tuple[list[np.ndarray], float]] = {
+        "f_attrition": (s.attrition, scale_of(s.attrition)),
+        "f_attritionFlux": (s.flux, scale_of(s.flux)),
+    }
+    if settings.on("output_attrition_separate"):
+        scale = expected["f_attrition"][1]
+        expected["f_attrition_erosive"] = (s.erosive, scale)
+        expected["f_attrition_abrasive"] = (s.abrasive, scale)
+    if settings.on("coating_attrition"):
+        coating = [np.maximum(p.coating0 - a, 0.0) for a in s.attrition]
+        liquid = [p.surface_liquid for _ in s.step]
+        expected["f_coating"] = (coating, scale_of(coating))
+        expected["f_surfaceLiquidContent"] = (liquid, scale_of(liquid))
+    if settings.on("heating_tangential_history"):
+        expected["f_frictionalHeatingPower"] = (s.heating_power, scale_of(s.heating_power))
+    if settings.coating_species_name is not None:
+        species = [np.maximum(p.species0 - a * p.mass0, 0.0) for a in s.attrition]
+        expected["f_species_mass"] = (species, scale_of(species))
+    if settings.on("change_particle_mass"):
+        expected["mass"] = (s.mass, scale_of(s.mass))
+    if settings.on("change_particle_size"):
+        expected["radius"] = (s.radius, scale_of(s.radius))
     compared = 0
     for n, step in enumerate(s.step):
         if step not in frames:
             continue
-        pairs = [(s.attrition[n], "f_attrition")]
-        if case.contact.settings.on("output_attrition_separate"):
-            pairs += [
-                (s.erosive[n], "f_attrition_erosive"),
-                (s.abrasive[n], "f_attrition_abrasive"),
-            ]
-        for ours, column in pairs:
-            err = np.max(np.abs(ours - frames[step][column]))
+        for column, (series, scale) in expected.items():
+            err = np.max(np.abs(series[n] - frames[step][column]))
             assert err <= rel * scale, f"{column} at step {step}: {err:.3g} (scale {scale:.3g})"
         compared += 1
     assert compared >= 2 and s.step[-1] in frames
     assert np.max(np.asarray(s.attrition)) > 0.0 or name == "force_limit_below"
+    if settings.on("heating_tangential_history"):
+        heat = frames[s.step[-1]]["f_frictionalHeat"]
+        scale = max(float(np.max(np.abs(result.heat))), 1e-300)
+        assert scale > 1e-300
+        assert np.max(np.abs(result.heat - heat)) <= rel * scale
+    limited = settings.on("use_attrition_limit") or settings.on("coating_attrition")
+    if limited or settings.coating_species_name is not None:
+        # the cap acted: some particle reached it exactly
+        cap = result.wear_state.cap if result.wear_state is not None else None
+        assert cap is not None
+        assert np.any(np.abs(frames[s.step[-1]]["f_attrition"] - cap) <= 1e-15 * cap)
+
+
+def test_the_clamp_cases_are_supported() -> None:
+    """The per-step accounting (fix attrition/step) covers the cap, coating, heating,
+    species and mass / size change."""
+    for name in (
+        "attrition_limit_reached",
+        "coating_moisture",
+        "heating_sliding",
+        "species_mass_size",
+    ):
+        assert name in SUPPORTED, name
 
 
 def test_mechanics_of_the_add_on_are_stock_history(

@@ -15,9 +15,14 @@
    - nothing in the set-up evaluation (shearupdate == 0);
    - useVelocityLimit (erode only if u > u_0, R4) and useForceLimit (no abrasion
      while |Fn| < Fn_min, R5);
-   - outputAttritionSeparate: per-atom attrition_erosive and attrition_abrasive.
-   Missing: attrition limit / clamp, coating, species, mass and size change,
-   heating outputs, settings validation (R17); see README.md. */
+   - heating_tangential_history: half of the base's P_diss to each particle (R15).
+   This model only REQUESTS: each contact adds its wear to the per-atom buffers
+   attrition_request_erosive / _abrasive (and the power to attrition_request_power);
+   fix attrition/step (fix_attrition_step.h) grants them once per step after the pair
+   pass and every wall pass: cap/clamp (R6, R11), coating and moisture gate (R10-R12),
+   attrition, attritionFlux (R8), attrition_erosive/_abrasive, heating outputs,
+   species (R13), mass and size change (R14).
+   Missing: settings validation (R17); see README.md. */
 
 #ifndef ATTRITION_KIT_TANGENTIAL_MODEL_HISTORY_ATTRITION_H
 #define ATTRITION_KIT_TANGENTIAL_MODEL_HISTORY_ATTRITION_H
@@ -26,11 +31,16 @@
 #include "tangential_model_history.h"
 #include "global_properties.h"
 #include "fix_property_atom.h"
+#include "fix_property_global.h"
 #include "modify.h"
 #include "update.h"
 #include "atom.h"
 #include "error.h"
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
 
 namespace LIGGGHTS {
 namespace ContactModels {
@@ -39,8 +49,61 @@ namespace ContactModels {
 static const int TANGENTIAL_HISTORY_ATTRITION = 40;
 
 namespace AttritionDetail {
-// one per executable: the step at which attritionFlux was last zeroed
-inline bigint & flux_reset_step() { static bigint s = -1; return s; }
+// Settings shared by every history/attrition model of the run (pair_style and all
+// fix wall/gran) and read by fix attrition/step (fix_attrition_step.h), which does
+// the per-particle accounting once per step after all passes.
+struct Shared {
+  bool configured;          // a history/attrition model has parsed its settings
+  bool useAttritionLimit;
+  bool coatingAttrition;
+  bool outputSeparate;
+  bool heating;             // heating_tangential_history of the base
+  bool species;             // coatingSpeciesName given
+  bool changeMass;
+  bool changeSize;
+  int step_fixes;           // live fix attrition/step instances
+  Shared() : configured(false), useAttritionLimit(false), coatingAttrition(false),
+             outputSeparate(false), heating(false), species(false), changeMass(false),
+             changeSize(false), step_fixes(0) {}
+};
+
+// A string-valued setting (coatingSpeciesName NAME). LIGGGHTS 3.8's Settings has
+// only on/off, yes/no and double settings and keeps its table private; the table is
+// reached like Modify::fix_map in main.cpp: through an explicit template
+// instantiation, which may name a private member ([temp.explicit]).
+class StringSetting : public Setting {
+ public:
+  explicit StringSetting(const std::string & n) : Setting(n, 1) {}
+  virtual ~StringSetting() {}
+  void addTarget(std::string * t) { targets.push_back(t); }
+  int parseArguments(char ** args) {
+    if (name != args[0]) return 0;
+    for (size_t k = 0; k < targets.size(); k++) *targets[k] = args[1];
+    return 2;
+  }
+  void print_value(FILE * out) { fprintf(out, "%s", targets.empty() ? "" : targets[0]->c_str()); }
+ private:
+  std::vector<std::string*> targets;
+};
+
+typedef std::map<std::string, Setting*> Settings::*SettingMapMember;
+inline SettingMapMember & setting_map_member() { static SettingMapMember m = 0; return m; }
+template<SettingMapMember M>
+struct SettingMapAccess {
+  SettingMapAccess() { setting_map_member() = M; }
+  static SettingMapAccess instance;
+};
+template<SettingMapMember M> SettingMapAccess<M> SettingMapAccess<M>::instance;
+template struct SettingMapAccess<&Settings::settings>;
+
+inline void registerString(Settings & settings, const char * name, std::string & target)
+{
+  std::map<std::string, Setting*> & table = settings.*setting_map_member();
+  if (table.find(name) == table.end()) table[name] = new StringSetting(name);  // Settings deletes it
+  StringSetting * st = dynamic_cast<StringSetting*>(table[name]);
+  if (st) st->addTarget(&target);
+}
+inline Shared & shared() { static Shared s; return s; }
 
 inline MatrixProperty * createAbrasive(PropertyRegistry & r, const char * caller, bool sc)
 { return MODEL_PARAMS::createPerTypePairProperty(r, "abrasiveWearSeverity", caller, sc, 0.0, BIG); }
@@ -50,6 +113,34 @@ inline MatrixProperty * createVelocityLimit(PropertyRegistry & r, const char * c
 { return MODEL_PARAMS::createPerTypePairProperty(r, "velocityLimit", caller, sc, 0.0, BIG); }
 inline MatrixProperty * createForceLimit(PropertyRegistry & r, const char * caller, bool sc)
 { return MODEL_PARAMS::createPerTypePairProperty(r, "forceLimit", caller, sc, 0.0, BIG); }
+inline VectorProperty * createAttritionLimit(PropertyRegistry & r, const char * caller, bool sc)
+{ return MODEL_PARAMS::createPerTypeProperty(r, "attritionLimit", caller, sc, 0.0, 1.0); }
+inline VectorProperty * createMaxMoisture(PropertyRegistry & r, const char * caller, bool sc)
+{ return MODEL_PARAMS::createPerTypeProperty(r, "maxMoisture", caller, sc, 0.0, BIG); }
+inline ScalarProperty * createCoatingInit(PropertyRegistry & r, const char * caller, bool sc)
+{ return MODEL_PARAMS::createScalarProperty(r, "coatingInit", caller, sc, 0.0, 1.0); }
+
+// A scalar fix property/atom NAME (fix ID = variable name = NAME), created unless
+// it exists (a script may define it first, e.g. coating with `set` values).
+inline FixPropertyAtom * per_atom(Modify * modify, const char * name, const char * init,
+                                  bool restart = true)
+{
+  const char * caller = "tangential_model history/attrition";
+  FixPropertyAtom * fix = static_cast<FixPropertyAtom*>(
+      modify->find_fix_property(name, "property/atom", "scalar", 0, 0, caller, false));
+  if (fix) return fix;
+  char * fixarg[9];
+  fixarg[0] = (char*)name;             // fix ID: dump custom ... f_NAME
+  fixarg[1] = (char*)"all";
+  fixarg[2] = (char*)"property/atom";
+  fixarg[3] = (char*)name;             // variable name
+  fixarg[4] = (char*)"scalar";
+  fixarg[5] = (char*)(restart ? "yes" : "no");  // restart
+  fixarg[6] = (char*)"no";             // communicate ghost: only local atoms are used
+  fixarg[7] = (char*)"no";             // reverse communication
+  fixarg[8] = (char*)init;
+  return modify->add_fix_property_atom(9, static_cast<char**>(fixarg), caller);
+}
 }
 
 template<>
@@ -61,60 +152,38 @@ class TangentialModel<TANGENTIAL_HISTORY_ATTRITION> : public TangentialModel<TAN
   double ** erosiveSeverity;
   double ** velocityLimit;
   double ** forceLimit;
+  double * attritionLimit;   // connected for validation; fix attrition/step reads the values
+  double * maxMoisture;
+  double coatingInit;
   bool useVelocityLimit;
   bool useForceLimit;
+  bool useAttritionLimit;
+  bool coatingAttrition;
   bool outputSeparate;
+  bool changeMass;
+  bool changeSize;
+  std::string speciesName;   // coatingSpeciesName; empty = off
   int touch_offset;          // history: (last step in contact) + 1, 0 = never
-  FixPropertyAtom * fix_attrition;
-  FixPropertyAtom * fix_flux;
-  FixPropertyAtom * fix_erosive;    // outputAttritionSeparate only
-  FixPropertyAtom * fix_abrasive;
+  // this step's requests, summed over all passes, granted by fix attrition/step
+  FixPropertyAtom * fix_request_erosive;
+  FixPropertyAtom * fix_request_abrasive;
+  FixPropertyAtom * fix_request_power;  // heating_tangential_history only
 
-  FixPropertyAtom * per_atom_output(const char * name)
+  inline void add_request(const int k, const double xi_e, const double xi_a)
   {
-    FixPropertyAtom * fix = static_cast<FixPropertyAtom*>(
-        modify->find_fix_property(name, "property/atom", "scalar", 0, 0, "tangential_model history/attrition", false));
-    if (fix) return fix;
-    char * fixarg[9];
-    fixarg[0] = (char*)name;             // fix ID: dump custom ... f_NAME
-    fixarg[1] = (char*)"all";
-    fixarg[2] = (char*)"property/atom";
-    fixarg[3] = (char*)name;             // variable name
-    fixarg[4] = (char*)"scalar";
-    fixarg[5] = (char*)"yes";            // restart
-    fixarg[6] = (char*)"yes";            // communicate ghost
-    fixarg[7] = (char*)"no";             // reverse communication
-    fixarg[8] = (char*)"0.0";
-    return modify->add_fix_property_atom(9, static_cast<char**>(fixarg), "tangential_model history/attrition");
-  }
-
-  inline void reset_flux()
-  {
-    bigint & last = AttritionDetail::flux_reset_step();
-    if (last == update->ntimestep) return;
-    last = update->ntimestep;
-    double * const flux = fix_flux->vector_atom;
-    const int n = atom->nlocal;
-    for (int k = 0; k < n; k++) flux[k] = 0.0;
-  }
-
-  inline void add_wear(const int k, const double xi_e, const double xi_a)
-  {
-    const double dxi = xi_e + xi_a;
-    fix_attrition->vector_atom[k] += dxi;
-    fix_flux->vector_atom[k] += dxi / update->dt;
-    if (outputSeparate) {
-      fix_erosive->vector_atom[k] += xi_e;
-      fix_abrasive->vector_atom[k] += xi_a;
-    }
+    fix_request_erosive->vector_atom[k] += xi_e;
+    fix_request_abrasive->vector_atom[k] += xi_a;
   }
 
 public:
   TangentialModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase * c) :
     Base(lmp, hsetup, c),
     abrasiveSeverity(NULL), erosiveSeverity(NULL), velocityLimit(NULL), forceLimit(NULL),
-    useVelocityLimit(false), useForceLimit(false), outputSeparate(false), touch_offset(-1),
-    fix_attrition(NULL), fix_flux(NULL), fix_erosive(NULL), fix_abrasive(NULL)
+    attritionLimit(NULL), maxMoisture(NULL), coatingInit(0.0),
+    useVelocityLimit(false), useForceLimit(false), useAttritionLimit(false),
+    coatingAttrition(false), outputSeparate(false), changeMass(false), changeSize(false),
+    touch_offset(-1),
+    fix_request_erosive(NULL), fix_request_abrasive(NULL), fix_request_power(NULL)
   {
     touch_offset = hsetup->add_history_value("attrition_last_touch", "0");
   }
@@ -124,17 +193,71 @@ public:
     Base::registerSettings(settings);
     settings.registerOnOff("useVelocityLimit", useVelocityLimit, false);
     settings.registerOnOff("useForceLimit", useForceLimit, false);
+    settings.registerOnOff("useAttritionLimit", useAttritionLimit, false);
+    settings.registerOnOff("coatingAttrition", coatingAttrition, false);
     settings.registerOnOff("outputAttritionSeparate", outputSeparate, false);
+    settings.registerOnOff("changeParticleMass", changeMass, false);
+    settings.registerOnOff("changeParticleSize", changeSize, false);
+    AttritionDetail::registerString(settings, "coatingSpeciesName", speciesName);
   }
 
   inline void postSettings(IContactHistorySetup * hsetup, ContactModelBase * cmb)
   {
     Base::postSettings(hsetup, cmb);
-    fix_attrition = per_atom_output("attrition");
-    fix_flux = per_atom_output("attritionFlux");
+    AttritionDetail::Shared & sh = AttritionDetail::shared();
+    if (sh.configured &&
+        (sh.useAttritionLimit != useAttritionLimit || sh.coatingAttrition != coatingAttrition ||
+         sh.outputSeparate != outputSeparate || sh.heating != heating ||
+         sh.species != !speciesName.empty() || sh.changeMass != changeMass ||
+         sh.changeSize != changeSize))
+      error->all(FLERR, "tangential history/attrition: pair_style gran and every fix wall/gran "
+                 "must use the same useAttritionLimit, coatingAttrition, outputAttritionSeparate, "
+                 "heating_tangential_history, coatingSpeciesName, changeParticleMass and "
+                 "changeParticleSize (one per-particle accounting per step)");
+    if (!speciesName.empty() && coatingAttrition)
+      error->all(FLERR, "tangential history/attrition: coatingSpeciesName and coatingAttrition "
+                 "are alternatives; use one");
+    sh.configured = true;
+    sh.useAttritionLimit = useAttritionLimit;
+    sh.coatingAttrition = coatingAttrition;
+    sh.outputSeparate = outputSeparate;
+    sh.heating = heating;
+    sh.species = !speciesName.empty();
+    sh.changeMass = changeMass;
+    sh.changeSize = changeSize;
+    Modify * const m = modify;
+    AttritionDetail::per_atom(m, "attrition", "0.0");
+    AttritionDetail::per_atom(m, "attritionFlux", "0.0");
+    fix_request_erosive = AttritionDetail::per_atom(m, "attrition_request_erosive", "0.0", false);
+    fix_request_abrasive = AttritionDetail::per_atom(m, "attrition_request_abrasive", "0.0", false);
     if (outputSeparate) {
-      fix_erosive = per_atom_output("attrition_erosive");
-      fix_abrasive = per_atom_output("attrition_abrasive");
+      AttritionDetail::per_atom(m, "attrition_erosive", "0.0");
+      AttritionDetail::per_atom(m, "attrition_abrasive", "0.0");
+    }
+    if (coatingAttrition) {
+      // initial coating: the script's own fix property/atom coating (per-particle values
+      // by `set ... property/atom coating`), else coatingInit for every particle
+      char init[64] = "0.0";
+      FixPropertyGlobal * ci = static_cast<FixPropertyGlobal*>(m->find_fix_property(
+          "coatingInit", "property/global", "scalar", 0, 0, "tangential_model history/attrition", false));
+      if (ci) snprintf(init, sizeof(init), "%.17g", ci->compute_scalar());
+      AttritionDetail::per_atom(m, "coating", init);
+      AttritionDetail::per_atom(m, "surfaceLiquidContent", "0.0");
+      AttritionDetail::per_atom(m, "coating0", "-1.0");   // -1: not yet taken (fix attrition/step)
+    }
+    if (!speciesName.empty()) {
+      // kg of the species per particle (`set ... property/atom species_mass`); one species
+      AttritionDetail::per_atom(m, "species_mass", "0.0");
+      AttritionDetail::per_atom(m, "species_mass0", "-1.0");
+    }
+    if (!speciesName.empty() || changeMass)
+      AttritionDetail::per_atom(m, "attrition_mass0", "-1.0");
+    if (changeSize)
+      AttritionDetail::per_atom(m, "attrition_radius0", "-1.0");
+    if (heating) {
+      fix_request_power = AttritionDetail::per_atom(m, "attrition_request_power", "0.0", false);
+      AttritionDetail::per_atom(m, "frictionalHeatingPower", "0.0");
+      AttritionDetail::per_atom(m, "frictionalHeat", "0.0");
     }
   }
 
@@ -154,20 +277,27 @@ public:
       registry.registerProperty("forceLimit", &AttritionDetail::createForceLimit);
       registry.connect("forceLimit", forceLimit, caller);
     }
-  }
-
-  inline void beginPass(SurfacesIntersectData & sidata, ForceData & fi, ForceData & fj)
-  {
-    Base::beginPass(sidata, fi, fj);
-    if (sidata.computeflag && sidata.shearupdate) reset_flux();
+    if (useAttritionLimit) {
+      registry.registerProperty("attritionLimit", &AttritionDetail::createAttritionLimit);
+      registry.connect("attritionLimit", attritionLimit, caller);
+    }
+    if (coatingAttrition) {
+      registry.registerProperty("maxMoisture", &AttritionDetail::createMaxMoisture);
+      registry.connect("maxMoisture", maxMoisture, caller);
+      registry.registerProperty("coatingInit", &AttritionDetail::createCoatingInit);
+      registry.connect("coatingInit", coatingInit, caller);
+    }
   }
 
   inline void surfacesIntersect(SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
   {
+    const double p_diss_before = sidata.P_diss;   // the normal model may add its own
     Base::surfacesIntersect(sidata, i_forces, j_forces);   // mechanics, unchanged
 
     if (!(sidata.computeflag && sidata.shearupdate)) return;   // R9: no wear in set-up
-    reset_flux();   // wall passes have no beginPass
+    if (AttritionDetail::shared().step_fixes == 0)
+      error->one(FLERR, "tangential history/attrition needs `fix ID all attrition/step` "
+                 "(it grants the per-particle wear requests once per step)");
 
     double * const touch = &sidata.contact_history[touch_offset];
     const double now = static_cast<double>(update->ntimestep);
@@ -203,9 +333,17 @@ public:
       }
     }
 
-    // no cap here (spike): see README "clamp"
-    if (i < nlocal) add_wear(i, xi_ei, xi_a);
-    if (do_j) add_wear(j, xi_ej, xi_a);
+    // requests only: fix attrition/step sums them over all passes and applies the cap
+    if (i < nlocal) add_request(i, xi_ei, xi_a);
+    if (do_j) add_request(j, xi_ej, xi_a);
+
+    // R15: the tangential model's dissipated power, half to each surface (a wall's not kept)
+    if (heating) {
+      const double half = 0.5 * (sidata.P_diss - p_diss_before);
+      double * const power = fix_request_power->vector_atom;
+      if (i < nlocal) power[i] += half;
+      if (do_j) power[j] += half;
+    }
   }
 
   // Base::surfacesClose zeroes the shear; the touch stamp is left stale on purpose:

@@ -1,5 +1,6 @@
 /* liggghts-attrition: Debian's LIGGGHTS-PUBLIC 3.8 plus the tangential model
-   "history/attrition" (attrition_model.h), registered at run time.
+   "history/attrition" (attrition_model.h) and the fix style "attrition/step"
+   (fix_attrition_step.h), registered at run time.
 
    Copyright (C) the attrition-kit authors.
    This program is free software; you can redistribute it and/or modify it
@@ -10,6 +11,7 @@
 #include <mpi.h>
 #include "lammps.h"
 #include "input.h"
+#include "error.h"
 
 #include "contact_models.h"
 #include "granular_pair_style.h"
@@ -17,6 +19,10 @@
 #include "pair_gran_base.h"
 #include "fix_wall_gran_base.h"
 #include "attrition_model.h"
+#include "modify.h"
+#include "fix_attrition_step.h"
+#include <map>
+#include <string>
 
 using namespace LAMMPS_NS;
 using namespace LIGGGHTS;
@@ -48,6 +54,38 @@ void register_history_attrition()
   register_combination<HOOKE>();
 }
 
+// Fix styles: LIGGGHTS 3.8 has no run-time registration for them; Modify keeps its
+// style table in the private member `std::map<std::string, FixCreator> * fix_map`
+// (modify.h), filled in Modify's constructor from the compiled-in style_fix.h.
+// To add "attrition/step" we take a pointer to that member through an explicit
+// template instantiation: [temp.explicit] lets an explicit instantiation name a
+// private member, so this is standard C++ (no `#define private public`, which
+// would also change the layout rules of every header included under it).
+// The pointer-to-member type is spelled out because Modify::FixCreator is private too.
+typedef Fix * (*AddonFixCreator)(LAMMPS *, int, char **);
+typedef std::map<std::string, AddonFixCreator> * Modify::*FixMapMember;
+
+FixMapMember & fix_map_member() { static FixMapMember m = 0; return m; }
+
+template<FixMapMember M>
+struct FixMapAccess {
+  FixMapAccess() { fix_map_member() = M; }
+  static FixMapAccess instance;
+};
+template<FixMapMember M> FixMapAccess<M> FixMapAccess<M>::instance;
+template struct FixMapAccess<&Modify::fix_map>;
+
+Fix * create_fix_attrition_step(LAMMPS * lmp, int narg, char ** arg)
+{ return new FixAttritionStep(lmp, narg, arg); }
+
+void register_fix_styles(LAMMPS * lmp)
+{
+  if (!fix_map_member() || !(lmp->modify->*fix_map_member()))
+    lmp->error->all(FLERR, "liggghts-attrition: cannot reach Modify::fix_map to register attrition/step");
+  std::map<std::string, AddonFixCreator> * const map = lmp->modify->*fix_map_member();
+  (*map)["attrition/step"] = &create_fix_attrition_step;
+}
+
 }
 
 int main(int argc, char ** argv)
@@ -55,6 +93,7 @@ int main(int argc, char ** argv)
   MPI_Init(&argc, &argv);
   register_history_attrition();
   LAMMPS * lmp = new LAMMPS(argc, argv, MPI_COMM_WORLD);
+  register_fix_styles(lmp);   // after Modify's constructor filled its table
   lmp->input->file();
   delete lmp;
   MPI_Finalize();
