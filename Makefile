@@ -75,7 +75,7 @@ test: setup lint
 	$(VENV)/bin/pytest -n 2
 
 run: setup
-	$(VENV)/bin/attrition run-all --out out
+	$(VENV)/bin/attrition check --report out/report
 
 bench: setup
 	@if [ -d bench ]; then $(PY) -m bench; else echo "no bench/ yet"; fi

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,16 +52,19 @@ def run_liggghts(
     workdir: Path,
     files: Mapping[str, str] | None = None,
     timeout_s: float = 300.0,
+    launcher: Sequence[str] | None = None,
 ) -> RunOutput:
     """Run ``script`` in ``workdir`` (created, with ``files`` written into it) with
-    ``binary``; raise LiggghtsError on failure."""
+    ``binary``, behind ``launcher`` if given (e.g. ``mpirun -np 2``); raise LiggghtsError
+    on failure."""
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.liggghts").write_text(script, encoding="ascii")
     for file_name, text in (files or {}).items():
         (workdir / file_name).write_text(text, encoding="ascii")
     try:
         proc = subprocess.run(
-            [binary, "-in", "in.liggghts", "-log", "log.liggghts", "-echo", "none"],
+            [*(launcher or ()), binary, "-in", "in.liggghts", "-log", "log.liggghts",
+             "-echo", "none"],  # fmt: skip
             cwd=workdir,
             capture_output=True,
             text=True,
@@ -71,6 +74,8 @@ def run_liggghts(
         )
     except subprocess.TimeoutExpired as err:
         raise LiggghtsError(f"LIGGGHTS timed out after {timeout_s:g} s") from err
+    except OSError as err:
+        raise LiggghtsError(f"cannot start LIGGGHTS: {err}") from err
     log = proc.stdout + proc.stderr
     errors = [line for line in log.splitlines() if "ERROR" in line]
     if proc.returncode != 0 or errors:

@@ -59,6 +59,24 @@ MIN_CHARACTERISTIC_VELOCITY = 1.0e-2
 #: A guard against cases that would run for ever.
 MAX_STEPS = 100_000_000
 
+#: Quantities the LIGGGHTS cross-check compares (``attrition check``), the keys of ``[check]``.
+CHECK_QUANTITIES: tuple[str, ...] = (
+    "x",
+    "v",
+    "omega",
+    "radius",
+    "mass",
+    "attrition",
+    "attritionFlux",
+    "attrition_erosive",
+    "attrition_abrasive",
+    "coating",
+    "surfaceLiquidContent",
+    "frictionalHeatingPower",
+    "frictionalHeat",
+    "species_mass",
+)
+
 NAME_PATTERN = r"^[a-z0-9_]+$"
 SPECIES_PATTERN = r"^[A-Za-z][A-Za-z0-9_]{0,63}$"
 
@@ -358,6 +376,19 @@ class Case(_Strict):
     particles: list[Particle] = Field(default_factory=list)
     particle_blocks: list[ParticleBlock] = Field(default_factory=list)
     walls: list[Wall] = Field(default_factory=list)
+    #: relative tolerances of the LIGGGHTS cross-check, per quantity (docs/harness.md)
+    check: dict[str, Positive] = Field(default_factory=dict)
+
+    @field_validator("check")
+    @classmethod
+    def _known_quantities(cls, value: dict[str, float]) -> dict[str, float]:
+        unknown = sorted(set(value) - set(CHECK_QUANTITIES))
+        if unknown:
+            raise ValueError(
+                f"unknown quantity {', '.join(repr(k) for k in unknown)}; "
+                f"known: {', '.join(CHECK_QUANTITIES)}"
+            )
+        return value
 
     @cached_property
     def bodies(self) -> tuple[Particle, ...]:

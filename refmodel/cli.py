@@ -1,9 +1,10 @@
-"""The ``attrition`` command line: run cases, list them, explain their pipeline."""
+"""The ``attrition`` command line: run cases, list them, explain their pipeline, and
+cross-check them against LIGGGHTS."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -15,6 +16,9 @@ from .integrate import Result, run
 from .output import summary, write_outputs
 from .pipeline import compile_pipeline
 from .scene import build_scene
+
+if TYPE_CHECKING:
+    from harness.compare import CaseReport
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 
@@ -130,6 +134,108 @@ def cases_command() -> None:
         case = _load(path)
         table.add_row(case.name, case.description)
     console.print(table)
+
+
+def _check_table(report: CaseReport) -> Table:
+    """One row a compared quantity of one case."""
+    status = "[green]pass[/green]" if report.passed else "[red]FAIL[/red]"
+    notes = [f"{report.engine}", f"{report.bodies} bodies", f"{report.steps} steps"]
+    if report.shortened_to is not None:
+        notes.append(f"shortened to its first {report.shortened_to} steps")
+    if report.mechanics_only is not None:
+        notes.append(f"mechanics only ({report.mechanics_only})")
+    table = Table(title=f"{report.case}: {status}", caption=", ".join(notes))
+    for col in ("quantity", "max abs error", "max rel error", "tolerance", "worst step", ""):
+        table.add_column(
+            col, justify="left" if col in ("quantity", "") else "right", no_wrap=col == "quantity"
+        )
+    for q in report.quantities:
+        table.add_row(
+            q.name, f"{q.max_abs:.3g}", f"{q.max_rel:.3g}", f"{q.tolerance:.3g}",
+            str(q.worst_step), "pass" if q.passed else "[red]FAIL[/red]",
+        )  # fmt: skip
+    if report.error is not None:
+        table.add_row("[red]error[/red]", report.error, "", "", "", "[red]FAIL[/red]")
+        for line in report.log_lines:
+            table.add_row("", line, "", "", "", "")
+    return table
+
+
+@app.command("check")
+def check_command(
+    cases: Annotated[
+        list[Path] | None, typer.Argument(help="case files (TOML); default: all bundled")
+    ] = None,
+    engine: Annotated[
+        str, typer.Option(help="liggghts-attrition (the add-on) or liggghts (stock: mechanics)")
+    ] = "liggghts-attrition",
+    liggghts: Annotated[str | None, typer.Option(help="the LIGGGHTS binary to use")] = None,
+    np: Annotated[int, typer.Option("--np", help="MPI ranks a LIGGGHTS run (mpirun)")] = 1,
+    jobs: Annotated[int, typer.Option(help="cases checked in parallel (processes)")] = 2,
+    shard: Annotated[
+        str | None, typer.Option(help="K/N: every N-th case starting with the K-th")
+    ] = None,
+    report: Annotated[
+        Path | None, typer.Option(help="folder for report.json, report.md, junit.xml, PNGs")
+    ] = None,
+    quiet: Annotated[bool, typer.Option(help="no progress bar, no tables")] = False,
+) -> None:
+    """Run cases in LIGGGHTS and in the reference and compare them sample by sample;
+    exit status 1 if a case fails, 2 for bad arguments."""
+    import shutil
+
+    from harness.batch import CheckSetupError, choose_engine, parse_shard, run_checks
+    from harness.batch import shard as take_shard
+    from harness.report import write_report
+
+    try:
+        if np < 1 or jobs < 1:
+            raise CheckSetupError("--np and --jobs must be at least 1")
+        if np > 1 and shutil.which("mpirun") is None:
+            raise CheckSetupError("--np > 1 needs mpirun (openmpi-bin)")
+        k, n = parse_shard(shard) if shard is not None else (1, 1)
+        choice = choose_engine(engine, liggghts)
+    except CheckSetupError as err:
+        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        raise typer.Exit(2) from None
+    if choice.note is not None:
+        err_console.print(f"[yellow]note:[/yellow] {choice.note}", highlight=False)
+    loaded = [_load(p) for p in (cases or bundled_cases())]
+    unique = list({c.name: c for c in loaded}.values())
+    selected = take_shard(unique, k, n)
+    workroot = report / "runs" if report is not None else None
+    with Progress(
+        TextColumn("[bold]check"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total} cases"),
+        TextColumn("{task.description}"),
+        console=err_console,
+        disable=quiet,
+        transient=True,
+    ) as bar:
+        task = bar.add_task("", total=len(selected))
+
+        def done(r: CaseReport) -> None:
+            bar.update(task, advance=1, description=f"{r.case} {'ok' if r.passed else 'FAILED'}")
+
+        reports = run_checks(selected, choice, np=np, jobs=jobs, workroot=workroot, done=done)
+    if not quiet:
+        for r in reports:
+            console.print(_check_table(r))
+    failed = [r for r in reports if not r.passed]
+    for r in failed:
+        console.print(f"[red]FAIL[/red] {r.case}: {r.failure_message()}", highlight=False)
+    console.print(
+        f"{len(reports) - len(failed)} of {len(reports)} cases pass ({choice.engine}, "
+        f"{choice.binary})",
+        highlight=False,
+    )
+    if report is not None:
+        write_report(reports, report)
+        console.print(f"report in {report}/ (report.md, report.json, junit.xml, <case>.png)",
+                      highlight=False)  # fmt: skip
+    if failed:
+        raise typer.Exit(1)
 
 
 def main() -> None:

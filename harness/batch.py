@@ -1,0 +1,116 @@
+"""Choosing the engine, sharding and running many cross-checks (``attrition check``)."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from refmodel.case import Case
+
+from .compare import ENGINES, CaseReport, check_case, has_attrition
+from .engine import find_addon, find_liggghts
+
+
+class CheckSetupError(ValueError):
+    """Bad arguments of a cross-check (no binary, a bad shard ...): exit status 2."""
+
+
+@dataclass(frozen=True)
+class EngineChoice:
+    engine: str
+    binary: str
+    #: a note for the user (e.g. why only the mechanics are checked), else None
+    note: str | None = None
+
+
+def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
+    """The engine and binary to use. With an explicit ``liggghts`` binary that lacks
+    ``history/attrition`` only the mechanics can be checked (the stock engine)."""
+    if engine not in ENGINES:
+        raise CheckSetupError(f"--engine must be one of {', '.join(ENGINES)}, not {engine!r}")
+    if liggghts is not None:
+        binary = shutil.which(liggghts)
+        if binary is None:
+            raise CheckSetupError(f"--liggghts {liggghts}: not an executable file")
+        if engine == "liggghts-attrition" and not has_attrition(binary):
+            return EngineChoice(
+                "liggghts", binary,
+                f"{liggghts} does not list tangential history/attrition (nor accepts it): "
+                "only the mechanics can be checked; using the stock engine 'liggghts'",
+            )  # fmt: skip
+        return EngineChoice(engine, binary)
+    if engine == "liggghts-attrition":
+        addon = find_addon()
+        if addon is not None:
+            return EngineChoice(engine, addon)
+        stock = find_liggghts()
+        if stock is None:
+            raise CheckSetupError("no liggghts-attrition (make setup builds it) and no liggghts")
+        return EngineChoice(
+            "liggghts", stock,
+            "no liggghts-attrition found (make setup builds it): only the mechanics can be "
+            f"checked; using the stock engine {stock}",
+        )  # fmt: skip
+    stock = find_liggghts()
+    if stock is None:
+        raise CheckSetupError("no LIGGGHTS binary found (set $LIGGGHTS or use --liggghts)")
+    return EngineChoice(engine, stock)
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """``K/N`` (1 <= K <= N) as (K, N)."""
+    parts = text.split("/")
+    try:
+        k, n = (int(p) for p in parts)
+    except ValueError:
+        raise CheckSetupError(f"--shard {text!r}: expected K/N, e.g. 2/3") from None
+    if not 1 <= k <= n:
+        raise CheckSetupError(f"--shard {text!r}: need 1 <= K <= N")
+    return k, n
+
+
+def shard(items: Sequence[Case], k: int, n: int) -> list[Case]:
+    """Every N-th item starting with the K-th (1-based)."""
+    return list(items[k - 1 :: n])
+
+
+def _check_one(case: Case, engine: str, binary: str, workroot: str | None, np: int) -> CaseReport:
+    if workroot is not None:
+        return check_case(case, engine, binary, Path(workroot) / case.name, np)
+    with tempfile.TemporaryDirectory(prefix=f"check-{case.name}-") as tmp:
+        return check_case(case, engine, binary, Path(tmp), np)
+
+
+def run_checks(
+    cases: Sequence[Case],
+    choice: EngineChoice,
+    np: int = 1,
+    jobs: int = 1,
+    workroot: Path | None = None,
+    done: Callable[[CaseReport], None] | None = None,
+) -> list[CaseReport]:
+    """Check every case (``jobs`` at a time in a process pool); reports in case order.
+    ``done(report)`` is called as each case finishes."""
+    root = str(workroot) if workroot is not None else None
+    reports: dict[str, CaseReport] = {}
+    if jobs <= 1 or len(cases) <= 1:
+        for case in cases:
+            reports[case.name] = _check_one(case, choice.engine, choice.binary, root, np)
+            if done is not None:
+                done(reports[case.name])
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = [
+                pool.submit(_check_one, case, choice.engine, choice.binary, root, np)
+                for case in cases
+            ]
+            for future in as_completed(futures):
+                report = future.result()
+                reports[report.case] = report
+                if done is not None:
+                    done(report)
+    return [reports[c.name] for c in cases]

@@ -1,0 +1,373 @@
+"""The cross-check: one case run by LIGGGHTS and by the reference, compared sample by sample.
+
+``check_case`` writes the case's LIGGGHTS script for an engine, runs it, runs refmodel on
+the same case and compares every dumped sample quantity by quantity against a tolerance
+relative to the quantity's scale over the run (see docs/harness.md). A LIGGGHTS failure
+becomes a failed :class:`CaseReport` carrying the relevant log lines.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from refmodel.case import CHECK_QUANTITIES, Case, parse_case
+from refmodel.integrate import Result, run_case
+
+from .dumps import read_dump_custom
+from .engine import LiggghtsError, run_liggghts
+from .script import (
+    ATTRITION_COLUMNS,
+    ScriptOptions,
+    UnsupportedByAddon,
+    check_addon_supports,
+    write_data,
+    write_script,
+)
+
+ENGINES = ("liggghts-attrition", "liggghts")
+#: assemblies (more than 2 bodies) are compared over their first steps only: granular
+#: chaos amplifies the round-off of a differently ordered contact sum (docs/harness.md)
+ASSEMBLY_HORIZON = 4000
+FEW_BODIES = 2
+
+#: quantity -> (relative tolerance for <= 2 bodies, for assemblies); docs/harness.md
+DEFAULT_TOLERANCES: dict[str, tuple[float, float]] = {
+    "x": (1e-9, 1e-6),
+    "v": (1e-9, 1e-6),
+    "omega": (1e-9, 1e-6),
+    "radius": (1e-9, 1e-6),
+    "mass": (1e-9, 1e-6),
+    "attrition": (1e-9, 1e-6),
+    "attritionFlux": (1e-9, 1e-6),
+    "attrition_erosive": (1e-9, 1e-6),
+    "attrition_abrasive": (1e-9, 1e-6),
+    "coating": (1e-9, 1e-6),
+    "surfaceLiquidContent": (1e-9, 1e-6),
+    "frictionalHeatingPower": (1e-9, 1e-6),
+    "frictionalHeat": (1e-9, 1e-6),
+    "species_mass": (1e-9, 1e-6),
+}
+assert tuple(DEFAULT_TOLERANCES) == CHECK_QUANTITIES
+#: absolute floor of a quantity's scale (its unit), so that a quantity that stays zero
+#: does not divide by zero; positions in m, speeds in m/s and rad/s
+SCALE_FLOORS: dict[str, float] = {"x": 1e-3, "v": 1e-6, "omega": 1e-6}
+TINY_SCALE = 1e-300
+#: dump columns of the vector quantities
+VECTOR_COLUMNS = {
+    "x": ("x", "y", "z"),
+    "v": ("vx", "vy", "vz"),
+    "omega": ("omegax", "omegay", "omegaz"),
+}
+MAX_LOG_LINES = 20
+
+
+@dataclass
+class QuantityReport:
+    """One quantity over all compared samples; errors in the quantity's unit."""
+
+    name: str
+    max_abs: float
+    max_rel: float
+    scale: float
+    tolerance: float
+    worst_step: int
+    passed: bool
+
+
+@dataclass
+class Series:
+    """What the plot shows: one particle's ``label`` against time, both engines."""
+
+    label: str
+    time: list[float] = field(default_factory=list)
+    reference: list[float] = field(default_factory=list)
+    liggghts: list[float] = field(default_factory=list)
+
+
+@dataclass
+class CaseReport:
+    """The outcome of one case's cross-check."""
+
+    case: str
+    engine: str
+    binary: str
+    np: int
+    bodies: int
+    steps: int
+    passed: bool
+    #: the steps the case was shortened to (assemblies), else None
+    shortened_to: int | None = None
+    #: why only the mechanics were compared, else None
+    mechanics_only: str | None = None
+    samples: int = 0
+    quantities: list[QuantityReport] = field(default_factory=list)
+    error: str | None = None
+    log_lines: list[str] = field(default_factory=list)
+    elapsed_s: float = 0.0
+    series: Series | None = None
+
+    def worst(self) -> QuantityReport | None:
+        """The quantity furthest from (or beyond) its tolerance."""
+        if not self.quantities:
+            return None
+        return max(self.quantities, key=lambda q: q.max_rel / q.tolerance)
+
+    def failure_message(self) -> str:
+        if self.error is not None:
+            return self.error
+        worst = self.worst()
+        if worst is None:
+            return "nothing compared"
+        verdict = "exceeds" if not worst.passed else "within"
+        return (
+            f"{worst.name}: relative error {worst.max_rel:.3g} at step {worst.worst_step} "
+            f"{verdict} tolerance {worst.tolerance:.3g}"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _variant(case: Case, **changes: Any) -> Case:
+    """``case`` with top-level tables replaced or updated (``{"contact": {...}}``)."""
+    data = case.model_dump(by_alias=True, exclude_unset=True, mode="json")
+    for table, values in changes.items():
+        data.setdefault(table, {}).update(values)
+    return parse_case(data, case.name)
+
+
+def shortened(case: Case) -> tuple[Case, int | None]:
+    """An assembly cut to its first ASSEMBLY_HORIZON steps (and that number), else the case."""
+    if len(case.bodies) > FEW_BODIES and case.simulation.steps > ASSEMBLY_HORIZON:
+        duration = ASSEMBLY_HORIZON * case.simulation.timestep
+        return _variant(case, simulation={"duration": duration}), ASSEMBLY_HORIZON
+    return case, None
+
+
+def mechanics_case(case: Case) -> Case:
+    """The case without its wear: tangential ``history`` (``no_history`` stays) and no
+    settings, which stock LIGGGHTS can run."""
+    tangential = "no_history" if case.contact.tangential == "no_history" else "history"
+    return _variant(case, contact={"tangential": tangential, "settings": {}})
+
+
+def tolerance(case: Case, quantity: str) -> float:
+    """The case's ``[check]`` tolerance of ``quantity``, else the default for its size."""
+    if quantity in case.check:
+        return case.check[quantity]
+    few, assembly = DEFAULT_TOLERANCES[quantity]
+    return few if len(case.bodies) <= FEW_BODIES else assembly
+
+
+def _scale(name: str, series: list[np.ndarray]) -> float:
+    peak = float(np.max(np.abs(np.asarray(series)))) if series else 0.0
+    return max(peak, SCALE_FLOORS.get(name, TINY_SCALE))
+
+
+def expected_series(case: Case, result: Result, wear: bool) -> dict[str, list[np.ndarray]]:
+    """Reference value of every compared quantity at every sample (dump column or
+    vector quantity name -> per-sample arrays)."""
+    s = result.samples
+    out: dict[str, list[np.ndarray]] = {"x": s.x, "v": s.v, "omega": s.omega}
+    if not wear:
+        return out
+    settings = case.contact.settings
+    p = result.scene.particles
+    out["attrition"] = s.attrition
+    out["attritionFlux"] = s.flux
+    if settings.on("output_attrition_separate"):
+        out["attrition_erosive"] = s.erosive
+        out["attrition_abrasive"] = s.abrasive
+    if settings.on("coating_attrition"):
+        out["coating"] = [np.maximum(p.coating0 - a, 0.0) for a in s.attrition]
+        out["surfaceLiquidContent"] = [p.surface_liquid for _ in s.step]
+    if settings.on("heating_tangential_history"):
+        out["frictionalHeatingPower"] = s.heating_power
+    if settings.coating_species_name is not None:
+        out["species_mass"] = [np.maximum(p.species0 - a * p.mass0, 0.0) for a in s.attrition]
+    if settings.on("change_particle_mass"):
+        out["mass"] = s.mass
+    if settings.on("change_particle_size"):
+        out["radius"] = s.radius
+    return out
+
+
+def _dumped(frame: dict[str, np.ndarray], name: str) -> np.ndarray:
+    if name in VECTOR_COLUMNS:
+        return np.column_stack([frame[c] for c in VECTOR_COLUMNS[name]])
+    if name in ("radius", "mass"):
+        return frame[name]
+    return frame[f"f_{name}"]
+
+
+def _series(
+    case: Case, result: Result, frames: dict[int, dict[str, np.ndarray]], wear: bool
+) -> Series:
+    """Attrition of the most worn particle, or (no wear) the velocity component of the
+    particle that changes most."""
+    s = result.samples
+    if wear:
+        final = np.asarray(s.attrition[-1])
+        k, d = int(np.argmax(final)), -1
+        label = f"attrition of particle {k + 1}"
+    else:
+        v = np.asarray(s.v)
+        spread = v.max(axis=0) - v.min(axis=0)
+        k, d = (int(i) for i in np.unravel_index(int(np.argmax(spread)), spread.shape))
+        label = f"v{'xyz'[d]} of particle {k + 1} (m/s)"
+    out = Series(label)
+    for n, step in enumerate(s.step):
+        if step not in frames:
+            continue
+        ref = s.attrition[n][k] if wear else s.v[n][k, d]
+        lig = frames[step][ATTRITION_COLUMNS[0]][k] if wear else frames[step]["v" + "xyz"[d]][k]
+        out.time.append(step * case.simulation.timestep)
+        out.reference.append(float(ref))
+        out.liggghts.append(float(lig))
+    return out
+
+
+def compare(
+    case: Case, result: Result, frames: dict[int, dict[str, np.ndarray]], wear: bool
+) -> tuple[list[QuantityReport], int]:
+    """Per-quantity errors of the dumped ``frames`` against ``result``; and the number of
+    samples compared."""
+    s = result.samples
+    expected = expected_series(case, result, wear)
+    reports = []
+    common = [n for n, step in enumerate(s.step) if step in frames]
+    for name, series in expected.items():
+        scale = _scale(name, series)
+        worst_abs, worst_step = 0.0, s.step[0]
+        for n in common:
+            err = float(np.max(np.abs(series[n] - _dumped(frames[s.step[n]], name))))
+            if not err <= worst_abs:  # NaN counts as worst
+                worst_abs, worst_step = err, s.step[n]
+        tol = tolerance(case, name)
+        rel = worst_abs / scale
+        reports.append(QuantityReport(name, worst_abs, rel, scale, tol, worst_step, rel <= tol))
+    if wear and case.contact.settings.on("heating_tangential_history"):
+        # the reference keeps only the final cumulative heat: compared at the last step
+        last = s.step[-1]
+        if last in frames:
+            scale = max(float(np.max(np.abs(result.heat))), TINY_SCALE)
+            err = float(np.max(np.abs(result.heat - frames[last]["f_frictionalHeat"])))
+            tol = tolerance(case, "frictionalHeat")
+            reports.append(
+                QuantityReport("frictionalHeat", err, err / scale, scale, tol, last,
+                               err / scale <= tol)
+            )  # fmt: skip
+    return reports, len(common)
+
+
+def check_case(
+    case: Case,
+    engine: str,
+    binary: str,
+    workdir: Path,
+    np: int = 1,
+    timeout_s: float = 600.0,
+) -> CaseReport:
+    """Run ``case`` with ``binary`` as ``engine`` and with the reference; compare them.
+
+    ``liggghts-attrition`` runs the case as is (only its mechanics, with tangential
+    ``history``, when the add-on does not implement a setting it uses); ``liggghts``
+    (stock) runs its mechanics only."""
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, not {engine!r}")
+    start = time.perf_counter()
+    run, shortened_to = shortened(case)
+    mechanics_only: str | None = None
+    tangential: str | None = None
+    if engine == "liggghts":
+        mechanics_only = "stock LIGGGHTS has no history/attrition"
+    elif run.contact.tangential != "history/attrition":
+        mechanics_only = f"the case's tangential model is {run.contact.tangential}"
+    else:
+        try:
+            check_addon_supports(run)
+        except UnsupportedByAddon as err:
+            mechanics_only = str(err)
+    if mechanics_only is not None:
+        run = mechanics_case(run)
+        tangential = run.contact.tangential
+    report = CaseReport(
+        case=case.name, engine=engine, binary=binary, np=np, bodies=len(case.bodies),
+        steps=run.simulation.steps, passed=False, shortened_to=shortened_to,
+        mechanics_only=mechanics_only,
+    )  # fmt: skip
+    options = ScriptOptions(tangential=tangential)
+    launcher = ["mpirun", "--allow-run-as-root", "-np", str(np)] if np > 1 else None
+    try:
+        out = run_liggghts(
+            binary, write_script(run, options), workdir, {options.data_file: write_data(run)},
+            timeout_s=timeout_s, launcher=launcher,
+        )  # fmt: skip
+        frames = {f.step: f.columns for f in read_dump_custom(out.workdir / options.dump_file)}
+    except LiggghtsError as err:
+        report.error = str(err).splitlines()[0]
+        report.log_lines = str(err).splitlines()[1:][-MAX_LOG_LINES:]
+        report.elapsed_s = time.perf_counter() - start
+        return report
+    except (OSError, ValueError, IndexError) as err:
+        report.error = f"cannot read the LIGGGHTS dump: {err}"
+        report.elapsed_s = time.perf_counter() - start
+        return report
+    result = run_case(run)
+    wear = mechanics_only is None
+    report.quantities, report.samples = compare(run, result, frames, wear)
+    last = result.samples.step[-1]
+    if report.samples < 2 or last not in frames:
+        report.error = f"LIGGGHTS dumped {report.samples} of the reference's samples"
+    report.passed = report.error is None and all(q.passed for q in report.quantities)
+    report.series = _series(run, result, frames, wear)
+    report.elapsed_s = time.perf_counter() - start
+    return report
+
+
+def check_in_tempdir(case: Case, engine: str, binary: str, np: int = 1) -> CaseReport:
+    """check_case in a throw-away folder."""
+    with tempfile.TemporaryDirectory(prefix=f"check-{case.name}-") as tmp:
+        return check_case(case, engine, binary, Path(tmp), np)
+
+
+PROBE_SCRIPT = """atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+region box block 0 1 0 1 0 1
+create_box 1 box
+pair_style gran model hertz tangential history/attrition
+"""
+
+
+def has_attrition(binary: str) -> bool:
+    """Whether ``binary`` knows tangential ``history/attrition``: listed by ``binary -h``
+    among the tangential models, or (the add-on registers it at run time, after the
+    help text is printed) accepted by a four-line probe script."""
+    with tempfile.TemporaryDirectory(prefix="probe-") as tmp:
+        try:  # in tmp: LIGGGHTS writes log.liggghts into its folder even for -h
+            proc = subprocess.run(
+                [binary, "-h"], capture_output=True, text=True, timeout=30, check=False,
+                stdin=subprocess.DEVNULL, cwd=tmp,
+            )  # fmt: skip
+        except (OSError, subprocess.SubprocessError):
+            return False
+        text = proc.stdout + proc.stderr
+        section = text.split("Tangential models for pair gran:", 1)
+        if len(section) == 2 and "history/attrition" in section[1].split("* ", 1)[0].split():
+            return True
+        try:
+            run_liggghts(binary, PROBE_SCRIPT, Path(tmp), timeout_s=30)
+        except (LiggghtsError, OSError):
+            return False
+    return True

@@ -1,0 +1,126 @@
+"""The files of a cross-check: report.json, report.md, junit.xml and one PNG a case."""
+
+from __future__ import annotations
+
+import io
+import json
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from pathlib import Path
+
+from .compare import CaseReport
+
+
+def _status(r: CaseReport) -> str:
+    return "pass" if r.passed else "FAIL"
+
+
+def report_json(reports: Sequence[CaseReport]) -> str:
+    data = {
+        "passed": all(r.passed for r in reports),
+        "cases": len(reports),
+        "failed": [r.case for r in reports if not r.passed],
+        "reports": [r.to_dict() for r in reports],
+    }
+    return json.dumps(data, indent=2) + "\n"
+
+
+def report_markdown(reports: Sequence[CaseReport]) -> str:
+    failed = [r.case for r in reports if not r.passed]
+    lines = [
+        "# LIGGGHTS cross-check",
+        "",
+        f"{len(reports) - len(failed)} of {len(reports)} cases pass"
+        + (f"; failed: {', '.join(failed)}" if failed else "."),
+        "",
+    ]
+    for r in reports:
+        lines += [f"## {r.case}: {_status(r)}", ""]
+        notes = [f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
+                 f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s"]  # fmt: skip
+        if r.shortened_to is not None:
+            notes.append(f"shortened to its first {r.shortened_to} steps (an assembly)")
+        if r.mechanics_only is not None:
+            notes.append(f"mechanics only: {r.mechanics_only}")
+        lines += [f"- {n}" for n in notes] + [""]
+        if r.error is not None:
+            lines += [f"**{r.error}**", ""]
+            if r.log_lines:
+                lines += ["```", *r.log_lines, "```", ""]
+        if r.quantities:
+            lines += [
+                "| quantity | max abs error | max rel error | scale | tolerance | worst step | |",
+                "|---|---:|---:|---:|---:|---:|---|",
+            ]
+            lines += [
+                f"| {q.name} | {q.max_abs:.3g} | {q.max_rel:.3g} | {q.scale:.3g} | "
+                f"{q.tolerance:.3g} | {q.worst_step} | {'pass' if q.passed else 'FAIL'} |"
+                for q in r.quantities
+            ]
+            lines.append("")
+    return "\n".join(lines)
+
+
+def report_junit(reports: Sequence[CaseReport]) -> str:
+    suite = ET.Element(
+        "testsuite",
+        name="attrition check",
+        tests=str(len(reports)),
+        failures=str(sum(not r.passed for r in reports)),
+        errors="0",
+        time=f"{sum(r.elapsed_s for r in reports):.3f}",
+    )
+    for r in reports:
+        case = ET.SubElement(
+            suite, "testcase", classname=f"check.{r.engine}", name=r.case, time=f"{r.elapsed_s:.3f}"
+        )
+        if not r.passed:
+            failure = ET.SubElement(case, "failure", message=r.failure_message())
+            failure.text = "\n".join([r.failure_message(), *r.log_lines])
+    return ET.tostring(suite, encoding="unicode", xml_declaration=True) + "\n"
+
+
+def plot_case(r: CaseReport) -> bytes:
+    """PNG of the reference and LIGGGHTS against time (or a note if nothing ran)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=100)
+    if r.series is not None and r.series.time:
+        t = [v * 1e3 for v in r.series.time]
+        ax.plot(t, r.series.reference, "-", lw=2.5, alpha=0.6, label="reference (refmodel)")
+        ax.plot(t, r.series.liggghts, "k--", lw=1, label=f"LIGGGHTS ({r.engine})")
+        ax.set_xlabel("time (ms)")
+        ax.set_ylabel(r.series.label)
+        ax.legend(fontsize="small")
+        ax.grid(True, alpha=0.3)
+    else:
+        ax.text(0.5, 0.5, r.failure_message(), ha="center", va="center", wrap=True)
+        ax.set_axis_off()
+    ax.set_title(f"{r.case}: {_status(r)}")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def write_report(reports: Sequence[CaseReport], out_dir: str | Path) -> dict[str, Path]:
+    """Write the report files into ``out_dir`` (created); return their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = {
+        "json": out / "report.json",
+        "markdown": out / "report.md",
+        "junit": out / "junit.xml",
+    }
+    files["json"].write_text(report_json(reports), encoding="utf-8")
+    files["markdown"].write_text(report_markdown(reports), encoding="utf-8")
+    files["junit"].write_text(report_junit(reports), encoding="utf-8")
+    for r in reports:
+        path = out / f"{r.case}.png"
+        path.write_bytes(plot_case(r))
+        files[r.case] = path
+    return files

@@ -1,0 +1,149 @@
+"""``attrition check``: LIGGGHTS against the reference through the command line."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from conftest import CASES
+from typer.testing import CliRunner
+
+from refmodel.cli import app
+
+pytestmark = pytest.mark.liggghts
+
+runner = CliRunner()
+SMALL = ("oblique_pp_30", "normal_pw", "newtons_cradle")
+
+
+def _paths(*names: str) -> list[str]:
+    return [str(CASES / f"{n}.toml") for n in names]
+
+
+def _text(output: str) -> str:
+    """The output with rich's line wrapping undone."""
+    return " ".join(output.split())
+
+
+def _fake_liggghts(tmp_path: Path) -> Path:
+    fake = tmp_path / "fake-liggghts"
+    fake.write_text("#!/bin/sh\necho 'ERROR: boom'\nexit 1\n")
+    fake.chmod(0o755)
+    return fake
+
+
+def test_small_cases_pass_with_the_add_on(liggghts_attrition: str, tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    args = ["check", *_paths(*SMALL), "--liggghts", liggghts_attrition, "--report", str(report)]
+    result = runner.invoke(app, [*args, "--jobs", "2"])
+    assert result.exit_code == 0, result.output
+    assert "3 of 3 cases pass" in _text(result.output)
+    for name in ("report.json", "report.md", "junit.xml", *(f"{n}.png" for n in SMALL)):
+        assert (report / name).is_file(), name
+    data = json.loads((report / "report.json").read_text())
+    assert data["passed"] is True and data["cases"] == 3
+    by_case = {r["case"]: r for r in data["reports"]}
+    assert list(by_case) == list(SMALL)
+    assert by_case["newtons_cradle"]["shortened_to"] == 4000
+    assert by_case["oblique_pp_30"]["shortened_to"] is None
+    for r in data["reports"]:
+        assert r["engine"] == "liggghts-attrition" and r["mechanics_only"] is None
+        names = {q["name"] for q in r["quantities"]}
+        assert {"x", "v", "omega", "attrition", "attritionFlux"} <= names
+    suite = ET.parse(report / "junit.xml").getroot()
+    assert suite.tag == "testsuite" and suite.get("failures") == "0"
+    assert [c.get("name") for c in suite.iter("testcase")] == list(SMALL)
+    assert "oblique_pp_30" in (report / "report.md").read_text()
+
+
+def test_stock_engine_checks_the_mechanics(liggghts: str, tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app, ["check", *_paths("oblique_pw_45"), "--engine", "liggghts",
+              "--liggghts", liggghts, "--report", str(report)],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["passed"] and r["engine"] == "liggghts" and r["mechanics_only"]
+    assert {q["name"] for q in r["quantities"]} == {"x", "v", "omega"}
+    assert (report / "oblique_pw_45.png").is_file()
+
+
+def test_stock_binary_for_the_add_on_engine_falls_back(liggghts: str, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["check", *_paths("normal_pw"), "--liggghts", liggghts])
+    assert result.exit_code == 0, result.output
+    assert "only the mechanics can be checked" in _text(result.output)
+
+
+def test_a_too_tight_tolerance_fails_and_names_the_quantity(
+    liggghts_attrition: str, tmp_path: Path
+) -> None:
+    # attrition of this case differs from the reference's by round-off (about 1e-14)
+    text = (CASES / "species_mass_size.toml").read_text()
+    case = tmp_path / "species_mass_size.toml"
+    case.write_text(text + "\n[check]\nattrition = 1e-30\n")
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app, ["check", str(case), "--liggghts", liggghts_attrition, "--report", str(report)]
+    )
+    assert result.exit_code == 1, result.output
+    assert "attrition: relative error" in _text(result.output)
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    failed = [q["name"] for q in r["quantities"] if not q["passed"]]
+    assert failed == ["attrition"]
+    (testcase,) = ET.parse(report / "junit.xml").getroot().iter("testcase")
+    failure = testcase.find("failure")
+    assert failure is not None and "attrition" in failure.get("message", "")
+
+
+def test_a_liggghts_failure_is_a_failed_case(tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app, ["check", *_paths("normal_pw"), "--liggghts", str(_fake_liggghts(tmp_path)),
+              "--report", str(report)],
+    )  # fmt: skip
+    assert result.exit_code == 1, result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+    assert "Traceback" not in _text(result.output)
+    assert "only the mechanics can be checked" in _text(result.output)
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert not r["passed"] and "ERROR: boom" in r["log_lines"]
+    assert "ERROR: boom" in (report / "report.md").read_text()
+    (testcase,) = ET.parse(report / "junit.xml").getroot().iter("testcase")
+    assert testcase.find("failure") is not None
+
+
+def test_shards_partition_the_cases(tmp_path: Path) -> None:
+    # the failing fake binary makes each case cheap; only the selection matters here
+    fake = str(_fake_liggghts(tmp_path))
+    seen: list[str] = []
+    for k in (1, 2, 3):
+        report = tmp_path / f"shard{k}"
+        result = runner.invoke(
+            app, ["check", "--shard", f"{k}/3", "--liggghts", fake, "--report", str(report),
+                  "--jobs", "1"],
+        )  # fmt: skip
+        assert result.exit_code == 1, result.output
+        seen += [r["case"] for r in json.loads((report / "report.json").read_text())["reports"]]
+    bundled = sorted(p.stem for p in CASES.glob("*.toml"))
+    assert sorted(seen) == bundled and len(seen) == len(set(seen))
+
+
+@pytest.mark.parametrize("shard", ["0/3", "4/3", "2", "a/b"])
+def test_bad_shards_are_refused(shard: str) -> None:
+    result = runner.invoke(app, ["check", "--shard", shard])
+    assert result.exit_code == 2, result.output
+
+
+def test_unknown_check_keys_are_refused(tmp_path: Path) -> None:
+    text = (CASES / "normal_pw.toml").read_text()
+    case = tmp_path / "normal_pw.toml"
+    case.write_text(text + "\n[check]\natrition = 1e-6\n")
+    result = runner.invoke(app, ["check", str(case)])
+    assert result.exit_code == 2, result.output
+    assert "check: unknown quantity 'atrition'" in _text(result.output)
+    case.write_text(text + "\n[check]\nattrition = -1.0\n")
+    result = runner.invoke(app, ["check", str(case)])
+    assert result.exit_code == 2 and "check.attrition" in _text(result.output)
