@@ -55,31 +55,26 @@ def run_named(name: str) -> Result:
     return run_case(variant(name), diagnostics=True)
 
 
-@pytest.fixture(scope="session")
-def liggghts() -> str:
-    """The stock LIGGGHTS binary. With REQUIRE_LIGGGHTS=1 (as in CI) a missing one fails."""
-    from harness.engine import find_liggghts
-
-    binary = find_liggghts()
+def _required(binary: str | None, missing: str) -> str:
+    """``binary``; if absent, a failure with REQUIRE_LIGGGHTS=1 (as in CI), else a skip."""
     if binary is None:
         if os.environ.get("REQUIRE_LIGGGHTS") == "1":
-            pytest.fail(
-                "REQUIRE_LIGGGHTS=1 but no LIGGGHTS binary was found (make setup installs it)"
-            )
-        pytest.skip("no LIGGGHTS binary (set REQUIRE_LIGGGHTS=1 to make this a failure)")
+            pytest.fail(f"REQUIRE_LIGGGHTS=1 but {missing}; make setup installs and builds it")
+        pytest.skip(f"{missing} (set REQUIRE_LIGGGHTS=1 to make this a failure)")
     return binary
+
+
+@pytest.fixture(scope="session")
+def liggghts() -> str:
+    """The stock LIGGGHTS binary."""
+    from harness.engine import find_liggghts
+
+    return _required(find_liggghts(), "no LIGGGHTS binary was found")
 
 
 @pytest.fixture(scope="session")
 def liggghts_attrition() -> str:
-    """The add-on launcher built by make setup. With REQUIRE_LIGGGHTS=1 a missing one fails."""
+    """The add-on launcher built by make setup (build/addon/liggghts-attrition)."""
     from harness.engine import find_addon
 
-    binary = find_addon()
-    if binary is None:
-        if os.environ.get("REQUIRE_LIGGGHTS") == "1":
-            pytest.fail(
-                "REQUIRE_LIGGGHTS=1 but build/addon/liggghts-attrition is missing: make setup"
-            )
-        pytest.skip("no liggghts-attrition (make setup builds it)")
-    return binary
+    return _required(find_addon(), "build/addon/liggghts-attrition is missing")
