@@ -87,22 +87,58 @@ def test_the_clamp_cases_are_supported() -> None:
         assert name in SUPPORTED, name
 
 
-def test_mechanics_of_the_add_on_are_stock_history(
-    liggghts: str, liggghts_attrition: str, tmp_path: Path
+def _dumps(binary: str, case: Case, work: Path, tangential: str | None = None,
+           ranks: int = 1) -> dict[int, dict[str, np.ndarray]]:  # fmt: skip
+    options = ScriptOptions(tangential=tangential)
+    launcher = ["mpirun", "--allow-run-as-root", "-np", str(ranks)] if ranks > 1 else None
+    run_liggghts(
+        binary, write_script(case, options), work, {options.data_file: write_data(case)},
+        launcher=launcher,
+    )  # fmt: skip
+    return {f.step: f.columns for f in read_dump_custom(work / options.dump_file)}
+
+
+NO_FEEDBACK = [
+    n for n in SUPPORTED
+    if not any(load_case(CASES / f"{n}.toml").contact.settings.on(k)
+               for k in ("change_particle_mass", "change_particle_size"))
+]  # fmt: skip
+STATE = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
+
+
+@pytest.mark.parametrize("name", NO_FEEDBACK)
+def test_trajectories_equal_stock_history_where_wear_does_not_feed_back(
+    name: str, liggghts: str, liggghts_attrition: str, tmp_path: Path
 ) -> None:
-    """With wear on, the add-on's trajectories are bit for bit stock LIGGGHTS' history."""
-    case = variant("oblique_pw_45")
-    columns = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
-    runs = {}
-    for binary, tangential in ((liggghts, "history"), (liggghts_attrition, None)):
-        options = ScriptOptions(tangential=tangential)
-        work = tmp_path / (tangential or "attrition")
-        run_liggghts(
-            binary, write_script(case, options), work, {options.data_file: write_data(case)}
-        )
-        runs[binary] = {f.step: f.columns for f in read_dump_custom(work / options.dump_file)}
-    stock, addon = runs[liggghts], runs[liggghts_attrition]
+    """Wear on, no mass or size change: the add-on's trajectories are stock LIGGGHTS'
+    ``history`` trajectories, bit for bit (its mechanics are that class)."""
+    case = report_case(variant(name))
+    stock = _dumps(liggghts, case, tmp_path / "stock", tangential="history")
+    addon = _dumps(liggghts_attrition, case, tmp_path / "addon")
     assert stock.keys() == addon.keys()
     for step in stock:
-        for c in columns:
+        for c in STATE:
             assert np.array_equal(stock[step][c], addon[step][c]), (step, c)
+
+
+#: (case, tolerance on attrition relative to its scale) for 1 against 2 MPI ranks
+RANKS = [("oblique_pp_30", 1e-12), ("normal_pw", 1e-12), ("headon_pp_damped", 1e-12),
+         ("colliding_cloud", 1e-9)]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "rel"), RANKS)
+def test_one_and_two_ranks_give_the_same_attrition(
+    name: str, rel: float, liggghts_attrition: str, tmp_path: Path
+) -> None:
+    """Contacts across the processor boundary and ghost atoms count once per particle.
+    Assemblies: the two decompositions sum contacts in another order, so round-off
+    (1e-9 of the scale over the first 4,000 steps) is allowed there."""
+    case = report_case(variant(name))
+    one = _dumps(liggghts_attrition, case, tmp_path / "one")
+    two = _dumps(liggghts_attrition, case, tmp_path / "two", ranks=2)
+    assert one.keys() == two.keys()
+    scale = max(float(np.max(np.abs(f["f_attrition"]))) for f in one.values())
+    assert scale > 0.0
+    for step in one:
+        err = np.max(np.abs(one[step]["f_attrition"] - two[step]["f_attrition"]))
+        assert err <= rel * scale, (step, err, scale)
