@@ -110,8 +110,18 @@ class CaseReport:
     quantities: list[QuantityReport] = field(default_factory=list)
     error: str | None = None
     log_lines: list[str] = field(default_factory=list)
+    #: wall time of the whole check (script, LIGGGHTS, reference, comparison), s
     elapsed_s: float = 0.0
+    #: wall time of the LIGGGHTS process alone (start to exit), s
+    liggghts_s: float = 0.0
+    #: wall time of the reference run alone (``run_case``), s; 0 if it did not run
+    reference_s: float = 0.0
     series: Series | None = None
+
+    @property
+    def time_ratio(self) -> float | None:
+        """LIGGGHTS wall time / reference wall time, None if the reference did not run."""
+        return self.liggghts_s / self.reference_s if self.reference_s > 0 else None
 
     def worst(self) -> QuantityReport | None:
         """The quantity furthest from (or beyond) its tolerance."""
@@ -132,7 +142,7 @@ class CaseReport:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        return {**asdict(self), "time_ratio": self.time_ratio}
 
 
 def _variant(case: Case, **changes: Any) -> Case:
@@ -305,13 +315,16 @@ def check_case(
     )  # fmt: skip
     options = ScriptOptions(tangential=tangential)
     launcher = ["mpirun", "--allow-run-as-root", "-np", str(np)] if np > 1 else None
+    started = time.perf_counter()
     try:
         out = run_liggghts(
             binary, write_script(run, options), workdir, {options.data_file: write_data(run)},
             timeout_s=timeout_s, launcher=launcher,
         )  # fmt: skip
+        report.liggghts_s = time.perf_counter() - started
         frames = {f.step: f.columns for f in read_dump_custom(out.workdir / options.dump_file)}
     except LiggghtsError as err:
+        report.liggghts_s = time.perf_counter() - started
         report.error = str(err).splitlines()[0]
         report.log_lines = str(err).splitlines()[1:][-MAX_LOG_LINES:]
         report.elapsed_s = time.perf_counter() - start
@@ -320,7 +333,9 @@ def check_case(
         report.error = f"cannot read the LIGGGHTS dump: {err}"
         report.elapsed_s = time.perf_counter() - start
         return report
+    started = time.perf_counter()
     result = run_case(run)
+    report.reference_s = time.perf_counter() - started
     wear = mechanics_only is None
     report.quantities, report.samples = compare(run, result, frames, wear)
     last = result.samples.step[-1]

@@ -15,11 +15,46 @@ def _status(r: CaseReport) -> str:
     return "pass" if r.passed else "FAIL"
 
 
+def _ratio(num: float, den: float) -> str:
+    return f"{num / den:.3g}" if den > 0 else "n/a"
+
+
+def timing_totals(reports: Sequence[CaseReport]) -> dict[str, float | None]:
+    """Summed wall times (s) of the LIGGGHTS runs, the reference runs and the checks,
+    and LIGGGHTS / reference (None if no reference ran)."""
+    lig = sum(r.liggghts_s for r in reports)
+    ref = sum(r.reference_s for r in reports)
+    return {
+        "liggghts_s": lig,
+        "reference_s": ref,
+        "elapsed_s": sum(r.elapsed_s for r in reports),
+        "time_ratio": lig / ref if ref > 0 else None,
+    }
+
+
+def timing_markdown(reports: Sequence[CaseReport]) -> list[str]:
+    """The per-case wall-time table (markdown lines), with a totals row."""
+    lines = [
+        "| case | bodies | steps | LIGGGHTS s | reference s | LIGGGHTS / reference |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    lines += [
+        f"| {r.case} | {r.bodies} | {r.steps} | {r.liggghts_s:.2f} | {r.reference_s:.2f} | "
+        f"{_ratio(r.liggghts_s, r.reference_s)} |"
+        for r in reports
+    ]
+    t = timing_totals(reports)
+    lig, ref = float(t["liggghts_s"] or 0.0), float(t["reference_s"] or 0.0)
+    lines.append(f"| **total** | | | {lig:.2f} | {ref:.2f} | {_ratio(lig, ref)} |")
+    return lines
+
+
 def report_json(reports: Sequence[CaseReport]) -> str:
     data = {
         "passed": all(r.passed for r in reports),
         "cases": len(reports),
         "failed": [r.case for r in reports if not r.passed],
+        "timing": timing_totals(reports),
         "reports": [r.to_dict() for r in reports],
     }
     return json.dumps(data, indent=2) + "\n"
@@ -33,11 +68,17 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
         f"{len(reports) - len(failed)} of {len(reports)} cases pass"
         + (f"; failed: {', '.join(failed)}" if failed else "."),
         "",
+        "## Wall time",
+        "",
+        *timing_markdown(reports),
+        "",
     ]
     for r in reports:
         lines += [f"## {r.case}: {_status(r)}", ""]
         notes = [f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
-                 f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s"]  # fmt: skip
+                 f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
+                 f"wall time: LIGGGHTS {r.liggghts_s:.2f} s, reference {r.reference_s:.2f} s "
+                 f"(ratio {_ratio(r.liggghts_s, r.reference_s)})"]  # fmt: skip
         if r.shortened_to is not None:
             notes.append(f"shortened to its first {r.shortened_to} steps (an assembly)")
         if r.mechanics_only is not None:

@@ -139,7 +139,8 @@ def cases_command() -> None:
 def _check_table(report: CaseReport) -> Table:
     """One row a compared quantity of one case."""
     status = "[green]pass[/green]" if report.passed else "[red]FAIL[/red]"
-    notes = [f"{report.engine}", f"{report.bodies} bodies", f"{report.steps} steps"]
+    notes = [f"{report.engine}", f"{report.bodies} bodies", f"{report.steps} steps",
+             f"LIGGGHTS {report.liggghts_s:.2f} s, reference {report.reference_s:.2f} s"]
     if report.shortened_to is not None:
         notes.append(f"shortened to its first {report.shortened_to} steps")
     if report.mechanics_only is not None:
@@ -158,6 +159,27 @@ def _check_table(report: CaseReport) -> Table:
         table.add_row("[red]error[/red]", report.error, "", "", "", "[red]FAIL[/red]")
         for line in report.log_lines:
             table.add_row("", line, "", "", "", "")
+    return table
+
+
+def _timing_table(reports: list[CaseReport]) -> Table:
+    """Wall time of each case's LIGGGHTS run and reference run, with totals."""
+    from harness.report import timing_totals
+
+    def ratio(lig: float, ref: float) -> str:
+        return f"{lig / ref:.3g}" if ref > 0 else "n/a"
+
+    table = Table(title="wall time (s)")
+    for col in ("case", "bodies", "steps", "LIGGGHTS s", "reference s", "ratio"):
+        table.add_column(col, justify="left" if col == "case" else "right")
+    for r in reports:
+        table.add_row(
+            r.case, str(r.bodies), str(r.steps), f"{r.liggghts_s:.2f}", f"{r.reference_s:.2f}",
+            ratio(r.liggghts_s, r.reference_s),
+        )  # fmt: skip
+    t = timing_totals(reports)
+    lig, ref = float(t["liggghts_s"] or 0.0), float(t["reference_s"] or 0.0)
+    table.add_row("total", "", "", f"{lig:.2f}", f"{ref:.2f}", ratio(lig, ref), style="bold")
     return table
 
 
@@ -223,6 +245,8 @@ def check_command(
         for r in reports:
             console.print(_check_table(r))
     failed = [r for r in reports if not r.passed]
+    if not quiet and reports:
+        console.print(_timing_table(reports))
     for r in failed:
         console.print(f"[red]FAIL[/red] {r.case}: {r.failure_message()}", highlight=False)
     console.print(

@@ -147,3 +147,89 @@ def test_unknown_check_keys_are_refused(tmp_path: Path) -> None:
     case.write_text(text + "\n[check]\nattrition = -1.0\n")
     result = runner.invoke(app, ["check", str(case)])
     assert result.exit_code == 2 and "check.attrition" in _text(result.output)
+
+
+def _planted_liggghts(tmp_path: Path, real: str, prop: str) -> Path:
+    """A wrapper of the add-on that first doubles every ``prop`` (a wear severity) in
+    the ``fix ... property/global PROP peratomtypepair N v1 v2 ...`` line of the input
+    script it is given (``-in FILE``), then runs the real add-on with the same arguments."""
+    wrapper = tmp_path / f"planted-{prop}"
+    wrapper.write_text(
+        f"""#!/bin/bash
+set -eu
+args=("$@")
+for ((i = 0; i < ${{#args[@]}} - 1; i++)); do
+  if [ "${{args[i]}}" = "-in" ]; then
+    python3 - "${{args[i + 1]}}" <<'PY'
+import sys
+path = sys.argv[1]
+lines = open(path).read().splitlines()
+for i, line in enumerate(lines):
+    words = line.split()
+    if len(words) > 6 and words[0] == "fix" and words[3:6] == ["property/global", "{prop}",
+                                                             "peratomtypepair"]:
+        lines[i] = " ".join(words[:7] + [repr(2 * float(w)) for w in words[7:]])
+        print("planted:", lines[i], file=sys.stderr)
+open(path, "w").write("\\n".join(lines) + "\\n")
+PY
+  fi
+done
+exec "{real}" "$@"
+"""
+    )
+    wrapper.chmod(0o755)
+    return wrapper
+
+
+@pytest.mark.parametrize(
+    ("case", "prop", "planted"),
+    [("normal_pw", "erosiveWearSeverity", "4e-07"),  # 1-2 pair: 2e-7 doubled
+     ("slide_to_roll", "abrasiveWearSeverity", "0.002")],  # fmt: skip
+)
+def test_a_planted_severity_error_fails_and_names_attrition(
+    liggghts_attrition: str, tmp_path: Path, case: str, prop: str, planted: str
+) -> None:
+    wrapper = _planted_liggghts(tmp_path, liggghts_attrition, prop)
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app, ["check", *_paths(case), "--liggghts", str(wrapper), "--report", str(report)]
+    )
+    assert result.exit_code == 1, result.output
+    # the wrapper really edited the script the harness wrote
+    script = (report / "runs" / case / "in.liggghts").read_text()
+    (line,) = [ln for ln in script.splitlines() if f" {prop} peratomtypepair " in ln]
+    assert planted in line.split(), line
+    data = json.loads((report / "report.json").read_text())
+    assert data["passed"] is False and data["failed"] == [case]
+    (r,) = data["reports"]
+    assert r["engine"] == "liggghts-attrition" and r["mechanics_only"] is None
+    assert r["error"] is None
+    failed = {q["name"] for q in r["quantities"] if not q["passed"]}
+    # erosion and abrasion do not feed back into the mechanics: only wear is off
+    assert "attrition" in failed
+    assert failed <= {"attrition", "attritionFlux", "attrition_erosive", "attrition_abrasive"}
+    assert not failed & {"x", "v", "omega"}
+    separate = "attrition_erosive" if prop.startswith("erosive") else "attrition_abrasive"
+    assert separate in failed
+    assert f"FAIL {case}: attrition" in _text(result.output)
+    (testcase,) = ET.parse(report / "junit.xml").getroot().iter("testcase")
+    failure = testcase.find("failure")
+    assert failure is not None and failure.get("message", "").startswith("attrition")
+
+
+def test_wall_times_are_reported(liggghts_attrition: str, tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app, ["check", *_paths("normal_pw"), "--liggghts", liggghts_attrition,
+              "--report", str(report)],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert "wall time (s)" in result.output
+    data = json.loads((report / "report.json").read_text())
+    (r,) = data["reports"]
+    assert 0 < r["liggghts_s"] < r["elapsed_s"] and 0 < r["reference_s"] < r["elapsed_s"]
+    assert r["time_ratio"] == pytest.approx(r["liggghts_s"] / r["reference_s"])
+    timing = data["timing"]
+    assert timing["liggghts_s"] == pytest.approx(r["liggghts_s"])
+    assert timing["reference_s"] == pytest.approx(r["reference_s"])
+    assert "LIGGGHTS / reference" in (report / "report.md").read_text()
