@@ -372,8 +372,8 @@ def has_attrition(binary: str) -> bool:
     with tempfile.TemporaryDirectory(prefix="probe-") as tmp:
         try:  # in tmp: LIGGGHTS writes log.liggghts into its folder even for -h
             proc = subprocess.run(
-                [binary, "-h"], capture_output=True, text=True, timeout=30, check=False,
-                stdin=subprocess.DEVNULL, cwd=tmp,
+                [binary, "-h"], capture_output=True, text=True, errors="replace", timeout=30,
+                check=False, stdin=subprocess.DEVNULL, cwd=tmp,
             )  # fmt: skip
         except (OSError, subprocess.SubprocessError):
             return False

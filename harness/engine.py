@@ -63,11 +63,20 @@ def run_liggghts(
         (workdir / file_name).write_text(text, encoding="ascii")
     try:
         proc = subprocess.run(
-            [*(launcher or ()), binary, "-in", "in.liggghts", "-log", "log.liggghts",
-             "-echo", "none"],  # fmt: skip
+            [
+                *(launcher or ()),
+                binary,
+                "-in",
+                "in.liggghts",
+                "-log",
+                "log.liggghts",
+                "-echo",
+                "none",
+            ],  # fmt: skip
             cwd=workdir,
             capture_output=True,
             text=True,
+            errors="replace",  # LIGGGHTS can print stray bytes in an error message
             timeout=timeout_s,
             check=False,
             stdin=subprocess.DEVNULL,
