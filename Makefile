@@ -25,7 +25,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 # REQUIRE_LIGGGHTS is deliberately not set here: it is inherited from the environment.
 
-.PHONY: setup apt addon lint test run bench clean distclean
+.PHONY: setup apt addon lint test run serve bench clean distclean
 
 setup: apt $(STAMP) addon
 
@@ -76,6 +76,9 @@ test: setup lint
 
 run: setup
 	$(VENV)/bin/attrition check --report out/report
+
+serve: setup
+	$(VENV)/bin/attrition serve
 
 bench: setup
 	@if [ -d bench ]; then $(PY) -m bench; else echo "no bench/ yet"; fi

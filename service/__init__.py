@@ -1,1 +1,1 @@
-"""HTTP API over refmodel (later issue)."""
+"""HTTP API over refmodel: ``create_app()`` in service/app.py; ``attrition serve``."""

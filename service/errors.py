@@ -1,0 +1,84 @@
+"""Error responses: 422 with the field path and the reason, 413 for a body too large."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from fastapi import Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+
+def field_path(loc: Sequence[int | str]) -> str:
+    """``("body", "normalForce", 3)`` -> ``normalForce[3]``."""
+    out = ""
+    for part in loc[1:] if loc and loc[0] in ("body", "path", "query") else loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def invalid(problems: list[tuple[str | tuple[str | int, ...], str]]) -> RequestValidationError:
+    """A 422 for checks across fields: (field or loc, reason) pairs."""
+    return RequestValidationError(
+        [
+            {
+                "type": "value_error",
+                "loc": ("body", *(f if isinstance(f, tuple) else (f,))),
+                "msg": msg,
+            }
+            for f, msg in problems
+        ]  # fmt: skip
+    )
+
+
+async def validation_handler(_request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, RequestValidationError)
+    detail: list[dict[str, Any]] = []
+    for e in exc.errors():
+        loc = tuple(e.get("loc", ()))
+        # unions report the branch tried (list[float] ...); the client needs the field only
+        loc = tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in _BRANCHES)))
+        detail.append({"field": field_path(loc), "loc": list(loc), "msg": e["msg"],
+                       "type": e.get("type", "value_error")})  # fmt: skip
+    # a column's scalar branch ("should be a valid number") is noise beside its items' errors
+    fields = [d["field"] for d in detail]
+    detail = [
+        d for d in detail
+        if not (d["type"] in ("float_type", "list_type")
+                and any(f != d["field"] and f.startswith(d["field"] + "[") for f in fields))
+    ]  # fmt: skip
+    return JSONResponse({"detail": detail}, status_code=422)
+
+
+_BRANCHES = {"float", "list", "none", "constrained-float", "function-after"}
+
+
+class ContentLengthLimit:
+    """413 for a request whose Content-Length exceeds ``max_bytes`` (before reading it).
+    Bodies without Content-Length are capped by FastAPI's own ``max_body_size``."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http":
+            for key, value in scope["headers"]:
+                if key == b"content-length":
+                    try:
+                        size = int(value)
+                    except ValueError:
+                        size = -1
+                    if size < 0 or size > self.max_bytes:
+                        status = 400 if size < 0 else 413
+                        reason = (
+                            "bad Content-Length"
+                            if size < 0
+                            else f"request body of {size} bytes exceeds {self.max_bytes}"
+                        )
+                        response = JSONResponse({"detail": reason}, status_code=status)
+                        await response(scope, receive, send)
+                        return
+        await self.app(scope, receive, send)

@@ -1,0 +1,1 @@
+"""Thin route modules: each parses, calls refmodel, and shapes the answer."""

@@ -1,0 +1,149 @@
+"""Request and response schemas of the HTTP API, kept apart.
+
+Field names at the edge are the seed's (``abrasiveWearSeverity``, ``useVelocityLimit``
+...); bounds come from the case schema (refmodel/case.py) through service/fields.py.
+Every number must be finite: JSON ``NaN`` and ``Infinity`` are refused with 422."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, ClassVar, TypeVar
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from refmodel.case import Interaction, Material, OnOff, Particle
+
+from .fields import finite
+from .settings import MAX_BATCH
+
+AbrasiveSeverity = Annotated[float, finite(Interaction, "abrasive_wear_severity")]
+ErosiveSeverity = Annotated[float, finite(Interaction, "erosive_wear_severity")]
+VelocityLimit = Annotated[float, finite(Interaction, "velocity_limit")]
+ForceLimit = Annotated[float, finite(Interaction, "force_limit")]
+AttritionLimit = Annotated[float, finite(Material, "attrition_limit")]
+Density = Annotated[float, finite(Particle, "density")]
+Diameter = Annotated[float, finite(Particle, "diameter")]
+NormalForce = Annotated[float, finite()]  # N, signed: the laws use |F_n|
+SlidingDistance = Annotated[float, finite(ge=0.0)]  # m
+ImpactSpeed = Annotated[float, finite()]  # m/s, the normal relative speed; the laws use |u|
+SoFar = Annotated[float, finite(ge=0.0, le=1.0)]  # volume fraction already lost
+
+
+T = TypeVar("T")
+#: a column of 1 to MAX_BATCH values
+Column = Annotated[list[T], Field(min_length=1, max_length=MAX_BATCH)]
+
+
+class _Request(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    useVelocityLimit: OnOff = "off"
+    useForceLimit: OnOff = "off"
+    useAttritionLimit: OnOff = "off"
+
+    #: (keyword, property it requires)
+    REQUIRES: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("useVelocityLimit", "velocityLimit"),
+        ("useForceLimit", "forceLimit"),
+        ("useAttritionLimit", "attritionLimit"),
+    )
+
+    def missing(self) -> list[tuple[str, str]]:
+        """(field, reason) for each property a keyword that is on requires but is absent."""
+        return [
+            (prop, f"{prop} is required by {key} on")
+            for key, prop in self.REQUIRES
+            if getattr(self, key) == "on" and getattr(self, prop) is None
+        ]
+
+
+class WearRequest(_Request):
+    """One contact of one particle: one impact at ``impactSpeed`` plus sliding
+    ``slidingDistance`` under ``normalForce``. A limit is used only when its
+    ``use...Limit`` is on."""
+
+    normalForce: NormalForce
+    slidingDistance: SlidingDistance
+    impactSpeed: ImpactSpeed
+    density: Density
+    diameter: Diameter
+    abrasiveWearSeverity: AbrasiveSeverity
+    erosiveWearSeverity: ErosiveSeverity
+    attritionSoFar: SoFar = 0.0
+    velocityLimit: VelocityLimit | None = None
+    forceLimit: ForceLimit | None = None
+    attritionLimit: AttritionLimit | None = None
+
+
+class WearBatchRequest(_Request):
+    """Columns of N contacts; the per-material fields (and ``attritionSoFar``) may be a
+    single number for all. Every list must have N entries, N = len(normalForce)."""
+
+    normalForce: Column[NormalForce]
+    slidingDistance: Column[SlidingDistance]
+    impactSpeed: Column[ImpactSpeed]
+    density: Density | Column[Density]
+    diameter: Diameter | Column[Diameter]
+    abrasiveWearSeverity: AbrasiveSeverity | Column[AbrasiveSeverity]
+    erosiveWearSeverity: ErosiveSeverity | Column[ErosiveSeverity]
+    attritionSoFar: SoFar | Column[SoFar] = 0.0
+    velocityLimit: VelocityLimit | Column[VelocityLimit] | None = None
+    forceLimit: ForceLimit | Column[ForceLimit] | None = None
+    attritionLimit: AttritionLimit | Column[AttritionLimit] | None = None
+
+    def mismatched(self) -> list[tuple[str, str]]:
+        """(field, reason) for each column whose length differs from normalForce's."""
+        n = len(self.normalForce)
+        return [
+            (name, f"has {len(value)} values, normalForce has {n}")
+            for name, value in self
+            if isinstance(value, list) and len(value) != n
+        ]
+
+
+class Limits(BaseModel):
+    """Which limits acted: useVelocityLimit (|u| <= u_0, no erosion), useForceLimit
+    (|F_n| < F_n,min, no abrasion), the attrition cap (the increments were scaled)."""
+
+    velocity: bool
+    force: bool
+    attrition: bool
+
+
+class WearResponse(BaseModel):
+    """Volume fractions of the particle's initial volume; ``attrition`` is the clamped
+    total after this contact (attritionSoFar plus the granted increments)."""
+
+    xi_abrasive: float
+    xi_erosive: float
+    attrition: float
+    limits: Limits
+
+
+class LimitColumns(BaseModel):
+    velocity: list[bool]
+    force: list[bool]
+    attrition: list[bool]
+
+
+class WearBatchResponse(BaseModel):
+    count: int
+    xi_abrasive: list[float]
+    xi_erosive: list[float]
+    attrition: list[float]
+    limits: LimitColumns
+
+
+class CaseInfo(BaseModel):
+    name: str
+    description: str
+    bodies: int
+    steps: int
+
+
+class CaseDetail(CaseInfo):
+    case: dict[str, Any] = Field(description="the case as its file gives it")
+
+
+class Health(BaseModel):
+    status: str
+    version: str

@@ -1,0 +1,194 @@
+"""The HTTP service through TestClient: every endpoint, the kernel to the last bit."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+
+from refmodel.wear import wear_batch
+from service.app import create_app
+from service.settings import Settings
+
+BASE = {
+    "normalForce": 2.0, "slidingDistance": 1e-3, "impactSpeed": 3.0, "density": 2500.0,
+    "diameter": 1e-3, "abrasiveWearSeverity": 1e-3, "erosiveWearSeverity": 1e-6,
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def client() -> TestClient:
+    return TestClient(create_app(Settings(max_body_bytes=32 * 1024 * 1024)))
+
+
+def post_text(client: TestClient, url: str, text: str):
+    return client.post(url, content=text, headers={"content-type": "application/json"})
+
+
+def test_health(client: TestClient) -> None:
+    assert client.get("/healthz").json()["status"] == "ok"
+    paths = client.get("/openapi.json").json()["paths"]
+    assert {"/v1/wear", "/v1/wear/batch", "/v1/cases/{name}", "/v1/model"} <= set(paths)
+
+
+def test_single_contact_is_the_kernel_to_the_last_bit(client: TestClient) -> None:
+    rng = np.random.default_rng(20261214)
+    for _ in range(300):
+        on = rng.random(3) < 0.5
+        c = {
+            "normalForce": float(rng.normal(0, 5)), "slidingDistance": float(rng.random() * 1e-2),
+            "impactSpeed": float(rng.normal(0, 3)), "density": float(rng.uniform(500, 8000)),
+            "diameter": float(rng.uniform(1e-4, 1e-2)),
+            "abrasiveWearSeverity": float(rng.random() * 1e-2),
+            "erosiveWearSeverity": float(rng.random() * 1e-5),
+            "attritionSoFar": float(rng.random() * 0.01),
+            "useVelocityLimit": "on" if on[0] else "off", "velocityLimit": float(rng.random() * 3),
+            "useForceLimit": "on" if on[1] else "off", "forceLimit": float(rng.random() * 5),
+            "useAttritionLimit": "on" if on[2] else "off",
+            "attritionLimit": float(rng.random() * 0.02),
+        }  # fmt: skip
+        r = client.post("/v1/wear", json=c)
+        assert r.status_code == 200, r.text
+        got = r.json()
+        ref = wear_batch(
+            normal_force=c["normalForce"], sliding_distance=c["slidingDistance"],
+            impact_speed=c["impactSpeed"], density=c["density"], diameter=c["diameter"],
+            abrasive_severity=c["abrasiveWearSeverity"],
+            erosive_severity=c["erosiveWearSeverity"], attrition_so_far=c["attritionSoFar"],
+            velocity_limit=c["velocityLimit"] if on[0] else None,
+            force_limit=c["forceLimit"] if on[1] else None,
+            attrition_limit=c["attritionLimit"] if on[2] else None,
+        )  # fmt: skip
+        assert got["xi_erosive"] == float(ref.xi_erosive)
+        assert got["xi_abrasive"] == float(ref.xi_abrasive)
+        assert got["attrition"] == float(ref.attrition)
+        assert got["limits"] == {
+            "velocity": bool(ref.velocity_limited), "force": bool(ref.force_limited),
+            "attrition": bool(ref.attrition_limited),
+        }  # fmt: skip
+
+
+def test_closed_forms_without_limits(client: TestClient) -> None:
+    got = client.post("/v1/wear", json=BASE).json()
+    assert got["xi_erosive"] == 1e-6 * 3.0**2 * 2500.0 * 1e-3
+    assert got["xi_abrasive"] == 1e-3 * 2.0 * 1e-3
+    assert got["attrition"] == got["xi_erosive"] + got["xi_abrasive"]
+    assert got["limits"] == {"velocity": False, "force": False, "attrition": False}
+
+
+def test_limits_at_their_edges(client: TestClient) -> None:
+    at_u0 = client.post("/v1/wear", json={**BASE, "useVelocityLimit": "on", "velocityLimit": 3.0})
+    assert at_u0.json()["xi_erosive"] == 0.0 and at_u0.json()["limits"]["velocity"]
+    at_fmin = client.post("/v1/wear", json={**BASE, "useForceLimit": "on", "forceLimit": 2.0})
+    assert at_fmin.json()["xi_abrasive"] == 1e-3 * 2.0 * 1e-3
+    assert not at_fmin.json()["limits"]["force"]
+    capped = client.post(
+        "/v1/wear", json={**BASE, "useAttritionLimit": "on", "attritionLimit": 1e-5}
+    ).json()
+    assert capped["attrition"] == 1e-5 and capped["limits"]["attrition"]
+
+
+def _fields(r) -> list[str]:
+    assert r.status_code == 422, r.text
+    return [d["field"] for d in r.json()["detail"]]
+
+
+def test_422_for_nan_negative_and_missing_limit(client: TestClient) -> None:
+    text = json.dumps(BASE).replace('"normalForce": 2.0', '"normalForce": NaN')
+    assert _fields(post_text(client, "/v1/wear", text)) == ["normalForce"]
+    text = json.dumps(BASE).replace('"impactSpeed": 3.0', '"impactSpeed": Infinity')
+    assert _fields(post_text(client, "/v1/wear", text)) == ["impactSpeed"]
+    r = client.post("/v1/wear", json={**BASE, "abrasiveWearSeverity": -1.0})
+    assert _fields(r) == ["abrasiveWearSeverity"]
+    assert "greater than or equal to 0" in r.json()["detail"][0]["msg"]
+    r = client.post("/v1/wear", json={**BASE, "useForceLimit": "on"})
+    assert _fields(r) == ["forceLimit"]
+    assert _fields(client.post("/v1/wear", json={**BASE, "density": "1"})) == ["density"]
+
+
+def test_overflow_is_422_not_inf(client: TestClient) -> None:
+    r = client.post("/v1/wear", json={**BASE, "impactSpeed": 1e200})
+    assert _fields(r) == ["impactSpeed"]
+
+
+def test_batch_matches_kernel_and_checks_lengths(client: TestClient) -> None:
+    rng = np.random.default_rng(7)
+    n = 500
+    cols = {
+        "normalForce": rng.normal(0, 5, n), "slidingDistance": rng.random(n) * 1e-2,
+        "impactSpeed": rng.normal(0, 3, n), "density": 2500.0,
+        "diameter": rng.random(n) * 1e-2 + 1e-4,
+        "abrasiveWearSeverity": 1e-3, "erosiveWearSeverity": 1e-6,
+        "velocityLimit": 1.0, "forceLimit": rng.random(n) * 5,
+    }  # fmt: skip
+    body = {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in cols.items()}
+    body |= {"useVelocityLimit": "on", "useForceLimit": "on"}
+    r = client.post("/v1/wear/batch", json=body)
+    assert r.status_code == 200, r.text
+    got = r.json()
+    ref = wear_batch(
+        normal_force=cols["normalForce"], sliding_distance=cols["slidingDistance"],
+        impact_speed=cols["impactSpeed"], density=2500.0, diameter=cols["diameter"],
+        abrasive_severity=1e-3, erosive_severity=1e-6, velocity_limit=1.0,
+        force_limit=cols["forceLimit"],
+    )  # fmt: skip
+    assert got["count"] == n
+    assert got["xi_erosive"] == ref.xi_erosive.tolist()
+    assert got["xi_abrasive"] == ref.xi_abrasive.tolist()
+    assert got["attrition"] == ref.attrition.tolist()
+    assert got["limits"]["force"] == ref.force_limited.tolist()
+    short = {**body, "diameter": body["diameter"][:-1]}
+    r = client.post("/v1/wear/batch", json=short)
+    assert _fields(r) == ["diameter"] and "has 499 values" in r.json()["detail"][0]["msg"]
+    text = json.dumps(body).replace("[", "[NaN, ", 1)  # normalForce[0]
+    assert "normalForce[0]" in _fields(post_text(client, "/v1/wear/batch", text))
+
+
+def test_batch_of_100000(client: TestClient) -> None:
+    n = 100_000
+    rng = np.random.default_rng(3)
+    body = {**BASE, "normalForce": rng.random(n).tolist(), "slidingDistance": [1e-3] * n,
+            "impactSpeed": rng.random(n).tolist()}  # fmt: skip
+    got = client.post("/v1/wear/batch", json=body).json()
+    assert got["count"] == n and len(got["attrition"]) == n
+    assert np.isfinite(got["attrition"]).all()
+
+
+def test_413_for_a_large_body() -> None:
+    small = TestClient(create_app(Settings(max_body_bytes=1000)))
+    body = {**BASE, "normalForce": [1.0] * 500, "slidingDistance": [1.0] * 500,
+            "impactSpeed": [1.0] * 500}  # fmt: skip
+    assert small.post("/v1/wear/batch", json=body).status_code == 413
+
+    def chunks():  # no Content-Length: FastAPI's own limit
+        yield json.dumps(body).encode()
+
+    r = small.post("/v1/wear/batch", content=chunks(), headers={"content-type": "application/json"})
+    assert r.status_code == 413
+    assert small.post("/v1/wear", json=BASE).status_code == 200
+
+
+def test_cases(client: TestClient) -> None:
+    names = [c["name"] for c in client.get("/v1/cases").json()]
+    assert "normal_pw" in names and names == sorted(names)
+    detail = client.get("/v1/cases/normal_pw").json()
+    assert detail["name"] == "normal_pw" and detail["case"]["name"] == "normal_pw"
+    assert client.get("/v1/cases/no_such_case").status_code == 404
+    assert client.get("/v1/cases/Bad-Name").status_code == 422
+
+
+def test_model_lists_every_keyword_property_and_output(client: TestClient) -> None:
+    from refmodel.case import ContactSettings, Interaction
+
+    m = client.get("/v1/model").json()
+    keywords = {k["name"] for k in m["keywords"]}
+    assert {f.alias for f in ContactSettings.model_fields.values()} <= keywords
+    props = {p["name"]: p for p in m["properties"]}
+    assert {f.alias for f in Interaction.model_fields.values()} <= set(props)
+    assert props["velocityLimit"]["required_by"] == "useVelocityLimit on"
+    assert props["velocityLimit"]["unit"] == "m/s"
+    assert props["attritionLimit"]["range"] == {"ge": 0.0, "le": 1.0}
+    assert props["youngsModulus"]["range"] == {"ge": 5e6}
+    assert {"attrition", "attritionFlux"} <= {o["name"] for o in m["outputs"]}
