@@ -28,6 +28,7 @@
 #define ATTRITION_KIT_TANGENTIAL_MODEL_HISTORY_ATTRITION_H
 
 #include "contact_models.h"
+#include "private_access.h"
 #include "tangential_model_history.h"
 #include "global_properties.h"
 #include "fix_property_atom.h"
@@ -41,6 +42,10 @@
 #include <map>
 #include <string>
 #include <vector>
+
+// Settings keeps its keyword table private (see private_access.h)
+struct SettingsTable { typedef std::map<std::string, Setting*> Settings::*type; };
+template struct PrivateAccess<SettingsTable, &Settings::settings>;
 
 namespace LIGGGHTS {
 namespace ContactModels {
@@ -86,19 +91,11 @@ class StringSetting : public Setting {
   std::vector<std::string*> targets;
 };
 
-typedef std::map<std::string, Setting*> Settings::*SettingMapMember;
-inline SettingMapMember & setting_map_member() { static SettingMapMember m = 0; return m; }
-template<SettingMapMember M>
-struct SettingMapAccess {
-  SettingMapAccess() { setting_map_member() = M; }
-  static SettingMapAccess instance;
-};
-template<SettingMapMember M> SettingMapAccess<M> SettingMapAccess<M>::instance;
-template struct SettingMapAccess<&Settings::settings>;
 
 inline void registerString(Settings & settings, const char * name, std::string & target)
 {
-  std::map<std::string, Setting*> & table = settings.*setting_map_member();
+  std::map<std::string, Setting*> & table =
+      settings.*PrivateMember<SettingsTable>::pointer();
   if (table.find(name) == table.end()) table[name] = new StringSetting(name);  // Settings deletes it
   StringSetting * st = dynamic_cast<StringSetting*>(table[name]);
   if (st) st->addTarget(&target);

@@ -28,6 +28,14 @@ using namespace LAMMPS_NS;
 using namespace LIGGGHTS;
 using namespace LIGGGHTS::ContactModels;
 
+// Fix styles: LIGGGHTS 3.8 has no run-time registration for them; Modify keeps its
+// style table in the private member `fix_map` (modify.h), filled in Modify's
+// constructor from the compiled-in style_fix.h; private_access.h reaches it. The
+// member's type is spelled out because Modify::FixCreator is private too.
+typedef Fix * (*AddonFixCreator)(LAMMPS *, int, char **);
+struct FixTable { typedef std::map<std::string, AddonFixCreator> * Modify::*type; };
+template struct PrivateAccess<FixTable, &Modify::fix_map>;
+
 namespace {
 
 template<typename T>
@@ -54,35 +62,15 @@ void register_history_attrition()
   register_combination<HOOKE>();
 }
 
-// Fix styles: LIGGGHTS 3.8 has no run-time registration for them; Modify keeps its
-// style table in the private member `std::map<std::string, FixCreator> * fix_map`
-// (modify.h), filled in Modify's constructor from the compiled-in style_fix.h.
-// To add "attrition/step" we take a pointer to that member through an explicit
-// template instantiation: [temp.explicit] lets an explicit instantiation name a
-// private member, so this is standard C++ (no `#define private public`, which
-// would also change the layout rules of every header included under it).
-// The pointer-to-member type is spelled out because Modify::FixCreator is private too.
-typedef Fix * (*AddonFixCreator)(LAMMPS *, int, char **);
-typedef std::map<std::string, AddonFixCreator> * Modify::*FixMapMember;
-
-FixMapMember & fix_map_member() { static FixMapMember m = 0; return m; }
-
-template<FixMapMember M>
-struct FixMapAccess {
-  FixMapAccess() { fix_map_member() = M; }
-  static FixMapAccess instance;
-};
-template<FixMapMember M> FixMapAccess<M> FixMapAccess<M>::instance;
-template struct FixMapAccess<&Modify::fix_map>;
-
 Fix * create_fix_attrition_step(LAMMPS * lmp, int narg, char ** arg)
 { return new FixAttritionStep(lmp, narg, arg); }
 
 void register_fix_styles(LAMMPS * lmp)
 {
-  if (!fix_map_member() || !(lmp->modify->*fix_map_member()))
+  const FixTable::type member = PrivateMember<FixTable>::pointer();
+  if (!member || !(lmp->modify->*member))
     lmp->error->all(FLERR, "liggghts-attrition: cannot reach Modify::fix_map to register attrition/step");
-  std::map<std::string, AddonFixCreator> * const map = lmp->modify->*fix_map_member();
+  std::map<std::string, AddonFixCreator> * const map = lmp->modify->*member;
   (*map)["attrition/step"] = &create_fix_attrition_step;
 }
 
