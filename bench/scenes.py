@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from refmodel.case import Case, parse_case
+from refmodel.case import Case, Interaction, parse_case
+from refmodel.contact import tangential_model
 
 DIAMETER = 0.004  # m
 #: (nx, ny, layers) of the beds of about 2, 200, 2,000 and 20,000 particles
@@ -22,8 +23,9 @@ def dense_bed(
     spacing = 0.999 * DIAMETER
     lo_z = 0.5 * DIAMETER - 0.5 * spacing  # the lowest layer touches the floor
     inter = {"coefficientRestitution": 0.5, "coefficientFriction": 0.5}
-    if tangential == "history/attrition":
-        inter |= {"abrasiveWearSeverity": 0.0, "erosiveWearSeverity": 0.0}
+    # the tangential model's own per-pair properties, zero: its laws are off
+    inter |= {Interaction.model_fields[f].alias or f: 0.0
+              for f in tangential_model(tangential).pair_properties}
     data = {
         "name": f"dense_bed_{n}",
         "simulation": {

@@ -20,12 +20,13 @@ the increments. The add-on's fix attrition/step sums the same way.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .pipeline import Pipeline
-from .scene import Scene
+from .scene import Particles, Scene
 from .wear import clamp
 
 Array = NDArray[np.float64]
@@ -73,7 +74,12 @@ class WearState:
         )
 
     def apply(self, requested_e: Array | None, requested_a: Array | None, dt: float) -> None:
-        """Grant this step's per-particle requests within the caps."""
+        """Grant this step's per-particle requests within the caps; the step is ``dt`` s."""
+        self.flux = self.grant(requested_e, requested_a) / dt
+
+    def grant(self, requested_e: Array | None, requested_a: Array | None) -> Array:
+        """Grant per-particle erosive and abrasive requests (None: none) within the caps
+        and the moisture gate, add them to the totals; the granted total per particle."""
         zeros = np.zeros_like(self.attrition)
         e = zeros if requested_e is None else requested_e
         a = zeros if requested_a is None else requested_a
@@ -90,7 +96,14 @@ class WearState:
             kahan_add(self.erosive, self.carry[1], granted.erosive)
         if self.abrasive is not None:
             kahan_add(self.abrasive, self.carry[2], granted.abrasive)
-        self.flux = step / dt
+        return step
+
+    def room(self) -> Array:
+        """What each particle may still lose (volume fraction): 0 under the moisture gate
+        and within a rounding (1e-14) of the cap."""
+        room = self.cap - self.attrition
+        room = np.where(room > 1e-14 * self.cap, room, 0.0)
+        return room if self.allowed is None else room * self.allowed
 
 
 @dataclass
@@ -135,3 +148,32 @@ def _moisture_gate(scene: Scene) -> NDArray[np.bool_]:
     p, t = scene.particles, scene.tables
     max_moisture = t.max_moisture[p.type]
     return np.asarray((max_moisture <= 0.0) | (p.surface_liquid < max_moisture))
+
+
+def follow_attrition(particles: Particles, attrition: Array, mass_change: bool,
+                     size_change: bool) -> None:  # fmt: skip
+    """changeParticleMass / changeParticleSize (R14): each particle's mass and radius
+    from its attrition ``a`` (volume fraction of the initial volume), ``m = m0 (1 - a)``
+    and ``r = r0 (1 - a)^(1/3)``, in place."""
+    p = particles
+    if size_change:
+        p.radius = p.radius0 * np.cbrt(1.0 - attrition)
+    if mass_change:
+        p.mass = mass_after(p.mass0, attrition)
+
+
+def mass_after(mass0: Any, attrition: Any) -> Any:
+    """kg: changeParticleMass's mass ``m0 (1 - a)`` of initial mass ``mass0`` (kg) after
+    attrition ``a``, on arrays or floats."""
+    return mass0 * (1.0 - attrition)
+
+
+def radius_change(r0: float, a_from: float, a_to: float, cbrt_from: float) -> tuple[float, float]:
+    """The law of :func:`follow_attrition` on Python floats, for the converged mode: the
+    change (m) of the radius ``r0 (1 - a)^(1/3)`` from attrition ``a_from`` (whose cube
+    root of 1 - a_from is ``cbrt_from``) to ``a_to``, free of cancellation, and the
+    rate dr/da (m) at ``a_to``. Held to follow_attrition by tests/test_law_forms.py."""
+    x = (1.0 - a_to) ** (1.0 / 3.0)
+    z = cbrt_from
+    return r0 * (a_from - a_to) / (x * x + x * z + z * z), -r0 * x / (3.0 * (1.0 - a_to))
+

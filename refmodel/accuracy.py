@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import math
-import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,9 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from . import analytic
+from . import modes as _modes
 from .case import Case, with_changes
-from .integrate import MODES, run_case
-from .outcome import ContactOutcome, measure
+from .outcome import ContactOutcome
 
 ENGINES = ("ref", "liggghts")
 #: the measured quantities: (column, what it is)
@@ -188,11 +187,9 @@ Runner = Callable[[Case, str], tuple[ContactOutcome, float]]
 
 
 def run_reference(case: Case, mode: str) -> tuple[ContactOutcome, float]:
-    """The reference (refmodel) at the case's step; wall time of the run itself."""
-    start = time.perf_counter()
-    result = run_case(case, mode=mode, trace=True)
-    elapsed = time.perf_counter() - start
-    return measure(result), elapsed
+    """The reference (refmodel) at the case's step in fixed-step ``mode``; wall time of
+    the run itself."""
+    return _modes.fixed_step_mode(mode).timed_outcome(case)
 
 
 @dataclass
@@ -225,7 +222,7 @@ class Sweep:
 def sweep(
     case: Case,
     dts: Sequence[float] | None = None,
-    modes: Sequence[str] = MODES,
+    modes: Sequence[str] | None = None,
     engines: Sequence[str] = ("ref",),
     runners: dict[str, Runner] | None = None,
     reference: ContactOutcome | None = None,
@@ -233,14 +230,14 @@ def sweep(
     contact_time: float | None = None,
 ) -> Sweep:
     """Run the sweep. ``runners`` maps an engine to its runner (default: "ref" is
-    :func:`run_reference`); the LIGGGHTS engine runs its own mode only ("liggghts").
+    :func:`run_reference`); ``modes``: the reference's fixed-step modes (default all);
+    a LIGGGHTS engine runs its own step only, the standard one.
     ``contact_time``: the case's :func:`first_contact_time` where the caller has it
     (NaN: none), not to compute it again."""
-    from .converged import converged
-
-    for m in modes:
-        if m not in MODES:
-            raise ValueError(f"modes: {m!r} is not one of {', '.join(MODES)}")
+    mode_names = modes if modes is not None else _modes.fixed_step_names()
+    for m in mode_names:
+        if not isinstance(_modes.MODES.get(m), _modes.FixedStepMode):
+            raise ValueError(f"modes: {m!r} is not one of {', '.join(_modes.fixed_step_names())}")
     for e in engines:
         if e not in ENGINES:
             raise ValueError(f"engine: {e!r} is not one of {', '.join(ENGINES)}")
@@ -257,11 +254,11 @@ def sweep(
     steps_list = timesteps_from(tc) if dts is None else [float(d) for d in dts]
     if any(not (d > 0.0 and math.isfinite(d)) for d in steps_list):
         raise ValueError("dts: every time step must be a positive number of seconds")
-    ref = converged(case) if reference is None else reference
+    ref = _modes.mode("converged").outcome(case) if reference is None else reference
     runners = {"ref": run_reference, **(runners or {})}
     points = []
     for engine in engines:
-        for mode in modes if engine == "ref" else ("liggghts",):
+        for mode in mode_names if engine == "ref" else (_modes.DEFAULT,):
             for dt in steps_list:
                 at = with_timestep(case, dt)
                 outcome, wall = runners[engine](at, mode)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import accuracy
+from . import accuracy, modes
 from .accuracy import Point, Sweep, two_body
 from .advisor import Advice, advise
 from .case import Case
@@ -176,10 +176,10 @@ class CaseSummary:
 
     def engines_agree(self) -> float:
         """Largest relative difference, over the common steps and the quantities, of the
-        LIGGGHTS engine from the reference's liggghts mode (NaN: not both swept)."""
+        LIGGGHTS engine from the reference's standard mode (NaN: not both swept)."""
         if self.sweep is None:
             return math.nan
-        ref = {p.steps: p.outcome for p in self.sweep.line("ref", "liggghts")}
+        ref = {p.steps: p.outcome for p in self.sweep.line("ref", modes.DEFAULT)}
         diffs = [d for p in self.sweep.points if p.engine == "liggghts"
                  if p.outcome is not None and (r := ref.get(p.steps)) is not None
                  for d in accuracy.errors(p.outcome, r).values() if math.isfinite(d)]  # fmt: skip

@@ -11,8 +11,8 @@ it runs (units SI):
 - **Steps per contact**: the elastic Hertz contact time (refmodel.analytic) at the
   largest approach speed the case can reach, over the time step. Fewer than
   ``MIN_STEPS_PER_CONTACT`` resolve a contact poorly. Damping only lengthens a
-  contact, so the elastic time is the conservative one. With the Hooke model the
-  contact time does not depend on the speed: pi sqrt(m* / k_n), with LIGGGHTS' k_n.
+  contact, so the elastic time is the conservative one. The normal model gives it
+  (``contact_time``): with Hooke it does not depend on the speed, pi sqrt(m* / k_n).
 
 The largest approach speed is an estimate, an upper bound for simple scenes:
 
@@ -42,8 +42,7 @@ from scipy.spatial.distance import pdist
 
 from . import analytic
 from .case import Case, sphere_mass
-from .contact import normal
-from .materials import build_tables
+from .materials import PropertyTables, build_tables
 
 Array = NDArray[np.float64]
 
@@ -148,18 +147,13 @@ def estimate_speeds(case: Case) -> SpeedEstimate:
     return SpeedEstimate(pairs=pairs, walls=walls, wall_shear=shear, gravity=gain)
 
 
-def _contact_time(case: Case, m_eff: float, r_eff: float, y_eff: float, log_e: float,
-                  speed: float) -> float | None:  # fmt: skip
-    if case.contact.normal == "hooke":
-        vc = case.globals.characteristic_velocity
-        assert vc is not None  # the validator requires it for hooke
-        one = np.ones(1)
-        kn = normal.hooke(np.zeros(1), np.zeros(1), r_eff * one, m_eff * one, y_eff * one,
-                          log_e * one, vc).kn  # fmt: skip
-        return float(np.pi * np.sqrt(m_eff / kn[0]))
-    if speed <= 0.0:
-        return None
-    return analytic.hertz_contact_time(m_eff, r_eff, y_eff, speed)
+def _contact_time(case: Case, tables: PropertyTables, m_eff: float, r_eff: float, ti: int,
+                  tj: int, speed: float) -> float | None:  # fmt: skip
+    """The normal model's elastic contact time (s) of 0-based types ti, tj."""
+    model = case.contact.normal_model
+    coefficients = {name: float(getattr(tables, name)[ti, tj]) for name in model.pair_coefficients}
+    coefficients.update({name: float(getattr(tables, name)) for name in model.global_coefficients})
+    return model.contact_time(m_eff, r_eff, speed, **coefficients)
 
 
 def advise(case: Case) -> Advice:
@@ -187,8 +181,7 @@ def advise(case: Case) -> Advice:
     contacts: list[ContactAdvice] = []
 
     def add(label: str, m_eff: float, r_eff: float, ti: int, tj: int, speed: float) -> None:
-        tc = _contact_time(case, m_eff, r_eff, float(tables.youngs_eff[ti - 1, tj - 1]),
-                           float(tables.restitution_log[ti - 1, tj - 1]), speed)  # fmt: skip
+        tc = _contact_time(case, tables, m_eff, r_eff, ti - 1, tj - 1, speed)
         contacts.append(ContactAdvice(label, speed, tc, None if tc is None else tc / dt))
 
     def mass(k: int) -> float:

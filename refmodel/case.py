@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable, Mapping
 from functools import cached_property
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
@@ -29,6 +30,8 @@ from pydantic import (
 )
 from scipy.spatial import cKDTree
 
+from .contact import kinematics, registry
+from .contact.base import NormalModel, TangentialModel
 from .generate import generate_block
 
 OnOff = Literal["on", "off"]
@@ -169,30 +172,58 @@ class ContactSettings(_Strict):
         return bool(getattr(self, field) == "on")
 
 
-class Contact(_Strict):
-    """The contact model: ``pair_style gran model NORMAL tangential TANGENTIAL``."""
+def _model_names(table: Mapping[str, object]) -> Callable[[dict[str, Any]], None]:
+    """JSON schema: the names of the registered models, as an enum."""
 
-    normal: Literal["hertz", "hooke"] = "hertz"
-    tangential: Literal["history", "no_history", "history/attrition"] = "history/attrition"
+    def extra(schema: dict[str, Any]) -> None:
+        schema["enum"] = list(table)
+
+    return extra
+
+
+class Contact(_Strict):
+    """The contact model: ``pair_style gran model NORMAL tangential TANGENTIAL``. The
+    names are those of the sub-models in refmodel.contact.registry."""
+
+    normal: str = Field("hertz", json_schema_extra=_model_names(registry.NORMAL))
+    tangential: str = Field(
+        "history/attrition", json_schema_extra=_model_names(registry.TANGENTIAL)
+    )
     settings: ContactSettings = ContactSettings()
 
+    @field_validator("normal")
+    @classmethod
+    def _normal_known(cls, value: str) -> str:
+        registry.normal_model(value)  # UnknownModel, a ValueError: the field's error
+        return value
+
+    @field_validator("tangential")
+    @classmethod
+    def _tangential_known(cls, value: str) -> str:
+        registry.tangential_model(value)
+        return value
+
+    @property
+    def normal_model(self) -> NormalModel:
+        return registry.normal_model(self.normal)
+
+    @property
+    def tangential_model(self) -> TangentialModel:
+        return registry.tangential_model(self.tangential)
+
     @model_validator(mode="after")
-    def _settings_need_attrition(self) -> Contact:
-        if self.tangential != "history/attrition":
-            defaults = ContactSettings()
-            for name, info in ContactSettings.model_fields.items():
-                if name == "heating_tangential_history":
-                    continue  # also a keyword of plain `history`
-                if getattr(self.settings, name) != getattr(defaults, name):
-                    raise ValueError(
-                        f"settings.{info.alias} applies only to tangential "
-                        f"'history/attrition', not '{self.tangential}'"
-                    )
-            if self.tangential == "no_history" and self.settings.on("heating_tangential_history"):
-                raise ValueError(
-                    "settings.heating_tangential_history applies to 'history' or "
-                    "'history/attrition', not 'no_history'"
-                )
+    def _settings_of_the_model(self) -> Contact:
+        """A setting off its default needs a tangential model that has it (R17)."""
+        accepts = self.tangential_model.settings
+        defaults = ContactSettings()
+        for name, info in ContactSettings.model_fields.items():
+            if name in accepts or getattr(self.settings, name) == getattr(defaults, name):
+                continue
+            owners = [m for m, model in registry.TANGENTIAL.items() if name in model.settings]
+            raise ValueError(
+                f"settings.{info.alias} applies only to tangential "
+                f"{' or '.join(repr(m) for m in owners)}, not '{self.tangential}'"
+            )
         return self
 
 
@@ -496,19 +527,25 @@ class Case(_Strict):
 
     def _check_required_properties(self) -> None:
         s = self.contact.settings
-        attrition = self.contact.tangential == "history/attrition"
+        normal, tangential = self.contact.normal_model, self.contact.tangential_model
         particle_types = sorted({p.type for p in self.bodies})
         pairs = self._pairs()
-        if self.contact.normal == "hooke" and self.globals.characteristic_velocity is None:
-            raise ValueError("globals.characteristicVelocity is required by normal model hooke")
-        if not attrition:
+        for field in normal.global_coefficients:
+            if getattr(self.globals, field) is None:
+                alias = Globals.model_fields[field].alias
+                raise ValueError(f"globals.{alias} is required by normal model {normal.name}")
+        for (i, j), inter in pairs.items():
+            for field in tangential.pair_properties:
+                if getattr(inter, field) is None:
+                    alias = Interaction.model_fields[field].alias
+                    raise ValueError(
+                        f'interactions."{i}-{j}".{alias} is required by tangential '
+                        f"{tangential.name}"
+                    )
+        if not tangential.wears:
             return
         for (i, j), inter in pairs.items():
             where = f'interactions."{i}-{j}"'
-            for field in ("abrasive_wear_severity", "erosive_wear_severity"):
-                if getattr(inter, field) is None:
-                    alias = Interaction.model_fields[field].alias
-                    raise ValueError(f"{where}.{alias} is required by tangential history/attrition")
             if s.on("use_velocity_limit") and inter.velocity_limit is None:
                 raise ValueError(f"{where}.velocityLimit is required by useVelocityLimit on")
             if s.on("use_force_limit") and inter.force_limit is None:
@@ -559,7 +596,7 @@ class Case(_Strict):
             if s.on("change_particle_mass" if effect == "mass_change" else "change_particle_size")
             and self.effect_allowed(effect)
         ]
-        if not shrinking or self.contact.tangential != "history/attrition":
+        if not shrinking or not self.contact.tangential_model.wears:
             return
         for n, p in enumerate(self.bodies):
             bounds = []
@@ -599,7 +636,7 @@ class Case(_Strict):
                     f"{overlap[k]:.6g} m, more than {MAX_INITIAL_OVERLAP:g} of the smaller radius"
                 )
         for n, w in enumerate(self.walls):
-            overlap = r - np.abs(x[:, w.axis] - w.offset)
+            overlap = -kinematics.wall_gap(x[:, w.axis], w.offset, r)
             bad = np.flatnonzero(overlap > MAX_INITIAL_OVERLAP * r)
             if len(bad):
                 k = int(bad[0])

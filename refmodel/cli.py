@@ -15,7 +15,8 @@ from rich.table import Table
 
 from .advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from .case import Case, CaseError, bundled_cases, load_case
-from .integrate import MODES, Result, run_case
+from .integrate import Result, run_case
+from .modes import DEFAULT, fixed_step_names
 from .output import summary, write_outputs
 from .pipeline import compile_pipeline
 
@@ -50,7 +51,7 @@ def _load(path: Path) -> Case:
         raise typer.Exit(2) from None
 
 
-def _run_with_progress(case: Case, quiet: bool, mode: str = "liggghts") -> Result:
+def _run_with_progress(case: Case, quiet: bool, mode: str = DEFAULT) -> Result:
     with _progress(case.name, "steps", quiet, TimeRemainingColumn()) as bar:
         task = bar.add_task("run", total=case.simulation.steps)
         return run_case(
@@ -92,13 +93,13 @@ def run_command(
     explain: Annotated[bool, typer.Option(help="print the stages and why, then stop")] = False,
     quiet: Annotated[bool, typer.Option(help="no progress bar")] = False,
     integrator: Annotated[
-        str, typer.Option(help="liggghts (as LIGGGHTS 3.8) or synchronised (docs/model.md)")
-    ] = "liggghts",
+        str, typer.Option(help="standard (LIGGGHTS 3.8's step) or synchronised (docs/model.md)")
+    ] = DEFAULT,
 ) -> None:
     """Run one case; write summary.json, timeseries.csv and attrition.png into OUT."""
-    if integrator not in MODES:
+    if integrator not in fixed_step_names():
         err_console.print(
-            f"[red]error:[/red] --integrator must be one of {', '.join(MODES)}, not "
+            f"[red]error:[/red] --integrator must be one of {', '.join(fixed_step_names())}, not "
             f"{integrator!r}", highlight=False,
         )  # fmt: skip
         raise typer.Exit(2)
@@ -346,7 +347,7 @@ def accuracy_command(
     ] = None,
     modes: Annotated[
         str, typer.Option(help="integration modes of the reference, comma-separated")
-    ] = "liggghts,synchronised",
+    ] = ",".join(fixed_step_names()),
     out: Annotated[Path, typer.Option(help="output folder")] = Path("out/accuracy"),
     liggghts: Annotated[str | None, typer.Option(help="the add-on binary to use")] = None,
     quiet: Annotated[bool, typer.Option(help="no progress bar")] = False,
@@ -366,9 +367,10 @@ def accuracy_command(
     if engines is None:
         raise fail(f"--engine must be ref, liggghts or both, not {engine!r}")
     mode_list = [m.strip() for m in modes.split(",") if m.strip()]
-    bad = [m for m in mode_list if m not in MODES]
+    names = fixed_step_names()
+    bad = [m for m in mode_list if m not in names]
     if bad or not mode_list:
-        raise fail(f"--modes: {', '.join(bad) or 'none given'}; each one of {', '.join(MODES)}")
+        raise fail(f"--modes: {', '.join(bad) or 'none given'}; each one of {', '.join(names)}")
     try:
         dt_list = None if dts is None else [float(v) for v in dts.split(",") if v.strip()]
     except ValueError:

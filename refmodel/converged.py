@@ -14,10 +14,18 @@ polished by a Newton step. Each contact phase is integrated with
 (|F_n| has a kink there) and at |F_n| = F_n,min under useForceLimit (the abrasion
 integrand jumps there); a non-terminal event at v_n = 0 finds the largest overlap.
 
-Mechanics: the same Hertz/Hooke law as ``refmodel.contact.normal`` (its functions give
-the coefficients at unit overlap; Hertz k_n, k_t scale as sqrt(delta), the damping
-coefficients as delta^(1/4)), the lever arm R - delta/2 and the contact-point velocity
-``vtr = vt - (cri w_i + crj w_j) x en`` of ``refmodel.contact.kinematics``.
+Mechanics: the laws have their homes elsewhere and are taken from there. The case's
+normal model (refmodel.contact.registry) gives its coefficients at unit overlap, and its
+declared scaling (``scale``, ``size_scale``, ``Scaling``: Hertz k_n, k_t ~ sqrt(delta),
+the damping ~ delta^(1/4); Hooke constant) takes them to the overlap, R* and m* of the
+moment; the touch tests, the lever arm R - delta/2 and the contact-point velocity
+``vtr = vt - (cri w_i + crj w_j) x en`` are refmodel.contact.kinematics'; erosion and
+abrasion are refmodel.wear's; the caps, the moisture gate, the compensated totals and
+mass and size following the attrition are refmodel.accounting's. Where this module
+needs a law on Python floats (its right-hand side is evaluated some 10^5 times a solve),
+the law's home keeps a float form beside the array form, and tests/test_law_forms.py
+holds the two equal on random states (1e-14). The tangential model must declare a
+continuous limit (``continuous``): this module implements the history model's.
 
 The history model in the limit dt -> 0
 --------------------------------------
@@ -62,9 +70,8 @@ Wear. Erosion once per contact, at its start, with u the exact normal approach s
 ``alpha_a |F_n| |vtr|`` per unit time is an extra ODE state (ds = |vtr| dt, the
 quantity the fixed-step code uses, sliding or sticking), zero while |F_n| < F_n,min
 under useForceLimit; both particles of a pair request the same. Requests are granted
-through ``refmodel.wear.clamp`` against each particle's cap (``WearState``: whole
-volume, attritionLimit, coating, species, moisture gate) after each integration
-segment. The cap does not act back on the motion, and min(request, room) of an
+by ``refmodel.accounting.WearState`` (whole volume, attritionLimit, coating, species,
+moisture gate; compensated sums) after each integration segment. The cap does not act back on the motion, and min(request, room) of an
 integral is exact at any time, so reaching the cap inside a contact needs no event.
 
 Mass and size change in the limit dt -> 0
@@ -94,8 +101,9 @@ the bodies fly on at the same approach speed, touch again and erode again (the
 stepper does the same once ``|v_n| dt`` is below the jump, docs/model.md R14), until
 the cap stops the jumps; the first contact reported is the one that goes on.
 
-Refused: more than two particles or more than one pair of touching bodies,
-tangential ``no_history``. heating_tangential_history is accepted: it changes nothing
+Refused (:func:`refusal`): more than two particles or more than one pair of touching
+bodies, a tangential model without a continuous limit here (``no_history``).
+heating_tangential_history is accepted: it changes nothing
 the outcome reports.
 
 Outcome: the first contact's restitution ``-v_n(end)/v_n(start)`` and tangential
@@ -115,14 +123,15 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from .accounting import WearState
+from .accounting import WearState, follow_attrition, mass_after, radius_change
 from .case import Case, CaseError
-from .contact import normal
+from .contact import kinematics, registry
+from .contact.kinematics import contact_velocity_floats, lever_arm
 from .integrate import INERTIA
 from .outcome import ContactOutcome
 from .pipeline import compile_pipeline
 from .scene import Scene, build_scene
-from .wear import clamp, erosion
+from .wear import abrasion_float, erosion
 
 Array = NDArray[np.float64]
 #: What ContactODE.eval returns.
@@ -175,18 +184,26 @@ class FirstContact:
 # -- refusal ----------------------------------------------------------------------------
 
 
-def _check_supported(case: Case, scene: Scene) -> None:
-    n = scene.particles.n
+def refusal(case: Case) -> str | None:
+    """Why the converged mode does not solve ``case`` (the field and the reason), or None
+    when it may (a third body touched during the run is found only by solving)."""
+    n = len(case.bodies)
     if n > 2:
-        raise UnsupportedCase(
-            f"{case.name}: particles: the converged mode solves two-body scenes, this case "
-            f"has {n} particles"
+        return f"particles: the converged mode solves two-body scenes, this case has {n} particles"
+    model = case.contact.tangential_model
+    if not model.continuous:
+        solved = [name for name, m in registry.TANGENTIAL.items() if m.continuous]
+        return (
+            f"contact.tangential: the converged mode implements the continuous limit of "
+            f"{' and '.join(repr(m) for m in solved)}, not of '{model.name}'"
         )
-    if case.contact.tangential == "no_history":
-        raise UnsupportedCase(
-            f"{case.name}: contact.tangential: the converged mode implements the history "
-            "model ('history' or 'history/attrition'), not 'no_history'"
-        )
+    return None
+
+
+def _check_supported(case: Case) -> None:
+    reason = refusal(case)
+    if reason is not None:
+        raise UnsupportedCase(f"{case.name}: {reason}")
 
 
 # -- free flight ------------------------------------------------------------------------
@@ -243,11 +260,11 @@ class Flight:
         i = cand.i
         if cand.is_wall:
             axis, off = int(w.axis[cand.wall]), float(w.offset[cand.wall])
-            dist = float(self.x[i, axis]) - off
-            side = 1.0 if dist >= 0.0 else -1.0
+            x = float(self.x[i, axis])
+            side = 1.0 if x - off >= 0.0 else -1.0
             return _first_root(
                 0.5 * side * float(self.g[axis]), side * float(self.v[i, axis]),
-                abs(dist) - float(p.radius[i]), ended,
+                kinematics.wall_gap(x, off, float(p.radius[i])), ended,
             )  # fmt: skip
         dx = self.x[i] - self.x[cand.j]
         dv = self.v[i] - self.v[cand.j]
@@ -259,15 +276,16 @@ class Flight:
                            (dist - radsum) * (dist + radsum), False)  # fmt: skip
 
     def touching(self, scene: Scene, cand: Candidate) -> bool:
-        """As the fixed-step code: pairs at distance < sum of radii, walls at gap <= 0."""
+        """The fixed-step code's touch test (refmodel.contact.kinematics)."""
         p, w = scene.particles, scene.walls
         i = cand.i
         if cand.is_wall:
             axis = int(w.axis[cand.wall])
-            return bool(abs(self.x[i, axis] - w.offset[cand.wall]) - p.radius[i] <= 0.0)
+            gap = kinematics.wall_gap(self.x[i, axis], w.offset[cand.wall], p.radius[i])
+            return bool(kinematics.wall_touching(gap))
         dx = self.x[i] - self.x[cand.j]
         radsum = p.radius[i] + p.radius[cand.j]
-        return bool(dx @ dx < radsum * radsum)
+        return bool(kinematics.pair_touching(dx @ dx, radsum))
 
 
 # -- one contact ------------------------------------------------------------------------
@@ -308,17 +326,15 @@ class ContactODE:
             self.vwall = [float(c) for c in w.velocity[cand.wall]]
         self.radsum = self.ri + self.rj
         self.meff = meff
-        self.hertz = case.contact.normal == "hertz"
-        one, zero = np.array([1.0]), np.array([0.0])
-        if self.hertz:
-            # the coefficients at unit overlap; they scale as sqrt(delta), delta^(1/4)
-            c = normal.hertz(one, zero, np.array([reff]), np.array([meff]),
-                             t.youngs_eff[ti:ti + 1, tj], t.shear_eff[ti:ti + 1, tj],
-                             t.beta_eff[ti:ti + 1, tj])  # fmt: skip
-        else:
-            c = normal.hooke(one, zero, np.array([reff]), np.array([meff]),
-                             t.youngs_eff[ti:ti + 1, tj], t.restitution_log[ti:ti + 1, tj],
-                             t.characteristic_velocity)  # fmt: skip
+        # the normal law's coefficients at unit overlap; the model's scaling takes them to
+        # the overlap, R* and m* of the moment (refmodel.contact.base.Scaling)
+        self.model = case.contact.normal_model
+        self.scaling = self.model.scaling
+        coefficients = {name: getattr(t, name)[ti:ti + 1, tj]
+                        for name in self.model.pair_coefficients}  # fmt: skip
+        coefficients.update({name: getattr(t, name) for name in self.model.global_coefficients})
+        c = self.model.force(np.array([1.0]), np.array([0.0]), np.array([reff]),
+                             np.array([meff]), **coefficients)  # fmt: skip
         self.kn1, self.kt1 = float(c.kn[0]), float(c.kt[0])
         self.gn1, self.gt1 = float(c.gamman[0]), float(c.gammat[0])
         self.mu = float(t.friction[ti, tj])
@@ -326,6 +342,7 @@ class ContactODE:
         self.a_e = float(t.erosive_severity[ti, tj])
         self.u0 = float(t.velocity_limit[ti, tj])
         self.fmin = float(t.force_limit[ti, tj]) if use_force_limit else -1.0
+        self.force_limit = self.fmin if use_force_limit else None
         self.g = [float(c) for c in scene.gravity]
         # mass and size follow the attrition a(A) = a0 + min(A, room) inside the contact
         self.mass_change, self.size_change = mass_change, size_change
@@ -382,11 +399,7 @@ class ContactODE:
             else:
                 shrink_j, mj, drj, rj = 0.0, 0.0, 0.0, 0.0
                 reff, meff, l_r, l_m = ri, mi, dri / ri, dmi / mi
-            q_r, q_m = reff / self.reff_c, meff / self.meff
-            if self.hertz:  # k ~ sqrt(R*), gamma ~ R*^(1/4) m*^(1/2)
-                kf, gf = math.sqrt(q_r), math.sqrt(math.sqrt(q_r) * q_m)
-            else:  # Hooke: k ~ R*^(2/5) m*^(1/5), gamma ~ R*^(1/5) m*^(3/5)
-                kf, gf = q_r**0.4 * q_m**0.2, q_r**0.2 * q_m**0.6
+            kf, gf = self.model.size_scale(reff / self.reff_c, meff / self.meff)
             kn1, kt1, gn1, gt1 = kn1 * kf, kt1 * kf, gn1 * gf, gt1 * gf
             ii, ij = INERTIA * mi * ri * ri, INERTIA * mj * rj * rj
             shrink = shrink_i + shrink_j
@@ -403,7 +416,7 @@ class ContactODE:
             # radsum - r = delta0 - (r^2 - r0^2) / (r + r0), without cancellation
             grow = 2.0 * (D0 * q0 + D1 * q1 + D2 * q2) + q0 * q0 + q1 * q1 + q2 * q2
             delta = self.delta0 - grow / (r + self.r0) + shrink
-            cri, crj = ri - 0.5 * delta, rj - 0.5 * delta
+            cri, crj = lever_arm(ri, delta), lever_arm(rj, delta)
             u0, u1, u2 = vi0 - vj0, vi1 - vj1, vi2 - vj2
             l0, l1, l2 = cri * wi0 + crj * wj0, cri * wi1 + crj * wj1, cri * wi2 + crj * wj2
         else:
@@ -414,23 +427,17 @@ class ContactODE:
             e0, e1, e2 = en
             delta = self.delta0 - side * Y[self.axis] + shrink
             r = ri - delta
-            cri, crj = ri - 0.5 * delta, 0.0
+            cri, crj = lever_arm(ri, delta), 0.0
             vw = self.vwall
             u0, u1, u2 = vi0 - vw[0], vi1 - vw[1], vi2 - vw[2]
             l0, l1, l2 = cri * wi0, cri * wi1, cri * wi2
-        vn = u0 * e0 + u1 * e1 + u2 * e2
-        vt0, vt1, vt2 = u0 - vn * e0, u1 - vn * e1, u2 - vn * e2
         # vtr = vt - (cri w_i + crj w_j) x en
-        vr0 = vt0 - (l1 * e2 - l2 * e1)
-        vr1 = vt1 - (l2 * e0 - l0 * e2)
-        vr2 = vt2 - (l0 * e1 - l1 * e0)
+        vn, vt0, vt1, vt2, vr0, vr1, vr2 = contact_velocity_floats(e0, e1, e2, u0, u1, u2,
+                                                                   l0, l1, l2)  # fmt: skip
         dp = delta if delta > 0.0 else 0.0
-        if self.hertz:
-            sq = math.sqrt(dp)
-            qq = math.sqrt(sq)
-            kn, kt, gn, gt = kn1 * sq, kt1 * sq, gn1 * qq, gt1 * qq
-        else:
-            kn, kt, gn, gt = kn1, kt1, gn1, gt1
+        sk, sg = self.model.scale(dp)
+        kn, kt, gn, gt = kn1 * sk, kt1 * sk, gn1 * sg, gt1 * sg
+        # the spring-dashpot form of both LIGGGHTS laws, Fn = kn delta - gamman vn
         fn = kn * dp - gn * vn
         # |F_n| on the side of 0 that F_n is on in this segment: at the event where it
         # changes sign it may sit a rounding on the old side
@@ -470,28 +477,24 @@ class ContactODE:
         else:
             an = ai0 * e0 + ai1 * e1 + ai2 * e2
             sen = 0.0
-        rate = self.a_a * afn * vrm if afn >= self.fmin else 0.0  # dA/dt
-        # dc/dt of the cap c = mu |F_n| / k_t (delta' = -v_n)
+        # dA/dt: abrasion per unit time, the law at a sliding distance of |vtr| a second
+        rate = abrasion_float(afn, vrm, self.a_a, self.force_limit)
+        # dc/dt of the cap c = mu |F_n| / k_t (delta' = -v_n), from the law's scaling:
+        # k ~ delta^a R*^kr m*^km, gamma ~ delta^b R*^gr m*^gm
+        sc = self.scaling
         if dp > 0.0 and kt > 0.0 and self.changes:
             # and with mass and size change: delta' = r_i' + r_j' - v_n, and the
             # coefficients change at d ln(R*)/dt = l_r A', d ln(m*)/dt = l_m A'
             ddel = (dri + drj) * rate - vn
             rho_r, rho_m = l_r * rate, l_m * rate
-            if self.hertz:
-                dkn = 0.5 * rho_r + 0.5 * ddel / dp  # d ln(k_n)/dt, also of k_t
-                dgn = 0.25 * rho_r + 0.5 * rho_m + 0.25 * ddel / dp
-            else:
-                dkn = 0.4 * rho_r + 0.2 * rho_m
-                dgn = 0.2 * rho_r + 0.6 * rho_m
+            # d ln(k_n)/dt (also of k_t) and d ln(gamma_n)/dt
+            dkn = sc.k_reff * rho_r + sc.k_meff * rho_m + sc.k_overlap * ddel / dp
+            dgn = sc.g_reff * rho_r + sc.g_meff * rho_m + sc.g_overlap * ddel / dp
             dfn = kn * dp * dkn + kn * ddel - gn * dgn * vn - gn * an
             cdot = self.mu * (side * dfn - afn * dkn) / kt
         elif dp > 0.0 and kt > 0.0:
-            if self.hertz:
-                dfn = -1.5 * kn * vn + 0.25 * gn * vn * vn / dp - gn * an
-                dkt = -0.5 * kt * vn / dp
-            else:
-                dfn = -kn * vn - gn * an
-                dkt = 0.0
+            dfn = -(1.0 + sc.k_overlap) * kn * vn + sc.g_overlap * gn * vn * vn / dp - gn * an
+            dkt = -sc.k_overlap * kt * vn / dp
             cdot = self.mu * (side * dfn - afn * dkt / kt) / kt
         else:
             cdot = 0.0
@@ -519,13 +522,11 @@ class ContactODE:
         a = self.a0[k] + (request if growing else room)
         shrink, m, dr, dm = 0.0, self.mj if k else self.mi, 0.0, 0.0
         if self.size_change:
-            # r0 (cbrt(1 - a) - cbrt(1 - a_c)) without cancellation
-            x, z = (1.0 - a) ** (1.0 / 3.0), self.cb_c[k]
-            shrink = self.rad0[k] * (self.a_c[k] - a) / (x * x + x * z + z * z)
+            shrink, rate = radius_change(self.rad0[k], self.a_c[k], a, self.cb_c[k])
             if growing:
-                dr = -self.rad0[k] * x / (3.0 * (1.0 - a))
+                dr = rate
         if self.mass_change:
-            m = self.m0[k] * (1.0 - a)
+            m = mass_after(self.m0[k], a)
             if growing:
                 dm = -self.m0[k]
         return shrink, m, dr, dm
@@ -600,14 +601,13 @@ class ContactODE:
             en = d / np.linalg.norm(d)
             u = y[3:6] - y[12:15]
             ri, rj = self.radii(y)
-            lever = (ri - 0.5 * delta) * y[6:9] + (rj - 0.5 * delta) * y[15:18]
+            lever = lever_arm(ri, delta) * y[6:9] + lever_arm(rj, delta) * y[15:18]
         else:
             en = np.zeros(3)
             en[self.axis] = self.side
             u = y[3:6] - np.asarray(self.vwall)
-            lever = (self.radii(y)[0] - 0.5 * delta) * y[6:9]
-        vt = u - (u @ en) * en
-        return np.asarray(vt - np.cross(lever, en))
+            lever = lever_arm(self.radii(y)[0], delta) * y[6:9]
+        return kinematics.contact_point_velocity(en, u, lever)[1]
 
     def start_mode(self, y: Array, from_flight: bool) -> int:
         """Stick or slip at the start of a contact (s = 0)."""
@@ -658,43 +658,39 @@ class _Event:
 
 @dataclass
 class _Wear:
-    """Per-particle totals and caps (volume fractions)."""
+    """The run's wear: refmodel.accounting's per-particle state (caps, moisture gate,
+    compensated totals), read and granted one contact's bodies at a time."""
 
     state: WearState | None
-    erosive: Array
-    abrasive: Array
+    n: int
 
-    def grant(self, k: int, e: float, a: float) -> None:
+    def grant(self, bodies: list[int], erosive: Array | float = 0.0,
+              abrasive: Array | float = 0.0) -> None:  # fmt: skip
+        """Grant requests (volume fractions) to ``bodies``: erosive and abrasive, one
+        value for all or one a body."""
         if self.state is None:
             return
-        allowed = self.state.allowed
-        if allowed is not None and not allowed[k]:
-            return
-        c = clamp(e, a, self.state.attrition[k], self.state.cap[k])
-        self.state.attrition[k] = float(c.total)
-        self.erosive[k] += float(c.erosive)
-        self.abrasive[k] += float(c.abrasive)
+        e, a = np.zeros(self.n), np.zeros(self.n)
+        e[bodies], a[bodies] = erosive, abrasive
+        self.state.grant(e, a)
 
     def attrition(self, k: int) -> float:
         return 0.0 if self.state is None else float(self.state.attrition[k])
 
     def room(self, k: int) -> float:
-        """What particle ``k`` may still lose (0 below a rounding of its cap)."""
-        s = self.state
-        if s is None or (s.allowed is not None and not s.allowed[k]):
-            return 0.0
-        room = float(s.cap[k] - s.attrition[k])
-        return room if room > 1e-14 * float(s.cap[k]) else 0.0
+        """What particle ``k`` may still lose (WearState.room)."""
+        return 0.0 if self.state is None else float(self.state.room()[k])
+
+    def totals(self, name: str) -> Array:
+        """Per-particle ``attrition``, ``erosive`` or ``abrasive`` (zeros where that
+        stage did not run)."""
+        value = None if self.state is None else getattr(self.state, name)
+        return np.zeros(self.n) if value is None else value.copy()
 
     def follow(self, scene: Scene, mass_change: bool, size_change: bool) -> None:
         """Mass and radius from the attrition, as the stepper at the end of a step."""
-        if self.state is None:
-            return
-        p, a = scene.particles, self.state.attrition
-        if size_change:
-            p.radius = p.radius0 * np.cbrt(1.0 - a)
-        if mass_change:
-            p.mass = p.mass0 * (1.0 - a)
+        if self.state is not None:
+            follow_attrition(scene.particles, self.state.attrition, mass_change, size_change)
 
 
 def _candidates(scene: Scene) -> list[Candidate]:
@@ -745,12 +741,12 @@ def _solve(
     if method not in METHODS:
         raise ValueError(f"method: '{method}' is not one of {', '.join(METHODS)}")
     scene = build_scene(case)
-    _check_supported(case, scene)
+    _check_supported(case)
     pipe = compile_pipeline(case)
     settings = case.contact.settings
     t_end = scene.steps * scene.dt
     n = scene.particles.n
-    wear = _Wear(WearState.for_scene(scene, pipe), np.zeros(n), np.zeros(n))
+    wear = _Wear(WearState.for_scene(scene, pipe), n)
     flight = Flight(scene)
     cands = _candidates(scene)
     touching = [c for c in cands if flight.touching(scene, c)]
@@ -835,9 +831,8 @@ def _contact(
         p = scene.particles
         u0 = ode.u0 if use_velocity_limit else None
         before = [wear.attrition(k) for k in involved]
-        for k in involved:
-            xi = erosion(np.array([abs(vn0)]), p.density[k], 2.0 * p.radius[k], ode.a_e, u0)
-            wear.grant(k, float(xi[0]), 0.0)
+        xi = erosion(abs(vn0), p.density[involved], 2.0 * p.radius[involved], ode.a_e, u0)
+        wear.grant(involved, erosive=xi)
         if (mass_change or size_change) and before != [wear.attrition(k) for k in involved]:
             # the jump of mass and size at the start; the radius may leave the touch
             wear.follow(scene, mass_change, size_change)
@@ -884,7 +879,9 @@ def _contact(
     # with damping, delta^(3/2) without): its derivatives are unbounded at t0 and the
     # error estimate of a step from t0 fails. In the early window the segments run in
     # sigma with t = t0 + sigma^4, in which the overlap's powers are smooth.
-    window_end = 1e-2 * _duration_estimate(ode, abs(vn0)) if from_flight else 0.0
+    window_end = 0.0
+    if from_flight:
+        window_end = 1e-2 * ode.model.duration_estimate(ode.kn1, ode.meff, abs(vn0))
     while True:
         segments += 1
         if segments > MAX_SEGMENTS:
@@ -928,8 +925,7 @@ def _contact(
         # grant this segment's abrasion request, then restart the request from 0
         request = float(y_new[-1])
         if request > 0.0:
-            for k in involved:
-                wear.grant(k, 0.0, request)
+            wear.grant(involved, abrasive=request)
             if ode.changes:
                 pick = involved * 2
                 ode.rebase((wear.attrition(pick[0]), wear.attrition(pick[1])),
@@ -1006,15 +1002,6 @@ class _SigmaEvent:
         return self.event(self.tau0 if sig == self.sigma0 else sig**4, yy)
 
 
-def _duration_estimate(ode: ContactODE, v: float) -> float:
-    """s, the elastic duration of an impact at normal speed v (for a step size only)."""
-    if ode.hertz and v > 0.0:
-        return 3.0 * (1.25 * ode.meff * v * v / ode.kn1) ** 0.4 / v
-    if ode.hertz:
-        return 1e-6
-    return math.pi * math.sqrt(ode.meff / ode.kn1)
-
-
 def _gap_fun(scene: Scene, flight: Flight, ode: ContactODE, c: Candidate,
              cand: Candidate) -> Callable[[float, Array], float]:  # fmt: skip
     """The gap (m) of candidate ``c`` at time tau since the contact start and contact
@@ -1031,9 +1018,9 @@ def _gap_fun(scene: Scene, flight: Flight, ode: ContactODE, c: Candidate,
         xi = position(c.i, tt, yy)
         if c.is_wall:
             axis = int(w.axis[c.wall])
-            return float(abs(xi[axis] - w.offset[c.wall]) - p.radius[c.i])
+            return float(kinematics.wall_gap(xi[axis], w.offset[c.wall], p.radius[c.i]))
         d = xi - position(c.j, tt, yy)
-        return float(np.sqrt(d @ d) - p.radius[c.i] - p.radius[c.j])
+        return float(np.sqrt(d @ d) - (p.radius[c.i] + p.radius[c.j]))
 
     return gap
 
@@ -1056,9 +1043,9 @@ def _outcome(flight: Flight, first: FirstContact | None, wear: _Wear, n: int) ->
             tangential = nan
         else:
             tangential = float(first.vtr_end @ first.vtr_start) / v_in
-    attrition = np.zeros(n) if wear.state is None else wear.state.attrition.copy()
     return ContactOutcome(
         velocity=flight.v.copy(), omega=flight.w.copy(), restitution=restitution,
         tangential_restitution=tangential, contact_duration=duration, max_overlap=overlap,
-        xi_erosive=wear.erosive.copy(), xi_abrasive=wear.abrasive.copy(), attrition=attrition,
+        xi_erosive=wear.totals("erosive"), xi_abrasive=wear.totals("abrasive"),
+        attrition=wear.totals("attrition"),
     )  # fmt: skip

@@ -15,10 +15,10 @@ bodies, else a neighbour list with a skin, checked after the position update as
 LIGGGHTS does. Every per-contact quantity is a NumPy array over the touching
 contacts; per-particle sums are ``np.bincount``.
 
-Two integration modes (docs/model.md, "Integration modes"): ``"liggghts"`` (the
-default, step for step as LIGGGHTS) and ``"synchronised"``, which moves the
-tangential spring with the relative velocity of the half step taken at the half
-step's geometry (normal, lever arms) instead of the full step's.
+The contact laws are the case's sub-models (refmodel.contact.registry): the stepper
+asks them which history slots and coefficients they need. The fixed-step integration
+modes of refmodel.modes (``standard``, LIGGGHTS' step, and ``synchronised``) differ in
+the velocity that moves the tangential spring; the stepper asks its mode for it.
 """
 
 from __future__ import annotations
@@ -30,10 +30,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .accounting import HeatingState, WearState
+from . import modes
+from .accounting import HeatingState, WearState, follow_attrition
 from .case import Case
-from .contact import kinematics, normal, tangential
+from .contact import kinematics
+from .contact.base import NormalForce, TangentialForce
 from .contact.kinematics import Kinematics, ParticleColumns
+from .modes import FixedStepMode
 from .neighbors import Candidates, NeighborList, all_pairs, all_walls
 from .pipeline import Pipeline, compile_pipeline
 from .resolution import ResolutionCheck
@@ -47,10 +50,11 @@ INERTIA = 0.4  # moment of inertia of a solid sphere, in units of m r^2
 ALL_PAIRS_MAX = 16
 #: Contacts per chunk of the per-contact stages: small enough to stay in cache.
 CHUNK = 65536
-#: History cleared as soon as a contact is not touching. LIGGGHTS 3.8 clears a wall
-#: contact's shear at once, but a particle pair's shear only at the next neighbour
-#: rebuild (see docs/model.md, "Contact history"); erosion's flag always at once.
-CLEARED_AT_ONCE = {"pairs": ("eroded",), "walls": ("shear", "eroded")}
+#: The wear's history slot: whether a contact has eroded (R1). It is cleared as soon as
+#: the contact is not touching; the tangential model's own slots are cleared at once for
+#: a wall contact but for a particle pair only at the next neighbour rebuild, as
+#: LIGGGHTS 3.8 does (docs/model.md, "Contact history").
+ERODED = "eroded"
 
 
 @dataclass
@@ -185,8 +189,8 @@ class Result:
     elapsed_s: float
     #: every step's state (``run(..., trace=True)``), else None
     trajectory: Trajectory | None = None
-    #: the integration mode, "liggghts" or "synchronised"
-    mode: str = "liggghts"
+    #: the fixed-step integration mode (refmodel.modes)
+    mode: str = modes.DEFAULT
 
     def _or_zeros(self, state: WearState | HeatingState | None, name: str) -> Array:
         """``state.name``, or zeros per particle where that stage did not run."""
@@ -312,34 +316,30 @@ class Requests:
         return _sum_per_particle(self.n, index, np.concatenate([v for _, v in parts]))
 
 
-MODES = ("liggghts", "synchronised")
-
-
 class Stepper:
     """Advances one scene in time. ``forces`` is the force evaluation of one step.
 
     ``neighbors``: "all" tests every pair, "list" keeps a neighbour list with a skin,
-    "auto" picks "all" for at most ALL_PAIRS_MAX particles. ``mode``: "liggghts" (as
-    fix nve/sphere and LIGGGHTS' history model) or "synchronised" (module docstring)."""
+    "auto" picks "all" for at most ALL_PAIRS_MAX particles. ``mode``: a fixed-step mode
+    of refmodel.modes, "standard" (as fix nve/sphere and LIGGGHTS' history model) or
+    "synchronised"."""
 
     def __init__(
         self, scene: Scene, pipeline: Pipeline, neighbors: str = "auto",
-        diagnostics: bool = False, mode: str = "liggghts",
+        diagnostics: bool = False, mode: str = modes.DEFAULT,
     ) -> None:  # fmt: skip
-        if mode not in MODES:
-            raise ValueError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
-        self.mode = mode
+        self.mode: FixedStepMode = modes.fixed_step_mode(mode)
         self.scene = scene
         self.pipe = pipeline
+        contact = scene.case.contact
+        self.normal, self.tangential = contact.normal_model, contact.tangential_model
         p = scene.particles
         self.use_list = neighbors == "list" or (neighbors == "auto" and p.n > ALL_PAIRS_MAX)
         # rebuild events matter even when every pair is a candidate: they clear history
         self.neighbor_list = NeighborList(scene.skin)
-        self.slots: dict[str, tuple[int | None, type]] = {}
-        if scene.case.contact.tangential != "no_history":
-            self.slots["shear"] = (3, float)
+        self.slots: dict[str, tuple[int | None, type]] = dict(self.tangential.slots)
         if pipeline.active("erosion"):
-            self.slots["eroded"] = (None, bool)
+            self.slots[ERODED] = (None, bool)
         if diagnostics:
             self.slots["contact_steps"] = (None, np.int64)
             self.slots["max_overlap"] = (None, float)
@@ -350,8 +350,7 @@ class Stepper:
         self.wear = WearState.for_scene(scene, pipeline)
         self.heating = HeatingState.for_scene(scene, pipeline)
         self.impacts = ImpactLog()
-        hertz = scene.case.contact.normal == "hertz"
-        self.resolution = ResolutionCheck(scene.dt, hertz, scene.case.label)
+        self.resolution = ResolutionCheck(scene.dt, self.normal.tangent_factor, scene.case.label)
         self.step = 0
         self.f = np.zeros((p.n, 3))
         self.torque = np.zeros((p.n, 3))
@@ -395,25 +394,29 @@ class Stepper:
 
     def _touching(self, cols: ParticleColumns) -> list[Group]:
         """The touching pairs and wall contacts, as groups. Candidates that do not
-        touch lose the history of CLEARED_AT_ONCE, and after a neighbour rebuild pairs
-        that do not touch lose their shear."""
+        touch lose their erosion flag, wall contacts also their tangential history, and
+        after a neighbour rebuild pairs that do not touch lose theirs."""
         p, w = self.scene.particles, self.scene.walls
         pc, wc = self.pairs, self.wall_candidates
         d = np.take(cols.x, pc.i, axis=1) - np.take(cols.x, pc.j, axis=1)
         rsq = kinematics.dot(d, d)
         radsum = np.take(p.radius, pc.i) + np.take(p.radius, pc.j)
-        pair_touch = rsq < radsum * radsum  # strict, as pair_gran
+        pair_touch = kinematics.pair_touching(rsq, radsum)
         axis = w.axis[wc.j]
-        gap = np.abs(p.x[wc.i, axis] - w.offset[wc.j]) - p.radius[wc.i]
-        wall_touch = gap <= 0.0  # inclusive, as fix wall/gran
-        for c, touch, kind in ((pc, pair_touch, "pairs"), (wc, wall_touch, "walls")):
-            for name in CLEARED_AT_ONCE[kind]:
-                if name in c.history:
-                    c.history[name][..., ~touch] = 0
+        wall_touch = kinematics.wall_touching(
+            kinematics.wall_gap(p.x[wc.i, axis], w.offset[wc.j], p.radius[wc.i])
+        )
+        model_slots = tuple(self.tangential.slots)
+        cleared: list[tuple[Candidates, NDArray[np.bool_], tuple[str, ...]]] = [
+            (pc, pair_touch, (ERODED,)), (wc, wall_touch, (ERODED, *model_slots))
+        ]
         if self.rebuilt:
             self.rebuilt = False
-            if "shear" in pc.history:
-                pc.history["shear"][:, rsq >= radsum * radsum] = 0.0
+            cleared.append((pc, pair_touch, model_slots))
+        for c, touch, names in cleared:
+            for name in names:
+                if name in c.history:
+                    c.history[name][..., ~touch] = 0
         groups = []
         pt = np.flatnonzero(pair_touch)
         if len(pt):
@@ -450,7 +453,7 @@ class Stepper:
         f, torque = np.zeros((n, 3)), np.zeros((n, 3))
         requests = Requests(n)
         cols = self._columns()
-        half_step = self._half_step_columns() if update_history else None
+        half_step = self.mode.half_step(p, s.dt) if update_history else None
         for g in self._touching(cols):
             m = len(g)
             if m <= CHUNK:  # one chunk: its arrays as they are
@@ -481,42 +484,28 @@ class Stepper:
         f += self.weight
         self.f, self.torque = f, torque
 
-    def _half_step_columns(self) -> ParticleColumns | None:
-        """Synchronised mode: the particles at the half step, x - dt/2 v (the midpoint
-        of the step's drift, v being the half-step velocity), else None."""
-        if self.mode != "synchronised":
-            return None
-        p = self.scene.particles
-        x_half = p.x - (0.5 * self.scene.dt) * p.v
-        return ParticleColumns.of(x_half, p.v, p.omega, p.radius, p.mass)
-
     def _chunk(
         self, g: Group, cols: ParticleColumns, sl: slice, update_history: bool,
         requests: Requests, half_step: ParticleColumns | None = None,
     ) -> tuple[Array, Array, Array, Array]:  # fmt: skip
         """The stages for contacts ``sl`` of group ``g``: their force on i, the
-        cross product en x Ft, and the two lever arms. With ``half_step`` (synchronised
-        mode) the spring and the abrasion move with the half step's ``vtr``."""
+        cross product en x Ft, and the two lever arms. With ``half_step`` the spring and
+        the abrasion move with the velocity the mode takes there (refmodel.modes)."""
         p = self.scene.particles
         kin = g.kinematics(cols, sl)
         touching, hist, tj = g.touching[sl], g.candidates.history, g.tj[sl]
         ti = p.type[kin.i]
         cn = self._normal(kin, ti, tj)
-        shear = np.take(hist["shear"], touching, axis=1) if "shear" in hist else None
-        slip = kin.vtr
-        if half_step is not None:
-            slip = g.kinematics_at(half_step, sl).vtr
-            # the damping acts at the full step: the half step's vtr in the current
-            # tangent plane
-            kin.vtr = slip - kinematics.dot(slip, kin.en) * kin.en
-        tan = self._tangential(kin, cn, shear, ti, tj, update_history, slip)
+        slots = {name: np.take(hist[name], touching, axis=-1) for name in self.tangential.slots}
+        slip = kin.vtr if half_step is None else self.mode.slip_velocity(g, half_step, sl, kin)
+        tan = self._tangential(kin, cn, slots, ti, tj, update_history, slip)
         if update_history:
             j = kin.j if g.wall is None else None
             self.resolution.contacts(
                 self.step, kin.i, j, cn.kn, cn.kt, kin.meff, kin.deltan, p.radius
             )
-            if shear is not None:
-                hist["shear"][:, touching] = shear
+            for name, values in slots.items():
+                hist[name][..., touching] = values
             if "contact_steps" in hist:
                 hist["contact_steps"][touching] += 1
                 hist["max_overlap"][touching] = np.maximum(
@@ -533,32 +522,25 @@ class Stepper:
         df = cn.fn * kin.en + tan.ft
         return df, kinematics.cross(kin.en, tan.ft), kin.cri, kin.crj
 
-    def _normal(self, kin: Kinematics, ti: Index, tj: Index) -> normal.NormalForce:
-        t = self.scene.tables
-        if self.scene.case.contact.normal == "hertz":
-            return normal.hertz(
-                kin.deltan, kin.vn, kin.reff, kin.meff,
-                t.youngs_eff[ti, tj], t.shear_eff[ti, tj], t.beta_eff[ti, tj],
-            )  # fmt: skip
-        return normal.hooke(
-            kin.deltan, kin.vn, kin.reff, kin.meff,
-            t.youngs_eff[ti, tj], t.restitution_log[ti, tj], t.characteristic_velocity,
-        )  # fmt: skip
+    def _normal(self, kin: Kinematics, ti: Index, tj: Index) -> NormalForce:
+        """The normal model's force, with its per-pair and global coefficients."""
+        model, t = self.normal, self.scene.tables
+        coefficients = {name: getattr(t, name)[ti, tj] for name in model.pair_coefficients}
+        for name in model.global_coefficients:
+            coefficients[name] = getattr(t, name)
+        return model.force(kin.deltan, kin.vn, kin.reff, kin.meff, **coefficients)
 
     def _tangential(
-        self, kin: Kinematics, cn: normal.NormalForce, shear: Array | None, ti: Index,
-        tj: Index, update_history: bool, slip: Array | None = None,
-    ) -> tangential.TangentialForce:  # fmt: skip
+        self, kin: Kinematics, cn: NormalForce, slots: dict[str, Array], ti: Index,
+        tj: Index, update_history: bool, slip: Array,
+    ) -> TangentialForce:  # fmt: skip
         mu = self.scene.tables.friction[ti, tj]
-        if shear is None:
-            return tangential.no_history(kin.vtr, cn.fn, cn.gammat, mu)
-        return tangential.history(
-            shear, kin.vtr, kin.en, cn.fn, cn.kt, cn.gammat, mu, self.scene.dt, update_history,
-            heating=self.heating is not None, slip=slip,
-        )  # fmt: skip
+        return self.tangential.force(
+            kin, cn, slots, mu, self.scene.dt, update_history, self.heating is not None, slip
+        )
 
     def _wear(
-        self, g: Group, sl: slice, kin: Kinematics, cn: normal.NormalForce, ti: Index,
+        self, g: Group, sl: slice, kin: Kinematics, cn: NormalForce, ti: Index,
         tj: Index, requests: Requests, slip: Array,
     ) -> None:  # fmt: skip
         """Erosion (first step of each contact) and abrasion requests of a chunk;
@@ -567,7 +549,7 @@ class Stepper:
         settings = self.scene.case.contact.settings
         pair = g.wall is None
         if self.pipe.active("erosion"):
-            eroded, touching = g.candidates.history["eroded"], g.touching[sl]
+            eroded, touching = g.candidates.history[ERODED], g.touching[sl]
             k = np.flatnonzero(~eroded[touching])  # a contact's first step in contact
             eroded[touching] = True
             if len(k):
@@ -621,12 +603,9 @@ class Stepper:
     def _end_of_step(self) -> None:
         if self.wear is None:
             return
-        p, a = self.scene.particles, self.wear.attrition
-        if self.pipe.active("size_change"):
-            p.radius = p.radius0 * np.cbrt(1.0 - a)
-        if self.pipe.active("mass_change"):
-            p.mass = p.mass0 * (1.0 - a)
-        if self.pipe.active("size_change") or self.pipe.active("mass_change"):
+        mass, size = self.pipe.active("mass_change"), self.pipe.active("size_change")
+        if mass or size:
+            follow_attrition(self.scene.particles, self.wear.attrition, mass, size)
             self._mass_terms()
 
     def diagnostics(self) -> Diagnostics | None:
@@ -667,7 +646,7 @@ def run(
     progress: Callable[[int, int], None] | None = None,
     neighbors: str = "auto",
     diagnostics: bool = False,
-    mode: str = "liggghts",
+    mode: str = modes.DEFAULT,
     trace: bool = False,
 ) -> Result:
     """Run ``scene`` for its number of steps. ``progress(step, steps)`` is called some
@@ -715,7 +694,7 @@ def run_case(
     progress: Callable[[int, int], None] | None = None,
     neighbors: str = "auto",
     diagnostics: bool = False,
-    mode: str = "liggghts",
+    mode: str = modes.DEFAULT,
     trace: bool = False,
 ) -> Result:
     """Build the scene of a validated case and run it."""

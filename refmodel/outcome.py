@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from .contact import kinematics
+
 if TYPE_CHECKING:
     from .integrate import Result
 
@@ -63,7 +65,7 @@ def _contact_overlaps(x: Array, radius: Array, walls: Walls) -> list[tuple[int, 
         out.append((0, 1, radius[:, 0] + radius[:, 1] - np.sqrt(np.einsum("sk,sk->s", d, d))))
     for i in range(n):
         for k in range(len(walls.axis)):
-            gap = np.abs(x[:, i, walls.axis[k]] - walls.offset[k]) - radius[:, i]
+            gap = kinematics.wall_gap(x[:, i, walls.axis[k]], walls.offset[k], radius[:, i])
             out.append((i, -1 - k, -gap))
     return out
 
@@ -84,8 +86,7 @@ def _contact_velocities(
         en[walls.axis[k]] = np.sign(x[i, walls.axis[k]] - walls.offset[k])
         v_rel = v[i] - walls.velocity[k]
         w_lever = radius[i] * omega[i]
-    vn = float(v_rel @ en)
-    return vn, v_rel - vn * en - np.cross(w_lever, en)
+    return kinematics.contact_point_velocity(en, v_rel, w_lever)
 
 
 def _crossing(t0: float, t1: float, d0: float, d1: float) -> float:

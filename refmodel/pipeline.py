@@ -58,7 +58,7 @@ def compile_pipeline(case: Case) -> Pipeline:
     """The stages ``case`` calls for."""
     c = case.contact
     s = c.settings
-    attrition = c.tangential == "history/attrition"
+    attrition = c.tangential_model.wears
     restrict = case.simulation.effects
 
     def severities(field: str) -> bool:

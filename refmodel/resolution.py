@@ -10,7 +10,8 @@ never touches it. This module warns, once per run and per kind, when either happ
 
 - a contact too stiff for the step: ``omega dt > MAX_OMEGA_DT`` in some force
   evaluation, with ``omega^2 = k / m*`` and k the stiffer of the normal tangent
-  stiffness (``1.5 kn`` for Hertz, ``kn`` for Hooke) and the tangential ``kt``. The
+  stiffness (the normal model's ``tangent_factor`` times kn: ``1.5 kn`` for Hertz,
+  ``kn`` for Hooke) and the tangential ``kt``. The
   explicit integrator is unstable from ``omega dt = 2``; at 1 a Hertz impact is
   resolved by about four steps, below which its outcome is off by more than 10 %.
 - a particle that moves more than its radius in one step: contacts can be skipped
@@ -48,11 +49,13 @@ class UnresolvedContactWarning(RuntimeWarning):
 class ResolutionCheck:
     """Warns once per run for each kind of unresolved step (see the module docstring)."""
 
-    def __init__(self, dt: float, hertz: bool, label: Callable[[int], str]) -> None:
+    def __init__(self, dt: float, tangent_factor: float, label: Callable[[int], str]) -> None:
+        """``dt``: the time step (s); ``tangent_factor``: the normal model's dF/d(delta)
+        over kn; ``label(k)``: where particle k comes from, for the messages."""
         self.dt = dt
         self.dt_sq = dt * dt
         self.omega_dt_sq_limit = MAX_OMEGA_DT * MAX_OMEGA_DT
-        self.tangent = 1.5 if hertz else 1.0  # dF/d(delta) over kn
+        self.tangent = tangent_factor
         self.label = label  # where particle k comes from, for the message
         self.warned_contact = False
         self.warned_motion = False

@@ -82,6 +82,17 @@ def abrasion(
     return xi
 
 
+def abrasion_float(normal_force: float, sliding_distance: float, severity: float,
+                   force_limit: float | None = None) -> float:  # fmt: skip
+    """:func:`abrasion` of one contact on Python floats (the converged mode evaluates it
+    some 10^5 times a solve, where NumPy's calls on scalars would dominate). The same
+    operations in the same order; tests/test_law_forms.py holds the two together."""
+    fn = abs(normal_force)
+    if force_limit is not None and fn < force_limit:
+        return 0.0
+    return fn * severity * abs(sliding_distance)
+
+
 @dataclass
 class Clamped:
     """Increments allowed by the cap, and the new totals (all volume fractions)."""

@@ -84,9 +84,9 @@ def test_measure_needs_the_trajectory() -> None:
 
 def test_rebound_velocity_of_a_smooth_normal_impact_converges_at_second_order() -> None:
     case = _elastic_normal()
-    result = accuracy.sweep(case, _sweep_dts(case), modes=("liggghts",),
+    result = accuracy.sweep(case, _sweep_dts(case), modes=("standard",),
                             reference=_reference("normal"))  # fmt: skip
-    orders = result.orders()["ref", "liggghts"]
+    orders = result.orders()["ref", "standard"]
     assert 1.7 < orders["velocity"] < 2.5
     assert 1.7 < orders["contact_duration"] < 2.5
 
@@ -96,11 +96,11 @@ def test_synchronised_mode_is_at_least_as_accurate_tangentially() -> None:
     result = accuracy.sweep(case, _sweep_dts(case), reference=_reference("oblique"))
     by = {(p.mode, p.steps): p.errors for p in result.points}
     for steps in sorted({p.steps for p in result.points}):
-        lig, syn = by["liggghts", steps], by["synchronised", steps]
+        lig, syn = by["standard", steps], by["synchronised", steps]
         for q in ("tangential_restitution", "omega"):
             assert syn[q] <= lig[q], (q, steps)
     orders = result.orders()
-    lig_order, syn_order = orders["ref", "liggghts"], orders["ref", "synchronised"]
+    lig_order, syn_order = orders["ref", "standard"], orders["ref", "synchronised"]
     # LIGGGHTS' ordering is first order in the tangential quantities; the
     # synchronised one does better, and the table reports by how much
     assert 0.8 < lig_order["tangential_restitution"] < 1.3
@@ -115,14 +115,14 @@ def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attritio
     case = _elastic_oblique()
     dts = _sweep_dts(case, points=6)[::2]
     result = accuracy.sweep(
-        case, dts, modes=("liggghts",), engines=("ref", "liggghts"),
+        case, dts, modes=("standard",), engines=("ref", "liggghts"),
         runners={"liggghts": addon_runner(liggghts_attrition)}, reference=_reference("oblique"),
     )  # fmt: skip
     ref = [p for p in result.points if p.engine == "ref"]
     lig = [p for p in result.points if p.engine == "liggghts"]
     assert [p.steps for p in lig] == [p.steps for p in ref] and len(lig) == 3
     for a, b in zip(lig, ref, strict=True):
-        assert a.mode == "liggghts" and a.wall_s > 0.0
+        assert a.mode == "standard" and a.wall_s > 0.0
         for q in accuracy.NAMES:
             if math.isnan(b.errors[q]):
                 assert math.isnan(a.errors[q])
@@ -145,7 +145,7 @@ def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attr
     assert tuple(rows[0]) == accuracy.COLUMNS
     # two steps, each for the reference's two modes and for LIGGGHTS
     assert sorted((r[0], r[1]) for r in rows[1:]) == sorted(
-        [("ref", "liggghts")] * 2 + [("ref", "synchronised")] * 2 + [("liggghts", "liggghts")] * 2
+        [("ref", "standard")] * 2 + [("ref", "synchronised")] * 2 + [("liggghts", "standard")] * 2
     )
     assert (out / "accuracy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -233,7 +233,7 @@ def test_cli_asks_for_steps_when_the_case_has_no_contact(tmp_path: Path) -> None
 
 
 def _pt(dt: float, wall: float, **errs: float) -> accuracy.Point:
-    return accuracy.Point("ref", "liggghts", dt, 1, wall, {q: errs.get(q, math.nan) for q in
+    return accuracy.Point("ref", "standard", dt, 1, wall, {q: errs.get(q, math.nan) for q in
                                                               accuracy.NAMES})  # fmt: skip
 
 
@@ -328,10 +328,10 @@ def test_a_case_the_converged_mode_refuses_is_reported_with_its_reason(
         raise UnsupportedCase(f"{case.name}: contact.settings.x: not solved here")
 
     monkeypatch.setattr(rep, "converged", refuse)
-    s = rep.report_case(variant("normal_pw"), ["ref"], ["liggghts"])
+    s = rep.report_case(variant("normal_pw"), ["ref"], ["standard"])
     assert s.refused == "contact.settings.x: not solved here" and s.sweep is None
     assert "contact.settings.x" in rep.summary_markdown([s])
-    assert rep.report_case(variant("newtons_cradle"), ["ref"], ["liggghts"]).refused
+    assert rep.report_case(variant("newtons_cradle"), ["ref"], ["standard"]).refused
 
 
 def test_cli_all_writes_every_case_and_the_summary(
@@ -342,13 +342,13 @@ def test_cli_all_writes_every_case_and_the_summary(
     names = ("normal_pw", "slide_to_roll", "coating_moisture", "newtons_cradle")
     monkeypatch.setattr(refmodel.cli, "bundled_cases", lambda: [CASES / f"{n}.toml" for n in names])
     out = tmp_path / "all"
-    res = CliRunner().invoke(app, ["accuracy", "--all", "--engine", "ref", "--modes", "liggghts",
+    res = CliRunner().invoke(app, ["accuracy", "--all", "--engine", "ref", "--modes", "standard",
                                    "--dts", "2e-4,1e-4,5e-5", "--out", str(out)])  # fmt: skip
     assert res.exit_code == 0, res.output
     for name in ("normal_pw", "slide_to_roll"):
         assert (out / name / "accuracy.csv").exists() and (out / name / "accuracy.png").exists()
     md = (out / "summary.md").read_text()
-    assert "| normal_pw | ref / liggghts |" in md and "| slide_to_roll | ref / liggghts |" in md
+    assert "| normal_pw | ref / standard |" in md and "| slide_to_roll | ref / standard |" in md
     # two particles resting on one wall: the converged mode refuses, and says why
     assert "- `coating_moisture`: " in md
     assert "newtons_cradle" not in md and "newtons_cradle" in res.output  # not two-body
@@ -370,11 +370,11 @@ def test_engine_agreement_compares_outcomes_at_the_same_step() -> None:
 
     case = _elastic_normal()
     dts = _sweep_dts(case, points=3)
-    result = accuracy.sweep(case, dts, modes=("liggghts",), reference=_reference("normal"))
+    result = accuracy.sweep(case, dts, modes=("standard",), reference=_reference("normal"))
     summary = rep.CaseSummary(case.name, sweep=result)
     assert math.isnan(summary.engines_agree())  # no LIGGGHTS line
-    # the reference's liggghts mode standing in for the add-on: identical outcomes
-    twin = [accuracy.Point("liggghts", "liggghts", p.dt, p.steps, p.wall_s, p.errors, p.outcome)
+    # the reference's standard mode standing in for the add-on: identical outcomes
+    twin = [accuracy.Point("liggghts", "standard", p.dt, p.steps, p.wall_s, p.errors, p.outcome)
             for p in result.points]  # fmt: skip
     result.points += twin
     assert summary.engines_agree() == 0.0

@@ -11,7 +11,8 @@ from conftest import FEW_BODIES, initial_momentum, variant
 
 from refmodel import analytic
 from refmodel.case import Case, parse_case
-from refmodel.contact import normal
+from refmodel.contact.hertz import hertz
+from refmodel.contact.hooke import hooke
 from refmodel.converged import (
     Candidate,
     ContactODE,
@@ -255,7 +256,7 @@ def test_coefficients_follow_refmodel_normal() -> None:
     ode = ContactODE(scene, Candidate(0, wall=0), abrasion=True, use_force_limit=False)
     t = scene.tables
     for delta in (1e-9, 1e-6, 3e-4):
-        c = normal.hertz(
+        c = hertz(
             np.array([delta]), np.array([0.0]), np.array([D / 2]),
             np.array([scene.particles.mass[0]]), t.youngs_eff[0:1, 1], t.shear_eff[0:1, 1],
             t.beta_eff[0:1, 1],
@@ -519,9 +520,9 @@ def test_changed_overlap_and_force_follow_refmodel_normal(law: str) -> None:
         args = (np.array([delta]), np.array([vn]), np.array([analytic.effective(*r)]),
                 np.array([analytic.effective(*m)]), t.youngs_eff[0:1, 0])  # fmt: skip
         if law == "hertz":
-            want = normal.hertz(*args, t.shear_eff[0:1, 0], t.beta_eff[0:1, 0])
+            want = hertz(*args, t.shear_eff[0:1, 0], t.beta_eff[0:1, 0])
         else:
-            want = normal.hooke(*args, t.restitution_log[0:1, 0], t.characteristic_velocity)
+            want = hooke(*args, t.restitution_log[0:1, 0], t.characteristic_velocity)
         assert fn == pytest.approx(float(want.fn[0]), rel=1e-12)
         assert vn != 0.0
         # the slip test's rate of c = mu|F_n|/kt, against central differences along dy/dt

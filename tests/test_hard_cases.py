@@ -621,15 +621,16 @@ def test_tangential_kernels_with_zero_velocity_and_zero_shear() -> None:
     # Guards against NaN from 0/0 in the tangential force laws themselves: zero shear, zero
     # tangential velocity, with and without friction, give a zero force and zero dissipated power,
     # and raise no floating-point error.
-    from refmodel.contact import tangential
+    from refmodel.contact.history import history
+    from refmodel.contact.no_history import no_history
 
     zeros = np.zeros((3, 2))
     fn, kt, gammat = np.array([1.0, 0.0]), np.array([1e3, 1e3]), np.array([0.5, 0.5])
     for mu in (np.zeros(2), np.full(2, 0.5)):
         with np.errstate(divide="raise", invalid="raise"):
-            h = tangential.history(zeros.copy(), zeros, np.array([[0, 0], [0, 0], [1.0, 1.0]]),
+            h = history(zeros.copy(), zeros, np.array([[0, 0], [0, 0], [1.0, 1.0]]),
                                    fn, kt, gammat, mu, 1e-6, True)  # fmt: skip
-            n = tangential.no_history(zeros, fn, gammat, mu)
+            n = no_history(zeros, fn, gammat, mu)
         for out in (h, n):
             assert np.array_equal(out.ft, zeros) and np.array_equal(out.p_diss, np.zeros(2))
 

@@ -1,1 +1,10 @@
-"""Contact mechanics as LIGGGHTS 3.8 computes it: kinematics, normal and tangential forces."""
+"""Contact mechanics as LIGGGHTS 3.8 computes it: kinematics, and the normal and tangential
+sub-models, looked up by name in :mod:`refmodel.contact.registry`."""
+
+from .base import NormalForce, NormalModel, TangentialForce, TangentialModel
+from .registry import normal_model, register, tangential_model, unregister
+
+__all__ = [
+    "NormalForce", "NormalModel", "TangentialForce", "TangentialModel", "normal_model",
+    "register", "tangential_model", "unregister",
+]

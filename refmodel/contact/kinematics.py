@@ -12,11 +12,20 @@ The lever arm for the contact-point velocity and the torque is ``R - deltan / 2`
 Vectors over contacts are stored component-major, shape (3, C): NumPy's
 broadcasts and dot products run about four times faster so than on (C, 3), and
 ``dot`` adds the components left to right as LIGGGHTS does.
+
+The touch tests and the lever arm are written once, with operators only, so that they
+serve arrays and Python floats alike. The converged mode (refmodel.converged) evaluates
+one contact on Python floats, some 10^5 times a solve, where a NumPy call on a 3-vector
+costs about a microsecond; :func:`contact_velocity_floats` is the float form of the
+contact-point velocity for it, and :func:`contact_point_velocity` the (3,)-vector form
+for measuring outcomes. tests/test_law_forms.py holds both to :func:`pair_contacts` and
+:func:`wall_contacts` on random states (1e-14).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,6 +73,52 @@ class ParticleColumns:
         )  # fmt: skip
 
 
+def pair_touching(rsq: Any, radsum: Any) -> Any:
+    """Whether two spheres touch: their centre distance squared ``rsq`` (m^2) below the
+    square of the sum of their radii (m), strictly, as LIGGGHTS' pair gran."""
+    return rsq < radsum * radsum
+
+
+def wall_gap(x_along: Any, offset: Any, radius: Any) -> Any:
+    """Gap (m) between a sphere and a two-sided plane wall: the distance of the centre
+    coordinate ``x_along`` along the wall's axis from the plane at ``offset``, less the
+    radius; negative while they overlap."""
+    return abs(x_along - offset) - radius
+
+
+def wall_touching(gap: Any) -> Any:
+    """Whether a sphere touches a plane wall: gap <= 0, inclusive, as fix wall/gran."""
+    return gap <= 0.0
+
+
+def lever_arm(radius: Any, deltan: Any) -> Any:
+    """The lever arm (m) of the contact-point velocity and the torque, ``R - deltan/2``
+    (surface_model_default.h)."""
+    return radius - 0.5 * deltan
+
+
+def contact_point_velocity(en: Array, v_rel: Array, w_lever: Array) -> tuple[float, Array]:
+    """Normal relative speed (m/s, negative approaching) and the contact point's
+    tangential relative velocity ``vt - w_lever x en`` (3,) of one contact with unit
+    normal ``en`` (3,), relative velocity ``v_rel`` (3,) m/s and ``w_lever = cri w_i +
+    crj w_j`` (3,) m rad/s."""
+    vn = float(v_rel @ en)
+    return vn, v_rel - vn * en - np.cross(w_lever, en)
+
+
+def contact_velocity_floats(
+    e0: float, e1: float, e2: float, u0: float, u1: float, u2: float, l0: float, l1: float,
+    l2: float,
+) -> tuple[float, float, float, float, float, float, float]:
+    """:func:`contact_point_velocity` on Python floats: unit normal (e0, e1, e2), relative
+    velocity (u0, u1, u2), ``w_lever`` (l0, l1, l2); returns the normal speed, vt and
+    vtr = vt - w_lever x en, component by component."""
+    vn = u0 * e0 + u1 * e1 + u2 * e2
+    vt0, vt1, vt2 = u0 - vn * e0, u1 - vn * e1, u2 - vn * e2
+    return (vn, vt0, vt1, vt2, vt0 - (l1 * e2 - l2 * e1), vt1 - (l2 * e0 - l0 * e2),
+            vt2 - (l0 * e1 - l1 * e0))  # fmt: skip
+
+
 def dot(a: Array, b: Array) -> Array:
     """Per-contact dot product of (3, C) arrays, summed x + y + z as LIGGGHTS."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -106,8 +161,8 @@ def pair_contacts(
     ri, rj = np.take(p.radius, pi), np.take(p.radius, pj)
     radsum = ri + rj
     deltan = radsum - r
-    cri = ri - 0.5 * deltan
-    crj = rj - 0.5 * deltan
+    cri = lever_arm(ri, deltan)
+    crj = lever_arm(rj, deltan)
     w_lever = cri * np.take(p.omega, pi, axis=1) + crj * np.take(p.omega, pj, axis=1)
     v_rel = np.take(p.v, pi, axis=1) - np.take(p.v, pj, axis=1)
     en, deltan, vn, vtr = _relative_motion(delta, r, radsum, v_rel, w_lever)
@@ -130,7 +185,7 @@ def wall_contacts(
     r = np.abs(delta[axis, cols])
     ri = np.take(p.radius, pi)
     deltan = ri - r
-    cri = ri - 0.5 * deltan
+    cri = lever_arm(ri, deltan)
     w_lever = cri * np.take(p.omega, pi, axis=1)
     v_rel = np.take(p.v, pi, axis=1) - wall_velocity
     en, deltan, vn, vtr = _relative_motion(delta, r, ri, v_rel, w_lever)

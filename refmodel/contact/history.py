@@ -1,49 +1,29 @@
-"""Tangential contact forces: LIGGGHTS 3.8 ``tangential_model_history.h`` and
-``tangential_model_no_history.h``.
+"""Tangential ``history``: LIGGGHTS 3.8 ``tangential_model_history.h``.
 
-history: the shear displacement grows by ``vtr dt`` and is rotated into the
-current tangent plane (only on steps that update history, not in the set-up force
-evaluation); the elastic force ``-kt shear`` is capped at ``mu |Fn|`` (the shear is
-rescaled so that ``kt |shear| = mu |Fn|``); while sticking the damping
-``-gammat vtr`` is added without re-checking the cap, so |Ft| may exceed mu |Fn|.
-
-no_history: ``Ft = -gamma vtr`` with gamma = gammat, or mu |Fn| / |vtr| where that
-is smaller.
+The shear displacement grows by ``vtr dt`` and is rotated into the current tangent plane
+(only on steps that update history, not in the set-up force evaluation); the elastic
+force ``-kt shear`` is capped at ``mu |Fn|`` (the shear is rescaled so that
+``kt |shear| = mu |Fn|``); while sticking the damping ``-gammat vtr`` is added without
+re-checking the cap, so |Ft| may exceed mu |Fn|. The converged mode implements this
+model's continuous limit (refmodel.converged).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .kinematics import dot
+from .base import NormalForce, TangentialForce, TangentialModel
+from .kinematics import Kinematics, dot
 
 Array = NDArray[np.float64]
 
 
-@dataclass
-class TangentialForce:
-    """Per-contact tangential force on particle i (N), and the power LIGGGHTS' history
-    model reports as dissipated (W, the ``P_diss`` of ``heating_tangential_history``)."""
-
-    ft: Array
-    p_diss: Array
-
-
 def history(
-    shear: Array,
-    vtr: Array,
-    en: Array,
-    fn: Array,
-    kt: Array,
-    gammat: Array,
-    mu: Array,
-    dt: float,
-    update_history: bool,
-    heating: bool = True,
-    slip: Array | None = None,
+    shear: Array, vtr: Array, en: Array, fn: Array, kt: Array, gammat: Array, mu: Array,
+    dt: float, update_history: bool, heating: bool = True, slip: Array | None = None,
 ) -> TangentialForce:
     """History (spring-slider) tangential force. ``shear`` (3, C), in m, is updated in
     place; vectors are (3, C). ``slip`` (m/s), if given, is the velocity that moves
@@ -82,11 +62,24 @@ def history(
     return TangentialForce(ft=ft, p_diss=p_diss)
 
 
-def no_history(vtr: Array, fn: Array, gammat: Array, mu: Array) -> TangentialForce:
-    """Viscous tangential force capped by Coulomb friction."""
-    vrel = np.sqrt(dot(vtr, vtr))
-    ft_friction = mu * np.abs(fn)
-    capped = ft_friction < gammat * vrel
-    with np.errstate(divide="ignore", invalid="ignore"):
-        gamma = np.where(capped, ft_friction / vrel, gammat)
-    return TangentialForce(ft=-gamma * vtr, p_diss=np.zeros(len(fn)))
+class History(TangentialModel):
+    """``tangential history``: a spring-slider with the shear displacement as history."""
+
+    name = "history"
+    slots = {"shear": (3, float)}
+    # heating_tangential_history is a keyword of the history model itself
+    settings = frozenset({"heating_tangential_history"})
+    mechanics = "history"
+    continuous = True
+
+    def force(
+        self, kin: Kinematics, cn: NormalForce, slots: Mapping[str, Array], mu: Array,
+        dt: float, update_history: bool, heating: bool, slip: Array,
+    ) -> TangentialForce:
+        return history(
+            slots["shear"], kin.vtr, kin.en, cn.fn, cn.kt, cn.gammat, mu, dt,
+            update_history, heating=heating, slip=slip,
+        )
+
+
+MODEL = History()

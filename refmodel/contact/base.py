@@ -1,0 +1,156 @@
+"""What every contact sub-model provides: the contract of a normal and of a tangential
+model, and the per-contact results they return.
+
+A sub-model is one module of this package (``hertz.py``, ``history.py`` ...) holding one
+instance of a subclass of :class:`NormalModel` or :class:`TangentialModel`; the registry
+(:mod:`refmodel.contact.registry`) maps the case's names to them. Nothing outside the
+registry compares model names: code asks the model what it needs and what it does.
+
+Arrays are per contact, vectors component-major (3, C) (see
+:mod:`refmodel.contact.kinematics`). Units SI.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .kinematics import Kinematics
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class NormalForce:
+    """Per-contact normal force (N, signed, positive = repulsive), the stiffnesses kn, kt
+    (N/m) and damping coefficients gamman, gammat (N s/m) the tangential model uses."""
+
+    fn: Array
+    kn: Array
+    kt: Array
+    gamman: Array
+    gammat: Array
+
+
+@dataclass
+class TangentialForce:
+    """Per-contact tangential force on particle i (N), and the power LIGGGHTS' history
+    model reports as dissipated (W, the ``P_diss`` of ``heating_tangential_history``)."""
+
+    ft: Array
+    p_diss: Array
+
+
+@dataclass(frozen=True)
+class Scaling:
+    """How a normal law's coefficients scale, for the converged mode (which takes them at
+    unit overlap, at the contact start's R* and m*, and scales them as the contact goes):
+    kn, kt ~ delta^k_overlap R*^k_reff m*^k_meff and gamman, gammat ~ delta^g_overlap
+    R*^g_reff m*^g_meff."""
+
+    k_overlap: float
+    g_overlap: float
+    k_reff: float
+    k_meff: float
+    g_reff: float
+    g_meff: float
+
+
+class NormalModel(ABC):
+    """A normal contact law. The contract, for implementers:
+
+    1. ``name``: the keyword of ``contact.normal`` in a case and in LIGGGHTS.
+    2. ``pair_coefficients``: the per-type-pair tables of
+       :class:`refmodel.materials.PropertyTables` the law takes, by attribute name; the
+       stepper gathers them per contact and passes them to :meth:`force` by name.
+    3. ``global_coefficients``: the fields of ``[globals]`` (attribute names of
+       :class:`refmodel.case.Globals`) the law needs; the case validator requires them.
+       They reach :meth:`force` as floats, by name.
+    4. :meth:`force`: the vectorised law, in LIGGGHTS' arithmetic (bit for bit).
+    5. ``tangent_factor``: dF/d(delta) of the elastic part over kn (the time-step checks).
+    6. ``scaling`` and :meth:`scale`: the exponents of the coefficients in the overlap,
+       R* and m*, and the factors delta^a, delta^b on Python floats (converged mode).
+    7. :meth:`contact_time`: the elastic contact time at an approach speed (advisor), and
+       :meth:`duration_estimate`, a rough one from the unit-overlap stiffness (the
+       converged mode's step control).
+    """
+
+    name: ClassVar[str]
+    pair_coefficients: ClassVar[tuple[str, ...]]
+    global_coefficients: ClassVar[tuple[str, ...]] = ()
+    tangent_factor: ClassVar[float]
+    scaling: ClassVar[Scaling]
+
+    @abstractmethod
+    def force(self, deltan: Array, vn: Array, reff: Array, meff: Array,
+              **coefficients: Array | float) -> NormalForce:  # fmt: skip
+        """The normal force of contacts with overlap ``deltan`` (m), normal relative
+        velocity ``vn`` (m/s, negative approaching), R* (m) and m* (kg), and their
+        coefficients (items 2 and 3)."""
+
+    @abstractmethod
+    def scale(self, delta: float) -> tuple[float, float]:
+        """(delta^k_overlap, delta^g_overlap) for an overlap delta >= 0 (m), as floats."""
+
+    @abstractmethod
+    def size_scale(self, q_reff: float, q_meff: float) -> tuple[float, float]:
+        """(k, gamma) factors when R* and m* change by the ratios q_reff, q_meff."""
+
+    @abstractmethod
+    def contact_time(self, m_eff: float, r_eff: float, speed: float,
+                     **coefficients: float) -> float | None:  # fmt: skip
+        """Elastic contact time (s) of effective mass ``m_eff`` (kg) and radius ``r_eff``
+        (m) at approach ``speed`` (m/s), with the coefficients of item 2 and 3 as floats;
+        None if it has none (nothing approaches)."""
+
+    @abstractmethod
+    def duration_estimate(self, kn1: float, m_eff: float, speed: float) -> float:
+        """A rough elastic duration (s) for choosing integration steps."""
+
+
+#: (width or None for a scalar, dtype) of a contact's history slot
+Slot = tuple[int | None, type]
+
+
+class TangentialModel(ABC):
+    """A tangential contact law. The contract, for implementers:
+
+    1. ``name``: the keyword of ``contact.tangential`` in a case and in LIGGGHTS.
+    2. ``slots``: the per-contact history it keeps (slot name -> (width, dtype)); the
+       stepper allocates the slots, carries them across neighbour rebuilds and passes them
+       to :meth:`force` by name.
+    3. ``pair_properties``: the fields of ``[interactions."I-J"]`` it requires of every
+       type pair (attribute names of :class:`refmodel.case.Interaction`).
+    4. ``wears``: whether the wear stages (erosion, abrasion and what follows them) can
+       run with it (``history/attrition``).
+    5. ``settings``: the ``contact.settings`` it accepts (attribute names of
+       :class:`refmodel.case.ContactSettings`); any other setting must keep its default.
+    6. ``mechanics``: the name of the model with the same forces and no wear, the one a
+       code without wear runs for the mechanics-only cross-check.
+    7. ``continuous``: whether the converged mode implements its continuous limit.
+    8. :meth:`force`: the vectorised law, in LIGGGHTS' arithmetic; it updates its
+       slots in place when ``update_history``.
+    """
+
+    name: ClassVar[str]
+    slots: ClassVar[Mapping[str, Slot]] = {}
+    pair_properties: ClassVar[tuple[str, ...]] = ()
+    wears: ClassVar[bool] = False
+    settings: ClassVar[frozenset[str]] = frozenset()
+    mechanics: ClassVar[str]
+    continuous: ClassVar[bool] = False
+
+    @abstractmethod
+    def force(
+        self, kin: Kinematics, cn: NormalForce, slots: Mapping[str, Array], mu: Array,
+        dt: float, update_history: bool, heating: bool, slip: Array,
+    ) -> TangentialForce:  # fmt: skip
+        """The tangential force of contacts ``kin``: ``cn`` their normal force, ``mu``
+        the friction coefficient, ``dt`` the step (s); ``heating``: compute the
+        dissipated power (else zeros); ``slip`` (3, C) m/s: the velocity that moves a
+        spring (``kin.vtr`` but in the synchronised mode)."""

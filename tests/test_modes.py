@@ -1,0 +1,67 @@
+"""Integration modes behind one interface (refmodel.modes)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from refmodel import modes
+from refmodel.converged import UnsupportedCase
+from refmodel.integrate import run_case
+
+from conftest import variant
+
+
+@pytest.mark.parametrize("name", sorted(modes.MODES))
+def test_every_mode_measures_a_damped_impact(name: str) -> None:
+    """The damped Hertz impact of normal_pw through each mode's ``outcome``: the
+    restitution asked for (0.7 for the sphere-wall pair), to the mode's accuracy (the
+    fixed steps at the case's t_c/2000, the converged mode to its tolerance)."""
+    mode = modes.mode(name)
+    out, wall = mode.timed_outcome(variant("normal_pw"))
+    assert wall > 0.0
+    assert out.restitution == pytest.approx(0.7, rel=2e-3 if mode.fixed_step else 1e-9)
+    assert math.isfinite(out.contact_duration) and out.max_overlap > 0.0
+
+
+def test_the_registry_answers_by_name_and_kind() -> None:
+    assert modes.fixed_step_names() == ["standard", "synchronised"]
+    assert modes.mode("converged").fixed_step is False
+    with pytest.raises(ValueError, match="mode must be one of standard, synchronised, "
+                                         "converged, not 'leapfrog'"):  # fmt: skip
+        modes.mode("leapfrog")
+    with pytest.raises(ValueError, match="mode must be one of standard, synchronised, not "
+                                         "'converged'"):  # fmt: skip
+        run_case(variant("normal_pw"), mode="converged")
+
+
+def test_the_converged_mode_refuses_what_it_cannot_solve() -> None:
+    converged = modes.mode("converged")
+    assert converged.refusal(variant("normal_pw")) is None
+    reason = converged.refusal(variant("newtons_cradle"))
+    assert reason is not None and reason.startswith("particles: ")
+    with pytest.raises(UnsupportedCase, match="newtons_cradle: particles: "):
+        converged.outcome(variant("newtons_cradle"))
+    no_history = variant("oblique_pw_45", **{"contact.tangential": "no_history",
+                                             "contact.settings": {}})  # fmt: skip
+    assert "contact.tangential" in (converged.refusal(no_history) or "")
+
+
+class Relabelled(modes.Standard):
+    """A user's mode: the standard step under another name."""
+
+    name = "relabelled"
+
+
+def test_a_registered_mode_runs_in_the_stepper() -> None:
+    modes.register(Relabelled())
+    try:
+        case = variant("oblique_pw_45")
+        mine, standard = run_case(case, mode="relabelled"), run_case(case)
+        assert mine.mode == "relabelled"
+        assert np.array_equal(mine.samples.v, standard.samples.v)
+        assert np.array_equal(mine.attrition, standard.attrition)
+    finally:
+        del modes.MODES["relabelled"]
