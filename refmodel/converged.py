@@ -71,8 +71,9 @@ Wear. Erosion once per contact, at its start, with u the exact normal approach s
 quantity the fixed-step code uses, sliding or sticking), zero while |F_n| < F_n,min
 under useForceLimit; both particles of a pair request the same. Requests are granted
 by ``refmodel.accounting.WearState`` (whole volume, attritionLimit, coating, species,
-moisture gate; compensated sums) after each integration segment. The cap does not act back on the motion, and min(request, room) of an
-integral is exact at any time, so reaching the cap inside a contact needs no event.
+moisture gate; compensated sums) after each integration segment. The cap does not act
+back on the motion, and min(request, room) of an integral is exact at any time, so
+reaching the cap inside a contact needs no event.
 
 Mass and size change in the limit dt -> 0
 ------------------------------------------

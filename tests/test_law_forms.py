@@ -14,14 +14,13 @@ import math
 
 import numpy as np
 import pytest
+from conftest import variant
 
 from refmodel.accounting import follow_attrition, radius_change
 from refmodel.contact import kinematics, registry
 from refmodel.contact.kinematics import ParticleColumns
 from refmodel.scene import build_scene
 from refmodel.wear import abrasion, abrasion_float
-
-from conftest import variant
 
 RNG_SEED = 20261217
 STATES = 200
@@ -129,7 +128,8 @@ def test_declared_scaling_is_the_normal_law(name: str) -> None:
         return np.array([f.kn[0], f.kt[0], f.gamman[0], f.gammat[0]])
 
     for _ in range(50):
-        delta, reff, meff = rng.uniform(1e-9, 1e-3), rng.uniform(1e-3, 1e-2), rng.uniform(1e-5, 1e-2)
+        delta, reff = rng.uniform(1e-9, 1e-3), rng.uniform(1e-3, 1e-2)
+        meff = rng.uniform(1e-5, 1e-2)
         q_r, q_m = rng.uniform(0.7, 1.0, 2)
         at_one = law(1.0, reff, meff)
         sk, sg = model.scale(delta)

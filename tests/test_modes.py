@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import variant
 
 from refmodel import modes
 from refmodel.converged import UnsupportedCase
 from refmodel.integrate import run_case
-
-from conftest import variant
 
 
 @pytest.mark.parametrize("name", sorted(modes.MODES))

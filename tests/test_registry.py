@@ -11,6 +11,7 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
+from conftest import ROOT, variant
 
 from refmodel.case import CaseError
 from refmodel.contact import registry
@@ -20,8 +21,6 @@ from refmodel.converged import UnsupportedCase, converged
 from refmodel.integrate import Stepper, run_case
 from refmodel.pipeline import compile_pipeline
 from refmodel.scene import build_scene
-
-from conftest import ROOT, variant
 
 Array = np.ndarray
 
