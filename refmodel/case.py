@@ -626,7 +626,7 @@ class Case(_Strict):
         if len(ps) > 1:
             pairs = cKDTree(x).query_pairs(2.0 * float(r.max()), output_type="ndarray")
             a, b = pairs[:, 0], pairs[:, 1]
-            overlap = r[a] + r[b] - np.linalg.norm(x[a] - x[b], axis=1)
+            overlap = kinematics.pair_overlap(np.linalg.norm(x[a] - x[b], axis=1), r[a] + r[b])
             bad = np.flatnonzero(overlap > MAX_INITIAL_OVERLAP * np.minimum(r[a], r[b]))
             if len(bad):
                 k = bad[np.argmin(np.minimum(a[bad], b[bad]))]

@@ -62,7 +62,8 @@ def _contact_overlaps(x: Array, radius: Array, walls: Walls) -> list[tuple[int, 
     out = []
     if n == 2:
         d = x[:, 0] - x[:, 1]
-        out.append((0, 1, radius[:, 0] + radius[:, 1] - np.sqrt(np.einsum("sk,sk->s", d, d))))
+        distance = np.sqrt(np.einsum("sk,sk->s", d, d))
+        out.append((0, 1, kinematics.pair_overlap(distance, radius[:, 0] + radius[:, 1])))
     for i in range(n):
         for k in range(len(walls.axis)):
             gap = kinematics.wall_gap(x[:, i, walls.axis[k]], walls.offset[k], radius[:, i])

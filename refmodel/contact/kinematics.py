@@ -79,6 +79,12 @@ def pair_touching(rsq: Any, radsum: Any) -> Any:
     return rsq < radsum * radsum
 
 
+def pair_overlap(distance: Any, radsum: Any) -> Any:
+    """Overlap (m) of two spheres at centre ``distance`` (m) with radii summing to
+    ``radsum`` (m); negative while apart."""
+    return radsum - distance
+
+
 def wall_gap(x_along: Any, offset: Any, radius: Any) -> Any:
     """Gap (m) between a sphere and a two-sided plane wall: the distance of the centre
     coordinate ``x_along`` along the wall's axis from the plane at ``offset``, less the
@@ -141,7 +147,7 @@ def _relative_motion(
     en = delta * rinv
     vn = dot(v_rel, en)
     vt = v_rel - vn * en
-    deltan = radsum - r
+    deltan = pair_overlap(r, radsum)  # a wall: radsum is the radius, r the distance
     wr = w_lever * rinv
     # LIGGGHTS: vtr1 = vt1 - (dz*wr2 - dy*wr3), i.e. vt - wr x delta
     vtr = vt - cross(wr, delta)
@@ -160,7 +166,7 @@ def pair_contacts(
     r = np.sqrt(rsq)
     ri, rj = np.take(p.radius, pi), np.take(p.radius, pj)
     radsum = ri + rj
-    deltan = radsum - r
+    deltan = pair_overlap(r, radsum)
     cri = lever_arm(ri, deltan)
     crj = lever_arm(rj, deltan)
     w_lever = cri * np.take(p.omega, pi, axis=1) + crj * np.take(p.omega, pj, axis=1)
