@@ -6,13 +6,16 @@ the LIGGGHTS harness. Field names at the edge are the seed's keywords
 snake_case attributes with the seed name as alias. Fields may be added later,
 never renamed.
 
-Units are SI throughout: m, s, kg, Pa, N.
+Units are SI throughout: m, s, kg, Pa, N. Each field carries its description, unit and
+what makes it required (refmodel/schema.py ``meta``); ``GET /v1/model`` and the field
+tables of cases/README.md are read from them (``python -m refmodel.schema_doc``).
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
@@ -27,9 +30,11 @@ from pydantic import (
     field_validator,
     model_validator,
 )
+from pydantic_core import InitErrorDetails
 from scipy.spatial import cKDTree
 
 from .generate import generate_block
+from .schema import like, meta
 
 OnOff = Literal["on", "off"]
 Vector3 = tuple[float, float, float]
@@ -113,14 +118,39 @@ class _Strict(BaseModel):
 
 
 class Simulation(_Strict):
-    """Time integration: ``timestep`` and ``duration`` in s, ``gravity`` in m/s^2."""
+    """Time integration and what the run records."""
 
-    timestep: Positive
-    duration: Positive
-    gravity: FiniteVector = (0.0, 0.0, 0.0)
-    output_every: Count = 100
-    effects: tuple[Effect, ...] | None = None
-    skin: Positive | None = None  # m; neighbour-list skin, default half the smallest diameter
+    timestep: Positive = Field(
+        description="Step of the velocity-Verlet integration, as LIGGGHTS' `timestep`.",
+        json_schema_extra=meta(unit="s"),
+    )
+    duration: Positive = Field(
+        description="Simulated time; the run takes round(duration / timestep) steps.",
+        json_schema_extra=meta(unit="s"),
+    )
+    gravity: FiniteVector = Field(
+        (0.0, 0.0, 0.0),
+        description="Acceleration of gravity, the same on every particle.",
+        json_schema_extra=meta(unit="m/s^2"),
+    )
+    output_every: Count = Field(
+        100,
+        description="Steps between two samples of the time series; step 0 and the last "
+        "step are sampled as well.",
+        json_schema_extra=meta(unit="1"),
+    )
+    effects: tuple[Effect, ...] | None = Field(
+        None,
+        description="Wear stages allowed to run. It only restricts: a stage runs when it "
+        "is listed and the settings call for it.",
+        json_schema_extra=meta(unit=None, if_absent="no restriction"),
+    )
+    skin: Positive | None = Field(
+        None,
+        description="Neighbour-list skin distance, also written into the LIGGGHTS script: "
+        "it decides when a pair that has parted loses its stored shear (docs/model.md).",
+        json_schema_extra=meta(unit="m", if_absent="half the smallest diameter"),
+    )
 
     @property
     def steps(self) -> int:
@@ -143,17 +173,69 @@ class Simulation(_Strict):
 class ContactSettings(_Strict):
     """The seed's keywords of ``tangential history/attrition``, with the seed's defaults."""
 
-    use_velocity_limit: OnOff = Field("off", alias="useVelocityLimit")
-    use_force_limit: OnOff = Field("off", alias="useForceLimit")
-    use_attrition_limit: OnOff = Field("off", alias="useAttritionLimit")
-    output_attrition_separate: OnOff = Field("off", alias="outputAttritionSeparate")
-    heating_tangential_history: OnOff = Field("off", alias="heating_tangential_history")
-    coating_species_name: Annotated[str, Field(pattern=SPECIES_PATTERN)] | None = Field(
-        None, alias="coatingSpeciesName"
+    use_velocity_limit: OnOff = Field(
+        "off",
+        alias="useVelocityLimit",
+        description="on: an impact erodes only when its normal speed is above the pair's "
+        "velocityLimit; off: every impact erodes.",
+        json_schema_extra=meta(unit=None),
     )
-    change_particle_mass: OnOff = Field("off", alias="changeParticleMass")
-    change_particle_size: OnOff = Field("off", alias="changeParticleSize")
-    coating_attrition: OnOff = Field("off", alias="coatingAttrition")
+    use_force_limit: OnOff = Field(
+        "off",
+        alias="useForceLimit",
+        description="on: a step abrades only when the normal force's magnitude is at least "
+        "the pair's forceLimit; off: every step in contact abrades.",
+        json_schema_extra=meta(unit=None),
+    )
+    use_attrition_limit: OnOff = Field(
+        "off",
+        alias="useAttritionLimit",
+        description="on: a particle stops wearing once it has lost its type's "
+        "attritionLimit (a fraction of its volume, or of its coating with coatingAttrition); "
+        "off: it may wear away whole.",
+        json_schema_extra=meta(unit=None),
+    )
+    output_attrition_separate: OnOff = Field(
+        "off",
+        alias="outputAttritionSeparate",
+        description="on: the erosive and the abrasive part of attrition are output as well "
+        "(attrition_erosive, attrition_abrasive).",
+        json_schema_extra=meta(unit=None),
+    )
+    heating_tangential_history: OnOff = Field(
+        "off",
+        alias="heating_tangential_history",
+        description="on: the power the tangential force dissipates heats the two surfaces "
+        "in contact (outputs frictionalHeatingPower, frictionalHeat). Also a keyword of "
+        "plain tangential history.",
+        json_schema_extra=meta(unit=None),
+    )
+    coating_species_name: Annotated[str, Field(pattern=SPECIES_PATTERN)] | None = Field(
+        None,
+        alias="coatingSpeciesName",
+        description="The species whose mass attrition consumes; every particle then gives "
+        "its mass of it in species_mass. Cannot be combined with coatingAttrition on.",
+        json_schema_extra=meta(unit=None, if_absent="no species"),
+    )
+    change_particle_mass: OnOff = Field(
+        "off",
+        alias="changeParticleMass",
+        description="on: attrition lowers the particle's mass, m = m0 (1 - attrition).",
+        json_schema_extra=meta(unit=None),
+    )
+    change_particle_size: OnOff = Field(
+        "off",
+        alias="changeParticleSize",
+        description="on: attrition shrinks the particle, r = r0 (1 - attrition)^(1/3).",
+        json_schema_extra=meta(unit=None),
+    )
+    coating_attrition: OnOff = Field(
+        "off",
+        alias="coatingAttrition",
+        description="Legacy. on: attrition removes only the particle's coating and stops "
+        "when none is left; needs maxMoisture and an initial coating.",
+        json_schema_extra=meta(unit=None),
+    )
 
     @model_validator(mode="after")
     def _one_coating_mechanism(self) -> ContactSettings:
@@ -172,9 +254,22 @@ class ContactSettings(_Strict):
 class Contact(_Strict):
     """The contact model: ``pair_style gran model NORMAL tangential TANGENTIAL``."""
 
-    normal: Literal["hertz", "hooke"] = "hertz"
-    tangential: Literal["history", "no_history", "history/attrition"] = "history/attrition"
-    settings: ContactSettings = ContactSettings()
+    normal: Literal["hertz", "hooke"] = Field(
+        "hertz",
+        description="Normal force law: Hertz (stiffness from youngsModulus and "
+        "poissonsRatio) or Hooke (linear, scaled by characteristicVelocity).",
+        json_schema_extra=meta(unit=None),
+    )
+    tangential: Literal["history", "no_history", "history/attrition"] = Field(
+        "history/attrition",
+        description="Tangential force model; only history/attrition wears the particles.",
+        json_schema_extra=meta(unit=None),
+    )
+    settings: ContactSettings = Field(
+        ContactSettings(),
+        description="The keywords of tangential history/attrition.",
+        json_schema_extra=meta(unit=None, if_absent="every keyword at its default"),
+    )
 
     @model_validator(mode="after")
     def _settings_need_attrition(self) -> Contact:
@@ -197,57 +292,169 @@ class Contact(_Strict):
 
 
 class Material(_Strict):
-    """Per-atom-type properties; ``youngsModulus`` in Pa."""
+    """The properties of one atom type."""
 
     youngs_modulus: Annotated[
         float, Field(strict=True, ge=MIN_YOUNGS_MODULUS), BeforeValidator(_finite)
-    ] = Field(alias="youngsModulus")
+    ] = Field(
+        alias="youngsModulus",
+        description="Young's modulus of the material. Above 1e9 Pa the LIGGGHTS script "
+        "also gets `hard_particles yes`, which lifts LIGGGHTS' upper sanity bound.",
+        json_schema_extra=meta(unit="Pa"),
+    )
     poissons_ratio: Annotated[
         float, Field(strict=True, gt=0.0, lt=0.5), BeforeValidator(_finite)
-    ] = Field(alias="poissonsRatio")
-    attrition_limit: Fraction | None = Field(None, alias="attritionLimit")
-    max_moisture: NonNegative | None = Field(None, alias="maxMoisture")
+    ] = Field(
+        alias="poissonsRatio",
+        description="Poisson's ratio of the material.",
+        json_schema_extra=meta(unit="1"),
+    )
+    attrition_limit: Fraction | None = Field(
+        None,
+        alias="attritionLimit",
+        description="V_max: the largest part of a particle's initial volume that wear may "
+        "take (of its initial coating, with coatingAttrition on).",
+        json_schema_extra=meta(
+            unit="1", required_by="useAttritionLimit on (for the types that particles have)"
+        ),
+    )
+    max_moisture: NonNegative | None = Field(
+        None,
+        alias="maxMoisture",
+        description="l_max: with a positive value, coating wears only while the particle's "
+        "surfaceLiquidContent is below it; 0 lets it wear at any moisture.",
+        json_schema_extra=meta(
+            unit="1", required_by="coatingAttrition on (for the types that particles have)"
+        ),
+    )
 
 
 class Interaction(_Strict):
-    """Per-type-pair properties. Severities in 1/(N m) and 1/(Pa m); limits in m/s and N."""
+    """The properties of one pair of atom types, for contacts between them."""
 
     coefficient_restitution: Annotated[
         float, Field(strict=True, gt=MIN_RESTITUTION, le=1.0), BeforeValidator(_finite)
-    ] = Field(alias="coefficientRestitution")
-    coefficient_friction: NonNegative = Field(alias="coefficientFriction")
-    abrasive_wear_severity: NonNegative | None = Field(None, alias="abrasiveWearSeverity")
-    erosive_wear_severity: NonNegative | None = Field(None, alias="erosiveWearSeverity")
-    velocity_limit: NonNegative | None = Field(None, alias="velocityLimit")
-    force_limit: NonNegative | None = Field(None, alias="forceLimit")
+    ] = Field(
+        alias="coefficientRestitution",
+        description="e: the ratio of normal rebound to approach speed of a collision; it "
+        "sets the normal damping.",
+        json_schema_extra=meta(unit="1"),
+    )
+    coefficient_friction: NonNegative = Field(
+        alias="coefficientFriction",
+        description="mu: Coulomb's bound of the tangential force, mu |F_n|.",
+        json_schema_extra=meta(unit="1"),
+    )
+    abrasive_wear_severity: NonNegative | None = Field(
+        None,
+        alias="abrasiveWearSeverity",
+        description="alpha_a of Archard's law: each step in contact removes the volume "
+        "fraction alpha_a |F_n| ds from both particles (ds the step's sliding distance); 0 "
+        "switches abrasion off for the pair.",
+        json_schema_extra=meta(unit="1/(N m)", required_by="tangential history/attrition"),
+    )
+    erosive_wear_severity: NonNegative | None = Field(
+        None,
+        alias="erosiveWearSeverity",
+        description="alpha_e of Ghadiri and Zhang's law: an impact at normal speed u removes "
+        "the volume fraction alpha_e u^2 rho d from each particle, with its own density and "
+        "diameter, once a contact; 0 switches erosion off for the pair.",
+        json_schema_extra=meta(unit="1/(Pa m)", required_by="tangential history/attrition"),
+    )
+    velocity_limit: NonNegative | None = Field(
+        None,
+        alias="velocityLimit",
+        description="u_0: with useVelocityLimit on, an impact erodes only when its normal "
+        "speed is strictly above it.",
+        json_schema_extra=meta(unit="m/s", required_by="useVelocityLimit on"),
+    )
+    force_limit: NonNegative | None = Field(
+        None,
+        alias="forceLimit",
+        description="F_n,min: with useForceLimit on, no abrasion while the normal force's "
+        "magnitude is below it.",
+        json_schema_extra=meta(unit="N", required_by="useForceLimit on"),
+    )
 
 
 class Globals(_Strict):
-    """Global scalars: ``coatingInit`` (volume fraction), ``characteristicVelocity`` (m/s)."""
+    """Global scalars of the model."""
 
-    coating_init: Fraction | None = Field(None, alias="coatingInit")
+    coating_init: Fraction | None = Field(
+        None,
+        alias="coatingInit",
+        description="c_0: the initial coating of each particle that gives none, as a "
+        "fraction of its volume.",
+        json_schema_extra=meta(
+            unit="1", required_by="coatingAttrition on (unless every particle sets coating)"
+        ),
+    )
     characteristic_velocity: (
         Annotated[
             float, Field(strict=True, ge=MIN_CHARACTERISTIC_VELOCITY), BeforeValidator(_finite)
         ]
         | None
-    ) = Field(None, alias="characteristicVelocity")
+    ) = Field(
+        None,
+        alias="characteristicVelocity",
+        description="Sets the Hooke spring (as LIGGGHTS does): an elastic impact at this "
+        "speed reaches the largest overlap that it would reach under Hertz.",
+        json_schema_extra=meta(unit="m/s", required_by="normal model hooke"),
+    )
 
 
 class Particle(_Strict):
-    """One sphere: ``diameter`` in m, ``density`` in kg/m^3, ``omega`` in rad/s."""
+    """One sphere."""
 
-    id: Count | None = None
-    type: Count
-    diameter: Positive
-    density: Positive
-    position: FiniteVector
-    velocity: FiniteVector = (0.0, 0.0, 0.0)
-    omega: FiniteVector = (0.0, 0.0, 0.0)
-    coating: Fraction | None = None
-    surface_liquid_content: NonNegative | None = Field(None, alias="surfaceLiquidContent")
+    id: Count | None = Field(
+        None,
+        description="LIGGGHTS atom id; given to every listed particle or to none, unique, "
+        "and not together with particle_blocks.",
+        json_schema_extra=meta(unit=None, if_absent="its 1-based position in the file"),
+    )
+    type: Count = Field(
+        description="Atom type: a key of [materials].", json_schema_extra=meta(unit=None)
+    )
+    diameter: Positive = Field(
+        description="Diameter of the sphere.", json_schema_extra=meta(unit="m")
+    )
+    density: Positive = Field(
+        description="Density of the sphere's material; wear does not change it.",
+        json_schema_extra=meta(unit="kg/m^3"),
+    )
+    position: FiniteVector = Field(
+        description="Position of the centre at the start.", json_schema_extra=meta(unit="m")
+    )
+    velocity: FiniteVector = Field(
+        (0.0, 0.0, 0.0),
+        description="Velocity at the start.",
+        json_schema_extra=meta(unit="m/s"),
+    )
+    omega: FiniteVector = Field(
+        (0.0, 0.0, 0.0),
+        description="Angular velocity at the start.",
+        json_schema_extra=meta(unit="rad/s"),
+    )
+    coating: Fraction | None = Field(
+        None,
+        description="Initial coating, as a fraction of the sphere's volume; used with "
+        "coatingAttrition on.",
+        json_schema_extra=meta(unit="1", if_absent="coatingInit, else 0"),
+    )
+    surface_liquid_content: NonNegative | None = Field(
+        None,
+        alias="surfaceLiquidContent",
+        description="Liquid on the surface, compared with the type's maxMoisture when "
+        "coatingAttrition is on; nothing in this kit changes it during a run.",
+        json_schema_extra=meta(unit="1", if_absent="0"),
+    )
     species_mass: dict[Annotated[str, Field(pattern=SPECIES_PATTERN)], NonNegative] = Field(
-        default_factory=dict
+        default_factory=dict,
+        description="Mass of each named species the sphere carries; the coatingSpeciesName "
+        "species at most the sphere's mass, pi rho d^3 / 6.",
+        json_schema_extra=meta(
+            unit="kg", required_by="coatingSpeciesName (that species, on every particle)"
+        ),
     )
 
     @property
@@ -261,26 +468,77 @@ def _vector(values: Any) -> tuple[float, float, float]:
 
 class ParticleBlock(_Strict):
     """Generated particles: a ``lattice`` block or a seeded ``random`` loose packing in
-    the box [lo, hi] (m). One of ``diameter`` / ``diameter_range`` (uniform), one of
-    ``type`` / ``types`` (fractions by type). Same block, same particles, everywhere."""
+    the box [lo, hi]. One of ``diameter`` / ``diameter_range``, one of ``type`` /
+    ``types``. Same block, same particles, everywhere."""
 
-    kind: Literal["lattice", "random"]
-    lo: FiniteVector
-    hi: FiniteVector
-    count: Count | None = None
-    spacing: Positive | None = None
-    diameter: Positive | None = None
-    diameter_range: tuple[Positive, Positive] | None = None
-    density: Positive
-    type: Count | None = None
-    types: dict[Annotated[str, Field(pattern=r"^[1-9][0-9]*$")], Fraction] | None = None
-    velocity: FiniteVector = (0.0, 0.0, 0.0)
-    velocity_spread: NonNegative = 0.0
-    seed: Annotated[int, Field(strict=True, ge=0)] = 0
-    coating: Fraction | None = None
-    surface_liquid_content: NonNegative | None = Field(None, alias="surfaceLiquidContent")
-    species_mass: dict[Annotated[str, Field(pattern=SPECIES_PATTERN)], NonNegative] = Field(
-        default_factory=dict
+    kind: Literal["lattice", "random"] = Field(
+        description="lattice: a simple cubic lattice; random: a loose random packing, each "
+        "sphere jittered inside its own randomly chosen cell of 1.05 times the largest "
+        "diameter, so that no two overlap.",
+        json_schema_extra=meta(unit=None),
+    )
+    lo: FiniteVector = Field(
+        description="Lower corner of the box that holds the spheres whole.",
+        json_schema_extra=meta(unit="m"),
+    )
+    hi: FiniteVector = Field(
+        description="Upper corner of the box, above lo on every axis.",
+        json_schema_extra=meta(unit="m"),
+    )
+    count: Count | None = Field(
+        None,
+        description="Number of spheres, at most what the box holds; a lattice takes its "
+        "first count sites, x fastest, then y, then z.",
+        json_schema_extra=meta(unit="1", required_by="kind random", if_absent="every site"),
+    )
+    spacing: Positive | None = Field(
+        None,
+        description="Centre distance of a lattice; it may be below the largest diameter by "
+        "half the initial-overlap bound (a pre-compressed lattice).",
+        json_schema_extra=meta(unit="m", if_absent="the largest diameter"),
+    )
+    diameter: Positive | None = Field(
+        None,
+        description="Diameter of every sphere.",
+        json_schema_extra=meta(unit="m", required_by="no diameter_range (give one of the two)"),
+    )
+    diameter_range: tuple[Positive, Positive] | None = Field(
+        None,
+        description="[smallest, largest]: each sphere's diameter is drawn uniformly from it.",
+        json_schema_extra=meta(unit="m", required_by="no diameter (give one of the two)"),
+    )
+    density: Positive = like(Particle, "density")
+    type: Count | None = Field(
+        None,
+        description="Atom type of every sphere: a key of [materials].",
+        json_schema_extra=meta(unit=None, required_by="no types (give one of the two)"),
+    )
+    types: dict[Annotated[str, Field(pattern=r"^[1-9][0-9]*$")], Fraction] | None = Field(
+        None,
+        description='Share of the spheres of each atom type, { "1" = 0.7, "2" = 0.3 }; the '
+        "shares add up to 1.",
+        json_schema_extra=meta(unit="1", required_by="no type (give one of the two)"),
+    )
+    velocity: FiniteVector = Field(
+        (0.0, 0.0, 0.0),
+        description="Velocity of every sphere at the start, before the spread.",
+        json_schema_extra=meta(unit="m/s"),
+    )
+    velocity_spread: NonNegative = Field(
+        0.0,
+        description="Half-width of a uniform random term added to each velocity component.",
+        json_schema_extra=meta(unit="m/s"),
+    )
+    seed: Annotated[int, Field(strict=True, ge=0)] = Field(
+        0,
+        description="Seed of NumPy's PCG64 generator, which draws diameters, cells, jitter, "
+        "types and velocities in a fixed order.",
+        json_schema_extra=meta(unit=None),
+    )
+    coating: Fraction | None = like(Particle, "coating", None)
+    surface_liquid_content: NonNegative | None = like(Particle, "surface_liquid_content", None)
+    species_mass: dict[Annotated[str, Field(pattern=SPECIES_PATTERN)], NonNegative] = like(
+        Particle, "species_mass", {}
     )
 
     @model_validator(mode="after")
@@ -338,10 +596,22 @@ class Wall(_Strict):
     """An infinite plane ``plane`` at ``offset`` (m), as a LIGGGHTS primitive wall; a
     non-zero in-plane ``velocity`` makes it shear (``fix wall/gran ... shear``)."""
 
-    type: Count
-    plane: Literal["xplane", "yplane", "zplane"]
-    offset: Finite
-    velocity: FiniteVector = (0.0, 0.0, 0.0)  # m/s, in the plane: the wall shears
+    type: Count = Field(
+        description="Atom type of the wall's material: a key of [materials].",
+        json_schema_extra=meta(unit=None),
+    )
+    plane: Literal["xplane", "yplane", "zplane"] = Field(
+        description="Orientation: the plane x, y or z = offset.", json_schema_extra=meta(unit=None)
+    )
+    offset: Finite = Field(
+        description="Where the plane crosses its axis.", json_schema_extra=meta(unit="m")
+    )
+    velocity: FiniteVector = Field(
+        (0.0, 0.0, 0.0),
+        description="Velocity within the plane, along one axis only: the wall shears "
+        "(LIGGGHTS' `shear`) and stays where it is.",
+        json_schema_extra=meta(unit="m/s"),
+    )
 
     @property
     def axis(self) -> int:
@@ -365,21 +635,61 @@ def _pair_key(key: str) -> tuple[int, int]:
 
 
 class Case(_Strict):
-    """A whole scene. ``materials`` keys are atom types '1', '2', ...; ``interactions`` keys
-    are type pairs 'I-J' (symmetric)."""
+    """A whole scene: one case file."""
 
-    name: Annotated[str, Field(pattern=NAME_PATTERN, max_length=80)]
-    description: str = ""
-    simulation: Simulation
-    contact: Contact = Contact()
-    materials: dict[str, Material]
-    interactions: dict[str, Interaction]
-    globals: Globals = Field(default_factory=Globals)
-    particles: list[Particle] = Field(default_factory=list)
-    particle_blocks: list[ParticleBlock] = Field(default_factory=list)
-    walls: list[Wall] = Field(default_factory=list)
-    #: relative tolerances of the LIGGGHTS cross-check, per quantity (docs/harness.md)
-    check: dict[str, Positive] = Field(default_factory=dict)
+    name: Annotated[str, Field(pattern=NAME_PATTERN, max_length=80)] = Field(
+        description="Name of the case; in a case file, equal to the file's stem.",
+        json_schema_extra=meta(unit=None),
+    )
+    description: str = Field(
+        "", description="One line shown in listings.", json_schema_extra=meta(unit=None)
+    )
+    simulation: Simulation = Field(
+        description="Time integration and sampling.", json_schema_extra=meta(unit=None)
+    )
+    contact: Contact = Field(
+        Contact(),
+        description="The contact model and its keywords.",
+        json_schema_extra=meta(
+            unit=None, if_absent="hertz and history/attrition, every keyword at its default"
+        ),
+    )
+    materials: dict[str, Material] = Field(
+        description="One table per atom type; the keys are the types 1, 2, ... N without "
+        "gaps, as in LIGGGHTS.",
+        json_schema_extra=meta(unit=None, key="T"),
+    )
+    interactions: dict[str, Interaction] = Field(
+        description='One table per pair of types "I-J": every pair of 1..N exactly once, '
+        '"J-I" being the same pair as "I-J".',
+        json_schema_extra=meta(unit=None, key='"I-J"'),
+    )
+    globals: Globals = Field(
+        default_factory=Globals,
+        description="Global scalars of the model.",
+        json_schema_extra=meta(unit=None, if_absent="empty"),
+    )
+    particles: list[Particle] = Field(
+        default_factory=list,
+        description="Spheres given one by one; with particle_blocks, at least one sphere in all.",
+        json_schema_extra=meta(unit=None, if_absent="none"),
+    )
+    particle_blocks: list[ParticleBlock] = Field(
+        default_factory=list,
+        description="Generated spheres, after the listed ones.",
+        json_schema_extra=meta(unit=None, if_absent="none"),
+    )
+    walls: list[Wall] = Field(
+        default_factory=list,
+        description="Infinite plane walls.",
+        json_schema_extra=meta(unit=None, if_absent="none"),
+    )
+    check: dict[str, Positive] = Field(
+        default_factory=dict,
+        description="Tolerances of the LIGGGHTS cross-check, one per quantity "
+        "(docs/harness.md); the reference model ignores them.",
+        json_schema_extra=meta(unit="1", if_absent="the harness's defaults"),
+    )
 
     @field_validator("check")
     @classmethod
@@ -399,17 +709,24 @@ class Case(_Strict):
         generated = [p for block in self.particle_blocks for p in block.particles()]
         return (*self.particles, *generated)
 
-    def label(self, n: int) -> str:
-        """Where body ``n`` comes from, as a field path."""
+    def _origin(self, n: int) -> tuple[tuple[str, int], int]:
+        """Where body ``n`` comes from: (("particles", n), n), or (("particle_blocks", b),
+        k) for the k-th sphere of block b."""
         if n < len(self.particles):
-            return f"particles[{n}]"
+            return ("particles", n), n
         n -= len(self.particles)
         for b, block in enumerate(self.particle_blocks):
             count = len(block.particles())
             if n < count:
-                return f"particle_blocks[{b}] (its particle {n})"
+                return ("particle_blocks", b), n
             n -= count
         raise IndexError(n)
+
+    def label(self, n: int) -> str:
+        """Where body ``n`` comes from, as a field path."""
+        where, k = self._origin(n)
+        path = field_path(where)
+        return f"{path} (its particle {k})" if where[0] == "particle_blocks" else path
 
     @field_validator("materials")
     @classmethod
@@ -460,86 +777,98 @@ class Case(_Strict):
                 if not block.particles():
                     raise ValueError("the box holds no particle")
             except ValueError as err:
-                raise ValueError(f"particle_blocks[{b}]: {err}") from None
+                raise located(("particle_blocks", b), str(err)) from None
         if not self.bodies:
-            raise ValueError("particles: a case needs at least one particle or particle block")
+            raise located(("particles",), "a case needs at least one particle or particle block")
         if self.particle_blocks and any(p.id is not None for p in self.particles):
-            raise ValueError("particles: ids cannot be given together with particle_blocks")
+            raise located(("particles",), "ids cannot be given together with particle_blocks")
 
     def _check_interactions(self) -> None:
         seen: dict[tuple[int, int], str] = {}
         for key in self.interactions:
             pair = _pair_key(key)
             if pair in seen:
-                raise ValueError(f"interactions '{key}' and '{seen[pair]}' name the same type pair")
+                raise located(("interactions", key), f"names the same type pair as '{seen[pair]}'")
             if max(pair) > self.n_types:
-                raise ValueError(f'interactions."{key}": type {max(pair)} has no [materials] entry')
+                raise located(("interactions", key), f"type {max(pair)} has no [materials] entry")
             seen[pair] = key
         for i in range(1, self.n_types + 1):
             for j in range(i, self.n_types + 1):
                 if (i, j) not in seen:
-                    raise ValueError(f'interactions."{i}-{j}" is missing')
+                    raise located(
+                        ("interactions", f"{i}-{j}"),
+                        "the table of this type pair is missing (every pair of material "
+                        "types needs one)",
+                    )
 
     def _check_types_and_ids(self) -> None:
         for n, p in enumerate(self.bodies):
             if p.type > self.n_types:
-                raise ValueError(f"{self.label(n)}.type: type {p.type} has no [materials] entry")
+                raise self._body_error(n, ("type",), f"type {p.type} has no [materials] entry")
         for n, w in enumerate(self.walls):
             if w.type > self.n_types:
-                raise ValueError(f"walls[{n}].type: type {w.type} has no [materials] entry")
+                raise located(("walls", n, "type"), f"type {w.type} has no [materials] entry")
         ids = [p.id for p in self.particles]
         given = [i for i in ids if i is not None]
         if given and len(given) != len(ids):
-            raise ValueError("particles: give an id to every particle or to none")
-        if len(set(given)) != len(given):
-            raise ValueError("particles: ids must be unique")
+            k = ids.index(None)
+            raise located(("particles", k, "id"), "give an id to every particle or to none")
+        for k, i in enumerate(ids):
+            if i is not None and i in ids[:k]:
+                raise located(
+                    ("particles", k, "id"),
+                    f"ids must be unique: {i} is also the id of particles[{ids.index(i)}]",
+                )
 
     def _check_required_properties(self) -> None:
         s = self.contact.settings
         attrition = self.contact.tangential == "history/attrition"
         particle_types = sorted({p.type for p in self.bodies})
-        pairs = self._pairs()
         if self.contact.normal == "hooke" and self.globals.characteristic_velocity is None:
-            raise ValueError("globals.characteristicVelocity is required by normal model hooke")
+            raise located(("globals", "characteristicVelocity"), "required by normal model hooke")
         if not attrition:
             return
-        for (i, j), inter in pairs.items():
-            where = f'interactions."{i}-{j}"'
+        for key, inter in self.interactions.items():
             for field in ("abrasive_wear_severity", "erosive_wear_severity"):
                 if getattr(inter, field) is None:
                     alias = Interaction.model_fields[field].alias
-                    raise ValueError(f"{where}.{alias} is required by tangential history/attrition")
+                    raise located(
+                        ("interactions", key, str(alias)),
+                        "required by tangential history/attrition",
+                    )
             if s.on("use_velocity_limit") and inter.velocity_limit is None:
-                raise ValueError(f"{where}.velocityLimit is required by useVelocityLimit on")
+                raise located(
+                    ("interactions", key, "velocityLimit"), "required by useVelocityLimit on"
+                )
             if s.on("use_force_limit") and inter.force_limit is None:
-                raise ValueError(f"{where}.forceLimit is required by useForceLimit on")
+                raise located(("interactions", key, "forceLimit"), "required by useForceLimit on")
         for t in particle_types:
             mat = self.material(t)
             if s.on("use_attrition_limit") and mat.attrition_limit is None:
-                raise ValueError(
-                    f"materials.{t}.attritionLimit is required by useAttritionLimit on"
+                raise located(
+                    ("materials", str(t), "attritionLimit"),
+                    "required by useAttritionLimit on (a particle has this type)",
                 )
             if s.on("coating_attrition") and mat.max_moisture is None:
-                raise ValueError(f"materials.{t}.maxMoisture is required by coatingAttrition on")
+                raise located(
+                    ("materials", str(t), "maxMoisture"),
+                    "required by coatingAttrition on (a particle has this type)",
+                )
         if s.on("coating_attrition") and self.globals.coating_init is None:
             if any(p.coating is None for p in self.bodies):
-                raise ValueError(
-                    "globals.coatingInit is required by coatingAttrition on "
-                    "(unless every particle sets coating)"
+                raise located(
+                    ("globals", "coatingInit"),
+                    "required by coatingAttrition on (unless every particle sets coating)",
                 )
         name = s.coating_species_name
         if name is not None:
             for n, p in enumerate(self.bodies):
+                where = ("species_mass", name)
                 if name not in p.species_mass:
-                    raise ValueError(
-                        f"{self.label(n)}.species_mass.{name} is required by coatingSpeciesName"
-                    )
+                    raise self._body_error(n, where, "required by coatingSpeciesName")
                 mass = sphere_mass(p.diameter, p.density)
                 if p.species_mass[name] > mass:
-                    raise ValueError(
-                        f"{self.label(n)}.species_mass.{name} exceeds the particle's mass "
-                        f"({mass:.6g} kg)"
-                    )
+                    raise self._body_error(n, where, f"exceeds the particle's mass ({mass:.6g} kg)")
 
     def effect_allowed(self, effect: str) -> bool:
         """Whether ``simulation.effects`` (if given) lets ``effect`` run."""
@@ -575,11 +904,13 @@ class Case(_Strict):
             if name is not None and self.effect_allowed("species"):
                 bounds.append(p.species_mass[name] / sphere_mass(p.diameter, p.density))
             if not bounds or min(bounds) >= 1.0:
-                raise ValueError(
-                    f"{self.label(n)}: {' and '.join(shrinking)} on needs the particle's "
+                raise self._body_error(
+                    n,
+                    (),
+                    f"{' and '.join(shrinking)} on needs the particle's "
                     "attrition bounded below 1 (useAttritionLimit with attritionLimit < 1, a "
                     "coating below 1, or a species mass below the particle's mass): a particle "
-                    "that wore away whole would have no mass or size left"
+                    "that wore away whole would have no mass or size left",
                 )
 
     def _check_overlaps(self) -> None:
@@ -594,23 +925,52 @@ class Case(_Strict):
             if len(bad):
                 k = bad[np.argmin(np.minimum(a[bad], b[bad]))]
                 first, second = sorted((int(a[k]), int(b[k])))
-                raise ValueError(
-                    f"{self.label(first)} and {self.label(second)} overlap by "
-                    f"{overlap[k]:.6g} m, more than {MAX_INITIAL_OVERLAP:g} of the smaller radius"
+                # located at the later body: the one placed on top of the other
+                raise self._body_error(
+                    second,
+                    ("position",),
+                    f"overlaps {self.label(first)} by {overlap[k]:.6g} m, more than "
+                    f"{MAX_INITIAL_OVERLAP:g} of the smaller radius",
                 )
         for n, w in enumerate(self.walls):
             overlap = r - np.abs(x[:, w.axis] - w.offset)
             bad = np.flatnonzero(overlap > MAX_INITIAL_OVERLAP * r)
             if len(bad):
                 k = int(bad[0])
-                raise ValueError(
-                    f"{self.label(k)} overlaps walls[{n}] by {overlap[k]:.6g} m, more than "
-                    f"{MAX_INITIAL_OVERLAP:g} of its radius"
+                raise self._body_error(
+                    k,
+                    ("position",),
+                    f"overlaps walls[{n}] by {overlap[k]:.6g} m, more than "
+                    f"{MAX_INITIAL_OVERLAP:g} of its radius",
                 )
 
+    def _body_error(self, n: int, loc: tuple[str | int, ...], msg: str) -> ValidationError:
+        """An error about body ``n`` at ``loc`` within it; a generated sphere is located
+        at its block, and the message names which of the block's spheres it is."""
+        where, k = self._origin(n)
+        if where[0] == "particle_blocks":
+            block = self.particle_blocks[where[1]]
+            if loc and getattr(block, str(loc[0]), None) is None:
+                loc = ()  # not a field the block sets (position; type given as types)
+            msg = f"its particle {k}: {msg}"
+        return located((*where, *loc), msg)
 
-def _field_path(loc: tuple[int | str, ...]) -> str:
-    """``particles[0].type``, ``interactions."1-2".velocityLimit``: one style everywhere."""
+
+def located(loc: tuple[str | int, ...], msg: str) -> ValidationError:
+    """The error of a check across fields, located at ``loc`` within the model whose
+    validator raises it. pydantic puts the model's own location in front (``case`` in a
+    request to the service), so the loader and the service both name the field the
+    check is about, not the whole case."""
+    return ValidationError.from_exception_data(
+        "Case",
+        [InitErrorDetails(type="value_error", loc=loc, input=None, ctx={"error": msg})],
+    )
+
+
+def field_path(loc: Sequence[int | str]) -> str:
+    """A pydantic error location as a path: ``particles[0].type``,
+    ``interactions."1-2".velocityLimit``, ``materials.1.poissonsRatio``. The one spelling
+    of the loader's messages and of the service's 422 answers (service/errors.py)."""
     out = ""
     for part in loc:
         if isinstance(part, int):
@@ -625,8 +985,8 @@ def _format_errors(source: str, err: ValidationError) -> str:
     lines = []
     for e in err.errors():
         msg = e["msg"].removeprefix("Value error, ")
-        path = _field_path(e["loc"])
-        # whole-scene checks carry the field path in their message
+        path = field_path(e["loc"])
+        # only an input that is not a table at all has no location
         lines.append(f"{source}: {path}: {msg}" if path else f"{source}: {msg}")
     return "\n".join(lines)
 

@@ -11,6 +11,8 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from refmodel.case import field_path
+
 from .schemas import Problem, ValidationProblem
 
 #: documented on every operation (the 413 and 400 come before any route runs)
@@ -26,12 +28,12 @@ WORK_RESPONSES: dict[int | str, dict[str, Any]] = {
 }
 
 
-def field_path(loc: Sequence[int | str]) -> str:
-    """``("body", "normalForce", 3)`` -> ``normalForce[3]``."""
-    out = ""
-    for part in loc[1:] if loc and loc[0] in ("body", "path", "query") else loc:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
+def request_field(loc: Sequence[int | str]) -> str:
+    """The path of a field in the request, spelled as the case loader spells it:
+    ``("body", "normalForce", 3)`` -> ``normalForce[3]``, ``("body", "case",
+    "interactions", "1-2", "velocityLimit")`` -> ``case.interactions."1-2".velocityLimit``
+    (the body's ``case.`` stays: it is where the case sits in the request)."""
+    return field_path(loc[1:] if loc and loc[0] in ("body", "path", "query") else loc)
 
 
 def invalid(problems: list[tuple[str | tuple[str | int, ...], str]]) -> RequestValidationError:
@@ -56,7 +58,7 @@ async def validation_handler(_request: Request, exc: Exception) -> JSONResponse:
         # unions report the branch tried (list[float] ...); the client needs the field only
         loc = tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in _BRANCHES)))
         msg = str(e["msg"]).removeprefix("Value error, ")
-        detail.append({"field": field_path(loc), "loc": list(loc), "msg": msg,
+        detail.append({"field": request_field(loc), "loc": list(loc), "msg": msg,
                        "type": e.get("type", "value_error")})  # fmt: skip
     # a column's scalar branch ("should be a valid number") is noise beside its items' errors
     fields = [d["field"] for d in detail]

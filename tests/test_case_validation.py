@@ -326,8 +326,8 @@ BAD = [
     Bad(
         "interaction_twice_symmetric",
         copy_pair("1-2", "2-1"),
-        "interactions '2-1' and '1-2'",
-        "name the same type pair",
+        'interactions."2-1"',
+        "names the same type pair as '1-2'",
     ),
     Bad(
         "interaction_unknown_type",
@@ -536,14 +536,14 @@ BAD = [
         # radius but not of the smaller one
         "overlap_particle_particle",
         both(put("particles.1.diameter", 0.004), put("particles.1.position", [0.00085, 0.0, 0.01])),
-        "particles[0] and particles[1]",
-        "more than 0.05 of the smaller radius",
+        "particles[1].position",
+        "overlaps particles[0] by 0.00015 m, more than 0.05 of the smaller radius",
     ),
     Bad(
         "overlap_particle_wall",
         put("particles.0.position", [-0.006, 0.0, 0.0047]),
-        "particles[0] overlaps walls[0]",
-        "more than 0.05 of its radius",
+        "particles[0].position",
+        "overlaps walls[0] by 0.0003 m, more than 0.05 of its radius",
     ),
     # the simulation table
     Bad("no_simulation", drop("simulation"), "simulation", "Field required"),

@@ -302,10 +302,13 @@ def test_generated_particle_overlapping_an_explicit_one() -> None:
     site = _block(LATTICE).particles()[3].position
     particle = {"type": 1, "diameter": 0.002, "density": 1000.0, "position": list(site)}
     message = _error(particles=[particle])
-    assert "particles[0] and particle_blocks[0] (its particle 3) overlap" in message
+    # located at the block, naming its sphere
+    assert message.startswith("particle_blocks[0]: its particle 3: overlaps particles[0] by ")
 
 
 def test_block_type_without_material() -> None:
     message = _error(_with(LATTICE, type=3))
-    assert message.startswith("particle_blocks[0] (its particle 0).type")
-    assert "type 3 has no [materials] entry" in message
+    assert message == "particle_blocks[0].type: its particle 0: type 3 has no [materials] entry"
+    message = _error(_with(LATTICE, type=None, types={"1": 0.5, "3": 0.5}))
+    assert message.startswith("particle_blocks[0]: its particle ")
+    assert message.endswith(": type 3 has no [materials] entry")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import time
+from collections.abc import Callable
 from typing import Any
 
 import httpx
@@ -13,6 +14,7 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
 from refmodel import analytic
+from refmodel.case import CaseError, parse_case
 from refmodel.integrate import run_case
 from service.app import create_app
 from service.settings import Settings
@@ -81,9 +83,57 @@ def test_a_bad_case_is_a_422_with_the_field_path(client: TestClient) -> None:
     assert "greater than 0" in err["msg"]
     d = case_dict("normal_pw")
     d["contact"]["settings"]["useVelocityLimit"] = "on"  # without velocityLimit
-    errors = _detail(client.post("/v1/simulate", json={"case": d}))
-    assert any("velocityLimit" in e["msg"] for e in errors), errors
+    (err,) = _detail(client.post("/v1/simulate", json={"case": d}))
+    # a check across tables names its field, not the whole case
+    assert err["field"] == 'case.interactions."1-1".velocityLimit'
+    assert err["loc"] == ["body", "case", "interactions", "1-1", "velocityLimit"]
+    assert err["msg"] == "required by useVelocityLimit on"
     assert _detail(client.post("/v1/simulate", json={"case": {}, "extra": 1}))
+
+
+DROP = object()
+
+
+def _set(path: tuple[str | int, ...], value: Any) -> Callable[[dict[str, Any]], None]:
+    """Sets (or with DROP deletes) the entry at ``path`` of a case mapping."""
+
+    def change(d: dict[str, Any]) -> None:
+        node = d
+        for key in path[:-1]:
+            node = node[key]
+        if value is DROP:
+            del node[path[-1]]
+        else:
+            node[path[-1]] = value
+
+    return change
+
+
+#: (the change to normal_pw, the path both the loader and the service must print)
+BAD_FIELDS = [
+    (_set(("materials", "1", "poissonsRatio"), 0.5), "materials.1.poissonsRatio"),
+    (_set(("interactions", "1-2", "coefficientFriction"), -1.0),
+     'interactions."1-2".coefficientFriction'),
+    (_set(("particles", 0, "type"), 7), "particles[0].type"),
+    (_set(("particles", 0, "velocity", 2), "fast"), "particles[0].velocity[2]"),
+    (_set(("contact", "settings", "useVelocityLimit"), "on"), 'interactions."1-1".velocityLimit'),
+    (_set(("interactions", "1-2", "erosiveWearSeverity"), DROP),
+     'interactions."1-2".erosiveWearSeverity'),
+    (_set(("interactions", "1-2"), DROP), 'interactions."1-2"'),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("change, path", BAD_FIELDS, ids=[p for _, p in BAD_FIELDS])
+def test_422_field_paths_are_spelled_as_the_case_loader_spells_them(
+    client: TestClient, change: Callable[[dict[str, Any]], None], path: str
+) -> None:
+    d = case_dict("normal_pw")
+    change(d)
+    with pytest.raises(CaseError) as loaded:
+        parse_case(d, "normal_pw.toml")
+    assert str(loaded.value).startswith(f"normal_pw.toml: {path}: "), loaded.value
+    (err,) = _detail(client.post("/v1/simulate", json={"case": d}))
+    assert err["field"] == f"case.{path}"
 
 
 def test_over_the_work_limit_is_a_422_before_any_work(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -1,0 +1,194 @@
+"""The documentation of a schema field, kept on the pydantic field itself and read back.
+
+Every field of the case format (refmodel/case.py) and of the HTTP API (service/schemas.py)
+carries its ``description`` and, in ``json_schema_extra`` (made by :func:`meta`), its
+``unit`` (SI; "1" for a dimensionless number, None for what is not a quantity: names,
+switches, tables), what makes it required (``required_by``) and, where absence means
+more than its default value, what an absent value means (``if_absent``). ``GET
+/v1/model``, the OpenAPI schema and the field tables of cases/README.md
+(refmodel/schema_doc.py) are all read from there; bounds come from the types' own
+constraints (:func:`bounds`)."""
+
+from __future__ import annotations
+
+import types
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
+
+import annotated_types as at
+from pydantic import BaseModel, Field
+from pydantic.fields import FieldInfo
+from pydantic_core import PydanticUndefined
+
+_BOUNDS = {at.Ge: "ge", at.Gt: "gt", at.Le: "le", at.Lt: "lt"}
+
+
+def meta(
+    *,
+    unit: str | None,
+    required_by: str | None = None,
+    if_absent: str | None = None,
+    key: str | None = None,
+) -> dict[str, Any]:
+    """``json_schema_extra`` of a documented field. ``unit`` must always be given (None:
+    not a quantity); ``required_by``: the setting that makes an optional field required
+    ("useVelocityLimit on"); ``if_absent``: what leaving the field out means, when the
+    default value alone does not say it; ``key``: how a table of tables names its keys
+    ("T" for ``[materials.T]``)."""
+    out: dict[str, Any] = {"unit": unit}
+    for name, value in (("required_by", required_by), ("if_absent", if_absent), ("key", key)):
+        if value is not None:
+            out[name] = value
+    return out
+
+
+def _extra(info: FieldInfo) -> dict[str, Any]:
+    extra = info.json_schema_extra
+    return dict(extra) if isinstance(extra, dict) else {}
+
+
+def like(
+    model: type[BaseModel], attr: str, default: Any = PydanticUndefined, **changes: Any
+) -> Any:
+    """A field documented as ``model.attr`` (its alias, description, unit, required_by),
+    for a field elsewhere that is the same quantity: the HTTP API's ``density`` is the
+    case's particle density. ``changes`` replace entries of :func:`meta`
+    (``required_by=None`` drops it)."""
+    info = model.model_fields[attr]
+    extra = {**_extra(info), **changes}
+    return Field(
+        default,
+        alias=info.alias,
+        description=info.description,
+        json_schema_extra={k: v for k, v in extra.items() if v is not None or k == "unit"},
+    )
+
+
+def _metadata(info: FieldInfo) -> list[Any]:
+    """Every constraint of the field: its own and those inside its (nested) type."""
+    found = list(info.metadata)
+    stack = [info.annotation]
+    while stack:
+        tp = stack.pop()
+        if get_origin(tp) is Annotated:
+            for extra in get_args(tp)[1:]:
+                found.extend(extra.metadata if isinstance(extra, FieldInfo) else [extra])
+            stack.append(get_args(tp)[0])
+        else:
+            stack.extend(get_args(tp))
+    return found
+
+
+def bounds(model: type[BaseModel], attr: str) -> dict[str, float]:
+    """``{"ge": 0.0}`` and the like: the numeric bounds of ``model.attr``."""
+    out: dict[str, float] = {}
+    for item in _metadata(model.model_fields[attr]):
+        for kind, key in _BOUNDS.items():
+            if isinstance(item, kind):
+                out[key] = float(getattr(item, key))
+    return out
+
+
+def literal_values(annotation: Any) -> list[str] | None:
+    """The allowed strings of a field whose type is (or holds) a ``Literal``."""
+    stack = [annotation]
+    while stack:
+        tp = stack.pop()
+        if get_origin(tp) is Literal:
+            return [str(v) for v in get_args(tp)]
+        stack.extend(get_args(tp))
+    return None
+
+
+def is_union(tp: Any) -> bool:
+    return get_origin(tp) in (Union, types.UnionType)
+
+
+def models_in(annotation: Any) -> list[type[BaseModel]]:
+    """The pydantic models a field's type holds (itself, as dict values, as list items)."""
+    found: list[type[BaseModel]] = []
+    stack = [annotation]
+    while stack:
+        tp = stack.pop()
+        if isinstance(tp, type) and issubclass(tp, BaseModel):
+            found.append(tp)
+        else:
+            stack.extend(reversed(get_args(tp)))
+    return found
+
+
+@dataclass(frozen=True)
+class FieldDoc:
+    """One field as documented: ``name`` the edge name (the seed's, the alias),
+    ``attribute`` the Python name."""
+
+    model: type[BaseModel]
+    attribute: str
+    name: str
+    description: str | None
+    unit: str | None
+    required: bool
+    required_by: str | None
+    if_absent: str | None
+    key: str | None
+    default: Any
+    range: dict[str, float]
+    values: list[str] | None
+
+    @property
+    def info(self) -> FieldInfo:
+        return self.model.model_fields[self.attribute]
+
+
+def field_doc(model: type[BaseModel], attr: str) -> FieldDoc:
+    """The documentation of ``model.attr``; ``default`` is None for a required field."""
+    info = model.model_fields[attr]
+    extra = _extra(info)
+    default = info.get_default(call_default_factory=True)
+    return FieldDoc(
+        model=model,
+        attribute=attr,
+        name=info.alias or attr,
+        description=info.description,
+        unit=extra.get("unit"),
+        required=info.is_required(),
+        required_by=extra.get("required_by"),
+        if_absent=extra.get("if_absent"),
+        key=extra.get("key"),
+        default=None if default is PydanticUndefined else default,
+        range=bounds(model, attr),
+        values=literal_values(info.annotation),
+    )
+
+
+def field_docs(model: type[BaseModel]) -> list[FieldDoc]:
+    """Every field of ``model``, in declaration order."""
+    return [field_doc(model, attr) for attr in model.model_fields]
+
+
+def undocumented(model: type[BaseModel]) -> list[str]:
+    """``Model.field: what is missing`` for each field of ``model`` without a description
+    or without a declared unit (None is a declaration: not a quantity)."""
+    out = []
+    for attr, info in model.model_fields.items():
+        if not (info.description or "").strip():
+            out.append(f"{model.__name__}.{attr}: no description")
+        if "unit" not in _extra(info):
+            out.append(f"{model.__name__}.{attr}: no unit declared (meta(unit=...))")
+    return out
+
+
+def nested_models(root: type[BaseModel]) -> list[type[BaseModel]]:
+    """``root`` and every model its fields hold, depth first in field order, once each."""
+    seen: list[type[BaseModel]] = []
+
+    def visit(model: type[BaseModel]) -> None:
+        if model in seen:
+            return
+        seen.append(model)
+        for info in model.model_fields.values():
+            for inner in models_in(info.annotation):
+                visit(inner)
+
+    visit(root)
+    return seen
