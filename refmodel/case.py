@@ -493,31 +493,32 @@ class ParticleBlock(_Strict):
     )
     spacing: Positive | None = Field(
         None,
-        description="Centre distance of a lattice; it may be below the largest diameter by "
-        "half the initial-overlap bound (a pre-compressed lattice).",
+        description="Centre distance of a lattice. It may be below the largest diameter by "
+        f"up to {MAX_INITIAL_OVERLAP / 2:.1%} (half the initial-overlap bound): a "
+        "pre-compressed lattice.",
         json_schema_extra=meta(unit="m", if_absent="the largest diameter"),
     )
     diameter: Positive | None = Field(
         None,
         description="Diameter of every sphere.",
-        json_schema_extra=meta(unit="m", required_by="no diameter_range (give one of the two)"),
+        json_schema_extra=meta(unit="m", required_by="a block without diameter_range"),
     )
     diameter_range: tuple[Positive, Positive] | None = Field(
         None,
         description="[smallest, largest]: each sphere's diameter is drawn uniformly from it.",
-        json_schema_extra=meta(unit="m", required_by="no diameter (give one of the two)"),
+        json_schema_extra=meta(unit="m", required_by="a block without diameter"),
     )
     density: Positive = like(Particle, "density")
     type: Count | None = Field(
         None,
         description="Atom type of every sphere: a key of [materials].",
-        json_schema_extra=meta(unit=None, required_by="no types (give one of the two)"),
+        json_schema_extra=meta(unit=None, required_by="a block without types"),
     )
     types: dict[Annotated[str, Field(pattern=r"^[1-9][0-9]*$")], Fraction] | None = Field(
         None,
         description='Share of the spheres of each atom type, { "1" = 0.7, "2" = 0.3 }; the '
         "shares add up to 1.",
-        json_schema_extra=meta(unit="1", required_by="no type (give one of the two)"),
+        json_schema_extra=meta(unit="1", required_by="a block without type"),
     )
     velocity: FiniteVector = Field(
         (0.0, 0.0, 0.0),

@@ -14,6 +14,7 @@ import io
 import json
 import os
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +23,66 @@ import numpy as np
 from .integrate import Result
 
 MAX_PLOTTED_PARTICLES = 12
+
+
+@dataclass(frozen=True)
+class Output:
+    """One per-particle output: ``unit`` (SI, "1" dimensionless, None for a label),
+    what it is, and ``required_by``, the setting that adds it (None: always written)."""
+
+    unit: str | None
+    description: str
+    required_by: str | None = None
+
+
+#: Every entry of a particle in summary.json, documented once: ``GET /v1/model`` and the
+#: service's response schema (service/schemas.py ParticleSummary) read it from here.
+PARTICLE_OUTPUTS: dict[str, Output] = {
+    "id": Output(None, "LIGGGHTS atom id."),
+    "type": Output(None, "Atom type."),
+    "radius": Output("m", "Radius at the end of the run."),
+    "mass": Output("kg", "Mass at the end of the run."),
+    "position": Output("m", "Position of the centre at the end of the run."),
+    "velocity": Output("m/s", "Velocity at the end of the run."),
+    "omega": Output("rad/s", "Angular velocity at the end of the run."),
+    "attrition": Output(
+        "1",
+        "Volume lost to erosion and abrasion over the run, as a fraction of the particle's "
+        "initial volume.",
+        "tangential history/attrition",
+    ),
+    "attritionFlux": Output(
+        "1/s",
+        "The last step's increase of attrition divided by the time step.",
+        "tangential history/attrition",
+    ),
+    "attrition_erosive": Output(
+        "1", "The part of attrition lost to erosion (impacts).", "outputAttritionSeparate on"
+    ),
+    "attrition_abrasive": Output(
+        "1", "The part of attrition lost to abrasion (sliding).", "outputAttritionSeparate on"
+    ),
+    "coating": Output(
+        "1", "Coating left, as a fraction of the particle's volume.", "coatingAttrition on"
+    ),
+    "surfaceLiquidContent": Output(
+        "1", "The particle's surface liquid content, which gates coating wear.",
+        "coatingAttrition on",
+    ),  # fmt: skip
+    "species_mass": Output(
+        "kg", "Mass of the coatingSpeciesName species left on the particle.", "coatingSpeciesName"
+    ),
+    "frictionalHeatingPower": Output(
+        "W",
+        "Frictional power heating the particle's surface in the last step (half of each "
+        "contact's dissipated power).",
+        "heating_tangential_history on",
+    ),
+    "frictionalHeat": Output(
+        "J", "Frictional heat the particle's surface took over the run.",
+        "heating_tangential_history on",
+    ),  # fmt: skip
+}
 #: Per-particle state columns, named as LIGGGHTS' ``dump custom`` names them.
 STATE_COLUMNS = (
     "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",

@@ -178,17 +178,70 @@ def undocumented(model: type[BaseModel]) -> list[str]:
     return out
 
 
-def nested_models(root: type[BaseModel]) -> list[type[BaseModel]]:
-    """``root`` and every model its fields hold, depth first in field order, once each."""
-    seen: list[type[BaseModel]] = []
+@dataclass(frozen=True)
+class Table:
+    """A table of the case format: its ``model``, its ``path`` in error-message and
+    ``GET /v1/model`` spelling ("contact.settings", "materials.T", "particles[n]"; ""
+    for the root), its TOML ``header`` ("[contact.settings]", "[[particles]]"; "" for
+    the root) and the field of the parent table that holds it."""
 
-    def visit(model: type[BaseModel]) -> None:
-        if model in seen:
+    model: type[BaseModel]
+    path: str
+    header: str
+    parent: tuple[type[BaseModel], str] | None
+
+
+def _container(annotation: Any) -> tuple[str, type[BaseModel]] | None:
+    """("table" | "tables" | "array", model) for a field that holds tables."""
+    tp = annotation
+    while True:
+        if get_origin(tp) is Annotated:
+            tp = get_args(tp)[0]
+        elif is_union(tp):
+            rest = [a for a in get_args(tp) if a is not type(None)]
+            if len(rest) != 1:
+                return None
+            tp = rest[0]
+        else:
+            break
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return "table", tp
+    inner = models_in(tp)
+    if len(inner) != 1:
+        return None
+    if get_origin(tp) is dict:
+        return "tables", inner[0]
+    if get_origin(tp) in (list, tuple):
+        return "array", inner[0]
+    return None
+
+
+def tables(root: type[BaseModel]) -> list[Table]:
+    """``root`` and every table its fields hold, depth first in field order, each model
+    once (where it first appears)."""
+    found: list[Table] = []
+
+    def visit(table: Table, segments: list[str]) -> None:
+        if any(t.model is table.model for t in found):
             return
-        seen.append(model)
-        for info in model.model_fields.values():
-            for inner in models_in(info.annotation):
-                visit(inner)
+        found.append(table)
+        for attr, info in table.model.model_fields.items():
+            held = _container(info.annotation)
+            if held is None:
+                continue
+            kind, model = held
+            name = info.alias or attr
+            inner = [*segments, name]
+            prefix = f"{table.path}." if table.path else ""
+            if kind == "tables":
+                key = _extra(info).get("key", "KEY")
+                inner.append(key)
+                path, header = f"{prefix}{name}.{key}", f"[{'.'.join(inner)}]"
+            elif kind == "array":
+                path, header = f"{prefix}{name}[n]", f"[[{'.'.join(inner)}]]"
+            else:
+                path, header = f"{prefix}{name}", f"[{'.'.join(inner)}]"
+            visit(Table(model, path, header, (table.model, attr)), inner)
 
-    visit(root)
-    return seen
+    visit(Table(root, "", "", None), [])
+    return found

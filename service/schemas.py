@@ -2,15 +2,32 @@
 
 Field names at the edge are the seed's (``abrasiveWearSeverity``, ``useVelocityLimit``
 ...); bounds come from the case schema (refmodel/case.py) through service/fields.py.
-Every number must be finite: JSON ``NaN`` and ``Infinity`` are refused with 422."""
+Every number must be finite: JSON ``NaN`` and ``Infinity`` are refused with 422.
+
+Every field has its description and unit (refmodel/schema.py ``meta``); a field that is
+a case quantity takes them from the case's field (``like``), a particle's output from
+refmodel.output.PARTICLE_OUTPUTS."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
 from typing import Annotated, Any, ClassVar, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
+from pydantic_core import PydanticUndefined
 
-from refmodel.case import Case, Interaction, Material, OnOff, Particle
+from refmodel.case import (
+    Case,
+    ContactSettings,
+    Interaction,
+    Material,
+    OnOff,
+    Particle,
+    Simulation,
+)
+from refmodel.output import PARTICLE_OUTPUTS
+from refmodel.schema import like, meta
 
 from .fields import finite
 from .settings import MAX_BATCH
@@ -22,10 +39,10 @@ ForceLimit = Annotated[float, finite(Interaction, "force_limit")]
 AttritionLimit = Annotated[float, finite(Material, "attrition_limit")]
 Density = Annotated[float, finite(Particle, "density")]
 Diameter = Annotated[float, finite(Particle, "diameter")]
-NormalForce = Annotated[float, finite()]  # N, signed: the laws use |F_n|
-SlidingDistance = Annotated[float, finite(ge=0.0)]  # m
-ImpactSpeed = Annotated[float, finite()]  # m/s, the normal relative speed; the laws use |u|
-SoFar = Annotated[float, finite(ge=0.0, le=1.0)]  # volume fraction already lost
+NormalForce = Annotated[float, finite()]  # signed: the laws use |F_n|
+SlidingDistance = Annotated[float, finite(ge=0.0)]
+ImpactSpeed = Annotated[float, finite()]  # signed: the laws use |u|
+SoFar = Annotated[float, finite(ge=0.0, le=1.0)]
 
 
 T = TypeVar("T")
@@ -33,12 +50,52 @@ T = TypeVar("T")
 Column = Annotated[list[T], Field(min_length=1, max_length=MAX_BATCH)]
 
 
+def _field(default: Any = PydanticUndefined, *, unit: str | None, description: str) -> Any:
+    return Field(default, description=description, json_schema_extra=meta(unit=unit))
+
+
+#: each input of a wear request, documented once for the one-contact and the batch call:
+#: call it with the field's default (none: required)
+INPUTS: dict[str, Callable[..., Any]] = {
+    "useVelocityLimit": partial(like, ContactSettings, "use_velocity_limit"),
+    "useForceLimit": partial(like, ContactSettings, "use_force_limit"),
+    "useAttritionLimit": partial(like, ContactSettings, "use_attrition_limit"),
+    "normalForce": partial(
+        _field, unit="N", description="Normal force F_n of the contact; the law takes its "
+        "magnitude, so its sign does not matter."
+    ),
+    "slidingDistance": partial(
+        _field, unit="m", description="Sliding distance ds of the contact, the length of "
+        "its relative tangential displacement."
+    ),
+    "impactSpeed": partial(
+        _field, unit="m/s", description="Impact speed u: the normal component of the "
+        "relative velocity at first contact; the law takes its magnitude."
+    ),
+    "density": partial(like, Particle, "density"),
+    "diameter": partial(like, Particle, "diameter"),
+    "abrasiveWearSeverity": partial(
+        like, Interaction, "abrasive_wear_severity", required_by=None
+    ),
+    "erosiveWearSeverity": partial(like, Interaction, "erosive_wear_severity", required_by=None),
+    "attritionSoFar": partial(
+        _field, unit="1", description="Attrition of the particle before this contact, a "
+        "fraction of its initial volume; the attrition cap counts it."
+    ),
+    "velocityLimit": partial(like, Interaction, "velocity_limit"),
+    "forceLimit": partial(like, Interaction, "force_limit"),
+    "attritionLimit": partial(
+        like, Material, "attrition_limit", required_by="useAttritionLimit on"
+    ),
+}  # fmt: skip
+
+
 class _Request(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    useVelocityLimit: OnOff = "off"
-    useForceLimit: OnOff = "off"
-    useAttritionLimit: OnOff = "off"
+    useVelocityLimit: OnOff = INPUTS["useVelocityLimit"]("off")
+    useForceLimit: OnOff = INPUTS["useForceLimit"]("off")
+    useAttritionLimit: OnOff = INPUTS["useAttritionLimit"]("off")
 
     #: (keyword, property it requires)
     REQUIRES: ClassVar[tuple[tuple[str, str], ...]] = (
@@ -83,34 +140,40 @@ class WearRequest(_Request):
     ``slidingDistance`` under ``normalForce``. A limit is used only when its
     ``use...Limit`` is on."""
 
-    normalForce: NormalForce
-    slidingDistance: SlidingDistance
-    impactSpeed: ImpactSpeed
-    density: Density
-    diameter: Diameter
-    abrasiveWearSeverity: AbrasiveSeverity
-    erosiveWearSeverity: ErosiveSeverity
-    attritionSoFar: SoFar = 0.0
-    velocityLimit: VelocityLimit | None = None
-    forceLimit: ForceLimit | None = None
-    attritionLimit: AttritionLimit | None = None
+    normalForce: NormalForce = INPUTS["normalForce"]()
+    slidingDistance: SlidingDistance = INPUTS["slidingDistance"]()
+    impactSpeed: ImpactSpeed = INPUTS["impactSpeed"]()
+    density: Density = INPUTS["density"]()
+    diameter: Diameter = INPUTS["diameter"]()
+    abrasiveWearSeverity: AbrasiveSeverity = INPUTS["abrasiveWearSeverity"]()
+    erosiveWearSeverity: ErosiveSeverity = INPUTS["erosiveWearSeverity"]()
+    attritionSoFar: SoFar = INPUTS["attritionSoFar"](0.0)
+    velocityLimit: VelocityLimit | None = INPUTS["velocityLimit"](None)
+    forceLimit: ForceLimit | None = INPUTS["forceLimit"](None)
+    attritionLimit: AttritionLimit | None = INPUTS["attritionLimit"](None)
 
 
 class WearBatchRequest(_Request):
     """Columns of N contacts; the per-material fields (and ``attritionSoFar``) may be a
     single number for all. Every list must have N entries, N = len(normalForce)."""
 
-    normalForce: Column[NormalForce]
-    slidingDistance: Column[SlidingDistance]
-    impactSpeed: Column[ImpactSpeed]
-    density: Density | Column[Density]
-    diameter: Diameter | Column[Diameter]
-    abrasiveWearSeverity: AbrasiveSeverity | Column[AbrasiveSeverity]
-    erosiveWearSeverity: ErosiveSeverity | Column[ErosiveSeverity]
-    attritionSoFar: SoFar | Column[SoFar] = 0.0
-    velocityLimit: VelocityLimit | Column[VelocityLimit] | None = None
-    forceLimit: ForceLimit | Column[ForceLimit] | None = None
-    attritionLimit: AttritionLimit | Column[AttritionLimit] | None = None
+    normalForce: Column[NormalForce] = INPUTS["normalForce"]()
+    slidingDistance: Column[SlidingDistance] = INPUTS["slidingDistance"]()
+    impactSpeed: Column[ImpactSpeed] = INPUTS["impactSpeed"]()
+    density: Density | Column[Density] = INPUTS["density"]()
+    diameter: Diameter | Column[Diameter] = INPUTS["diameter"]()
+    abrasiveWearSeverity: AbrasiveSeverity | Column[AbrasiveSeverity] = INPUTS[
+        "abrasiveWearSeverity"
+    ]()
+    erosiveWearSeverity: ErosiveSeverity | Column[ErosiveSeverity] = INPUTS[
+        "erosiveWearSeverity"
+    ]()
+    attritionSoFar: SoFar | Column[SoFar] = INPUTS["attritionSoFar"](0.0)
+    velocityLimit: VelocityLimit | Column[VelocityLimit] | None = INPUTS["velocityLimit"](None)
+    forceLimit: ForceLimit | Column[ForceLimit] | None = INPUTS["forceLimit"](None)
+    attritionLimit: AttritionLimit | Column[AttritionLimit] | None = INPUTS["attritionLimit"](
+        None
+    )
 
     def mismatched(self) -> list[tuple[str, str]]:
         """(field, reason) for each column whose length differs from normalForce's."""
@@ -122,53 +185,99 @@ class WearBatchRequest(_Request):
         ]
 
 
-class Limits(BaseModel):
-    """Which limits acted: useVelocityLimit (|u| <= u_0, no erosion), useForceLimit
-    (|F_n| < F_n,min, no abrasion), the attrition cap (the increments were scaled)."""
+#: the outputs of one contact, documented once for the one-contact and the batch answer
+OUTPUTS: dict[str, Callable[..., Any]] = {
+    "xi_abrasive": partial(
+        _field, unit="1", description="Abrasion of this contact, alpha_a |F_n| ds (zero "
+        "below the force limit), as granted under the attrition cap: a fraction of the "
+        "particle's initial volume."
+    ),
+    "xi_erosive": partial(
+        _field, unit="1", description="Erosion of this contact, alpha_e u^2 rho d (zero "
+        "at or below the velocity limit), as granted under the attrition cap: a fraction "
+        "of the particle's initial volume."
+    ),
+    "attrition": partial(
+        _field, unit="1", description="The particle's attrition after this contact: "
+        "attritionSoFar plus the two granted increments."
+    ),
+    "velocity": partial(
+        _field, unit=None, description="useVelocityLimit held the erosion at zero "
+        "(|u| <= velocityLimit)."
+    ),
+    "force": partial(
+        _field, unit=None, description="useForceLimit held the abrasion at zero "
+        "(|F_n| < forceLimit)."
+    ),
+    "capped": partial(
+        _field, unit=None, description="The attrition cap (attritionLimit with "
+        "useAttritionLimit on, else the whole volume) scaled the increments down."
+    ),
+}  # fmt: skip
 
-    velocity: bool
-    force: bool
-    attrition: bool
+
+class Limits(BaseModel):
+    """Which limits acted on the contact."""
+
+    velocity: bool = OUTPUTS["velocity"]()
+    force: bool = OUTPUTS["force"]()
+    attrition: bool = OUTPUTS["capped"]()
 
 
 class WearResponse(BaseModel):
-    """Volume fractions of the particle's initial volume; ``attrition`` is the clamped
-    total after this contact (attritionSoFar plus the granted increments)."""
+    """The wear of one contact, in fractions of the particle's initial volume."""
 
-    xi_abrasive: float
-    xi_erosive: float
-    attrition: float
-    limits: Limits
+    xi_abrasive: float = OUTPUTS["xi_abrasive"]()
+    xi_erosive: float = OUTPUTS["xi_erosive"]()
+    attrition: float = OUTPUTS["attrition"]()
+    limits: Limits = _field(unit=None, description="Which limits acted.")
 
 
 class LimitColumns(BaseModel):
-    velocity: list[bool]
-    force: list[bool]
-    attrition: list[bool]
+    """Which limits acted, one entry a contact."""
+
+    velocity: list[bool] = OUTPUTS["velocity"]()
+    force: list[bool] = OUTPUTS["force"]()
+    attrition: list[bool] = OUTPUTS["capped"]()
 
 
 class WearBatchResponse(BaseModel):
-    count: int
-    xi_abrasive: list[float]
-    xi_erosive: list[float]
-    attrition: list[float]
-    limits: LimitColumns
+    """The wear of N contacts, one column entry a contact, in request order."""
+
+    count: int = _field(unit="1", description="Number of contacts N.")
+    xi_abrasive: list[float] = OUTPUTS["xi_abrasive"]()
+    xi_erosive: list[float] = OUTPUTS["xi_erosive"]()
+    attrition: list[float] = OUTPUTS["attrition"]()
+    limits: LimitColumns = _field(unit=None, description="Which limits acted.")
 
 
 class CaseInfo(BaseModel):
-    name: str
-    description: str
-    bodies: int
-    steps: int
+    """A bundled case."""
+
+    name: str = like(Case, "name")
+    description: str = like(Case, "description")
+    bodies: int = _field(unit="1", description="Number of particles, listed and generated.")
+    steps: int = _field(unit="1", description="Number of time steps of a run.")
 
 
 class CaseDetail(CaseInfo):
-    case: dict[str, Any] = Field(description="the case as its file gives it")
+    """A bundled case and its content."""
+
+    case: dict[str, Any] = _field(
+        unit=None, description="The case as its file gives it, tables as objects."
+    )
 
 
 class Health(BaseModel):
-    status: str
-    version: str
+    """The server is up."""
+
+    status: str = _field(unit=None, description='"ok" while the server answers.')
+    version: str = _field(unit=None, description="Version of attrition-kit.")
+
+
+_TIMESERIES = partial(
+    _field, unit=None, description="Also return the time series (all samples of all particles)."
+)
 
 
 class SimulateRequest(BaseModel):
@@ -176,8 +285,8 @@ class SimulateRequest(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    case: Case
-    timeseries: bool = Field(False, description="also return the time series")
+    case: Case = _field(unit=None, description="The case to run, in the case format.")
+    timeseries: bool = _TIMESERIES(False)
 
 
 class RunOptions(BaseModel):
@@ -185,7 +294,13 @@ class RunOptions(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    timeseries: bool = Field(False, description="also return the time series")
+    timeseries: bool = _TIMESERIES(False)
+
+
+def _output(name: str, default: Any = PydanticUndefined) -> Any:
+    out = PARTICLE_OUTPUTS[name]
+    extra = meta(unit=out.unit, required_by=out.required_by)
+    return Field(default, description=out.description, json_schema_extra=extra)
 
 
 class ParticleSummary(BaseModel):
@@ -193,59 +308,73 @@ class ParticleSummary(BaseModel):
     settings produce them (outputAttritionSeparate, coatingAttrition, the coating
     species, heating_tangential_history)."""
 
-    id: int
-    type: int
-    radius: float  # m
-    mass: float  # kg
-    position: list[float]  # m
-    velocity: list[float]  # m/s
-    omega: list[float]  # rad/s
-    attrition: float  # volume fraction lost
-    attritionFlux: float  # 1/s, last step
-    attrition_erosive: float | None = None
-    attrition_abrasive: float | None = None
-    coating: float | None = None
-    surfaceLiquidContent: float | None = None
-    species_mass: dict[str, float] | None = None  # kg
-    frictionalHeatingPower: float | None = None  # W
-    frictionalHeat: float | None = None  # J
+    id: int = _output("id")
+    type: int = _output("type")
+    radius: float = _output("radius")
+    mass: float = _output("mass")
+    position: list[float] = _output("position")
+    velocity: list[float] = _output("velocity")
+    omega: list[float] = _output("omega")
+    attrition: float = _output("attrition")
+    attritionFlux: float = _output("attritionFlux")
+    attrition_erosive: float | None = _output("attrition_erosive", None)
+    attrition_abrasive: float | None = _output("attrition_abrasive", None)
+    coating: float | None = _output("coating", None)
+    surfaceLiquidContent: float | None = _output("surfaceLiquidContent", None)
+    species_mass: dict[str, float] | None = _output("species_mass", None)
+    frictionalHeatingPower: float | None = _output("frictionalHeatingPower", None)
+    frictionalHeat: float | None = _output("frictionalHeat", None)
 
 
 class TimeSeries(BaseModel):
-    """One row a sample and particle; ``columns`` names the row entries (SI units)."""
+    """One row a sample and particle."""
 
-    columns: list[str]
-    rows: list[list[float]]
+    columns: list[str] = _field(
+        unit=None, description="Names of the row entries: step, time, id, the state as "
+        "LIGGGHTS' dump names it (x, vx, omegax, radius, mass ...) and the outputs; SI units."
+    )  # fmt: skip
+    rows: list[list[float]] = _field(unit=None, description="The rows, in sample order.")
 
 
 class SimulateResponse(BaseModel):
-    case: str
-    steps: int
-    time: float  # s, simulated
-    timestep: float  # s
-    effects: list[str]  # the pipeline's active stages
-    elapsed_s: float  # s, wall time of the run
-    impacts: int  # erosion events
-    particles: list[ParticleSummary]
-    timeseries: TimeSeries | None = None
+    """The run's summary at its end."""
+
+    case: str = like(Case, "name")
+    steps: int = _field(unit="1", description="Number of time steps run.")
+    time: float = _field(unit="s", description="Simulated time, steps x timestep.")
+    timestep: float = like(Simulation, "timestep")
+    effects: list[str] = _field(
+        unit=None, description="The wear stages that ran (attrition run --explain says why)."
+    )
+    elapsed_s: float = _field(unit="s", description="Wall-clock time of the run.")
+    impacts: int = _field(unit="1", description="Number of erosion events (first contacts).")
+    particles: list[ParticleSummary] = _field(
+        unit=None, description="Every particle at the end of the run."
+    )
+    timeseries: TimeSeries | None = _field(
+        None, unit=None, description="The time series, when asked for."
+    )
 
 
 class Problem(BaseModel):
     """An error that is not about one field (400, 404, 413, 503, 504)."""
 
-    detail: str
+    detail: str = _field(unit=None, description="What went wrong.")
 
 
 class FieldError(BaseModel):
-    """One field's problem: ``field`` is its path in the request (``case.particles[0].type``)."""
+    """One field's problem."""
 
-    field: str
-    loc: list[str | int]
-    msg: str
-    type: str
+    field: str = _field(
+        unit=None, description='Its path in the request, spelled as the case loader spells '
+        'it: case.particles[0].type, case.interactions."1-2".velocityLimit, normalForce[3].'
+    )  # fmt: skip
+    loc: list[str | int] = _field(unit=None, description="The same path as pydantic's list.")
+    msg: str = _field(unit=None, description="Why the field is refused.")
+    type: str = _field(unit=None, description="pydantic's error type (value_error ...).")
 
 
 class ValidationProblem(BaseModel):
     """422: every field that is wrong, and why."""
 
-    detail: list[FieldError]
+    detail: list[FieldError] = _field(unit=None, description="One entry a refused field.")

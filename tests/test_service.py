@@ -173,4 +173,31 @@ def test_model_lists_every_keyword_property_and_output(client: TestClient) -> No
     assert props["velocityLimit"]["unit"] == "m/s"
     assert props["attritionLimit"]["range"] == {"ge": 0.0, "le": 1.0}
     assert props["youngsModulus"]["range"] == {"ge": 5e6}
-    assert {"attrition", "attritionFlux"} <= {o["name"] for o in m["outputs"]}
+    assert props["erosiveWearSeverity"]["unit"] == "1/(Pa m)"
+    assert props["coatingInit"]["required_by"].startswith("coatingAttrition on")
+    outputs = {o["name"]: o for o in m["outputs"]}
+    assert outputs["attritionFlux"]["unit"] == "1/s"
+    assert outputs["frictionalHeat"]["required_by"] == "heating_tangential_history on"
+
+
+def test_model_documents_every_field_of_the_case_format(client: TestClient) -> None:
+    """No null description: every keyword, property, case field and output has one,
+    and every row says its unit (null: not a quantity)."""
+    from refmodel.case import Case
+    from refmodel.schema import tables
+
+    m = client.get("/v1/model").json()
+    rows = [row for group in m.values() for row in group]
+    assert len(rows) > 100
+    missing = [row["name"] for row in rows if not row.get("description")]
+    assert missing == []
+    assert all("unit" in row for row in rows)
+    case = {(row["section"], row["name"]) for row in m["case"]}
+    assert len(case) == sum(len(t.model.model_fields) for t in tables(Case))
+    assert ('interactions."I-J"', "velocityLimit") in case
+    assert ("particle_blocks[n]", "diameter_range") in case
+    assert ("", "name") in case and ("simulation", "timestep") in case
+    skin = next(r for r in m["case"] if r["name"] == "skin")
+    assert skin["unit"] == "m" and skin["if_absent"] == "half the smallest diameter"
+    gravity = next(r for r in m["case"] if r["name"] == "gravity")
+    assert gravity["default"] == [0.0, 0.0, 0.0] and gravity["unit"] == "m/s^2"

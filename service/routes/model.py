@@ -1,35 +1,33 @@
-"""``GET /v1/model``: every seed keyword, property and output, generated from the case
-schema's pydantic models (refmodel/case.py); units and requirements, which the models
-do not carry, come from the small tables below."""
+"""``GET /v1/model``: every seed keyword, property and output, and every field of the
+case format, each with its unit, description, default, range and what requires it.
+
+All of it is read from where it is kept once: the case schema's pydantic fields
+(refmodel/case.py, through refmodel.schema) and, for the outputs,
+refmodel.output.PARTICLE_OUTPUTS. Nothing here repeats a unit or a requirement."""
 
 from __future__ import annotations
 
-from typing import Any, Literal, get_args, get_origin
+from typing import Any
 
 from fastapi import APIRouter
 from pydantic import BaseModel
-from pydantic_core import PydanticUndefined
+from pydantic_core import to_jsonable_python
 
-from refmodel.case import (
-    CHECK_QUANTITIES,
-    Contact,
-    ContactSettings,
-    Globals,
-    Interaction,
-    Material,
-    Particle,
-)
-
-from ..fields import bounds
+from refmodel.case import Case, Contact, ContactSettings, Globals, Interaction, Material, Particle
+from refmodel.output import PARTICLE_OUTPUTS
+from refmodel.schema import FieldDoc, field_doc, tables
 
 router = APIRouter(prefix="/v1", tags=["model"])
 
-#: (section, model, fields or None for all of them)
-KEYWORDS: tuple[tuple[str, type[BaseModel], tuple[str, ...] | None], ...] = (
+Group = tuple[tuple[str, type[BaseModel], tuple[str, ...] | None], ...]
+
+#: which case fields are the seed's keywords and its properties: (section, model,
+#: attributes or None for all of them)
+KEYWORDS: Group = (
     ("contact", Contact, ("normal", "tangential")),
     ("contact.settings", ContactSettings, None),
 )
-PROPERTIES: tuple[tuple[str, type[BaseModel], tuple[str, ...] | None], ...] = (
+PROPERTIES: Group = (
     ("materials.T", Material, None),
     ('interactions."I-J"', Interaction, None),
     ("globals", Globals, None),
@@ -40,91 +38,54 @@ PROPERTIES: tuple[tuple[str, type[BaseModel], tuple[str, ...] | None], ...] = (
     ),  # fmt: skip
 )
 
-#: units of the properties by seed name ("1": a dimensionless number or fraction)
-UNITS = {
-    "youngsModulus": "Pa", "poissonsRatio": "1", "attritionLimit": "1", "maxMoisture": "1",
-    "coefficientRestitution": "1", "coefficientFriction": "1",
-    "abrasiveWearSeverity": "1/(N m)", "erosiveWearSeverity": "s^2/kg",
-    "velocityLimit": "m/s", "forceLimit": "N", "coatingInit": "1",
-    "characteristicVelocity": "m/s", "diameter": "m", "density": "kg/m^3", "coating": "1",
-    "surfaceLiquidContent": "1", "species_mass": "kg",
-}  # fmt: skip
 
-#: what makes a property required (docs/model.md; refmodel/case.py _check_required_properties)
-REQUIRED_BY = {
-    "abrasiveWearSeverity": "tangential history/attrition",
-    "erosiveWearSeverity": "tangential history/attrition",
-    "velocityLimit": "useVelocityLimit on",
-    "forceLimit": "useForceLimit on",
-    "attritionLimit": "useAttritionLimit on",
-    "maxMoisture": "coatingAttrition on",
-    "coatingInit": "coatingAttrition on (unless every particle sets coating)",
-    "characteristicVelocity": "normal model hooke",
-    "species_mass": "coatingSpeciesName",
-}
-
-#: per-particle outputs (refmodel/output.py): unit and the setting that adds it
-OUTPUTS = {
-    "attrition": ("1", "tangential history/attrition"),
-    "attritionFlux": ("1/s", "tangential history/attrition"),
-    "attrition_erosive": ("1", "outputAttritionSeparate on"),
-    "attrition_abrasive": ("1", "outputAttritionSeparate on"),
-    "coating": ("1", "coatingAttrition on"),
-    "surfaceLiquidContent": ("1", "coatingAttrition on"),
-    "species_mass": ("kg", "coatingSpeciesName"),
-    "frictionalHeatingPower": ("W", "heating_tangential_history on"),
-    "frictionalHeat": ("J", "heating_tangential_history on"),
-}
-assert set(OUTPUTS) <= set(CHECK_QUANTITIES)
+def _row(section: str, doc: FieldDoc) -> dict[str, Any]:
+    row: dict[str, Any] = {
+        "name": doc.name,
+        "attribute": doc.attribute,
+        "section": section,
+        "description": doc.description,
+        "unit": doc.unit,
+        "required": doc.required,
+        "required_by": doc.required_by,
+        "default": to_jsonable_python(doc.default, by_alias=True),
+        "if_absent": doc.if_absent,
+        "range": doc.range,
+    }
+    if doc.values is not None:
+        row["values"] = doc.values
+    return row
 
 
-def _values(annotation: Any) -> list[str] | None:
-    stack = [annotation]
-    while stack:
-        tp = stack.pop()
-        if get_origin(tp) is Literal:
-            return [str(v) for v in get_args(tp)]
-        stack.extend(get_args(tp))
-    return None
-
-
-def _entries(
-    spec: tuple[tuple[str, type[BaseModel], tuple[str, ...] | None], ...], units: bool
-) -> list[dict[str, Any]]:
-    out = []
-    for section, model, names in spec:
-        for attr, info in model.model_fields.items():
-            if names is not None and attr not in names:
-                continue
-            name = info.alias or attr
-            default = info.get_default(call_default_factory=True)
-            row: dict[str, Any] = {
-                "name": name,
-                "attribute": attr,
-                "section": section,
-                "required": info.is_required(),
-                "default": None if default is PydanticUndefined else default,
-                "description": info.description,
-            }
-            if (values := _values(info.annotation)) is not None:
-                row["values"] = values
-            if units:
-                row["unit"] = UNITS[name]
-                row["range"] = bounds(model, attr)
-                row["required_by"] = REQUIRED_BY.get(name)
-            out.append(row)
-    return out
+def _group(group: Group) -> list[dict[str, Any]]:
+    return [
+        _row(section, field_doc(model, attr))
+        for section, model, names in group
+        for attr in model.model_fields
+        if names is None or attr in names
+    ]
 
 
 def describe() -> dict[str, Any]:
     """The model's vocabulary, JSON-ready."""
     return {
-        "keywords": _entries(KEYWORDS, units=False),
-        "properties": _entries(PROPERTIES, units=True),
-        "outputs": [{"name": k, "unit": u, "required_by": r} for k, (u, r) in OUTPUTS.items()],
+        "keywords": _group(KEYWORDS),
+        "properties": _group(PROPERTIES),
+        "case": [
+            _row(table.path, field_doc(table.model, attr))
+            for table in tables(Case)
+            for attr in table.model.model_fields
+        ],
+        "outputs": [
+            {"name": name, "unit": out.unit, "description": out.description,
+             "required_by": out.required_by}
+            for name, out in PARTICLE_OUTPUTS.items()
+        ],  # fmt: skip
     }
 
 
 @router.get("/model")
 def model() -> dict[str, Any]:
+    """Every keyword, property, case field and per-particle output, with its unit,
+    description, default, range and what makes it required."""
     return describe()
