@@ -240,9 +240,10 @@ class ContactSettings(_Strict):
     @model_validator(mode="after")
     def _one_coating_mechanism(self) -> ContactSettings:
         if self.coating_species_name is not None and self.coating_attrition == "on":
-            raise ValueError(
+            raise located(
+                ("coatingAttrition",),
                 "coatingSpeciesName and coatingAttrition are two alternative ways to tie "
-                "attrition to a species; use one"
+                "attrition to a species; use one",
             )
         return self
 
@@ -279,14 +280,15 @@ class Contact(_Strict):
                 if name == "heating_tangential_history":
                     continue  # also a keyword of plain `history`
                 if getattr(self.settings, name) != getattr(defaults, name):
-                    raise ValueError(
-                        f"settings.{info.alias} applies only to tangential "
-                        f"'history/attrition', not '{self.tangential}'"
+                    raise located(
+                        ("settings", str(info.alias)),
+                        f"applies only to tangential 'history/attrition', not "
+                        f"'{self.tangential}'",
                     )
             if self.tangential == "no_history" and self.settings.on("heating_tangential_history"):
-                raise ValueError(
-                    "settings.heating_tangential_history applies to 'history' or "
-                    "'history/attrition', not 'no_history'"
+                raise located(
+                    ("settings", "heating_tangential_history"),
+                    "applies to tangential 'history' or 'history/attrition', not 'no_history'",
                 )
         return self
 
@@ -621,16 +623,16 @@ class Wall(_Strict):
     @model_validator(mode="after")
     def _shears_in_plane(self) -> Wall:
         if self.velocity[self.axis] != 0.0:
-            raise ValueError("velocity: a plane wall moves only within its plane")
+            raise located(("velocity",), "a plane wall moves only within its plane")
         if sum(v != 0.0 for v in self.velocity) > 1:
-            raise ValueError("velocity: LIGGGHTS shears a plane wall along one axis only")
+            raise located(("velocity",), "LIGGGHTS shears a plane wall along one axis only")
         return self
 
 
 def _pair_key(key: str) -> tuple[int, int]:
     parts = key.split("-")
     if len(parts) != 2 or not all(p.isdigit() and p == str(int(p)) and int(p) >= 1 for p in parts):
-        raise ValueError(f"interactions: key '{key}' must look like 'I-J' with types I, J >= 1")
+        raise ValueError(f"the key '{key}' must look like 'I-J' with types I, J >= 1")
     i, j = int(parts[0]), int(parts[1])
     return (i, j) if i <= j else (j, i)
 
@@ -787,7 +789,10 @@ class Case(_Strict):
     def _check_interactions(self) -> None:
         seen: dict[tuple[int, int], str] = {}
         for key in self.interactions:
-            pair = _pair_key(key)
+            try:
+                pair = _pair_key(key)
+            except ValueError as err:
+                raise located(("interactions", key), str(err)) from None
             if pair in seen:
                 raise located(("interactions", key), f"names the same type pair as '{seen[pair]}'")
             if max(pair) > self.n_types:

@@ -12,6 +12,7 @@ constraints (:func:`bounds`)."""
 from __future__ import annotations
 
 import types
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
@@ -79,14 +80,19 @@ def _metadata(info: FieldInfo) -> list[Any]:
     return found
 
 
-def bounds(model: type[BaseModel], attr: str) -> dict[str, float]:
-    """``{"ge": 0.0}`` and the like: the numeric bounds of ``model.attr``."""
+def bounds_of(constraints: Sequence[Any]) -> dict[str, float]:
+    """``{"ge": 0.0}`` and the like: the numeric bounds among ``constraints``."""
     out: dict[str, float] = {}
-    for item in _metadata(model.model_fields[attr]):
+    for item in constraints:
         for kind, key in _BOUNDS.items():
             if isinstance(item, kind):
                 out[key] = float(getattr(item, key))
     return out
+
+
+def bounds(model: type[BaseModel], attr: str) -> dict[str, float]:
+    """The numeric bounds of ``model.attr`` (its own and those inside its type)."""
+    return bounds_of(_metadata(model.model_fields[attr]))
 
 
 def literal_values(annotation: Any) -> list[str] | None:

@@ -26,7 +26,7 @@ from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 
 from .case import Case
-from .schema import FieldDoc, Table, field_doc, is_union, models_in, tables
+from .schema import FieldDoc, Table, bounds_of, field_doc, is_union, models_in, tables
 
 README = Path(__file__).resolve().parent.parent / "cases" / "README.md"
 COMMAND = "python -m refmodel.schema_doc --write"
@@ -56,19 +56,11 @@ def _number(value: float) -> str:
     return f"{mantissa}e{int(exponent)}" if exponent else text
 
 
-def _range(found: list[Any], var: str = "x") -> str:
-    """ "> 0", "≥ 1", "0 ≤ x ≤ 1", "0 < x < 0.5": the numeric bounds among ``found``."""
-    low: tuple[str, float] | None = None
-    high: tuple[str, float] | None = None
-    for item in found:
-        if isinstance(item, at.Ge):
-            low = ("≤", float(item.ge))
-        elif isinstance(item, at.Gt):
-            low = ("<", float(item.gt))
-        elif isinstance(item, at.Le):
-            high = ("≤", float(item.le))
-        elif isinstance(item, at.Lt):
-            high = ("<", float(item.lt))
+def _range(found: Sequence[Any], var: str = "x") -> str:
+    """"> 0", "≥ 1", "0 ≤ x ≤ 1", "0 < x < 0.5": the numeric bounds among ``found``."""
+    b = bounds_of(found)
+    low = ("≤", b["ge"]) if "ge" in b else ("<", b["gt"]) if "gt" in b else None
+    high = ("≤", b["le"]) if "le" in b else ("<", b["lt"]) if "lt" in b else None
     if low and high:
         return f"{_number(low[1])} {low[0]} {var} {high[0]} {_number(high[1])}"
     if low:

@@ -335,7 +335,7 @@ BAD = [
         "interactions.1-3",
         "type 3 has no [materials] entry",
     ),
-    Bad("interaction_bad_key", copy_pair("1-2", "1_2"), "interactions: key '1_2'", "'I-J'"),
+    Bad("interaction_bad_key", copy_pair("1-2", "1_2"), "interactions.1_2", "must look like 'I-J'"),
     Bad(
         "abrasive_severity_missing",
         drop("interactions.2-2.abrasiveWearSeverity"),
@@ -621,6 +621,23 @@ def test_malformed_case_is_rejected(tmp_path: Path, bad: Bad) -> None:
     bad.mutate(data)
     msg = assert_rejected(write_case(tmp_path, data), bad.field, bad.reason)
     assert msg.startswith(f"{tmp_path / data.get('name', 'probe')}.toml: "), msg
+
+
+#: a field path as the loader prints it: particles[0].type, interactions."1-2".forceLimit
+FIELD_PATH = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\[\d+\]|\.[A-Za-z0-9_]+|\."[^"]+")*$')
+
+
+@pytest.mark.parametrize("bad", BAD, ids=[b.id for b in BAD])
+def test_every_problem_is_located_at_a_field(tmp_path: Path, bad: Bad) -> None:
+    """Every line is ``<file>: <field path>: <reason>``, checks across tables too."""
+    data = base()
+    bad.mutate(data)
+    path = write_case(tmp_path, data)
+    with pytest.raises(CaseError) as info:
+        load_case(path)
+    for line in str(info.value).splitlines():
+        where, _, reason = line.removeprefix(f"{path}: ").partition(": ")
+        assert FIELD_PATH.match(where) and reason, line
 
 
 def test_distinct_malformed_cases() -> None:
