@@ -819,12 +819,16 @@ class Case(_Strict):
         if given and len(given) != len(ids):
             k = ids.index(None)
             raise located(("particles", k, "id"), "give an id to every particle or to none")
+        first: dict[int, int] = {}
         for k, i in enumerate(ids):
-            if i is not None and i in ids[:k]:
+            if i is None:
+                continue
+            if i in first:
                 raise located(
                     ("particles", k, "id"),
-                    f"ids must be unique: {i} is also the id of particles[{ids.index(i)}]",
+                    f"ids must be unique: {i} is also the id of particles[{first[i]}]",
                 )
+            first[i] = k
 
     def _check_required_properties(self) -> None:
         s = self.contact.settings
