@@ -91,8 +91,8 @@ def test_the_validator_and_the_pipeline_ask_the_model(toy: TangentialModel) -> N
     case = _oblique("frictionless")
     why = {s.name: s.reason for s in compile_pipeline(case).stages}
     assert why["erosion"] == "tangential frictionless has no wear"
-    with pytest.raises(CaseError, match="useForceLimit applies only to tangential "
-                                        "'history/attrition', not 'frictionless'"):  # fmt: skip
+    with pytest.raises(CaseError, match="contact.settings.useForceLimit: applies only to "
+                                        "tangential 'history/attrition', not 'frictionless'"):
         _oblique("frictionless", **{"contact.settings": {"useForceLimit": "on"}})
     with pytest.raises(UnsupportedCase, match="contact.tangential: the converged mode"):
         converged(case)
