@@ -8,7 +8,7 @@ import os
 import tomllib
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pytest
@@ -93,6 +93,75 @@ def hertz_inputs(case: Case) -> tuple[float, float, float]:
     y_eff = analytic.youngs_eff(mat_i.youngs_modulus, mat_i.poissons_ratio,
                                 mat_j.youngs_modulus, mat_j.poissons_ratio)  # fmt: skip
     return m_eff, r_eff, y_eff
+
+
+def approx(expected: Any, rel: float = 0.0, abs: float = 0.0) -> Any:  # noqa: A002
+    """pytest.approx without its default absolute tolerance of 1e-12, which would
+    accept anything for the tiny fractions, masses and radii of these scenes."""
+    return pytest.approx(expected, rel=rel, abs=abs)
+
+
+class Touch(NamedTuple):
+    """The first contact of a two-body case, from free flight (:func:`free_flight_contact`)."""
+
+    step: int | None  # None: at a step's end, where round-off decides the step
+    u: float  # m/s, the normal relative speed the model sees at that step
+
+
+def free_flight_contact(case: Case) -> Touch:
+    """The first step k >= 1 at which the two bodies of ``case`` (two spheres, or a sphere
+    and its first wall) touch, and the normal relative speed u (m/s) the model sees
+    there, from the case's initial state alone.
+
+    Nothing acts before the first contact but gravity, and velocity Verlet is exact for
+    a constant acceleration: x(k) = x0 + v0 k dt + g (k dt)^2 / 2. The forces of step k
+    are evaluated at x(k) with the half-step velocity v0 + g (k - 1/2) dt, and u is its
+    component along the normal at x(k) (docs/model.md, R1; a wall moves only within its
+    plane). Touching is a gap below zero. Where the touch is within 1e-6 of a step of a
+    step's end, round-off (and LIGGGHTS' strict or inclusive test) decides the step:
+    the step is then None, and u is given only if both steps give it."""
+    dt, g = case.simulation.timestep, np.array(case.simulation.gravity)
+    p = case.bodies[0]
+    x0, v0 = np.array(p.position), np.array(p.velocity)
+    if len(case.bodies) == 2:  # the first body relative to the second: no gravity
+        q = case.bodies[1]
+        x0, v0, g = x0 - np.array(q.position), v0 - np.array(q.velocity), np.zeros(3)
+        reach = p.radius + q.radius
+
+        def gap(x: NDArray[np.float64]) -> float:
+            return float(np.linalg.norm(x)) - reach
+
+        def normal(x: NDArray[np.float64]) -> NDArray[np.float64]:
+            return x / np.linalg.norm(x)
+    else:
+        wall = case.walls[0]
+        axis = wall.axis
+        x0[axis] -= wall.offset
+
+        def gap(x: NDArray[np.float64]) -> float:
+            return abs(float(x[axis])) - p.radius
+
+        def normal(x: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.eye(3)[axis]
+
+    def at(k: int) -> tuple[float, float]:
+        """(gap, u) at step k."""
+        x = x0 + v0 * (k * dt) + 0.5 * g * (k * dt) ** 2
+        return gap(x), abs(float((v0 + g * ((k - 0.5) * dt)) @ normal(x)))
+
+    before, _ = at(0)
+    assert before > 0.0, "the bodies touch at the start"
+    for k in range(1, case.simulation.steps + 1):
+        now, u = at(k)
+        if now <= 0.0:
+            edge = 1e-6 * (before - now)
+            if -now > edge and before > edge:
+                return Touch(k, u)
+            other = at(k + 1 if -now <= edge else k - 1)[1]
+            assert k > 1 and other == pytest.approx(u, rel=1e-15, abs=0.0), "u depends on the step"
+            return Touch(None, u)
+        before = now
+    raise AssertionError("the bodies do not touch within the run")
 
 
 def mechanical_energy(result: Result, n: int) -> float:
