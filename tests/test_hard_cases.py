@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import initial_momentum, mechanical_energy
+from conftest import approx, initial_momentum, mechanical_energy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -49,12 +49,6 @@ STEPS_PER_CONTACT = 100
 #: a linear spring, with omega dt = pi dt / t_c, times a safety factor of 4.
 VERLET_ENERGY_TOL = (math.pi / STEPS_PER_CONTACT) ** 2
 EPS = float(np.finfo(float).eps)
-
-
-def approx(expected: Any, rel: float = 0.0, abs: float = 0.0) -> Any:  # noqa: A002
-    """pytest.approx without its default absolute tolerance of 1e-12, which would
-    accept anything for the tiny fractions and energies of these scenes."""
-    return pytest.approx(expected, rel=rel, abs=abs)
 
 
 # -- scene builders ------------------------------------------------------------------
@@ -338,6 +332,7 @@ def test_restitution_one_is_elastic(d2: float | None) -> None:
 # -- 3. friction and grazing impacts --------------------------------------------------
 
 
+@pytest.mark.rule("R3", "R1")
 def test_frictionless_grazing_impact_keeps_the_tangential_velocity() -> None:
     """mu = 0 at 89.9 degrees: vt kept bit for bit, no spin, Archard from the impulse."""
     # Guards against a tangential force without friction (mu = 0, 89.9 degrees from the normal): the
@@ -360,6 +355,7 @@ def test_frictionless_grazing_impact_keeps_the_tangential_velocity() -> None:
     )
 
 
+@pytest.mark.rule("R1")
 def test_grazing_pair_touching_for_a_single_step() -> None:
     """A pair so grazing it touches one step: invariants, momentum, eroded once."""
     # Guards against a sphere-sphere contact so grazing (89.9 degrees) that it lasts one step:
@@ -383,6 +379,7 @@ def test_grazing_impact_with_friction_ten(d2: float | None) -> None:
     assert res.abrasive[0] > 0.0
 
 
+@pytest.mark.rule("R3")
 def test_head_on_pair_with_friction_ten_has_no_tangential_effect() -> None:
     """mu = 10 head on: nothing sideways, abrasion at the normal's round-off only."""
     # Guards against friction acting without tangential motion: mu = 10 on a central impact moves
@@ -414,7 +411,7 @@ def _elastic_impact_matches_hertz(imp: Impact) -> Result:
     assert len(res.impacts) == 1
     u = res.impacts.u[0]
     assert u == approx(imp.normal_speed, rel=4 * EPS)  # no gravity: the thrown speed
-    expected = analytic.erosion_normal_impact(imp.erosive, u, imp.rho, imp.d)
+    expected = analytic.erosion_normal_impact(imp.erosive, imp.normal_speed, imp.rho, imp.d)
     assert res.erosive[0] == approx(expected, rel=1e-12)
     return res
 
@@ -438,6 +435,7 @@ def test_particle_size_from_a_micrometre_to_a_metre(d: float) -> None:
     _elastic_impact_matches_hertz(imp)
 
 
+@pytest.mark.rule("R2")
 @pytest.mark.parametrize("big_moves", [True, False])
 def test_size_ratio_one_thousand(big_moves: bool) -> None:
     """Size ratio 1000 (mass 1e9): momentum, elastic outcome, each erodes with its size."""
@@ -447,11 +445,11 @@ def test_size_ratio_one_thousand(big_moves: bool) -> None:
     d, d2 = (big, small) if big_moves else (small, big)
     imp = Impact(d=d, d2=d2, e=1.0, erosive=1e-7, settings={"outputAttritionSeparate": "on"})
     res = _elastic_impact_matches_hertz(imp)
-    u = res.impacts.u[0]
-    expected = analytic.erosion_normal_impact(imp.erosive, u, imp.rho2, d2)
+    expected = analytic.erosion_normal_impact(imp.erosive, imp.normal_speed, imp.rho2, d2)
     assert res.erosive[1] == approx(expected, rel=1e-12)  # each with its own size
 
 
+@pytest.mark.rule("R2")
 @pytest.mark.parametrize("dense_moves", [True, False])
 def test_density_ratio_ten_thousand(dense_moves: bool) -> None:
     """Density ratio 1e4: momentum, elastic outcome, each erodes with its density."""
@@ -462,13 +460,14 @@ def test_density_ratio_ten_thousand(dense_moves: bool) -> None:
     imp = Impact(d2=0.01, rho=rho, rho2=rho2, e=1.0, erosive=1e-7,
                  settings={"outputAttritionSeparate": "on"})  # fmt: skip
     res = _elastic_impact_matches_hertz(imp)
-    expected = analytic.erosion_normal_impact(imp.erosive, res.impacts.u[0], rho2, 0.01)
+    expected = analytic.erosion_normal_impact(imp.erosive, imp.normal_speed, rho2, 0.01)
     assert res.erosive[1] == approx(expected, rel=1e-12)
 
 
 # -- 5. the limits hit exactly ---------------------------------------------------------
 
 
+@pytest.mark.rule("R4")
 def test_impact_speed_exactly_at_the_velocity_limit() -> None:
     """u = u_0 does not erode (R4, strict); the float below u_0 erodes by Ghadiri-Zhang."""
     # Guards against a non-strict velocity limit (R4): u = u_0 does not erode, the next float below
@@ -480,7 +479,7 @@ def test_impact_speed_exactly_at_the_velocity_limit() -> None:
     at_limit = check_invariants(replace_extra(base, velocityLimit=u).case())
     assert at_limit.impacts.u[0] == u and at_limit.attrition[0] == 0.0
     below = check_invariants(replace_extra(base, velocityLimit=float(np.nextafter(u, 0))).case())
-    expected = analytic.erosion_normal_impact(base.erosive, u, base.rho, base.d)
+    expected = analytic.erosion_normal_impact(base.erosive, base.speed, base.rho, base.d)
     assert below.attrition[0] == approx(expected, rel=1e-12)
 
 
@@ -489,6 +488,7 @@ def replace_extra(imp: Impact, **extra: Any) -> Impact:
     return Impact(**{**imp.__dict__, "extra": {**(imp.extra or {}), **extra}})
 
 
+@pytest.mark.rule("R5")
 def test_normal_force_exactly_at_the_force_limit() -> None:
     """|F_n| = F_n,min abrades (R5, non-strict); one float above it nothing does."""
     # Guards against a strict force limit (R5): with F_n,min equal to the largest normal force of an
@@ -502,6 +502,8 @@ def test_normal_force_exactly_at_the_force_limit() -> None:
     # the largest Hertz force, kn delta with kn = 4/3 Y* sqrt(R delta), in that order;
     # e = 1 makes the damping exactly zero
     f_max = 4.0 / 3.0 * y_eff * math.sqrt(0.5 * base.d * delta) * delta
+    # which is the elastic impact's at the normal approach speed, to the step's sampling
+    assert f_max == approx(analytic.hertz_max_force(*base.hertz(), base.normal_speed), rel=1e-3)
     at_limit = check_invariants(replace_extra(base, forceLimit=f_max).case())
     vt = base.speed * math.sin(math.radians(45.0))  # mu = 0 keeps it
     dt = at_limit.scene.dt
@@ -512,6 +514,7 @@ def test_normal_force_exactly_at_the_force_limit() -> None:
     assert above.attrition[0] == 0.0
 
 
+@pytest.mark.rule("R6")
 def test_attrition_limit_reached_inside_one_step() -> None:
     """A request far past the limit in one step lands exactly on it and stays."""
     # Guards against overshooting the attrition limit when one step's request (impact plus abrasion)
@@ -527,10 +530,11 @@ def test_attrition_limit_reached_inside_one_step() -> None:
     e, ab = res.erosive[0], res.abrasive[0]
     assert e > 0.0 and ab > 0.0 and e + ab == approx(limit, rel=4 * EPS)
     # the erosive part is the impact's request scaled by the same factor as abrasion
-    requested = analytic.erosion_normal_impact(imp.erosive, res.impacts.u[0], imp.rho, imp.d)
+    requested = analytic.erosion_normal_impact(imp.erosive, imp.normal_speed, imp.rho, imp.d)
     assert e < requested and res.flux[0] == 0.0
 
 
+@pytest.mark.rule("R10", "R13", "R14")
 @pytest.mark.parametrize("mechanism", ["coating", "species"])
 def test_coating_exhausted_inside_one_step(mechanism: str) -> None:
     """Coating or species exhausted in one step: exactly zero left, never negative."""
@@ -571,6 +575,7 @@ def test_coating_exhausted_inside_one_step(mechanism: str) -> None:
 # -- 6. contacts without shear ---------------------------------------------------------
 
 
+@pytest.mark.rule("R15")
 def test_pure_normal_impact_has_no_shear() -> None:
     """A central impact (zero shear): no division by zero, no spin, heat at round-off."""
     # Guards against division by zero where the shear is zero (a central impact on a wall, heating
@@ -679,6 +684,7 @@ def _state(stepper: Any) -> tuple[bytes, ...]:
 MILLION = 1_000_000
 
 
+@pytest.mark.rule("R9")
 def test_a_million_steps_at_rest_on_a_wall() -> None:
     """At rest on a wall for 1e6 steps: no drift, no creeping wear, exact sums."""
     # Guards against drift and creeping wear of a sphere resting on a wall for a million steps. A
@@ -725,9 +731,10 @@ def test_a_million_steps_at_rest_on_a_wall() -> None:
     w = stepper.wear
     impacts = stepper.impacts.impacts()
     assert len(impacts) == 1 and impacts.step[0] == 1  # one contact, eroded once
-    u = impacts.u[0]
-    assert u < g * dt  # placed in balance: the first half kick is all it saw
-    assert w.erosive[0] == approx(analytic.erosion_normal_impact(1e-7, u, 2500.0, 0.01), rel=1e-12)
+    # placed in balance: the first half kick, dt/2 (F_n / m - g), is round-off of g dt
+    u_max = 1e-9 * g * dt
+    assert impacts.u[0] <= u_max
+    assert 0.0 <= w.erosive[0] <= analytic.erosion_normal_impact(1e-7, u_max, 2500.0, 0.01)
     # nothing slides (the normal is exactly the wall's), so nothing abrades or heats
     assert w.abrasive[0] == 0.0 and stepper.heating.heat[0] == 0.0
     assert w.attrition[0] == approx(math.fsum(inc_a), rel=4 * EPS)
@@ -750,6 +757,7 @@ def test_a_million_steps_of_heat_sum_to_the_compensated_sum() -> None:
     np.testing.assert_allclose(state.heat, exact, rtol=2 * EPS, atol=0.0)
 
 
+@pytest.mark.rule("R6")
 def test_wear_totals_sum_to_the_compensated_sum_up_to_the_cap() -> None:
     """Wear totals over 5e4 steps equal math.fsum; a capped total sits on its cap."""
     # Guards against the running attrition total drifting from its increments over 5e4 steps (a
@@ -772,6 +780,7 @@ def test_wear_totals_sum_to_the_compensated_sum_up_to_the_cap() -> None:
     assert state.erosive[1] + state.abrasive[1] == approx(cap[1], rel=4 * EPS)
 
 
+@pytest.mark.rule("R8")
 def test_sliding_totals_in_the_stepper_are_the_compensated_sums() -> None:
     """A sliding sphere's attrition and heat equal math.fsum of their increments."""
     # Guards against the stepper's totals parting from the per-step increments: a sphere sliding
@@ -959,6 +968,7 @@ def hard_impacts(draw: st.DrawFn) -> Impact:
 
 
 # derandomize and no example database: the same 30 examples on every machine
+@pytest.mark.rule("R1", "R6")
 @settings(max_examples=30, deadline=None, derandomize=True, database=None)
 @given(hard_impacts())
 def test_random_hard_impacts_keep_the_invariants(imp: Impact) -> None:
@@ -971,7 +981,7 @@ def test_random_hard_impacts_keep_the_invariants(imp: Impact) -> None:
         assert len(res.impacts) == 1
         u = res.impacts.u[0]
         assert u == approx(imp.normal_speed, rel=4 * EPS)
-        expected = analytic.erosion_normal_impact(imp.erosive, u, imp.rho, imp.d)
+        expected = analytic.erosion_normal_impact(imp.erosive, imp.normal_speed, imp.rho, imp.d)
         if res.attrition[0] < 1.0:  # the whole-particle cap never acted
             assert res.erosive[0] == approx(expected, rel=1e-12)
 
