@@ -6,11 +6,20 @@ the neighbour-list code against the every-pair code. Expectations come from phys
 from __future__ import annotations
 
 import functools
+import math
 from typing import Any
 
 import numpy as np
 import pytest
-from conftest import FEW_BODIES, initial_momentum, mechanical_energy, run_named, variant
+from conftest import (
+    FEW_BODIES,
+    approx,
+    free_flight_contact,
+    initial_momentum,
+    mechanical_energy,
+    run_named,
+    variant,
+)
 from numpy.typing import NDArray
 
 from refmodel import analytic
@@ -81,6 +90,7 @@ def test_attrition_is_monotone_and_bounded_for_every_particle(name: str) -> None
     assert np.any(result.erosive > 0.0) and np.any(result.abrasive > 0.0)
 
 
+@pytest.mark.rule("R6")
 def test_attrition_limit_in_an_assembly_caps_every_particle_exactly() -> None:
     limit = 2.0e-6
     case = variant(
@@ -154,9 +164,15 @@ def _bouncing_ball() -> dict[str, Any]:
     }
 
 
+@pytest.mark.rule("R1")
 @pytest.mark.parametrize("neighbors", ["auto", "list"])
 def test_each_bounce_of_a_ball_erodes_once(neighbors: str) -> None:
-    result = run_case(parse_case(_bouncing_ball()), neighbors=neighbors)
+    """Each bounce is a new contact and erodes once, with u the speed the model sees:
+    at the first, the fall from the initial state (free flight, step 33); at each, the
+    half-step velocity of its first step, v_z of the last step in flight less the half
+    kick of gravity, g dt / 2."""
+    case = parse_case(_bouncing_ball())
+    result = run_case(case, neighbors=neighbors)
     s = result.samples
     assert s.step == list(range(result.scene.steps + 1))  # every step recorded
     vz = np.array([v[0, 2] for v in s.v])
@@ -168,19 +184,23 @@ def test_each_bounce_of_a_ball_erodes_once(neighbors: str) -> None:
     impacts = result.impacts
     assert len(impacts) == bounces
     assert np.all(impacts.i == 0) and np.all(impacts.j == -1) and np.all(impacts.wall == 0)
-    # the speed seen is the approach speed of the step before the touch
-    approach = -vz[impacts.step - 1]
-    assert np.all(z[impacts.step - 1] > r)  # that step was still in flight
-    np.testing.assert_allclose(impacts.u, approach, rtol=1e-3)
+    first = free_flight_contact(case)
+    assert impacts.step[0] == first.step == 33
+    dt, g = case.simulation.timestep, 9.81
+    assert np.all(z[impacts.step - 1] > r)  # the step before was still in flight
+    approach = -vz[impacts.step - 1] + 0.5 * g * dt
+    assert approach[0] == approx(first.u, rel=1e-12)
+    np.testing.assert_allclose(impacts.u, approach, rtol=1e-12, atol=0.0)
     assert np.all(np.diff(impacts.u) < 0.0)  # each bounce slower than the last
-    expected = analytic.erosion_normal_impact(1.0e-7, impacts.u, 2500.0, 2 * r)
-    np.testing.assert_allclose(impacts.xi_i, expected, rtol=1e-12)
-    assert result.erosive[0] == pytest.approx(np.sum(expected), rel=1e-12)
+    expected = [analytic.erosion_normal_impact(1.0e-7, u, 2500.0, 0.01) for u in approach]
+    np.testing.assert_allclose(impacts.xi_i, expected, rtol=1e-12, atol=0.0)
+    assert result.erosive[0] == approx(math.fsum(expected), rel=1e-12)
 
 
 # -- 6. a contact that persists across rebuilds erodes once -------------------------------
 
 
+@pytest.mark.rule("R1")
 @pytest.mark.parametrize("neighbors", ["auto", "list"])
 def test_a_rolling_contact_across_many_rebuilds_erodes_once(neighbors: str) -> None:
     # still sliding at 0.03 s (the slip lasts 2 v0 / (7 mu g) = 0.049 s)
@@ -198,6 +218,7 @@ def test_a_rolling_contact_across_many_rebuilds_erodes_once(neighbors: str) -> N
     assert tiny.attrition[0] > 0.0
 
 
+@pytest.mark.rule("R1")
 @pytest.mark.parametrize("neighbors", ["auto", "list"])
 def test_a_pressed_pair_across_many_rebuilds_erodes_once(neighbors: str) -> None:
     erodes = {"interactions.1-1.erosiveWearSeverity": 1.0e-7}
