@@ -16,7 +16,7 @@ from typing import Any
 import pytest
 from conftest import BUNDLED, CASES, ROOT
 
-from refmodel.case import Case, CaseError, load_case, parse_case
+from refmodel.case import Case, CaseError, ContactSettings, load_case, parse_case
 
 # A valid two-type scene: two spheres of type 1 side by side above a wall of type 2.
 BASE: dict[str, Any] = {
@@ -615,6 +615,7 @@ def test_base_case_is_valid(tmp_path: Path) -> None:
     assert case.n_types == 2
 
 
+@pytest.mark.rule("R13", "R17")
 @pytest.mark.parametrize("bad", BAD, ids=[b.id for b in BAD])
 def test_malformed_case_is_rejected(tmp_path: Path, bad: Bad) -> None:
     data = base()
@@ -726,11 +727,32 @@ ACCEPTED = [
 ]
 
 
+def assert_kept(dumped: Any, given: Any, where: str = "case") -> None:
+    """Every value the file ``given`` sets is in the loaded case's dump, unchanged: the
+    validator accepted it as written rather than clipping or dropping it."""
+    if isinstance(given, dict):
+        assert isinstance(dumped, dict), where
+        for key, value in given.items():
+            assert key in dumped, f"{where}.{key} was dropped"
+            assert_kept(dumped[key], value, f"{where}.{key}")
+    elif isinstance(given, list | tuple):
+        assert isinstance(dumped, list | tuple) and len(dumped) == len(given), where
+        for k, (a, b) in enumerate(zip(dumped, given, strict=True)):
+            assert_kept(a, b, f"{where}[{k}]")
+    else:
+        same = dumped == given and isinstance(dumped, bool) == isinstance(given, bool)
+        assert same, f"{where}: {given!r} became {dumped!r}"
+
+
 @pytest.mark.parametrize("mutate", [m for _, m in ACCEPTED], ids=[i for i, _ in ACCEPTED])
 def test_valid_variant_is_accepted(tmp_path: Path, mutate: Mutation) -> None:
+    """Each variant loads, and with every value it sets as written (the bounds
+    inclusive, nothing clipped to a default or dropped)."""
     data = base()
     mutate(data)
-    load_case(write_case(tmp_path, data))
+    assert data != BASE  # the variant changes something
+    case = load_case(write_case(tmp_path, data))
+    assert_kept(case.model_dump(by_alias=True), data)
 
 
 @pytest.mark.parametrize("name", BUNDLED)
@@ -779,7 +801,9 @@ def test_readme_example_is_valid(tmp_path: Path) -> None:
     data = tomllib.loads(block.group(1))
     path = tmp_path / f"{data['name']}.toml"
     path.write_text(block.group(1), encoding="utf-8")
-    load_case(path)
+    case = load_case(path)
+    assert len(case.bodies) >= 1 and case.simulation.steps >= 1
+    assert_kept(case.model_dump(by_alias=True), data)
 
 
 # --- gaps in the validator: written as it should behave -----------------------------
@@ -807,3 +831,67 @@ def test_diameter_as_string(tmp_path: Path) -> None:
     data = base()
     put("particles.0.diameter", "0.01")(data)
     assert_rejected(write_case(tmp_path, data), "particles.0.diameter", "number")
+
+
+# --- R17: the settings belong to history/attrition -----------------------------------
+
+#: a value other than its default for each keyword; the others take "on"
+NOT_DEFAULT = {"coatingSpeciesName": "coat"}
+KEYWORDS = [f.alias for f in ContactSettings.model_fields.values()]
+SEVERITIES = ("abrasiveWearSeverity", "erosiveWearSeverity")
+
+
+@pytest.mark.rule("R17")
+@pytest.mark.parametrize("tangential", ["history", "no_history"])
+@pytest.mark.parametrize("keyword", [k for k in KEYWORDS if k != "heating_tangential_history"])
+def test_a_keyword_of_history_attrition_is_refused_with_another_tangential_model(
+    tmp_path: Path, keyword: str, tangential: str
+) -> None:
+    """Every keyword of the seed but heating_tangential_history is history/attrition's."""
+    data = base()
+    data["contact"] = {"tangential": tangential,
+                       "settings": {keyword: NOT_DEFAULT.get(keyword, "on")}}  # fmt: skip
+    assert_rejected(
+        write_case(tmp_path, data), f"settings.{keyword}",
+        f"applies only to tangential 'history/attrition', not '{tangential}'",
+    )  # fmt: skip
+
+
+@pytest.mark.rule("R17", "R15")
+def test_heating_belongs_to_history_too(tmp_path: Path) -> None:
+    """heating_tangential_history is also a keyword of plain history, not of no_history."""
+    data = base()
+    data["contact"] = {"tangential": "history", "settings": {"heating_tangential_history": "on"}}
+    case = load_case(write_case(tmp_path, data))
+    assert case.contact.settings.on("heating_tangential_history")
+    data["contact"]["tangential"] = "no_history"
+    assert_rejected(write_case(tmp_path, data), "settings.heating_tangential_history",
+                    "applies to 'history' or 'history/attrition', not 'no_history'")  # fmt: skip
+
+
+@pytest.mark.rule("R17")
+@pytest.mark.parametrize("field", SEVERITIES)
+@pytest.mark.parametrize("pair", list(BASE["interactions"]))
+def test_wear_severities_are_required_for_every_type_pair(
+    tmp_path: Path, pair: str, field: str
+) -> None:
+    """history/attrition needs both severities of every type pair (the wall's too);
+    without its wear, history needs neither."""
+    data = base()
+    del data["interactions"][pair][field]
+    assert_rejected(write_case(tmp_path, data), f'interactions."{pair}".{field}',
+                    "is required by tangential history/attrition")  # fmt: skip
+    data["contact"]["tangential"] = "history"
+    kept = load_case(write_case(tmp_path, data)).interactions[pair]
+    assert kept.model_dump(by_alias=True)[field] is None
+
+
+@pytest.mark.rule("R17")
+def test_zero_severities_are_valid(tmp_path: Path) -> None:
+    """Zero is a severity like any other (it switches its stage off, test_pipeline.py)."""
+    data = base()
+    for pair in data["interactions"].values():
+        pair.update({field: 0.0 for field in SEVERITIES})
+    case = load_case(write_case(tmp_path, data))
+    for inter in case.interactions.values():
+        assert inter.abrasive_wear_severity == 0.0 and inter.erosive_wear_severity == 0.0

@@ -5,6 +5,7 @@ Python (``variable ... python``) and other files (``include``)."""
 from __future__ import annotations
 
 import copy
+import re
 from typing import Any
 
 import pytest
@@ -35,23 +36,30 @@ def _set(data: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str, A
     return out
 
 
-#: every string field of a case that could end up in a script
+#: every string field of a case that could end up in a script, and the reason it is
+#: refused: a name must match its pattern, a model or plane is one of a list
 STRING_FIELDS = [
-    ("name",),
-    ("contact", "settings", "coatingSpeciesName"),
-    ("walls", 0, "plane"),
-    ("contact", "normal"),
-    ("contact", "tangential"),
+    (("name",), "String should match pattern"),
+    (("contact", "settings", "coatingSpeciesName"), "String should match pattern"),
+    (("walls", 0, "plane"), "Input should be 'xplane', 'yplane' or 'zplane'"),
+    (("contact", "normal"), "Input should be 'hertz' or 'hooke'"),
+    (("contact", "tangential"), "Input should be 'history', 'no_history' or"),
 ]
 
 
+def _shown(path: tuple[Any, ...]) -> str:
+    """A field path as the error names it: ``walls[0].plane``."""
+    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in path).lstrip(".")
+
+
 @pytest.mark.parametrize("attack", ATTACKS)
-@pytest.mark.parametrize("path", STRING_FIELDS, ids=lambda p: ".".join(map(str, p)))
+@pytest.mark.parametrize(("path", "reason"), STRING_FIELDS,
+                         ids=[".".join(map(str, p)) for p, _ in STRING_FIELDS])  # fmt: skip
 def test_injection_in_a_string_field_is_refused_before_any_script(
-    path: tuple[Any, ...], attack: str
+    path: tuple[Any, ...], reason: str, attack: str
 ) -> None:
     data = _set(case_dict("normal_pw"), path, attack)
-    with pytest.raises(CaseError):
+    with pytest.raises(CaseError, match=re.escape(f"{_shown(path)}: {reason}")):
         parse_case(data)
 
 
@@ -59,11 +67,12 @@ def test_injection_in_a_string_field_is_refused_before_any_script(
 def test_injection_in_an_interaction_key_or_species_key_is_refused(attack: str) -> None:
     data = case_dict("species_mass_size")
     data["particles"][0]["species_mass"] = {attack: 1e-6}
-    with pytest.raises(CaseError):
+    species = r"(?s)particles\[0\]\.species_mass\..*should match pattern"
+    with pytest.raises(CaseError, match=species):
         parse_case(data)
     data = case_dict("normal_pw")
     data["interactions"][attack] = data["interactions"].pop("1-2")
-    with pytest.raises(CaseError):
+    with pytest.raises(CaseError, match=r"(?s)interactions: key .* must look like 'I-J'"):
         parse_case(data)
 
 
