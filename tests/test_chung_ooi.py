@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import case_dict, hertz_inputs, run_named, variant
+from conftest import approx, case_dict, hertz_inputs, run_named, variant
 from scipy.integrate import solve_ivp
 
 from refmodel import analytic
@@ -77,6 +77,7 @@ def test_elastic_impact_max_force(name: str) -> None:
     )
 
 
+@pytest.mark.rule("R1", "R2")
 @pytest.mark.parametrize("name", [*ELASTIC, "chung_ooi_3_alumina_e"])
 def test_normal_impact_erodes_once_at_the_approach_speed(name: str) -> None:
     """No force acts before the first contact, so the speed the model sees is the
@@ -89,8 +90,8 @@ def test_normal_impact_erodes_once_at_the_approach_speed(name: str) -> None:
         severity["erosiveWearSeverity"], v, p["density"], p["diameter"]
     )
     assert len(result.impacts) == 1
-    assert result.impacts[0].u == pytest.approx(v, rel=1e-12)
-    assert result.erosive[0] == pytest.approx(expected, rel=1e-12)
+    assert result.impacts[0].u == approx(v, rel=1e-12)
+    assert result.erosive[0] == approx(expected, rel=1e-12)
 
 
 def _converged_restitution(e: float) -> float:
@@ -254,6 +255,7 @@ def test_oblique_sticking_regime_is_bounded_and_monotonic(
     assert np.all(np.diff(got["rebound_tan"]) > 0.0)
 
 
+@pytest.mark.rule("R3")
 def test_oblique_sliding_abrasion_matches_closed_form(
     oblique: tuple[np.ndarray, Result],
 ) -> None:

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import FEW_BODIES, initial_momentum, variant
+from conftest import FEW_BODIES, approx, initial_momentum, variant
 
 from refmodel import analytic
 from refmodel.case import Case, parse_case
@@ -105,26 +105,29 @@ def test_hooke_restitutes_exactly_e() -> None:
     assert out.velocity[0, 2] == pytest.approx(1.4, rel=1e-9)
 
 
+@pytest.mark.rule("R1", "R2")
 def test_erosion_is_ghadiri_zhang_at_the_exact_approach_speed() -> None:
     case = variant("headon_pp_damped")
     out = converged(case)
     u = 2.5  # the approach speed: free flight keeps it exactly
     for k, p in enumerate(case.particles):
         expected = analytic.erosion_normal_impact(1.0e-7, u, p.density, p.diameter)
-        assert out.xi_erosive[k] == pytest.approx(expected, rel=1e-12)
+        assert out.xi_erosive[k] == approx(expected, rel=1e-12)
     assert np.all(out.xi_abrasive == 0.0)  # head-on: no sliding
 
 
+@pytest.mark.rule("R4")
 def test_velocity_limit() -> None:
     below, above = converged(variant("velocity_limit_below")), converged(
         variant("velocity_limit_above")
     )
     assert below.xi_erosive[0] == 0.0
-    assert above.xi_erosive[0] == pytest.approx(
+    assert above.xi_erosive[0] == approx(
         analytic.erosion_normal_impact(2.0e-7, 2.0, RHO, D), rel=1e-12
     )
 
 
+@pytest.mark.rule("R1")
 def test_bouncing_ball_erodes_at_every_impact() -> None:
     """A ball bouncing under gravity, contact after contact: each impact erodes. Without
     gravity in the contact each would come back at exactly e times the last speed (a
@@ -145,6 +148,7 @@ def test_bouncing_ball_erodes_at_every_impact() -> None:
     assert fixed.erosive[0] == pytest.approx(out.xi_erosive[0], rel=2e-3)
 
 
+@pytest.mark.rule("R3")
 def test_sliding_into_rolling_matches_rigid_coulomb() -> None:
     """Against the rigid-Coulomb closed form, to what the contact's compliance allows."""
     case = variant("slide_to_roll")
@@ -160,6 +164,7 @@ def test_sliding_into_rolling_matches_rigid_coulomb() -> None:
     assert out.contact_duration == pytest.approx(case.simulation.steps * 1e-5, rel=1e-12)
 
 
+@pytest.mark.rule("R5")
 def test_force_limit_gates_abrasion() -> None:
     above, below = converged(variant("force_limit_above")), converged(
         variant("force_limit_below")
@@ -171,10 +176,11 @@ def test_force_limit_gates_abrasion() -> None:
     assert below.xi_abrasive[0] == 0.0
 
 
+@pytest.mark.rule("R6")
 def test_attrition_limit_caps_exactly() -> None:
     out = converged(variant("attrition_limit_reached"))
     assert out.attrition[0] == 0.001
-    assert out.xi_abrasive[0] + out.xi_erosive[0] == pytest.approx(0.001, rel=1e-15)
+    assert out.xi_abrasive[0] + out.xi_erosive[0] == approx(0.001, rel=1e-15)
 
 
 @pytest.mark.parametrize("name", ["oblique_pp_30", "headon_pp_damped"])
@@ -247,23 +253,35 @@ def test_skew_pair_conserves_momentum_and_fixed_step_approaches_it() -> None:
 
 
 def test_coefficients_follow_refmodel_normal() -> None:
-    """The contact uses refmodel.contact.normal's Hertz law at every overlap."""
+    """The contact uses refmodel.contact.normal's Hertz law at every overlap, which is
+    LIGGGHTS': kn = 4/3 Y* sqrt(R delta), kt = 8 G* sqrt(R delta), and the dampings
+    2 sqrt(5/6) |beta| sqrt(k m) with k = 2 Y* sqrt(R delta) and kt, beta from e = 0.7
+    (the sphere-wall pair: Y 5e6 Pa, nu 0.45 on Y 5e7 Pa, nu 0.3)."""
     case = variant("oblique_pw_45")
     scene = build_scene(case)
     from refmodel.converged import Candidate
 
     ode = ContactODE(scene, Candidate(0, wall=0), abrasion=True, use_force_limit=False)
     t = scene.tables
+    m, y_eff = analytic.sphere_mass(D, RHO), analytic.youngs_eff(5e6, 0.45, 5e7, 0.3)
+    g_eff = 1.0 / (2 * (2 - 0.45) * (1 + 0.45) / 5e6 + 2 * (2 - 0.3) * (1 + 0.3) / 5e7)
+    beta = abs(math.log(0.7)) / math.sqrt(math.log(0.7) ** 2 + math.pi**2)
     for delta in (1e-9, 1e-6, 3e-4):
         c = normal.hertz(
             np.array([delta]), np.array([0.0]), np.array([D / 2]),
             np.array([scene.particles.mass[0]]), t.youngs_eff[0:1, 1], t.shear_eff[0:1, 1],
             t.beta_eff[0:1, 1],
         )  # fmt: skip
-        assert ode.kn1 * math.sqrt(delta) == pytest.approx(c.kn[0], rel=1e-14)
-        assert ode.kt1 * math.sqrt(delta) == pytest.approx(c.kt[0], rel=1e-14)
-        assert ode.gn1 * delta**0.25 == pytest.approx(c.gamman[0], rel=1e-14)
-        assert ode.gt1 * delta**0.25 == pytest.approx(c.gammat[0], rel=1e-14)
+        assert ode.kn1 * math.sqrt(delta) == approx(c.kn[0], rel=1e-14)
+        assert ode.kt1 * math.sqrt(delta) == approx(c.kt[0], rel=1e-14)
+        assert ode.gn1 * delta**0.25 == approx(c.gamman[0], rel=1e-14)
+        assert ode.gt1 * delta**0.25 == approx(c.gammat[0], rel=1e-14)
+        root = math.sqrt(D / 2 * delta)
+        kn, kt = 4.0 / 3.0 * y_eff * root, 8.0 * g_eff * root
+        assert c.kn[0] == approx(kn, rel=1e-13) and c.kt[0] == approx(kt, rel=1e-13)
+        damping = 2.0 * math.sqrt(5.0 / 6.0) * beta
+        assert c.gamman[0] == approx(damping * math.sqrt(2.0 * y_eff * root * m), rel=1e-13)
+        assert c.gammat[0] == approx(damping * math.sqrt(kt * m), rel=1e-13)
 
 
 def _rebound_error(name: str, ref: ContactOutcome, factor: float) -> float:
@@ -366,6 +384,7 @@ NO_SIZE = {"contact.settings.changeParticleSize": None}
 CHANGES = {"mass and size": {}, "size only": NO_MASS, "mass only": NO_SIZE}
 
 
+@pytest.mark.rule("R14")
 @pytest.mark.parametrize("changes", list(CHANGES.values()), ids=list(CHANGES))
 def test_fixed_step_converges_with_mass_and_size_change(changes: dict[str, object]) -> None:
     """Fixed-step runs at dt, dt/2, dt/4, dt/8 approach the converged outcome, also in
@@ -392,6 +411,7 @@ def test_fixed_step_converges_with_mass_and_size_change(changes: dict[str, objec
         assert np.linalg.norm(moved) / np.linalg.norm(want) > 10 * errs[-1]
 
 
+@pytest.mark.rule("R14", "R13")
 @pytest.mark.parametrize("changes", list(CHANGES.values()), ids=list(CHANGES))
 def test_mass_and_size_follow_the_attrition_at_the_end(changes: dict[str, object]) -> None:
     """The species (1e-6 kg) is gone: attrition = species0 / m0; then m = m0 (1 - a)
@@ -401,13 +421,14 @@ def test_mass_and_size_follow_the_attrition_at_the_end(changes: dict[str, object
     p = case.particles[0]
     m0, r0 = analytic.sphere_mass(p.diameter, p.density), p.diameter / 2
     a = 1e-6 / m0
-    assert out.attrition[0] == pytest.approx(a, rel=1e-12)
+    assert out.attrition[0] == approx(a, rel=1e-12)
     want_m = m0 * (1 - a) if changes is not NO_MASS else m0
     want_r = r0 * (1 - a) ** (1 / 3) if changes is not NO_SIZE else r0
-    assert mass[0] == pytest.approx(want_m, rel=1e-14)
-    assert radius[0] == pytest.approx(want_r, rel=1e-14)
+    assert mass[0] == approx(want_m, rel=1e-14)
+    assert radius[0] == approx(want_r, rel=1e-14)
 
 
+@pytest.mark.rule("R14")
 def test_without_wear_mass_and_size_change_change_nothing() -> None:
     """Zero wear severities: with changeParticleMass/Size on the outcome is the one
     without them, in the converged mode and in the fixed-step run."""
@@ -425,6 +446,7 @@ def test_without_wear_mass_and_size_change_change_nothing() -> None:
     assert np.array_equal(p.omega, q.scene.particles.omega)
 
 
+@pytest.mark.rule("R14", "R7", "R1", "R2")
 def test_erosion_that_shrinks_a_particle_out_of_touch_erodes_again() -> None:
     """R14: erosion at a contact's start shrinks the sphere, which then has to fly the
     radius change before it touches again, and erodes again: in the limit dt -> 0 a
@@ -448,8 +470,8 @@ def test_erosion_that_shrinks_a_particle_out_of_touch_erodes_again() -> None:
         a = min(cap, a + analytic.erosion_normal_impact(a_e, u, p.density, d))
         touches += 1
     assert touches > 2
-    assert out.xi_erosive[0] == pytest.approx(cap, rel=1e-12)
-    assert radius[0] == pytest.approx(r0 * (1 - cap) ** (1 / 3), rel=1e-14)
+    assert out.xi_erosive[0] == approx(cap, rel=1e-12)
+    assert radius[0] == approx(r0 * (1 - cap) ** (1 / 3), rel=1e-14)
     assert out.restitution == pytest.approx(0.9, rel=1e-6)  # the contact that proceeds
     # the stepper resolves the cascade once u dt is below the radius change (~4e-7 m)
     short = variant("species_mass_size", **NO_MASS, **{
@@ -457,7 +479,7 @@ def test_erosion_that_shrinks_a_particle_out_of_touch_erodes_again() -> None:
     })  # fmt: skip
     fixed = run_case(short)
     assert len(fixed.impacts) == touches
-    assert fixed.erosive[0] == pytest.approx(cap, rel=1e-12)
+    assert fixed.erosive[0] == approx(cap, rel=1e-12)
 
 
 def test_pair_of_unequal_spheres_with_mass_and_size_change_converges() -> None:

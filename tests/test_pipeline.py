@@ -66,6 +66,7 @@ def test_bundled_case_with_erosion_and_abrasion() -> None:
     assert pipe.wear
 
 
+@pytest.mark.rule("R17")
 def test_tangential_history_has_no_wear_stage() -> None:
     pipe = compile_pipeline(variant("oblique_pp_30", **HISTORY))
     wear = (
@@ -81,6 +82,7 @@ def test_tangential_history_has_no_wear_stage() -> None:
     assert not pipe.wear
 
 
+@pytest.mark.rule("R17")
 @pytest.mark.parametrize(
     ("field", "off", "on"),
     [
@@ -147,6 +149,7 @@ def test_species_left_out_by_effects() -> None:
     )
 
 
+@pytest.mark.rule("R15", "R17")
 def test_heating_with_tangential_history() -> None:
     pipe = compile_pipeline(variant("heating_sliding", **{"contact.tangential": "history"}))
     _assert_stages(pipe, {"heating"}, {"erosion": "history", "abrasion": "history"})

@@ -97,6 +97,7 @@ def _requests(kw: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     return e, a
 
 
+@pytest.mark.rule("R6")
 @settings(max_examples=400)
 @given(batches())
 def test_wear_batch_invariants(kw: dict[str, Any]) -> None:
@@ -131,6 +132,7 @@ def test_wear_batch_invariants(kw: dict[str, Any]) -> None:
     assert np.all(out.attrition_limited[overflow])
 
 
+@pytest.mark.rule("R4")
 @settings(max_examples=300)
 @given(st.one_of(st.just(0.0), SIGNED), POS, POS, POS, NONNEG)
 def test_velocity_limit_is_strict(u: float, rho: float, d: float, a_e: float, u0: float) -> None:
@@ -153,6 +155,7 @@ def test_velocity_limit_is_strict(u: float, rho: float, d: float, a_e: float, u0
     assert (float(out.xi_erosive) == 0.0) == (abs(u) <= u0)
 
 
+@pytest.mark.rule("R5")
 @settings(max_examples=300)
 @given(SIGNED, POS, POS, NONNEG)
 def test_force_limit_is_strict(fn: float, ds: float, a_a: float, fmin: float) -> None:
@@ -204,6 +207,7 @@ def test_abrasion_linear_in_force_and_distance(
     )
 
 
+@pytest.mark.rule("R6")
 @settings(max_examples=300)
 @given(_arrays(NONNEG), _arrays(NONNEG), _arrays(NONNEG))
 def test_clamp_without_cap_grants_everything(
@@ -216,6 +220,7 @@ def test_clamp_without_cap_grants_everything(
     assert not np.any(c.limited)
 
 
+@pytest.mark.rule("R6")
 @settings(max_examples=300)
 @given(_arrays(NONNEG), _arrays(NONNEG), _arrays(UNIT), _arrays(st.one_of(UNIT, NONNEG)))
 def test_clamp_lands_on_cap(
@@ -490,6 +495,7 @@ def _check_scene(case_dict: dict[str, Any]) -> Result:
     return res
 
 
+@pytest.mark.rule("R6", "R10", "R11", "R12", "R13", "R14")
 @settings(max_examples=25, deadline=None)
 @given(scenes())
 def test_stepper_invariants(case_dict: dict[str, Any]) -> None:
@@ -566,6 +572,7 @@ def whole_loss_scenes(draw: st.DrawFn, variant: str) -> dict[str, Any]:
     )
 
 
+@pytest.mark.rule("R14")
 @pytest.mark.parametrize("variant", ["unlimited", "limit_one", "species_whole"])
 @settings(max_examples=10, deadline=None)
 @given(data=st.data())
@@ -577,6 +584,7 @@ def test_whole_particle_loss_is_refused(variant: str, data: st.DataObject) -> No
         parse_case(case_dict)
 
 
+@pytest.mark.rule("R6")
 @settings(max_examples=25, deadline=None)
 @given(whole_loss_scenes("unlimited"))
 def test_attrition_never_exceeds_the_whole_particle(case_dict: dict[str, Any]) -> None:

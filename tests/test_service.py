@@ -58,6 +58,7 @@ def test_closed_forms_without_limits(client: TestClient) -> None:
     assert got["limits"] == {"velocity": False, "force": False, "attrition": False}
 
 
+@pytest.mark.rule("R4", "R5", "R6")
 def test_limits_at_their_edges(client: TestClient) -> None:
     at_u0 = client.post("/v1/wear", json={**BASE, "useVelocityLimit": "on", "velocityLimit": 3.0})
     assert at_u0.json()["xi_erosive"] == 0.0 and at_u0.json()["limits"]["velocity"]

@@ -8,7 +8,7 @@ from typing import Any
 
 import httpx
 import pytest
-from conftest import case_dict, variant
+from conftest import approx, case_dict, variant
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
@@ -23,13 +23,15 @@ def client() -> TestClient:
     return TestClient(create_app(Settings()))
 
 
+@pytest.mark.rule("R1", "R2")
 def test_a_normal_impact_erodes_as_ghadiri_zhang(client: TestClient) -> None:
-    """normal_pw: a 10 mm sphere (2500 kg/m^3) hits the wall at 2 m/s, alpha_e 2e-7."""
+    """normal_pw: a 10 mm sphere (2500 kg/m^3) hits the wall at 2 m/s, alpha_e 2e-7 of
+    the particle-wall pair (R2)."""
     r = client.post("/v1/simulate", json={"case": case_dict("normal_pw")})
     assert r.status_code == 200, r.text
     body = r.json()
     assert body["impacts"] == 1
-    assert body["particles"][0]["attrition_erosive"] == pytest.approx(
+    assert body["particles"][0]["attrition_erosive"] == approx(
         analytic.erosion_normal_impact(2e-7, 2.0, 2500.0, 0.01), rel=1e-12
     )
     assert "timeseries" not in body  # only on request
