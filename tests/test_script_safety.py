@@ -37,13 +37,14 @@ def _set(data: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str, A
 
 
 #: every string field of a case that could end up in a script, and the reason it is
-#: refused: a name must match its pattern, a model or plane is one of a list
+#: refused (a regular expression): a name must match its pattern, a plane is one of a
+#: list, a model one of the registry's
 STRING_FIELDS = [
     (("name",), "String should match pattern"),
     (("contact", "settings", "coatingSpeciesName"), "String should match pattern"),
-    (("walls", 0, "plane"), "Input should be 'xplane', 'yplane' or 'zplane'"),
-    (("contact", "normal"), "Input should be 'hertz' or 'hooke'"),
-    (("contact", "tangential"), "Input should be 'history', 'no_history' or"),
+    (("walls", 0, "plane"), re.escape("Input should be 'xplane', 'yplane' or 'zplane'")),
+    (("contact", "normal"), "no normal model .*; the models are 'hertz', 'hooke'"),
+    (("contact", "tangential"), "no tangential model .*; the models are 'no_history', "),
 ]
 
 
@@ -59,7 +60,7 @@ def test_injection_in_a_string_field_is_refused_before_any_script(
     path: tuple[Any, ...], reason: str, attack: str
 ) -> None:
     data = _set(case_dict("normal_pw"), path, attack)
-    with pytest.raises(CaseError, match=re.escape(f"{_shown(path)}: {reason}")):
+    with pytest.raises(CaseError, match="(?s)" + re.escape(f"{_shown(path)}: ") + reason):
         parse_case(data)
 
 
@@ -72,7 +73,7 @@ def test_injection_in_an_interaction_key_or_species_key_is_refused(attack: str) 
         parse_case(data)
     data = case_dict("normal_pw")
     data["interactions"][attack] = data["interactions"].pop("1-2")
-    with pytest.raises(CaseError, match=r"(?s)interactions: key .* must look like 'I-J'"):
+    with pytest.raises(CaseError, match=r"(?s)interactions\..*: the key .* must look like 'I-J'"):
         parse_case(data)
 
 
