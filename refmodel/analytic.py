@@ -13,6 +13,10 @@
 - The largest force of an elastic Hertz impact, 4/3 Y* sqrt(R*) delta_max^(3/2).
 - The rigid-body (impulse) theory of a sphere's oblique impact on a plane with Coulomb
   friction, the reference of Chung & Ooi's (2011) test 4 in its gross-sliding regime.
+- LIGGGHTS' damped Hooke impact, a linear spring-dashpot whose damping restitutes e:
+  duration sqrt(m* / kn) sqrt(pi^2 + ln^2 e) and its largest overlap.
+- The rebound of a central impact of rigid bodies with restitution e.
+- The frictional heat LIGGGHTS reports for a sphere sliding into rolling.
 """
 
 from __future__ import annotations
@@ -72,6 +76,40 @@ def hooke_contact_time(m_eff: float, kn: float) -> float:
     return math.pi * math.sqrt(m_eff / kn)
 
 
+def hooke_damping_ratio(e: float) -> float:
+    """zeta (-) of LIGGGHTS' Hooke damping, gamma_n = 2 zeta sqrt(m* kn) with
+    zeta = -ln e / sqrt(pi^2 + ln^2 e): the linear spring-dashpot that restitutes e."""
+    log_e = math.log(e)
+    return -log_e / math.sqrt(math.pi * math.pi + log_e * log_e)
+
+
+def hooke_damped_contact_time(m_eff: float, kn: float, e: float) -> float:
+    """Duration (s) of a Hooke impact with LIGGGHTS' damping for restitution e: half a
+    damped period, pi / (w0 sqrt(1 - zeta^2)) = sqrt(m* / kn) sqrt(pi^2 + ln^2 e)."""
+    log_e = math.log(e)
+    return math.sqrt(m_eff / kn) * math.sqrt(math.pi * math.pi + log_e * log_e)
+
+
+def hooke_damped_max_overlap(m_eff: float, kn: float, e: float, v: float) -> float:
+    """Largest overlap (m) of that impact at approach speed v (m/s). The overlap is
+    (v / wd) exp(-zeta w0 t) sin(wd t); it peaks where tan(wd t) = sqrt(1 - zeta^2) / zeta,
+    at (v / w0) exp(-zeta / sqrt(1 - zeta^2) atan2(sqrt(1 - zeta^2), zeta))."""
+    zeta = hooke_damping_ratio(e)
+    root = math.sqrt(1.0 - zeta * zeta)
+    w0 = math.sqrt(kn / m_eff)
+    return v / w0 * math.exp(-zeta / root * math.atan2(root, zeta))
+
+
+def central_rebound(m_i: float, m_j: float, v_i: ArrayLike, v_j: ArrayLike,
+                    normal: ArrayLike, e: float) -> FloatArray:  # fmt: skip
+    """Velocity (m/s) of body i after a central impact of rigid bodies with restitution
+    e: the normal relative velocity reverses, scaled by e, and momentum is kept.
+    ``normal`` is the unit vector from j to i; m_j = inf for a fixed wall (v_j = 0)."""
+    vi, vj, n = (np.asarray(a, dtype=np.float64) for a in (v_i, v_j, normal))
+    share = 1.0 if math.isinf(m_j) else m_j / (m_i + m_j)
+    return vi - (1.0 + e) * share * float((vi - vj) @ n) * n
+
+
 def erosion_normal_impact(severity: float, u: float, density: float, diameter: float) -> float:
     """Ghadiri & Zhang erosive volume fraction of one impact."""
     return severity * u * u * density * diameter
@@ -90,6 +128,33 @@ def slide_to_roll_time(v0: float, mu: float, g: float) -> float:
 def slide_to_roll_abrasion(severity: float, mass: float, v0: float, mu: float) -> float:
     """Archard abrasion (volume fraction) over the slip, with F_n = m g."""
     return severity * mass * v0 * v0 / (7.0 * mu)
+
+
+def slide_to_roll_speed(v0: float) -> float:
+    """Speed (m/s) at which a sphere put down sliding at v0 without spin ends rolling:
+    friction keeps m v - I omega / r, so v = v0 / (1 + 2/5) = 5 v0 / 7."""
+    return 5.0 * v0 / 7.0
+
+
+def shear_eff(y_i: float, nu_i: float, y_j: float, nu_j: float) -> float:
+    """G* (Pa) of LIGGGHTS' Hertz tangential stiffness kt = 8 G* sqrt(R* delta):
+    1 / (2 (2 - nu_i)(1 + nu_i) / Y_i + 2 (2 - nu_j)(1 + nu_j) / Y_j)."""
+    return 1.0 / (2.0 * (2.0 - nu_i) * (1.0 + nu_i) / y_i + 2.0 * (2.0 - nu_j) * (1.0 + nu_j) / y_j)
+
+
+def slide_to_roll_heat(mass: float, v0: float, mu: float, g: float, kt: float,
+                       dt: float) -> float:  # fmt: skip
+    """Frictional heat (J) that LIGGGHTS' history model reports for a sphere over its
+    slip into rolling, with time step dt (s) and tangential stiffness kt (N/m).
+
+    While the contact slides LIGGGHTS reports the power (Fs^2 - Ff^2) / (dt kt), Fs the
+    trial shear force and Ff the Coulomb force mu F_n: with the shear along the slip
+    speed s that is 2 mu F_n s + kt s^2 dt, and each surface takes half. The slip falls
+    linearly from v0 to 0 over t_s = 2 v0 / (7 mu g), so the sphere's share integrates
+    to mu m g v0 t_s / 2 + kt dt v0^2 t_s / 6: the energy friction dissipates, m v0^2 / 7,
+    plus a term of first order in dt."""
+    t_s = slide_to_roll_time(v0, mu, g)
+    return mass * v0 * v0 / 7.0 + kt * dt * v0 * v0 * t_s / 6.0
 
 
 def sphere_mass(diameter: float, density: float) -> float:

@@ -15,7 +15,7 @@ import math
 import tomllib
 from functools import cached_property
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args
+from typing import Annotated, Any, Literal, NamedTuple, get_args
 
 import numpy as np
 from pydantic import (
@@ -76,6 +76,53 @@ CHECK_QUANTITIES: tuple[str, ...] = (
     "frictionalHeat",
     "species_mass",
 )
+
+class ExpectQuantity(NamedTuple):
+    """A quantity an ``[[expect]]`` entry may name: its unit, what it is taken of
+    ("particle": one particle at the end of the run; "contact": the scene's first
+    contact, as refmodel.outcome.measure measures it; "scene": the whole scene at the
+    end of the run), and whether the converged mode gives it too."""
+
+    unit: str
+    of: Literal["particle", "contact", "scene"]
+    converged: bool
+    meaning: str
+
+
+#: The vocabulary of ``[[expect]]`` (refmodel/expect.py measures each one; cases/README.md).
+EXPECT_QUANTITIES: dict[str, ExpectQuantity] = {
+    **{f"{c}": ExpectQuantity("m", "particle", False, f"position {c}") for c in "xyz"},
+    **{f"v{c}": ExpectQuantity("m/s", "particle", True, f"velocity {c}") for c in "xyz"},
+    **{f"omega{c}": ExpectQuantity("rad/s", "particle", True, f"angular velocity {c}")
+       for c in "xyz"},
+    "radius": ExpectQuantity("m", "particle", True, "radius"),
+    "mass": ExpectQuantity("kg", "particle", True, "mass"),
+    "attrition": ExpectQuantity("-", "particle", True, "volume fraction lost"),
+    "attrition_erosive": ExpectQuantity("-", "particle", True, "of it by erosion"),
+    "attrition_abrasive": ExpectQuantity("-", "particle", True, "of it by abrasion"),
+    "coating": ExpectQuantity("-", "particle", False, "coating left (coatingAttrition)"),
+    "species_mass": ExpectQuantity("kg", "particle", False,
+                                   "mass of the coatingSpeciesName species left"),
+    "frictionalHeat": ExpectQuantity("J", "particle", False,
+                                     "frictional heat (heating_tangential_history)"),
+    "peak_force": ExpectQuantity("N", "particle", False,
+                                 "largest contact force on the particle over the run"),
+    "restitution": ExpectQuantity("-", "contact", True, "normal restitution"),
+    "tangential_restitution": ExpectQuantity("-", "contact", True,
+                                             "the contact point's tangential restitution"),
+    "contact_duration": ExpectQuantity("s", "contact", True, "duration"),
+    "max_overlap": ExpectQuantity("m", "contact", True, "largest overlap"),
+    **{f"momentum_{c}": ExpectQuantity("kg m/s", "scene", True, f"total linear momentum {c}")
+       for c in "xyz"},
+    **{f"com_{c}": ExpectQuantity("m", "scene", False, f"centre of mass {c}") for c in "xyz"},
+    "kinetic_energy": ExpectQuantity("J", "scene", True, "translational and rotational"),
+    "impacts": ExpectQuantity("-", "scene", False, "impacts the run recorded (contact starts)"),
+    "attrition_max": ExpectQuantity("-", "scene", True, "the largest particle attrition"),
+}  # fmt: skip
+#: Where an expected value comes from: a named closed form (refmodel/closed_forms.py),
+#: the converged mode, a LIGGGHTS 3.8 run, or our own output.
+EXPECT_SOURCES: tuple[str, ...] = ("closed_form:NAME", "converged", "liggghts-3.8", "regression")
+EXPECT_SOURCE_PATTERN = r"^(closed_form:[a-z0-9_]+|converged|liggghts-3\.8|regression)$"
 
 NAME_PATTERN = r"^[a-z0-9_]+$"
 SPECIES_PATTERN = r"^[A-Za-z][A-Za-z0-9_]{0,63}$"
@@ -364,6 +411,72 @@ def _pair_key(key: str) -> tuple[int, int]:
     return (i, j) if i <= j else (j, i)
 
 
+class Expectation(_Strict):
+    """One expected value of the case's run (``[[expect]]``; refmodel/expect.py checks
+    it, cases/README.md documents it). ``quantity`` of ``particle`` (its atom id; only
+    for per-particle quantities), in the quantity's unit, must come within
+    max(``tolerance`` |value|, ``floor``) of ``value``: ``tolerance`` is relative,
+    ``floor`` absolute (for values at or near zero); both 0 ask for the exact value.
+    The run is the case as ``attrition run`` runs it. ``converged_tolerance``, if
+    given, holds the converged mode to the same value too (same floor)."""
+
+    quantity: str
+    particle: Count | None = None
+    value: Finite
+    tolerance: NonNegative
+    floor: NonNegative = 0.0
+    source: Annotated[str, Field(pattern=EXPECT_SOURCE_PATTERN)]
+    #: how the value was obtained and why the tolerance is what it is
+    note: str = ""
+    converged_tolerance: NonNegative | None = None
+
+    @property
+    def closed_form(self) -> str | None:
+        """The closed form's name, for ``source = "closed_form:NAME"``."""
+        return self.source.removeprefix("closed_form:") if ":" in self.source else None
+
+    def allowed(self, reference: float, tolerance: float | None = None) -> float:
+        """The largest |got - reference| that passes, in the quantity's unit."""
+        rel = self.tolerance if tolerance is None else tolerance
+        return max(rel * abs(reference), self.floor)
+
+    @field_validator("quantity")
+    @classmethod
+    def _known_quantity(cls, value: str) -> str:
+        if value not in EXPECT_QUANTITIES:
+            raise ValueError(f"unknown quantity '{value}'; known: {', '.join(EXPECT_QUANTITIES)}")
+        return value
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Expectation:
+        q = EXPECT_QUANTITIES[self.quantity]
+        if q.of == "particle" and self.particle is None:
+            raise ValueError(f"particle: {self.quantity} is a per-particle quantity; give the "
+                             "particle's id")  # fmt: skip
+        if q.of != "particle" and self.particle is not None:
+            raise ValueError(f"particle: {self.quantity} is a quantity of the {q.of}, not of "
+                             "a particle")  # fmt: skip
+        name = self.closed_form
+        if name is not None:
+            from .closed_forms import CLOSED_FORMS  # the registry reads Case: imported late
+
+            form = CLOSED_FORMS.get(name)
+            if form is None:
+                raise ValueError(f"source: unknown closed form '{name}'; known: "
+                                 f"{', '.join(sorted(CLOSED_FORMS))}")  # fmt: skip
+            if self.quantity not in form.quantities:
+                gives = ", ".join(sorted(form.quantities))
+                raise ValueError(f"source: closed form '{name}' gives {gives}, not {self.quantity}")
+        converged = self.source == "converged" or self.converged_tolerance is not None
+        if converged and not q.converged:
+            raise ValueError(f"the converged mode does not give {self.quantity}")
+        if self.source == "converged" and self.converged_tolerance is not None:
+            raise ValueError("converged_tolerance: the converged mode is this entry's source")
+        if self.source == "liggghts-3.8" and not self.note.strip():
+            raise ValueError("note: a liggghts-3.8 value needs a note on how it was obtained")
+        return self
+
+
 class Case(_Strict):
     """A whole scene. ``materials`` keys are atom types '1', '2', ...; ``interactions`` keys
     are type pairs 'I-J' (symmetric)."""
@@ -380,6 +493,8 @@ class Case(_Strict):
     walls: list[Wall] = Field(default_factory=list)
     #: relative tolerances of the LIGGGHTS cross-check, per quantity (docs/harness.md)
     check: dict[str, Positive] = Field(default_factory=dict)
+    #: expected values of the run, each with its source (refmodel/expect.py)
+    expect: list[Expectation] = Field(default_factory=list)
 
     @field_validator("check")
     @classmethod
@@ -452,7 +567,48 @@ class Case(_Strict):
         self._check_required_properties()
         self._check_bounded_shrinking()
         self._check_overlaps()
+        self._check_expectations()
         return self
+
+    @property
+    def body_ids(self) -> tuple[int, ...]:
+        """Atom id of every body, in ``bodies`` order: the given ids, else 1, 2, ..."""
+        return tuple(p.id if p.id is not None else k + 1 for k, p in enumerate(self.bodies))
+
+    def _check_expectations(self) -> None:
+        """What an ``[[expect]]`` entry names must exist in this scene."""
+        ids = set(self.body_ids)
+        s = self.contact.settings
+        needs = {
+            "coating": (s.on("coating_attrition"), "coatingAttrition on"),
+            "species_mass": (s.coating_species_name is not None, "coatingSpeciesName"),
+            "frictionalHeat": (s.on("heating_tangential_history"),
+                               "heating_tangential_history on"),
+            # m dv/dt is the force only while the mass stays
+            "peak_force": (not s.on("change_particle_mass"), "changeParticleMass off"),
+        }  # fmt: skip
+        seen: dict[tuple[str, int | None, str], int] = {}
+        for n, e in enumerate(self.expect):
+            where = f"expect[{n}]"
+            if e.particle is not None and e.particle not in ids:
+                raise ValueError(f"{where}.particle: no particle has id {e.particle}")
+            ok, setting = needs.get(e.quantity, (True, ""))
+            if not ok:
+                raise ValueError(f"{where}.quantity: {e.quantity} needs {setting}")
+            of = EXPECT_QUANTITIES[e.quantity].of
+            if of == "contact" and len(self.bodies) > 2:
+                raise ValueError(f"{where}.quantity: {e.quantity} is measured on a scene of "
+                                 f"one or two particles, not {len(self.bodies)}")  # fmt: skip
+            if (e.source == "converged" or e.converged_tolerance is not None) and len(
+                self.bodies
+            ) > 2:
+                raise ValueError(f"{where}.source: the converged mode solves one or two "
+                                 f"particles, not {len(self.bodies)}")  # fmt: skip
+            key = (e.quantity, e.particle, e.source)
+            if key in seen:
+                raise ValueError(f"{where}: repeats expect[{seen[key]}] (same quantity, "
+                                 "particle and source)")  # fmt: skip
+            seen[key] = n
 
     def _check_blocks(self) -> None:
         for b, block in enumerate(self.particle_blocks):

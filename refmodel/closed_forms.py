@@ -1,0 +1,425 @@
+"""Named closed forms of a case, the ``closed_form:NAME`` sources of ``[[expect]]``.
+
+Each one computes, from the case's inputs alone and through refmodel.analytic, what one
+quantity of its run should be. They use nothing of the model (no scene, no stepper):
+the free flight to the first contact is solved here, from the case's positions,
+velocities and gravity. A closed form that does not apply to a case (a damped contact
+for an elastic formula, gravity where it assumes none ...) raises NotApplicable, which
+says why. Units: SI.
+
+``particle`` below is the 0-based index of a body in ``Case.bodies``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import analytic
+
+if TYPE_CHECKING:
+    from .case import Case, Interaction
+
+Vector = NDArray[np.float64]
+
+
+class NotApplicable(ValueError):
+    """The closed form does not describe this case; the message says why."""
+
+
+@dataclass(frozen=True)
+class ClosedForm:
+    """A named closed form: the quantities it gives and how (``compute(case, quantity,
+    particle)``, particle None for quantities of the contact or the scene)."""
+
+    name: str
+    quantities: frozenset[str]
+    summary: str
+    compute: Callable[[Case, str, int | None], float]
+
+
+# -- free flight to the first contact ---------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Touch:
+    """A contact that free flight from the start leads to."""
+
+    time: float  # s from the start (0 for bodies touching at the start)
+    i: int  # the particle
+    j: int | None  # the partner particle, or None for a wall
+    wall: int | None  # the wall's index
+    normal: Vector  # unit, from the partner to particle i
+    speed: float  # normal approach speed (m/s), >= 0 when approaching
+    m_eff: float  # kg
+    r_eff: float  # m
+    y_eff: float  # Pa
+    g_eff: float  # Pa, G* of the tangential stiffness
+    interaction: Interaction
+
+
+def _first_root(a: float, b: float, c: float) -> float | None:
+    """The smallest t >= 0 with a t^2 + b t + c = 0 (c > 0: not touching at 0), or None."""
+    if a == 0.0:
+        return -c / b if b < 0.0 else None
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        return None
+    q = -0.5 * (b + math.copysign(math.sqrt(disc), b))  # no cancellation
+    roots = sorted(r for r in (q / a, c / q if q != 0.0 else math.inf) if r >= 0.0)
+    return roots[0] if roots and math.isfinite(roots[0]) else None
+
+
+def _touches(case: Case, i: int) -> list[Touch]:
+    """Every contact of particle i that free flight from the start reaches."""
+    bodies, g = case.bodies, np.array(case.simulation.gravity)
+    p = bodies[i]
+    mat_i = case.material(p.type)
+    m_i = case_mass(case, i)
+    x_i, v_i = np.array(p.position), np.array(p.velocity)
+    out = []
+
+    def touch(t: float, j: int | None, wall: int | None, normal: Vector, speed: float,
+              m_eff: float, r_eff: float, t_j: int) -> Touch:  # fmt: skip
+        mat_j = case.material(t_j)
+        args = (mat_i.youngs_modulus, mat_i.poissons_ratio, mat_j.youngs_modulus,
+                mat_j.poissons_ratio)  # fmt: skip
+        return Touch(t, i, j, wall, normal, speed, m_eff, r_eff, analytic.youngs_eff(*args),
+                     analytic.shear_eff(*args), case.interaction(p.type, t_j))  # fmt: skip
+
+    for j, q in enumerate(bodies):
+        if j == i:
+            continue
+        d0 = x_i - np.array(q.position)  # gravity moves both alike: d is linear in t
+        dv = v_i - np.array(q.velocity)
+        reach = p.radius + q.radius
+        c = float(d0 @ d0) - reach * reach
+        t = 0.0 if c <= 0.0 else _first_root(float(dv @ dv), 2.0 * float(d0 @ dv), c)
+        if t is None:
+            continue
+        d = d0 + dv * t
+        n = d / np.linalg.norm(d)
+        m_j = case_mass(case, j)
+        out.append(touch(t, j, None, n, -float(dv @ n), analytic.effective(m_i, m_j),
+                         analytic.effective(p.radius, q.radius), q.type))  # fmt: skip
+    for k, w in enumerate(case.walls):
+        a = w.axis
+        side = 1.0 if x_i[a] >= w.offset else -1.0
+        h0 = side * (x_i[a] - w.offset) - p.radius
+        t = 0.0 if h0 <= 0.0 else _first_root(0.5 * side * g[a], side * v_i[a], h0)
+        if t is None:
+            continue
+        n = np.zeros(3)
+        n[a] = side
+        speed = -side * (v_i[a] + g[a] * t)
+        out.append(touch(t, None, k, n, speed, m_i, p.radius, w.type))
+    return out
+
+
+def first_touch(case: Case, particle: int | None = None) -> Touch:
+    """The first contact of ``particle`` (or of the scene) in free flight from the start."""
+    n = len(case.bodies)
+    found = [c for i in (range(n) if particle is None else [particle]) for c in _touches(case, i)]
+    if not found:
+        raise NotApplicable("free flight from the start reaches no contact")
+    return min(found, key=lambda c: c.time)
+
+
+def case_mass(case: Case, i: int) -> float:
+    """kg, of body i at the start."""
+    p = case.bodies[i]
+    return analytic.sphere_mass(p.diameter, p.density)
+
+
+def _elastic_hertz(case: Case, touch: Touch, name: str) -> None:
+    if case.contact.normal != "hertz":
+        raise NotApplicable(f"{name} is the Hertz law's; the case's normal model is "
+                            f"{case.contact.normal}")  # fmt: skip
+    e = touch.interaction.coefficient_restitution
+    if e != 1.0:
+        raise NotApplicable(f"{name} is elastic; the contact's coefficientRestitution is {e:g}")
+    if touch.speed <= 0.0:
+        raise NotApplicable(f"{name} needs an impact; the first contact starts at rest")
+
+
+def _hooke(case: Case, touch: Touch, name: str) -> float:
+    """kn (N/m) of a Hooke impact."""
+    vc = case.globals.characteristic_velocity
+    if case.contact.normal != "hooke" or vc is None:
+        raise NotApplicable(f"{name} is the Hooke law's; the case's is {case.contact.normal}")
+    if touch.speed <= 0.0:
+        raise NotApplicable(f"{name} needs an impact; the first contact starts at rest")
+    return float(analytic.hooke_stiffness(touch.m_eff, touch.r_eff, touch.y_eff, vc))
+
+
+def _no_gravity(case: Case, name: str) -> None:
+    if any(case.simulation.gravity):
+        raise NotApplicable(f"{name} assumes no gravity; the case has "
+                            f"{list(case.simulation.gravity)} m/s^2")  # fmt: skip
+
+
+def _wears(case: Case, effect: str) -> bool:
+    return case.contact.tangential == "history/attrition" and case.effect_allowed(effect)
+
+
+# -- the closed forms -------------------------------------------------------------------
+
+
+def _hertz_contact_time(case: Case, _q: str, _p: int | None) -> float:
+    c = first_touch(case)
+    _elastic_hertz(case, c, "hertz_contact_time")
+    return analytic.hertz_contact_time(c.m_eff, c.r_eff, c.y_eff, c.speed)
+
+
+def _hertz_max_overlap(case: Case, _q: str, _p: int | None) -> float:
+    c = first_touch(case)
+    _elastic_hertz(case, c, "hertz_max_overlap")
+    return analytic.hertz_max_overlap(c.m_eff, c.r_eff, c.y_eff, c.speed)
+
+
+def _hertz_max_force(case: Case, _q: str, particle: int | None) -> float:
+    assert particle is not None
+    c = first_touch(case, particle)
+    _elastic_hertz(case, c, "hertz_max_force")
+    _no_gravity(case, "hertz_max_force")
+    return analytic.hertz_max_force(c.m_eff, c.r_eff, c.y_eff, c.speed)
+
+
+def _hooke_contact_time(case: Case, _q: str, _p: int | None) -> float:
+    c = first_touch(case)
+    kn = _hooke(case, c, "hooke_contact_time")
+    return analytic.hooke_damped_contact_time(c.m_eff, kn, c.interaction.coefficient_restitution)
+
+
+def _hooke_max_overlap(case: Case, _q: str, _p: int | None) -> float:
+    c = first_touch(case)
+    kn = _hooke(case, c, "hooke_max_overlap")
+    e = c.interaction.coefficient_restitution
+    return analytic.hooke_damped_max_overlap(c.m_eff, kn, e, c.speed)
+
+
+def _coefficient_restitution(case: Case, _q: str, _p: int | None) -> float:
+    c = first_touch(case)
+    if c.speed <= 0.0:
+        raise NotApplicable("coefficient_restitution needs an impact; the first contact "
+                            "starts at rest")  # fmt: skip
+    return c.interaction.coefficient_restitution
+
+
+_COMPONENT = {"vx": 0, "vy": 1, "vz": 2, "omegax": 0, "omegay": 1, "omegaz": 2}
+
+
+def _central_rebound(case: Case, quantity: str, particle: int | None) -> float:
+    assert particle is not None
+    _no_gravity(case, "central_rebound")
+    c = first_touch(case, particle)
+    bodies = case.bodies
+    v_i = np.array(bodies[particle].velocity)
+    v_j = np.zeros(3) if c.j is None else np.array(bodies[c.j].velocity)
+    v_rel = v_i - v_j
+    tangential = v_rel - float(v_rel @ c.normal) * c.normal
+    if np.linalg.norm(tangential) > 1e-12 * np.linalg.norm(v_rel) or c.speed <= 0.0:
+        raise NotApplicable("central_rebound needs a central impact (no tangential relative "
+                            "velocity)")  # fmt: skip
+    m_j = math.inf if c.j is None else case_mass(case, c.j)
+    e = c.interaction.coefficient_restitution
+    after = analytic.central_rebound(case_mass(case, particle), m_j, v_i, v_j, c.normal, e)
+    return float(after[_COMPONENT[quantity]])
+
+
+@dataclass(frozen=True)
+class _Slide:
+    v0: Vector  # m/s, in the wall's plane
+    normal: Vector  # unit, from the wall to the sphere
+    mass: float
+    radius: float
+    g: float  # m/s^2, along -normal
+    touch: Touch
+
+
+def _slide(case: Case, particle: int | None, name: str) -> _Slide:
+    """A sphere put down on a plane wall, sliding without spin, under gravity normal to it."""
+    assert particle is not None
+    p = case.bodies[particle]
+    c = first_touch(case, particle)
+    gravity = np.array(case.simulation.gravity)
+    g = float(-gravity @ c.normal)
+    v0 = np.array(p.velocity)
+    if c.wall is None or c.time != 0.0:
+        raise NotApplicable(f"{name}: the particle must rest on a wall at the start")
+    if g <= 0.0 or np.linalg.norm(gravity + g * c.normal) > 1e-12 * g:
+        raise NotApplicable(f"{name}: gravity must press the particle onto the wall, normally")
+    if abs(float(v0 @ c.normal)) > 1e-12 * np.linalg.norm(v0) or any(p.omega):
+        raise NotApplicable(f"{name}: the particle must slide along the wall without spin")
+    return _Slide(v0, c.normal, case_mass(case, particle), p.radius, g, c)
+
+
+def _slide_to_roll_speed(case: Case, quantity: str, particle: int | None) -> float:
+    s = _slide(case, particle, "slide_to_roll_speed")
+    v = s.v0 * (analytic.slide_to_roll_speed(1.0))
+    # rolling: the contact point at -r n is at rest, v = r omega x n
+    state = v if quantity.startswith("v") else np.cross(s.normal, v) / s.radius
+    return float(state[_COMPONENT[quantity]])
+
+
+def _slide_to_roll_abrasion(case: Case, _q: str, particle: int | None) -> float:
+    s = _slide(case, particle, "slide_to_roll_abrasion")
+    inter = s.touch.interaction
+    severity = inter.abrasive_wear_severity or 0.0
+    if not _wears(case, "abrasion"):
+        return 0.0
+    weight = s.mass * s.g
+    if case.contact.settings.on("use_force_limit"):
+        limit = inter.force_limit or 0.0
+        if abs(limit - weight) < 0.01 * weight:
+            raise NotApplicable("slide_to_roll_abrasion: forceLimit is within 1 % of the "
+                                "weight, which the normal force only approximates")  # fmt: skip
+        if weight < limit:
+            return 0.0
+    mu = inter.coefficient_friction
+    return analytic.slide_to_roll_abrasion(severity, s.mass, float(np.linalg.norm(s.v0)), mu)
+
+
+def _slide_to_roll_heat(case: Case, _q: str, particle: int | None) -> float:
+    s = _slide(case, particle, "slide_to_roll_heat")
+    if not case.contact.settings.on("heating_tangential_history") or not case.effect_allowed(
+        "heating"
+    ):
+        raise NotApplicable("slide_to_roll_heat needs heating_tangential_history on")
+    c = s.touch
+    delta = analytic.hertz_static_overlap(s.mass * s.g, c.r_eff, c.y_eff)
+    kt = 8.0 * c.g_eff * math.sqrt(c.r_eff * delta)  # LIGGGHTS' Hertz kt at rest
+    mu = c.interaction.coefficient_friction
+    return analytic.slide_to_roll_heat(s.mass, float(np.linalg.norm(s.v0)), mu, s.g, kt,
+                                       case.simulation.timestep)  # fmt: skip
+
+
+def _erosion_normal_impact(case: Case, _q: str, particle: int | None) -> float:
+    assert particle is not None
+    c = first_touch(case, particle)
+    if not _wears(case, "erosion"):
+        return 0.0
+    u = max(c.speed, 0.0)
+    if case.contact.settings.on("use_velocity_limit"):
+        limit = c.interaction.velocity_limit or 0.0
+        if abs(u - limit) < 1e-6 * limit:
+            raise NotApplicable("erosion_normal_impact: the approach speed is the "
+                                "velocityLimit to 1e-6; the run's rounding decides")  # fmt: skip
+        if u <= limit:
+            return 0.0
+    p = case.bodies[particle]
+    severity = c.interaction.erosive_wear_severity or 0.0
+    return analytic.erosion_normal_impact(severity, u, p.density, p.diameter)
+
+
+def _attrition_cap(case: Case, quantity: str, particle: int | None) -> float:
+    """The bound the particle's attrition reaches, and its coating, species, mass and
+    radius there."""
+    assert particle is not None
+    p, s = case.bodies[particle], case.contact.settings
+    mat = case.material(p.type)
+    m0 = case_mass(case, particle)
+    coating0 = p.coating if p.coating is not None else (case.globals.coating_init or 0.0)
+    coating = s.on("coating_attrition") and case.effect_allowed("coating")
+    bounds = []
+    if s.on("use_attrition_limit") and case.effect_allowed("attrition_limit"):
+        limit = mat.attrition_limit or 0.0
+        bounds.append(limit * coating0 if coating else limit)
+    if coating:
+        bounds.append(coating0)
+        liquid, most = p.surface_liquid_content or 0.0, mat.max_moisture or 0.0
+        if most > 0.0 and liquid >= most:  # a wet coating does not wear
+            bounds.append(0.0)
+    species = s.coating_species_name
+    if species is not None and case.effect_allowed("species"):
+        bounds.append(p.species_mass[species] / m0)
+    if not bounds:
+        raise NotApplicable("attrition_cap: the particle's attrition has no bound")
+    a = min(bounds)
+    if quantity == "attrition":
+        return a
+    if quantity == "coating":
+        return coating0 - a
+    if quantity == "species_mass":
+        if species is None:
+            raise NotApplicable("attrition_cap: species_mass needs coatingSpeciesName")
+        return p.species_mass[species] - a * m0
+    if quantity == "mass":
+        shrinks = s.on("change_particle_mass") and case.effect_allowed("mass_change")
+        return m0 * (1.0 - a) if shrinks else m0
+    shrinks = s.on("change_particle_size") and case.effect_allowed("size_change")
+    return p.radius * (1.0 - a) ** (1.0 / 3.0) if shrinks else p.radius
+
+
+def _initial_momentum(case: Case, quantity: str, _p: int | None) -> float:
+    _no_gravity(case, "initial_momentum")
+    if case.walls:
+        raise NotApplicable("initial_momentum: walls take momentum; the case has walls")
+    axis = "xyz".index(quantity[-1])
+    return math.fsum(case_mass(case, i) * b.velocity[axis] for i, b in enumerate(case.bodies))
+
+
+def _initial_kinetic_energy(case: Case, _q: str, _p: int | None) -> float:
+    _no_gravity(case, "initial_kinetic_energy")
+    terms = []
+    for i, b in enumerate(case.bodies):
+        m = case_mass(case, i)
+        terms.append(0.5 * m * float(np.dot(b.velocity, b.velocity)))
+        terms.append(0.2 * m * b.radius * b.radius * float(np.dot(b.omega, b.omega)))
+    return math.fsum(terms)
+
+
+def _registry(*forms: ClosedForm) -> dict[str, ClosedForm]:
+    return {f.name: f for f in forms}
+
+
+_V = ("vx", "vy", "vz")
+#: Every closed form an ``[[expect]]`` entry may name, by name.
+CLOSED_FORMS: dict[str, ClosedForm] = _registry(
+    ClosedForm("hertz_contact_time", frozenset({"contact_duration"}),
+               "elastic Hertz duration 2 I delta_max / v at the first contact's approach "
+               "speed", _hertz_contact_time),
+    ClosedForm("hertz_max_overlap", frozenset({"max_overlap"}),
+               "elastic Hertz (15 m* v^2 / (16 Y* sqrt(R*)))^(2/5)", _hertz_max_overlap),
+    ClosedForm("hertz_max_force", frozenset({"peak_force"}),
+               "elastic Hertz 4/3 Y* sqrt(R*) delta_max^(3/2)", _hertz_max_force),
+    ClosedForm("hooke_contact_time", frozenset({"contact_duration"}),
+               "damped Hooke sqrt(m*/kn) sqrt(pi^2 + ln^2 e)", _hooke_contact_time),
+    ClosedForm("hooke_max_overlap", frozenset({"max_overlap"}),
+               "damped Hooke largest overlap", _hooke_max_overlap),
+    ClosedForm("coefficient_restitution", frozenset({"restitution"}),
+               "the contact's coefficientRestitution (LIGGGHTS' damping restitutes e)",
+               _coefficient_restitution),
+    ClosedForm("central_rebound", frozenset(_V),
+               "rigid central impact with restitution e, no gravity", _central_rebound),
+    ClosedForm("slide_to_roll_speed", frozenset({*_V, "omegax", "omegay", "omegaz"}),
+               "rolling at 5/7 v0, omega = n x v / r", _slide_to_roll_speed),
+    ClosedForm("slide_to_roll_abrasion", frozenset({"attrition_abrasive"}),
+               "Archard alpha_a m v0^2 / (7 mu), 0 below forceLimit", _slide_to_roll_abrasion),
+    ClosedForm("slide_to_roll_heat", frozenset({"frictionalHeat"}),
+               "LIGGGHTS' reported heat m v0^2 / 7 + kt dt v0^2 t_s / 6", _slide_to_roll_heat),
+    ClosedForm("erosion_normal_impact", frozenset({"attrition_erosive"}),
+               "Ghadiri & Zhang alpha_e u^2 rho d at the free-flight approach speed, 0 at "
+               "or below velocityLimit", _erosion_normal_impact),
+    ClosedForm("attrition_cap", frozenset({"attrition", "coating", "species_mass", "mass",
+                                           "radius"}),
+               "the attrition bound reached (attritionLimit, coating, species), and what is "
+               "left", _attrition_cap),
+    ClosedForm("initial_momentum", frozenset({"momentum_x", "momentum_y", "momentum_z"}),
+               "momentum kept: no walls, no gravity", _initial_momentum),
+    ClosedForm("initial_kinetic_energy", frozenset({"kinetic_energy"}),
+               "energy kept: elastic, no friction work, no gravity", _initial_kinetic_energy),
+)  # fmt: skip
+
+
+def evaluate(name: str, case: Case, quantity: str, particle: int | None) -> float:
+    """Closed form ``name`` of ``quantity`` (of body index ``particle``) for ``case``."""
+    form = CLOSED_FORMS[name]
+    if quantity not in form.quantities:
+        raise NotApplicable(f"{name} gives {', '.join(sorted(form.quantities))}, not {quantity}")
+    return form.compute(case, quantity, particle)
