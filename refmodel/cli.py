@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
 from rich.console import Console
@@ -23,6 +25,9 @@ if TYPE_CHECKING:
     from harness.compare import CaseReport
 
     from .accuracy import Point, Runner, Sweep
+    from .expect import CaseChecks
+
+T = TypeVar("T")
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
 console = Console()
@@ -314,6 +319,79 @@ def check_command(
         console.print(f"report in {report}/ (report.md, report.json, junit.xml, <case>.png)",
                       highlight=False)  # fmt: skip
     if failed:
+        raise typer.Exit(1)
+
+
+def _with_steps(title: str, quiet: bool, work: Callable[[Callable[[int, int], None]], T]) -> T:
+    """``work(tick)`` under a progress bar of steps that ``tick(step, steps)`` moves."""
+    with _progress(title, "steps", quiet, TimeRemainingColumn()) as bar:
+        task = bar.add_task("run")
+        return work(lambda step, steps: bar.update(task, completed=step, total=steps))
+
+
+def _expect_table(checks: CaseChecks) -> Table:
+    """One row an entry of one case's ``[[expect]]`` (and one more where the converged
+    mode is held to it too)."""
+    status = "[green]pass[/green]" if checks.passed else "[red]FAIL[/red]"
+    table = Table(title=f"{checks.case}: {status}")
+    for col in ("quantity", "p", "source", "expected", "got", "error", "allowed", ""):
+        left = col in ("quantity", "source", "")
+        table.add_column(col, justify="left" if left else "right", no_wrap=col != "")
+    for c in checks.checks:
+        e = c.entry
+        source = e.source if c.path == "run" else "  (converged mode)"
+        table.add_row(
+            e.quantity, "" if e.particle is None else str(e.particle), source,
+            f"{c.reference:.7g}", f"{c.got:.7g}", f"{c.error:.2g}", f"{c.allowed:.2g}",
+            "pass" if c.passed else f"[red]FAIL[/red] {c.problem or ''}",
+        )  # fmt: skip
+    return table
+
+
+@app.command("expect")
+def expect_command(
+    cases: Annotated[
+        list[Path] | None, typer.Argument(help="case files (TOML); default: all bundled")
+    ] = None,
+    update: Annotated[
+        bool, typer.Option(help="rewrite the cases' regression values from a fresh run")
+    ] = False,
+    quiet: Annotated[bool, typer.Option(help="no progress bar, no tables")] = False,
+) -> None:
+    """Check the expected values ([[expect]]) of cases against their runs; exit status 1
+    if one misses, 2 for a bad case. With --update: rewrite the regression values of
+    the cases named, in place (no other value and no other byte of the file changes)."""
+    from .expect import UpdateError, check_case, run_for, update_file
+
+    if update:
+        if not cases:
+            err_console.print("[red]error:[/red] --update needs the case files to rewrite",
+                              highlight=False)  # fmt: skip
+            raise typer.Exit(2)
+        for path in cases:
+            _load(path)
+            try:
+                done = _with_steps(path.stem, quiet, partial(update_file, path))
+            except UpdateError as err:
+                err_console.print(f"[red]error:[/red] {err}", highlight=False)
+                raise typer.Exit(2) from None
+            for u in done:
+                console.print(f"{path}: expect[{u.index}] {u.entry.quantity}: {u.old!r} -> "
+                              f"{u.new!r}", highlight=False)  # fmt: skip
+            console.print(f"{path}: {len(done)} regression value(s) rewritten", highlight=False)
+        return
+    loaded = [_load(p) for p in (cases or bundled_cases())]
+    missed = entries = 0
+    for case in loaded:
+        result = _with_steps(case.name, quiet, partial(run_for, case))
+        checks = check_case(case, result)
+        if checks.checks and not quiet:
+            console.print(_expect_table(checks))
+        entries += len(checks.checks)
+        missed += sum(not c.passed for c in checks.checks)
+    console.print(f"{entries - missed} of {entries} checks hold in {len(loaded)} case(s)",
+                  highlight=False)  # fmt: skip
+    if missed:
         raise typer.Exit(1)
 
 
