@@ -809,8 +809,11 @@ def with_changes(case: Case, **tables: dict[str, Any]) -> Case:
 
     The update goes one level deeper: ``contact={"settings": {"a": "on"}}`` sets ``a``
     in the contact's settings and keeps the others. Any other value replaces what was
-    there; an empty mapping too, so ``contact={"settings": {}}`` leaves no settings."""
+    there; an empty mapping too, so ``contact={"settings": {}}`` leaves no settings.
+    The changed case carries no ``[[expect]]`` entries: they hold for the case as
+    written, not for a variant of it."""
     data = case.model_dump(by_alias=True, exclude_unset=True, mode="json")
+    data.pop("expect", None)
     for table, values in tables.items():
         node = data.setdefault(table, {})
         for key, value in values.items():

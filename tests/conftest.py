@@ -32,8 +32,11 @@ def case_dict(name: str) -> dict[str, Any]:
 def variant(name: str, **changes: Any) -> Case:
     """A bundled case with dotted-path changes, e.g. ``**{"contact.settings.useForceLimit": "on"}``.
 
-    A path ending in ``[k]`` indexes a list; the value ``None`` deletes the key."""
+    A path ending in ``[k]`` indexes a list; the value ``None`` deletes the key. A
+    changed case drops the file's ``[[expect]]`` entries, which hold for it unchanged."""
     data = case_dict(name)  # read afresh: changed in place
+    if changes and not any(path.startswith("expect") for path in changes):
+        data.pop("expect", None)
     for path, value in changes.items():
         node: Any = data
         parts = path.split(".")

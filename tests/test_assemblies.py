@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import FEW_BODIES, initial_momentum, mechanical_energy, run_named, variant
+from conftest import FEW_BODIES, mechanical_energy, run_named, variant
 from numpy.typing import NDArray
 
 from refmodel import analytic
@@ -35,21 +35,7 @@ def _scene(name: str) -> Result:
     return run_case(variant(name, **SCENES[name]))
 
 
-# -- 1. linear momentum ------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("name", ["colliding_cloud", "newtons_cradle"])
-def test_linear_momentum_is_conserved_without_walls_and_gravity(name: str) -> None:
-    result = _scene(name)
-    case = result.scene.case
-    assert not case.walls and case.simulation.gravity == (0.0, 0.0, 0.0)
-    assert case.simulation.steps == variant(name).simulation.steps  # the full run
-    initial, scale = initial_momentum(case)
-    p = result.scene.particles
-    final = (p.mass[:, None] * p.v).sum(axis=0)
-    assert len(result.impacts) > 0  # the bodies did collide
-    assert np.max(np.abs(final - initial)) <= 1e-12 * scale
-
+# -- 1. linear momentum: the [[expect]] entries of colliding_cloud and newtons_cradle
 
 # -- 2. no energy gain -------------------------------------------------------------------
 

@@ -1,8 +1,10 @@
 """Chung & Ooi (2011), "Benchmark tests for verifying discrete element modelling codes
 at particle impact level", tests 1 to 4, on the bundled cases ``chung_ooi_*``.
 
-Expected values come from closed forms (refmodel.analytic) and, for the restitution,
-from a converged solution of the damped Hertz equation computed here with SciPy.
+The cases' own expected values (Hertz overlap, duration, force and rebound, erosion,
+restitution) are their ``[[expect]]`` tables (tests/test_expect.py). Here: sweeps
+that vary the cases, against closed forms (refmodel.analytic) and, for the
+restitution, a converged solution of the damped Hertz equation computed with SciPy.
 Tolerances are what the cases' time steps (t_c / 300 ... t_c / 400) allow; each test
 says where its error comes from.
 """
@@ -39,58 +41,21 @@ ELASTIC = ["chung_ooi_1_glass_headon", "chung_ooi_2_al_plane"]
 
 
 @pytest.mark.parametrize("name", ELASTIC)
-def test_elastic_impact_overlap_duration_and_rebound(name: str) -> None:
-    """Tests 1 and 2. The deepest overlap is sampled within dt/2 of the peak and
-    integrated with an error O((dt/t_c)^2): both below 1e-5 at t_c/400, bounded by 1e-4.
-    The contact's start and end fall between steps: its measured length is t_c within
-    a step or so. Elastic: the rebound speed is the approach speed to 1e-5 (Verlet's
-    energy error)."""
+def test_elastic_cases_resolve_their_one_contact(name: str) -> None:
+    """Tests 1 and 2: the overlap, duration, largest force and rebound are the cases'
+    ``[[expect]]`` entries (Hertz closed forms). Their tolerances hold because the time
+    step is t_c/300 ... t_c/500, and there is one contact."""
     m_eff, r_eff, y_eff, v, _ = _hertz_inputs(name)
     result = run_named(name)
-    dt = result.scene.dt
     tc = analytic.hertz_contact_time(m_eff, r_eff, y_eff, v)
-    assert 300 <= tc / dt <= 500  # the case's time step is t_c/300 ... t_c/500
-    touching = np.flatnonzero(result.contact_steps)
-    assert len(touching) == 1
-    k = touching[0]
-    assert result.max_overlap[k] == pytest.approx(
-        analytic.hertz_max_overlap(m_eff, r_eff, y_eff, v), rel=1e-4
-    )
-    assert abs(result.contact_steps[k] * dt - tc) <= 1.5 * dt
-    vel = result.scene.particles.v
-    rebound = abs(vel[0, 2]) if result.scene.walls.n else abs(vel[1, 0] - vel[0, 0])
-    assert rebound == pytest.approx(v, rel=1e-5)
-
-
-@pytest.mark.parametrize("name", ELASTIC)
-def test_elastic_impact_max_force(name: str) -> None:
-    """F_max = 4/3 Y* sqrt(R*) delta_max^(3/2), measured from the motion: velocity Verlet
-    changes v over a step by dt (F_n + F_n+1) / (2 m), so m |dv| / dt is the force
-    averaged over two evaluations; near the peak that lowers it by O((dt/t_c)^2), below
-    1e-5 here, bounded by 1e-4."""
-    m_eff, r_eff, y_eff, v, m = _hertz_inputs(name)
-    result = run_case(variant(name, **{"simulation.output_every": 1}))
-    vel = np.array(result.samples.v)[:, 0, :]
-    force = m * np.linalg.norm(np.diff(vel, axis=0), axis=1) / result.scene.dt
-    assert force.max() == pytest.approx(
-        analytic.hertz_max_force(m_eff, r_eff, y_eff, v), rel=1e-4
-    )
+    assert 300 <= tc / result.scene.dt <= 500
+    assert len(np.flatnonzero(result.contact_steps)) == 1
 
 
 @pytest.mark.parametrize("name", [*ELASTIC, "chung_ooi_3_alumina_e"])
-def test_normal_impact_erodes_once_at_the_approach_speed(name: str) -> None:
-    """No force acts before the first contact, so the speed the model sees is the
-    approach speed, exactly up to round-off."""
-    _, _, _, v, _ = _hertz_inputs(name)
-    result = run_named(name)
-    p = case_dict(name)["particles"][0]
-    severity = case_dict(name)["interactions"]["1-1" if "headon" in name else "1-2"]
-    expected = analytic.erosion_normal_impact(
-        severity["erosiveWearSeverity"], v, p["density"], p["diameter"]
-    )
-    assert len(result.impacts) == 1
-    assert result.impacts[0].u == pytest.approx(v, rel=1e-12)
-    assert result.erosive[0] == pytest.approx(expected, rel=1e-12)
+def test_normal_impact_erodes_once(name: str) -> None:
+    """One contact, one erosion (its value at the approach speed is an entry)."""
+    assert len(run_named(name).impacts) == 1
 
 
 def _converged_restitution(e: float) -> float:

@@ -99,30 +99,11 @@ def test_damped_hertz_restitutes_exactly_e(restitution: float) -> None:
         assert out.restitution == pytest.approx(restitution, rel=1e-9)
 
 
-def test_hooke_restitutes_exactly_e() -> None:
-    out = converged(variant("hooke_pw"))
-    assert out.restitution == pytest.approx(0.7, rel=1e-9)
-    assert out.velocity[0, 2] == pytest.approx(1.4, rel=1e-9)
-
-
-def test_erosion_is_ghadiri_zhang_at_the_exact_approach_speed() -> None:
-    case = variant("headon_pp_damped")
-    out = converged(case)
-    u = 2.5  # the approach speed: free flight keeps it exactly
-    for k, p in enumerate(case.particles):
-        expected = analytic.erosion_normal_impact(1.0e-7, u, p.density, p.diameter)
-        assert out.xi_erosive[k] == pytest.approx(expected, rel=1e-12)
-    assert np.all(out.xi_abrasive == 0.0)  # head-on: no sliding
-
-
-def test_velocity_limit() -> None:
-    below, above = converged(variant("velocity_limit_below")), converged(
-        variant("velocity_limit_above")
-    )
-    assert below.xi_erosive[0] == 0.0
-    assert above.xi_erosive[0] == pytest.approx(
-        analytic.erosion_normal_impact(2.0e-7, 2.0, RHO, D), rel=1e-12
-    )
+def test_head_on_impact_does_not_abrade() -> None:
+    """No sliding, so no abrasion at all. (The erosion at the exact approach speed, the
+    restitution, the rebound and the momentum of the bundled impacts are their cases'
+    ``[[expect]]`` entries, with converged_tolerance.)"""
+    assert np.all(converged(variant("headon_pp_damped")).xi_abrasive == 0.0)
 
 
 def test_bouncing_ball_erodes_at_every_impact() -> None:
@@ -145,54 +126,26 @@ def test_bouncing_ball_erodes_at_every_impact() -> None:
     assert fixed.erosive[0] == pytest.approx(out.xi_erosive[0], rel=2e-3)
 
 
-def test_sliding_into_rolling_matches_rigid_coulomb() -> None:
-    """Against the rigid-Coulomb closed form, to what the contact's compliance allows."""
+def test_a_contact_from_the_start_lasts_the_whole_run() -> None:
+    """slide_to_roll rests on the plane from the start: its first contact never ends.
+    (The rolling speed and the abrasion against rigid Coulomb are the case's
+    ``[[expect]]`` entries, with converged_tolerance; so are the force and attrition
+    limits of the other sliding cases.)"""
     case = variant("slide_to_roll")
     out = converged(case)
-    v0, mu = 0.5, 0.3
-    m = analytic.sphere_mass(D, RHO)
-    assert out.xi_abrasive[0] == pytest.approx(
-        analytic.slide_to_roll_abrasion(1.0e-3, m, v0, mu), rel=3e-3
-    )
-    assert out.velocity[0, 0] == pytest.approx(5 * v0 / 7, rel=2e-3)
-    assert out.xi_erosive[0] == 0.0
-    assert math.isnan(out.restitution)  # the contact lasts the whole run
+    assert math.isnan(out.restitution)
     assert out.contact_duration == pytest.approx(case.simulation.steps * 1e-5, rel=1e-12)
 
 
-def test_force_limit_gates_abrasion() -> None:
-    above, below = converged(variant("force_limit_above")), converged(
-        variant("force_limit_below")
-    )
-    m = analytic.sphere_mass(D, RHO)
-    assert above.xi_abrasive[0] == pytest.approx(
-        analytic.slide_to_roll_abrasion(1.0e-3, m, 0.5, 0.3), rel=3e-3
-    )
-    assert below.xi_abrasive[0] == 0.0
-
-
-def test_attrition_limit_caps_exactly() -> None:
+def test_a_capped_attrition_is_the_sum_of_its_parts() -> None:
+    """(The cap itself, reached exactly, is an entry of attrition_limit_reached.)"""
     out = converged(variant("attrition_limit_reached"))
-    assert out.attrition[0] == 0.001
-    assert out.xi_abrasive[0] + out.xi_erosive[0] == pytest.approx(0.001, rel=1e-15)
+    assert out.xi_abrasive[0] + out.xi_erosive[0] == pytest.approx(out.attrition[0], rel=1e-15)
 
 
-@pytest.mark.parametrize("name", ["oblique_pp_30", "headon_pp_damped"])
-def test_linear_momentum_of_a_pair_is_conserved(name: str) -> None:
-    case = variant(name)
-    m = np.array([analytic.sphere_mass(p.diameter, p.density) for p in case.particles])
-    initial, scale = initial_momentum(case, analytic.sphere_mass)
-    out = converged(case)
-    drift = (m[:, None] * out.velocity).sum(axis=0) - initial
-    assert np.max(np.abs(drift)) <= 1e-12 * scale
-
-
-@pytest.mark.parametrize(
-    "case",
-    [variant("headon_pp_elastic"), _impact(2.0, 1.0, wall=True, mu=0.0, angle=0.6)],
-    ids=["headon_pp_elastic", "frictionless-oblique-wall"],
-)
-def test_elastic_energy_is_conserved(case: Case) -> None:
+def test_elastic_energy_is_conserved_in_a_frictionless_oblique_impact() -> None:
+    """(headon_pp_elastic's energy is an entry of that case.)"""
+    case = _impact(2.0, 1.0, wall=True, mu=0.0, angle=0.6)
     out = converged(case)
     assert _energy(case, out) == pytest.approx(_energy(case), rel=1e-10)
 
@@ -205,7 +158,6 @@ def test_oblique_impacts_slide_then_stick_and_spin() -> None:
     dv = out.velocity[0] - v0
     assert abs(dv[0]) <= 0.4 * abs(dv[2]) * (1 + 1e-9)
     assert out.omega[0, 1] > 0.0  # rolling forward along +x
-    assert out.restitution == pytest.approx(0.7, rel=1e-6)
 
 
 #: A non-planar oblique pair: offset in y and z, spins about all three axes.

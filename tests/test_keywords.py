@@ -1,7 +1,10 @@
 """Every keyword of the seed, on and off, and at each threshold's edge.
 
 Expected values come from the closed forms of the wear laws applied to what the
-model saw (impact speed, steady normal force), never from a stored output."""
+model saw (impact speed, steady normal force), never from a stored output. What the
+bundled cases themselves must give (a limit gating wear, a cap reached, a species
+consumed) is in their ``[[expect]]`` tables (tests/test_expect.py); these tests vary
+the cases around their keywords' edges."""
 
 from __future__ import annotations
 
@@ -25,22 +28,6 @@ SETTINGS = "contact.settings."
 def test_velocity_limit_off_always_erodes() -> None:
     result = run_case(variant("velocity_limit_below", **{SETTINGS + "useVelocityLimit": "off"}))
     (impact,) = result.impacts
-    assert result.erosive[0] == pytest.approx(
-        analytic.erosion_normal_impact(2.0e-7, impact.u, 2500.0, 0.01), rel=1e-12
-    )
-
-
-def test_velocity_limit_on_below_threshold_does_not_erode() -> None:
-    result = run_named("velocity_limit_below")
-    (impact,) = result.impacts
-    assert impact.u < 1.5
-    assert result.erosive[0] == 0.0
-
-
-def test_velocity_limit_on_above_threshold_erodes() -> None:
-    result = run_named("velocity_limit_above")
-    (impact,) = result.impacts
-    assert impact.u > 1.5
     assert result.erosive[0] == pytest.approx(
         analytic.erosion_normal_impact(2.0e-7, impact.u, 2500.0, 0.01), rel=1e-12
     )
@@ -78,17 +65,6 @@ def test_force_limit_off_abrades() -> None:
     assert result.abrasive[0] == pytest.approx(expected, rel=5e-3)
 
 
-def test_force_limit_on_below_threshold_does_not_abrade() -> None:
-    assert 0.0257 > _weight()
-    assert run_named("force_limit_below").abrasive[0] == 0.0
-
-
-def test_force_limit_on_above_threshold_abrades() -> None:
-    assert 0.0064 < _weight()
-    expected = analytic.slide_to_roll_abrasion(1e-3, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
-    assert run_named("force_limit_above").abrasive[0] == pytest.approx(expected, rel=5e-3)
-
-
 def test_force_limit_edge_in_the_kernel() -> None:
     """Abrasion is zero only while |F_n| < F_n,min: at equality it abrades."""
     xi = abrasion([1.0, 1.0, 1.0], 1e-3, 1e-3, force_limit=[1.0 - 1e-15, 1.0, 1.0 + 1e-15])
@@ -99,11 +75,13 @@ def test_force_limit_edge_in_the_kernel() -> None:
 # -- useAttritionLimit -----------------------------------------------------------------
 
 
-def test_attrition_limit_on_caps_exactly() -> None:
+def test_attrition_limit_on_never_exceeds_the_cap() -> None:
+    """The cap reached exactly at the end is an entry of the case; on the way there
+    attrition only grows and never passes it."""
     result = run_named("attrition_limit_reached")
-    assert result.attrition[0] == 0.001
+    limit = result.scene.case.material(1).attrition_limit
     a = np.asarray(result.samples.attrition)[:, 0]
-    assert np.all(a <= 0.001)
+    assert np.all(a <= limit)
     assert np.all(np.diff(a) >= 0.0)
 
 
@@ -176,13 +154,26 @@ def test_heating_off_reports_nothing() -> None:
 # -- coatingAttrition and maxMoisture --------------------------------------------------
 
 
+def _summary_holds_the_entries(name: str, quantities: tuple[str, ...]) -> int:
+    """The run's summary.json rows give the case's ``[[expect]]`` values of
+    ``quantities`` (each within its entry's tolerance); how many were compared."""
+    result = run_named(name)
+    rows = {row["id"]: row for row in summary(result)["particles"]}
+    entries = [e for e in result.scene.case.expect if e.quantity in quantities]
+    for e in entries:
+        got = rows[e.particle][e.quantity]
+        got = got[result.scene.case.contact.settings.coating_species_name] if isinstance(
+            got, dict) else got  # fmt: skip
+        assert abs(got - e.value) <= e.allowed(e.value), (e.quantity, e.particle, got)
+    return len(entries)
+
+
 def test_coating_on_depletes_the_dry_particle_only() -> None:
-    result = run_named("coating_moisture")
-    rows = summary(result)["particles"]
-    dry, wet = rows
-    assert dry["attrition"] == 0.001 and dry["coating"] == 0.0
-    assert wet["attrition"] == 0.0 and wet["coating"] == 0.001
-    assert wet["surfaceLiquidContent"] == 0.2
+    """The dry particle loses its whole coating, the wet one keeps it: as the case's
+    entries say (attrition_cap), in the summary's outputs."""
+    assert _summary_holds_the_entries("coating_moisture", ("attrition", "coating")) == 4
+    rows = summary(run_named("coating_moisture"))["particles"]
+    assert [row["surfaceLiquidContent"] for row in rows] == [0.0, 0.2]
 
 
 def test_coating_off_attrition_is_not_bounded_by_coating() -> None:
@@ -224,19 +215,11 @@ def test_coating_with_attrition_limit_takes_a_fraction_of_the_coating() -> None:
 
 
 def test_species_is_consumed_and_stops_attrition() -> None:
-    result = run_named("species_mass_size")
-    m0 = analytic.sphere_mass(0.01, 2500.0)
-    assert result.attrition[0] == pytest.approx(1.0e-6 / m0, rel=1e-12)
-    assert result.species_mass[0] == pytest.approx(0.0, abs=1e-18)
-    row = summary(result)["particles"][0]
-    assert row["species_mass"]["coat"] == pytest.approx(0.0, abs=1e-18)
-
-
-def test_change_mass_and_size_on_follow_the_attrition() -> None:
-    result = run_named("species_mass_size")
-    p, a = result.scene.particles, result.attrition[0]
-    assert p.mass[0] == pytest.approx(analytic.sphere_mass(0.01, 2500.0) - 1.0e-6, rel=1e-12)
-    assert p.radius[0] == pytest.approx(0.005 * (1 - a) ** (1 / 3), rel=1e-12)
+    """The species is used up, and the attrition, mass and radius follow: as the case's
+    entries say (attrition_cap), in the summary's outputs, the species by its name."""
+    quantities = ("attrition", "species_mass", "mass", "radius")
+    assert _summary_holds_the_entries("species_mass_size", quantities) == 4
+    assert set(summary(run_named("species_mass_size"))["particles"][0]["species_mass"]) == {"coat"}
 
 
 @pytest.mark.parametrize("keyword", ["changeParticleMass", "changeParticleSize"])

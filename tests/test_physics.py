@@ -1,11 +1,13 @@
 """The model against closed forms and conservation laws (refmodel.analytic, never the
-model's own output)."""
+model's own output). What a bundled case's run must give lives in its file's
+``[[expect]]`` tables (tests/test_expect.py); these tests vary cases or follow a run
+through time."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import initial_momentum, mechanical_energy, run_named, variant
+from conftest import mechanical_energy, run_named
 
 from refmodel import analytic
 from refmodel.case import parse_case
@@ -89,34 +91,10 @@ def test_damped_hertz_gives_the_restitution_asked_for(restitution: float) -> Non
     assert _approach(result, wall=False) / v == pytest.approx(restitution, rel=2e-3)
 
 
-def test_erosion_of_a_normal_impact_is_ghadiri_zhang_for_the_speed_seen() -> None:
-    result = run_named("headon_pp_damped")
-    (impact,) = result.impacts
-    p = result.scene.particles
-    severity = 1.0e-7
-    for k, xi in ((impact.i, impact.xi_i), (impact.j, impact.xi_j)):
-        expected = analytic.erosion_normal_impact(severity, impact.u, p.density[k], 2 * p.radius[k])
-        assert xi == pytest.approx(expected, rel=1e-12)
-        assert result.erosive[k] == pytest.approx(expected, rel=1e-12)
-    # the speed seen is the approach speed within one step of free flight
-    assert impact.u == pytest.approx(2.5, rel=1e-9)
-
-
 def test_erosion_happens_once_per_contact() -> None:
     result = run_named("normal_pw")
     assert len(result.impacts) == 1
     assert result.contact_steps[0] > 100  # a long contact, eroded on its first step only
-
-
-def test_sliding_into_rolling_abrasion_matches_closed_form() -> None:
-    result = run_named("slide_to_roll")
-    p = result.scene.particles
-    v0, mu, severity = 0.5, 0.3, 1.0e-3
-    expected = analytic.slide_to_roll_abrasion(severity, p.mass0[0], v0, mu)
-    assert result.abrasive[0] == pytest.approx(expected, rel=5e-3)
-    assert result.erosive[0] == 0.0
-    # it ends rolling at 5/7 v0: m v - I w / r is conserved by the contact
-    assert p.v[0, 0] == pytest.approx(5 * v0 / 7, rel=2e-3)
 
 
 def test_slip_lasts_as_long_as_the_closed_form() -> None:
@@ -127,16 +105,6 @@ def test_slip_lasts_as_long_as_the_closed_form() -> None:
     t = np.asarray(s.step) * result.scene.dt
     t_end = t[np.argmax(slip < 1e-3 * slip[0])]
     assert t_end == pytest.approx(analytic.slide_to_roll_time(0.5, 0.3, 9.81), rel=0.02)
-
-
-@pytest.mark.parametrize("name", ["oblique_pp_30", "headon_pp_damped"])
-def test_linear_momentum_of_an_isolated_pair_is_conserved(name: str) -> None:
-    case = variant(name)
-    initial, scale = initial_momentum(case, analytic.sphere_mass)
-    result = run_case(case)
-    p = result.scene.particles
-    final = (p.mass[:, None] * p.v).sum(axis=0)
-    assert np.max(np.abs(final - initial)) <= 1e-12 * scale
 
 
 DISSIPATIVE = [
@@ -157,12 +125,3 @@ def test_no_energy_gain_in_dissipative_cases(name: str) -> None:
     energies = np.array([mechanical_energy(result, n) for n in range(len(result.samples.step))])
     assert np.all(energies <= e0 * (1 + 1e-9) + 1e-15), energies.max() - e0
     assert energies[-1] < e0
-
-
-def test_hooke_impact_loses_energy_after_separation() -> None:
-    result = run_named("hooke_pw")
-    assert result.contact_steps[0] > 0
-    speed = np.linalg.norm(result.scene.particles.v[0])
-    assert speed < 2.0
-    # a linear spring-dashpot with LIGGGHTS' damping restitutes exactly e
-    assert speed / 2.0 == pytest.approx(0.7, rel=5e-3)
