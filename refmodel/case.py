@@ -121,7 +121,6 @@ EXPECT_QUANTITIES: dict[str, ExpectQuantity] = {
 }  # fmt: skip
 #: Where an expected value comes from: a named closed form (refmodel/closed_forms.py),
 #: the converged mode, a LIGGGHTS 3.8 run, or our own output.
-EXPECT_SOURCES: tuple[str, ...] = ("closed_form:NAME", "converged", "liggghts-3.8", "regression")
 EXPECT_SOURCE_PATTERN = r"^(closed_form:[a-z0-9_]+|converged|liggghts-3\.8|regression)$"
 
 NAME_PATTERN = r"^[a-z0-9_]+$"
