@@ -15,7 +15,6 @@ from conftest import (
     FEW_BODIES,
     approx,
     free_flight_contact,
-    initial_momentum,
     mechanical_energy,
     run_named,
     variant,
@@ -44,21 +43,7 @@ def _scene(name: str) -> Result:
     return run_case(variant(name, **SCENES[name]))
 
 
-# -- 1. linear momentum ------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("name", ["colliding_cloud", "newtons_cradle"])
-def test_linear_momentum_is_conserved_without_walls_and_gravity(name: str) -> None:
-    result = _scene(name)
-    case = result.scene.case
-    assert not case.walls and case.simulation.gravity == (0.0, 0.0, 0.0)
-    assert case.simulation.steps == variant(name).simulation.steps  # the full run
-    initial, scale = initial_momentum(case)
-    p = result.scene.particles
-    final = (p.mass[:, None] * p.v).sum(axis=0)
-    assert len(result.impacts) > 0  # the bodies did collide
-    assert np.max(np.abs(final - initial)) <= 1e-12 * scale
-
+# -- 1. linear momentum: the [[expect]] entries of colliding_cloud and newtons_cradle
 
 # -- 2. no energy gain -------------------------------------------------------------------
 

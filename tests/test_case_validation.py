@@ -883,7 +883,8 @@ def test_heating_belongs_to_history_too(tmp_path: Path) -> None:
     assert case.contact.settings.on("heating_tangential_history")
     data["contact"]["tangential"] = "no_history"
     assert_rejected(write_case(tmp_path, data), "settings.heating_tangential_history",
-                    "applies to 'history' or 'history/attrition', not 'no_history'")  # fmt: skip
+                    "applies only to tangential 'history' or 'history/attrition', not "
+                    "'no_history'")  # fmt: skip
 
 
 @pytest.mark.rule("R17")
@@ -897,7 +898,7 @@ def test_wear_severities_are_required_for_every_type_pair(
     data = base()
     del data["interactions"][pair][field]
     assert_rejected(write_case(tmp_path, data), f'interactions."{pair}".{field}',
-                    "is required by tangential history/attrition")  # fmt: skip
+                    "required by tangential history/attrition")  # fmt: skip
     data["contact"]["tangential"] = "history"
     kept = load_case(write_case(tmp_path, data)).interactions[pair]
     assert kept.model_dump(by_alias=True)[field] is None

@@ -1,7 +1,10 @@
 """Every keyword of the seed, on and off, and at each threshold's edge.
 
 Expected values come from the closed forms of the wear laws applied to what the
-model saw (impact speed, steady normal force), never from a stored output."""
+model saw (impact speed, steady normal force), never from a stored output. What the
+bundled cases themselves must give (a limit gating wear, a cap reached, a species
+consumed) is in their ``[[expect]]`` tables (tests/test_expect.py); these tests vary
+the cases around their keywords' edges."""
 
 from __future__ import annotations
 
@@ -35,24 +38,6 @@ def test_velocity_limit_off_always_erodes() -> None:
     u = _approach_speed("velocity_limit_below", **off)
     assert u == 1.0 < 1.5  # slower than the case's limit
     result = run_case(variant("velocity_limit_below", **off))
-    assert result.erosive[0] == approx(
-        analytic.erosion_normal_impact(2.0e-7, u, 2500.0, 0.01), rel=1e-12
-    )
-
-
-@pytest.mark.rule("R4")
-def test_velocity_limit_on_below_threshold_does_not_erode() -> None:
-    assert _approach_speed("velocity_limit_below") < 1.5
-    result = run_named("velocity_limit_below")
-    assert len(result.impacts) == 1  # it did hit the wall
-    assert result.erosive[0] == 0.0
-
-
-@pytest.mark.rule("R4")
-def test_velocity_limit_on_above_threshold_erodes() -> None:
-    u = _approach_speed("velocity_limit_above")
-    assert u > 1.5
-    result = run_named("velocity_limit_above")
     assert result.erosive[0] == approx(
         analytic.erosion_normal_impact(2.0e-7, u, 2500.0, 0.01), rel=1e-12
     )
@@ -95,19 +80,6 @@ def test_force_limit_off_abrades() -> None:
 
 
 @pytest.mark.rule("R5")
-def test_force_limit_on_below_threshold_does_not_abrade() -> None:
-    assert 0.0257 > _weight()
-    assert run_named("force_limit_below").abrasive[0] == 0.0
-
-
-@pytest.mark.rule("R5", "R3")
-def test_force_limit_on_above_threshold_abrades() -> None:
-    assert 0.0064 < _weight()
-    expected = analytic.slide_to_roll_abrasion(1e-3, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
-    assert run_named("force_limit_above").abrasive[0] == pytest.approx(expected, rel=5e-3)
-
-
-@pytest.mark.rule("R5")
 def test_force_limit_edge_in_the_kernel() -> None:
     """Abrasion is zero only while |F_n| < F_n,min: at equality it abrades."""
     xi = abrasion([1.0, 1.0, 1.0], 1e-3, 1e-3, force_limit=[1.0 - 1e-15, 1.0, 1.0 + 1e-15])
@@ -119,11 +91,13 @@ def test_force_limit_edge_in_the_kernel() -> None:
 
 
 @pytest.mark.rule("R6")
-def test_attrition_limit_on_caps_exactly() -> None:
+def test_attrition_limit_on_never_exceeds_the_cap() -> None:
+    """The cap reached exactly at the end is an entry of the case; on the way there
+    attrition only grows and never passes it."""
     result = run_named("attrition_limit_reached")
-    assert result.attrition[0] == 0.001
+    limit = result.scene.case.material(1).attrition_limit
     a = np.asarray(result.samples.attrition)[:, 0]
-    assert np.all(a <= 0.001)
+    assert np.all(a <= limit)
     assert np.all(np.diff(a) >= 0.0)
 
 
@@ -266,14 +240,27 @@ def test_heating_off_reports_nothing() -> None:
 # -- coatingAttrition and maxMoisture --------------------------------------------------
 
 
+def _summary_holds_the_entries(name: str, quantities: tuple[str, ...]) -> int:
+    """The run's summary.json rows give the case's ``[[expect]]`` values of
+    ``quantities`` (each within its entry's tolerance); how many were compared."""
+    result = run_named(name)
+    rows = {row["id"]: row for row in summary(result)["particles"]}
+    entries = [e for e in result.scene.case.expect if e.quantity in quantities]
+    for e in entries:
+        got = rows[e.particle][e.quantity]
+        got = got[result.scene.case.contact.settings.coating_species_name] if isinstance(
+            got, dict) else got  # fmt: skip
+        assert abs(got - e.value) <= e.allowed(e.value), (e.quantity, e.particle, got)
+    return len(entries)
+
+
 @pytest.mark.rule("R10", "R12")
 def test_coating_on_depletes_the_dry_particle_only() -> None:
-    result = run_named("coating_moisture")
-    rows = summary(result)["particles"]
-    dry, wet = rows
-    assert dry["attrition"] == 0.001 and dry["coating"] == 0.0
-    assert wet["attrition"] == 0.0 and wet["coating"] == 0.001
-    assert wet["surfaceLiquidContent"] == 0.2
+    """The dry particle loses its whole coating, the wet one keeps it: as the case's
+    entries say (attrition_cap), in the summary's outputs."""
+    assert _summary_holds_the_entries("coating_moisture", ("attrition", "coating")) == 4
+    rows = summary(run_named("coating_moisture"))["particles"]
+    assert [row["surfaceLiquidContent"] for row in rows] == [0.0, 0.2]
 
 
 @pytest.mark.rule("R10", "R16")
@@ -317,28 +304,13 @@ def test_coating_with_attrition_limit_takes_a_fraction_of_the_coating() -> None:
 # -- coatingSpeciesName, changeParticleMass, changeParticleSize --------------------------
 
 
-@pytest.mark.rule("R13", "R7")
+@pytest.mark.rule("R13", "R7", "R14")
 def test_species_is_consumed_and_stops_attrition() -> None:
-    """The 1e-6 kg of species is gone and attrition stops at species0 / m0, m0 the
-    initial mass (R7), although the mass falls as it wears (changeParticleMass on)."""
-    result = run_named("species_mass_size")
-    m0 = analytic.sphere_mass(0.01, 2500.0)
-    assert result.attrition[0] == approx(1.0e-6 / m0, rel=1e-12)
-    assert result.species_mass[0] == pytest.approx(0.0, abs=1e-18)
-    row = summary(result)["particles"][0]
-    assert row["species_mass"]["coat"] == pytest.approx(0.0, abs=1e-18)
-
-
-@pytest.mark.rule("R14", "R7")
-def test_change_mass_and_size_on_follow_the_attrition() -> None:
-    """The mass lost is the species' 1e-6 kg: m = m0 (1 - a) with a a fraction of the
-    initial volume (R7); the radius r0 (1 - a)^(1/3)."""
-    result = run_named("species_mass_size")
-    p = result.scene.particles
-    m0 = analytic.sphere_mass(0.01, 2500.0)
-    a = 1.0e-6 / m0  # the species' share of the initial mass (test above)
-    assert p.mass[0] == approx(m0 - 1.0e-6, rel=1e-12)
-    assert p.radius[0] == approx(0.005 * (1 - a) ** (1 / 3), rel=1e-12)
+    """The species is used up, and the attrition, mass and radius follow: as the case's
+    entries say (attrition_cap), in the summary's outputs, the species by its name."""
+    quantities = ("attrition", "species_mass", "mass", "radius")
+    assert _summary_holds_the_entries("species_mass_size", quantities) == 4
+    assert set(summary(run_named("species_mass_size"))["particles"][0]["species_mass"]) == {"coat"}
 
 
 @pytest.mark.rule("R14")

@@ -1,5 +1,7 @@
 """The model against closed forms and conservation laws (refmodel.analytic, never the
-model's own output)."""
+model's own output). What a bundled case's run must give lives in its file's
+``[[expect]]`` tables (tests/test_expect.py); these tests vary cases or follow a run
+through time."""
 
 from __future__ import annotations
 
@@ -11,7 +13,6 @@ from conftest import (
     approx,
     free_flight_contact,
     hertz_inputs,
-    initial_momentum,
     mechanical_energy,
     run_named,
     variant,
@@ -284,16 +285,6 @@ def test_slip_lasts_as_long_as_the_closed_form() -> None:
     assert t_end == pytest.approx(analytic.slide_to_roll_time(0.5, 0.3, 9.81), rel=0.02)
 
 
-@pytest.mark.parametrize("name", ["oblique_pp_30", "headon_pp_damped"])
-def test_linear_momentum_of_an_isolated_pair_is_conserved(name: str) -> None:
-    case = variant(name)
-    initial, scale = initial_momentum(case, analytic.sphere_mass)
-    result = run_case(case)
-    p = result.scene.particles
-    final = (p.mass[:, None] * p.v).sum(axis=0)
-    assert np.max(np.abs(final - initial)) <= 1e-12 * scale
-
-
 DISSIPATIVE = [
     "headon_pp_damped",
     "oblique_pp_30",
@@ -312,12 +303,3 @@ def test_no_energy_gain_in_dissipative_cases(name: str) -> None:
     energies = np.array([mechanical_energy(result, n) for n in range(len(result.samples.step))])
     assert np.all(energies <= e0 * (1 + 1e-9) + 1e-15), energies.max() - e0
     assert energies[-1] < e0
-
-
-def test_hooke_impact_loses_energy_after_separation() -> None:
-    result = run_named("hooke_pw")
-    assert result.contact_steps[0] > 0
-    speed = np.linalg.norm(result.scene.particles.v[0])
-    assert speed < 2.0
-    # a linear spring-dashpot with LIGGGHTS' damping restitutes exactly e
-    assert speed / 2.0 == pytest.approx(0.7, rel=5e-3)

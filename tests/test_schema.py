@@ -104,9 +104,11 @@ def test_units_are_spelled_one_way() -> None:
               for a in m.model_fields]  # fmt: skip
     assert {f.unit for f in fields} <= UNITS
     assert {o.unit for o in PARTICLE_OUTPUTS.values()} <= UNITS
-    # every float is a quantity (a time series row holds columns of several units)
+    # every float is a quantity (a time series row holds columns of several units; an
+    # expected value and its floor are in the unit of the quantity they name)
+    varies = {("TimeSeries", "rows"), ("Expectation", "value"), ("Expectation", "floor")}
     for f in fields:
-        if "float" in str(f.info.annotation) and f.name != "rows":
+        if "float" in str(f.info.annotation) and (f.model.__name__, f.name) not in varies:
             assert f.unit is not None, f"{f.model.__name__}.{f.attribute}"
 
 
