@@ -19,7 +19,7 @@ PY            := $(VENV)/bin/python
 PIP           := $(VENV)/bin/pip
 
 # Only directories that exist are linted.
-LINT_DIRS := $(wildcard refmodel service harness tests bench)
+LINT_DIRS := $(wildcard attrition refmodel service harness tests bench)
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

@@ -1,5 +1,6 @@
-"""The LIGGGHTS engine of ``attrition accuracy``: one point of the sweep run by the
-add-on (``liggghts-attrition``), dumped every step and measured as the reference is
+"""The LIGGGHTS engines of ``attrition accuracy``: one point of the sweep run by
+``liggghts-attrition`` (the add-on) or ``liggghts`` (stock, for a case without wear),
+dumped every step and measured as the reference is
 (:func:`refmodel.outcome.measure_states`)."""
 
 from __future__ import annotations
@@ -12,10 +13,29 @@ import numpy as np
 from refmodel.accuracy import Runner
 from refmodel.case import Case, with_changes
 from refmodel.outcome import ContactOutcome, Walls, measure_states
+from refmodel.pipeline import compile_pipeline
 
-from .compare import dumped_column
-from .engine import run_case_liggghts, run_folder
-from .script import ATTRITION_COLUMNS, SEPARATE_COLUMNS
+from .compare import dumped_column, mechanics_case
+from .engine import run_folder
+from .engines import LiggghtsEngine
+from .script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, UnsupportedByAddon, check_addon_supports
+
+
+def sweep_not_runnable(engine: LiggghtsEngine, case: Case) -> str | None:
+    """Why ``engine`` cannot run ``case``'s sweep as written (its limits, or wear it
+    lacks), else None."""
+    reason = engine.not_runnable(case)
+    if reason is not None:
+        return reason
+    if not engine.wear:
+        # its mechanics are the case's whole run only where nothing wears
+        wears = compile_pipeline(case).wear
+        return "stock LIGGGHTS has no history/attrition, and the case wears" if wears else None
+    try:
+        check_addon_supports(case)
+    except UnsupportedByAddon as err:
+        return str(err)
+    return None
 
 
 def addon_case(case: Case) -> Case:
@@ -27,11 +47,15 @@ def addon_case(case: Case) -> Case:
     return with_changes(case, **changes)
 
 
-def run_addon(case: Case, binary: str, workdir: Path) -> tuple[ContactOutcome, float]:
-    """Run ``case`` with the add-on ``binary`` in ``workdir``; its outcome and the wall
-    time (s) of the LIGGGHTS process. Raises LiggghtsError if the run fails."""
-    run = addon_case(case)
-    out = run_case_liggghts(binary, run, workdir)
+def run_point(
+    case: Case, binary: str, workdir: Path, engine: LiggghtsEngine
+) -> tuple[ContactOutcome, float]:
+    """Run ``case`` with ``binary`` as ``engine`` in ``workdir``; its outcome and the wall
+    time (s) of the LIGGGHTS process. Stock LIGGGHTS runs the case's mechanics (for a
+    case that wears nothing, all of it: see :func:`sweep_not_runnable`). Raises
+    LiggghtsError if the run fails."""
+    run = addon_case(case) if engine.wear else mechanics_case(addon_case(case))
+    out = engine.run(binary, run, workdir)
     frames = out.frames()
 
     def column(name: str) -> np.ndarray:
@@ -59,13 +83,13 @@ def run_addon(case: Case, binary: str, workdir: Path) -> tuple[ContactOutcome, f
     return outcome, out.wall_s
 
 
-def addon_runner(binary: str, workroot: Path | None = None) -> Runner:
-    """A sweep runner (refmodel.accuracy.Runner) for the add-on; run folders under
+def liggghts_runner(engine: LiggghtsEngine, binary: str, workroot: Path | None = None) -> Runner:
+    """A sweep runner (refmodel.accuracy.Runner) for a LIGGGHTS engine; run folders under
     ``workroot`` (kept) or in a throw-away folder."""
 
     def runner(case: Case, mode: str) -> tuple[ContactOutcome, float]:
         name = f"{case.name}-{case.simulation.steps}"
         with run_folder(workroot, name, "accuracy") as workdir:
-            return run_addon(case, binary, workdir)
+            return run_point(case, binary, workdir, engine)
 
     return runner

@@ -10,8 +10,15 @@ from pathlib import Path
 
 from refmodel.case import Case
 
-from .compare import ENGINES, CaseReport, check_case, has_attrition
-from .engine import find_addon, find_liggghts, run_folder
+from .compare import CaseReport, check_case, has_attrition
+from .engine import run_folder
+from .engines import (
+    LIGGGHTS,
+    LIGGGHTS_ATTRITION,
+    LIGGGHTS_ENGINES,
+    REFERENCE,
+    LiggghtsEngine,
+)
 
 
 class CheckSetupError(ValueError):
@@ -20,44 +27,50 @@ class CheckSetupError(ValueError):
 
 @dataclass(frozen=True)
 class EngineChoice:
-    engine: str
+    engine: LiggghtsEngine
     binary: str
     #: a note for the user (e.g. why only the mechanics are checked), else None
     note: str | None = None
 
 
 def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
-    """The engine and binary to use. With an explicit ``liggghts`` binary that lacks
-    ``history/attrition`` only the mechanics can be checked (the stock engine)."""
-    if engine not in ENGINES:
-        raise CheckSetupError(f"--engine must be one of {', '.join(ENGINES)}, not {engine!r}")
+    """The LIGGGHTS engine named ``engine`` and the binary to use. With an explicit
+    ``liggghts`` binary that lacks ``history/attrition``, or without the add-on, only
+    the mechanics can be checked (the stock engine)."""
+    if engine == REFERENCE:
+        raise CheckSetupError(
+            "--engine reference: check compares an engine with the reference; one of "
+            f"{', '.join(LIGGGHTS_ENGINES)}"
+        )
+    if engine not in LIGGGHTS_ENGINES:
+        raise CheckSetupError(
+            f"--engine must be one of {', '.join(LIGGGHTS_ENGINES)}, not {engine!r}"
+        )
+    chosen, stock = LIGGGHTS_ENGINES[engine], LIGGGHTS_ENGINES[LIGGGHTS]
     if liggghts is not None:
         binary = shutil.which(liggghts)
         if binary is None:
             raise CheckSetupError(f"--liggghts {liggghts}: not an executable file")
-        if engine == "liggghts-attrition" and not has_attrition(binary):
+        if chosen.wear and not has_attrition(binary):
             return EngineChoice(
-                "liggghts", binary,
+                stock, binary,
                 f"{liggghts} does not list tangential history/attrition (nor accepts it): "
-                "only the mechanics can be checked; using the stock engine 'liggghts'",
+                f"only the mechanics can be checked; using the stock engine '{LIGGGHTS}'",
             )  # fmt: skip
-        return EngineChoice(engine, binary)
-    if engine == "liggghts-attrition":
-        addon = find_addon()
-        if addon is not None:
-            return EngineChoice(engine, addon)
-        stock = find_liggghts()
-        if stock is None:
-            raise CheckSetupError("no liggghts-attrition (make setup builds it) and no liggghts")
-        return EngineChoice(
-            "liggghts", stock,
-            "no liggghts-attrition found (make setup builds it): only the mechanics can be "
-            f"checked; using the stock engine {stock}",
-        )  # fmt: skip
-    stock = find_liggghts()
-    if stock is None:
+        return EngineChoice(chosen, binary)
+    found = chosen.find()
+    if found is not None:
+        return EngineChoice(chosen, found)
+    if engine == LIGGGHTS:
         raise CheckSetupError("no LIGGGHTS binary found (set $LIGGGHTS or use --liggghts)")
-    return EngineChoice(engine, stock)
+    fallback = stock.find()
+    if fallback is None:
+        raise CheckSetupError(f"no {LIGGGHTS_ATTRITION} (make setup builds it) and no {LIGGGHTS}")
+    return EngineChoice(
+        stock, fallback,
+        f"no {LIGGGHTS_ATTRITION} found (make setup builds it): only the mechanics can be "
+        f"checked; using the stock engine {fallback}",
+    )  # fmt: skip
 
 
 def parse_shard(text: str) -> tuple[int, int]:
@@ -97,13 +110,13 @@ def run_checks(
     reports: dict[str, CaseReport] = {}
     if jobs <= 1 or len(cases) <= 1:
         for case in cases:
-            reports[case.name] = _check_one(case, choice.engine, choice.binary, root, np)
+            reports[case.name] = _check_one(case, choice.engine.name, choice.binary, root, np)
             if done is not None:
                 done(reports[case.name])
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = [
-                pool.submit(_check_one, case, choice.engine, choice.binary, root, np)
+                pool.submit(_check_one, case, choice.engine.name, choice.binary, root, np)
                 for case in cases
             ]
             for future in as_completed(futures):

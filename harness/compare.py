@@ -3,7 +3,9 @@
 ``check_case`` writes the case's LIGGGHTS script for an engine, runs it, runs refmodel on
 the same case and compares every dumped sample quantity by quantity against a tolerance
 relative to the quantity's scale over the run (see docs/harness.md). A LIGGGHTS failure
-becomes a failed :class:`CaseReport` carrying the relevant log lines.
+becomes a failed :class:`CaseReport` carrying the relevant log lines; a case outside the
+engine's limits (harness/limits.py) a report that is neither passed nor failed, with
+the reason.
 """
 
 from __future__ import annotations
@@ -20,15 +22,10 @@ import numpy as np
 from refmodel.case import CHECK_QUANTITIES, Case, with_changes
 from refmodel.integrate import Result, run_case
 
-from .engine import LiggghtsError, run_case_liggghts, run_liggghts
-from .script import (
-    ATTRITION_COLUMNS,
-    ScriptOptions,
-    UnsupportedByAddon,
-    check_addon_supports,
-)
+from .engine import LiggghtsError, run_liggghts
+from .engines import LiggghtsEngine, liggghts_engine
+from .script import ATTRITION_COLUMNS, UnsupportedByAddon, addon_settings, check_addon_supports
 
-ENGINES = ("liggghts-attrition", "liggghts")
 #: assemblies (more than 2 bodies) are compared over their first steps only: granular
 #: chaos amplifies the round-off of a differently ordered contact sum (docs/harness.md)
 ASSEMBLY_HORIZON = 4000
@@ -99,6 +96,9 @@ class CaseReport:
     bodies: int
     steps: int
     passed: bool
+    #: why the engine cannot run the case (its limits), else None: then nothing ran,
+    #: and the case is neither passed nor failed
+    not_runnable: str | None = None
     #: the steps the case was shortened to (assemblies), else None
     shortened_to: int | None = None
     #: why only the mechanics were compared, else None
@@ -116,6 +116,18 @@ class CaseReport:
     series: Series | None = None
 
     @property
+    def failed(self) -> bool:
+        """Ran and did not pass (a case not runnable in the engine has not failed)."""
+        return not self.passed and self.not_runnable is None
+
+    @property
+    def status(self) -> str:
+        """``pass``, ``FAIL`` or ``not runnable``."""
+        if self.not_runnable is not None:
+            return "not runnable"
+        return "pass" if self.passed else "FAIL"
+
+    @property
     def time_ratio(self) -> float | None:
         """LIGGGHTS wall time / reference wall time, None if the reference did not run."""
         return self.liggghts_s / self.reference_s if self.reference_s > 0 else None
@@ -127,6 +139,8 @@ class CaseReport:
         return max(self.quantities, key=lambda q: q.max_rel / q.tolerance)
 
     def failure_message(self) -> str:
+        if self.not_runnable is not None:
+            return f"not runnable in {self.engine}: {self.not_runnable}"
         if self.error is not None:
             return self.error
         worst = self.worst()
@@ -157,6 +171,19 @@ def mechanics_case(case: Case) -> Case:
     return with_changes(case, contact={"tangential": tangential, "settings": {}})
 
 
+def mechanics_only_reason(case: Case, engine: LiggghtsEngine) -> str | None:
+    """Why ``engine`` runs and compares only the mechanics of ``case``, else None."""
+    if not engine.wear:
+        return "stock LIGGGHTS has no history/attrition"
+    if case.contact.tangential != "history/attrition":
+        return f"the case's tangential model is {case.contact.tangential}"
+    try:
+        check_addon_supports(case)
+    except UnsupportedByAddon as err:
+        return str(err)
+    return None
+
+
 def tolerance(case: Case, quantity: str) -> float:
     """The case's ``[check]`` tolerance of ``quantity``, else the default for its size."""
     if quantity in case.check:
@@ -172,12 +199,13 @@ def _scale(name: str, series: list[np.ndarray]) -> float:
 
 def expected_series(case: Case, result: Result, wear: bool) -> dict[str, list[np.ndarray]]:
     """Reference value of every compared quantity at every sample (dump column or
-    vector quantity name -> per-sample arrays)."""
+    vector quantity name -> per-sample arrays). With wear, the outputs of the stages
+    that run (the settings the add-on is told: script.addon_settings)."""
     s = result.samples
     out: dict[str, list[np.ndarray]] = {"x": s.x, "v": s.v, "omega": s.omega}
     if not wear:
         return out
-    settings = case.contact.settings
+    settings = addon_settings(case)
     p = result.scene.particles
     out["attrition"] = s.attrition
     out["attritionFlux"] = s.flux
@@ -254,7 +282,7 @@ def compare(
         tol = tolerance(case, name)
         rel = worst_abs / scale
         reports.append(QuantityReport(name, worst_abs, rel, scale, tol, worst_step, rel <= tol))
-    if wear and case.contact.settings.on("heating_tangential_history"):
+    if wear and addon_settings(case).on("heating_tangential_history"):
         # the reference keeps only the final cumulative heat: compared at the last step
         last = s.step[-1]
         if last in frames:
@@ -276,39 +304,33 @@ def check_case(
     np: int = 1,
     timeout_s: float = 600.0,
 ) -> CaseReport:
-    """Run ``case`` with ``binary`` as ``engine`` and with the reference; compare them.
+    """Run ``case`` with ``binary`` as the LIGGGHTS engine named ``engine`` and with the
+    reference; compare them.
 
     ``liggghts-attrition`` runs the case as is (only its mechanics, with tangential
     ``history``, when the add-on does not implement a setting it uses); ``liggghts``
-    (stock) runs its mechanics only."""
-    if engine not in ENGINES:
-        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, not {engine!r}")
+    (stock) runs its mechanics only. A case outside the engine's limits is not run: its
+    report says why (``not_runnable``)."""
+    lig = liggghts_engine(engine)
     start = time.perf_counter()
     run, shortened_to = shortened(case)
-    mechanics_only: str | None = None
+    mechanics_only = mechanics_only_reason(run, lig)
     tangential: str | None = None
-    if engine == "liggghts":
-        mechanics_only = "stock LIGGGHTS has no history/attrition"
-    elif run.contact.tangential != "history/attrition":
-        mechanics_only = f"the case's tangential model is {run.contact.tangential}"
-    else:
-        try:
-            check_addon_supports(run)
-        except UnsupportedByAddon as err:
-            mechanics_only = str(err)
     if mechanics_only is not None:
         run = mechanics_case(run)
         tangential = run.contact.tangential
     report = CaseReport(
         case=case.name, engine=engine, binary=binary, np=np, bodies=len(case.bodies),
-        steps=run.simulation.steps, passed=False, shortened_to=shortened_to,
-        mechanics_only=mechanics_only,
+        steps=run.simulation.steps, passed=False, not_runnable=lig.not_runnable(run),
+        shortened_to=shortened_to, mechanics_only=mechanics_only,
     )  # fmt: skip
-    options = ScriptOptions(tangential=tangential)
+    if report.not_runnable is not None:
+        report.elapsed_s = time.perf_counter() - start
+        return report
     launcher = ["mpirun", "--allow-run-as-root", "-np", str(np)] if np > 1 else None
     started = time.perf_counter()
     try:
-        out = run_case_liggghts(binary, run, workdir, options, timeout_s, launcher)
+        out = lig.run(binary, run, workdir, tangential, timeout_s, launcher)
         report.liggghts_s = out.wall_s
         frames = {f.step: f.columns for f in out.frames()}
     except LiggghtsError as err:
@@ -326,9 +348,12 @@ def check_case(
     report.reference_s = time.perf_counter() - started
     wear = mechanics_only is None
     report.quantities, report.samples = compare(run, result, frames, wear)
-    last = result.samples.step[-1]
-    if report.samples < 2 or last not in frames:
-        report.error = f"LIGGGHTS dumped {report.samples} of the reference's samples"
+    missing = [step for step in result.samples.step if step not in frames]
+    if missing:
+        report.error = (f"LIGGGHTS dumped {report.samples} of the reference's "
+                        f"{len(result.samples.step)} samples (missing: step "
+                        f"{', '.join(str(m) for m in missing[:5])}"
+                        f"{' ...' if len(missing) > 5 else ''})")  # fmt: skip
     report.passed = report.error is None and all(q.passed for q in report.quantities)
     report.series = _series(run, result, frames, wear)
     report.elapsed_s = time.perf_counter() - start

@@ -117,14 +117,25 @@ def run_liggghts(
 @dataclass
 class CaseRun(RunOutput):
     """A finished run of a case: its folder, its log, the wall time (s) of writing
-    the script and data and running LIGGGHTS, and where the dump is."""
+    the script and data and running LIGGGHTS, and where the dumps are."""
 
     wall_s: float
-    dump: Path
+    dumps: tuple[Path, ...]
 
     def frames(self) -> list[Frame]:
-        """The dump's frames (raises OSError, ValueError or IndexError on a bad dump)."""
-        return read_dump_custom(self.dump)
+        """The frames of all dumps, one a step, in step order (raises OSError,
+        ValueError or IndexError on a bad dump)."""
+        return merged_frames(self.dumps)
+
+
+def merged_frames(dumps: Sequence[Path]) -> list[Frame]:
+    """The frames of ``dumps`` in step order, a step dumped twice (step 0 and the last
+    step are in the main dump and in the last-step dump) taken once, from the first."""
+    by_step: dict[int, Frame] = {}
+    for path in dumps:
+        for frame in read_dump_custom(path):
+            by_step.setdefault(frame.step, frame)
+    return [by_step[step] for step in sorted(by_step)]
 
 
 def run_case_liggghts(
@@ -142,4 +153,5 @@ def run_case_liggghts(
     out = run_liggghts(binary, write_script(case, options), workdir,
                        {options.data_file: write_data(case)}, timeout_s, launcher)  # fmt: skip
     wall = time.perf_counter() - started
-    return CaseRun(out.workdir, out.log, wall, out.workdir / options.dump_file)
+    dumps = tuple(out.workdir / f for f in options.dump_files(case))
+    return CaseRun(out.workdir, out.log, wall, dumps)

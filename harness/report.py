@@ -1,4 +1,8 @@
-"""The files of a cross-check: report.json, report.md, junit.xml and one PNG a case."""
+"""The files of a cross-check: report.json, report.md, junit.xml and one PNG a case.
+
+A case not runnable in the engine is listed with the reason: in report.json under
+``not_runnable``, in report.md in a section of its own, in junit.xml as skipped; it
+has no PNG, and it is neither passed nor failed."""
 
 from __future__ import annotations
 
@@ -12,7 +16,7 @@ from .compare import CaseReport
 
 
 def _status(r: CaseReport) -> str:
-    return "pass" if r.passed else "FAIL"
+    return r.status
 
 
 def _ratio(num: float, den: float) -> str:
@@ -49,31 +53,44 @@ def timing_markdown(reports: Sequence[CaseReport]) -> list[str]:
     return lines
 
 
+def _ran(reports: Sequence[CaseReport]) -> list[CaseReport]:
+    return [r for r in reports if r.not_runnable is None]
+
+
 def report_json(reports: Sequence[CaseReport]) -> str:
     data = {
-        "passed": all(r.passed for r in reports),
+        "passed": not any(r.failed for r in reports),
         "cases": len(reports),
-        "failed": [r.case for r in reports if not r.passed],
-        "timing": timing_totals(reports),
+        "failed": [r.case for r in reports if r.failed],
+        "not_runnable": [{"case": r.case, "engine": r.engine, "reason": r.not_runnable}
+                         for r in reports if r.not_runnable is not None],  # fmt: skip
+        "timing": timing_totals(_ran(reports)),
         "reports": [r.to_dict() for r in reports],
     }
     return json.dumps(data, indent=2) + "\n"
 
 
 def report_markdown(reports: Sequence[CaseReport]) -> str:
-    failed = [r.case for r in reports if not r.passed]
+    ran = _ran(reports)
+    failed = [r.case for r in reports if r.failed]
+    skipped = [r for r in reports if r.not_runnable is not None]
     lines = [
         "# LIGGGHTS cross-check",
         "",
-        f"{len(reports) - len(failed)} of {len(reports)} cases pass"
-        + (f"; failed: {', '.join(failed)}" if failed else "."),
+        f"{len(ran) - len(failed)} of {len(ran)} cases pass"
+        + (f"; failed: {', '.join(failed)}" if failed else ".")
+        + (f" {len(skipped)} not runnable in the engine (below)." if skipped else ""),
         "",
         "## Wall time",
         "",
-        *timing_markdown(reports),
+        *timing_markdown(ran),
         "",
     ]
-    for r in reports:
+    if skipped:
+        lines += ["## Not runnable", ""]
+        lines += [f"- `{r.case}`: not runnable in `{r.engine}`: {r.not_runnable}" for r in skipped]
+        lines.append("")
+    for r in ran:
         lines += [f"## {r.case}: {_status(r)}", ""]
         notes = [f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
                  f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
@@ -107,15 +124,18 @@ def report_junit(reports: Sequence[CaseReport]) -> str:
         "testsuite",
         name="attrition check",
         tests=str(len(reports)),
-        failures=str(sum(not r.passed for r in reports)),
+        failures=str(sum(r.failed for r in reports)),
         errors="0",
+        skipped=str(sum(r.not_runnable is not None for r in reports)),
         time=f"{sum(r.elapsed_s for r in reports):.3f}",
     )
     for r in reports:
         case = ET.SubElement(
             suite, "testcase", classname=f"check.{r.engine}", name=r.case, time=f"{r.elapsed_s:.3f}"
         )
-        if not r.passed:
+        if r.not_runnable is not None:
+            ET.SubElement(case, "skipped", message=r.failure_message())
+        elif not r.passed:
             failure = ET.SubElement(case, "failure", message=r.failure_message())
             failure.text = "\n".join([r.failure_message(), *r.log_lines])
     return ET.tostring(suite, encoding="unicode", xml_declaration=True) + "\n"
@@ -160,7 +180,7 @@ def write_report(reports: Sequence[CaseReport], out_dir: str | Path) -> dict[str
     files["json"].write_text(report_json(reports), encoding="utf-8")
     files["markdown"].write_text(report_markdown(reports), encoding="utf-8")
     files["junit"].write_text(report_junit(reports), encoding="utf-8")
-    for r in reports:
+    for r in _ran(reports):
         path = out / f"{r.case}.png"
         path.write_bytes(plot_case(r))
         files[r.case] = path

@@ -14,6 +14,9 @@ from dataclasses import dataclass
 
 from refmodel.case import Case, ContactSettings, Interaction
 from refmodel.output import STATE_COLUMNS
+from refmodel.pipeline import compile_pipeline
+
+from .limits import LIGGGHTS_3_8
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)
@@ -33,10 +36,6 @@ ADDON_OUTPUTS = (
     ("changeParticleSize", "change_particle_size"),
 )
 SPECIES_COLUMNS = ("f_species_mass",)
-#: LIGGGHTS 3.8's sanity check refuses youngsModulus above this in SI units unless the
-#: script says ``hard_particles yes``, which lifts that check and nothing else
-#: (global_properties.cpp); glass, metals and ceramics are above it.
-HARD_PARTICLES_ABOVE = 1.0e9
 #: the settings the add-on implements so far: (keyword, attribute, its pair property)
 ADDON_SWITCHES = (
     ("useVelocityLimit", "use_velocity_limit", "velocity_limit"),
@@ -44,8 +43,38 @@ ADDON_SWITCHES = (
 )
 
 
+#: the pipeline stage (refmodel/pipeline.py) each setting of the add-on switches on
+SETTING_STAGES = (
+    ("use_attrition_limit", "attrition_limit"),
+    ("coating_attrition", "coating"),
+    ("coating_species_name", "species"),
+    ("change_particle_mass", "mass_change"),
+    ("change_particle_size", "size_change"),
+    ("heating_tangential_history", "heating"),
+)
+#: the pipeline stage each wear severity feeds
+SEVERITY_STAGES = {"erosive_wear_severity": "erosion", "abrasive_wear_severity": "abrasion"}
+
+
 class UnsupportedByAddon(ValueError):
     """A case that the add-on's history/attrition cannot run yet; names what."""
+
+
+def addon_settings(case: Case) -> ContactSettings:
+    """The settings the add-on is told: the case's, with the setting of every stage that
+    the compiled pipeline leaves out (``simulation.effects``, or nothing to wear) off, so
+    that the add-on runs the same stages as the reference."""
+    pipe = compile_pipeline(case)
+    off = {attr: None if attr == "coating_species_name" else "off"
+           for attr, stage in SETTING_STAGES if not pipe.active(stage)}  # fmt: skip
+    return case.contact.settings.model_copy(update=off)
+
+
+def _severities(case: Case, field: str) -> list[float]:
+    """A wear severity's per-type-pair matrix as the add-on is told it: zero for a stage
+    the compiled pipeline leaves out."""
+    values = _pair_matrix(case, field)
+    return values if compile_pipeline(case).active(SEVERITY_STAGES[field]) else [0.0] * len(values)
 
 
 def _addon_switches(case: Case) -> list[tuple[str, str, str]]:
@@ -67,8 +96,6 @@ def check_addon_supports(case: Case) -> None:
     for attr, info in ContactSettings.model_fields.items():
         if attr not in implemented and getattr(s, attr) != getattr(defaults, attr):
             raise UnsupportedByAddon(f"the add-on does not implement {info.alias} yet")
-    if case.simulation.effects is not None:
-        raise UnsupportedByAddon("the add-on does not implement simulation.effects yet")
     if not s.on("coating_attrition") and any(
         p.coating is not None or p.surface_liquid_content for p in case.bodies
     ):
@@ -91,7 +118,7 @@ def _per_particle_sets(case: Case) -> list[str]:
     """``set atom K property/atom NAME VALUE`` for every particle whose initial coating
     or surfaceLiquidContent differs from the value its fix property/atom starts with
     (coatingInit, 0), and for every particle's species_mass (coatingSpeciesName)."""
-    s = case.contact.settings
+    s = addon_settings(case)
     lines = []
     species = s.coating_species_name
     if species is not None:
@@ -148,9 +175,20 @@ class ScriptOptions:
     (stock LIGGGHTS knows only ``history`` and ``no_history``)."""
 
     dump_file: str = "dump.atoms"
+    #: the last step alone, when the step count is no multiple of output_every
+    last_dump_file: str = "dump.last"
     data_file: str = "data.atoms"
     tangential: str | None = None
     steps: int | None = None
+    #: ``hard_particles yes``; None: as LIGGGHTS 3.8 needs it (harness/limits.py)
+    hard_particles: bool | None = None
+
+    def dump_files(self, case: Case) -> tuple[str, ...]:
+        """The dump files a run of ``case`` writes: every output_every steps, and the
+        last step in a file of its own if the step count is no multiple of it."""
+        steps = self.steps if self.steps is not None else case.simulation.steps
+        last = steps % case.simulation.output_every != 0
+        return (self.dump_file, self.last_dump_file) if last else (self.dump_file,)
 
 
 def _box(case: Case) -> tuple[list[float], list[float]]:
@@ -178,11 +216,6 @@ def _shear(velocity: tuple[float, float, float]) -> str:
     return ""
 
 
-def _hard(case: Case) -> bool:
-    """Whether a material is stiffer than LIGGGHTS accepts without ``hard_particles``."""
-    return any(m.youngs_modulus > HARD_PARTICLES_ABOVE for m in case.materials.values())
-
-
 def _pair_matrix(case: Case, field: str) -> list[float]:
     n = case.n_types
     return [
@@ -202,19 +235,24 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     attrition = tangential == "history/attrition"
     if attrition:
         check_addon_supports(case)
+    # the add-on runs the stages the reference runs (simulation.effects included)
+    told = addon_settings(case) if attrition else c.settings
     normal = {"hertz": "hertz", "hooke": "hooke"}[c.normal]
     model = f"model {normal} tangential {tangential}"
     # settings go after the model keywords in pair_style, at the end of fix wall/gran
     on = [key for key, _, _ in _addon_switches(case)] + [
-        key for key, attr in ADDON_OUTPUTS if c.settings.on(attr)
+        key for key, attr in ADDON_OUTPUTS if told.on(attr)
     ]
     settings = "".join(f" {key} on" for key in on) if attrition else ""
-    if attrition and c.settings.coating_species_name is not None:
-        settings += f" coatingSpeciesName {name(c.settings.coating_species_name)}"
+    if attrition and told.coating_species_name is not None:
+        settings += f" coatingSpeciesName {name(told.coating_species_name)}"
     n = case.n_types
-    dump_file = file_name(options.dump_file)
+    dump_files = [file_name(f) for f in options.dump_files(case)]
     data_file = file_name(options.data_file)
     steps = options.steps if options.steps is not None else case.simulation.steps
+    hard = options.hard_particles
+    if hard is None:
+        hard = LIGGGHTS_3_8.hard_particles(case)
     lines = [
         f"# generated from case {name(case.name)}",
         "atom_style granular",
@@ -223,7 +261,7 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         "newton off",
         "communicate single vel yes",
         "units si",
-        *(["hard_particles yes"] if _hard(case) else []),
+        *(["hard_particles yes"] if hard else []),
         f"read_data {data_file}",
         f"neighbor {number(case.skin)} bin",
         "neigh_modify delay 0",
@@ -245,14 +283,15 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
                 ("erosiveWearSeverity", "erosive_wear_severity")]  # fmt: skip
         wear += [(prop, field) for _, prop, field in _addon_switches(case)]
         for prop, field in wear:
+            values = _severities(case, field) if field in SEVERITY_STAGES else None
             lines.append(
                 f"fix {prop} all property/global {prop} peratomtypepair {number(n)} "
-                + numbers(_pair_matrix(case, field))
+                + numbers(values if values is not None else _pair_matrix(case, field))
             )
         per_type = []
-        if c.settings.on("use_attrition_limit"):
+        if told.on("use_attrition_limit"):
             per_type.append(("attritionLimit", "attrition_limit"))
-        if c.settings.on("coating_attrition"):
+        if told.on("coating_attrition"):
             per_type.append(("maxMoisture", "max_moisture"))
             coating_init = case.globals.coating_init or 0.0
             lines.append(
@@ -288,25 +327,35 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     g_mag = math.sqrt(sum(v * v for v in g))
     if g_mag > 0.0:
         lines.append(f"fix grav all gravity {number(g_mag)} vector {numbers(v / g_mag for v in g)}")
-    every = case.simulation.output_every
-    columns: tuple[str, ...] = DUMP_COLUMNS
-    if attrition:
-        columns = (*columns, *ATTRITION_COLUMNS)
-        if c.settings.on("output_attrition_separate"):
-            columns = (*columns, *SEPARATE_COLUMNS)
-        if c.settings.on("coating_attrition"):
-            columns = (*columns, *COATING_COLUMNS)
-        if c.settings.on("heating_tangential_history"):
-            columns = (*columns, *HEATING_COLUMNS)
-        if c.settings.coating_species_name is not None:
-            columns = (*columns, *SPECIES_COLUMNS)
-    lines += [
-        "fix integr all nve/sphere",
-        f"dump atoms all custom {number(every)} {dump_file} {' '.join(columns)}",
-        'dump_modify atoms format "%d %d' + " %.17g" * (len(columns) - 2) + '"',
-        f"run {number(steps)}",
-    ]
+    columns = dump_columns(told) if attrition else DUMP_COLUMNS
+    lines.append("fix integr all nve/sphere")
+    # the reference samples the last step too; a second dump, every `steps` steps, adds
+    # it when output_every does not divide the step count. One `run` command either
+    # way: a second run would redo the set-up force evaluation and a neighbour rebuild
+    dumps = [("atoms", case.simulation.output_every), ("last", steps)][: len(dump_files)]
+    for (dump_id, every), dump in zip(dumps, dump_files, strict=True):
+        lines += [
+            f"dump {dump_id} all custom {number(every)} {dump} {' '.join(columns)}",
+            f'dump_modify {dump_id} format "%d %d' + " %.17g" * (len(columns) - 2) + '"',
+        ]
+    lines.append(f"run {number(steps)}")
     return "\n".join(lines) + "\n"
+
+
+def dump_columns(told: ContactSettings) -> tuple[str, ...]:
+    """The dump columns of a history/attrition run with settings ``told``
+    (:func:`addon_settings`): the state, attrition and flux, and each output a setting
+    enables."""
+    columns: tuple[str, ...] = (*DUMP_COLUMNS, *ATTRITION_COLUMNS)
+    if told.on("output_attrition_separate"):
+        columns = (*columns, *SEPARATE_COLUMNS)
+    if told.on("coating_attrition"):
+        columns = (*columns, *COATING_COLUMNS)
+    if told.on("heating_tangential_history"):
+        columns = (*columns, *HEATING_COLUMNS)
+    if told.coating_species_name is not None:
+        columns = (*columns, *SPECIES_COLUMNS)
+    return columns
 
 
 def write_data(case: Case) -> str:

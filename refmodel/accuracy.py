@@ -25,7 +25,8 @@ from .case import Case, with_changes
 from .integrate import MODES, run_case
 from .outcome import ContactOutcome, measure
 
-ENGINES = ("ref", "liggghts")
+#: the engine this module runs itself; any other comes with its runner (harness/)
+REFERENCE = "reference"
 #: the measured quantities: (column, what it is)
 QUANTITIES = (
     ("velocity", "rebound velocity, |v - v_ref| / |v_ref| over the particles"),
@@ -226,14 +227,15 @@ def sweep(
     case: Case,
     dts: Sequence[float] | None = None,
     modes: Sequence[str] = MODES,
-    engines: Sequence[str] = ("ref",),
+    engines: Sequence[str] = (REFERENCE,),
     runners: dict[str, Runner] | None = None,
     reference: ContactOutcome | None = None,
     done: Callable[[Point], None] | None = None,
     contact_time: float | None = None,
 ) -> Sweep:
-    """Run the sweep. ``runners`` maps an engine to its runner (default: "ref" is
-    :func:`run_reference`); the LIGGGHTS engine runs its own mode only ("liggghts").
+    """Run the sweep. ``runners`` maps an engine's name to its runner (REFERENCE is
+    :func:`run_reference`); an engine other than the reference runs its own mode only
+    ("liggghts", the reference's mode it is compared with).
     ``contact_time``: the case's :func:`first_contact_time` where the caller has it
     (NaN: none), not to compute it again."""
     from .converged import converged
@@ -241,9 +243,10 @@ def sweep(
     for m in modes:
         if m not in MODES:
             raise ValueError(f"modes: {m!r} is not one of {', '.join(MODES)}")
+    runners = {REFERENCE: run_reference, **(runners or {})}
     for e in engines:
-        if e not in ENGINES:
-            raise ValueError(f"engine: {e!r} is not one of {', '.join(ENGINES)}")
+        if e not in runners:
+            raise ValueError(f"engine: {e!r} is not one of {', '.join(runners)}")
     _require_two_body(case)
     if contact_time is not None and (dts is not None or math.isfinite(contact_time)):
         tc = contact_time
@@ -258,10 +261,9 @@ def sweep(
     if any(not (d > 0.0 and math.isfinite(d)) for d in steps_list):
         raise ValueError("dts: every time step must be a positive number of seconds")
     ref = converged(case) if reference is None else reference
-    runners = {"ref": run_reference, **(runners or {})}
     points = []
     for engine in engines:
-        for mode in modes if engine == "ref" else ("liggghts",):
+        for mode in modes if engine == REFERENCE else ("liggghts",):
             for dt in steps_list:
                 at = with_timestep(case, dt)
                 outcome, wall = runners[engine](at, mode)

@@ -173,15 +173,19 @@ class CaseSummary:
     sweep: Sweep | None = None
     lines: list[LineSummary] = field(default_factory=list)
     converged: ConvergedCost | None = None
+    #: engines asked for that cannot run the case (their limits): engine -> reason
+    not_runnable: dict[str, str] = field(default_factory=dict)
 
     def engines_agree(self) -> float:
         """Largest relative difference, over the common steps and the quantities, of the
-        LIGGGHTS engine from the reference's liggghts mode (NaN: not both swept)."""
+        other engines (LIGGGHTS) from the reference in the mode each runs (NaN: not
+        both swept)."""
         if self.sweep is None:
             return math.nan
-        ref = {p.steps: p.outcome for p in self.sweep.line("ref", "liggghts")}
-        diffs = [d for p in self.sweep.points if p.engine == "liggghts"
-                 if p.outcome is not None and (r := ref.get(p.steps)) is not None
+        ref = {(p.mode, p.steps): p.outcome for p in self.sweep.points
+               if p.engine == accuracy.REFERENCE}  # fmt: skip
+        diffs = [d for p in self.sweep.points if p.engine != accuracy.REFERENCE
+                 if p.outcome is not None and (r := ref.get((p.mode, p.steps))) is not None
                  for d in accuracy.errors(p.outcome, r).values() if math.isfinite(d)]  # fmt: skip
         return max(diffs) if diffs else math.nan
 
@@ -428,6 +432,10 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
         ]
         out += accuracy.md_table(["case", "largest relative difference"],
                                  ([s.case, f"{d:.2e}"] for s, d in both))  # fmt: skip
+    skipped = [(s.case, e, why) for s in summaries for e, why in s.not_runnable.items()]
+    if skipped:
+        out += ["", "## Not runnable in an engine", ""]
+        out += [f"- `{case}` in `{e}`: {why}" for case, e, why in skipped]
     refused = [s for s in summaries if s.refused is not None]
     if refused:
         out += ["", "## Refused", ""] + [f"- `{s.case}`: {s.refused}" for s in refused]

@@ -50,12 +50,10 @@ EFFECTS: tuple[str, ...] = get_args(Effect)
 #: A bound on the initial overlap of two bodies, as a fraction of the smaller radius.
 MAX_INITIAL_OVERLAP = 0.05
 
-#: LIGGGHTS 3.8 refuses youngsModulus below this in SI units (global_properties.cpp).
-MIN_YOUNGS_MODULUS = 5.0e6
-#: LIGGGHTS 3.8 requires 0.05 < coefficientRestitution <= 1.
-MIN_RESTITUTION = 0.05
-#: LIGGGHTS 3.8 requires characteristicVelocity >= 1e-2 m/s in SI units.
-MIN_CHARACTERISTIC_VELOCITY = 1.0e-2
+#: Poisson's ratio of an isotropic elastic solid: -1 < nu <= 0.5 (a positive shear and
+#: bulk modulus); Y* and G* need only |nu| < 1. The bounds here are the model's; an
+#: engine's own (LIGGGHTS': harness/limits.py) are that engine's.
+POISSON_RANGE = (-1.0, 0.5)
 #: A guard against cases that would run for ever.
 MAX_STEPS = 100_000_000
 
@@ -199,11 +197,10 @@ class Contact(_Strict):
 class Material(_Strict):
     """Per-atom-type properties; ``youngsModulus`` in Pa."""
 
-    youngs_modulus: Annotated[
-        float, Field(strict=True, ge=MIN_YOUNGS_MODULUS), BeforeValidator(_finite)
-    ] = Field(alias="youngsModulus")
+    youngs_modulus: Positive = Field(alias="youngsModulus")
     poissons_ratio: Annotated[
-        float, Field(strict=True, gt=0.0, lt=0.5), BeforeValidator(_finite)
+        float, Field(strict=True, gt=POISSON_RANGE[0], le=POISSON_RANGE[1]),
+        BeforeValidator(_finite),
     ] = Field(alias="poissonsRatio")
     attrition_limit: Fraction | None = Field(None, alias="attritionLimit")
     max_moisture: NonNegative | None = Field(None, alias="maxMoisture")
@@ -212,8 +209,9 @@ class Material(_Strict):
 class Interaction(_Strict):
     """Per-type-pair properties. Severities in 1/(N m) and 1/(Pa m); limits in m/s and N."""
 
+    # ln e is taken (the damping's beta): e > 0; e = 1 is elastic
     coefficient_restitution: Annotated[
-        float, Field(strict=True, gt=MIN_RESTITUTION, le=1.0), BeforeValidator(_finite)
+        float, Field(strict=True, gt=0.0, le=1.0), BeforeValidator(_finite)
     ] = Field(alias="coefficientRestitution")
     coefficient_friction: NonNegative = Field(alias="coefficientFriction")
     abrasive_wear_severity: NonNegative | None = Field(None, alias="abrasiveWearSeverity")
@@ -226,12 +224,7 @@ class Globals(_Strict):
     """Global scalars: ``coatingInit`` (volume fraction), ``characteristicVelocity`` (m/s)."""
 
     coating_init: Fraction | None = Field(None, alias="coatingInit")
-    characteristic_velocity: (
-        Annotated[
-            float, Field(strict=True, ge=MIN_CHARACTERISTIC_VELOCITY), BeforeValidator(_finite)
-        ]
-        | None
-    ) = Field(None, alias="characteristicVelocity")
+    characteristic_velocity: Positive | None = Field(None, alias="characteristicVelocity")
 
 
 class Particle(_Strict):
@@ -639,8 +632,16 @@ def parse_case(data: dict[str, Any], source: str = "<case>") -> Case:
         raise CaseError(_format_errors(source, err)) from None
 
 
+def _cases_dir() -> Path:
+    """The bundled cases: package data ``refmodel/cases`` in an installed copy (the
+    wheel maps the repository's ``cases/`` there), else ``cases/`` of the checkout."""
+    here = Path(__file__).resolve().parent
+    installed = here / "cases"
+    return installed if installed.is_dir() else here.parent / "cases"
+
+
 #: the case files shipped with the project (``attrition cases``, ``GET /v1/cases``)
-CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+CASES_DIR = _cases_dir()
 
 
 def bundled_cases() -> list[Path]:

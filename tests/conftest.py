@@ -250,7 +250,7 @@ def start_live_server(
     import sys
 
     def command(port: int) -> list[str]:
-        return [sys.executable, "-c", "from refmodel.cli import main; main()",
+        return [sys.executable, "-c", "from attrition.cli import main; main()",
                 "serve", "--host", "127.0.0.1", "--port", str(port)]  # fmt: skip
 
     try:

@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 
 from refmodel import accuracy, analytic
 from refmodel.case import Case
-from refmodel.cli import app
+from attrition.cli import app
 from refmodel.converged import converged
 from refmodel.integrate import Stepper, run_case
 from refmodel.outcome import ContactOutcome, measure
@@ -86,7 +86,7 @@ def test_rebound_velocity_of_a_smooth_normal_impact_converges_at_second_order() 
     case = _elastic_normal()
     result = accuracy.sweep(case, _sweep_dts(case), modes=("liggghts",),
                             reference=_reference("normal"))  # fmt: skip
-    orders = result.orders()["ref", "liggghts"]
+    orders = result.orders()["reference", "liggghts"]
     assert 1.7 < orders["velocity"] < 2.5
     assert 1.7 < orders["contact_duration"] < 2.5
 
@@ -100,26 +100,28 @@ def test_synchronised_mode_is_at_least_as_accurate_tangentially() -> None:
         for q in ("tangential_restitution", "omega"):
             assert syn[q] <= lig[q], (q, steps)
     orders = result.orders()
-    lig_order, syn_order = orders["ref", "liggghts"], orders["ref", "synchronised"]
+    lig_order, syn_order = orders["reference", "liggghts"], orders["reference", "synchronised"]
     # LIGGGHTS' ordering is first order in the tangential quantities; the
     # synchronised one does better, and the table reports by how much
     assert 0.8 < lig_order["tangential_restitution"] < 1.3
     assert syn_order["tangential_restitution"] > lig_order["tangential_restitution"] + 0.3
     table = accuracy.markdown(result)
-    assert f"| ref | synchronised | {syn_order['velocity']:.2f} |" in table
+    assert f"| reference | synchronised | {syn_order['velocity']:.2f} |" in table
 
 
 def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attrition: str) -> None:
-    from harness.accuracy import addon_runner
+    from harness.accuracy import liggghts_runner
+    from harness.engines import LIGGGHTS_ENGINES
 
     case = _elastic_oblique()
     dts = _sweep_dts(case, points=6)[::2]
+    addon = liggghts_runner(LIGGGHTS_ENGINES["liggghts-attrition"], liggghts_attrition)
     result = accuracy.sweep(
-        case, dts, modes=("liggghts",), engines=("ref", "liggghts"),
-        runners={"liggghts": addon_runner(liggghts_attrition)}, reference=_reference("oblique"),
+        case, dts, modes=("liggghts",), engines=("reference", "liggghts-attrition"),
+        runners={"liggghts-attrition": addon}, reference=_reference("oblique"),
     )  # fmt: skip
-    ref = [p for p in result.points if p.engine == "ref"]
-    lig = [p for p in result.points if p.engine == "liggghts"]
+    ref = [p for p in result.points if p.engine == "reference"]
+    lig = [p for p in result.points if p.engine == "liggghts-attrition"]
     assert [p.steps for p in lig] == [p.steps for p in ref] and len(lig) == 3
     for a, b in zip(lig, ref, strict=True):
         assert a.mode == "liggghts" and a.wall_s > 0.0
@@ -132,7 +134,7 @@ def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attritio
 
 def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attrition: str) -> None:
     out = tmp_path / "acc"
-    args = ["accuracy", str(CASES / "headon_pp_elastic.toml"), "--engine", "both",
+    args = ["accuracy", str(CASES / "headon_pp_elastic.toml"), "--engine", "reference,liggghts-attrition",
             "--dts", "2e-5,1e-5", "--out", str(out), "--quiet",
             "--liggghts", liggghts_attrition]  # fmt: skip
     res = CliRunner().invoke(app, args)
@@ -145,7 +147,8 @@ def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attr
     assert tuple(rows[0]) == accuracy.COLUMNS
     # two steps, each for the reference's two modes and for LIGGGHTS
     assert sorted((r[0], r[1]) for r in rows[1:]) == sorted(
-        [("ref", "liggghts")] * 2 + [("ref", "synchronised")] * 2 + [("liggghts", "liggghts")] * 2
+        [("reference", "liggghts")] * 2 + [("reference", "synchronised")] * 2
+        + [("liggghts-attrition", "liggghts")] * 2
     )
     assert (out / "accuracy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -154,6 +157,9 @@ def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attr
     ("args", "message"),
     [
         (["--engine", "gpu"], "--engine"),
+        (["--engine", "both"], "now --engine reference,liggghts-attrition"),
+        (["--engine", "ref"], "now --engine reference"),
+        (["--engine", "reference,reference"], "twice"),
         (["--modes", "rk4"], "--modes"),
         (["--dts", "fast"], "--dts"),
         (["--dts", "-1e-6"], "positive"),
@@ -233,7 +239,7 @@ def test_cli_asks_for_steps_when_the_case_has_no_contact(tmp_path: Path) -> None
 
 
 def _pt(dt: float, wall: float, **errs: float) -> accuracy.Point:
-    return accuracy.Point("ref", "liggghts", dt, 1, wall, {q: errs.get(q, math.nan) for q in
+    return accuracy.Point("reference", "liggghts", dt, 1, wall, {q: errs.get(q, math.nan) for q in
                                                               accuracy.NAMES})  # fmt: skip
 
 
@@ -307,14 +313,14 @@ def test_the_target_verdict_per_quantity() -> None:
                           rep.ConvergedCost([1e-10], [conv_wall], [1e-11], [1e-11], 0))  # fmt: skip
         return s.verdicts()
 
-    ref = line("ref", (0.01, 0.02), (1e-5, 1e-7), (1e-3, 1e-4))
+    ref = line("reference", (0.01, 0.02), (1e-5, 1e-7), (1e-3, 1e-4))
     lig = line("liggghts", (0.5, 0.6), (1e-5, 1e-7), (1e-3, 1e-4))
     # velocity: the reference line gets there between its points, at 0.01 .. 0.02 s
     # attrition: never reached; settled only if every line spent more than the converged mode
     assert verdicts(0.05, ref, lig) == {"velocity": "no", "attrition": "open"}
     assert verdicts(0.005, ref, lig) == {"velocity": "yes", "attrition": "yes (not reached)"}
     assert verdicts(0.05, lig) == {"velocity": "yes", "attrition": "yes (not reached)"}
-    exact = line("ref", (0.01, 0.02), (1e-5, 1e-7), (0.0, 0.0))
+    exact = line("reference", (0.01, 0.02), (1e-5, 1e-7), (0.0, 0.0))
     assert verdicts(0.05, exact)["attrition"] == "no (at the coarsest step)"
 
 
@@ -328,27 +334,28 @@ def test_a_case_the_converged_mode_refuses_is_reported_with_its_reason(
         raise UnsupportedCase(f"{case.name}: contact.settings.x: not solved here")
 
     monkeypatch.setattr(rep, "converged", refuse)
-    s = rep.report_case(variant("normal_pw"), ["ref"], ["liggghts"])
+    s = rep.report_case(variant("normal_pw"), ["reference"], ["liggghts"])
     assert s.refused == "contact.settings.x: not solved here" and s.sweep is None
     assert "contact.settings.x" in rep.summary_markdown([s])
-    assert rep.report_case(variant("newtons_cradle"), ["ref"], ["liggghts"]).refused
+    assert rep.report_case(variant("newtons_cradle"), ["reference"], ["liggghts"]).refused
 
 
 def test_cli_all_writes_every_case_and_the_summary(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import refmodel.cli
+    import harness.cli
 
     names = ("normal_pw", "slide_to_roll", "coating_moisture", "newtons_cradle")
-    monkeypatch.setattr(refmodel.cli, "bundled_cases", lambda: [CASES / f"{n}.toml" for n in names])
+    monkeypatch.setattr(harness.cli, "bundled_cases", lambda: [CASES / f"{n}.toml" for n in names])
     out = tmp_path / "all"
-    res = CliRunner().invoke(app, ["accuracy", "--all", "--engine", "ref", "--modes", "liggghts",
+    res = CliRunner().invoke(app, ["accuracy", "--all", "--engine", "reference", "--modes", "liggghts",
                                    "--dts", "2e-4,1e-4,5e-5", "--out", str(out)])  # fmt: skip
     assert res.exit_code == 0, res.output
     for name in ("normal_pw", "slide_to_roll"):
         assert (out / name / "accuracy.csv").exists() and (out / name / "accuracy.png").exists()
     md = (out / "summary.md").read_text()
-    assert "| normal_pw | ref / liggghts |" in md and "| slide_to_roll | ref / liggghts |" in md
+    assert "| normal_pw | reference / liggghts |" in md
+    assert "| slide_to_roll | reference / liggghts |" in md
     # two particles resting on one wall: the converged mode refuses, and says why
     assert "- `coating_moisture`: " in md
     assert "newtons_cradle" not in md and "newtons_cradle" in res.output  # not two-body
@@ -374,7 +381,7 @@ def test_engine_agreement_compares_outcomes_at_the_same_step() -> None:
     summary = rep.CaseSummary(case.name, sweep=result)
     assert math.isnan(summary.engines_agree())  # no LIGGGHTS line
     # the reference's liggghts mode standing in for the add-on: identical outcomes
-    twin = [accuracy.Point("liggghts", "liggghts", p.dt, p.steps, p.wall_s, p.errors, p.outcome)
+    twin = [accuracy.Point("liggghts-attrition", "liggghts", p.dt, p.steps, p.wall_s, p.errors, p.outcome)
             for p in result.points]  # fmt: skip
     result.points += twin
     assert summary.engines_agree() == 0.0

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from refmodel import advisor
 from refmodel.advisor import advise, estimate_speeds
-from refmodel.cli import app
+from attrition.cli import app
 
 runner = CliRunner()
 

@@ -234,23 +234,24 @@ BAD = [
     ),
     Bad("wall_plane_unknown", put("walls.0.plane", "wplane"), "walls.0.plane", "'zplane'"),
     # materials
+    # the model's bounds; LIGGGHTS' own are the harness's (harness/limits.py, test_check.py)
     Bad(
-        "poissons_ratio_half",
-        put("materials.1.poissonsRatio", 0.5),
+        "poissons_ratio_above_half",
+        put("materials.1.poissonsRatio", 0.6),
         "materials.1.poissonsRatio",
-        "less than 0.5",
+        "less than or equal to 0.5",
     ),
     Bad(
-        "poissons_ratio_zero",
-        put("materials.2.poissonsRatio", 0.0),
+        "poissons_ratio_minus_one",
+        put("materials.2.poissonsRatio", -1.0),
         "materials.2.poissonsRatio",
-        "greater than 0",
+        "greater than -1",
     ),
     Bad(
-        "youngs_modulus_below_liggghts",
-        put("materials.2.youngsModulus", 4.9e6),
+        "youngs_modulus_zero",
+        put("materials.2.youngsModulus", 0.0),
         "materials.2.youngsModulus",
-        "greater than or equal to 5000000",
+        "greater than 0",
     ),
     Bad(
         "youngs_modulus_inf",
@@ -285,13 +286,7 @@ BAD = [
         "restitution_zero",
         put("interactions.1-1.coefficientRestitution", 0.0),
         "interactions.1-1.coefficientRestitution",
-        "greater than 0.05",
-    ),
-    Bad(
-        "restitution_at_liggghts_bound",
-        put("interactions.1-1.coefficientRestitution", 0.05),
-        "interactions.1-1.coefficientRestitution",
-        "greater than 0.05",
+        "greater than 0",
     ),
     Bad(
         "restitution_above_one",
@@ -463,10 +458,10 @@ BAD = [
         "required by normal model hooke",
     ),
     Bad(
-        "characteristic_velocity_below_liggghts",
-        both(put("contact.normal", "hooke"), put("globals.characteristicVelocity", 0.005)),
+        "characteristic_velocity_zero",
+        both(put("contact.normal", "hooke"), put("globals.characteristicVelocity", 0.0)),
         "globals.characteristicVelocity",
-        "greater than or equal to 0.01",
+        "greater than 0",
     ),
     # particles and walls
     Bad(
@@ -660,10 +655,10 @@ def test_missing_name(tmp_path: Path) -> None:
 def test_every_problem_is_reported(tmp_path: Path) -> None:
     """Field errors are listed one a line, each with the file and its field."""
     data = base()
-    put("materials.1.poissonsRatio", 0.5)(data)
+    put("materials.1.poissonsRatio", 0.6)(data)
     put("particles.1.density", -1.0)(data)
     path = write_case(tmp_path, data)
-    msg = assert_rejected(path, "materials.1.poissonsRatio", "less than 0.5")
+    msg = assert_rejected(path, "materials.1.poissonsRatio", "less than or equal to 0.5")
     lines = msg.splitlines()
     assert len(lines) == 2
     assert all(line.startswith(f"{path}: ") for line in lines)
@@ -686,12 +681,21 @@ ACCEPTED = [
         "bounds_inclusive",
         both(
             put("interactions.1-1.coefficientRestitution", 1.0),
-            put("materials.2.youngsModulus", 5.0e6),
+            put("materials.1.poissonsRatio", 0.5),
+        ),
+    ),
+    # below LIGGGHTS' own bounds: valid scenes, not runnable in LIGGGHTS (test_check.py)
+    (
+        "below_liggghts_bounds",
+        both(
+            put("interactions.1-1.coefficientRestitution", 0.05),
+            put("materials.2.youngsModulus", 1.0e6),
+            put("materials.2.poissonsRatio", -0.3),
         ),
     ),
     (
-        "hooke_at_characteristic_velocity_bound",
-        both(put("contact.normal", "hooke"), put("globals.characteristicVelocity", 0.01)),
+        "hooke_below_liggghts_characteristic_velocity",
+        both(put("contact.normal", "hooke"), put("globals.characteristicVelocity", 0.005)),
     ),
     # attritionLimit and maxMoisture are needed for particle types only (type 2 is a wall)
     (

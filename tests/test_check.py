@@ -10,7 +10,7 @@ import pytest
 from conftest import BUNDLED, CASES
 from typer.testing import CliRunner
 
-from refmodel.cli import app
+from attrition.cli import app
 
 pytestmark = pytest.mark.liggghts
 

@@ -9,7 +9,7 @@ from pathlib import Path
 from conftest import BUNDLED, CASES
 from typer.testing import CliRunner
 
-from refmodel.cli import app
+from attrition.cli import app
 
 runner = CliRunner()
 

@@ -1,6 +1,6 @@
 """Hard cases: scenes at the edges of the model's ranges (issue 6).
 
-Stiffness from the smallest modulus LIGGGHTS accepts to 1e12 Pa, restitution and
+Stiffness from below the smallest modulus LIGGGHTS accepts to 1e12 Pa, restitution and
 friction at their bounds, grazing impacts, approach speeds from 1e-9 to 100 m/s,
 particles from 1 um to 1 m, size and density ratios far from one, the limits hit
 exactly, wear that exhausts a cap inside one step, contacts without shear, a sphere
@@ -30,17 +30,20 @@ from conftest import initial_momentum, mechanical_energy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from harness.limits import LIGGGHTS_3_8
 from refmodel import analytic
 from refmodel.case import (
     MAX_INITIAL_OVERLAP,
-    MIN_RESTITUTION,
-    MIN_YOUNGS_MODULUS,
     Case,
     CaseError,
     parse_case,
     sphere_mass,
 )
 from refmodel.integrate import Result, run_case
+
+#: LIGGGHTS' own bounds (not the model's): the scenes below go past them on purpose
+MIN_YOUNGS_MODULUS = LIGGGHTS_3_8.min_youngs_modulus
+MIN_RESTITUTION = LIGGGHTS_3_8.restitution[0]
 
 NU = 0.3
 #: Steps per elastic Hertz contact time in the scenes built here.
@@ -268,23 +271,27 @@ def elastic_outcome(imp: Impact) -> tuple[float, float]:
 # -- 1. stiffness ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("youngs", [1e4, 1e6, np.nextafter(MIN_YOUNGS_MODULUS, 0.0)])
-def test_youngs_modulus_below_the_liggghts_bound_is_refused(youngs: float) -> None:
-    """Y < 5e6 Pa (LIGGGHTS refuses it): refused, naming the field and the bound."""
-    # Guards against running a material LIGGGHTS itself refuses (Y < 5e6 Pa): the case is refused,
-    # naming the field and the bound.
-    data = Impact(youngs=5e6).case()
-    data["materials"]["1"]["youngsModulus"] = float(youngs)
-    with pytest.raises(CaseError, match=r"materials\.1\.youngsModulus: .*5000000"):
+@pytest.mark.parametrize("youngs", [0.0, -1e6])
+def test_youngs_modulus_must_be_positive(youngs: float) -> None:
+    """Y <= 0 has no Hertz contact: refused, naming the field and the bound."""
+    # Guards against a stiffness the model's equations cannot take (Y* would be <= 0): the case is
+    # refused, naming the field.
+    data = Impact().case()
+    data["materials"]["1"]["youngsModulus"] = youngs
+    with pytest.raises(CaseError, match=r"materials\.1\.youngsModulus: .*greater than 0"):
         parse_case(data)
 
 
-@pytest.mark.parametrize("youngs", [MIN_YOUNGS_MODULUS, 1e8, 1e10, 1e12])
-def test_youngs_modulus_over_eight_decades(youngs: float) -> None:
-    """5e6..1e12 Pa: invariants; Hertz overlap, contact time and elastic rebound."""
-    # Guards against stiffness-dependent round-off: an elastic impact from the softest allowed
-    # material to 1e12 Pa keeps the invariants and matches Hertz' overlap and contact time and the
-    # elastic rebound.
+@pytest.mark.parametrize(
+    "youngs", [1e6, np.nextafter(MIN_YOUNGS_MODULUS, 0.0), MIN_YOUNGS_MODULUS, 1e8, 1e10, 1e12]
+)
+def test_youngs_modulus_over_six_decades(youngs: float) -> None:
+    """1e6..1e12 Pa: invariants; Hertz overlap, contact time and elastic rebound. Below
+    5e6 Pa LIGGGHTS refuses the scene; the reference computes it, and only the LIGGGHTS
+    engines call it not runnable."""
+    # Guards against stiffness-dependent round-off, and against an engine's limit becoming the
+    # model's: an elastic impact from 1e6 Pa (below LIGGGHTS' floor) to 1e12 Pa keeps the
+    # invariants and matches Hertz' overlap and contact time and the elastic rebound.
     imp = Impact(youngs=youngs, e=1.0, speed=0.5)
     res = check_invariants(imp.case(), diagnostics=True)
     y_eff = analytic.youngs_eff(youngs, NU, youngs, NU)
@@ -293,26 +300,73 @@ def test_youngs_modulus_over_eight_decades(youngs: float) -> None:
     t_c = analytic.hertz_contact_time(m, r, y_eff, 0.5)
     assert res.contact_steps[0] * res.scene.dt == approx(t_c, rel=2.0 / STEPS_PER_CONTACT)
     assert res.scene.particles.v[0, 2] == approx(0.5, rel=1e-3)
+    reason = LIGGGHTS_3_8.not_runnable(res.scene.case)
+    if youngs < MIN_YOUNGS_MODULUS:
+        assert reason is not None and reason.startswith("materials.1.youngsModulus")
+    else:
+        assert reason is None
+
+
+@pytest.mark.parametrize("nu", [-0.5, 0.0, 0.5])
+def test_poissons_ratio_over_the_isotropic_range(nu: float) -> None:
+    """-1 < nu <= 0.5 (an isotropic elastic solid): the elastic impact lasts Hertz' time
+    with Y* of that nu; LIGGGHTS (0 <= nu <= 0.5) calls nu < 0 not runnable."""
+    # Guards against the Poisson range of one engine becoming the model's: auxetic (-0.5) and
+    # incompressible (0.5) materials run, with the Hertz contact time of their Y*.
+    imp = Impact(e=1.0, speed=0.5)
+    data = imp.case()
+    for mat in data["materials"].values():
+        mat["poissonsRatio"] = nu
+    res = check_invariants(data, diagnostics=True)
+    m, r = analytic.sphere_mass(imp.d, imp.rho), 0.5 * imp.d
+    t_c = analytic.hertz_contact_time(m, r, analytic.youngs_eff(imp.youngs, nu, imp.youngs, nu),
+                                      0.5)  # fmt: skip
+    assert res.contact_steps[0] * res.scene.dt == approx(t_c, rel=3.0 / STEPS_PER_CONTACT)
+    reason = LIGGGHTS_3_8.not_runnable(res.scene.case)
+    assert (reason is not None and "poissonsRatio" in reason) == (nu < 0.0)
+
+
+@pytest.mark.parametrize("nu", [-1.0, 0.5 + 1e-12, 0.7])
+def test_poissons_ratio_outside_the_isotropic_range_is_refused(nu: float) -> None:
+    """nu <= -1 or > 0.5: no isotropic elastic solid (shear or bulk modulus <= 0)."""
+    # Guards against materials the model's elasticity does not describe: refused by field.
+    data = Impact().case()
+    data["materials"]["2"]["poissonsRatio"] = nu
+    with pytest.raises(CaseError, match=r"materials\.2\.poissonsRatio"):
+        parse_case(data)
 
 
 # -- 2. restitution -------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("e", [0.01, MIN_RESTITUTION, 1.0 + 1e-12])
-def test_restitution_outside_the_liggghts_range_is_refused(e: float) -> None:
-    """e = 0.01, 0.05 or above 1 (LIGGGHTS needs 0.05 < e <= 1): refused by field."""
-    # Guards against a damping LIGGGHTS refuses (it needs 0.05 < e <= 1): e = 0.01 is refused with
-    # the field's name.
+@pytest.mark.parametrize("e", [0.0, -0.5, 1.0 + 1e-12])
+def test_restitution_outside_the_model_range_is_refused(e: float) -> None:
+    """e <= 0 (ln e is taken) or above 1 (energy from nothing): refused by field."""
+    # Guards against a damping the model cannot compute (beta needs ln e) or that would add energy:
+    # refused with the field's name.
     data = Impact().case()
     data["interactions"]["1-2"]["coefficientRestitution"] = e
     with pytest.raises(CaseError, match=r'interactions\."1-2"\.coefficientRestitution'):
         parse_case(data)
 
 
-def test_smallest_allowed_restitution_dissipates_without_sticking() -> None:
-    """Smallest e allowed: invariants, dissipates, leaves the wall slower than it came."""
-    # Guards against overdamping artefacts at the smallest e allowed (just above 0.05): finite,
-    # dissipative, the sphere leaves the wall slower than it came.
+@pytest.mark.parametrize("e", [0.01, MIN_RESTITUTION])
+def test_restitution_at_or_below_the_liggghts_bound_runs_in_the_reference(e: float) -> None:
+    """e = 0.01 and 0.05 (LIGGGHTS needs e > 0.05): the reference computes the impact, it
+    dissipates; the LIGGGHTS engines call it not runnable, naming the field."""
+    # Guards against LIGGGHTS' restitution bound being taken for the model's: the impact runs,
+    # keeps the invariants and dissipates; only LIGGGHTS' limits refuse it.
+    imp = Impact(e=e, contacts=4.0)
+    res = check_invariants(imp.case(), dissipates=True)
+    assert res.scene.particles.v[0, 2] < 0.2 * imp.speed
+    reason = LIGGGHTS_3_8.not_runnable(res.scene.case)
+    assert reason is not None and "coefficientRestitution" in reason
+
+
+def test_smallest_restitution_liggghts_allows_dissipates_without_sticking() -> None:
+    """Smallest e LIGGGHTS allows: invariants, dissipates, leaves the wall slower than it came."""
+    # Guards against overdamping artefacts at the smallest e LIGGGHTS allows (just above 0.05):
+    # finite, dissipative, the sphere leaves the wall slower than it came.
     imp = Impact(e=float(np.nextafter(MIN_RESTITUTION, 1.0)), contacts=4.0)
     res = check_invariants(imp.case(), dissipates=True)
     vz = res.scene.particles.v[0, 2]
@@ -873,18 +927,21 @@ def test_resolved_contacts_do_not_warn(steps_per_contact: int) -> None:
 # -- 10. Hooke at its edges ------------------------------------------------------------
 
 
-def test_characteristic_velocity_below_the_liggghts_bound_is_refused() -> None:
-    """characteristicVelocity below 0.01 m/s (LIGGGHTS refuses it): refused."""
-    # Guards against a Hooke stiffness LIGGGHTS refuses (characteristicVelocity below 0.01 m/s):
-    # refused naming the field.
+@pytest.mark.parametrize("vc", [0.0, -1.0])
+def test_characteristic_velocity_must_be_positive(vc: float) -> None:
+    """characteristicVelocity <= 0 gives no Hooke stiffness: refused naming the field."""
+    # Guards against a Hooke stiffness the model cannot compute (kn ~ vc^(2/5)): refused naming
+    # the field.
     data = Impact().case()
     data["contact"]["normal"] = "hooke"
-    data["globals"] = {"characteristicVelocity": 1e-3}
+    data["globals"] = {"characteristicVelocity": vc}
     with pytest.raises(CaseError, match=r"globals\.characteristicVelocity"):
         parse_case(data)
 
 
-@pytest.mark.parametrize(("youngs", "vc", "speed"), [(5e6, 0.01, 1e-9), (1e12, 100.0, 100.0)])
+@pytest.mark.parametrize(
+    ("youngs", "vc", "speed"), [(1e6, 1e-3, 1e-9), (5e6, 0.01, 1e-9), (1e12, 100.0, 100.0)]
+)
 def test_hooke_at_its_stiffness_edges(youngs: float, vc: float, speed: float) -> None:
     """Hooke at its edges: elastic, lasts pi sqrt(m / kn), rebounds at its speed."""
     # Guards against the linear model breaking at its edges (softest modulus with the smallest

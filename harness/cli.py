@@ -1,0 +1,379 @@
+"""The harness's commands of ``attrition``: ``check`` (a LIGGGHTS engine against the
+reference, sample by sample) and ``accuracy`` (the time-step sweep, in any engine);
+attrition/cli.py joins them with the other packages' commands."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.progress import TextColumn
+from rich.table import Table
+
+from refmodel.case import Case, bundled_cases
+from refmodel.cli import console, err_console, load_or_exit, progress_bar
+from refmodel.integrate import MODES
+
+from .engines import ENGINES, LIGGGHTS_ATTRITION, LIGGGHTS_ENGINES, REFERENCE
+
+if TYPE_CHECKING:
+    from refmodel.accuracy import Point, Runner, Sweep
+
+    from .compare import CaseReport
+
+app = typer.Typer()
+
+#: ``accuracy --engine`` names of earlier versions, refused with what to write now
+OLD_ENGINE_NAMES = {
+    "ref": REFERENCE,
+    "both": f"{REFERENCE},{LIGGGHTS_ATTRITION}",
+}
+
+
+def _check_table(report: CaseReport) -> Table:
+    """One row a compared quantity of one case."""
+    if report.not_runnable is not None:
+        table = Table(title=f"{report.case}: [yellow]not runnable[/yellow]",
+                      caption=f"{report.engine}: {report.not_runnable}")  # fmt: skip
+        return table
+    status = "[green]pass[/green]" if report.passed else "[red]FAIL[/red]"
+    notes = [f"{report.engine}", f"{report.bodies} bodies", f"{report.steps} steps",
+             f"LIGGGHTS {report.liggghts_s:.2f} s, reference {report.reference_s:.2f} s"]
+    if report.shortened_to is not None:
+        notes.append(f"shortened to its first {report.shortened_to} steps")
+    if report.mechanics_only is not None:
+        notes.append(f"mechanics only ({report.mechanics_only})")
+    table = Table(title=f"{report.case}: {status}", caption=", ".join(notes))
+    for col in ("quantity", "max abs error", "max rel error", "tolerance", "worst step", ""):
+        table.add_column(
+            col, justify="left" if col in ("quantity", "") else "right", no_wrap=col == "quantity"
+        )
+    for q in report.quantities:
+        table.add_row(
+            q.name, f"{q.max_abs:.3g}", f"{q.max_rel:.3g}", f"{q.tolerance:.3g}",
+            str(q.worst_step), "pass" if q.passed else "[red]FAIL[/red]",
+        )  # fmt: skip
+    if report.error is not None:
+        table.add_row("[red]error[/red]", report.error, "", "", "", "[red]FAIL[/red]")
+        for line in report.log_lines:
+            table.add_row("", line, "", "", "", "")
+    return table
+
+
+def _timing_table(reports: list[CaseReport]) -> Table:
+    """Wall time of each case's LIGGGHTS run and reference run, with totals."""
+    from .report import timing_totals
+
+    def ratio(lig: float, ref: float) -> str:
+        return f"{lig / ref:.3g}" if ref > 0 else "n/a"
+
+    table = Table(title="wall time (s)")
+    for col in ("case", "bodies", "steps", "LIGGGHTS s", "reference s", "ratio"):
+        table.add_column(col, justify="left" if col == "case" else "right")
+    for r in reports:
+        table.add_row(
+            r.case, str(r.bodies), str(r.steps), f"{r.liggghts_s:.2f}", f"{r.reference_s:.2f}",
+            ratio(r.liggghts_s, r.reference_s),
+        )  # fmt: skip
+    t = timing_totals(reports)
+    lig, ref = float(t["liggghts_s"] or 0.0), float(t["reference_s"] or 0.0)
+    table.add_row("total", "", "", f"{lig:.2f}", f"{ref:.2f}", ratio(lig, ref), style="bold")
+    return table
+
+
+@app.command("check")
+def check_command(
+    cases: Annotated[
+        list[Path] | None, typer.Argument(help="case files (TOML); default: all bundled")
+    ] = None,
+    engine: Annotated[
+        str,
+        typer.Option(help=f"{LIGGGHTS_ATTRITION} (the add-on: mechanics and wear) or "
+                     "liggghts (stock LIGGGHTS 3.8: mechanics only)"),
+    ] = LIGGGHTS_ATTRITION,
+    liggghts: Annotated[str | None, typer.Option(help="the LIGGGHTS binary to use")] = None,
+    np: Annotated[int, typer.Option("--np", help="MPI ranks a LIGGGHTS run (mpirun)")] = 1,
+    jobs: Annotated[int, typer.Option(help="cases checked in parallel (processes)")] = 2,
+    shard: Annotated[
+        str | None, typer.Option(help="K/N: every N-th case starting with the K-th")
+    ] = None,
+    report: Annotated[
+        Path | None, typer.Option(help="folder for report.json, report.md, junit.xml, PNGs")
+    ] = None,
+    quiet: Annotated[bool, typer.Option(help="no progress bar, no tables")] = False,
+) -> None:
+    """Run cases in LIGGGHTS and in the reference and compare them sample by sample;
+    a case outside the engine's limits is listed as not runnable, with the reason.
+    Exit status 1 if a case fails, 2 for bad arguments."""
+    from .batch import CheckSetupError, choose_engine, parse_shard, run_checks
+    from .batch import shard as take_shard
+    from .report import write_report
+
+    try:
+        if np < 1 or jobs < 1:
+            raise CheckSetupError("--np and --jobs must be at least 1")
+        if np > 1 and shutil.which("mpirun") is None:
+            raise CheckSetupError("--np > 1 needs mpirun (openmpi-bin)")
+        k, n = parse_shard(shard) if shard is not None else (1, 1)
+        choice = choose_engine(engine, liggghts)
+    except CheckSetupError as err:
+        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        raise typer.Exit(2) from None
+    if choice.note is not None:
+        err_console.print(f"[yellow]note:[/yellow] {choice.note}", highlight=False)
+    loaded = [load_or_exit(p) for p in (cases or bundled_cases())]
+    unique = list({c.name: c for c in loaded}.values())
+    selected = take_shard(unique, k, n)
+    workroot = report / "runs" if report is not None else None
+    with progress_bar("check", "cases", quiet, TextColumn("{task.description}")) as bar:
+        task = bar.add_task("", total=len(selected))
+
+        def done(r: CaseReport) -> None:
+            bar.update(task, advance=1, description=f"{r.case} {r.status}")
+
+        reports = run_checks(selected, choice, np=np, jobs=jobs, workroot=workroot, done=done)
+    if not quiet:
+        for r in reports:
+            console.print(_check_table(r))
+    ran = [r for r in reports if r.not_runnable is None]
+    failed = [r for r in reports if r.failed]
+    skipped = [r for r in reports if r.not_runnable is not None]
+    if not quiet and ran:
+        console.print(_timing_table(ran))
+    for r in skipped:
+        console.print(f"[yellow]not runnable[/yellow] {r.case}: {r.failure_message()}",
+                      highlight=False, soft_wrap=True)  # fmt: skip
+    for r in failed:
+        console.print(f"[red]FAIL[/red] {r.case}: {r.failure_message()}", highlight=False)
+    not_run = f", {len(skipped)} not runnable in {choice.engine.name}" if skipped else ""
+    console.print(
+        f"{len(ran) - len(failed)} of {len(ran)} cases pass{not_run} ({choice.engine.name}, "
+        f"{choice.binary})",
+        highlight=False,
+    )
+    if report is not None:
+        write_report(reports, report)
+        console.print(f"report in {report}/ (report.md, report.json, junit.xml, <case>.png)",
+                      highlight=False)  # fmt: skip
+    if failed:
+        raise typer.Exit(1)
+
+
+def _accuracy_table(result: Sweep) -> Table:
+    from refmodel.accuracy import NAMES
+
+    table = Table(title=f"{result.case}: observed order of convergence")
+    table.add_column("engine / mode")
+    for q in NAMES:
+        table.add_column(q, justify="right")
+    for (engine, mode), orders in result.orders().items():
+        cells = ("n/a" if math.isnan(o) else f"{o:.2f}" for o in orders.values())
+        table.add_row(f"{engine} / {mode}", *cells)
+    return table
+
+
+class _BadArgument(ValueError):
+    """A bad ``accuracy`` argument: exit status 2 with the message."""
+
+
+def parse_engines(text: str) -> list[str]:
+    """``--engine``: engine names, comma-separated, each once; _BadArgument otherwise."""
+    names = [e.strip() for e in text.split(",") if e.strip()]
+    for e in names:
+        if e in OLD_ENGINE_NAMES:
+            raise _BadArgument(f"--engine {e!r} is now --engine {OLD_ENGINE_NAMES[e]}")
+        if e not in ENGINES:
+            raise _BadArgument(
+                f"--engine: {e!r} is not an engine; each one of {', '.join(ENGINES)}"
+            )
+    if not names:
+        raise _BadArgument(f"--engine: none given; one or more of {', '.join(ENGINES)}")
+    if len(set(names)) != len(names):
+        raise _BadArgument("--engine names an engine twice")
+    return names
+
+
+def _runners(engines: list[str], liggghts: str | None) -> dict[str, Runner]:
+    """A sweep runner for every LIGGGHTS engine of ``engines`` (``liggghts``: its binary)."""
+    from .accuracy import liggghts_runner
+
+    wanted = [LIGGGHTS_ENGINES[e] for e in engines if e in LIGGGHTS_ENGINES]
+    if liggghts is not None and len(wanted) != 1:
+        raise _BadArgument("--liggghts gives the binary of one LIGGGHTS engine; --engine "
+                           f"names {len(wanted)}")  # fmt: skip
+    runners: dict[str, Runner] = {}
+    for lig in wanted:
+        binary = lig.find(liggghts)
+        if binary is None:
+            where = ("build/addon/liggghts-attrition (make setup) or $LIGGGHTS_ATTRITION"
+                     if lig.wear else "liggghts on PATH or $LIGGGHTS")  # fmt: skip
+            raise _BadArgument(f"--engine {lig.name} needs its binary: {where}, or --liggghts")
+        runners[lig.name] = liggghts_runner(lig, binary)
+    return runners
+
+
+def runnable_engines(case: Case, engines: list[str]) -> tuple[list[str], dict[str, str]]:
+    """The engines of ``engines`` that can run ``case``'s sweep, and for the others why not."""
+    from .accuracy import sweep_not_runnable
+
+    reasons = {}
+    for e in engines:
+        lig = LIGGGHTS_ENGINES.get(e)
+        reason = ENGINES[e].not_runnable(case) if lig is None else sweep_not_runnable(lig, case)
+        if reason is not None:
+            reasons[e] = reason
+    return [e for e in engines if e not in reasons], reasons
+
+
+def _lines(engines: list[str], modes: list[str]) -> int:
+    """Sweep lines: the reference runs each mode, every other engine its own."""
+    return sum(len(modes) if e == REFERENCE else 1 for e in engines)
+
+
+@app.command("accuracy")
+def accuracy_command(
+    case_file: Annotated[
+        Path | None, typer.Argument(help="a case file (TOML) of one or two particles")
+    ] = None,
+    all_cases: Annotated[
+        bool, typer.Option("--all", help="every bundled two-body case, and a summary")
+    ] = False,
+    engine: Annotated[
+        str,
+        typer.Option(help=f"engines, comma-separated: {', '.join(ENGINES)} (e.g. "
+                     f"{REFERENCE},{LIGGGHTS_ATTRITION})"),
+    ] = REFERENCE,
+    dts: Annotated[
+        str | None,
+        typer.Option(help="time steps in s, comma-separated; default: 8 log-spaced from "
+                     "t_c/10 to t_c/3000 of the first contact"),
+    ] = None,
+    modes: Annotated[
+        str, typer.Option(help="integration modes of the reference, comma-separated")
+    ] = ",".join(MODES),
+    out: Annotated[Path, typer.Option(help="output folder")] = Path("out/accuracy"),
+    liggghts: Annotated[
+        str | None, typer.Option(help="the binary of the (one) LIGGGHTS engine asked for")
+    ] = None,
+    quiet: Annotated[bool, typer.Option(help="no progress bar")] = False,
+) -> None:
+    """Sweep the time step (and the integration mode) of a two-body case against its
+    converged solution; write accuracy.md, accuracy.csv and accuracy.png into OUT.
+    With --all: every bundled two-body case into OUT/<case>/, and summary.md,
+    summary.csv and frontier.png into OUT. An engine that cannot run a case (its
+    limits) is left out of that case's sweep, with the reason."""
+    from refmodel import accuracy
+    from refmodel.accuracy_report import case_timesteps
+
+    def fail(message: str) -> typer.Exit:
+        err_console.print(f"[red]error:[/red] {message}", highlight=False)
+        return typer.Exit(2)
+
+    try:
+        engines = parse_engines(engine)
+    except _BadArgument as err:
+        raise fail(str(err)) from None
+    mode_list = [m.strip() for m in modes.split(",") if m.strip()]
+    bad = [m for m in mode_list if m not in MODES]
+    if bad or not mode_list:
+        raise fail(f"--modes: {', '.join(bad) or 'none given'}; each one of {', '.join(MODES)}")
+    try:
+        dt_list = None if dts is None else [float(v) for v in dts.split(",") if v.strip()]
+    except ValueError:
+        raise fail(f"--dts must be numbers in s, comma-separated, not {dts!r}") from None
+    if all_cases == (case_file is not None):
+        raise fail("give either a case file or --all")
+    if dt_list is not None and any(not (d > 0.0 and math.isfinite(d)) for d in dt_list):
+        raise fail("--dts: every time step must be a positive number of seconds")
+    try:
+        runners = _runners(engines, liggghts)
+    except _BadArgument as err:
+        raise fail(str(err)) from None
+    if case_file is None:
+        _accuracy_all(engines, mode_list, runners, dt_list, out, quiet)
+        return
+    case = load_or_exit(case_file)
+    try:
+        # the first impact's Hertz time, or the advisor's for bodies resting in contact
+        steps = dt_list if dt_list is not None else case_timesteps(case)[0]
+    except ValueError as err:
+        raise fail(str(err).replace("(dts)", "(--dts)")) from None
+    if not accuracy.two_body(case):
+        raise fail(f"the sweep needs a case of one or two particles, not {len(case.bodies)}")
+    usable, reasons = runnable_engines(case, engines)
+    for e, why in reasons.items():
+        console.print(f"[yellow]not runnable[/yellow] in {e}: {why}", highlight=False,
+                      soft_wrap=True)  # fmt: skip
+    if not usable:
+        console.print(f"{case.name}: no engine asked for can run it; nothing written",
+                      highlight=False)  # fmt: skip
+        return
+    total = len(steps) * _lines(usable, mode_list)
+    with progress_bar(f"accuracy {case.name}", "runs", quiet,
+                      TextColumn("{task.description}")) as bar:  # fmt: skip
+        task = bar.add_task("converged solution", total=total)
+
+        def done(p: accuracy.Point) -> None:
+            bar.update(task, advance=1, description=f"{p.engine}/{p.mode} {p.steps} steps")
+
+        try:
+            result = accuracy.sweep(case, steps, mode_list, usable, runners, done=done)
+        except ValueError as err:
+            raise fail(str(err)) from None
+        except RuntimeError as err:  # harness.engine.LiggghtsError: a failed LIGGGHTS run
+            err_console.print(f"[red]LIGGGHTS failed:[/red] {err}", highlight=False)
+            raise typer.Exit(1) from None
+    files = accuracy.write_outputs(result, out)
+    if not quiet:
+        console.print(_accuracy_table(result))
+    console.print(f"wrote {', '.join(str(f) for f in files.values())}", highlight=False)
+
+
+def _accuracy_all(engines: list[str], modes: list[str], runners: dict[str, Runner],
+                  dts: list[float] | None, out: Path, quiet: bool) -> None:  # fmt: skip
+    """``accuracy --all``: sweep every bundled case that is a two-body scene; a line of
+    progress a run (readable in a log file too)."""
+    from refmodel import accuracy_report as rep
+
+    loaded = [load_or_exit(p) for p in bundled_cases()]
+    cases = [c for c in loaded if rep.two_body(c)]
+    summaries = []
+    started = time.perf_counter()
+    for k, case in enumerate(cases, 1):
+        head = f"[{k}/{len(cases)}] {case.name}"
+
+        def done(p: Point, head: str = head) -> None:
+            if not quiet:
+                err_console.print(f"{head}: {p.engine}/{p.mode} {p.steps} steps, "
+                                  f"{p.wall_s:.2f} s ({time.perf_counter() - started:.0f} s "
+                                  "in all)", highlight=False, soft_wrap=True)  # fmt: skip
+
+        usable, reasons = runnable_engines(case, engines)
+        if not usable:
+            why = "; ".join(f"not runnable in {e}: {r}" for e, r in reasons.items())
+            s = rep.CaseSummary(case.name, why)
+        else:
+            try:
+                s = rep.report_case(case, usable, modes, runners, dts, done=done)
+            except ValueError as err:
+                s = rep.CaseSummary(case.name, f"sweep failed: {err}")
+            except RuntimeError as err:  # harness.engine.LiggghtsError
+                s = rep.CaseSummary(case.name, f"LIGGGHTS failed: {err}")
+            s.not_runnable = reasons
+        if not quiet:
+            lines = _lines(usable, modes)
+            note = f"refused: {s.refused}" if s.refused else f"{lines} lines, target {s.target()}"
+            err_console.print(f"{head}: {note}", highlight=False, soft_wrap=True)
+            for e, why in s.not_runnable.items():
+                err_console.print(f"{head}: not runnable in {e}: {why}", highlight=False,
+                                  soft_wrap=True)  # fmt: skip
+        summaries.append(s)
+    files = rep.write_report(summaries, out)
+    skipped = [c.name for c in loaded if not rep.two_body(c)]
+    console.print(f"not two-body scenes, left out: {', '.join(skipped)}", highlight=False)
+    console.print(f"wrote {', '.join(str(f) for f in files.values())} and {out}/<case>/",
+                  highlight=False)  # fmt: skip

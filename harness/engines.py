@@ -1,0 +1,118 @@
+"""The engines that run a case: the reference model and two LIGGGHTS builds.
+
+One object an engine: its name (what ``attrition check --engine`` and ``attrition
+accuracy --engine`` take), how its binary is found, which cases it cannot run
+(``not_runnable``: its own limits, never the model's), its script options and its run.
+
+- ``reference``: refmodel, the model itself; it runs every valid case.
+- ``liggghts``: stock Debian LIGGGHTS 3.8; mechanics only (no ``history/attrition``).
+- ``liggghts-attrition``: the add-on (harness/liggghts_addon), LIGGGHTS 3.8 with
+  ``history/attrition``: mechanics and wear.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from refmodel.case import Case
+
+from .engine import CaseRun, find_addon, find_liggghts, run_case_liggghts
+from .limits import LIGGGHTS_3_8, LiggghtsLimits
+from .script import ScriptOptions
+
+REFERENCE = "reference"
+LIGGGHTS = "liggghts"
+LIGGGHTS_ATTRITION = "liggghts-attrition"
+
+
+@dataclass(frozen=True)
+class ReferenceEngine:
+    """refmodel: the model's equations, for every case the validator accepts."""
+
+    name: str = REFERENCE
+    summary: str = "the reference model (refmodel)"
+
+    def not_runnable(self, case: Case) -> str | None:
+        """None: every valid case is one the reference can compute."""
+        return None
+
+
+@dataclass(frozen=True)
+class LiggghtsEngine:
+    """A LIGGGHTS binary driven through an input script (harness/script.py)."""
+
+    name: str
+    summary: str
+    #: whether it has tangential history/attrition (else only the mechanics run)
+    wear: bool
+    limits: LiggghtsLimits = LIGGGHTS_3_8
+
+    def find(self, explicit: str | None = None) -> str | None:
+        """Its binary: ``explicit``, else the engine's environment variable and default
+        (``$LIGGGHTS_ATTRITION`` or build/addon/liggghts-attrition for the add-on,
+        ``$LIGGGHTS`` or ``liggghts`` on PATH for stock LIGGGHTS); None if none is there."""
+        return find_addon(explicit) if self.wear else find_liggghts(explicit)
+
+    def not_runnable(self, case: Case) -> str | None:
+        """Why this LIGGGHTS refuses ``case`` (its limits), else None."""
+        return self.limits.not_runnable(case)
+
+    def script_options(self, case: Case, tangential: str | None = None) -> ScriptOptions:
+        """What the script asks of this LIGGGHTS for ``case``: ``tangential`` overrides
+        the case's model; ``hard_particles yes`` where a material needs it."""
+        return ScriptOptions(tangential=tangential, hard_particles=self.limits.hard_particles(case))
+
+    def run(
+        self,
+        binary: str,
+        case: Case,
+        workdir: Path,
+        tangential: str | None = None,
+        timeout_s: float = 300.0,
+        launcher: Sequence[str] | None = None,
+    ) -> CaseRun:
+        """Run ``case`` with ``binary`` in ``workdir`` (harness.engine.run_case_liggghts);
+        raises LiggghtsError if LIGGGHTS fails."""
+        options = self.script_options(case, tangential)
+        return run_case_liggghts(binary, case, workdir, options, timeout_s, launcher)
+
+
+Engine = ReferenceEngine | LiggghtsEngine
+
+ENGINES: dict[str, Engine] = {
+    e.name: e
+    for e in (
+        ReferenceEngine(),
+        LiggghtsEngine(LIGGGHTS, "stock LIGGGHTS 3.8 (mechanics only)", wear=False),
+        LiggghtsEngine(LIGGGHTS_ATTRITION, "LIGGGHTS 3.8 with the add-on history/attrition",
+                       wear=True),  # fmt: skip
+    )
+}
+#: the engines that run LIGGGHTS, which ``attrition check`` compares with the reference
+LIGGGHTS_ENGINES: dict[str, LiggghtsEngine] = {
+    name: e for name, e in ENGINES.items() if isinstance(e, LiggghtsEngine)
+}
+
+
+class UnknownEngine(ValueError):
+    """An engine name that is not one of ENGINES."""
+
+
+def engine(name: str) -> Engine:
+    """The engine called ``name``; UnknownEngine (naming the known ones) otherwise."""
+    try:
+        return ENGINES[name]
+    except KeyError:
+        raise UnknownEngine(f"unknown engine {name!r}; one of {', '.join(ENGINES)}") from None
+
+
+def liggghts_engine(name: str) -> LiggghtsEngine:
+    """The LIGGGHTS engine called ``name``; UnknownEngine otherwise (also for the reference)."""
+    found = engine(name)
+    if not isinstance(found, LiggghtsEngine):
+        raise UnknownEngine(
+            f"engine {name!r} runs no LIGGGHTS; one of {', '.join(LIGGGHTS_ENGINES)}"
+        )
+    return found

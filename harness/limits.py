@@ -1,0 +1,63 @@
+"""LIGGGHTS 3.8's own bounds on a scene: properties of the LIGGGHTS engines, not of the
+model (the reference computes any scene its equations can; refmodel/case.py).
+
+LIGGGHTS checks these while it reads the properties (``global_properties.cpp``,
+``sanity_checks``; units si) and stops with an ERROR; a case outside them is "not
+runnable" in a LIGGGHTS engine (harness/engines.py), which ``attrition check`` reports
+with the reason instead of running it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from refmodel.case import Case
+
+
+@dataclass(frozen=True)
+class LiggghtsLimits:
+    """The bounds of one LIGGGHTS build (SI units): Pa, m/s."""
+
+    #: ``youngsModulus >= 5e6 required for SI units``
+    min_youngs_modulus: float = 5.0e6
+    #: ``0 <= poissonsRatio <= 0.5 required``
+    poissons_ratio: tuple[float, float] = (0.0, 0.5)
+    #: ``0.05 < coefficientRestitution <= 1 required`` (lower bound excluded)
+    restitution: tuple[float, float] = (0.05, 1.0)
+    #: ``characteristicVelocity >= 1e-2 required for SI units`` (read by hooke only)
+    min_characteristic_velocity: float = 1.0e-2
+    #: above this youngsModulus LIGGGHTS 3.8 runs only with ``hard_particles yes``, which
+    #: lifts that one check and changes nothing else: the script writer says it then
+    hard_particles_above: float = 1.0e9
+
+    def not_runnable(self, case: Case) -> str | None:
+        """Why LIGGGHTS refuses ``case`` (the first bound it breaks, naming the field),
+        else None. Every type and type pair counts: the script writes them all."""
+        for t, m in sorted(case.materials.items(), key=lambda kv: int(kv[0])):
+            if m.youngs_modulus < self.min_youngs_modulus:
+                return (f"materials.{t}.youngsModulus = {m.youngs_modulus:g} Pa is below "
+                        f"LIGGGHTS' minimum {self.min_youngs_modulus:g} Pa")  # fmt: skip
+            lo, hi = self.poissons_ratio
+            if not lo <= m.poissons_ratio <= hi:
+                return (f"materials.{t}.poissonsRatio = {m.poissons_ratio:g} is outside "
+                        f"LIGGGHTS' range {lo:g} <= poissonsRatio <= {hi:g}")  # fmt: skip
+        for key, inter in case.interactions.items():
+            lo, hi = self.restitution
+            e = inter.coefficient_restitution
+            if not lo < e <= hi:
+                return (f'interactions."{key}".coefficientRestitution = {e:g} is outside '
+                        f"LIGGGHTS' range {lo:g} < e <= {hi:g}")  # fmt: skip
+        vc = case.globals.characteristic_velocity
+        if case.contact.normal == "hooke" and vc is not None:
+            if vc < self.min_characteristic_velocity:
+                return (f"globals.characteristicVelocity = {vc:g} m/s is below LIGGGHTS' "
+                        f"minimum {self.min_characteristic_velocity:g} m/s")  # fmt: skip
+        return None
+
+    def hard_particles(self, case: Case) -> bool:
+        """Whether the script must say ``hard_particles yes`` (a material above the bound)."""
+        return any(m.youngs_modulus > self.hard_particles_above for m in case.materials.values())
+
+
+#: Debian's LIGGGHTS-PUBLIC 3.8.0, which both LIGGGHTS engines run on
+LIGGGHTS_3_8 = LiggghtsLimits()
