@@ -15,9 +15,9 @@ import pytest
 from conftest import CASES, hertz_inputs, variant
 from typer.testing import CliRunner
 
+from attrition.cli import app
 from refmodel import accuracy, analytic
 from refmodel.case import Case
-from attrition.cli import app
 from refmodel.converged import converged
 from refmodel.integrate import Stepper, run_case
 from refmodel.outcome import ContactOutcome, measure
@@ -134,9 +134,9 @@ def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attritio
 
 def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attrition: str) -> None:
     out = tmp_path / "acc"
-    args = ["accuracy", str(CASES / "headon_pp_elastic.toml"), "--engine", "reference,liggghts-attrition",
-            "--dts", "2e-5,1e-5", "--out", str(out), "--quiet",
-            "--liggghts", liggghts_attrition]  # fmt: skip
+    args = ["accuracy", str(CASES / "headon_pp_elastic.toml"),
+            "--engine", "reference,liggghts-attrition", "--dts", "2e-5,1e-5",
+            "--out", str(out), "--quiet", "--liggghts", liggghts_attrition]  # fmt: skip
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
     md = (out / "accuracy.md").read_text()
@@ -348,8 +348,9 @@ def test_cli_all_writes_every_case_and_the_summary(
     names = ("normal_pw", "slide_to_roll", "coating_moisture", "newtons_cradle")
     monkeypatch.setattr(harness.cli, "bundled_cases", lambda: [CASES / f"{n}.toml" for n in names])
     out = tmp_path / "all"
-    res = CliRunner().invoke(app, ["accuracy", "--all", "--engine", "reference", "--modes", "liggghts",
-                                   "--dts", "2e-4,1e-4,5e-5", "--out", str(out)])  # fmt: skip
+    res = CliRunner().invoke(app, ["accuracy", "--all", "--engine", "reference",
+                                   "--modes", "liggghts", "--dts", "2e-4,1e-4,5e-5",
+                                   "--out", str(out)])  # fmt: skip
     assert res.exit_code == 0, res.output
     for name in ("normal_pw", "slide_to_roll"):
         assert (out / name / "accuracy.csv").exists() and (out / name / "accuracy.png").exists()
@@ -381,8 +382,8 @@ def test_engine_agreement_compares_outcomes_at_the_same_step() -> None:
     summary = rep.CaseSummary(case.name, sweep=result)
     assert math.isnan(summary.engines_agree())  # no LIGGGHTS line
     # the reference's liggghts mode standing in for the add-on: identical outcomes
-    twin = [accuracy.Point("liggghts-attrition", "liggghts", p.dt, p.steps, p.wall_s, p.errors, p.outcome)
-            for p in result.points]  # fmt: skip
+    twin = [accuracy.Point("liggghts-attrition", "liggghts", p.dt, p.steps, p.wall_s, p.errors,
+                           p.outcome) for p in result.points]  # fmt: skip
     result.points += twin
     assert summary.engines_agree() == 0.0
     # an add-on whose rebound velocity is off by 1e-6 of itself at one step

@@ -10,9 +10,9 @@ import pytest
 from conftest import BUNDLED, CASES, variant
 from typer.testing import CliRunner
 
+from attrition.cli import app
 from refmodel import advisor
 from refmodel.advisor import advise, estimate_speeds
-from attrition.cli import app
 
 runner = CliRunner()
 

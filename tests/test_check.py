@@ -232,3 +232,76 @@ def test_wall_times_are_reported(liggghts_attrition: str, tmp_path: Path) -> Non
     assert timing["liggghts_s"] == pytest.approx(r["liggghts_s"])
     assert timing["reference_s"] == pytest.approx(r["reference_s"])
     assert "LIGGGHTS / reference" in (report / "report.md").read_text()
+
+
+def _variant_file(tmp_path: Path, name: str, new_name: str, edit: dict[str, str]) -> Path:
+    """Bundled case ``name`` saved as ``new_name``.toml with lines replaced (``edit``:
+    old line -> new line, each found exactly once)."""
+    text = (CASES / f"{name}.toml").read_text()
+    for old, new in {f'name = "{name}"': f'name = "{new_name}"', **edit}.items():
+        assert text.count(old + "\n") == 1, old
+        text = text.replace(old + "\n", new + "\n")
+    path = tmp_path / f"{new_name}.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_soft_case_runs_in_the_reference_and_is_not_runnable_in_liggghts(
+    liggghts: str, liggghts_attrition: str, tmp_path: Path
+) -> None:
+    """youngsModulus = 1e6 Pa, below LIGGGHTS' floor of 5e6 Pa: a scene the model
+    computes; check lists it as not runnable in each LIGGGHTS engine, with the reason,
+    and does not count it as failed."""
+    soft = _variant_file(tmp_path, "normal_pw", "normal_pw_soft",
+                         {"youngsModulus = 5.0e6": "youngsModulus = 1.0e6"})  # fmt: skip
+    res = runner.invoke(app, ["run", str(soft), "--out", str(tmp_path / "run"), "--quiet"])
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["particles"][0]["attrition"] > 0.0  # it hit the wall and eroded
+    reason = "materials.1.youngsModulus = 1e+06 Pa is below LIGGGHTS' minimum 5e+06 Pa"
+    for engine, binary, others in (("liggghts-attrition", liggghts_attrition, ["normal_pw"]),
+                                   ("liggghts", liggghts, [])):  # fmt: skip
+        report = tmp_path / f"report-{engine}"
+        result = runner.invoke(
+            app, ["check", str(soft), *_paths(*others), "--engine", engine,
+                  "--liggghts", binary, "--report", str(report)],
+        )  # fmt: skip
+        assert result.exit_code == 0, result.output
+        text = _text(result.output)
+        assert f"not runnable normal_pw_soft: not runnable in {engine}: {reason}" in text
+        assert f"{len(others)} of {len(others)} cases pass, 1 not runnable in {engine}" in text
+        data = json.loads((report / "report.json").read_text())
+        assert data["passed"] is True and data["failed"] == []
+        assert data["not_runnable"] == [{"case": "normal_pw_soft", "engine": engine,
+                                         "reason": reason}]  # fmt: skip
+        by_case = {r["case"]: r for r in data["reports"]}
+        assert by_case["normal_pw_soft"]["quantities"] == []  # nothing ran
+        suite = ET.parse(report / "junit.xml").getroot()
+        assert suite.get("failures") == "0" and suite.get("skipped") == "1"
+        (case,) = [c for c in suite.iter("testcase") if c.get("name") == "normal_pw_soft"]
+        skipped = case.find("skipped")
+        assert skipped is not None and reason in skipped.get("message", "")
+        md = (report / "report.md").read_text()
+        assert f"- `normal_pw_soft`: not runnable in `{engine}`: {reason}" in md
+        assert not (report / "normal_pw_soft.png").exists()
+
+
+@pytest.mark.parametrize("engine", ["liggghts-attrition", "liggghts"])
+def test_the_last_sample_is_compared_when_output_every_does_not_divide_the_steps(
+    engine: str, liggghts: str, liggghts_attrition: str, tmp_path: Path
+) -> None:
+    """3000 steps sampled every 7: the reference records step 3000 too, and so must the
+    LIGGGHTS run (a second dump), in one `run` command."""
+    case = _variant_file(tmp_path, "normal_pw", "normal_pw_7",
+                         {"output_every = 50": "output_every = 7"})  # fmt: skip
+    binary = liggghts_attrition if engine == "liggghts-attrition" else liggghts
+    report = tmp_path / "report"
+    result = runner.invoke(app, ["check", str(case), "--engine", engine, "--liggghts", binary,
+                                 "--report", str(report)])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["passed"] and r["error"] is None
+    assert r["samples"] == 3000 // 7 + 2  # step 0, every 7th, and step 3000
+    script = (report / "runs" / "normal_pw_7" / "in.liggghts").read_text().splitlines()
+    assert sum(line.startswith("run ") for line in script) == 1
+    assert any(line.startswith("dump last all custom 3000 ") for line in script)

@@ -18,7 +18,7 @@ from harness.compare import check_case, shortened
 from harness.dumps import read_dump_custom
 from harness.engine import run_liggghts
 from harness.script import ScriptOptions, addon_supports, write_data, write_script
-from refmodel.case import Case, load_case
+from refmodel.case import Case, load_case, sphere_mass
 from refmodel.integrate import run_case
 
 pytestmark = pytest.mark.liggghts
@@ -142,3 +142,65 @@ def test_one_and_two_ranks_give_the_same_attrition(
     for step in one:
         err = np.max(np.abs(one[step]["f_attrition"] - two[step]["f_attrition"]))
         assert err <= rel * scale, (step, err, scale)
+
+
+#: (case, simulation.effects, the stage it leaves out): the add-on must run the stages
+#: the reference runs (harness.script.addon_settings), wear included
+EFFECTS = [
+    ("oblique_pw_45", ["abrasion"], "erosion"),
+    ("oblique_pw_45", ["erosion"], "abrasion"),
+    ("attrition_limit_reached", ["abrasion"], "attrition_limit"),
+    ("coating_moisture", ["abrasion"], "coating"),
+    ("heating_sliding", ["abrasion"], "heating"),
+    ("species_mass_size", ["abrasion", "species"], "mass_change"),
+]
+
+
+@pytest.mark.parametrize(("name", "effects", "left_out"), EFFECTS,
+                         ids=[f"{n}-without-{s}" for n, _, s in EFFECTS])  # fmt: skip
+def test_effects_are_checked_with_wear(
+    name: str, effects: list[str], left_out: str, liggghts_attrition: str, tmp_path: Path
+) -> None:
+    """A case with simulation.effects is checked with its wear: the add-on, told only
+    the stages the reference runs, agrees with it on every output those stages give."""
+    case = report_case(variant(name, **{"simulation.effects": effects}))
+    report = check_case(case, "liggghts-attrition", liggghts_attrition, tmp_path)
+    assert report.passed, report.failure_message()
+    assert report.mechanics_only is None
+    compared = {q.name for q in report.quantities}
+    assert {"attrition", "attritionFlux"} <= compared
+    outputs = {"coating": {"coating", "surfaceLiquidContent"},
+               "heating": {"frictionalHeatingPower", "frictionalHeat"},
+               "mass_change": {"mass"}}  # fmt: skip
+    assert not outputs.get(left_out, set()) & compared
+    script = (tmp_path / "in.liggghts").read_text()
+    if left_out in ("erosion", "abrasion"):
+        # that severity is written as zero for every type pair
+        prop = {"erosion": "erosiveWearSeverity", "abrasion": "abrasiveWearSeverity"}[left_out]
+        (line,) = [ln for ln in script.splitlines() if f" {prop} peratomtypepair " in ln]
+        assert all(float(v) == 0.0 for v in line.split()[7:]), line
+    final = read_dump_custom(tmp_path / ScriptOptions().dump_file)[-1].columns
+    if left_out == "heating":
+        assert "heating_tangential_history on" not in script
+        assert "f_frictionalHeatingPower" not in final
+    elif left_out == "mass_change":
+        # the add-on, told changeParticleMass off, keeps the worn sphere's initial mass
+        p = case.bodies[0]
+        assert final["f_attrition"][0] > 0.0
+        assert final["mass"][0] == sphere_mass(p.diameter, p.density)
+        assert "changeParticleMass" not in script
+    elif left_out in ("erosion", "abrasion"):
+        # the part left out is zero, the other one wears (outputAttritionSeparate on)
+        kept = {"erosion": "abrasive", "abrasion": "erosive"}[left_out]
+        assert np.all(final[f"f_attrition_{left_out[:-3]}ive"] == 0.0)
+        assert np.all(final[f"f_attrition_{kept}"] > 0.0)
+    elif left_out == "coating":
+        # without the coating stage there is no moisture gate: the wet sphere (the
+        # second, above maxMoisture) wears too, and no cap of its coating holds it
+        assert np.all(final["f_attrition"] > 0.0)
+        assert final["f_attrition"].max() > max(p.coating or 0.0 for p in case.bodies)
+    if left_out == "attrition_limit":
+        # uncapped, the sliding sphere wears past its attritionLimit
+        limit = case.material(1).attrition_limit
+        assert limit is not None and final["f_attrition"].max() > limit
+        assert "useAttritionLimit" not in script
