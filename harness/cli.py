@@ -36,10 +36,6 @@ OLD_ENGINE_NAMES = {
 
 def _check_table(report: CaseReport) -> Table:
     """One row a compared quantity of one case."""
-    if report.not_runnable is not None:
-        table = Table(title=f"{report.case}: [yellow]not runnable[/yellow]",
-                      caption=f"{report.engine}: {report.not_runnable}")  # fmt: skip
-        return table
     status = "[green]pass[/green]" if report.passed else "[red]FAIL[/red]"
     notes = [f"{report.engine}", f"{report.bodies} bodies", f"{report.steps} steps",
              f"LIGGGHTS {report.liggghts_s:.2f} s, reference {report.reference_s:.2f} s"]
@@ -136,17 +132,17 @@ def check_command(
             bar.update(task, advance=1, description=f"{r.case} {r.status}")
 
         reports = run_checks(selected, choice, np=np, jobs=jobs, workroot=workroot, done=done)
-    if not quiet:
-        for r in reports:
-            console.print(_check_table(r))
     ran = [r for r in reports if r.not_runnable is None]
+    if not quiet:
+        for r in ran:
+            console.print(_check_table(r))
     failed = [r for r in reports if r.failed]
     skipped = [r for r in reports if r.not_runnable is not None]
     if not quiet and ran:
         console.print(_timing_table(ran))
     for r in skipped:
-        console.print(f"[yellow]not runnable[/yellow] {r.case}: {r.failure_message()}",
-                      highlight=False, soft_wrap=True)  # fmt: skip
+        console.print(f"{r.case}: [yellow]{r.failure_message()}[/yellow]", highlight=False,
+                      soft_wrap=True)  # fmt: skip
     for r in failed:
         console.print(f"[red]FAIL[/red] {r.case}: {r.failure_message()}", highlight=False)
     not_run = f", {len(skipped)} not runnable in {choice.engine.name}" if skipped else ""

@@ -391,3 +391,32 @@ def test_engine_agreement_compares_outcomes_at_the_same_step() -> None:
     assert p.outcome is not None
     twin[1].outcome = dataclasses.replace(p.outcome, velocity=p.outcome.velocity * (1.0 + 1e-6))
     assert summary.engines_agree() == pytest.approx(1e-6, rel=1e-6)
+
+
+def test_an_engine_that_cannot_run_the_case_is_left_out_with_the_reason(
+    tmp_path: Path, liggghts: str
+) -> None:
+    """A case the model computes but stock LIGGGHTS cannot run as written (it wears,
+    and its modulus is below LIGGGHTS' floor): the reference's lines are swept, the
+    engine is named with the reason, and the exit status is 0."""
+    text = (CASES / "normal_pw.toml").read_text().replace('name = "normal_pw"', 'name = "soft"')
+    soft = tmp_path / "soft.toml"
+    soft.write_text(text.replace("youngsModulus = 5.0e6\n", "youngsModulus = 1.0e6\n", 1))
+    out = tmp_path / "acc"
+    res = CliRunner().invoke(app, ["accuracy", str(soft), "--engine", "reference,liggghts",
+                                   "--liggghts", liggghts, "--modes", "liggghts",
+                                   "--dts", "2e-5,1e-5", "--out", str(out), "--quiet"])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.split())
+    assert ("not runnable in liggghts: materials.1.youngsModulus = 1e+06 Pa is below "
+            "LIGGGHTS' minimum 5e+06 Pa") in text  # fmt: skip
+    with open(out / "accuracy.csv", newline="") as fh:
+        rows = list(csv.reader(fh))[1:]
+    assert [(r[0], r[1]) for r in rows] == [("reference", "liggghts")] * 2
+    # at LIGGGHTS' floor the modulus is fine, but stock LIGGGHTS has no wear
+    from harness.accuracy import sweep_not_runnable
+    from harness.engines import LIGGGHTS_ENGINES
+
+    reason = sweep_not_runnable(LIGGGHTS_ENGINES["liggghts"], variant("normal_pw"))
+    assert reason is not None and "no history/attrition" in reason
+    assert sweep_not_runnable(LIGGGHTS_ENGINES["liggghts-attrition"], variant("normal_pw")) is None

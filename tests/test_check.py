@@ -130,6 +130,13 @@ def test_shards_partition_the_cases(tmp_path: Path) -> None:
     assert sorted(seen) == BUNDLED and len(seen) == len(set(seen))
 
 
+@pytest.mark.parametrize("engine", ["reference", "ref", "lammps"])
+def test_check_takes_only_a_liggghts_engine(engine: str) -> None:
+    result = runner.invoke(app, ["check", *_paths("normal_pw"), "--engine", engine])
+    assert result.exit_code == 2, result.output
+    assert "liggghts-attrition" in _text(result.output)
+
+
 @pytest.mark.parametrize("shard", ["0/3", "4/3", "2", "a/b"])
 def test_bad_shards_are_refused(shard: str) -> None:
     result = runner.invoke(app, ["check", "--shard", shard])
@@ -268,7 +275,7 @@ def test_a_soft_case_runs_in_the_reference_and_is_not_runnable_in_liggghts(
         )  # fmt: skip
         assert result.exit_code == 0, result.output
         text = _text(result.output)
-        assert f"not runnable normal_pw_soft: not runnable in {engine}: {reason}" in text
+        assert f"normal_pw_soft: not runnable in {engine}: {reason}" in text
         assert f"{len(others)} of {len(others)} cases pass, 1 not runnable in {engine}" in text
         data = json.loads((report / "report.json").read_text())
         assert data["passed"] is True and data["failed"] == []
