@@ -24,7 +24,8 @@ from . import modes as _modes
 from .case import Case, with_changes
 from .outcome import ContactOutcome
 
-ENGINES = ("ref", "liggghts")
+#: the engine this module runs itself; any other comes with its runner (harness/)
+REFERENCE = "reference"
 #: the measured quantities: (column, what it is)
 QUANTITIES = (
     ("velocity", "rebound velocity, |v - v_ref| / |v_ref| over the particles"),
@@ -223,24 +224,25 @@ def sweep(
     case: Case,
     dts: Sequence[float] | None = None,
     modes: Sequence[str] | None = None,
-    engines: Sequence[str] = ("ref",),
+    engines: Sequence[str] = (REFERENCE,),
     runners: dict[str, Runner] | None = None,
     reference: ContactOutcome | None = None,
     done: Callable[[Point], None] | None = None,
     contact_time: float | None = None,
 ) -> Sweep:
-    """Run the sweep. ``runners`` maps an engine to its runner (default: "ref" is
-    :func:`run_reference`); ``modes``: the reference's fixed-step modes (default all);
-    a LIGGGHTS engine runs its own step only, the standard one.
-    ``contact_time``: the case's :func:`first_contact_time` where the caller has it
-    (NaN: none), not to compute it again."""
+    """Run the sweep. ``runners`` maps an engine's name to its runner (REFERENCE is
+    :func:`run_reference`); ``modes``: the reference's fixed-step modes (default all); an
+    engine other than the reference runs its own step only, the standard one it is
+    compared with. ``contact_time``: the case's :func:`first_contact_time` where the
+    caller has it (NaN: none), not to compute it again."""
     mode_names = modes if modes is not None else _modes.fixed_step_names()
     for m in mode_names:
         if not isinstance(_modes.MODES.get(m), _modes.FixedStepMode):
             raise ValueError(f"modes: {m!r} is not one of {', '.join(_modes.fixed_step_names())}")
+    runners = {REFERENCE: run_reference, **(runners or {})}
     for e in engines:
-        if e not in ENGINES:
-            raise ValueError(f"engine: {e!r} is not one of {', '.join(ENGINES)}")
+        if e not in runners:
+            raise ValueError(f"engine: {e!r} is not one of {', '.join(runners)}")
     _require_two_body(case)
     if contact_time is not None and (dts is not None or math.isfinite(contact_time)):
         tc = contact_time
@@ -255,10 +257,9 @@ def sweep(
     if any(not (d > 0.0 and math.isfinite(d)) for d in steps_list):
         raise ValueError("dts: every time step must be a positive number of seconds")
     ref = _modes.mode("converged").outcome(case) if reference is None else reference
-    runners = {"ref": run_reference, **(runners or {})}
     points = []
     for engine in engines:
-        for mode in mode_names if engine == "ref" else (_modes.DEFAULT,):
+        for mode in mode_names if engine == REFERENCE else (_modes.DEFAULT,):
             for dt in steps_list:
                 at = with_timestep(case, dt)
                 outcome, wall = runners[engine](at, mode)

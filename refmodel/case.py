@@ -57,12 +57,10 @@ EFFECTS: tuple[str, ...] = get_args(Effect)
 #: A bound on the initial overlap of two bodies, as a fraction of the smaller radius.
 MAX_INITIAL_OVERLAP = 0.05
 
-#: LIGGGHTS 3.8 refuses youngsModulus below this in SI units (global_properties.cpp).
-MIN_YOUNGS_MODULUS = 5.0e6
-#: LIGGGHTS 3.8 requires 0.05 < coefficientRestitution <= 1.
-MIN_RESTITUTION = 0.05
-#: LIGGGHTS 3.8 requires characteristicVelocity >= 1e-2 m/s in SI units.
-MIN_CHARACTERISTIC_VELOCITY = 1.0e-2
+#: Poisson's ratio of an isotropic elastic solid: -1 < nu <= 0.5 (a positive shear and
+#: bulk modulus); Y* and G* need only |nu| < 1. The bounds here are the model's; an
+#: engine's own (LIGGGHTS': harness/limits.py) are that engine's.
+POISSON_RANGE = (-1.0, 0.5)
 #: A guard against cases that would run for ever.
 MAX_STEPS = 100_000_000
 
@@ -361,19 +359,19 @@ class Contact(_Strict):
 class Material(_Strict):
     """The properties of one atom type."""
 
-    youngs_modulus: Annotated[
-        float, Field(strict=True, ge=MIN_YOUNGS_MODULUS), BeforeValidator(_finite)
-    ] = Field(
+    youngs_modulus: Positive = Field(
         alias="youngsModulus",
-        description="Young's modulus of the material. Above 1e9 Pa the LIGGGHTS script "
-        "also gets `hard_particles yes`, which lifts LIGGGHTS' upper sanity bound.",
+        description="Young's modulus of the material (LIGGGHTS runs 5e6 Pa and more; above "
+        "1e9 Pa its script gets `hard_particles yes`).",
         json_schema_extra=meta(unit="Pa"),
     )
     poissons_ratio: Annotated[
-        float, Field(strict=True, gt=0.0, lt=0.5), BeforeValidator(_finite)
+        float, Field(strict=True, gt=POISSON_RANGE[0], le=POISSON_RANGE[1]),
+        BeforeValidator(_finite),
     ] = Field(
         alias="poissonsRatio",
-        description="Poisson's ratio of the material.",
+        description="Poisson's ratio of the material, that of an isotropic elastic solid "
+        "(LIGGGHTS runs 0 to 0.5).",
         json_schema_extra=meta(unit="1"),
     )
     attrition_limit: Fraction | None = Field(
@@ -399,12 +397,13 @@ class Material(_Strict):
 class Interaction(_Strict):
     """The properties of one pair of atom types, for contacts between them."""
 
+    # ln e is taken (the damping's beta): e > 0; e = 1 is elastic
     coefficient_restitution: Annotated[
-        float, Field(strict=True, gt=MIN_RESTITUTION, le=1.0), BeforeValidator(_finite)
+        float, Field(strict=True, gt=0.0, le=1.0), BeforeValidator(_finite)
     ] = Field(
         alias="coefficientRestitution",
         description="e: the ratio of normal rebound to approach speed of a collision; it "
-        "sets the normal damping.",
+        "sets the normal damping (LIGGGHTS runs e above 0.05).",
         json_schema_extra=meta(unit="1"),
     )
     coefficient_friction: NonNegative = Field(
@@ -456,16 +455,12 @@ class Globals(_Strict):
             unit="1", required_by="coatingAttrition on (unless every particle sets coating)"
         ),
     )
-    characteristic_velocity: (
-        Annotated[
-            float, Field(strict=True, ge=MIN_CHARACTERISTIC_VELOCITY), BeforeValidator(_finite)
-        ]
-        | None
-    ) = Field(
+    characteristic_velocity: Positive | None = Field(
         None,
         alias="characteristicVelocity",
         description="Sets the Hooke spring (as LIGGGHTS does): an elastic impact at this "
-        "speed reaches the largest overlap that it would reach under Hertz.",
+        "speed reaches the largest overlap that it would reach under Hertz (LIGGGHTS runs "
+        "0.01 m/s and more).",
         json_schema_extra=meta(unit="m/s", required_by="normal model hooke"),
     )
 
@@ -1222,8 +1217,16 @@ def parse_case(data: dict[str, Any], source: str = "<case>") -> Case:
         raise CaseError(_format_errors(source, err)) from None
 
 
+def _cases_dir() -> Path:
+    """The bundled cases: package data ``refmodel/cases`` in an installed copy (the
+    wheel maps the repository's ``cases/`` there), else ``cases/`` of the checkout."""
+    here = Path(__file__).resolve().parent
+    installed = here / "cases"
+    return installed if installed.is_dir() else here.parent / "cases"
+
+
 #: the case files shipped with the project (``attrition cases``, ``GET /v1/cases``)
-CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+CASES_DIR = _cases_dir()
 
 
 def bundled_cases() -> list[Path]:

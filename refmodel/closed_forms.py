@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import analytic
+from .contact import hertz, hooke
 
 if TYPE_CHECKING:
     from .case import Case, Interaction
@@ -137,7 +138,8 @@ def case_mass(case: Case, i: int) -> float:
 
 
 def _elastic_hertz(case: Case, touch: Touch, name: str) -> None:
-    if case.contact.normal != "hertz":
+    # the closed forms describe one law each: the case's model must be that one
+    if case.contact.normal_model is not hertz.MODEL:
         raise NotApplicable(f"{name} is the Hertz law's; the case's normal model is "
                             f"{case.contact.normal}")  # fmt: skip
     e = touch.interaction.coefficient_restitution
@@ -150,7 +152,7 @@ def _elastic_hertz(case: Case, touch: Touch, name: str) -> None:
 def _hooke(case: Case, touch: Touch, name: str) -> float:
     """kn (N/m) of a Hooke impact."""
     vc = case.globals.characteristic_velocity
-    if case.contact.normal != "hooke" or vc is None:
+    if case.contact.normal_model is not hooke.MODEL or vc is None:
         raise NotApplicable(f"{name} is the Hooke law's; the case's is {case.contact.normal}")
     if touch.speed <= 0.0:
         raise NotApplicable(f"{name} needs an impact; the first contact starts at rest")
@@ -164,7 +166,7 @@ def _no_gravity(case: Case, name: str) -> None:
 
 
 def _wears(case: Case, effect: str) -> bool:
-    return case.contact.tangential == "history/attrition" and case.effect_allowed(effect)
+    return case.contact.tangential_model.wears and case.effect_allowed(effect)
 
 
 # -- the closed forms -------------------------------------------------------------------
