@@ -19,7 +19,8 @@ CLI_LIBRARIES = ("typer", "click", "rich")
 PLOT_LIBRARIES = ("matplotlib",)
 #: every command of ``attrition``, and the package that owns it
 COMMANDS = {"run": "refmodel", "advise": "refmodel", "run-all": "refmodel", "cases": "refmodel",
-            "check": "harness", "accuracy": "harness", "serve": "service"}  # fmt: skip
+            "expect": "refmodel", "check": "harness", "accuracy": "harness",
+            "serve": "service"}  # fmt: skip
 
 
 def modules(package: str) -> list[str]:

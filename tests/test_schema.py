@@ -224,7 +224,7 @@ def _put(value: Any, *path: str | int) -> Any:
 
 #: the field path of each example line, and the change to the README's example case
 EXAMPLES = {
-    "materials.1.poissonsRatio": _put(0.5, "materials", "1", "poissonsRatio"),
+    "materials.1.poissonsRatio": _put(0.6, "materials", "1", "poissonsRatio"),
     'interactions."1-2"': _drop("interactions", "1-2"),
     'interactions."1-1".velocityLimit': _drop("interactions", "1-1", "velocityLimit"),
     "particles[1].position": _put([0.002, 0.0, 0.005], "particles", 1, "position"),

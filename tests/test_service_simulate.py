@@ -113,7 +113,7 @@ def _set(path: tuple[str | int, ...], value: Any) -> Callable[[dict[str, Any]], 
 
 #: (the change to normal_pw, the path both the loader and the service must print)
 BAD_FIELDS = [
-    (_set(("materials", "1", "poissonsRatio"), 0.5), "materials.1.poissonsRatio"),
+    (_set(("materials", "1", "poissonsRatio"), 0.6), "materials.1.poissonsRatio"),
     (_set(("interactions", "1-2", "coefficientFriction"), -1.0),
      'interactions."1-2".coefficientFriction'),
     (_set(("particles", 0, "type"), 7), "particles[0].type"),
