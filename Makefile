@@ -70,6 +70,7 @@ $(ADDON): $(ADDON_SOURCES) | apt
 
 lint: setup
 	$(VENV)/bin/ruff check $(LINT_DIRS)
+	$(VENV)/bin/ruff format --check $(LINT_DIRS)
 	$(VENV)/bin/mypy
 
 test: setup lint

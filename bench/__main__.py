@@ -18,8 +18,10 @@ def main(argv: list[str]) -> None:
     chosen = argv or ALL
     out = Path("out/bench")
     out.mkdir(parents=True, exist_ok=True)
-    print(f"Machine: {platform.machine()}, {platform.processor() or 'cpu'}, "
-          f"Python {platform.python_version()}, NumPy {np.__version__}\n")  # fmt: skip
+    print(
+        f"Machine: {platform.machine()}, {platform.processor() or 'cpu'}, "
+        f"Python {platform.python_version()}, NumPy {np.__version__}\n"
+    )
     for name in chosen:
         print(f"running {name} ...", file=sys.stderr, flush=True)
         if name == "kernel":

@@ -15,9 +15,11 @@ app = FastAPI(title="bare baseline")
 
 #: the answer to every request: numbers of the real answer's kind and shape
 CONSTANT = WearResponse(
-    xi_abrasive=2e-6, xi_erosive=7.5e-6, attrition=9.5e-6,
+    xi_abrasive=2e-6,
+    xi_erosive=7.5e-6,
+    attrition=9.5e-6,
     limits=Limits(velocity=False, force=False, attrition=False),
-)  # fmt: skip
+)
 
 
 @app.post("/v1/wear")

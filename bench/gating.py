@@ -24,9 +24,18 @@ def _lines() -> list[tuple[str, dict[str, Any]]]:
     ]
 
     def add(label: str) -> None:
-        out.append((label, {"tangential": "history/attrition", "settings": dict(settings),
-                            "interaction": dict(inter), "material": dict(material),
-                            "globals_": dict(globals_)}))  # fmt: skip
+        out.append(
+            (
+                label,
+                {
+                    "tangential": "history/attrition",
+                    "settings": dict(settings),
+                    "interaction": dict(inter),
+                    "material": dict(material),
+                    "globals_": dict(globals_),
+                },
+            )
+        )
 
     add("history/attrition, every wear stage off")
     inter["erosiveWearSeverity"] = 1e-7
@@ -60,8 +69,9 @@ def run() -> list[dict[str, Any]]:
         for k, (_, kwargs) in enumerate(lines):
             ns, effects[k] = _time(kwargs)
             best[k] = min(best[k], ns)
-    return [{"line": label, "ns": best[k], "effects": effects[k]}
-            for k, (label, _) in enumerate(lines)]  # fmt: skip
+    return [
+        {"line": label, "ns": best[k], "effects": effects[k]} for k, (label, _) in enumerate(lines)
+    ]
 
 
 def report(rows: list[dict[str, Any]]) -> str:

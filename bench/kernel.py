@@ -74,7 +74,10 @@ def report(rows: list[dict[str, float]]) -> str:
     ]
     for k, r in enumerate(rows, 1):
         lines.append(f"| {k} | {r['triad_per_s']:.3g} | {r['wear_per_s']:.3g} | {r['ratio']:.3f} |")
-    lines += ["", f"Best: {best['wear_per_s'] / 1e6:.1f} million contacts/s, "
-              f"{best['ratio']:.2f} of the triad's element rate "
-              "(targets: 50 million/s and 1/3)."]  # fmt: skip
+    lines += [
+        "",
+        f"Best: {best['wear_per_s'] / 1e6:.1f} million contacts/s, "
+        f"{best['ratio']:.2f} of the triad's element rate "
+        "(targets: 50 million/s and 1/3).",
+    ]
     return "\n".join(lines)

@@ -29,12 +29,15 @@ def run() -> dict[str, float]:
 
 
 def report(r: dict[str, float]) -> str:
-    return "\n".join([
-        "### Peak memory, 20,000-particle bed (fresh process)",
-        "",
-        "| what | MiB |",
-        "| --- | --- |",
-        f"| maximum resident set after validating and building the scene | {r['built_mib']:.0f} |",
-        f"| maximum resident set after running 20 steps | {r['total_mib']:.0f} |",
-        f"| peak allocated by the run itself (tracemalloc) | {r['run_peak_mib']:.0f} |",
-    ])  # fmt: skip
+    return "\n".join(
+        [
+            "### Peak memory, 20,000-particle bed (fresh process)",
+            "",
+            "| what | MiB |",
+            "| --- | --- |",
+            "| maximum resident set after validating and building the scene | "
+            f"{r['built_mib']:.0f} |",
+            f"| maximum resident set after running 20 steps | {r['total_mib']:.0f} |",
+            f"| peak allocated by the run itself (tracemalloc) | {r['run_peak_mib']:.0f} |",
+        ]
+    )

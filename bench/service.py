@@ -48,12 +48,21 @@ MIN_RATIO, MAX_P99_MS, MAX_BATCH_MS = 0.70, 5.0, 300.0
 
 #: one contact with every limit on, so that every stage of the laws runs
 SINGLE = {
-    "normalForce": 2.0, "slidingDistance": 1e-3, "impactSpeed": 3.0, "density": 2500.0,
-    "diameter": 1e-3, "abrasiveWearSeverity": 1e-3, "erosiveWearSeverity": 1e-6,
-    "attritionSoFar": 1e-4, "useVelocityLimit": "on", "velocityLimit": 0.5,
-    "useForceLimit": "on", "forceLimit": 0.1, "useAttritionLimit": "on",
+    "normalForce": 2.0,
+    "slidingDistance": 1e-3,
+    "impactSpeed": 3.0,
+    "density": 2500.0,
+    "diameter": 1e-3,
+    "abrasiveWearSeverity": 1e-3,
+    "erosiveWearSeverity": 1e-6,
+    "attritionSoFar": 1e-4,
+    "useVelocityLimit": "on",
+    "velocityLimit": 0.5,
+    "useForceLimit": "on",
+    "forceLimit": 0.1,
+    "useAttritionLimit": "on",
     "attritionLimit": 0.5,
-}  # fmt: skip
+}
 
 
 # ---------------------------------------------------------------- wrk and its output
@@ -98,8 +107,18 @@ def lua_script(body: dict[str, Any]) -> str:
 
 def run_wrk(url: str, script: Path, seconds: float) -> dict[str, float]:
     """One wrk run against ``url``; refuses a run with errors or non-2xx answers."""
-    cmd = ["wrk", f"-t{THREADS}", f"-c{CONNECTIONS}", f"-d{seconds:g}s", "--latency",
-           "--timeout", "5s", "-s", str(script), url]  # fmt: skip
+    cmd = [
+        "wrk",
+        f"-t{THREADS}",
+        f"-c{CONNECTIONS}",
+        f"-d{seconds:g}s",
+        "--latency",
+        "--timeout",
+        "5s",
+        "-s",
+        str(script),
+        url,
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds + 30)
     if done.returncode != 0:
         raise RuntimeError(f"wrk failed ({done.returncode}): {done.stderr or done.stdout}")
@@ -156,14 +175,31 @@ def uvicorn_server(
     and always stops the server, its workers with it."""
 
     def command(port: int) -> list[str]:
-        return [sys.executable, "-m", "uvicorn", *app, "--host", "127.0.0.1", "--port",
-                str(port), "--workers", str(workers), "--no-access-log",
-                "--log-level", "info"]  # fmt: skip
+        return [
+            sys.executable,
+            "-m",
+            "uvicorn",
+            *app,
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--workers",
+            str(workers),
+            "--no-access-log",
+            "--log-level",
+            "info",
+        ]
 
     with tempfile.TemporaryDirectory(prefix="bench-server-") as tmp:
         # several answers: a worker still starting gets none
-        server = start_server(command, Path(tmp), ready_line="running on {url}",
-                              timeout=deadline_s, answers=2 * workers)  # fmt: skip
+        server = start_server(
+            command,
+            Path(tmp),
+            ready_line="running on {url}",
+            timeout=deadline_s,
+            answers=2 * workers,
+        )
         try:
             time.sleep(1.0 if workers > 1 else 0.0)  # the last worker's start-up, off the clock
             yield server
@@ -187,10 +223,15 @@ def run_single(rounds: int = ROUNDS, seconds: float = SECONDS) -> dict[str, Any]
             servers = {"bare": bare, "ours": ours}
             urls = {name: f"http://127.0.0.1:{s.port}/v1/wear" for name, s in servers.items()}
             for name, server in servers.items():
-                status, text = _request(server.port, "POST", "/v1/wear",
-                                        json.dumps(SINGLE).encode())  # fmt: skip
-                if status != 200 or set(json.loads(text)) != {"xi_abrasive", "xi_erosive",
-                                                             "attrition", "limits"}:  # fmt: skip
+                status, text = _request(
+                    server.port, "POST", "/v1/wear", json.dumps(SINGLE).encode()
+                )
+                if status != 200 or set(json.loads(text)) != {
+                    "xi_abrasive",
+                    "xi_erosive",
+                    "attrition",
+                    "limits",
+                }:
                     raise RuntimeError(f"{name} answered {status}: {text[:300]!r}")
                 run_wrk(urls[name], script, 1.0)  # warm-up
             for k in range(rounds):
@@ -200,23 +241,30 @@ def run_single(rounds: int = ROUNDS, seconds: float = SECONDS) -> dict[str, Any]
                     figures = run_wrk(urls[name], script, seconds)
                     # the server's own CPU a request: far less noisy than requests/s here
                     cpu_us = (cpu_seconds(servers[name].pid) - cpu) / figures["requests"] * 1e6
-                    rows.append({"round": k + 1, "app": name, **figures,
-                                 "server_cpu_us": cpu_us})  # fmt: skip
+                    rows.append({"round": k + 1, "app": name, **figures, "server_cpu_us": cpu_us})
     return summarise_single(rows)
 
 
 def summarise_single(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Medians over the rounds of each app, and ours / bare (requests/s per round)."""
     med = {
-        app: {key: statistics.median(r[key] for r in rows if r["app"] == app)
-              for key in ("requests_per_s", "p50_ms", "p99_ms", "server_cpu_us")}
+        app: {
+            key: statistics.median(r[key] for r in rows if r["app"] == app)
+            for key in ("requests_per_s", "p50_ms", "p99_ms", "server_cpu_us")
+        }
         for app in ("bare", "ours")
-    }  # fmt: skip
+    }
     by_round = {(r["round"], r["app"]): r for r in rows}
-    ratios = [by_round[k, "ours"]["requests_per_s"] / by_round[k, "bare"]["requests_per_s"]
-              for k in sorted({r["round"] for r in rows})]  # fmt: skip
-    return {"rows": rows, "median": med, "ratio_per_round": ratios,
-            "ratio": statistics.median(ratios)}  # fmt: skip
+    ratios = [
+        by_round[k, "ours"]["requests_per_s"] / by_round[k, "bare"]["requests_per_s"]
+        for k in sorted({r["round"] for r in rows})
+    ]
+    return {
+        "rows": rows,
+        "median": med,
+        "ratio_per_round": ratios,
+        "ratio": statistics.median(ratios),
+    }
 
 
 # ---------------------------------------------------------------- 2. batch
@@ -224,10 +272,13 @@ def summarise_single(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 #: the kernel benchmark's contacts under the API's field names
 API_NAMES = {
-    "normal_force": "normalForce", "sliding_distance": "slidingDistance",
-    "impact_speed": "impactSpeed", "density": "density", "diameter": "diameter",
+    "normal_force": "normalForce",
+    "sliding_distance": "slidingDistance",
+    "impact_speed": "impactSpeed",
+    "density": "density",
+    "diameter": "diameter",
     "attrition_so_far": "attritionSoFar",
-}  # fmt: skip
+}
 
 
 def batch_body(n: int = BATCH_N, seed: int = 0) -> dict[str, Any]:
@@ -239,10 +290,13 @@ def batch_body(n: int = BATCH_N, seed: int = 0) -> dict[str, Any]:
         **{api: columns[name] for name, api in API_NAMES.items()},
         "abrasiveWearSeverity": float(columns["abrasive_severity"][0]),
         "erosiveWearSeverity": float(columns["erosive_severity"][0]),
-        "useVelocityLimit": "on", "velocityLimit": float(columns["velocity_limit"][0]),
-        "useForceLimit": "on", "forceLimit": float(columns["force_limit"][0]),
-        "useAttritionLimit": "on", "attritionLimit": float(columns["attrition_limit"][0]),
-    }  # fmt: skip
+        "useVelocityLimit": "on",
+        "velocityLimit": float(columns["velocity_limit"][0]),
+        "useForceLimit": "on",
+        "forceLimit": float(columns["force_limit"][0]),
+        "useAttritionLimit": "on",
+        "attritionLimit": float(columns["attrition_limit"][0]),
+    }
 
 
 def client_dumps(body: dict[str, Any]) -> bytes:
@@ -252,8 +306,9 @@ def client_dumps(body: dict[str, Any]) -> bytes:
 
 def stdlib_dumps(body: dict[str, Any]) -> bytes:
     """The same JSON with the standard library (lists of Python floats)."""
-    return json.dumps({k: v.tolist() if isinstance(v, np.ndarray) else v
-                       for k, v in body.items()}).encode()  # fmt: skip
+    return json.dumps(
+        {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in body.items()}
+    ).encode()
 
 
 def run_batch(n: int = BATCH_N, runs: int = BATCH_RUNS) -> dict[str, Any]:
@@ -275,8 +330,14 @@ def run_batch(n: int = BATCH_N, runs: int = BATCH_RUNS) -> dict[str, Any]:
             if status != 200 or got["count"] != n:
                 raise RuntimeError(f"batch answered {status}: {answer[:300]!r}")
             if k:
-                ends.append({"total_s": t3 - t0, "build_s": t1 - t0, "server_s": t2 - t1,
-                             "parse_s": t3 - t2})  # fmt: skip
+                ends.append(
+                    {
+                        "total_s": t3 - t0,
+                        "build_s": t1 - t0,
+                        "server_s": t2 - t1,
+                        "parse_s": t3 - t2,
+                    }
+                )
             print(f"  batch run {k}/{runs}: {t3 - t0:.3f} s", file=sys.stderr, flush=True)
     raw = client_dumps(body)
     req = decode_batch(raw)
@@ -292,8 +353,15 @@ def run_batch(n: int = BATCH_N, runs: int = BATCH_RUNS) -> dict[str, Any]:
         "parse_s": kernel.timed(lambda: json.loads(answer), 3, statistics.median),
     }
     end = {key: statistics.median(e[key] for e in ends) for key in ends[0]}
-    return {"contacts": n, "body_bytes": len(raw), "answer_bytes": len(answer), "runs": ends,
-            "median": end, "parts": parts, "stdlib_client": stdlib}  # fmt: skip
+    return {
+        "contacts": n,
+        "body_bytes": len(raw),
+        "answer_bytes": len(answer),
+        "runs": ends,
+        "median": end,
+        "parts": parts,
+        "stdlib_client": stdlib,
+    }
 
 
 # ---------------------------------------------------------------- report
@@ -305,13 +373,18 @@ def run() -> dict[str, Any]:
 
 def write_json(figures: dict[str, Any], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"nproc": os.cpu_count(), "cpu": cpu_model(),
-            "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
-            "load_average_1min": os.getloadavg()[0],  # a shared machine: how busy it was
-            "connections": CONNECTIONS, "wrk_threads": THREADS, "workers": WORKERS,
-            "rounds": ROUNDS, "seconds": SECONDS,
-            "targets": {"min_ratio": MIN_RATIO, "max_p99_ms": MAX_P99_MS,
-                        "max_batch_ms": MAX_BATCH_MS}}  # fmt: skip
+    meta = {
+        "nproc": os.cpu_count(),
+        "cpu": cpu_model(),
+        "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
+        "load_average_1min": os.getloadavg()[0],  # a shared machine: how busy it was
+        "connections": CONNECTIONS,
+        "wrk_threads": THREADS,
+        "workers": WORKERS,
+        "rounds": ROUNDS,
+        "seconds": SECONDS,
+        "targets": {"min_ratio": MIN_RATIO, "max_p99_ms": MAX_P99_MS, "max_batch_ms": MAX_BATCH_MS},
+    }
     path.write_text(json.dumps({"machine": meta, **figures}, indent=2) + "\n")
 
 
@@ -339,11 +412,14 @@ def report(figures: dict[str, Any]) -> str:
     ]
     for app, label in (("bare", "bare FastAPI (same schema, no work)"), ("ours", "service")):
         m = med[app]
-        lines.append(f"| {label} | {m['requests_per_s']:.0f} | {m['p50_ms']:.2f} "
-                     f"| {m['p99_ms']:.2f} | {m['server_cpu_us']:.0f} |")  # fmt: skip
+        lines.append(
+            f"| {label} | {m['requests_per_s']:.0f} | {m['p50_ms']:.2f} "
+            f"| {m['p99_ms']:.2f} | {m['server_cpu_us']:.0f} |"
+        )
     per_round = ", ".join(f"{r:.2f}" for r in single["ratio_per_round"])
-    ratio = {key: med["ours"][key] / med["bare"][key]
-             for key in ("p50_ms", "p99_ms", "server_cpu_us")}  # fmt: skip
+    ratio = {
+        key: med["ours"][key] / med["bare"][key] for key in ("p50_ms", "p99_ms", "server_cpu_us")
+    }
     lines += [
         f"| service / bare | {single['ratio']:.2f} | {ratio['p50_ms']:.2f} | "
         f"{ratio['p99_ms']:.2f} | {ratio['server_cpu_us']:.2f} |",

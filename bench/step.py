@@ -55,8 +55,9 @@ def run() -> list[dict[str, float]]:
     for n, steps in STEPS.items():
         ours = stepping_ns(dense_bed(n, steps), steps)
         theirs = liggghts_ns(n, steps, binary) if binary else float("nan")
-        rows.append({"particles": n, "refmodel_ns": ours, "liggghts_ns": theirs,
-                     "ratio": ours / theirs})  # fmt: skip
+        rows.append(
+            {"particles": n, "refmodel_ns": ours, "liggghts_ns": theirs, "ratio": ours / theirs}
+        )
     return rows
 
 
@@ -68,8 +69,10 @@ def report(rows: list[dict[str, float]]) -> str:
         "| --- | --- | --- | --- |",
     ]
     for r in rows:
-        lines.append(f"| {r['particles']:,} | {r['refmodel_ns']:.0f} | {r['liggghts_ns']:.0f} "
-                     f"| {r['ratio']:.1f} |")  # fmt: skip
+        lines.append(
+            f"| {r['particles']:,} | {r['refmodel_ns']:.0f} | {r['liggghts_ns']:.0f} "
+            f"| {r['ratio']:.1f} |"
+        )
     return "\n".join(lines)
 
 

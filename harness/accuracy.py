@@ -76,10 +76,16 @@ def run_point(
     )
     outcome = measure_states(
         np.array([f.step for f in frames], dtype=float) * run.simulation.timestep,
-        column("x"), column("v"), column("omega"), column("radius"), walls,
+        column("x"),
+        column("v"),
+        column("omega"),
+        column("radius"),
+        walls,
         np.array(run.simulation.gravity, dtype=float),
-        wear(erosive), wear(abrasive), wear(ATTRITION_COLUMNS[0]),
-    )  # fmt: skip
+        wear(erosive),
+        wear(abrasive),
+        wear(ATTRITION_COLUMNS[0]),
+    )
     return outcome, out.wall_s
 
 

@@ -53,10 +53,11 @@ def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
             raise CheckSetupError(f"--liggghts {liggghts}: not an executable file")
         if chosen.wear and not has_attrition(binary):
             return EngineChoice(
-                stock, binary,
+                stock,
+                binary,
                 f"{liggghts} does not list tangential history/attrition (nor accepts it): "
                 f"only the mechanics can be checked; using the stock engine '{LIGGGHTS}'",
-            )  # fmt: skip
+            )
         return EngineChoice(chosen, binary)
     found = chosen.find()
     if found is not None:
@@ -67,10 +68,11 @@ def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
     if fallback is None:
         raise CheckSetupError(f"no {LIGGGHTS_ATTRITION} (make setup builds it) and no {LIGGGHTS}")
     return EngineChoice(
-        stock, fallback,
+        stock,
+        fallback,
         f"no {LIGGGHTS_ATTRITION} found (make setup builds it): only the mechanics can be "
         f"checked; using the stock engine {fallback}",
-    )  # fmt: skip
+    )
 
 
 def parse_shard(text: str) -> tuple[int, int]:

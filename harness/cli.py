@@ -37,8 +37,12 @@ OLD_ENGINE_NAMES = {
 def _check_table(report: CaseReport) -> Table:
     """One row a compared quantity of one case."""
     status = "[green]pass[/green]" if report.passed else "[red]FAIL[/red]"
-    notes = [f"{report.engine}", f"{report.bodies} bodies", f"{report.steps} steps",
-             f"LIGGGHTS {report.liggghts_s:.2f} s, reference {report.reference_s:.2f} s"]
+    notes = [
+        f"{report.engine}",
+        f"{report.bodies} bodies",
+        f"{report.steps} steps",
+        f"LIGGGHTS {report.liggghts_s:.2f} s, reference {report.reference_s:.2f} s",
+    ]
     if report.shortened_to is not None:
         notes.append(f"shortened to its first {report.shortened_to} steps")
     if report.mechanics_only is not None:
@@ -50,9 +54,13 @@ def _check_table(report: CaseReport) -> Table:
         )
     for q in report.quantities:
         table.add_row(
-            q.name, f"{q.max_abs:.3g}", f"{q.max_rel:.3g}", f"{q.tolerance:.3g}",
-            str(q.worst_step), "pass" if q.passed else "[red]FAIL[/red]",
-        )  # fmt: skip
+            q.name,
+            f"{q.max_abs:.3g}",
+            f"{q.max_rel:.3g}",
+            f"{q.tolerance:.3g}",
+            str(q.worst_step),
+            "pass" if q.passed else "[red]FAIL[/red]",
+        )
     if report.error is not None:
         table.add_row("[red]error[/red]", report.error, "", "", "", "[red]FAIL[/red]")
         for line in report.log_lines:
@@ -72,9 +80,13 @@ def _timing_table(reports: list[CaseReport]) -> Table:
         table.add_column(col, justify="left" if col == "case" else "right")
     for r in reports:
         table.add_row(
-            r.case, str(r.bodies), str(r.steps), f"{r.liggghts_s:.2f}", f"{r.reference_s:.2f}",
+            r.case,
+            str(r.bodies),
+            str(r.steps),
+            f"{r.liggghts_s:.2f}",
+            f"{r.reference_s:.2f}",
             ratio(r.liggghts_s, r.reference_s),
-        )  # fmt: skip
+        )
     t = timing_totals(reports)
     lig, ref = float(t["liggghts_s"] or 0.0), float(t["reference_s"] or 0.0)
     table.add_row("total", "", "", f"{lig:.2f}", f"{ref:.2f}", ratio(lig, ref), style="bold")
@@ -88,8 +100,10 @@ def check_command(
     ] = None,
     engine: Annotated[
         str,
-        typer.Option(help=f"{LIGGGHTS_ATTRITION} (the add-on: mechanics and wear) or "
-                     "liggghts (stock LIGGGHTS 3.8: mechanics only)"),
+        typer.Option(
+            help=f"{LIGGGHTS_ATTRITION} (the add-on: mechanics and wear) or "
+            "liggghts (stock LIGGGHTS 3.8: mechanics only)"
+        ),
     ] = LIGGGHTS_ATTRITION,
     liggghts: Annotated[str | None, typer.Option(help="the LIGGGHTS binary to use")] = None,
     np: Annotated[int, typer.Option("--np", help="MPI ranks a LIGGGHTS run (mpirun)")] = 1,
@@ -141,8 +155,9 @@ def check_command(
     if not quiet and ran:
         console.print(_timing_table(ran))
     for r in skipped:
-        console.print(f"{r.case}: [yellow]{r.failure_message()}[/yellow]", highlight=False,
-                      soft_wrap=True)  # fmt: skip
+        console.print(
+            f"{r.case}: [yellow]{r.failure_message()}[/yellow]", highlight=False, soft_wrap=True
+        )
     for r in failed:
         console.print(f"[red]FAIL[/red] {r.case}: {r.failure_message()}", highlight=False)
     not_run = f", {len(skipped)} not runnable in {choice.engine.name}" if skipped else ""
@@ -153,8 +168,9 @@ def check_command(
     )
     if report is not None:
         write_report(reports, report)
-        console.print(f"report in {report}/ (report.md, report.json, junit.xml, <case>.png)",
-                      highlight=False)  # fmt: skip
+        console.print(
+            f"report in {report}/ (report.md, report.json, junit.xml, <case>.png)", highlight=False
+        )
     if failed:
         raise typer.Exit(1)
 
@@ -199,14 +215,18 @@ def _runners(engines: list[str], liggghts: str | None) -> dict[str, Runner]:
 
     wanted = [LIGGGHTS_ENGINES[e] for e in engines if e in LIGGGHTS_ENGINES]
     if liggghts is not None and len(wanted) != 1:
-        raise _BadArgument("--liggghts gives the binary of one LIGGGHTS engine; --engine "
-                           f"names {len(wanted)}")  # fmt: skip
+        raise _BadArgument(
+            f"--liggghts gives the binary of one LIGGGHTS engine; --engine names {len(wanted)}"
+        )
     runners: dict[str, Runner] = {}
     for lig in wanted:
         binary = lig.find(liggghts)
         if binary is None:
-            where = ("build/addon/liggghts-attrition (make setup) or $LIGGGHTS_ATTRITION"
-                     if lig.wear else "liggghts on PATH or $LIGGGHTS")  # fmt: skip
+            where = (
+                "build/addon/liggghts-attrition (make setup) or $LIGGGHTS_ATTRITION"
+                if lig.wear
+                else "liggghts on PATH or $LIGGGHTS"
+            )
             raise _BadArgument(f"--engine {lig.name} needs its binary: {where}, or --liggghts")
         runners[lig.name] = liggghts_runner(lig, binary)
     return runners
@@ -240,13 +260,17 @@ def accuracy_command(
     ] = False,
     engine: Annotated[
         str,
-        typer.Option(help=f"engines, comma-separated: {', '.join(ENGINES)} (e.g. "
-                     f"{REFERENCE},{LIGGGHTS_ATTRITION})"),
+        typer.Option(
+            help=f"engines, comma-separated: {', '.join(ENGINES)} (e.g. "
+            f"{REFERENCE},{LIGGGHTS_ATTRITION})"
+        ),
     ] = REFERENCE,
     dts: Annotated[
         str | None,
-        typer.Option(help="time steps in s, comma-separated; default: 8 log-spaced from "
-                     "t_c/10 to t_c/3000 of the first contact"),
+        typer.Option(
+            help="time steps in s, comma-separated; default: 8 log-spaced from "
+            "t_c/10 to t_c/3000 of the first contact"
+        ),
     ] = None,
     modes: Annotated[
         str, typer.Option(help="integration modes of the reference, comma-separated")
@@ -303,15 +327,18 @@ def accuracy_command(
         raise fail(f"the sweep needs a case of one or two particles, not {len(case.bodies)}")
     usable, reasons = runnable_engines(case, engines)
     for e, why in reasons.items():
-        console.print(f"[yellow]not runnable[/yellow] in {e}: {why}", highlight=False,
-                      soft_wrap=True)  # fmt: skip
+        console.print(
+            f"[yellow]not runnable[/yellow] in {e}: {why}", highlight=False, soft_wrap=True
+        )
     if not usable:
-        console.print(f"{case.name}: no engine asked for can run it; nothing written",
-                      highlight=False)  # fmt: skip
+        console.print(
+            f"{case.name}: no engine asked for can run it; nothing written", highlight=False
+        )
         return
     total = len(steps) * _lines(usable, mode_list)
-    with progress_bar(f"accuracy {case.name}", "runs", quiet,
-                      TextColumn("{task.description}")) as bar:  # fmt: skip
+    with progress_bar(
+        f"accuracy {case.name}", "runs", quiet, TextColumn("{task.description}")
+    ) as bar:
         task = bar.add_task("converged solution", total=total)
 
         def done(p: accuracy.Point) -> None:
@@ -330,8 +357,14 @@ def accuracy_command(
     console.print(f"wrote {', '.join(str(f) for f in files.values())}", highlight=False)
 
 
-def _accuracy_all(engines: list[str], modes: list[str], runners: dict[str, Runner],
-                  dts: list[float] | None, out: Path, quiet: bool) -> None:  # fmt: skip
+def _accuracy_all(
+    engines: list[str],
+    modes: list[str],
+    runners: dict[str, Runner],
+    dts: list[float] | None,
+    out: Path,
+    quiet: bool,
+) -> None:
     """``accuracy --all``: sweep every bundled case that is a two-body scene; a line of
     progress a run (readable in a log file too)."""
     from refmodel import accuracy_report as rep
@@ -345,9 +378,13 @@ def _accuracy_all(engines: list[str], modes: list[str], runners: dict[str, Runne
 
         def done(p: Point, head: str = head) -> None:
             if not quiet:
-                err_console.print(f"{head}: {p.engine}/{p.mode} {p.steps} steps, "
-                                  f"{p.wall_s:.2f} s ({time.perf_counter() - started:.0f} s "
-                                  "in all)", highlight=False, soft_wrap=True)  # fmt: skip
+                err_console.print(
+                    f"{head}: {p.engine}/{p.mode} {p.steps} steps, "
+                    f"{p.wall_s:.2f} s ({time.perf_counter() - started:.0f} s "
+                    "in all)",
+                    highlight=False,
+                    soft_wrap=True,
+                )
 
         usable, reasons = runnable_engines(case, engines)
         if not usable:
@@ -366,11 +403,13 @@ def _accuracy_all(engines: list[str], modes: list[str], runners: dict[str, Runne
             note = f"refused: {s.refused}" if s.refused else f"{lines} lines, target {s.target()}"
             err_console.print(f"{head}: {note}", highlight=False, soft_wrap=True)
             for e, why in s.not_runnable.items():
-                err_console.print(f"{head}: not runnable in {e}: {why}", highlight=False,
-                                  soft_wrap=True)  # fmt: skip
+                err_console.print(
+                    f"{head}: not runnable in {e}: {why}", highlight=False, soft_wrap=True
+                )
         summaries.append(s)
     files = rep.write_report(summaries, out)
     skipped = [c.name for c in loaded if not rep.two_body(c)]
     console.print(f"not two-body scenes, left out: {', '.join(skipped)}", highlight=False)
-    console.print(f"wrote {', '.join(str(f) for f in files.values())} and {out}/<case>/",
-                  highlight=False)  # fmt: skip
+    console.print(
+        f"wrote {', '.join(str(f) for f in files.values())} and {out}/<case>/", highlight=False
+    )

@@ -297,9 +297,10 @@ def compare(
             err = float(np.max(np.abs(result.heat - frames[last]["f_frictionalHeat"])))
             tol = tolerance(case, "frictionalHeat")
             reports.append(
-                QuantityReport("frictionalHeat", err, err / scale, scale, tol, last,
-                               err / scale <= tol)
-            )  # fmt: skip
+                QuantityReport(
+                    "frictionalHeat", err, err / scale, scale, tol, last, err / scale <= tol
+                )
+            )
     return reports, len(common)
 
 
@@ -327,10 +328,17 @@ def check_case(
         run = mechanics_case(run)
         tangential = run.contact.tangential
     report = CaseReport(
-        case=case.name, engine=engine, binary=binary, np=np, bodies=len(case.bodies),
-        steps=run.simulation.steps, passed=False, not_runnable=lig.not_runnable(run),
-        shortened_to=shortened_to, mechanics_only=mechanics_only,
-    )  # fmt: skip
+        case=case.name,
+        engine=engine,
+        binary=binary,
+        np=np,
+        bodies=len(case.bodies),
+        steps=run.simulation.steps,
+        passed=False,
+        not_runnable=lig.not_runnable(run),
+        shortened_to=shortened_to,
+        mechanics_only=mechanics_only,
+    )
     if report.not_runnable is not None:
         report.elapsed_s = time.perf_counter() - start
         return report
@@ -357,10 +365,12 @@ def check_case(
     report.quantities, report.samples = compare(run, result, frames, wear)
     missing = [step for step in result.samples.step if step not in frames]
     if missing:
-        report.error = (f"LIGGGHTS dumped {report.samples} of the reference's "
-                        f"{len(result.samples.step)} samples (missing: step "
-                        f"{', '.join(str(m) for m in missing[:5])}"
-                        f"{' ...' if len(missing) > 5 else ''})")  # fmt: skip
+        report.error = (
+            f"LIGGGHTS dumped {report.samples} of the reference's "
+            f"{len(result.samples.step)} samples (missing: step "
+            f"{', '.join(str(m) for m in missing[:5])}"
+            f"{' ...' if len(missing) > 5 else ''})"
+        )
     report.passed = report.error is None and all(q.passed for q in report.quantities)
     report.series = _series(run, result, frames, wear)
     report.elapsed_s = time.perf_counter() - start
@@ -386,9 +396,15 @@ def has_attrition(binary: str) -> bool:
     with tempfile.TemporaryDirectory(prefix="probe-") as tmp:
         try:  # in tmp: LIGGGHTS writes log.liggghts into its folder even for -h
             proc = subprocess.run(
-                [binary, "-h"], capture_output=True, text=True, errors="replace", timeout=30,
-                check=False, stdin=subprocess.DEVNULL, cwd=tmp,
-            )  # fmt: skip
+                [binary, "-h"],
+                capture_output=True,
+                text=True,
+                errors="replace",
+                timeout=30,
+                check=False,
+                stdin=subprocess.DEVNULL,
+                cwd=tmp,
+            )
         except (OSError, subprocess.SubprocessError):
             return False
         text = proc.stdout + proc.stderr

@@ -91,7 +91,7 @@ def run_liggghts(
                 "log.liggghts",
                 "-echo",
                 "none",
-            ],  # fmt: skip
+            ],
             cwd=workdir,
             capture_output=True,
             text=True,
@@ -150,8 +150,14 @@ def run_case_liggghts(
     ``binary`` (see :func:`run_liggghts`) and time it; raise LiggghtsError on failure."""
     options = options or ScriptOptions()
     started = time.perf_counter()
-    out = run_liggghts(binary, write_script(case, options), workdir,
-                       {options.data_file: write_data(case)}, timeout_s, launcher)  # fmt: skip
+    out = run_liggghts(
+        binary,
+        write_script(case, options),
+        workdir,
+        {options.data_file: write_data(case)},
+        timeout_s,
+        launcher,
+    )
     wall = time.perf_counter() - started
     dumps = tuple(out.workdir / f for f in options.dump_files(case))
     return CaseRun(out.workdir, out.log, wall, dumps)

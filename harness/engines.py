@@ -96,8 +96,9 @@ ENGINES: dict[str, Engine] = {
     for e in (
         ReferenceEngine(),
         LiggghtsEngine(LIGGGHTS, "stock LIGGGHTS 3.8 (mechanics only)", wear=False),
-        LiggghtsEngine(LIGGGHTS_ATTRITION, "LIGGGHTS 3.8 with the add-on history/attrition",
-                       wear=True),  # fmt: skip
+        LiggghtsEngine(
+            LIGGGHTS_ATTRITION, "LIGGGHTS 3.8 with the add-on history/attrition", wear=True
+        ),
     )
 }
 #: the engines that run LIGGGHTS, which ``attrition check`` compares with the reference

@@ -21,9 +21,25 @@ from .engine import run_case_liggghts
 
 #: What stock LIGGGHTS gives of the expect vocabulary: the state at the end.
 LIGGGHTS_QUANTITIES = (
-    "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
-    "momentum_x", "momentum_y", "momentum_z", "com_x", "com_y", "com_z", "kinetic_energy",
-)  # fmt: skip
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "omegax",
+    "omegay",
+    "omegaz",
+    "radius",
+    "mass",
+    "momentum_x",
+    "momentum_y",
+    "momentum_z",
+    "com_x",
+    "com_y",
+    "com_z",
+    "kinetic_energy",
+)
 assert set(LIGGGHTS_QUANTITIES) <= set(EXPECT_QUANTITIES)
 
 
@@ -32,12 +48,13 @@ def liggghts_values(case: Case, binary: str, workdir: Path) -> dict[tuple[str, i
     (``binary``), keyed by (quantity, particle id or None). Runs in ``workdir``."""
     s = case.contact.settings
     if s.on("change_particle_mass") or s.on("change_particle_size"):
-        raise ValueError(f"{case.name}: with changeParticleMass or changeParticleSize the "
-                         "wear moves the particles; stock LIGGGHTS has no wear")  # fmt: skip
+        raise ValueError(
+            f"{case.name}: with changeParticleMass or changeParticleSize the "
+            "wear moves the particles; stock LIGGGHTS has no wear"
+        )
     steps, every = case.simulation.steps, case.simulation.output_every
     if steps % every:
-        raise ValueError(f"{case.name}: the last step {steps} is not dumped (output_every "
-                         f"{every})")  # fmt: skip
+        raise ValueError(f"{case.name}: the last step {steps} is not dumped (output_every {every})")
     last = run_case_liggghts(binary, mechanics_case(case), workdir).frames()[-1]
     if last.step != steps:
         raise ValueError(f"{case.name}: the dump ends at step {last.step}, not {steps}")
@@ -52,7 +69,10 @@ def liggghts_values(case: Case, binary: str, workdir: Path) -> dict[tuple[str, i
     for k, axis in enumerate("xyz"):
         out[(f"momentum_{axis}", None)] = math.fsum(m * v[:, k])
         out[(f"com_{axis}", None)] = math.fsum(m * c[axis]) / math.fsum(m)
-    out[("kinetic_energy", None)] = math.fsum([
-        *(0.5 * m * np.einsum("ij,ij->i", v, v)), *(0.2 * m * r**2 * np.einsum("ij,ij->i", w, w)),
-    ])  # fmt: skip
+    out[("kinetic_energy", None)] = math.fsum(
+        [
+            *(0.5 * m * np.einsum("ij,ij->i", v, v)),
+            *(0.2 * m * r**2 * np.einsum("ij,ij->i", w, w)),
+        ]
+    )
     return out

@@ -40,25 +40,33 @@ class LiggghtsLimits:
             return f"contact.normal: LIGGGHTS has no normal model '{case.contact.normal}'"
         for t, m in sorted(case.materials.items(), key=lambda kv: int(kv[0])):
             if m.youngs_modulus < self.min_youngs_modulus:
-                return (f"materials.{t}.youngsModulus = {m.youngs_modulus:g} Pa is below "
-                        f"LIGGGHTS' minimum {self.min_youngs_modulus:g} Pa")  # fmt: skip
+                return (
+                    f"materials.{t}.youngsModulus = {m.youngs_modulus:g} Pa is below "
+                    f"LIGGGHTS' minimum {self.min_youngs_modulus:g} Pa"
+                )
             lo, hi = self.poissons_ratio
             if not lo <= m.poissons_ratio <= hi:
-                return (f"materials.{t}.poissonsRatio = {m.poissons_ratio:g} is outside "
-                        f"LIGGGHTS' range {lo:g} <= poissonsRatio <= {hi:g}")  # fmt: skip
+                return (
+                    f"materials.{t}.poissonsRatio = {m.poissons_ratio:g} is outside "
+                    f"LIGGGHTS' range {lo:g} <= poissonsRatio <= {hi:g}"
+                )
         for key, inter in case.interactions.items():
             lo, hi = self.restitution
             e = inter.coefficient_restitution
             if not lo < e <= hi:
-                return (f'interactions."{key}".coefficientRestitution = {e:g} is outside '
-                        f"LIGGGHTS' range {lo:g} < e <= {hi:g}")  # fmt: skip
+                return (
+                    f'interactions."{key}".coefficientRestitution = {e:g} is outside '
+                    f"LIGGGHTS' range {lo:g} < e <= {hi:g}"
+                )
         vc = case.globals.characteristic_velocity
         # LIGGGHTS reads characteristicVelocity only for a normal model that takes it
         takes_vc = "characteristic_velocity" in case.contact.normal_model.global_coefficients
         if takes_vc and vc is not None:
             if vc < self.min_characteristic_velocity:
-                return (f"globals.characteristicVelocity = {vc:g} m/s is below LIGGGHTS' "
-                        f"minimum {self.min_characteristic_velocity:g} m/s")  # fmt: skip
+                return (
+                    f"globals.characteristicVelocity = {vc:g} m/s is below LIGGGHTS' "
+                    f"minimum {self.min_characteristic_velocity:g} m/s"
+                )
         return None
 
     def hard_particles(self, case: Case) -> bool:

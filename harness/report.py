@@ -62,8 +62,11 @@ def report_json(reports: Sequence[CaseReport]) -> str:
         "passed": not any(r.failed for r in reports),
         "cases": len(reports),
         "failed": [r.case for r in reports if r.failed],
-        "not_runnable": [{"case": r.case, "engine": r.engine, "reason": r.not_runnable}
-                         for r in reports if r.not_runnable is not None],  # fmt: skip
+        "not_runnable": [
+            {"case": r.case, "engine": r.engine, "reason": r.not_runnable}
+            for r in reports
+            if r.not_runnable is not None
+        ],
         "timing": timing_totals(_ran(reports)),
         "reports": [r.to_dict() for r in reports],
     }
@@ -92,10 +95,12 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
         lines.append("")
     for r in ran:
         lines += [f"## {r.case}: {_status(r)}", ""]
-        notes = [f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
-                 f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
-                 f"wall time: LIGGGHTS {r.liggghts_s:.2f} s, reference {r.reference_s:.2f} s "
-                 f"(ratio {_ratio(r.liggghts_s, r.reference_s)})"]  # fmt: skip
+        notes = [
+            f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
+            f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
+            f"wall time: LIGGGHTS {r.liggghts_s:.2f} s, reference {r.reference_s:.2f} s "
+            f"(ratio {_ratio(r.liggghts_s, r.reference_s)})",
+        ]
         if r.shortened_to is not None:
             notes.append(f"shortened to its first {r.shortened_to} steps (an assembly)")
         if r.mechanics_only is not None:

@@ -68,8 +68,11 @@ def addon_settings(case: Case) -> ContactSettings:
     the compiled pipeline leaves out (``simulation.effects``, or nothing to wear) off, so
     that the add-on runs the same stages as the reference."""
     pipe = compile_pipeline(case)
-    off = {attr: None if attr == "coating_species_name" else "off"
-           for attr, stage in SETTING_STAGES if not pipe.active(stage)}  # fmt: skip
+    off = {
+        attr: None if attr == "coating_species_name" else "off"
+        for attr, stage in SETTING_STAGES
+        if not pipe.active(stage)
+    }
     return case.contact.settings.model_copy(update=off)
 
 
@@ -285,8 +288,10 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         prop = name(str(Globals.model_fields[field].alias))
         lines.append(f"fix {prop} all property/global {prop} scalar {number(value)}")
     if attrition:
-        wear = [("abrasiveWearSeverity", "abrasive_wear_severity"),
-                ("erosiveWearSeverity", "erosive_wear_severity")]  # fmt: skip
+        wear = [
+            ("abrasiveWearSeverity", "abrasive_wear_severity"),
+            ("erosiveWearSeverity", "erosive_wear_severity"),
+        ]
         wear += [(prop, field) for _, prop, field in _addon_switches(case)]
         for prop, field in wear:
             values = _severities(case, field) if field in SEVERITY_STAGES else None

@@ -150,8 +150,9 @@ def _moisture_gate(scene: Scene) -> NDArray[np.bool_]:
     return np.asarray((max_moisture <= 0.0) | (p.surface_liquid < max_moisture))
 
 
-def follow_attrition(particles: Particles, attrition: Array, mass_change: bool,
-                     size_change: bool) -> None:  # fmt: skip
+def follow_attrition(
+    particles: Particles, attrition: Array, mass_change: bool, size_change: bool
+) -> None:
     """changeParticleMass / changeParticleSize (R14): each particle's mass and radius
     from its attrition ``a`` (volume fraction of the initial volume), ``m = m0 (1 - a)``
     and ``r = r0 (1 - a)^(1/3)``, in place."""
@@ -176,4 +177,3 @@ def radius_change(r0: float, a_from: float, a_to: float, cbrt_from: float) -> tu
     x = (1.0 - a_to) ** (1.0 / 3.0)
     z = cbrt_from
     return r0 * (a_from - a_to) / (x * x + x * z + z * z), -r0 * x / (3.0 * (1.0 - a_to))
-

@@ -84,14 +84,20 @@ def first_contact_time(case: Case) -> float:
         disc = b * b - a * c
         if a > 0.0 and disc >= 0.0 and (t := (-b - math.sqrt(disc)) / a) >= 0.0:
             en = (d + w * t) / reach
-            found.append((
-                t,
-                analytic.effective(m_i, analytic.sphere_mass(q.diameter, q.density)),
-                analytic.effective(p.radius, q.radius),
-                analytic.youngs_eff(mat_i.youngs_modulus, mat_i.poissons_ratio,
-                                    mat_j.youngs_modulus, mat_j.poissons_ratio),
-                abs(float(w @ en)),
-            ))  # fmt: skip
+            found.append(
+                (
+                    t,
+                    analytic.effective(m_i, analytic.sphere_mass(q.diameter, q.density)),
+                    analytic.effective(p.radius, q.radius),
+                    analytic.youngs_eff(
+                        mat_i.youngs_modulus,
+                        mat_i.poissons_ratio,
+                        mat_j.youngs_modulus,
+                        mat_j.poissons_ratio,
+                    ),
+                    abs(float(w @ en)),
+                )
+            )
     for wall in case.walls if len(bodies) == 1 else ():
         mat_w = case.material(wall.type)
         for body, m, mat in ((p, m_i, mat_i),):
@@ -107,12 +113,20 @@ def first_contact_time(case: Case) -> float:
             vn = math.sqrt(vn_sq)
             t = (-u - vn) / acc if acc != 0.0 else (-dist / u if u < 0.0 else -1.0)
             if t >= 0.0:
-                found.append((
-                    t, m, body.radius,
-                    analytic.youngs_eff(mat.youngs_modulus, mat.poissons_ratio,
-                                        mat_w.youngs_modulus, mat_w.poissons_ratio),
-                    vn,
-                ))  # fmt: skip
+                found.append(
+                    (
+                        t,
+                        m,
+                        body.radius,
+                        analytic.youngs_eff(
+                            mat.youngs_modulus,
+                            mat.poissons_ratio,
+                            mat_w.youngs_modulus,
+                            mat_w.poissons_ratio,
+                        ),
+                        vn,
+                    )
+                )
     if not found:
         raise ValueError(
             "the case's bodies do not come together in free flight (no impact), so there "
@@ -167,8 +181,7 @@ def errors(outcome: ContactOutcome, reference: ContactOutcome) -> dict[str, floa
     or for wear, round-off next to the reference's attrition: WEAR_ROUNDOFF)."""
     wear_zero = max(ZERO, WEAR_ROUNDOFF * float(np.max(np.abs(reference.attrition), initial=0.0)))
     return {
-        q: _relative(getattr(outcome, q), getattr(reference, q),
-                     wear_zero if q in WEAR else ZERO)  # fmt: skip
+        q: _relative(getattr(outcome, q), getattr(reference, q), wear_zero if q in WEAR else ZERO)
         for q in NAMES
     }
 
@@ -263,8 +276,15 @@ def sweep(
             for dt in steps_list:
                 at = with_timestep(case, dt)
                 outcome, wall = runners[engine](at, mode)
-                point = Point(engine, mode, at.simulation.timestep, at.simulation.steps, wall,
-                              errors(outcome, ref), outcome)  # fmt: skip
+                point = Point(
+                    engine,
+                    mode,
+                    at.simulation.timestep,
+                    at.simulation.steps,
+                    wall,
+                    errors(outcome, ref),
+                    outcome,
+                )
                 points.append(point)
                 if done is not None:
                     done(point)
@@ -291,9 +311,16 @@ def write_csv(result: Sweep, path: Path) -> None:
         w = csv.writer(fh)
         w.writerow(COLUMNS)
         for p in result.points:
-            w.writerow([p.engine, p.mode, repr(p.dt), p.steps, f"{p.wall_s:.6g}",
-                        *(repr(p.errors[q]) if math.isfinite(p.errors[q]) else "n/a"
-                          for q in NAMES)])  # fmt: skip
+            w.writerow(
+                [
+                    p.engine,
+                    p.mode,
+                    repr(p.dt),
+                    p.steps,
+                    f"{p.wall_s:.6g}",
+                    *(repr(p.errors[q]) if math.isfinite(p.errors[q]) else "n/a" for q in NAMES),
+                ]
+            )
 
 
 def markdown(result: Sweep) -> str:
@@ -307,20 +334,36 @@ def markdown(result: Sweep) -> str:
         "solution (`refmodel.converged`); n/a where the converged value is zero.",
         "",
     ]
-    lines += md_table(COLUMNS, (
-        [p.engine, p.mode, f"{p.dt:.4g}", str(p.steps), f"{p.wall_s:.3g}",
-         *(_fmt(p.errors[q]) for q in NAMES)]
-        for p in result.points
-    ))  # fmt: skip
+    lines += md_table(
+        COLUMNS,
+        (
+            [
+                p.engine,
+                p.mode,
+                f"{p.dt:.4g}",
+                str(p.steps),
+                f"{p.wall_s:.3g}",
+                *(_fmt(p.errors[q]) for q in NAMES),
+            ]
+            for p in result.points
+        ),
+    )
     lines += [
         "",
         f"## Observed order (slope of log error over log dt, errors above {ORDER_FLOOR:g})",
         "",
     ]
-    lines += md_table(["engine", "mode", *NAMES], (
-        [engine, mode, *("n/a" if not math.isfinite(o) else f"{o:.2f}" for o in orders.values())]
-        for (engine, mode), orders in result.orders().items()
-    ))  # fmt: skip
+    lines += md_table(
+        ["engine", "mode", *NAMES],
+        (
+            [
+                engine,
+                mode,
+                *("n/a" if not math.isfinite(o) else f"{o:.2f}" for o in orders.values()),
+            ]
+            for (engine, mode), orders in result.orders().items()
+        ),
+    )
     lines += ["", "Quantities:", ""] + [f"- `{q}`: {what}" for q, what in QUANTITIES]
     return "\n".join(lines) + "\n"
 

@@ -53,8 +53,10 @@ def case_timesteps(
     advice = advise(case) if advice is None else advice
     times = [c.contact_time for c in advice.contacts if c.contact_time is not None]
     if not times:
-        raise ValueError("no contact time: neither an impact nor the advisor gives one; give the "
-                         "time steps (dts)")  # fmt: skip
+        raise ValueError(
+            "no contact time: neither an impact nor the advisor gives one; give the "
+            "time steps (dts)"
+        )
     tc = min(times)
     dts = np.geomspace(tc / accuracy.DEFAULT_COARSEST, tc / RESTING_FINEST, points)
     return [float(v) for v in dts], tc, "advisor"
@@ -87,8 +89,9 @@ def _ok(err: float, target: float) -> bool:
     return not math.isfinite(err) or err <= target  # n/a: nothing to miss
 
 
-def converged_cost(case: Case, rtols: Sequence[float] = CONVERGED_RTOLS,
-                   repeats: int = 3) -> ConvergedCost:  # fmt: skip
+def converged_cost(
+    case: Case, rtols: Sequence[float] = CONVERGED_RTOLS, repeats: int = 3
+) -> ConvergedCost:
     """Measure the converged mode's error and cost at each of ``rtols``."""
     ref = converged(case, rtol=CONVERGED_REFERENCE_RTOL)
     walls, vel, att = [], [], []
@@ -102,8 +105,11 @@ def converged_cost(case: Case, rtols: Sequence[float] = CONVERGED_RTOLS,
         walls.append(best)
         vel.append(errs["velocity"])
         att.append(errs["attrition"])
-    good = [k for k in range(len(rtols))
-            if _ok(vel[k], CONVERGED_TARGET) and _ok(att[k], CONVERGED_TARGET)]  # fmt: skip
+    good = [
+        k
+        for k in range(len(rtols))
+        if _ok(vel[k], CONVERGED_TARGET) and _ok(att[k], CONVERGED_TARGET)
+    ]
     chosen = min(good, key=lambda k: walls[k]) if good else None
     return ConvergedCost(list(rtols), walls, vel, att, chosen)
 
@@ -133,8 +139,7 @@ def wall_to_reach(points: Sequence[Point], quantity: str, target: float) -> tupl
     return math.nan, best
 
 
-def largest_dt_within(points: Sequence[Point], quantity: str,
-                      budget: float) -> Point | None:  # fmt: skip
+def largest_dt_within(points: Sequence[Point], quantity: str, budget: float) -> Point | None:
     """The coarsest point of one line from which on every finer point keeps the error in
     ``quantity`` under ``budget`` (None: not even the finest does, or n/a)."""
     pts = sorted(points, key=lambda p: p.dt)
@@ -182,11 +187,19 @@ class CaseSummary:
         both swept)."""
         if self.sweep is None:
             return math.nan
-        ref = {(p.mode, p.steps): p.outcome for p in self.sweep.points
-               if p.engine == accuracy.REFERENCE}  # fmt: skip
-        diffs = [d for p in self.sweep.points if p.engine != accuracy.REFERENCE
-                 if p.outcome is not None and (r := ref.get((p.mode, p.steps))) is not None
-                 for d in accuracy.errors(p.outcome, r).values() if math.isfinite(d)]  # fmt: skip
+        ref = {
+            (p.mode, p.steps): p.outcome
+            for p in self.sweep.points
+            if p.engine == accuracy.REFERENCE
+        }
+        diffs = [
+            d
+            for p in self.sweep.points
+            if p.engine != accuracy.REFERENCE
+            if p.outcome is not None and (r := ref.get((p.mode, p.steps))) is not None
+            for d in accuracy.errors(p.outcome, r).values()
+            if math.isfinite(d)
+        ]
         return max(diffs) if diffs else math.nan
 
     def fixed_wall(self, quantity: str) -> float:
@@ -232,27 +245,43 @@ class CaseSummary:
         if all(x == "n/a" for x in v.values()):
             return "n/a"
         values = list(v.values())
-        whole = ("no" if any(x.startswith("no") for x in values)
-                 else "open" if "open" in values else "yes")  # fmt: skip
+        whole = (
+            "no"
+            if any(x.startswith("no") for x in values)
+            else "open"
+            if "open" in values
+            else "yes"
+        )
         return f"{whole} (velocity {v['velocity']}, attrition {v['attrition']})"
 
 
-def summarise(result: Sweep, case: Case, tc: float, tc_from: str,
-              cost: ConvergedCost | None, advice: Advice | None = None) -> CaseSummary:  # fmt: skip
+def summarise(
+    result: Sweep,
+    case: Case,
+    tc: float,
+    tc_from: str,
+    cost: ConvergedCost | None,
+    advice: Advice | None = None,
+) -> CaseSummary:
     """The summary of one case's sweep (``advice``: the advisor's on ``case``, where the
     caller has it)."""
     orders = result.orders()
     lines = []
     for engine, mode in result.lines():
         pts = result.line(engine, mode)
-        lines.append(LineSummary(
-            engine, mode, {q: orders[engine, mode][q] for q in SUMMARY_ORDERS},
-            largest_dt_within(pts, "attrition", ATTRITION_BUDGET),
-            {q: wall_to_reach(pts, q, FIXED_TARGET) for q in ("velocity", "attrition")},
-            pts,
-        ))  # fmt: skip
-    return CaseSummary(result.case, None, tc, tc_from, rayleigh_time(case, advice), result,
-                       lines, cost)  # fmt: skip
+        lines.append(
+            LineSummary(
+                engine,
+                mode,
+                {q: orders[engine, mode][q] for q in SUMMARY_ORDERS},
+                largest_dt_within(pts, "attrition", ATTRITION_BUDGET),
+                {q: wall_to_reach(pts, q, FIXED_TARGET) for q in ("velocity", "attrition")},
+                pts,
+            )
+        )
+    return CaseSummary(
+        result.case, None, tc, tc_from, rayleigh_time(case, advice), result, lines, cost
+    )
 
 
 def report_case(
@@ -281,20 +310,43 @@ def report_case(
     if dts is not None:
         steps = list(dts)
     # the sweep's own t_c is the impact's only (NaN for bodies that start in contact)
-    result = accuracy.sweep(case, steps, modes, engines, runners, reference=ref, done=done,
-                            contact_time=tc if tc_from == "impact" else math.nan)  # fmt: skip
+    result = accuracy.sweep(
+        case,
+        steps,
+        modes,
+        engines,
+        runners,
+        reference=ref,
+        done=done,
+        contact_time=tc if tc_from == "impact" else math.nan,
+    )
     return summarise(result, case, tc, tc_from, converged_cost(case), advice)
 
 
 # -- outputs ------------------------------------------------------------------------------
 
 SUMMARY_COLUMNS = (
-    "case", "engine", "mode", "t_c_s", "t_c_from", "rayleigh_s",
+    "case",
+    "engine",
+    "mode",
+    "t_c_s",
+    "t_c_from",
+    "rayleigh_s",
     *(f"order_{q}" for q in SUMMARY_ORDERS),
-    "dt_1pct_s", "dt_1pct_per_tc", "dt_1pct_per_rayleigh", "wall_1pct_s",
-    "wall_1e-6_velocity_s", "best_velocity", "wall_1e-6_attrition_s", "best_attrition",
-    "converged_rtol", "converged_wall_1e-9_s", "target", "liggghts_vs_ref", "refused",
-)  # fmt: skip
+    "dt_1pct_s",
+    "dt_1pct_per_tc",
+    "dt_1pct_per_rayleigh",
+    "wall_1pct_s",
+    "wall_1e-6_velocity_s",
+    "best_velocity",
+    "wall_1e-6_attrition_s",
+    "best_attrition",
+    "converged_rtol",
+    "converged_wall_1e-9_s",
+    "target",
+    "liggghts_vs_ref",
+    "refused",
+)
 
 
 def _g(value: float, digits: int = 3) -> str:
@@ -313,8 +365,11 @@ def _line_row(s: CaseSummary, ln: LineSummary, digits: int = 4) -> dict[str, str
     csv 4, the markdown 3)."""
     p = ln.dt_1pct
     return {
-        "case": s.case, "engine": ln.engine, "mode": ln.mode,
-        "t_c_s": _g(s.contact_time, digits), "t_c_from": s.contact_time_from,
+        "case": s.case,
+        "engine": ln.engine,
+        "mode": ln.mode,
+        "t_c_s": _g(s.contact_time, digits),
+        "t_c_from": s.contact_time_from,
         "rayleigh_s": _g(s.rayleigh_time, digits),
         **{f"order_{q}": _g(ln.orders[q], 3) for q in SUMMARY_ORDERS},
         "dt_1pct_s": "none" if p is None else f"{p.dt:.3g}",
@@ -325,7 +380,7 @@ def _line_row(s: CaseSummary, ln: LineSummary, digits: int = 4) -> dict[str, str
         "best_velocity": _g(ln.wall_to_1e6["velocity"][1], 3),
         "wall_1e-6_attrition_s": _g(ln.wall_to_1e6["attrition"][0], digits),
         "best_attrition": _g(ln.wall_to_1e6["attrition"][1], 3),
-    }  # fmt: skip
+    }
 
 
 def _rows(summaries: Sequence[CaseSummary]) -> list[dict[str, str]]:
@@ -338,11 +393,16 @@ def _rows(summaries: Sequence[CaseSummary]) -> list[dict[str, str]]:
         conv_rtol = "n/a" if cost is None or cost.chosen is None else f"{cost.rtols[cost.chosen]:g}"
         conv_wall = "n/a" if cost is None else _g(cost.wall_to_target, 4)
         for ln in s.lines:
-            rows.append(_line_row(s, ln) | {
-                "converged_rtol": conv_rtol, "converged_wall_1e-9_s": conv_wall,
-                "target": s.target(), "liggghts_vs_ref": _g(s.engines_agree(), 3),
-                "refused": "",
-            })  # fmt: skip
+            rows.append(
+                _line_row(s, ln)
+                | {
+                    "converged_rtol": conv_rtol,
+                    "converged_wall_1e-9_s": conv_wall,
+                    "target": s.target(),
+                    "liggghts_vs_ref": _g(s.engines_agree(), 3),
+                    "refused": "",
+                }
+            )
     return rows
 
 
@@ -367,10 +427,14 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
         "## Observed orders (slope of log error over log dt)",
         "",
     ]
-    out += accuracy.md_table(["case", "engine / mode", *SUMMARY_ORDERS], (
-        [s.case, f"{ln.engine} / {ln.mode}", *(_g(ln.orders[q]) for q in SUMMARY_ORDERS)]
-        for s in swept for ln in s.lines
-    ))  # fmt: skip
+    out += accuracy.md_table(
+        ["case", "engine / mode", *SUMMARY_ORDERS],
+        (
+            [s.case, f"{ln.engine} / {ln.mode}", *(_g(ln.orders[q]) for q in SUMMARY_ORDERS)]
+            for s in swept
+            for ln in s.lines
+        ),
+    )
     out += [
         "",
         f"## Attrition error under {ATTRITION_BUDGET:.0%}, and the cost of {FIXED_TARGET:g}",
@@ -381,18 +445,35 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
         "log-log.",
         "",
     ]
-    header = ["case", "engine / mode", "t_c (s)", "t_c from", "dt 1 % (s)", "t_c/dt", "dt/T_R",
-              "wall at dt 1 % (s)", f"wall to {FIXED_TARGET:g}, velocity",
-              f"wall to {FIXED_TARGET:g}, attrition"]  # fmt: skip
+    header = [
+        "case",
+        "engine / mode",
+        "t_c (s)",
+        "t_c from",
+        "dt 1 % (s)",
+        "t_c/dt",
+        "dt/T_R",
+        "wall at dt 1 % (s)",
+        f"wall to {FIXED_TARGET:g}, velocity",
+        f"wall to {FIXED_TARGET:g}, attrition",
+    ]
     rows = []
     for s in swept:
         for ln in s.lines:
             r = _line_row(s, ln, digits=3)
-            rows.append([r["case"], f"{ln.engine} / {ln.mode}", r["t_c_s"], r["t_c_from"],
-                         r["dt_1pct_s"], r["dt_1pct_per_tc"], r["dt_1pct_per_rayleigh"],
-                         r["wall_1pct_s"],
-                         *(_reach(*ln.wall_to_1e6[q]) for q in ("velocity", "attrition"))],
-                        )  # fmt: skip
+            rows.append(
+                [
+                    r["case"],
+                    f"{ln.engine} / {ln.mode}",
+                    r["t_c_s"],
+                    r["t_c_from"],
+                    r["dt_1pct_s"],
+                    r["dt_1pct_per_tc"],
+                    r["dt_1pct_per_rayleigh"],
+                    r["wall_1pct_s"],
+                    *(_reach(*ln.wall_to_1e6[q]) for q in ("velocity", "attrition")),
+                ],
+            )
     out += accuracy.md_table(header, rows)
     out += [
         "",
@@ -418,8 +499,16 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
                 fixed.append(_g(wall_q) if math.isfinite(wall_q) else "not reached")
         rows.append([s.case, rtol, wall, *fixed, s.target()])
     out += accuracy.md_table(
-        ["case", "converged rtol", "converged wall (s)", f"fixed to {FIXED_TARGET:g}, velocity (s)",
-         f"fixed to {FIXED_TARGET:g}, attrition (s)", "target holds"], rows)  # fmt: skip
+        [
+            "case",
+            "converged rtol",
+            "converged wall (s)",
+            f"fixed to {FIXED_TARGET:g}, velocity (s)",
+            f"fixed to {FIXED_TARGET:g}, attrition (s)",
+            "target holds",
+        ],
+        rows,
+    )
     both = [(s, d) for s in swept if math.isfinite(d := s.engines_agree())]
     if both:
         out += [
@@ -430,8 +519,9 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
             "liggghts) at the same step, over the swept steps and the quantities above.",
             "",
         ]
-        out += accuracy.md_table(["case", "largest relative difference"],
-                                 ([s.case, f"{d:.2e}"] for s, d in both))  # fmt: skip
+        out += accuracy.md_table(
+            ["case", "largest relative difference"], ([s.case, f"{d:.2e}"] for s, d in both)
+        )
     skipped = [(s.case, e, why) for s in summaries for e, why in s.not_runnable.items()]
     if skipped:
         out += ["", "## Not runnable in an engine", ""]
@@ -457,7 +547,7 @@ def frontier_plot(summaries: Sequence[CaseSummary], path: Path) -> None:
     cols = min(4, len(swept))
     rows = math.ceil(len(swept) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.0 * rows), squeeze=False)
-    for ax in axes.flat[len(swept):]:
+    for ax in axes.flat[len(swept) :]:
         ax.set_visible(False)
     for ax, s in zip(axes.flat, swept, strict=False):
         assert s.sweep is not None
@@ -470,8 +560,9 @@ def frontier_plot(summaries: Sequence[CaseSummary], path: Path) -> None:
         if c is not None:
             pts = [(w, e) for w, e in zip(c.wall_s, c.velocity, strict=True) if e > 0.0]
             if pts:
-                ax.loglog(*zip(*pts, strict=True), "k*", ms=6, ls="none", mfc="none",
-                          label="converged")  # fmt: skip
+                ax.loglog(
+                    *zip(*pts, strict=True), "k*", ms=6, ls="none", mfc="none", label="converged"
+                )
             if c.chosen is not None and c.velocity[c.chosen] > 0.0:
                 ax.loglog([c.wall_s[c.chosen]], [c.velocity[c.chosen]], "k*", ms=9)
         for level in (FIXED_TARGET, CONVERGED_TARGET):

@@ -147,8 +147,9 @@ def estimate_speeds(case: Case) -> SpeedEstimate:
     return SpeedEstimate(pairs=pairs, walls=walls, wall_shear=shear, gravity=gain)
 
 
-def _contact_time(case: Case, tables: PropertyTables, m_eff: float, r_eff: float, ti: int,
-                  tj: int, speed: float) -> float | None:  # fmt: skip
+def _contact_time(
+    case: Case, tables: PropertyTables, m_eff: float, r_eff: float, ti: int, tj: int, speed: float
+) -> float | None:
     """The normal model's elastic contact time (s) of 0-based types ti, tj."""
     model = case.contact.normal_model
     coefficients = {name: float(getattr(tables, name)[ti, tj]) for name in model.pair_coefficients}
@@ -194,20 +195,26 @@ def advise(case: Case) -> Advice:
                 i, j = hardest[ti], hardest[tj]
                 if i == j and np.count_nonzero(kind == ti) < 2:
                     continue  # a type with one particle has no pair of its own
-                add(f"particles {ti}-{tj}", analytic.effective(mass(i), mass(j)),
-                    analytic.effective(float(radius[i]), float(radius[j])), ti, tj,
-                    speeds.pair_speed)  # fmt: skip
+                add(
+                    f"particles {ti}-{tj}",
+                    analytic.effective(mass(i), mass(j)),
+                    analytic.effective(float(radius[i]), float(radius[j])),
+                    ti,
+                    tj,
+                    speeds.pair_speed,
+                )
     for tw in sorted({w.type for w in case.walls}):
         for ti in particle_types:
             i = hardest[ti]
-            add(f"particle {ti} - wall {tw}", mass(i), float(radius[i]), ti, tw,
-                speeds.wall_speed)  # fmt: skip
+            add(f"particle {ti} - wall {tw}", mass(i), float(radius[i]), ti, tw, speeds.wall_speed)
 
     warnings: list[str] = []
     timed = [c for c in contacts if c.contact_time is not None and c.steps is not None]
     shortest = min(timed, key=lambda c: c.steps or 0.0, default=None)
-    if shortest is not None and shortest.steps is not None and (
-        shortest.steps < MIN_STEPS_PER_CONTACT
+    if (
+        shortest is not None
+        and shortest.steps is not None
+        and (shortest.steps < MIN_STEPS_PER_CONTACT)
     ):
         warnings.append(
             f"contact {shortest.label}: about {shortest.steps:.0f} time steps per contact "

@@ -100,8 +100,9 @@ def hooke_damped_max_overlap(m_eff: float, kn: float, e: float, v: float) -> flo
     return v / w0 * math.exp(-zeta / root * math.atan2(root, zeta))
 
 
-def central_rebound(m_i: float, m_j: float, v_i: ArrayLike, v_j: ArrayLike,
-                    normal: ArrayLike, e: float) -> FloatArray:  # fmt: skip
+def central_rebound(
+    m_i: float, m_j: float, v_i: ArrayLike, v_j: ArrayLike, normal: ArrayLike, e: float
+) -> FloatArray:
     """Velocity (m/s) of body i after a central impact of rigid bodies with restitution
     e: the normal relative velocity reverses, scaled by e, and momentum is kept.
     ``normal`` is the unit vector from j to i; m_j = inf for a fixed wall (v_j = 0)."""
@@ -142,8 +143,7 @@ def shear_eff(y_i: float, nu_i: float, y_j: float, nu_j: float) -> float:
     return 1.0 / (2.0 * (2.0 - nu_i) * (1.0 + nu_i) / y_i + 2.0 * (2.0 - nu_j) * (1.0 + nu_j) / y_j)
 
 
-def slide_to_roll_heat(mass: float, v0: float, mu: float, g: float, kt: float,
-                       dt: float) -> float:  # fmt: skip
+def slide_to_roll_heat(mass: float, v0: float, mu: float, g: float, kt: float, dt: float) -> float:
     """Frictional heat (J) that LIGGGHTS' history model reports for a sphere over its
     slip into rolling, with time step dt (s) and tangential stiffness kt (N/m).
 

@@ -82,6 +82,7 @@ CHECK_QUANTITIES: tuple[str, ...] = (
     "species_mass",
 )
 
+
 class ExpectQuantity(NamedTuple):
     """A quantity an ``[[expect]]`` entry may name: its unit, what it is taken of
     ("particle": one particle at the end of the run; "contact": the scene's first
@@ -98,32 +99,40 @@ class ExpectQuantity(NamedTuple):
 EXPECT_QUANTITIES: dict[str, ExpectQuantity] = {
     **{f"{c}": ExpectQuantity("m", "particle", False, f"position {c}") for c in "xyz"},
     **{f"v{c}": ExpectQuantity("m/s", "particle", True, f"velocity {c}") for c in "xyz"},
-    **{f"omega{c}": ExpectQuantity("rad/s", "particle", True, f"angular velocity {c}")
-       for c in "xyz"},
+    **{
+        f"omega{c}": ExpectQuantity("rad/s", "particle", True, f"angular velocity {c}")
+        for c in "xyz"
+    },
     "radius": ExpectQuantity("m", "particle", True, "radius"),
     "mass": ExpectQuantity("kg", "particle", True, "mass"),
     "attrition": ExpectQuantity("-", "particle", True, "volume fraction lost"),
     "attrition_erosive": ExpectQuantity("-", "particle", True, "of it by erosion"),
     "attrition_abrasive": ExpectQuantity("-", "particle", True, "of it by abrasion"),
     "coating": ExpectQuantity("-", "particle", False, "coating left (coatingAttrition)"),
-    "species_mass": ExpectQuantity("kg", "particle", False,
-                                   "mass of the coatingSpeciesName species left"),
-    "frictionalHeat": ExpectQuantity("J", "particle", False,
-                                     "frictional heat (heating_tangential_history)"),
-    "peak_force": ExpectQuantity("N", "particle", False,
-                                 "largest contact force on the particle over the run"),
+    "species_mass": ExpectQuantity(
+        "kg", "particle", False, "mass of the coatingSpeciesName species left"
+    ),
+    "frictionalHeat": ExpectQuantity(
+        "J", "particle", False, "frictional heat (heating_tangential_history)"
+    ),
+    "peak_force": ExpectQuantity(
+        "N", "particle", False, "largest contact force on the particle over the run"
+    ),
     "restitution": ExpectQuantity("-", "contact", True, "normal restitution"),
-    "tangential_restitution": ExpectQuantity("-", "contact", True,
-                                             "the contact point's tangential restitution"),
+    "tangential_restitution": ExpectQuantity(
+        "-", "contact", True, "the contact point's tangential restitution"
+    ),
     "contact_duration": ExpectQuantity("s", "contact", True, "duration"),
     "max_overlap": ExpectQuantity("m", "contact", True, "largest overlap"),
-    **{f"momentum_{c}": ExpectQuantity("kg m/s", "scene", True, f"total linear momentum {c}")
-       for c in "xyz"},
+    **{
+        f"momentum_{c}": ExpectQuantity("kg m/s", "scene", True, f"total linear momentum {c}")
+        for c in "xyz"
+    },
     **{f"com_{c}": ExpectQuantity("m", "scene", False, f"centre of mass {c}") for c in "xyz"},
     "kinetic_energy": ExpectQuantity("J", "scene", True, "translational and rotational"),
     "impacts": ExpectQuantity("-", "scene", False, "impacts the run recorded (contact starts)"),
     "attrition_max": ExpectQuantity("-", "scene", True, "the largest particle attrition"),
-}  # fmt: skip
+}
 #: Where an expected value comes from: a named closed form (refmodel/closed_forms.py),
 #: the converged mode, a LIGGGHTS 3.8 run, or our own output.
 EXPECT_SOURCE_PATTERN = r"^(closed_form:[a-z0-9_]+|converged|liggghts-3\.8|regression)$"
@@ -366,7 +375,8 @@ class Material(_Strict):
         json_schema_extra=meta(unit="Pa"),
     )
     poissons_ratio: Annotated[
-        float, Field(strict=True, gt=POISSON_RANGE[0], le=POISSON_RANGE[1]),
+        float,
+        Field(strict=True, gt=POISSON_RANGE[0], le=POISSON_RANGE[1]),
         BeforeValidator(_finite),
     ] = Field(
         alias="poissonsRatio",
@@ -630,14 +640,24 @@ class ParticleBlock(_Strict):
 
     def particles(self) -> list[Particle]:
         """The block's particles, in generation order."""
-        types = {self.type: 1.0} if self.type is not None else {
-            int(k): v for k, v in (self.types or {}).items()
-        }  # fmt: skip
+        types = (
+            {self.type: 1.0}
+            if self.type is not None
+            else {int(k): v for k, v in (self.types or {}).items()}
+        )
         gen = generate_block(
-            kind=self.kind, lo=self.lo, hi=self.hi, seed=self.seed, diameter=self.diameter,
-            diameter_range=self.diameter_range, types=types, velocity=self.velocity,
-            velocity_spread=self.velocity_spread, count=self.count, spacing=self.spacing,
-        )  # fmt: skip
+            kind=self.kind,
+            lo=self.lo,
+            hi=self.hi,
+            seed=self.seed,
+            diameter=self.diameter,
+            diameter_range=self.diameter_range,
+            types=types,
+            velocity=self.velocity,
+            velocity_spread=self.velocity_spread,
+            count=self.count,
+            spacing=self.spacing,
+        )
         return [
             Particle.model_construct(
                 id=None,
@@ -650,7 +670,7 @@ class ParticleBlock(_Strict):
                 coating=self.coating,
                 surface_liquid_content=self.surface_liquid_content,
                 species_mass=dict(self.species_mass),
-            )  # fmt: skip
+            )
             for k in range(len(gen.diameter))
         ]
 
@@ -770,19 +790,23 @@ class Expectation(_Strict):
     def _consistent(self) -> Expectation:
         q = EXPECT_QUANTITIES[self.quantity]
         if q.of == "particle" and self.particle is None:
-            raise located(("particle",), f"{self.quantity} is a per-particle quantity; give "
-                          "the particle's id")  # fmt: skip
+            raise located(
+                ("particle",), f"{self.quantity} is a per-particle quantity; give the particle's id"
+            )
         if q.of != "particle" and self.particle is not None:
-            raise located(("particle",), f"{self.quantity} is a quantity of the {q.of}, not "
-                          "of a particle")  # fmt: skip
+            raise located(
+                ("particle",), f"{self.quantity} is a quantity of the {q.of}, not of a particle"
+            )
         name = self.closed_form
         if name is not None:
             from .closed_forms import CLOSED_FORMS  # the registry reads Case: imported late
 
             form = CLOSED_FORMS.get(name)
             if form is None:
-                raise located(("source",), f"unknown closed form '{name}'; known: "
-                              f"{', '.join(sorted(CLOSED_FORMS))}")  # fmt: skip
+                raise located(
+                    ("source",),
+                    f"unknown closed form '{name}'; known: {', '.join(sorted(CLOSED_FORMS))}",
+                )
             if self.quantity not in form.quantities:
                 gives = ", ".join(sorted(form.quantities))
                 raise located(
@@ -954,11 +978,10 @@ class Case(_Strict):
         needs = {
             "coating": (s.on("coating_attrition"), "coatingAttrition on"),
             "species_mass": (s.coating_species_name is not None, "coatingSpeciesName"),
-            "frictionalHeat": (s.on("heating_tangential_history"),
-                               "heating_tangential_history on"),
+            "frictionalHeat": (s.on("heating_tangential_history"), "heating_tangential_history on"),
             # m dv/dt is the force only while the mass stays
             "peak_force": (not s.on("change_particle_mass"), "changeParticleMass off"),
-        }  # fmt: skip
+        }
         seen: dict[tuple[str, int | None, str], int] = {}
         for n, e in enumerate(self.expect):
             if e.particle is not None and e.particle not in ids:
@@ -969,15 +992,21 @@ class Case(_Strict):
             of = EXPECT_QUANTITIES[e.quantity].of
             n_bodies = len(self.bodies)
             if of == "contact" and n_bodies > 2:
-                raise located(("expect", n, "quantity"), f"{e.quantity} is measured on a scene "
-                              f"of one or two particles, not {n_bodies}")  # fmt: skip
+                raise located(
+                    ("expect", n, "quantity"),
+                    f"{e.quantity} is measured on a scene of one or two particles, not {n_bodies}",
+                )
             if (e.source == "converged" or e.converged_tolerance is not None) and n_bodies > 2:
-                raise located(("expect", n, "source"), "the converged mode solves one or two "
-                              f"particles, not {n_bodies}")  # fmt: skip
+                raise located(
+                    ("expect", n, "source"),
+                    f"the converged mode solves one or two particles, not {n_bodies}",
+                )
             key = (e.quantity, e.particle, e.source)
             if key in seen:
-                raise located(("expect", n), f"repeats expect[{seen[key]}] (same quantity, "
-                              "particle and source)")  # fmt: skip
+                raise located(
+                    ("expect", n),
+                    f"repeats expect[{seen[key]}] (same quantity, particle and source)",
+                )
             seen[key] = n
 
     def _check_blocks(self) -> None:

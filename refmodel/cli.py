@@ -101,8 +101,9 @@ def run_command(
     if integrator not in fixed_step_names():
         err_console.print(
             f"[red]error:[/red] --integrator must be one of {', '.join(fixed_step_names())}, not "
-            f"{integrator!r}", highlight=False,
-        )  # fmt: skip
+            f"{integrator!r}",
+            highlight=False,
+        )
         raise typer.Exit(2)
     case = load_or_exit(case_file)
     if explain:
@@ -123,8 +124,9 @@ def _warn_timestep(advice: Advice) -> None:
         err_console.print(
             f"[yellow]warning:[/yellow] suggested simulation.timestep = "
             f"{advice.suggested_timestep:.3g} s (attrition advise shows why)",
-            highlight=False, soft_wrap=True,
-        )  # fmt: skip
+            highlight=False,
+            soft_wrap=True,
+        )
 
 
 def _advice_table(advice: Advice) -> Table:
@@ -139,8 +141,13 @@ def _advice_table(advice: Advice) -> Table:
     for col in ("time", "of", "speed m/s", "s", "steps"):
         table.add_column(col, justify="left" if col in ("time", "of") else "right")
     for t in advice.types:
-        table.add_row("Rayleigh", f"type {t.type}", "", f"{t.rayleigh_time:.3g}",
-                      f"{t.rayleigh_time / advice.timestep:.3g}")  # fmt: skip
+        table.add_row(
+            "Rayleigh",
+            f"type {t.type}",
+            "",
+            f"{t.rayleigh_time:.3g}",
+            f"{t.rayleigh_time / advice.timestep:.3g}",
+        )
     for c in advice.contacts:
         tc = "n/a" if c.contact_time is None else f"{c.contact_time:.3g}"
         steps = "n/a" if c.steps is None else f"{c.steps:.0f}"
@@ -159,8 +166,9 @@ def advise_command(
     for line in advice.warnings:
         console.print(f"[yellow]warning:[/yellow] {line}", highlight=False, soft_wrap=True)
     if advice.suggested_timestep is not None:
-        console.print(f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s",
-                      highlight=False)  # fmt: skip
+        console.print(
+            f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s", highlight=False
+        )
     else:
         console.print("the timestep is fine", highlight=False)
 
@@ -220,10 +228,15 @@ def _expect_table(checks: CaseChecks) -> Table:
         e = c.entry
         source = e.source if c.path == "run" else "  (converged mode)"
         table.add_row(
-            e.quantity, "" if e.particle is None else str(e.particle), source,
-            f"{c.reference:.7g}", f"{c.got:.7g}", f"{c.error:.2g}", f"{c.allowed:.2g}",
+            e.quantity,
+            "" if e.particle is None else str(e.particle),
+            source,
+            f"{c.reference:.7g}",
+            f"{c.got:.7g}",
+            f"{c.error:.2g}",
+            f"{c.allowed:.2g}",
             "pass" if c.passed else f"[red]FAIL[/red] {c.problem or ''}",
-        )  # fmt: skip
+        )
     return table
 
 
@@ -244,8 +257,9 @@ def expect_command(
 
     if update:
         if not cases:
-            err_console.print("[red]error:[/red] --update needs the case files to rewrite",
-                              highlight=False)  # fmt: skip
+            err_console.print(
+                "[red]error:[/red] --update needs the case files to rewrite", highlight=False
+            )
             raise typer.Exit(2)
         for path in cases:
             load_or_exit(path)
@@ -255,8 +269,10 @@ def expect_command(
                 err_console.print(f"[red]error:[/red] {err}", highlight=False)
                 raise typer.Exit(2) from None
             for u in done:
-                console.print(f"{path}: expect[{u.index}] {u.entry.quantity}: {u.old!r} -> "
-                              f"{u.new!r}", highlight=False)  # fmt: skip
+                console.print(
+                    f"{path}: expect[{u.index}] {u.entry.quantity}: {u.old!r} -> {u.new!r}",
+                    highlight=False,
+                )
             console.print(f"{path}: {len(done)} regression value(s) rewritten", highlight=False)
         return
     loaded = [load_or_exit(p) for p in (cases or bundled_cases())]
@@ -268,7 +284,8 @@ def expect_command(
             console.print(_expect_table(checks))
         entries += len(checks.checks)
         missed += sum(not c.passed for c in checks.checks)
-    console.print(f"{entries - missed} of {entries} checks hold in {len(loaded)} case(s)",
-                  highlight=False)  # fmt: skip
+    console.print(
+        f"{entries - missed} of {entries} checks hold in {len(loaded)} case(s)", highlight=False
+    )
     if missed:
         raise typer.Exit(1)

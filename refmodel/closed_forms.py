@@ -85,13 +85,36 @@ def _touches(case: Case, i: int) -> list[Touch]:
     x_i, v_i = np.array(p.position), np.array(p.velocity)
     out = []
 
-    def touch(t: float, j: int | None, wall: int | None, normal: Vector, speed: float,
-              m_eff: float, r_eff: float, t_j: int) -> Touch:  # fmt: skip
+    def touch(
+        t: float,
+        j: int | None,
+        wall: int | None,
+        normal: Vector,
+        speed: float,
+        m_eff: float,
+        r_eff: float,
+        t_j: int,
+    ) -> Touch:
         mat_j = case.material(t_j)
-        args = (mat_i.youngs_modulus, mat_i.poissons_ratio, mat_j.youngs_modulus,
-                mat_j.poissons_ratio)  # fmt: skip
-        return Touch(t, i, j, wall, normal, speed, m_eff, r_eff, analytic.youngs_eff(*args),
-                     analytic.shear_eff(*args), case.interaction(p.type, t_j))  # fmt: skip
+        args = (
+            mat_i.youngs_modulus,
+            mat_i.poissons_ratio,
+            mat_j.youngs_modulus,
+            mat_j.poissons_ratio,
+        )
+        return Touch(
+            t,
+            i,
+            j,
+            wall,
+            normal,
+            speed,
+            m_eff,
+            r_eff,
+            analytic.youngs_eff(*args),
+            analytic.shear_eff(*args),
+            case.interaction(p.type, t_j),
+        )
 
     for j, q in enumerate(bodies):
         if j == i:
@@ -106,8 +129,18 @@ def _touches(case: Case, i: int) -> list[Touch]:
         d = d0 + dv * t
         n = d / np.linalg.norm(d)
         m_j = case_mass(case, j)
-        out.append(touch(t, j, None, n, -float(dv @ n), analytic.effective(m_i, m_j),
-                         analytic.effective(p.radius, q.radius), q.type))  # fmt: skip
+        out.append(
+            touch(
+                t,
+                j,
+                None,
+                n,
+                -float(dv @ n),
+                analytic.effective(m_i, m_j),
+                analytic.effective(p.radius, q.radius),
+                q.type,
+            )
+        )
     for k, w in enumerate(case.walls):
         a = w.axis
         side = 1.0 if x_i[a] >= w.offset else -1.0
@@ -140,8 +173,9 @@ def case_mass(case: Case, i: int) -> float:
 def _elastic_hertz(case: Case, touch: Touch, name: str) -> None:
     # the closed forms describe one law each: the case's model must be that one
     if case.contact.normal_model is not hertz.MODEL:
-        raise NotApplicable(f"{name} is the Hertz law's; the case's normal model is "
-                            f"{case.contact.normal}")  # fmt: skip
+        raise NotApplicable(
+            f"{name} is the Hertz law's; the case's normal model is {case.contact.normal}"
+        )
     e = touch.interaction.coefficient_restitution
     if e != 1.0:
         raise NotApplicable(f"{name} is elastic; the contact's coefficientRestitution is {e:g}")
@@ -161,8 +195,9 @@ def _hooke(case: Case, touch: Touch, name: str) -> float:
 
 def _no_gravity(case: Case, name: str) -> None:
     if any(case.simulation.gravity):
-        raise NotApplicable(f"{name} assumes no gravity; the case has "
-                            f"{list(case.simulation.gravity)} m/s^2")  # fmt: skip
+        raise NotApplicable(
+            f"{name} assumes no gravity; the case has {list(case.simulation.gravity)} m/s^2"
+        )
 
 
 def _wears(case: Case, effect: str) -> bool:
@@ -208,8 +243,9 @@ def _hooke_max_overlap(case: Case, _q: str, _p: int | None) -> float:
 def _coefficient_restitution(case: Case, _q: str, _p: int | None) -> float:
     c = first_touch(case)
     if c.speed <= 0.0:
-        raise NotApplicable("coefficient_restitution needs an impact; the first contact "
-                            "starts at rest")  # fmt: skip
+        raise NotApplicable(
+            "coefficient_restitution needs an impact; the first contact starts at rest"
+        )
     return c.interaction.coefficient_restitution
 
 
@@ -226,8 +262,9 @@ def _central_rebound(case: Case, quantity: str, particle: int | None) -> float:
     v_rel = v_i - v_j
     tangential = v_rel - float(v_rel @ c.normal) * c.normal
     if np.linalg.norm(tangential) > 1e-12 * np.linalg.norm(v_rel) or c.speed <= 0.0:
-        raise NotApplicable("central_rebound needs a central impact (no tangential relative "
-                            "velocity)")  # fmt: skip
+        raise NotApplicable(
+            "central_rebound needs a central impact (no tangential relative velocity)"
+        )
     m_j = math.inf if c.j is None else case_mass(case, c.j)
     e = c.interaction.coefficient_restitution
     after = analytic.central_rebound(case_mass(case, particle), m_j, v_i, v_j, c.normal, e)
@@ -279,8 +316,10 @@ def _slide_to_roll_abrasion(case: Case, _q: str, particle: int | None) -> float:
     if case.contact.settings.on("use_force_limit"):
         limit = inter.force_limit or 0.0
         if abs(limit - weight) < 0.01 * weight:
-            raise NotApplicable("slide_to_roll_abrasion: forceLimit is within 1 % of the "
-                                "weight, which the normal force only approximates")  # fmt: skip
+            raise NotApplicable(
+                "slide_to_roll_abrasion: forceLimit is within 1 % of the "
+                "weight, which the normal force only approximates"
+            )
         if weight < limit:
             return 0.0
     mu = inter.coefficient_friction
@@ -297,8 +336,9 @@ def _slide_to_roll_heat(case: Case, _q: str, particle: int | None) -> float:
     delta = analytic.hertz_static_overlap(s.mass * s.g, c.r_eff, c.y_eff)
     kt = 8.0 * c.g_eff * math.sqrt(c.r_eff * delta)  # LIGGGHTS' Hertz kt at rest
     mu = c.interaction.coefficient_friction
-    return analytic.slide_to_roll_heat(s.mass, float(np.linalg.norm(s.v0)), mu, s.g, kt,
-                                       case.simulation.timestep)  # fmt: skip
+    return analytic.slide_to_roll_heat(
+        s.mass, float(np.linalg.norm(s.v0)), mu, s.g, kt, case.simulation.timestep
+    )
 
 
 def _erosion_normal_impact(case: Case, _q: str, particle: int | None) -> float:
@@ -310,8 +350,10 @@ def _erosion_normal_impact(case: Case, _q: str, particle: int | None) -> float:
     if case.contact.settings.on("use_velocity_limit"):
         limit = c.interaction.velocity_limit or 0.0
         if abs(u - limit) < 1e-6 * limit:
-            raise NotApplicable("erosion_normal_impact: the approach speed is the "
-                                "velocityLimit to 1e-6; the run's rounding decides")  # fmt: skip
+            raise NotApplicable(
+                "erosion_normal_impact: the approach speed is the "
+                "velocityLimit to 1e-6; the run's rounding decides"
+            )
         if u <= limit:
             return 0.0
     p = case.bodies[particle]
@@ -383,40 +425,92 @@ def _registry(*forms: ClosedForm) -> dict[str, ClosedForm]:
 _V = ("vx", "vy", "vz")
 #: Every closed form an ``[[expect]]`` entry may name, by name.
 CLOSED_FORMS: dict[str, ClosedForm] = _registry(
-    ClosedForm("hertz_contact_time", frozenset({"contact_duration"}),
-               "elastic Hertz duration 2 I delta_max / v at the first contact's approach "
-               "speed", _hertz_contact_time),
-    ClosedForm("hertz_max_overlap", frozenset({"max_overlap"}),
-               "elastic Hertz (15 m* v^2 / (16 Y* sqrt(R*)))^(2/5)", _hertz_max_overlap),
-    ClosedForm("hertz_max_force", frozenset({"peak_force"}),
-               "elastic Hertz 4/3 Y* sqrt(R*) delta_max^(3/2)", _hertz_max_force),
-    ClosedForm("hooke_contact_time", frozenset({"contact_duration"}),
-               "damped Hooke sqrt(m*/kn) sqrt(pi^2 + ln^2 e)", _hooke_contact_time),
-    ClosedForm("hooke_max_overlap", frozenset({"max_overlap"}),
-               "damped Hooke largest overlap", _hooke_max_overlap),
-    ClosedForm("coefficient_restitution", frozenset({"restitution"}),
-               "the contact's coefficientRestitution (LIGGGHTS' damping restitutes e)",
-               _coefficient_restitution),
-    ClosedForm("central_rebound", frozenset(_V),
-               "rigid central impact with restitution e, no gravity", _central_rebound),
-    ClosedForm("slide_to_roll_speed", frozenset({*_V, "omegax", "omegay", "omegaz"}),
-               "rolling at 5/7 v0, omega = n x v / r", _slide_to_roll_speed),
-    ClosedForm("slide_to_roll_abrasion", frozenset({"attrition_abrasive"}),
-               "Archard alpha_a m v0^2 / (7 mu), 0 below forceLimit", _slide_to_roll_abrasion),
-    ClosedForm("slide_to_roll_heat", frozenset({"frictionalHeat"}),
-               "LIGGGHTS' reported heat m v0^2 / 7 + kt dt v0^2 t_s / 6", _slide_to_roll_heat),
-    ClosedForm("erosion_normal_impact", frozenset({"attrition_erosive"}),
-               "Ghadiri & Zhang alpha_e u^2 rho d at the free-flight approach speed, 0 at "
-               "or below velocityLimit", _erosion_normal_impact),
-    ClosedForm("attrition_cap", frozenset({"attrition", "coating", "species_mass", "mass",
-                                           "radius"}),
-               "the attrition bound reached (attritionLimit, coating, species), and what is "
-               "left", _attrition_cap),
-    ClosedForm("initial_momentum", frozenset({"momentum_x", "momentum_y", "momentum_z"}),
-               "momentum kept: no walls, no gravity", _initial_momentum),
-    ClosedForm("initial_kinetic_energy", frozenset({"kinetic_energy"}),
-               "energy kept: elastic, no friction work, no gravity", _initial_kinetic_energy),
-)  # fmt: skip
+    ClosedForm(
+        "hertz_contact_time",
+        frozenset({"contact_duration"}),
+        "elastic Hertz duration 2 I delta_max / v at the first contact's approach speed",
+        _hertz_contact_time,
+    ),
+    ClosedForm(
+        "hertz_max_overlap",
+        frozenset({"max_overlap"}),
+        "elastic Hertz (15 m* v^2 / (16 Y* sqrt(R*)))^(2/5)",
+        _hertz_max_overlap,
+    ),
+    ClosedForm(
+        "hertz_max_force",
+        frozenset({"peak_force"}),
+        "elastic Hertz 4/3 Y* sqrt(R*) delta_max^(3/2)",
+        _hertz_max_force,
+    ),
+    ClosedForm(
+        "hooke_contact_time",
+        frozenset({"contact_duration"}),
+        "damped Hooke sqrt(m*/kn) sqrt(pi^2 + ln^2 e)",
+        _hooke_contact_time,
+    ),
+    ClosedForm(
+        "hooke_max_overlap",
+        frozenset({"max_overlap"}),
+        "damped Hooke largest overlap",
+        _hooke_max_overlap,
+    ),
+    ClosedForm(
+        "coefficient_restitution",
+        frozenset({"restitution"}),
+        "the contact's coefficientRestitution (LIGGGHTS' damping restitutes e)",
+        _coefficient_restitution,
+    ),
+    ClosedForm(
+        "central_rebound",
+        frozenset(_V),
+        "rigid central impact with restitution e, no gravity",
+        _central_rebound,
+    ),
+    ClosedForm(
+        "slide_to_roll_speed",
+        frozenset({*_V, "omegax", "omegay", "omegaz"}),
+        "rolling at 5/7 v0, omega = n x v / r",
+        _slide_to_roll_speed,
+    ),
+    ClosedForm(
+        "slide_to_roll_abrasion",
+        frozenset({"attrition_abrasive"}),
+        "Archard alpha_a m v0^2 / (7 mu), 0 below forceLimit",
+        _slide_to_roll_abrasion,
+    ),
+    ClosedForm(
+        "slide_to_roll_heat",
+        frozenset({"frictionalHeat"}),
+        "LIGGGHTS' reported heat m v0^2 / 7 + kt dt v0^2 t_s / 6",
+        _slide_to_roll_heat,
+    ),
+    ClosedForm(
+        "erosion_normal_impact",
+        frozenset({"attrition_erosive"}),
+        "Ghadiri & Zhang alpha_e u^2 rho d at the free-flight approach speed, 0 at "
+        "or below velocityLimit",
+        _erosion_normal_impact,
+    ),
+    ClosedForm(
+        "attrition_cap",
+        frozenset({"attrition", "coating", "species_mass", "mass", "radius"}),
+        "the attrition bound reached (attritionLimit, coating, species), and what is left",
+        _attrition_cap,
+    ),
+    ClosedForm(
+        "initial_momentum",
+        frozenset({"momentum_x", "momentum_y", "momentum_z"}),
+        "momentum kept: no walls, no gravity",
+        _initial_momentum,
+    ),
+    ClosedForm(
+        "initial_kinetic_energy",
+        frozenset({"kinetic_energy"}),
+        "energy kept: elastic, no friction work, no gravity",
+        _initial_kinetic_energy,
+    ),
+)
 
 
 def evaluate(name: str, case: Case, quantity: str, particle: int | None) -> float:

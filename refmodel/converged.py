@@ -164,9 +164,11 @@ class Candidate:
         return self.wall >= 0
 
     def name(self) -> str:
-        return f"particles {self.i}-{self.j}" if not self.is_wall else (
-            f"particle {self.i}-walls[{self.wall}]"
-        )  # fmt: skip
+        return (
+            f"particles {self.i}-{self.j}"
+            if not self.is_wall
+            else (f"particle {self.i}-walls[{self.wall}]")
+        )
 
 
 @dataclass
@@ -264,17 +266,20 @@ class Flight:
             x = float(self.x[i, axis])
             side = 1.0 if x - off >= 0.0 else -1.0
             return _first_root(
-                0.5 * side * float(self.g[axis]), side * float(self.v[i, axis]),
-                kinematics.wall_gap(x, off, float(p.radius[i])), ended,
-            )  # fmt: skip
+                0.5 * side * float(self.g[axis]),
+                side * float(self.v[i, axis]),
+                kinematics.wall_gap(x, off, float(p.radius[i])),
+                ended,
+            )
         dx = self.x[i] - self.x[cand.j]
         dv = self.v[i] - self.v[cand.j]
         dist = float(np.sqrt(dx @ dx))
         radsum = float(p.radius[i] + p.radius[cand.j])
         if ended:
             return math.inf  # the relative motion is a straight line: no return
-        return _first_root(float(dv @ dv), 2.0 * float(dx @ dv),
-                           (dist - radsum) * (dist + radsum), False)  # fmt: skip
+        return _first_root(
+            float(dv @ dv), 2.0 * float(dx @ dv), (dist - radsum) * (dist + radsum), False
+        )
 
     def touching(self, scene: Scene, cand: Candidate) -> bool:
         """The fixed-step code's touch test (refmodel.contact.kinematics)."""
@@ -302,10 +307,16 @@ class ContactODE:
     cancellation, so that it keeps its digits while it is tiny."""
 
     def __init__(
-        self, scene: Scene, cand: Candidate, abrasion: bool, use_force_limit: bool,
-        mass_change: bool = False, size_change: bool = False,
-        attrition: tuple[float, float] = (0.0, 0.0), room: tuple[float, float] = (0.0, 0.0),
-    ) -> None:  # fmt: skip
+        self,
+        scene: Scene,
+        cand: Candidate,
+        abrasion: bool,
+        use_force_limit: bool,
+        mass_change: bool = False,
+        size_change: bool = False,
+        attrition: tuple[float, float] = (0.0, 0.0),
+        room: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
         p, t, w = scene.particles, scene.tables, scene.walls
         case = scene.case
         i = cand.i
@@ -331,11 +342,13 @@ class ContactODE:
         # the overlap, R* and m* of the moment (refmodel.contact.base.Scaling)
         self.model = case.contact.normal_model
         self.scaling = self.model.scaling
-        coefficients = {name: getattr(t, name)[ti:ti + 1, tj]
-                        for name in self.model.pair_coefficients}  # fmt: skip
+        coefficients = {
+            name: getattr(t, name)[ti : ti + 1, tj] for name in self.model.pair_coefficients
+        }
         coefficients.update({name: getattr(t, name) for name in self.model.global_coefficients})
-        c = self.model.force(np.array([1.0]), np.array([0.0]), np.array([reff]),
-                             np.array([meff]), **coefficients)  # fmt: skip
+        c = self.model.force(
+            np.array([1.0]), np.array([0.0]), np.array([reff]), np.array([meff]), **coefficients
+        )
         self.kn1, self.kt1 = float(c.kn[0]), float(c.kt[0])
         self.gn1, self.gt1 = float(c.gamman[0]), float(c.gammat[0])
         self.mu = float(t.friction[ti, tj])
@@ -433,8 +446,9 @@ class ContactODE:
             u0, u1, u2 = vi0 - vw[0], vi1 - vw[1], vi2 - vw[2]
             l0, l1, l2 = cri * wi0, cri * wi1, cri * wi2
         # vtr = vt - (cri w_i + crj w_j) x en
-        vn, vt0, vt1, vt2, vr0, vr1, vr2 = contact_velocity_floats(e0, e1, e2, u0, u1, u2,
-                                                                   l0, l1, l2)  # fmt: skip
+        vn, vt0, vt1, vt2, vr0, vr1, vr2 = contact_velocity_floats(
+            e0, e1, e2, u0, u1, u2, l0, l1, l2
+        )
         dp = delta if delta > 0.0 else 0.0
         sk, sg = self.model.scale(dp)
         kn, kt, gn, gt = kn1 * sk, kt1 * sk, gn1 * sg, gt1 * sg
@@ -639,8 +653,13 @@ class _Event:
     terminal or not; at t0 it may be told it is already past its zero, so a zero it
     starts on (it just fired, or the contact just began) does not fire again."""
 
-    def __init__(self, name: str, fun: Callable[[float, Array], float], direction: float,
-                 terminal: bool = True) -> None:  # fmt: skip
+    def __init__(
+        self,
+        name: str,
+        fun: Callable[[float, Array], float],
+        direction: float,
+        terminal: bool = True,
+    ) -> None:
         self.name = name
         self.fun = fun
         self.direction = direction
@@ -665,8 +684,9 @@ class _Wear:
     state: WearState | None
     n: int
 
-    def grant(self, bodies: list[int], erosive: Array | float = 0.0,
-              abrasive: Array | float = 0.0) -> None:  # fmt: skip
+    def grant(
+        self, bodies: list[int], erosive: Array | float = 0.0, abrasive: Array | float = 0.0
+    ) -> None:
         """Grant requests (volume fractions) to ``bodies``: erosive and abrasive, one
         value for all or one a body."""
         if self.state is None:
@@ -783,10 +803,24 @@ def _solve(
             from_flight = False  # touching at t = 0
         assert primary is not None
         first, segments, started = _contact(
-            scene, flight, primary, cands, from_flight, first, wear, pipe.active("abrasion"),
-            pipe.active("erosion"), settings.on("use_velocity_limit"),
-            settings.on("use_force_limit"), t_end, rtol, atol, method, segments, changes,
-        )  # fmt: skip
+            scene,
+            flight,
+            primary,
+            cands,
+            from_flight,
+            first,
+            wear,
+            pipe.active("abrasion"),
+            pipe.active("erosion"),
+            settings.on("use_velocity_limit"),
+            settings.on("use_force_limit"),
+            t_end,
+            rtol,
+            atol,
+            method,
+            segments,
+            changes,
+        )
         # a contact whose erosion shrank the particle out of touch has not started: the
         # bodies still approach, and touch (and erode) again
         ended = primary if started else None
@@ -802,11 +836,24 @@ def _solve(
 
 
 def _contact(
-    scene: Scene, flight: Flight, cand: Candidate, cands: list[Candidate], from_flight: bool,
-    first: FirstContact | None, wear: _Wear, abrasion: bool, erosive: bool,
-    use_velocity_limit: bool, use_force_limit: bool, t_end: float, rtol: float,
-    atol: float | None, method: str, segments: int, changes: tuple[bool, bool] = (False, False),
-) -> tuple[FirstContact | None, int, bool]:  # fmt: skip
+    scene: Scene,
+    flight: Flight,
+    cand: Candidate,
+    cands: list[Candidate],
+    from_flight: bool,
+    first: FirstContact | None,
+    wear: _Wear,
+    abrasion: bool,
+    erosive: bool,
+    use_velocity_limit: bool,
+    use_force_limit: bool,
+    t_end: float,
+    rtol: float,
+    atol: float | None,
+    method: str,
+    segments: int,
+    changes: tuple[bool, bool] = (False, False),
+) -> tuple[FirstContact | None, int, bool]:
     """Integrate one contact of ``cand`` from ``flight.t`` until it ends or the run
     does; ``flight`` then holds every particle's state at that time. ``changes``:
     changeParticleMass, changeParticleSize. Returns the first contact's record, the
@@ -819,8 +866,16 @@ def _contact(
     def make() -> ContactODE:
         pick = involved * 2
         att = (wear.attrition(pick[0]), wear.attrition(pick[1]))
-        return ContactODE(scene, cand, abrasion, use_force_limit, mass_change, size_change,
-                          att, (wear.room(pick[0]), wear.room(pick[1])))  # fmt: skip
+        return ContactODE(
+            scene,
+            cand,
+            abrasion,
+            use_force_limit,
+            mass_change,
+            size_change,
+            att,
+            (wear.room(pick[0]), wear.room(pick[1])),
+        )
 
     ode = make()
     y = ode.state(flight, cand)
@@ -845,8 +900,9 @@ def _contact(
     vtr0 = ode.vtr(y)
     record = first is None
     if record:
-        first = FirstContact(t_start=flight.t, vn_start=vn0, vtr_start=vtr0,
-                             max_overlap=max(ode.eval(y)[1], 0.0))  # fmt: skip
+        first = FirstContact(
+            t_start=flight.t, vn_start=vn0, vtr_start=vtr0, max_overlap=max(ode.eval(y)[1], 0.0)
+        )
     assert first is not None
     ode.mode = ode.start_mode(y, from_flight)
 
@@ -861,8 +917,10 @@ def _contact(
     if ode.gn1 != 0.0:
         common += [_Event("fn_down", q(3), -1.0), _Event("fn_up", q(3), 1.0)]
     if ode.fmin >= 0.0 and ode.a_a > 0.0:
+
         def fgap(tt: float, yy: Array) -> float:
             return abs(ode.quantity(yy, 3)) - ode.fmin
+
         common += [_Event("fmin_down", fgap, -1.0), _Event("fmin_up", fgap, 1.0)]
     if ode.changes:  # mass and size stop changing at a cap: a kink in the motion
         common.append(_Event("cap", lambda tt, yy: ode.cap_gap(yy), 1.0))
@@ -894,16 +952,23 @@ def _contact(
             # a first step whose overlap is well above the positions' round-off; the
             # contact cannot end within the window, so its end is not watched there
             step = min((1e-10 * window_end) ** 0.25, 0.5 * (span[1] - span[0]))
-            sol = solve_ivp(_in_sigma(ode), span, y, method=method, rtol=rtol, atol=tol,
-                            events=[_SigmaEvent(ev, span[0], t) for ev in active
-                                    if ev is not ev_end],
-                            first_step=step if t == 0.0 else None)  # fmt: skip
+            sol = solve_ivp(
+                _in_sigma(ode),
+                span,
+                y,
+                method=method,
+                rtol=rtol,
+                atol=tol,
+                events=[_SigmaEvent(ev, span[0], t) for ev in active if ev is not ev_end],
+                first_step=step if t == 0.0 else None,
+            )
             active = [ev for ev in active if ev is not ev_end]
             sol.t = sol.t**4
             sol.t_events = [te**4 for te in sol.t_events]
         else:
-            sol = solve_ivp(ode.rhs, (t, horizon), y, method=method, rtol=rtol, atol=tol,
-                            events=active)  # fmt: skip
+            sol = solve_ivp(
+                ode.rhs, (t, horizon), y, method=method, rtol=rtol, atol=tol, events=active
+            )
         if sol.status < 0:
             raise RuntimeError(f"{case.name}: solve_ivp failed: {sol.message}")
         if record:
@@ -929,8 +994,10 @@ def _contact(
             wear.grant(involved, abrasive=request)
             if ode.changes:
                 pick = involved * 2
-                ode.rebase((wear.attrition(pick[0]), wear.attrition(pick[1])),
-                           (wear.room(pick[0]), wear.room(pick[1])))  # fmt: skip
+                ode.rebase(
+                    (wear.attrition(pick[0]), wear.attrition(pick[1])),
+                    (wear.room(pick[0]), wear.room(pick[1])),
+                )
                 wear.follow(scene, mass_change, size_change)
         y_new[-1] = 0.0
         for ev in events:
@@ -953,17 +1020,17 @@ def _contact(
             ode.mode = SLIP
         elif fired is ev_slip_to_stick:
             ode.mode = STICK
-            s = y_new[ode.s_at:ode.s_at + 3]
+            s = y_new[ode.s_at : ode.s_at + 3]
             length = ode.quantity(y_new, 6)
             norm = float(np.linalg.norm(s))
             if norm > 0.0:
-                y_new[ode.s_at:ode.s_at + 3] = s * (length / norm)  # exactly on the cap
+                y_new[ode.s_at : ode.s_at + 3] = s * (length / norm)  # exactly on the cap
             ev_stick_to_slip.t0, ev_stick_to_slip.past = t_new, True
         else:
             zero_cap = fired.name.startswith("fn_")
             if zero_cap:
                 ode.fn_side = -1.0 if fired.name == "fn_down" else 1.0
-                y_new[ode.s_at:ode.s_at + 3] = 0.0  # the cap is 0 here
+                y_new[ode.s_at : ode.s_at + 3] = 0.0  # the cap is 0 here
             ode.mode = ode.decide(y_new, zero_cap)
             if zero_cap and ode.mode == STICK:
                 # k_t|s| - mu|F_n| starts at 0 heading down: not a switch to slip
@@ -1003,11 +1070,13 @@ class _SigmaEvent:
         return self.event(self.tau0 if sig == self.sigma0 else sig**4, yy)
 
 
-def _gap_fun(scene: Scene, flight: Flight, ode: ContactODE, c: Candidate,
-             cand: Candidate) -> Callable[[float, Array], float]:  # fmt: skip
+def _gap_fun(
+    scene: Scene, flight: Flight, ode: ContactODE, c: Candidate, cand: Candidate
+) -> Callable[[float, Array], float]:
     """The gap (m) of candidate ``c`` at time tau since the contact start and contact
     state y; a particle not in the contact flies freely from its state in ``flight``."""
     p, w = scene.particles, scene.walls
+
     def position(k: int, tt: float, yy: Array) -> Array:
         if k == cand.i:
             return ode.origin_i + yy[0:3]
@@ -1045,8 +1114,13 @@ def _outcome(flight: Flight, first: FirstContact | None, wear: _Wear, n: int) ->
         else:
             tangential = float(first.vtr_end @ first.vtr_start) / v_in
     return ContactOutcome(
-        velocity=flight.v.copy(), omega=flight.w.copy(), restitution=restitution,
-        tangential_restitution=tangential, contact_duration=duration, max_overlap=overlap,
-        xi_erosive=wear.totals("erosive"), xi_abrasive=wear.totals("abrasive"),
+        velocity=flight.v.copy(),
+        omega=flight.w.copy(),
+        restitution=restitution,
+        tangential_restitution=tangential,
+        contact_duration=duration,
+        max_overlap=overlap,
+        xi_erosive=wear.totals("erosive"),
+        xi_abrasive=wear.totals("abrasive"),
         attrition=wear.totals("attrition"),
-    )  # fmt: skip
+    )

@@ -84,12 +84,15 @@ def _index(case: Case, entry: Expectation) -> int | None:
     return None if entry.particle is None else case.body_ids.index(entry.particle)
 
 
-def _kinetic_energy(mass: np.ndarray, radius: np.ndarray, v: np.ndarray, omega: np.ndarray
-                    ) -> float:  # fmt: skip
-    return math.fsum([
-        *(0.5 * mass * np.einsum("ij,ij->i", v, v)),
-        *(0.2 * mass * radius**2 * np.einsum("ij,ij->i", omega, omega)),
-    ])  # fmt: skip
+def _kinetic_energy(
+    mass: np.ndarray, radius: np.ndarray, v: np.ndarray, omega: np.ndarray
+) -> float:
+    return math.fsum(
+        [
+            *(0.5 * mass * np.einsum("ij,ij->i", v, v)),
+            *(0.2 * mass * radius**2 * np.einsum("ij,ij->i", omega, omega)),
+        ]
+    )
 
 
 def _peak_force(result: Result, k: int) -> float:
@@ -102,8 +105,9 @@ def _peak_force(result: Result, k: int) -> float:
     return float(s.particles.mass[k] * np.linalg.norm(accel, axis=1).max())
 
 
-def run_value(result: Result, outcome: Callable[[], ContactOutcome], quantity: str,
-              k: int | None) -> float:  # fmt: skip
+def run_value(
+    result: Result, outcome: Callable[[], ContactOutcome], quantity: str, k: int | None
+) -> float:
     """``quantity`` of body index ``k`` (or of the contact or scene) in a fixed-step run;
     ``outcome()`` gives its first contact's measures (the run kept its trajectory)."""
     p = result.scene.particles
@@ -130,11 +134,15 @@ def run_value(result: Result, outcome: Callable[[], ContactOutcome], quantity: s
     if quantity == "peak_force":
         return _peak_force(result, k)
     arrays = {
-        "radius": p.radius, "mass": p.mass, "attrition": result.attrition,
-        "attrition_erosive": result.erosive, "attrition_abrasive": result.abrasive,
-        "coating": result.coating, "species_mass": result.species_mass,
+        "radius": p.radius,
+        "mass": p.mass,
+        "attrition": result.attrition,
+        "attrition_erosive": result.erosive,
+        "attrition_abrasive": result.abrasive,
+        "coating": result.coating,
+        "species_mass": result.species_mass,
         "frictionalHeat": result.heat,
-    }  # fmt: skip
+    }
     return float(arrays[quantity][k])
 
 
@@ -162,9 +170,12 @@ class Converged:
         if quantity in ("vx", "vy", "vz"):
             return float(out.velocity[k, _AXIS[quantity[-1]]])
         arrays = {
-            "radius": self.radius, "mass": self.mass, "attrition": out.attrition,
-            "attrition_erosive": out.xi_erosive, "attrition_abrasive": out.xi_abrasive,
-        }  # fmt: skip
+            "radius": self.radius,
+            "mass": self.mass,
+            "attrition": out.attrition,
+            "attrition_erosive": out.xi_erosive,
+            "attrition_abrasive": out.xi_abrasive,
+        }
         return float(arrays[quantity][k])
 
 
@@ -181,8 +192,10 @@ def solve_converged(case: Case) -> Converged:
 
 def needs_trace(case: Case) -> bool:
     """Whether some entry needs every step's state (first-contact measures, peak force)."""
-    return any(EXPECT_QUANTITIES[e.quantity].of == "contact" or e.quantity == "peak_force"
-               for e in case.expect)  # fmt: skip
+    return any(
+        EXPECT_QUANTITIES[e.quantity].of == "contact" or e.quantity == "peak_force"
+        for e in case.expect
+    )
 
 
 def run_for(case: Case, progress: Callable[[int, int], None] | None = None) -> Result:
@@ -197,8 +210,9 @@ def _stored_disagrees(entry: Expectation, recomputed: float, what: str) -> str |
     return f"the stored value {entry.value!r} is not the {what}'s {recomputed!r}"
 
 
-def check_case(case: Case, result: Result | None = None,
-               progress: Callable[[int, int], None] | None = None) -> CaseChecks:  # fmt: skip
+def check_case(
+    case: Case, result: Result | None = None, progress: Callable[[int, int], None] | None = None
+) -> CaseChecks:
     """Every ``[[expect]]`` entry of ``case``, against one run (``result``, else run
     here) and, where asked, one converged solution."""
     out = CaseChecks(case.name)
@@ -244,8 +258,9 @@ def check_case(case: Case, result: Result | None = None,
         if e.converged_tolerance is not None:
             got_c = nan if conv is None else conv.value(e.quantity, k)
             allowed = e.allowed(reference, e.converged_tolerance)
-            out.checks.append(EntryCheck(n, e, "converged", reference, got_c, allowed,
-                                         problem or conv_error))  # fmt: skip
+            out.checks.append(
+                EntryCheck(n, e, "converged", reference, got_c, allowed, problem or conv_error)
+            )
     return out
 
 
@@ -321,8 +336,9 @@ def regression_updates(
     return updates
 
 
-def update_file(path: str | Path, progress: Callable[[int, int], None] | None = None
-                ) -> list[Update]:  # fmt: skip
+def update_file(
+    path: str | Path, progress: Callable[[int, int], None] | None = None
+) -> list[Update]:
     """Rewrite the regression values of the case file ``path`` from a fresh run, in
     place: only the number after ``value =`` of those entries changes, every other byte
     stays. The file is replaced atomically, and only if the rewritten text parses to

@@ -87,9 +87,14 @@ class Impacts:
 
     def __getitem__(self, k: int) -> Impact:
         return Impact(
-            int(self.step[k]), int(self.i[k]), int(self.j[k]), int(self.wall[k]),
-            float(self.u[k]), float(self.xi_i[k]), float(self.xi_j[k]),
-        )  # fmt: skip
+            int(self.step[k]),
+            int(self.i[k]),
+            int(self.j[k]),
+            int(self.wall[k]),
+            float(self.u[k]),
+            float(self.xi_i[k]),
+            float(self.xi_j[k]),
+        )
 
     def __iter__(self) -> Iterator[Impact]:
         return (self[k] for k in range(len(self)))
@@ -103,8 +108,9 @@ class ImpactLog:
     def __init__(self) -> None:
         self.parts: list[tuple[NDArray, ...]] = []
 
-    def add(self, step: int, i: Index, j: Index, wall: Index, u: Array, xi_i: Array,
-            xi_j: Array) -> None:  # fmt: skip
+    def add(
+        self, step: int, i: Index, j: Index, wall: Index, u: Array, xi_i: Array, xi_j: Array
+    ) -> None:
         self.parts.append((np.full(len(i), step, dtype=np.int64), i, j, wall, u, xi_i, xi_j))
 
     def impacts(self) -> Impacts:
@@ -158,9 +164,12 @@ class TrajectoryRecorder:
     def trajectory(self) -> Trajectory:
         step, x, v, omega, radius = zip(*self.rows, strict=True)
         return Trajectory(
-            np.array(step, dtype=np.int64), np.stack(x), np.stack(v), np.stack(omega),
+            np.array(step, dtype=np.int64),
+            np.stack(x),
+            np.stack(v),
+            np.stack(omega),
             np.stack(radius),
-        )  # fmt: skip
+        )
 
 
 @dataclass
@@ -325,9 +334,13 @@ class Stepper:
     "synchronised"."""
 
     def __init__(
-        self, scene: Scene, pipeline: Pipeline, neighbors: str = "auto",
-        diagnostics: bool = False, mode: str = modes.DEFAULT,
-    ) -> None:  # fmt: skip
+        self,
+        scene: Scene,
+        pipeline: Pipeline,
+        neighbors: str = "auto",
+        diagnostics: bool = False,
+        mode: str = modes.DEFAULT,
+    ) -> None:
         self.mode: FixedStepMode = modes.fixed_step_mode(mode)
         self.scene = scene
         self.pipe = pipeline
@@ -408,7 +421,8 @@ class Stepper:
         )
         model_slots = tuple(self.tangential.slots)
         cleared: list[tuple[Candidates, NDArray[np.bool_], tuple[str, ...]]] = [
-            (pc, pair_touch, (ERODED,)), (wc, wall_touch, (ERODED, *model_slots))
+            (pc, pair_touch, (ERODED,)),
+            (wc, wall_touch, (ERODED, *model_slots)),
         ]
         if self.rebuilt:
             self.rebuilt = False
@@ -438,7 +452,7 @@ class Stepper:
                     axis=axis[wt],
                     offset=w.offset[k],
                     velocity=np.ascontiguousarray(w.velocity[k].T),
-                )  # fmt: skip
+                )
             )
         return groups
 
@@ -485,9 +499,14 @@ class Stepper:
         self.f, self.torque = f, torque
 
     def _chunk(
-        self, g: Group, cols: ParticleColumns, sl: slice, update_history: bool,
-        requests: Requests, half_step: ParticleColumns | None = None,
-    ) -> tuple[Array, Array, Array, Array]:  # fmt: skip
+        self,
+        g: Group,
+        cols: ParticleColumns,
+        sl: slice,
+        update_history: bool,
+        requests: Requests,
+        half_step: ParticleColumns | None = None,
+    ) -> tuple[Array, Array, Array, Array]:
         """The stages for contacts ``sl`` of group ``g``: their force on i, the
         cross product en x Ft, and the two lever arms. With ``half_step`` the spring and
         the abrasion move with the velocity the mode takes there (refmodel.modes)."""
@@ -531,18 +550,31 @@ class Stepper:
         return model.force(kin.deltan, kin.vn, kin.reff, kin.meff, **coefficients)
 
     def _tangential(
-        self, kin: Kinematics, cn: NormalForce, slots: dict[str, Array], ti: Index,
-        tj: Index, update_history: bool, slip: Array,
-    ) -> TangentialForce:  # fmt: skip
+        self,
+        kin: Kinematics,
+        cn: NormalForce,
+        slots: dict[str, Array],
+        ti: Index,
+        tj: Index,
+        update_history: bool,
+        slip: Array,
+    ) -> TangentialForce:
         mu = self.scene.tables.friction[ti, tj]
         return self.tangential.force(
             kin, cn, slots, mu, self.scene.dt, update_history, self.heating is not None, slip
         )
 
     def _wear(
-        self, g: Group, sl: slice, kin: Kinematics, cn: NormalForce, ti: Index,
-        tj: Index, requests: Requests, slip: Array,
-    ) -> None:  # fmt: skip
+        self,
+        g: Group,
+        sl: slice,
+        kin: Kinematics,
+        cn: NormalForce,
+        ti: Index,
+        tj: Index,
+        requests: Requests,
+        slip: Array,
+    ) -> None:
         """Erosion (first step of each contact) and abrasion requests of a chunk;
         ``slip`` (3, C) m/s is the relative tangential velocity that slides."""
         p, t, dt = self.scene.particles, self.scene.tables, self.scene.dt
@@ -699,6 +731,10 @@ def run_case(
 ) -> Result:
     """Build the scene of a validated case and run it."""
     return run(
-        build_scene(case), progress=progress, neighbors=neighbors, diagnostics=diagnostics,
-        mode=mode, trace=trace,
-    )  # fmt: skip
+        build_scene(case),
+        progress=progress,
+        neighbors=neighbors,
+        diagnostics=diagnostics,
+        mode=mode,
+        trace=trace,
+    )

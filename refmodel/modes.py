@@ -87,8 +87,9 @@ class FixedStepMode(IntegrationMode):
         """Item 5 of the contract."""
 
     @abstractmethod
-    def slip_velocity(self, group: Group, half: ParticleColumns, sl: slice,
-                      kin: Kinematics) -> Array:  # fmt: skip
+    def slip_velocity(
+        self, group: Group, half: ParticleColumns, sl: slice, kin: Kinematics
+    ) -> Array:
         """Item 6 of the contract."""
 
     def outcome(self, case: Case) -> ContactOutcome:
@@ -116,8 +117,9 @@ class Standard(FixedStepMode):
     def half_step(self, particles: Particles, dt: float) -> ParticleColumns | None:
         return None
 
-    def slip_velocity(self, group: Group, half: ParticleColumns, sl: slice,
-                      kin: Kinematics) -> Array:  # fmt: skip
+    def slip_velocity(
+        self, group: Group, half: ParticleColumns, sl: slice, kin: Kinematics
+    ) -> Array:
         return kin.vtr
 
 
@@ -131,8 +133,9 @@ class Synchronised(FixedStepMode):
         p = particles
         return ParticleColumns.of(p.x - (0.5 * dt) * p.v, p.v, p.omega, p.radius, p.mass)
 
-    def slip_velocity(self, group: Group, half: ParticleColumns, sl: slice,
-                      kin: Kinematics) -> Array:  # fmt: skip
+    def slip_velocity(
+        self, group: Group, half: ParticleColumns, sl: slice, kin: Kinematics
+    ) -> Array:
         slip = group.kinematics_at(half, sl).vtr
         # the damping acts at the full step: the half step's vtr in the current tangent plane
         kin.vtr = slip - dot(slip, kin.en) * kin.en
@@ -147,8 +150,9 @@ class Converged(IntegrationMode):
     name = "converged"
     fixed_step = False
 
-    def __init__(self, rtol: float = 1e-12, atol: float | None = None,
-                 method: str = "DOP853") -> None:  # fmt: skip
+    def __init__(
+        self, rtol: float = 1e-12, atol: float | None = None, method: str = "DOP853"
+    ) -> None:
         self.rtol, self.atol, self.method = rtol, atol, method
 
     def refusal(self, case: Case) -> str | None:
@@ -189,7 +193,5 @@ def fixed_step_mode(name: str) -> FixedStepMode:
     """The fixed-step mode called ``name``; ValueError if there is none."""
     found = MODES.get(name)
     if not isinstance(found, FixedStepMode):
-        raise ValueError(
-            f"mode must be one of {', '.join(fixed_step_names())}, not {name!r}"
-        )
+        raise ValueError(f"mode must be one of {', '.join(fixed_step_names())}, not {name!r}")
     return found

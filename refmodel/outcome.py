@@ -107,9 +107,17 @@ def _peak(d: Array, k: int) -> float:
 
 
 def measure_states(
-    time: Array, x: Array, v: Array, omega: Array, radius: Array, walls: Walls,
-    gravity: Array, xi_erosive: Array, xi_abrasive: Array, attrition: Array,
-) -> ContactOutcome:  # fmt: skip
+    time: Array,
+    x: Array,
+    v: Array,
+    omega: Array,
+    radius: Array,
+    walls: Walls,
+    gravity: Array,
+    xi_erosive: Array,
+    xi_abrasive: Array,
+    attrition: Array,
+) -> ContactOutcome:
     """The outcome of a run of one or two particles, from every step's state: ``time``
     (S,) s, ``x`` m, ``v`` m/s, ``omega`` rad/s (S, N, 3), ``radius`` (S, N) m; full-step
     velocities; ``gravity`` (3,) m/s^2; the wear (N,) at the end of the run.
@@ -153,11 +161,16 @@ def measure_states(
             tangential = float(vt1 @ vt0) / (speed0 * speed0)
     stretch = d[a:b]
     return ContactOutcome(
-        velocity=v[-1].copy(), omega=omega[-1].copy(), restitution=restitution,
-        tangential_restitution=tangential, contact_duration=duration,
-        max_overlap=_peak(d, a + int(np.argmax(stretch))), xi_erosive=xi_erosive,
-        xi_abrasive=xi_abrasive, attrition=attrition,
-    )  # fmt: skip
+        velocity=v[-1].copy(),
+        omega=omega[-1].copy(),
+        restitution=restitution,
+        tangential_restitution=tangential,
+        contact_duration=duration,
+        max_overlap=_peak(d, a + int(np.argmax(stretch))),
+        xi_erosive=xi_erosive,
+        xi_abrasive=xi_abrasive,
+        attrition=attrition,
+    )
 
 
 def measure(result: Result) -> ContactOutcome:
@@ -169,7 +182,14 @@ def measure(result: Result) -> ContactOutcome:
     s = result.scene
     walls = Walls(s.walls.axis, s.walls.offset, s.walls.velocity)
     return measure_states(
-        traj.step.astype(np.float64) * s.dt, traj.x, traj.v, traj.omega, traj.radius, walls,
+        traj.step.astype(np.float64) * s.dt,
+        traj.x,
+        traj.v,
+        traj.omega,
+        traj.radius,
+        walls,
         s.gravity,
-        result.erosive.copy(), result.abrasive.copy(), result.attrition.copy(),
-    )  # fmt: skip
+        result.erosive.copy(),
+        result.abrasive.copy(),
+        result.attrition.copy(),
+    )

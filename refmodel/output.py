@@ -66,9 +66,10 @@ PARTICLE_OUTPUTS: dict[str, Output] = {
         "1", "Coating left, as a fraction of the particle's volume.", "coatingAttrition on"
     ),
     "surfaceLiquidContent": Output(
-        "1", "The particle's surface liquid content, which gates coating wear.",
+        "1",
+        "The particle's surface liquid content, which gates coating wear.",
         "coatingAttrition on",
-    ),  # fmt: skip
+    ),
     "species_mass": Output(
         "kg", "Mass of the coatingSpeciesName species left on the particle.", "coatingSpeciesName"
     ),
@@ -79,14 +80,25 @@ PARTICLE_OUTPUTS: dict[str, Output] = {
         "heating_tangential_history on",
     ),
     "frictionalHeat": Output(
-        "J", "Frictional heat the particle's surface took over the run.",
+        "J",
+        "Frictional heat the particle's surface took over the run.",
         "heating_tangential_history on",
-    ),  # fmt: skip
+    ),
 }
 #: Per-particle state columns, named as LIGGGHTS' ``dump custom`` names them.
 STATE_COLUMNS = (
-    "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
-)  # fmt: skip
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "omegax",
+    "omegay",
+    "omegaz",
+    "radius",
+    "mass",
+)
 
 
 def _columns(result: Result) -> dict[str, bool]:

@@ -62,9 +62,16 @@ class ResolutionCheck:
         self.warned_overlap = False
 
     def contacts(
-        self, step: int, i: Index, j: Index | None, kn: Array, kt: Array, meff: Array,
-        deltan: Array, radius: Array,
-    ) -> None:  # fmt: skip
+        self,
+        step: int,
+        i: Index,
+        j: Index | None,
+        kn: Array,
+        kt: Array,
+        meff: Array,
+        deltan: Array,
+        radius: Array,
+    ) -> None:
         """Contacts of particles ``i`` with particles ``j`` (None: with walls), in a
         force evaluation of ``step``: normal and tangential stiffness ``kn``, ``kt``
         (N/m), effective mass ``meff`` (kg) and overlap ``deltan`` (m); ``radius`` (m)

@@ -57,7 +57,7 @@ def _number(value: float) -> str:
 
 
 def _range(found: Sequence[Any], var: str = "x") -> str:
-    """"> 0", "≥ 1", "0 ≤ x ≤ 1", "0 < x < 0.5": the numeric bounds among ``found``."""
+    """ "> 0", "≥ 1", "0 ≤ x ≤ 1", "0 < x < 0.5": the numeric bounds among ``found``."""
     b = bounds_of(found)
     low = ("≤", b["ge"]) if "ge" in b else ("<", b["gt"]) if "gt" in b else None
     high = ("≤", b["le"]) if "le" in b else ("<", b["lt"]) if "lt" in b else None
@@ -242,10 +242,12 @@ def render(readme: str) -> str:
 def diff(old: str, new: str) -> str:
     return "".join(
         difflib.unified_diff(
-            old.splitlines(keepends=True), new.splitlines(keepends=True),
-            "cases/README.md", "generated from refmodel/case.py",
+            old.splitlines(keepends=True),
+            new.splitlines(keepends=True),
+            "cases/README.md",
+            "generated from refmodel/case.py",
         )
-    )  # fmt: skip
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:

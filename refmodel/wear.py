@@ -82,8 +82,9 @@ def abrasion(
     return xi
 
 
-def abrasion_float(normal_force: float, sliding_distance: float, severity: float,
-                   force_limit: float | None = None) -> float:  # fmt: skip
+def abrasion_float(
+    normal_force: float, sliding_distance: float, severity: float, force_limit: float | None = None
+) -> float:
     """:func:`abrasion` of one contact on Python floats (the converged mode evaluates it
     some 10^5 times a solve, where NumPy's calls on scalars would dominate). The same
     operations in the same order; tests/test_law_forms.py holds the two together."""
@@ -104,9 +105,12 @@ class Clamped:
 
 
 def clamp(
-    erosive: ArrayLike, abrasive: ArrayLike, so_far: ArrayLike, cap: ArrayLike,
+    erosive: ArrayLike,
+    abrasive: ArrayLike,
+    so_far: ArrayLike,
+    cap: ArrayLike,
     out: Clamped | None = None,
-) -> Clamped:  # fmt: skip
+) -> Clamped:
     """Apply the cap to requested increments. ``cap`` may be ``inf`` (no limit).
 
     A request that fits is granted whole; one that does not is scaled so that the
@@ -225,10 +229,18 @@ def wear_batch(
     exceeds 1 (the whole particle) either way. Inputs broadcast against each other."""
     cap = attrition_cap(attrition_limit)
     named = {
-        "fn": normal_force, "ds": sliding_distance, "u": impact_speed, "rho": density,
-        "d": diameter, "a_a": abrasive_severity, "a_e": erosive_severity,
-        "done": attrition_so_far, "cap": cap, "u0": velocity_limit, "fmin": force_limit,
-    }  # fmt: skip
+        "fn": normal_force,
+        "ds": sliding_distance,
+        "u": impact_speed,
+        "rho": density,
+        "d": diameter,
+        "a_a": abrasive_severity,
+        "a_e": erosive_severity,
+        "done": attrition_so_far,
+        "cap": cap,
+        "u0": velocity_limit,
+        "fmin": force_limit,
+    }
     given = {k: np.asarray(v, dtype=float) for k, v in named.items() if v is not None}
     shape = np.broadcast_shapes(*(v.shape for v in given.values()))
     flat = {k: np.broadcast_to(v, shape).reshape(-1) for k, v in given.items()}

@@ -46,7 +46,7 @@ def invalid(problems: list[tuple[str | tuple[str | int, ...], str]]) -> RequestV
                 "msg": msg,
             }
             for f, msg in problems
-        ]  # fmt: skip
+        ]
     )
 
 
@@ -58,15 +58,24 @@ async def validation_handler(_request: Request, exc: Exception) -> JSONResponse:
         # unions report the branch tried (list[float] ...); the client needs the field only
         loc = tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in _BRANCHES)))
         msg = str(e["msg"]).removeprefix("Value error, ")
-        detail.append({"field": request_field(loc), "loc": list(loc), "msg": msg,
-                       "type": e.get("type", "value_error")})  # fmt: skip
+        detail.append(
+            {
+                "field": request_field(loc),
+                "loc": list(loc),
+                "msg": msg,
+                "type": e.get("type", "value_error"),
+            }
+        )
     # a column's scalar branch ("should be a valid number") is noise beside its items' errors
     fields = [d["field"] for d in detail]
     detail = [
-        d for d in detail
-        if not (d["type"] in ("float_type", "list_type")
-                and any(f != d["field"] and f.startswith(d["field"] + "[") for f in fields))
-    ]  # fmt: skip
+        d
+        for d in detail
+        if not (
+            d["type"] in ("float_type", "list_type")
+            and any(f != d["field"] and f.startswith(d["field"] + "[") for f in fields)
+        )
+    ]
     return JSONResponse({"detail": detail}, status_code=422)
 
 

@@ -64,9 +64,14 @@ class ServerProcess:
         full_env = {**os.environ, "PYTHONPATH": path, **(env or {})}
         with open(log_path, "wb") as log:
             self.process = subprocess.Popen(
-                self.command, cwd=ROOT, env=full_env, stdin=subprocess.DEVNULL, stdout=log,
-                stderr=subprocess.STDOUT, start_new_session=True,
-            )  # fmt: skip
+                self.command,
+                cwd=ROOT,
+                env=full_env,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+            )
 
     @property
     def pid(self) -> int:
@@ -97,8 +102,9 @@ class ServerProcess:
                     pass
             time.sleep(0.05)
         self.stop()
-        raise ServerError(f"the server on {self.url} did not answer /healthz within "
-                          f"{timeout:g} s:\n{self.log()}")  # fmt: skip
+        raise ServerError(
+            f"the server on {self.url} did not answer /healthz within {timeout:g} s:\n{self.log()}"
+        )
 
     def stop(self, timeout: float = 15.0) -> int:
         """SIGTERM (uvicorn's graceful shutdown, workers included), then SIGKILL to
@@ -129,8 +135,7 @@ def start_server(
     port is tried if another process took the probed one. Raises ServerError."""
     for _ in range(attempts):
         port = free_port()
-        server = ServerProcess(command(port), port, log_dir / f"server-{port}.log", env,
-                               ready_line)  # fmt: skip
+        server = ServerProcess(command(port), port, log_dir / f"server-{port}.log", env, ready_line)
         if server.wait_ready(timeout, answers):
             return server
         code = server.stop()

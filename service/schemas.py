@@ -61,33 +61,39 @@ INPUTS: dict[str, Callable[..., Any]] = {
     "useForceLimit": partial(like, ContactSettings, "use_force_limit"),
     "useAttritionLimit": partial(like, ContactSettings, "use_attrition_limit"),
     "normalForce": partial(
-        _field, unit="N", description="Normal force F_n of the contact; the law takes its "
-        "magnitude, so its sign does not matter."
+        _field,
+        unit="N",
+        description="Normal force F_n of the contact; the law takes its "
+        "magnitude, so its sign does not matter.",
     ),
     "slidingDistance": partial(
-        _field, unit="m", description="Sliding distance ds of the contact, the length of "
-        "its relative tangential displacement."
+        _field,
+        unit="m",
+        description="Sliding distance ds of the contact, the length of "
+        "its relative tangential displacement.",
     ),
     "impactSpeed": partial(
-        _field, unit="m/s", description="Impact speed u: the normal component of the "
-        "relative velocity at first contact; the law takes its magnitude."
+        _field,
+        unit="m/s",
+        description="Impact speed u: the normal component of the "
+        "relative velocity at first contact; the law takes its magnitude.",
     ),
     "density": partial(like, Particle, "density"),
     "diameter": partial(like, Particle, "diameter"),
-    "abrasiveWearSeverity": partial(
-        like, Interaction, "abrasive_wear_severity", required_by=None
-    ),
+    "abrasiveWearSeverity": partial(like, Interaction, "abrasive_wear_severity", required_by=None),
     "erosiveWearSeverity": partial(like, Interaction, "erosive_wear_severity", required_by=None),
     "attritionSoFar": partial(
-        _field, unit="1", description="Attrition of the particle before this contact, a "
-        "fraction of its initial volume; the attrition cap counts it."
+        _field,
+        unit="1",
+        description="Attrition of the particle before this contact, a "
+        "fraction of its initial volume; the attrition cap counts it.",
     ),
     "velocityLimit": partial(like, Interaction, "velocity_limit"),
     "forceLimit": partial(like, Interaction, "force_limit"),
     "attritionLimit": partial(
         like, Material, "attrition_limit", required_by="useAttritionLimit on"
     ),
-}  # fmt: skip
+}
 
 
 class _Request(BaseModel):
@@ -123,8 +129,7 @@ class _Request(BaseModel):
         """The request as the kernel's keyword arguments; a limit whose keyword is off
         is None (the kernel's "off")."""
         off = {prop for key, prop in self.REQUIRES if getattr(self, key) != "on"}
-        return {arg: None if name in off else getattr(self, name)
-                for name, arg in self.KERNEL_ARGS}  # fmt: skip
+        return {arg: None if name in off else getattr(self, name) for name, arg in self.KERNEL_ARGS}
 
     def missing(self) -> list[tuple[str, str]]:
         """(field, reason) for each property a keyword that is on requires but is absent."""
@@ -165,15 +170,11 @@ class WearBatchRequest(_Request):
     abrasiveWearSeverity: AbrasiveSeverity | Column[AbrasiveSeverity] = INPUTS[
         "abrasiveWearSeverity"
     ]()
-    erosiveWearSeverity: ErosiveSeverity | Column[ErosiveSeverity] = INPUTS[
-        "erosiveWearSeverity"
-    ]()
+    erosiveWearSeverity: ErosiveSeverity | Column[ErosiveSeverity] = INPUTS["erosiveWearSeverity"]()
     attritionSoFar: SoFar | Column[SoFar] = INPUTS["attritionSoFar"](0.0)
     velocityLimit: VelocityLimit | Column[VelocityLimit] | None = INPUTS["velocityLimit"](None)
     forceLimit: ForceLimit | Column[ForceLimit] | None = INPUTS["forceLimit"](None)
-    attritionLimit: AttritionLimit | Column[AttritionLimit] | None = INPUTS["attritionLimit"](
-        None
-    )
+    attritionLimit: AttritionLimit | Column[AttritionLimit] | None = INPUTS["attritionLimit"](None)
 
     def mismatched(self) -> list[tuple[str, str]]:
         """(field, reason) for each column whose length differs from normalForce's."""
@@ -188,32 +189,42 @@ class WearBatchRequest(_Request):
 #: the outputs of one contact, documented once for the one-contact and the batch answer
 OUTPUTS: dict[str, Callable[..., Any]] = {
     "xi_abrasive": partial(
-        _field, unit="1", description="Abrasion of this contact, alpha_a |F_n| ds (zero "
+        _field,
+        unit="1",
+        description="Abrasion of this contact, alpha_a |F_n| ds (zero "
         "below the force limit), as granted under the attrition cap: a fraction of the "
-        "particle's initial volume."
+        "particle's initial volume.",
     ),
     "xi_erosive": partial(
-        _field, unit="1", description="Erosion of this contact, alpha_e u^2 rho d (zero "
+        _field,
+        unit="1",
+        description="Erosion of this contact, alpha_e u^2 rho d (zero "
         "at or below the velocity limit), as granted under the attrition cap: a fraction "
-        "of the particle's initial volume."
+        "of the particle's initial volume.",
     ),
     "attrition": partial(
-        _field, unit="1", description="The particle's attrition after this contact: "
-        "attritionSoFar plus the two granted increments."
+        _field,
+        unit="1",
+        description="The particle's attrition after this contact: "
+        "attritionSoFar plus the two granted increments.",
     ),
     "velocity": partial(
-        _field, unit=None, description="useVelocityLimit held the erosion at zero "
-        "(|u| <= velocityLimit)."
+        _field,
+        unit=None,
+        description="useVelocityLimit held the erosion at zero (|u| <= velocityLimit).",
     ),
     "force": partial(
-        _field, unit=None, description="useForceLimit held the abrasion at zero "
-        "(|F_n| < forceLimit)."
+        _field,
+        unit=None,
+        description="useForceLimit held the abrasion at zero (|F_n| < forceLimit).",
     ),
     "capped": partial(
-        _field, unit=None, description="The attrition cap (attritionLimit with "
-        "useAttritionLimit on, else the whole volume) scaled the increments down."
+        _field,
+        unit=None,
+        description="The attrition cap (attritionLimit with "
+        "useAttritionLimit on, else the whole volume) scaled the increments down.",
     ),
-}  # fmt: skip
+}
 
 
 class Limits(BaseModel):
@@ -330,9 +341,10 @@ class TimeSeries(BaseModel):
     """One row a sample and particle."""
 
     columns: list[str] = _field(
-        unit=None, description="Names of the row entries: step, time, id, the state as "
-        "LIGGGHTS' dump names it (x, vx, omegax, radius, mass ...) and the outputs; SI units."
-    )  # fmt: skip
+        unit=None,
+        description="Names of the row entries: step, time, id, the state as "
+        "LIGGGHTS' dump names it (x, vx, omegax, radius, mass ...) and the outputs; SI units.",
+    )
     rows: list[list[float]] = _field(unit=None, description="The rows, in sample order.")
 
 
@@ -366,9 +378,10 @@ class FieldError(BaseModel):
     """One field's problem."""
 
     field: str = _field(
-        unit=None, description='Its path in the request, spelled as the case loader spells '
-        'it: case.particles[0].type, case.interactions."1-2".velocityLimit, normalForce[3].'
-    )  # fmt: skip
+        unit=None,
+        description="Its path in the request, spelled as the case loader spells "
+        'it: case.particles[0].type, case.interactions."1-2".velocityLimit, normalForce[3].',
+    )
     loc: list[str | int] = _field(unit=None, description="The same path as pydantic's list.")
     msg: str = _field(unit=None, description="Why the field is refused.")
     type: str = _field(unit=None, description="pydantic's error type (value_error ...).")

@@ -33,8 +33,14 @@ class Settings:
     sim_max_rows: int = 200_000
 
     def __post_init__(self) -> None:
-        for name in ("port", "max_body_bytes", "workers", "sim_max_work", "sim_timeout_s",
-                     "sim_max_rows"):  # fmt: skip
+        for name in (
+            "port",
+            "max_body_bytes",
+            "workers",
+            "sim_max_work",
+            "sim_timeout_s",
+            "sim_max_rows",
+        ):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ATTRITION_{name.upper()} must be > 0")
         if self.queue < 0:

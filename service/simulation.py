@@ -26,17 +26,23 @@ def check_limits(case: Case, timeseries: bool, settings: Settings, field: str) -
     problems: list[tuple[str | tuple[str | int, ...], str]] = []
     if n * steps > settings.sim_max_work:
         problems.append(
-            ((field, "simulation"), f"{n} particles x {steps} steps = {n * steps} exceeds "
-             f"the limit of {settings.sim_max_work} particle-steps (sim_max_work)")
-        )  # fmt: skip
+            (
+                (field, "simulation"),
+                f"{n} particles x {steps} steps = {n * steps} exceeds "
+                f"the limit of {settings.sim_max_work} particle-steps (sim_max_work)",
+            )
+        )
     if timeseries:
         rows = n * (steps // case.simulation.output_every + 2)
         if rows > settings.sim_max_rows:
             problems.append(
-                ((field, "simulation", "output_every"), f"the time series would have {rows} "
-                 f"rows, over the limit of {settings.sim_max_rows} (sim_max_rows); "
-                 "raise output_every or leave timeseries off")
-            )  # fmt: skip
+                (
+                    (field, "simulation", "output_every"),
+                    f"the time series would have {rows} "
+                    f"rows, over the limit of {settings.sim_max_rows} (sim_max_rows); "
+                    "raise output_every or leave timeseries off",
+                )
+            )
     if problems:
         raise invalid(problems)
 
@@ -60,9 +66,15 @@ def _run(case: Case, timeseries: bool, field: str, deadline: Deadline) -> Simula
         columns, rows = timeseries_rows(result)
         out["timeseries"] = {"columns": columns, "rows": rows}
     if not _all_finite(out):  # never answer NaN or inf
-        raise invalid([((field, "simulation", "timestep"),
-                        "the run produced non-finite values; the timestep is probably "
-                        "too large for the contacts")])  # fmt: skip
+        raise invalid(
+            [
+                (
+                    (field, "simulation", "timestep"),
+                    "the run produced non-finite values; the timestep is probably "
+                    "too large for the contacts",
+                )
+            ]
+        )
     return SimulateResponse.model_validate(out)
 
 

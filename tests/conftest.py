@@ -93,8 +93,9 @@ def hertz_inputs(case: Case) -> tuple[float, float, float]:
     else:
         mat_j = case.material(case.walls[0].type)
         m_eff, r_eff = mi, p.radius
-    y_eff = analytic.youngs_eff(mat_i.youngs_modulus, mat_i.poissons_ratio,
-                                mat_j.youngs_modulus, mat_j.poissons_ratio)  # fmt: skip
+    y_eff = analytic.youngs_eff(
+        mat_i.youngs_modulus, mat_i.poissons_ratio, mat_j.youngs_modulus, mat_j.poissons_ratio
+    )
     return m_eff, r_eff, y_eff
 
 
@@ -212,23 +213,30 @@ def random_contact(rng: np.random.Generator) -> dict[str, float | str]:
     switched on or off at random (the draws in a fixed order, for seeded runs)."""
     on = rng.random(3) < 0.5
     return {
-        "normalForce": float(rng.normal(0, 5)), "slidingDistance": float(rng.random() * 1e-2),
-        "impactSpeed": float(rng.normal(0, 3)), "density": float(rng.uniform(500, 8000)),
+        "normalForce": float(rng.normal(0, 5)),
+        "slidingDistance": float(rng.random() * 1e-2),
+        "impactSpeed": float(rng.normal(0, 3)),
+        "density": float(rng.uniform(500, 8000)),
         "diameter": float(rng.uniform(1e-4, 1e-2)),
         "abrasiveWearSeverity": float(rng.random() * 1e-2),
         "erosiveWearSeverity": float(rng.random() * 1e-5),
         "attritionSoFar": float(rng.random() * 0.01),
-        "useVelocityLimit": "on" if on[0] else "off", "velocityLimit": float(rng.random() * 3),
-        "useForceLimit": "on" if on[1] else "off", "forceLimit": float(rng.random() * 5),
+        "useVelocityLimit": "on" if on[0] else "off",
+        "velocityLimit": float(rng.random() * 3),
+        "useForceLimit": "on" if on[1] else "off",
+        "forceLimit": float(rng.random() * 5),
         "useAttritionLimit": "on" if on[2] else "off",
         "attritionLimit": float(rng.random() * 0.02),
-    }  # fmt: skip
+    }
 
 
 def limits_hit(ref: Any) -> dict[str, bool]:
     """The ``limits`` object of a wear answer, from the kernel's result ``ref``."""
-    return {"velocity": bool(ref.velocity_limited), "force": bool(ref.force_limited),
-            "attrition": bool(ref.attrition_limited)}  # fmt: skip
+    return {
+        "velocity": bool(ref.velocity_limited),
+        "force": bool(ref.force_limited),
+        "attrition": bool(ref.attrition_limited),
+    }
 
 
 def kernel_answer(c: dict[str, Any]) -> dict[str, object]:
@@ -239,22 +247,30 @@ def kernel_answer(c: dict[str, Any]) -> dict[str, object]:
         return c.get(key) == "on"
 
     ref = wear_batch(
-        normal_force=c["normalForce"], sliding_distance=c["slidingDistance"],
-        impact_speed=c["impactSpeed"], density=c["density"], diameter=c["diameter"],
-        abrasive_severity=c["abrasiveWearSeverity"], erosive_severity=c["erosiveWearSeverity"],
+        normal_force=c["normalForce"],
+        sliding_distance=c["slidingDistance"],
+        impact_speed=c["impactSpeed"],
+        density=c["density"],
+        diameter=c["diameter"],
+        abrasive_severity=c["abrasiveWearSeverity"],
+        erosive_severity=c["erosiveWearSeverity"],
         attrition_so_far=c["attritionSoFar"],
         velocity_limit=c["velocityLimit"] if on("useVelocityLimit") else None,
         force_limit=c["forceLimit"] if on("useForceLimit") else None,
         attrition_limit=c["attritionLimit"] if on("useAttritionLimit") else None,
-    )  # fmt: skip
+    )
     return {
-        "xi_abrasive": float(ref.xi_abrasive), "xi_erosive": float(ref.xi_erosive),
-        "attrition": float(ref.attrition), "limits": limits_hit(ref),
-    }  # fmt: skip
+        "xi_abrasive": float(ref.xi_abrasive),
+        "xi_erosive": float(ref.xi_erosive),
+        "attrition": float(ref.attrition),
+        "limits": limits_hit(ref),
+    }
 
 
 def _required(
-    binary: str | None, missing: str, installs: str = "installs and builds it",
+    binary: str | None,
+    missing: str,
+    installs: str = "installs and builds it",
     also_ci: bool = False,
 ) -> str:
     """``binary``; if absent, a failure with REQUIRE_LIGGGHTS=1 (as in CI), and with CI
@@ -322,14 +338,26 @@ def start_live_server(
     import sys
 
     def command(port: int) -> list[str]:
-        return [sys.executable, "-c", "from attrition.cli import main; main()",
-                "serve", "--host", "127.0.0.1", "--port", str(port)]  # fmt: skip
+        return [
+            sys.executable,
+            "-c",
+            "from attrition.cli import main; main()",
+            "serve",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+        ]
 
     try:
         server = start_server(
-            command, workdir, env={"ATTRITION_MAX_BODY_BYTES": str(max_body_bytes)},
-            ready_line="running on {url}", timeout=30.0, attempts=attempts,
-        )  # fmt: skip
+            command,
+            workdir,
+            env={"ATTRITION_MAX_BODY_BYTES": str(max_body_bytes)},
+            ready_line="running on {url}",
+            timeout=30.0,
+            attempts=attempts,
+        )
     except ServerError as err:
         pytest.fail(f"the live server: {err}")
     return LiveServer(server, max_body_bytes)

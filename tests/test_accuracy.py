@@ -58,8 +58,9 @@ def _hertz(case: Case) -> tuple[float, float, float, float]:
     return (*hertz_inputs(case), speed)
 
 
-@pytest.mark.parametrize("case", [variant("headon_pp_elastic"), _elastic_normal()],
-                         ids=["pair", "wall"])  # fmt: skip
+@pytest.mark.parametrize(
+    "case", [variant("headon_pp_elastic"), _elastic_normal()], ids=["pair", "wall"]
+)
 def test_measure_of_an_elastic_hertz_impact_is_the_closed_form(case: Case) -> None:
     m_eff, r_eff, y_eff, v = _hertz(case)
     tc = analytic.hertz_contact_time(m_eff, r_eff, y_eff, v)
@@ -84,8 +85,9 @@ def test_measure_needs_the_trajectory() -> None:
 
 def test_rebound_velocity_of_a_smooth_normal_impact_converges_at_second_order() -> None:
     case = _elastic_normal()
-    result = accuracy.sweep(case, _sweep_dts(case), modes=("standard",),
-                            reference=_reference("normal"))  # fmt: skip
+    result = accuracy.sweep(
+        case, _sweep_dts(case), modes=("standard",), reference=_reference("normal")
+    )
     orders = result.orders()["reference", "standard"]
     assert 1.7 < orders["velocity"] < 2.5
     assert 1.7 < orders["contact_duration"] < 2.5
@@ -117,9 +119,13 @@ def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attritio
     dts = _sweep_dts(case, points=6)[::2]
     addon = liggghts_runner(LIGGGHTS_ENGINES["liggghts-attrition"], liggghts_attrition)
     result = accuracy.sweep(
-        case, dts, modes=("standard",), engines=("reference", "liggghts-attrition"),
-        runners={"liggghts-attrition": addon}, reference=_reference("oblique"),
-    )  # fmt: skip
+        case,
+        dts,
+        modes=("standard",),
+        engines=("reference", "liggghts-attrition"),
+        runners={"liggghts-attrition": addon},
+        reference=_reference("oblique"),
+    )
     ref = [p for p in result.points if p.engine == "reference"]
     lig = [p for p in result.points if p.engine == "liggghts-attrition"]
     assert [p.steps for p in lig] == [p.steps for p in ref] and len(lig) == 3
@@ -134,9 +140,19 @@ def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attritio
 
 def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attrition: str) -> None:
     out = tmp_path / "acc"
-    args = ["accuracy", str(CASES / "headon_pp_elastic.toml"),
-            "--engine", "reference,liggghts-attrition", "--dts", "2e-5,1e-5",
-            "--out", str(out), "--quiet", "--liggghts", liggghts_attrition]  # fmt: skip
+    args = [
+        "accuracy",
+        str(CASES / "headon_pp_elastic.toml"),
+        "--engine",
+        "reference,liggghts-attrition",
+        "--dts",
+        "2e-5,1e-5",
+        "--out",
+        str(out),
+        "--quiet",
+        "--liggghts",
+        liggghts_attrition,
+    ]
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
     md = (out / "accuracy.md").read_text()
@@ -147,7 +163,8 @@ def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attr
     assert tuple(rows[0]) == accuracy.COLUMNS
     # two steps, each for the reference's two modes and for LIGGGHTS
     assert sorted((r[0], r[1]) for r in rows[1:]) == sorted(
-        [("reference", "standard")] * 2 + [("reference", "synchronised")] * 2
+        [("reference", "standard")] * 2
+        + [("reference", "synchronised")] * 2
         + [("liggghts-attrition", "standard")] * 2
     )
     assert (out / "accuracy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -174,15 +191,23 @@ def test_cli_refuses_bad_arguments(tmp_path: Path, args: list[str], message: str
 
 
 def test_cli_refuses_an_assembly(tmp_path: Path) -> None:
-    res = CliRunner().invoke(app, ["accuracy", str(CASES / "newtons_cradle.toml"),
-                                   "--out", str(tmp_path)])  # fmt: skip
+    res = CliRunner().invoke(
+        app, ["accuracy", str(CASES / "newtons_cradle.toml"), "--out", str(tmp_path)]
+    )
     assert res.exit_code == 2
     assert "one or two particles" in res.output
 
 
 def test_run_takes_the_integrator(tmp_path: Path) -> None:
-    args = ["run", str(CASES / "oblique_pp_30.toml"), "--out", str(tmp_path), "--quiet",
-            "--integrator", "synchronised"]  # fmt: skip
+    args = [
+        "run",
+        str(CASES / "oblique_pp_30.toml"),
+        "--out",
+        str(tmp_path),
+        "--quiet",
+        "--integrator",
+        "synchronised",
+    ]
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
     assert (tmp_path / "summary.json").exists()
@@ -210,11 +235,16 @@ def test_default_timesteps_span_the_contact_time() -> None:
 def test_errors_are_na_where_the_reference_is_zero_or_round_off() -> None:
     def outcome(xi_a: float, spin: float) -> ContactOutcome:
         return ContactOutcome(
-            velocity=np.array([[0.0, 0.0, 2.0]]), omega=np.array([[0.0, spin, 0.0]]),
-            restitution=1.0, tangential_restitution=math.nan, contact_duration=1e-3,
-            max_overlap=1e-4, xi_erosive=np.array([2e-5]), xi_abrasive=np.array([xi_a]),
+            velocity=np.array([[0.0, 0.0, 2.0]]),
+            omega=np.array([[0.0, spin, 0.0]]),
+            restitution=1.0,
+            tangential_restitution=math.nan,
+            contact_duration=1e-3,
+            max_overlap=1e-4,
+            xi_erosive=np.array([2e-5]),
+            xi_abrasive=np.array([xi_a]),
             attrition=np.array([2e-5 + xi_a]),
-        )  # fmt: skip
+        )
 
     # a normal impact: no spin, and abrasion from a last-bit tangential velocity
     errs = accuracy.errors(outcome(3e-7, 1.0), outcome(1e-22, 0.0))
@@ -239,8 +269,9 @@ def test_cli_asks_for_steps_when_the_case_has_no_contact(tmp_path: Path) -> None
 
 
 def _pt(dt: float, wall: float, **errs: float) -> accuracy.Point:
-    return accuracy.Point("reference", "standard", dt, 1, wall, {q: errs.get(q, math.nan) for q in
-                                                              accuracy.NAMES})  # fmt: skip
+    return accuracy.Point(
+        "reference", "standard", dt, 1, wall, {q: errs.get(q, math.nan) for q in accuracy.NAMES}
+    )
 
 
 def test_resting_cases_take_their_steps_from_the_advisor() -> None:
@@ -276,8 +307,12 @@ def test_wall_to_reach_interpolates_the_frontier_in_log_log() -> None:
 def test_largest_step_within_the_budget_needs_every_finer_step_within_too() -> None:
     from refmodel import accuracy_report as rep
 
-    line = [_pt(8e-4, 1.0, attrition=0.005), _pt(4e-4, 2.0, attrition=0.02),
-            _pt(2e-4, 4.0, attrition=0.008), _pt(1e-4, 8.0, attrition=0.004)]  # fmt: skip
+    line = [
+        _pt(8e-4, 1.0, attrition=0.005),
+        _pt(4e-4, 2.0, attrition=0.02),
+        _pt(2e-4, 4.0, attrition=0.008),
+        _pt(1e-4, 8.0, attrition=0.004),
+    ]
     found = rep.largest_dt_within(line, "attrition", 0.01)
     assert found is not None and found.dt == 2e-4  # 8e-4 is under 1 % by luck only
     assert rep.largest_dt_within(line, "attrition", 0.001) is None
@@ -298,10 +333,13 @@ def test_the_converged_cost_meets_its_own_target() -> None:
 def test_the_target_verdict_per_quantity() -> None:
     from refmodel import accuracy_report as rep
 
-    def line(engine: str, walls: tuple[float, float], vel: tuple[float, float],
-             att: tuple[float, float]) -> list[accuracy.Point]:  # fmt: skip
-        pts = [_pt(dt, w, velocity=v, attrition=a)
-               for dt, w, v, a in zip((2e-4, 1e-4), walls, vel, att, strict=True)]  # fmt: skip
+    def line(
+        engine: str, walls: tuple[float, float], vel: tuple[float, float], att: tuple[float, float]
+    ) -> list[accuracy.Point]:
+        pts = [
+            _pt(dt, w, velocity=v, attrition=a)
+            for dt, w, v, a in zip((2e-4, 1e-4), walls, vel, att, strict=True)
+        ]
         for p in pts:
             p.engine = engine
         return pts
@@ -309,8 +347,13 @@ def test_the_target_verdict_per_quantity() -> None:
     def verdicts(conv_wall: float, *lines: list[accuracy.Point]) -> dict[str, str]:
         points = [p for ln in lines for p in ln]
         result = accuracy.Sweep("x", 1.0, 1.0, None, points)  # type: ignore[arg-type]
-        s = rep.summarise(result, variant("normal_pw"), 1.0, "impact",
-                          rep.ConvergedCost([1e-10], [conv_wall], [1e-11], [1e-11], 0))  # fmt: skip
+        s = rep.summarise(
+            result,
+            variant("normal_pw"),
+            1.0,
+            "impact",
+            rep.ConvergedCost([1e-10], [conv_wall], [1e-11], [1e-11], 0),
+        )
         return s.verdicts()
 
     ref = line("reference", (0.01, 0.02), (1e-5, 1e-7), (1e-3, 1e-4))
@@ -348,9 +391,21 @@ def test_cli_all_writes_every_case_and_the_summary(
     names = ("normal_pw", "slide_to_roll", "coating_moisture", "newtons_cradle")
     monkeypatch.setattr(harness.cli, "bundled_cases", lambda: [CASES / f"{n}.toml" for n in names])
     out = tmp_path / "all"
-    res = CliRunner().invoke(app, ["accuracy", "--all", "--engine", "reference",
-                                   "--modes", "standard", "--dts", "2e-4,1e-4,5e-5",
-                                   "--out", str(out)])  # fmt: skip
+    res = CliRunner().invoke(
+        app,
+        [
+            "accuracy",
+            "--all",
+            "--engine",
+            "reference",
+            "--modes",
+            "standard",
+            "--dts",
+            "2e-4,1e-4,5e-5",
+            "--out",
+            str(out),
+        ],
+    )
     assert res.exit_code == 0, res.output
     for name in ("normal_pw", "slide_to_roll"):
         assert (out / name / "accuracy.csv").exists() and (out / name / "accuracy.png").exists()
@@ -382,8 +437,12 @@ def test_engine_agreement_compares_outcomes_at_the_same_step() -> None:
     summary = rep.CaseSummary(case.name, sweep=result)
     assert math.isnan(summary.engines_agree())  # no LIGGGHTS line
     # the reference's standard mode standing in for the add-on: identical outcomes
-    twin = [accuracy.Point("liggghts-attrition", "standard", p.dt, p.steps, p.wall_s, p.errors,
-                           p.outcome) for p in result.points]  # fmt: skip
+    twin = [
+        accuracy.Point(
+            "liggghts-attrition", "standard", p.dt, p.steps, p.wall_s, p.errors, p.outcome
+        )
+        for p in result.points
+    ]
     result.points += twin
     assert summary.engines_agree() == 0.0
     # an add-on whose rebound velocity is off by 1e-6 of itself at one step
@@ -403,13 +462,30 @@ def test_an_engine_that_cannot_run_the_case_is_left_out_with_the_reason(
     soft = tmp_path / "soft.toml"
     soft.write_text(text.replace("youngsModulus = 5.0e6\n", "youngsModulus = 1.0e6\n", 1))
     out = tmp_path / "acc"
-    res = CliRunner().invoke(app, ["accuracy", str(soft), "--engine", "reference,liggghts",
-                                   "--liggghts", liggghts, "--modes", "standard",
-                                   "--dts", "2e-5,1e-5", "--out", str(out), "--quiet"])  # fmt: skip
+    res = CliRunner().invoke(
+        app,
+        [
+            "accuracy",
+            str(soft),
+            "--engine",
+            "reference,liggghts",
+            "--liggghts",
+            liggghts,
+            "--modes",
+            "standard",
+            "--dts",
+            "2e-5,1e-5",
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+    )
     assert res.exit_code == 0, res.output
     text = " ".join(res.output.split())
-    assert ("not runnable in liggghts: materials.1.youngsModulus = 1e+06 Pa is below "
-            "LIGGGHTS' minimum 5e+06 Pa") in text  # fmt: skip
+    assert (
+        "not runnable in liggghts: materials.1.youngsModulus = 1e+06 Pa is below "
+        "LIGGGHTS' minimum 5e+06 Pa"
+    ) in text
     with open(out / "accuracy.csv", newline="") as fh:
         rows = list(csv.reader(fh))[1:]
     assert [(r[0], r[1]) for r in rows] == [("reference", "standard")] * 2

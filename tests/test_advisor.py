@@ -22,8 +22,9 @@ def test_rayleigh_time_of_glass_by_hand() -> None:
     t_R = pi 0.01 sqrt(2800 / 2e10) / (0.1631 0.2 + 0.8766) = 1.2929e-5 s."""
     by_hand = math.pi * 0.01 * math.sqrt(1.4e-7) / 0.90922
     assert by_hand == pytest.approx(1.2929e-5, rel=1e-4)
-    got = advisor.rayleigh_time(np.array([0.01]), np.array([2800.0]), np.array([4.8e10]),
-                                np.array([0.2]))  # fmt: skip
+    got = advisor.rayleigh_time(
+        np.array([0.01]), np.array([2800.0]), np.array([4.8e10]), np.array([0.2])
+    )
     assert got[0] == pytest.approx(by_hand, rel=1e-12)
     (glass,) = advise(variant("chung_ooi_1_glass_headon")).types
     assert glass.rayleigh_time == pytest.approx(by_hand, rel=1e-12)
@@ -46,8 +47,9 @@ def test_speed_estimate_parts() -> None:
     g, h = 9.81, 0.100004
     short = variant("chung_ooi_2_al_plane", **{"simulation.gravity": [0.0, 0.0, -g]})
     assert estimate_speeds(short).gravity == pytest.approx(g * 1.0e-3, rel=1e-12)
-    long = variant("chung_ooi_2_al_plane", **{"simulation.gravity": [0.0, 0.0, -g],
-                                               "simulation.duration": 1.0})  # fmt: skip
+    long = variant(
+        "chung_ooi_2_al_plane", **{"simulation.gravity": [0.0, 0.0, -g], "simulation.duration": 1.0}
+    )
     assert estimate_speeds(long).gravity == pytest.approx(math.sqrt(2 * g * h), rel=1e-12)
     sheared = estimate_speeds(variant("sheared_bed"))
     assert sheared.wall_shear == pytest.approx(0.2)
@@ -68,8 +70,9 @@ def test_too_few_steps_a_contact_warns_and_the_suggestion_removes_it() -> None:
     assert "particle 1 - wall 2" in warning
     assert f"fewer than {advisor.MIN_STEPS_PER_CONTACT}" in warning
     assert advice.suggested_timestep is not None
-    fixed = advise(variant("chung_ooi_2_al_plane",
-                           **{"simulation.timestep": advice.suggested_timestep}))  # fmt: skip
+    fixed = advise(
+        variant("chung_ooi_2_al_plane", **{"simulation.timestep": advice.suggested_timestep})
+    )
     assert fixed.warnings == []
 
 
@@ -82,8 +85,11 @@ def test_a_timestep_above_a_fifth_of_the_rayleigh_time_warns() -> None:
     assert "Rayleigh time" in warning and "type 1" in warning
     assert advice.suggested_timestep is not None
     assert advice.suggested_timestep <= 0.1 * 1.07e-4
-    fixed = advise(variant("chung_ooi_2_al_plane", **slow,
-                           **{"simulation.timestep": advice.suggested_timestep}))  # fmt: skip
+    fixed = advise(
+        variant(
+            "chung_ooi_2_al_plane", **slow, **{"simulation.timestep": advice.suggested_timestep}
+        )
+    )
     assert fixed.warnings == []
 
 

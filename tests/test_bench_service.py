@@ -67,11 +67,24 @@ def test_wrk_output_is_parsed() -> None:
 
 
 def test_summary_pairs_rounds() -> None:
-    rows = [{"round": k, "app": app, "requests_per_s": rps, "p50_ms": 1.0, "p99_ms": 2.0,
-             "server_cpu_us": 100.0}
-            for k, app, rps in ((1, "bare", 1000.0), (1, "ours", 800.0),
-                                (2, "bare", 500.0), (2, "ours", 450.0),
-                                (3, "bare", 2000.0), (3, "ours", 1400.0))]  # fmt: skip
+    rows = [
+        {
+            "round": k,
+            "app": app,
+            "requests_per_s": rps,
+            "p50_ms": 1.0,
+            "p99_ms": 2.0,
+            "server_cpu_us": 100.0,
+        }
+        for k, app, rps in (
+            (1, "bare", 1000.0),
+            (1, "ours", 800.0),
+            (2, "bare", 500.0),
+            (2, "ours", 450.0),
+            (3, "bare", 2000.0),
+            (3, "ours", 1400.0),
+        )
+    ]
     s = summarise_single(rows)
     assert s["ratio_per_round"] == [0.8, 0.9, 0.7]
     assert s["ratio"] == 0.8 and s["median"]["bare"]["requests_per_s"] == 1000.0
@@ -108,21 +121,37 @@ EDGES = [  # (impactSpeed, velocityLimit, normalForce, forceLimit, attritionSoFa
 
 @pytest.mark.parametrize("u, u0, fn, fmin, so_far, limit", EDGES)
 def test_one_contact_path_is_wear_batch_bit_for_bit(
-    u: float, u0: float | None, fn: float, fmin: float | None, so_far: float,
+    u: float,
+    u0: float | None,
+    fn: float,
+    fmin: float | None,
+    so_far: float,
     limit: float | None,
-) -> None:  # fmt: skip
-    body = {"normalForce": fn, "slidingDistance": 1e-3, "impactSpeed": u, "density": 2500.0,
-            "diameter": 1e-3, "abrasiveWearSeverity": 1e-3, "erosiveWearSeverity": 1e-6,
-            "attritionSoFar": so_far,
-            "useVelocityLimit": "off" if u0 is None else "on", "velocityLimit": u0,
-            "useForceLimit": "off" if fmin is None else "on", "forceLimit": fmin,
-            "useAttritionLimit": "off" if limit is None else "on",
-            "attritionLimit": None if limit is None else min(limit, 1.0)}  # fmt: skip
+) -> None:
+    body = {
+        "normalForce": fn,
+        "slidingDistance": 1e-3,
+        "impactSpeed": u,
+        "density": 2500.0,
+        "diameter": 1e-3,
+        "abrasiveWearSeverity": 1e-3,
+        "erosiveWearSeverity": 1e-6,
+        "attritionSoFar": so_far,
+        "useVelocityLimit": "off" if u0 is None else "on",
+        "velocityLimit": u0,
+        "useForceLimit": "off" if fmin is None else "on",
+        "forceLimit": fmin,
+        "useAttritionLimit": "off" if limit is None else "on",
+        "attritionLimit": None if limit is None else min(limit, 1.0),
+    }
     req = WearRequest.model_validate(body)
     fast = compute_one(req)
     ref = compute(req)  # wear_batch on the same contact
-    for key, arr in (("xi_erosive", ref.xi_erosive), ("xi_abrasive", ref.xi_abrasive),
-                     ("attrition", ref.attrition)):  # fmt: skip
+    for key, arr in (
+        ("xi_erosive", ref.xi_erosive),
+        ("xi_abrasive", ref.xi_abrasive),
+        ("attrition", ref.attrition),
+    ):
         assert math.copysign(1.0, fast[key]) == math.copysign(1.0, float(arr))
         assert fast[key] == float(arr)
     assert fast["limits"] == limits_hit(ref)
@@ -131,11 +160,20 @@ def test_one_contact_path_is_wear_batch_bit_for_bit(
 def test_batch_json_round_trips_the_kernels_doubles() -> None:
     rng = np.random.default_rng(11)
     n = 1000
-    cols = {"normalForce": rng.normal(0, 5, n) * 10.0 ** rng.integers(-5, 5, n),
-            "slidingDistance": rng.random(n) * 1e-3, "impactSpeed": rng.normal(0, 3, n)}
-    raw = json.dumps({**{k: v.tolist() for k, v in cols.items()}, "density": 2500.0,
-                      "diameter": 1e-3, "abrasiveWearSeverity": 1e-3,
-                      "erosiveWearSeverity": 1e-6}).encode()  # fmt: skip
+    cols = {
+        "normalForce": rng.normal(0, 5, n) * 10.0 ** rng.integers(-5, 5, n),
+        "slidingDistance": rng.random(n) * 1e-3,
+        "impactSpeed": rng.normal(0, 3, n),
+    }
+    raw = json.dumps(
+        {
+            **{k: v.tolist() for k, v in cols.items()},
+            "density": 2500.0,
+            "diameter": 1e-3,
+            "abrasiveWearSeverity": 1e-3,
+            "erosiveWearSeverity": 1e-6,
+        }
+    ).encode()
     req = decode_batch(raw)
     assert req == WearBatchRequest.model_validate(json.loads(raw))
     out = compute(req)

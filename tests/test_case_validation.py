@@ -870,12 +870,15 @@ def test_a_keyword_of_history_attrition_is_refused_with_another_tangential_model
 ) -> None:
     """Every keyword of the seed but heating_tangential_history is history/attrition's."""
     data = base()
-    data["contact"] = {"tangential": tangential,
-                       "settings": {keyword: NOT_DEFAULT.get(keyword, "on")}}  # fmt: skip
+    data["contact"] = {
+        "tangential": tangential,
+        "settings": {keyword: NOT_DEFAULT.get(keyword, "on")},
+    }
     assert_rejected(
-        write_case(tmp_path, data), f"settings.{keyword}",
+        write_case(tmp_path, data),
+        f"settings.{keyword}",
         f"applies only to tangential 'history/attrition', not '{tangential}'",
-    )  # fmt: skip
+    )
 
 
 @pytest.mark.rule("R17", "R15")
@@ -886,9 +889,11 @@ def test_heating_belongs_to_history_too(tmp_path: Path) -> None:
     case = load_case(write_case(tmp_path, data))
     assert case.contact.settings.on("heating_tangential_history")
     data["contact"]["tangential"] = "no_history"
-    assert_rejected(write_case(tmp_path, data), "settings.heating_tangential_history",
-                    "applies only to tangential 'history' or 'history/attrition', not "
-                    "'no_history'")  # fmt: skip
+    assert_rejected(
+        write_case(tmp_path, data),
+        "settings.heating_tangential_history",
+        "applies only to tangential 'history' or 'history/attrition', not 'no_history'",
+    )
 
 
 @pytest.mark.rule("R17")
@@ -901,8 +906,11 @@ def test_wear_severities_are_required_for_every_type_pair(
     without its wear, history needs neither."""
     data = base()
     del data["interactions"][pair][field]
-    assert_rejected(write_case(tmp_path, data), f'interactions."{pair}".{field}',
-                    "required by tangential history/attrition")  # fmt: skip
+    assert_rejected(
+        write_case(tmp_path, data),
+        f'interactions."{pair}".{field}',
+        "required by tangential history/attrition",
+    )
     data["contact"]["tangential"] = "history"
     kept = load_case(write_case(tmp_path, data)).interactions[pair]
     assert kept.model_dump(by_alias=True)[field] is None

@@ -61,9 +61,18 @@ def test_small_cases_pass_with_the_add_on(liggghts_attrition: str, tmp_path: Pat
 def test_stock_engine_checks_the_mechanics(liggghts: str, tmp_path: Path) -> None:
     report = tmp_path / "report"
     result = runner.invoke(
-        app, ["check", *_paths("oblique_pw_45"), "--engine", "liggghts",
-              "--liggghts", liggghts, "--report", str(report)],
-    )  # fmt: skip
+        app,
+        [
+            "check",
+            *_paths("oblique_pw_45"),
+            "--engine",
+            "liggghts",
+            "--liggghts",
+            liggghts,
+            "--report",
+            str(report),
+        ],
+    )
     assert result.exit_code == 0, result.output
     (r,) = json.loads((report / "report.json").read_text())["reports"]
     assert r["passed"] and r["engine"] == "liggghts" and r["mechanics_only"]
@@ -101,9 +110,16 @@ def test_a_too_tight_tolerance_fails_and_names_the_quantity(
 def test_a_liggghts_failure_is_a_failed_case(tmp_path: Path) -> None:
     report = tmp_path / "report"
     result = runner.invoke(
-        app, ["check", *_paths("normal_pw"), "--liggghts", str(_fake_liggghts(tmp_path)),
-              "--report", str(report)],
-    )  # fmt: skip
+        app,
+        [
+            "check",
+            *_paths("normal_pw"),
+            "--liggghts",
+            str(_fake_liggghts(tmp_path)),
+            "--report",
+            str(report),
+        ],
+    )
     assert result.exit_code == 1, result.output
     assert result.exception is None or isinstance(result.exception, SystemExit)
     assert "Traceback" not in _text(result.output)
@@ -122,9 +138,19 @@ def test_shards_partition_the_cases(tmp_path: Path) -> None:
     for k in (1, 2, 3):
         report = tmp_path / f"shard{k}"
         result = runner.invoke(
-            app, ["check", "--shard", f"{k}/3", "--liggghts", fake, "--report", str(report),
-                  "--jobs", "1"],
-        )  # fmt: skip
+            app,
+            [
+                "check",
+                "--shard",
+                f"{k}/3",
+                "--liggghts",
+                fake,
+                "--report",
+                str(report),
+                "--jobs",
+                "1",
+            ],
+        )
         assert result.exit_code == 1, result.output
         seen += [r["case"] for r in json.loads((report / "report.json").read_text())["reports"]]
     assert sorted(seen) == BUNDLED and len(seen) == len(set(seen))
@@ -189,8 +215,10 @@ exec "{real}" "$@"
 
 @pytest.mark.parametrize(
     ("case", "prop", "planted"),
-    [("normal_pw", "erosiveWearSeverity", "4e-07"),  # 1-2 pair: 2e-7 doubled
-     ("slide_to_roll", "abrasiveWearSeverity", "0.002")],  # fmt: skip
+    [
+        ("normal_pw", "erosiveWearSeverity", "4e-07"),  # 1-2 pair: 2e-7 doubled
+        ("slide_to_roll", "abrasiveWearSeverity", "0.002"),
+    ],
 )
 def test_a_planted_severity_error_fails_and_names_attrition(
     liggghts_attrition: str, tmp_path: Path, case: str, prop: str, planted: str
@@ -226,9 +254,9 @@ def test_a_planted_severity_error_fails_and_names_attrition(
 def test_wall_times_are_reported(liggghts_attrition: str, tmp_path: Path) -> None:
     report = tmp_path / "report"
     result = runner.invoke(
-        app, ["check", *_paths("normal_pw"), "--liggghts", liggghts_attrition,
-              "--report", str(report)],
-    )  # fmt: skip
+        app,
+        ["check", *_paths("normal_pw"), "--liggghts", liggghts_attrition, "--report", str(report)],
+    )
     assert result.exit_code == 0, result.output
     assert "wall time (s)" in result.output
     data = json.loads((report / "report.json").read_text())
@@ -259,28 +287,42 @@ def test_a_soft_case_runs_in_the_reference_and_is_not_runnable_in_liggghts(
     """youngsModulus = 1e6 Pa, below LIGGGHTS' floor of 5e6 Pa: a scene the model
     computes; check lists it as not runnable in each LIGGGHTS engine, with the reason,
     and does not count it as failed."""
-    soft = _variant_file(tmp_path, "normal_pw", "normal_pw_soft",
-                         {"youngsModulus = 5.0e6": "youngsModulus = 1.0e6"})  # fmt: skip
+    soft = _variant_file(
+        tmp_path, "normal_pw", "normal_pw_soft", {"youngsModulus = 5.0e6": "youngsModulus = 1.0e6"}
+    )
     res = runner.invoke(app, ["run", str(soft), "--out", str(tmp_path / "run"), "--quiet"])
     assert res.exit_code == 0, res.output
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["particles"][0]["attrition"] > 0.0  # it hit the wall and eroded
     reason = "materials.1.youngsModulus = 1e+06 Pa is below LIGGGHTS' minimum 5e+06 Pa"
-    for engine, binary, others in (("liggghts-attrition", liggghts_attrition, ["normal_pw"]),
-                                   ("liggghts", liggghts, [])):  # fmt: skip
+    for engine, binary, others in (
+        ("liggghts-attrition", liggghts_attrition, ["normal_pw"]),
+        ("liggghts", liggghts, []),
+    ):
         report = tmp_path / f"report-{engine}"
         result = runner.invoke(
-            app, ["check", str(soft), *_paths(*others), "--engine", engine,
-                  "--liggghts", binary, "--report", str(report)],
-        )  # fmt: skip
+            app,
+            [
+                "check",
+                str(soft),
+                *_paths(*others),
+                "--engine",
+                engine,
+                "--liggghts",
+                binary,
+                "--report",
+                str(report),
+            ],
+        )
         assert result.exit_code == 0, result.output
         text = _text(result.output)
         assert f"normal_pw_soft: not runnable in {engine}: {reason}" in text
         assert f"{len(others)} of {len(others)} cases pass, 1 not runnable in {engine}" in text
         data = json.loads((report / "report.json").read_text())
         assert data["passed"] is True and data["failed"] == []
-        assert data["not_runnable"] == [{"case": "normal_pw_soft", "engine": engine,
-                                         "reason": reason}]  # fmt: skip
+        assert data["not_runnable"] == [
+            {"case": "normal_pw_soft", "engine": engine, "reason": reason}
+        ]
         by_case = {r["case"]: r for r in data["reports"]}
         assert by_case["normal_pw_soft"]["quantities"] == []  # nothing ran
         suite = ET.parse(report / "junit.xml").getroot()
@@ -299,12 +341,14 @@ def test_the_last_sample_is_compared_when_output_every_does_not_divide_the_steps
 ) -> None:
     """3000 steps sampled every 7: the reference records step 3000 too, and so must the
     LIGGGHTS run (a second dump), in one `run` command."""
-    case = _variant_file(tmp_path, "normal_pw", "normal_pw_7",
-                         {"output_every = 50": "output_every = 7"})  # fmt: skip
+    case = _variant_file(
+        tmp_path, "normal_pw", "normal_pw_7", {"output_every = 50": "output_every = 7"}
+    )
     binary = liggghts_attrition if engine == "liggghts-attrition" else liggghts
     report = tmp_path / "report"
-    result = runner.invoke(app, ["check", str(case), "--engine", engine, "--liggghts", binary,
-                                 "--report", str(report)])  # fmt: skip
+    result = runner.invoke(
+        app, ["check", str(case), "--engine", engine, "--liggghts", binary, "--report", str(report)]
+    )
     assert result.exit_code == 0, result.output
     (r,) = json.loads((report / "report.json").read_text())["reports"]
     assert r["passed"] and r["error"] is None

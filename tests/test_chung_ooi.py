@@ -86,8 +86,9 @@ def _converged_restitution(e: float) -> float:
 
     parted.terminal = True  # type: ignore[attr-defined]
     parted.direction = -1  # type: ignore[attr-defined]
-    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", events=parted,
-                    rtol=1e-12, atol=1e-14)  # fmt: skip
+    sol = solve_ivp(
+        rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", events=parted, rtol=1e-12, atol=1e-14
+    )
     return float(-sol.y_events[0][0][1])
 
 
@@ -142,15 +143,19 @@ def oblique() -> tuple[np.ndarray, Result]:
     theta = np.radians(ANGLES)
     sphere = base["particles"][0]
     spheres = [
-        {**sphere, "position": [0.0, 3 * D4 * k, D4 / 2 + 5 * dt * V4 * math.cos(t)],
-         "velocity": [V4 * math.sin(t), 0.0, -V4 * math.cos(t)]}
+        {
+            **sphere,
+            "position": [0.0, 3 * D4 * k, D4 / 2 + 5 * dt * V4 * math.cos(t)],
+            "velocity": [V4 * math.sin(t), 0.0, -V4 * math.cos(t)],
+        }
         for k, t in enumerate(theta)
-    ]  # fmt: skip
+    ]
     # the slowest normal approach (85 degrees) has the longest contact, about 500 steps
-    case = variant("chung_ooi_4_alumina_oblique", particles=spheres,
-                   **{"simulation.duration": 800 * dt})  # fmt: skip
+    case = variant(
+        "chung_ooi_4_alumina_oblique", particles=spheres, **{"simulation.duration": 800 * dt}
+    )
     result = run_case(case, diagnostics=True)
-    assert np.all(result.contact_steps[-len(spheres):] < 790)  # every one has left  # fmt: skip
+    assert np.all(result.contact_steps[-len(spheres) :] < 790)  # every one has left
     return theta, result
 
 
@@ -196,8 +201,9 @@ def test_oblique_gross_sliding_matches_rigid_body_theory(
     # the normal restitution's own small error enters the angle: 1e-3 at 85 degrees
     np.testing.assert_allclose(
         got["rebound_tan"][sliding] * got["normal_restitution"][sliding] / E4,
-        want.rebound_tan, rtol=1e-4,
-    )  # fmt: skip
+        want.rebound_tan,
+        rtol=1e-4,
+    )
     np.testing.assert_allclose(got["spin"][sliding], want.spin, rtol=2e-3)
     np.testing.assert_allclose(
         got["contact_tangential_restitution"][sliding],

@@ -28,8 +28,15 @@ from refmodel.scene import build_scene
 Y, NU, RHO, D = 5.0e6, 0.45, 2500.0, 0.01
 
 
-def _impact(v: float, restitution: float, wall: bool, mu: float = 0.3,
-            angle: float = 0.0, gravity: float = 0.0, duration: float = 3e-3) -> Case:  # fmt: skip
+def _impact(
+    v: float,
+    restitution: float,
+    wall: bool,
+    mu: float = 0.3,
+    angle: float = 0.0,
+    gravity: float = 0.0,
+    duration: float = 3e-3,
+) -> Case:
     """A sphere on a wall (or a pair, head-on) at speed v, ``angle`` from the normal."""
     gap = 1e-4
     sphere = {"type": 1, "diameter": D, "density": RHO}
@@ -43,17 +50,23 @@ def _impact(v: float, restitution: float, wall: bool, mu: float = 0.3,
             {**sphere, "position": [(D + gap) / 2, 0, 0], "velocity": [-vn / 2, -vt / 2, 0]},
         ]
         walls = []
-    return parse_case({
-        "name": "impact",
-        "simulation": {"timestep": 1e-6, "duration": duration, "gravity": [0, 0, -gravity]},
-        "materials": {"1": {"youngsModulus": Y, "poissonsRatio": NU}},
-        "interactions": {"1-1": {
-            "coefficientRestitution": restitution, "coefficientFriction": mu,
-            "abrasiveWearSeverity": 1e-3, "erosiveWearSeverity": 1e-7,
-        }},
-        "particles": particles,
-        "walls": walls,
-    })  # fmt: skip
+    return parse_case(
+        {
+            "name": "impact",
+            "simulation": {"timestep": 1e-6, "duration": duration, "gravity": [0, 0, -gravity]},
+            "materials": {"1": {"youngsModulus": Y, "poissonsRatio": NU}},
+            "interactions": {
+                "1-1": {
+                    "coefficientRestitution": restitution,
+                    "coefficientFriction": mu,
+                    "abrasiveWearSeverity": 1e-3,
+                    "erosiveWearSeverity": 1e-7,
+                }
+            },
+            "particles": particles,
+            "walls": walls,
+        }
+    )
 
 
 def _energy(case: Case, out: ContactOutcome | None = None) -> float:
@@ -62,8 +75,9 @@ def _energy(case: Case, out: ContactOutcome | None = None) -> float:
     r = np.array([p.radius for p in case.particles])
     v = np.array([p.velocity for p in case.particles]) if out is None else out.velocity
     w = np.array([p.omega for p in case.particles]) if out is None else out.omega
-    return float(0.5 * np.sum(m * np.sum(v**2, axis=1))
-                 + 0.5 * np.sum(0.4 * m * r**2 * np.sum(w**2, axis=1)))  # fmt: skip
+    return float(
+        0.5 * np.sum(m * np.sum(v**2, axis=1)) + 0.5 * np.sum(0.4 * m * r**2 * np.sum(w**2, axis=1))
+    )
 
 
 @pytest.mark.parametrize("wall", [False, True], ids=["particle-particle", "particle-wall"])
@@ -173,9 +187,15 @@ SKEW = {
 }
 
 
-@pytest.mark.parametrize("name, changes", [
-    ("oblique_pp_30", {}), ("oblique_pw_45", {}), ("oblique_pp_30", SKEW),
-], ids=["oblique_pp_30", "oblique_pw_45", "skew-pair"])  # fmt: skip
+@pytest.mark.parametrize(
+    "name, changes",
+    [
+        ("oblique_pp_30", {}),
+        ("oblique_pw_45", {}),
+        ("oblique_pp_30", SKEW),
+    ],
+    ids=["oblique_pp_30", "oblique_pw_45", "skew-pair"],
+)
 def test_tolerance_does_not_change_the_sequence_of_stick_and_slip(
     name: str, changes: dict[str, object]
 ) -> None:
@@ -218,10 +238,14 @@ def test_coefficients_follow_refmodel_normal() -> None:
     beta = abs(math.log(0.7)) / math.sqrt(math.log(0.7) ** 2 + math.pi**2)
     for delta in (1e-9, 1e-6, 3e-4):
         c = hertz(
-            np.array([delta]), np.array([0.0]), np.array([D / 2]),
-            np.array([scene.particles.mass[0]]), t.youngs_eff[0:1, 1], t.shear_eff[0:1, 1],
+            np.array([delta]),
+            np.array([0.0]),
+            np.array([D / 2]),
+            np.array([scene.particles.mass[0]]),
+            t.youngs_eff[0:1, 1],
+            t.shear_eff[0:1, 1],
             t.beta_eff[0:1, 1],
-        )  # fmt: skip
+        )
         assert ode.kn1 * math.sqrt(delta) == approx(c.kn[0], rel=1e-14)
         assert ode.kt1 * math.sqrt(delta) == approx(c.kt[0], rel=1e-14)
         assert ode.gn1 * delta**0.25 == approx(c.gamman[0], rel=1e-14)
@@ -316,8 +340,10 @@ def test_walls_never_touched_are_allowed_and_a_touched_third_body_is_refused() -
 
 def test_free_flight_only() -> None:
     """No contact before the end: exact parabola, no first contact."""
-    case = variant("normal_pw", **{"particles[0].velocity": [0.1, 0.0, 1.0],
-                                   "simulation.gravity": [0.0, 0.0, -9.81]})  # fmt: skip
+    case = variant(
+        "normal_pw",
+        **{"particles[0].velocity": [0.1, 0.0, 1.0], "simulation.gravity": [0.0, 0.0, -9.81]},
+    )
     out = converged(case)
     t = case.simulation.steps * case.simulation.timestep
     assert out.velocity[0] == pytest.approx([0.1, 0.0, 1.0 - 9.81 * t], rel=1e-15)
@@ -383,9 +409,10 @@ def test_without_wear_mass_and_size_change_change_nothing() -> None:
     """Zero wear severities: with changeParticleMass/Size on the outcome is the one
     without them, in the converged mode and in the fixed-step run."""
     zero = {**MSZ, "interactions.1-1.abrasiveWearSeverity": 0.0}
-    on, off = variant("species_mass_size", **zero), variant(
-        "species_mass_size", **zero, **NO_MASS, **NO_SIZE
-    )  # fmt: skip
+    on, off = (
+        variant("species_mass_size", **zero),
+        variant("species_mass_size", **zero, **NO_MASS, **NO_SIZE),
+    )
     a, b = converged(on), converged(off)
     assert np.array_equal(a.velocity, b.velocity) and np.array_equal(a.omega, b.omega)
     assert a.max_overlap == b.max_overlap and not a.attrition.any()
@@ -424,9 +451,15 @@ def test_erosion_that_shrinks_a_particle_out_of_touch_erodes_again() -> None:
     assert radius[0] == approx(r0 * (1 - cap) ** (1 / 3), rel=1e-14)
     assert out.restitution == pytest.approx(0.9, rel=1e-6)  # the contact that proceeds
     # the stepper resolves the cascade once u dt is below the radius change (~4e-7 m)
-    short = variant("species_mass_size", **NO_MASS, **{
-        **changes, "simulation.duration": 2e-4, "simulation.timestep": 1e-7,
-    })  # fmt: skip
+    short = variant(
+        "species_mass_size",
+        **NO_MASS,
+        **{
+            **changes,
+            "simulation.duration": 2e-4,
+            "simulation.timestep": 1e-7,
+        },
+    )
     fixed = run_case(short)
     assert len(fixed.impacts) == touches
     assert fixed.erosive[0] == approx(cap, rel=1e-12)
@@ -438,12 +471,16 @@ def test_pair_of_unequal_spheres_with_mass_and_size_change_converges() -> None:
     and attrition approach the converged ones, which the change moves far more."""
     s = "contact.settings."
     changes = {
-        s + "changeParticleMass": "on", s + "changeParticleSize": "on",
-        s + "useAttritionLimit": "on", "materials.1.attritionLimit": 0.5,
+        s + "changeParticleMass": "on",
+        s + "changeParticleSize": "on",
+        s + "useAttritionLimit": "on",
+        "materials.1.attritionLimit": 0.5,
         "interactions.1-1.abrasiveWearSeverity": 3.0,
-        "interactions.1-1.erosiveWearSeverity": 0.0, "particles[1].diameter": 0.008,
-        "particles[1].position": [0.0047, 0.0, 0.0], "simulation.duration": 1.2e-3,
-    }  # fmt: skip
+        "interactions.1-1.erosiveWearSeverity": 0.0,
+        "particles[1].diameter": 0.008,
+        "particles[1].position": [0.0047, 0.0, 0.0],
+        "simulation.duration": 1.2e-3,
+    }
     out, radius, mass = converged_bodies(variant("oblique_pp_30", **changes))
     off = {**changes, s + "changeParticleMass": "off", s + "changeParticleSize": "off"}
     plain = converged(variant("oblique_pp_30", **off))
@@ -470,13 +507,21 @@ def test_changed_overlap_and_force_follow_refmodel_normal(law: str) -> None:
     and m* (r = r0 (1 - a)^(1/3), m = m0 (1 - a)), for both normal laws; the slip
     test's rate of mu|F_n|/kt (with the radii's and R*, m*'s rates) is its derivative."""
     s = "contact.settings."
-    case = variant("oblique_pp_30", **{
-        "globals.characteristicVelocity": 2.0, "interactions.1-1.abrasiveWearSeverity": 50.0,
-        "contact.normal": law, s + "changeParticleMass": "on", s + "changeParticleSize": "on",
-        s + "useAttritionLimit": "on", "materials.1.attritionLimit": 0.5,
-        "particles[1].diameter": 0.008, "particles[0].position": [-0.0049, 0.0, 0.0],
-        "particles[1].position": [0.004, 0.0, 0.0],
-    })  # fmt: skip
+    case = variant(
+        "oblique_pp_30",
+        **{
+            "globals.characteristicVelocity": 2.0,
+            "interactions.1-1.abrasiveWearSeverity": 50.0,
+            "contact.normal": law,
+            s + "changeParticleMass": "on",
+            s + "changeParticleSize": "on",
+            s + "useAttritionLimit": "on",
+            "materials.1.attritionLimit": 0.5,
+            "particles[1].diameter": 0.008,
+            "particles[0].position": [-0.0049, 0.0, 0.0],
+            "particles[1].position": [0.004, 0.0, 0.0],
+        },
+    )
     scene = build_scene(case)
     t = scene.tables
     for room in ((0.3, 0.3), (0.005, 0.3)):
@@ -488,8 +533,13 @@ def test_changed_overlap_and_force_follow_refmodel_normal(law: str) -> None:
         r = np.array([0.005, 0.004]) * (1 - a) ** (1 / 3)
         m = np.array([analytic.sphere_mass(d, RHO) for d in (0.01, 0.008)]) * (1 - a)
         assert delta == pytest.approx(r.sum() - 0.0089, rel=1e-9)
-        args = (np.array([delta]), np.array([vn]), np.array([analytic.effective(*r)]),
-                np.array([analytic.effective(*m)]), t.youngs_eff[0:1, 0])  # fmt: skip
+        args = (
+            np.array([delta]),
+            np.array([vn]),
+            np.array([analytic.effective(*r)]),
+            np.array([analytic.effective(*m)]),
+            t.youngs_eff[0:1, 0],
+        )
         if law == "hertz":
             want = hertz(*args, t.shear_eff[0:1, 0], t.beta_eff[0:1, 0])
         else:

@@ -38,8 +38,9 @@ def test_bundled_expectations_hold(name: str) -> None:
     failed = [
         f"expect[{c.index}] {c.entry.quantity} ({c.path}): got {c.got!r}, want "
         f"{c.reference!r} +- {c.allowed:.3g}; {c.problem or ''}"
-        for c in checks.checks if not c.passed
-    ]  # fmt: skip
+        for c in checks.checks
+        if not c.passed
+    ]
     assert not failed, "\n".join(failed)
     assert len(checks.checks) >= len(variant(name).expect)
 
@@ -78,8 +79,13 @@ def test_liggghts_values_are_what_stock_liggghts_gives(liggghts: str, tmp_path: 
 
 # -- the schema --------------------------------------------------------------------------
 
-ENTRY = {"quantity": "vz", "particle": 1, "source": "closed_form:central_rebound",
-         "value": 0.7, "tolerance": 1e-4}  # fmt: skip
+ENTRY = {
+    "quantity": "vz",
+    "particle": 1,
+    "source": "closed_form:central_rebound",
+    "value": 0.7,
+    "tolerance": 1e-4,
+}
 
 
 def _with_entry(name: str = "velocity_limit_below", **entry: Any) -> dict[str, Any]:
@@ -88,33 +94,51 @@ def _with_entry(name: str = "velocity_limit_below", **entry: Any) -> dict[str, A
     return data
 
 
-@pytest.mark.parametrize(("entry", "message"), [
-    ({"quantity": "speed"}, "expect[0].quantity: unknown quantity 'speed'; known: x, y, z"),
-    ({"particle": None}, "particle: vz is a per-particle quantity"),
-    ({"quantity": "restitution", "source": "closed_form:coefficient_restitution"},
-     "particle: restitution is a quantity of the contact"),
-    ({"particle": 2}, "expect[0].particle: no particle has id 2"),
-    ({"source": "closed_form:nonsense"}, "unknown closed form 'nonsense'; known: attrition_cap"),
-    ({"source": "closed_form:hertz_contact_time"},
-     "closed form 'hertz_contact_time' gives contact_duration, not vz"),
-    ({"source": "analytic"}, "expect[0].source: String should match pattern"),
-    ({"quantity": "x", "source": "converged"}, "the converged mode does not give x"),
-    ({"source": "converged", "converged_tolerance": 1e-9},
-     "converged_tolerance: the converged mode is this entry's source"),
-    ({"source": "liggghts-3.8"}, "note: a liggghts-3.8 value needs a note"),
-    ({"value": math.nan}, "expect[0].value: must be a finite number"),
-    ({"value": "0.7"}, "expect[0].value: Input should be a valid number"),
-    ({"tolerance": -1e-3}, "expect[0].tolerance: Input should be greater than or equal to 0"),
-    ({"floor": math.inf}, "expect[0].floor: must be a finite number"),
-    ({"tolerance": None}, "expect[0].tolerance: Field required"),
-    ({"unit": "m/s"}, "expect[0].unit: Extra inputs are not permitted"),
-    ({"quantity": "coating", "source": "closed_form:attrition_cap"},
-     "expect[0].quantity: coating needs coatingAttrition on"),
-    ({"quantity": "frictionalHeat", "source": "regression"},
-     "expect[0].quantity: frictionalHeat needs heating_tangential_history on"),
-    ({"quantity": "species_mass", "source": "regression"},
-     "expect[0].quantity: species_mass needs coatingSpeciesName"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ({"quantity": "speed"}, "expect[0].quantity: unknown quantity 'speed'; known: x, y, z"),
+        ({"particle": None}, "particle: vz is a per-particle quantity"),
+        (
+            {"quantity": "restitution", "source": "closed_form:coefficient_restitution"},
+            "particle: restitution is a quantity of the contact",
+        ),
+        ({"particle": 2}, "expect[0].particle: no particle has id 2"),
+        (
+            {"source": "closed_form:nonsense"},
+            "unknown closed form 'nonsense'; known: attrition_cap",
+        ),
+        (
+            {"source": "closed_form:hertz_contact_time"},
+            "closed form 'hertz_contact_time' gives contact_duration, not vz",
+        ),
+        ({"source": "analytic"}, "expect[0].source: String should match pattern"),
+        ({"quantity": "x", "source": "converged"}, "the converged mode does not give x"),
+        (
+            {"source": "converged", "converged_tolerance": 1e-9},
+            "converged_tolerance: the converged mode is this entry's source",
+        ),
+        ({"source": "liggghts-3.8"}, "note: a liggghts-3.8 value needs a note"),
+        ({"value": math.nan}, "expect[0].value: must be a finite number"),
+        ({"value": "0.7"}, "expect[0].value: Input should be a valid number"),
+        ({"tolerance": -1e-3}, "expect[0].tolerance: Input should be greater than or equal to 0"),
+        ({"floor": math.inf}, "expect[0].floor: must be a finite number"),
+        ({"tolerance": None}, "expect[0].tolerance: Field required"),
+        ({"unit": "m/s"}, "expect[0].unit: Extra inputs are not permitted"),
+        (
+            {"quantity": "coating", "source": "closed_form:attrition_cap"},
+            "expect[0].quantity: coating needs coatingAttrition on",
+        ),
+        (
+            {"quantity": "frictionalHeat", "source": "regression"},
+            "expect[0].quantity: frictionalHeat needs heating_tangential_history on",
+        ),
+        (
+            {"quantity": "species_mass", "source": "regression"},
+            "expect[0].quantity: species_mass needs coatingSpeciesName",
+        ),
+    ],
+)
 def test_a_bad_entry_is_refused_naming_its_field(entry: dict[str, Any], message: str) -> None:
     with pytest.raises(CaseError) as err:
         parse_case(_with_entry(**entry), "x.toml")
@@ -123,12 +147,18 @@ def test_a_bad_entry_is_refused_naming_its_field(entry: dict[str, Any], message:
 
 def test_scene_limits_and_repeats_are_refused() -> None:
     cloud = {"quantity": "restitution", "particle": None, "source": "regression"}
-    with pytest.raises(CaseError, match=r"expect\[0\].quantity: restitution is measured on a "
-                                        r"scene of one or two particles, not 200"):  # fmt: skip
+    with pytest.raises(
+        CaseError,
+        match=r"expect\[0\].quantity: restitution is measured on a "
+        r"scene of one or two particles, not 200",
+    ):
         parse_case(_with_entry("colliding_cloud", **cloud))
     conv = {"quantity": "vx", "source": "converged"}
-    with pytest.raises(CaseError, match=r"expect\[0\].source: the converged mode solves one or "
-                                        "two particles, not 6"):  # fmt: skip
+    with pytest.raises(
+        CaseError,
+        match=r"expect\[0\].source: the converged mode solves one or "
+        "two particles, not 6",
+    ):
         parse_case(_with_entry("newtons_cradle", **conv))
     twice = _with_entry()
     twice["expect"].append(dict(twice["expect"][0], tolerance=1.0))
@@ -142,7 +172,7 @@ def test_scene_limits_and_repeats_are_refused() -> None:
 def test_every_quantity_and_closed_form_is_documented() -> None:
     """cases/README.md lists the vocabulary and the closed forms."""
     text = (CASES / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("### `[[expect]]`"):text.index("## Cross checks")]
+    section = text[text.index("### `[[expect]]`") : text.index("## Cross checks")]
     for q in EXPECT_QUANTITIES:
         assert re.search(rf"`{q}`|`{q.rsplit('_', 1)[0]}_x`", section), q
     for name in CLOSED_FORMS:
@@ -170,8 +200,12 @@ def test_a_stored_closed_form_value_must_be_the_closed_form() -> None:
 
 
 def test_a_closed_form_that_does_not_fit_the_case_fails_with_its_reason() -> None:
-    entry = {"quantity": "contact_duration", "particle": None, "value": 1e-3,
-             "source": "closed_form:hertz_contact_time"}  # fmt: skip
+    entry = {
+        "quantity": "contact_duration",
+        "particle": None,
+        "value": 1e-3,
+        "source": "closed_form:hertz_contact_time",
+    }
     (c,) = _checked(**entry)
     assert not c.passed
     assert "elastic; the contact's coefficientRestitution is 0.7" in (c.problem or "")
@@ -198,10 +232,14 @@ def test_free_flight_under_gravity_reaches_the_wall_at_the_closed_form_time() ->
     """A sphere thrown up from h above a floor: t from h + v t - g t^2 / 2 = 0, approach
     speed sqrt(v^2 + 2 g h)."""
     h, v, g = 0.01, 0.3, 9.81
-    case = variant("velocity_limit_below", **{
-        "particles[0].position": [0.0, 0.0, 0.005 + h], "particles[0].velocity": [0.0, 0.0, v],
-        "simulation.gravity": [0.0, 0.0, -g],
-    })  # fmt: skip
+    case = variant(
+        "velocity_limit_below",
+        **{
+            "particles[0].position": [0.0, 0.0, 0.005 + h],
+            "particles[0].velocity": [0.0, 0.0, v],
+            "simulation.gravity": [0.0, 0.0, -g],
+        },
+    )
     touch = first_touch(case)
     assert touch.wall == 0 and touch.j is None
     assert touch.time == pytest.approx((v + math.sqrt(v * v + 2 * g * h)) / g, rel=1e-12)
@@ -229,11 +267,19 @@ def _damped_oscillator(m: float, k: float, e: float, v: float) -> tuple[float, f
         return float(y[1])
 
     parted.terminal, parted.direction = True, -1  # type: ignore[attr-defined]
+
     def rhs(_t: float, y: np.ndarray) -> list[float]:
         return [y[1], -(k * y[0] + c * y[1]) / m]
 
-    sol = solve_ivp(rhs, (0.0, 100 * math.sqrt(m / k)), [0.0, v], events=[parted, turned],
-                    rtol=1e-12, atol=1e-16, method="DOP853")  # fmt: skip
+    sol = solve_ivp(
+        rhs,
+        (0.0, 100 * math.sqrt(m / k)),
+        [0.0, v],
+        events=[parted, turned],
+        rtol=1e-12,
+        atol=1e-16,
+        method="DOP853",
+    )
     return float(sol.t_events[0][0]), float(sol.y_events[1][0][0])
 
 
@@ -265,27 +311,60 @@ def test_slide_to_roll_heat_tends_to_the_dissipated_energy() -> None:
     assert analytic.slide_to_roll_heat(m, v0, 0.3, 9.81, 1000.0, 0.0) == pytest.approx(lost)
 
 
-@pytest.mark.parametrize(("name", "changes", "form", "quantity", "reason"), [
-    ("normal_pw", {}, "hertz_max_overlap", "max_overlap", "elastic"),
-    ("hooke_pw", {}, "hertz_contact_time", "contact_duration", "normal model is hooke"),
-    ("normal_pw", {}, "hooke_contact_time", "contact_duration", "Hooke law's"),
-    ("oblique_pw_45", {}, "central_rebound", "vx", "central impact"),
-    ("normal_pw", {"simulation.gravity": [0.0, 0.0, -9.81]}, "central_rebound", "vz",
-     "assumes no gravity"),
-    ("normal_pw", {"simulation.gravity": [0.0, 0.0, -9.81]}, "slide_to_roll_speed", "vx",
-     "rest on a wall"),
-    ("slide_to_roll", {"particles[0].omega": [0.0, 10.0, 0.0]}, "slide_to_roll_abrasion",
-     "attrition_abrasive", "without spin"),
-    ("slide_to_roll", {}, "slide_to_roll_heat", "frictionalHeat", "heating_tangential_history"),
-    ("slide_to_roll", {}, "attrition_cap", "attrition", "no bound"),
-    ("normal_pw", {}, "initial_momentum", "momentum_z", "walls take momentum"),
-    ("force_limit_below", {"interactions.1-1.forceLimit": 0.01284}, "slide_to_roll_abrasion",
-     "attrition_abrasive", "within 1 % of the weight"),
-    ("velocity_limit_above", {"interactions.1-2.velocityLimit": 2.0}, "erosion_normal_impact",
-     "attrition_erosive", "the velocityLimit to 1e-6"),
-    ("normal_pw", {"particles[0].velocity": [0.0, 0.0, 1.0]}, "coefficient_restitution",
-     "restitution", "no contact"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("name", "changes", "form", "quantity", "reason"),
+    [
+        ("normal_pw", {}, "hertz_max_overlap", "max_overlap", "elastic"),
+        ("hooke_pw", {}, "hertz_contact_time", "contact_duration", "normal model is hooke"),
+        ("normal_pw", {}, "hooke_contact_time", "contact_duration", "Hooke law's"),
+        ("oblique_pw_45", {}, "central_rebound", "vx", "central impact"),
+        (
+            "normal_pw",
+            {"simulation.gravity": [0.0, 0.0, -9.81]},
+            "central_rebound",
+            "vz",
+            "assumes no gravity",
+        ),
+        (
+            "normal_pw",
+            {"simulation.gravity": [0.0, 0.0, -9.81]},
+            "slide_to_roll_speed",
+            "vx",
+            "rest on a wall",
+        ),
+        (
+            "slide_to_roll",
+            {"particles[0].omega": [0.0, 10.0, 0.0]},
+            "slide_to_roll_abrasion",
+            "attrition_abrasive",
+            "without spin",
+        ),
+        ("slide_to_roll", {}, "slide_to_roll_heat", "frictionalHeat", "heating_tangential_history"),
+        ("slide_to_roll", {}, "attrition_cap", "attrition", "no bound"),
+        ("normal_pw", {}, "initial_momentum", "momentum_z", "walls take momentum"),
+        (
+            "force_limit_below",
+            {"interactions.1-1.forceLimit": 0.01284},
+            "slide_to_roll_abrasion",
+            "attrition_abrasive",
+            "within 1 % of the weight",
+        ),
+        (
+            "velocity_limit_above",
+            {"interactions.1-2.velocityLimit": 2.0},
+            "erosion_normal_impact",
+            "attrition_erosive",
+            "the velocityLimit to 1e-6",
+        ),
+        (
+            "normal_pw",
+            {"particles[0].velocity": [0.0, 0.0, 1.0]},
+            "coefficient_restitution",
+            "restitution",
+            "no contact",
+        ),
+    ],
+)
 def test_a_closed_form_refuses_a_case_it_does_not_describe(
     name: str, changes: dict[str, Any], form: str, quantity: str, reason: str
 ) -> None:
@@ -297,7 +376,7 @@ def test_a_closed_form_refuses_a_case_it_does_not_describe(
 
 # -- attrition expect --update -------------------------------------------------------------
 
-REGRESSION = '''
+REGRESSION = """
 [[expect]]   # our own number
 quantity = "attrition_abrasive"
 particle = 1
@@ -305,7 +384,7 @@ source = "regression"
 value = 0.0    # to be generated
 tolerance = 1e-9
 note = "regression"
-'''
+"""
 
 
 def _case_file(tmp_path: Path, extra: str = REGRESSION, newline: str = "\n") -> Path:
@@ -346,10 +425,14 @@ def test_update_refuses_entries_it_cannot_rewrite_in_place(tmp_path: Path) -> No
     text = (CASES / "chung_ooi_2_al_plane.toml").read_text(encoding="utf-8")
     head, _, _ = text.partition("\n# What the run must give")
     top = head.index("\n[simulation]")  # a top-level key goes before the first table
-    inline = head[:top] + (
-        '\nexpect = [{ quantity = "vz", particle = 1, source = "regression", value = 0.0, '
-        "tolerance = 1e-9 }]\n"
-    ) + head[top:]
+    inline = (
+        head[:top]
+        + (
+            '\nexpect = [{ quantity = "vz", particle = 1, source = "regression", value = 0.0, '
+            "tolerance = 1e-9 }]\n"
+        )
+        + head[top:]
+    )
     path = tmp_path / "chung_ooi_2_al_plane.toml"
     path.write_text(inline, encoding="utf-8")
     with pytest.raises(UpdateError, match=r"written as \[\[expect\]\] tables"):

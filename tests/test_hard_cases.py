@@ -165,8 +165,18 @@ class Impact:
 # -- the invariants --------------------------------------------------------------------
 
 
-SAMPLE_FIELDS = ("x", "v", "omega", "radius", "mass", "attrition", "flux", "erosive",
-                 "abrasive", "heating_power")  # fmt: skip
+SAMPLE_FIELDS = (
+    "x",
+    "v",
+    "omega",
+    "radius",
+    "mass",
+    "attrition",
+    "flux",
+    "erosive",
+    "abrasive",
+    "heating_power",
+)
 
 
 def _run_strict(case: Case, diagnostics: bool = False) -> Result:
@@ -313,8 +323,9 @@ def test_poissons_ratio_over_the_isotropic_range(nu: float) -> None:
         mat["poissonsRatio"] = nu
     res = check_invariants(data, diagnostics=True)
     m, r = analytic.sphere_mass(imp.d, imp.rho), 0.5 * imp.d
-    t_c = analytic.hertz_contact_time(m, r, analytic.youngs_eff(imp.youngs, nu, imp.youngs, nu),
-                                      0.5)  # fmt: skip
+    t_c = analytic.hertz_contact_time(
+        m, r, analytic.youngs_eff(imp.youngs, nu, imp.youngs, nu), 0.5
+    )
     assert res.contact_steps[0] * res.scene.dt == approx(t_c, rel=3.0 / STEPS_PER_CONTACT)
     reason = LIGGGHTS_3_8.not_runnable(res.scene.case)
     assert (reason is not None and "poissonsRatio" in reason) == (nu < 0.0)
@@ -475,8 +486,9 @@ def test_approach_speed_over_eleven_decades(speed: float) -> None:
     """1e-9..100 m/s: invariants; Hertz overlap, elastic rebound, Ghadiri-Zhang erosion."""
     # Guards against speed-dependent breakdown (1e-9 to 100 m/s, 1e11 Pa so that the overlap stays
     # small): Hertz overlap, elastic rebound and Ghadiri-Zhang erosion.
-    imp = Impact(speed=speed, youngs=1e11, e=1.0, erosive=1e-7, settings={
-        "outputAttritionSeparate": "on"})  # fmt: skip
+    imp = Impact(
+        speed=speed, youngs=1e11, e=1.0, erosive=1e-7, settings={"outputAttritionSeparate": "on"}
+    )
     _elastic_impact_matches_hertz(imp)
 
 
@@ -511,8 +523,9 @@ def test_density_ratio_ten_thousand(dense_moves: bool) -> None:
     # outcome and each sphere's erosion with its own density.
     dense, light = 2500.0, 0.25
     rho, rho2 = (dense, light) if dense_moves else (light, dense)
-    imp = Impact(d2=0.01, rho=rho, rho2=rho2, e=1.0, erosive=1e-7,
-                 settings={"outputAttritionSeparate": "on"})  # fmt: skip
+    imp = Impact(
+        d2=0.01, rho=rho, rho2=rho2, e=1.0, erosive=1e-7, settings={"outputAttritionSeparate": "on"}
+    )
     res = _elastic_impact_matches_hertz(imp)
     expected = analytic.erosion_normal_impact(imp.erosive, imp.normal_speed, rho2, 0.01)
     assert res.erosive[1] == approx(expected, rel=1e-12)
@@ -548,8 +561,9 @@ def test_normal_force_exactly_at_the_force_limit() -> None:
     # Guards against a strict force limit (R5): with F_n,min equal to the largest normal force of an
     # elastic frictionless oblique impact, exactly that step abrades (alpha_a F vt dt); one float
     # above it, nothing does.
-    base = Impact(e=1.0, mu=0.0, angle=45.0, abrasive=1e-3, settings={"useForceLimit": "on"},
-                  contacts=1.2)  # fmt: skip
+    base = Impact(
+        e=1.0, mu=0.0, angle=45.0, abrasive=1e-3, settings={"useForceLimit": "on"}, contacts=1.2
+    )
     free = _run_strict(parse_case(replace_extra(base, forceLimit=0.0).case()), diagnostics=True)
     delta = float(free.max_overlap[0])
     y_eff = analytic.youngs_eff(base.youngs, NU, base.youngs, NU)
@@ -575,8 +589,13 @@ def test_attrition_limit_reached_inside_one_step() -> None:
     # is many times the room left: the total lands exactly on the limit in the impact step, both
     # parts scaled alike, and stays there.
     limit = 1e-6
-    imp = Impact(erosive=1e-3, abrasive=1e3, angle=30.0, extra_material={"attritionLimit": limit},
-                 settings={"useAttritionLimit": "on", "outputAttritionSeparate": "on"})  # fmt: skip
+    imp = Impact(
+        erosive=1e-3,
+        abrasive=1e3,
+        angle=30.0,
+        extra_material={"attritionLimit": limit},
+        settings={"useAttritionLimit": "on", "outputAttritionSeparate": "on"},
+    )
     res = check_invariants(imp.case(), dissipates=True)
     a = np.asarray(res.samples.attrition)[:, 0]
     first = int(res.impacts.step[0])
@@ -603,9 +622,12 @@ def test_coating_exhausted_inside_one_step(mechanism: str) -> None:
         settings_["coatingSpeciesName"] = "binder"
     moisture = {"maxMoisture": 0.0} if mechanism == "coating" else None
     imp = Impact(
-        d=d, rho=rho, erosive=requested / (1.0 * rho * d), settings=settings_,
+        d=d,
+        rho=rho,
+        erosive=requested / (1.0 * rho * d),
+        settings=settings_,
         extra_material=moisture,
-    )  # fmt: skip
+    )
     data = imp.case()
     m0 = sphere_mass(d, rho)
     if mechanism == "coating":
@@ -687,8 +709,17 @@ def test_tangential_kernels_with_zero_velocity_and_zero_shear() -> None:
     fn, kt, gammat = np.array([1.0, 0.0]), np.array([1e3, 1e3]), np.array([0.5, 0.5])
     for mu in (np.zeros(2), np.full(2, 0.5)):
         with np.errstate(divide="raise", invalid="raise"):
-            h = history(zeros.copy(), zeros, np.array([[0, 0], [0, 0], [1.0, 1.0]]),
-                                   fn, kt, gammat, mu, 1e-6, True)  # fmt: skip
+            h = history(
+                zeros.copy(),
+                zeros,
+                np.array([[0, 0], [0, 0], [1.0, 1.0]]),
+                fn,
+                kt,
+                gammat,
+                mu,
+                1e-6,
+                True,
+            )
             n = no_history(zeros, fn, gammat, mu)
         for out in (h, n):
             assert np.array_equal(out.ft, zeros) and np.array_equal(out.p_diss, np.zeros(2))
@@ -713,15 +744,15 @@ def _resting_case(steps: int) -> dict[str, Any]:
             "duration": steps * dt,
             "gravity": [0.0, 0.0, -g],
             "output_every": steps,
-        },  # fmt: skip
+        },
         "contact": {
             "settings": {"heating_tangential_history": "on", "outputAttritionSeparate": "on"}
-        },  # fmt: skip
+        },
         "materials": {"1": material(youngs), "2": material(youngs)},
         "interactions": {k: interaction(0.9, 0.3, 1e-3, 1e-7) for k in ("1-1", "1-2", "2-2")},
         "particles": [
             {"type": 1, "diameter": d, "density": rho, "position": [0.0, 0.0, 0.5 * d - delta]}
-        ],  # fmt: skip
+        ],
         "walls": [{"type": 2, "plane": "zplane", "offset": 0.0}],
     }
 
@@ -729,10 +760,26 @@ def _resting_case(steps: int) -> dict[str, Any]:
 def _state(stepper: Any) -> tuple[bytes, ...]:
     """Everything a step reads or writes, as bytes."""
     p, w, h = stepper.scene.particles, stepper.wear, stepper.heating
-    arrays = [p.x, p.v, p.omega, p.radius, p.mass, w.attrition, w.flux, w.erosive, w.abrasive,
-              w.carry, h.power, h.heat, h.carry, stepper.f, stepper.torque]  # fmt: skip
-    arrays += [np.asarray(v) for c in (stepper.pairs, stepper.wall_candidates)
-               for v in c.history.values()]  # fmt: skip
+    arrays = [
+        p.x,
+        p.v,
+        p.omega,
+        p.radius,
+        p.mass,
+        w.attrition,
+        w.flux,
+        w.erosive,
+        w.abrasive,
+        w.carry,
+        h.power,
+        h.heat,
+        h.carry,
+        stepper.f,
+        stepper.torque,
+    ]
+    arrays += [
+        np.asarray(v) for c in (stepper.pairs, stepper.wall_candidates) for v in c.history.values()
+    ]
     return tuple(a.tobytes() for a in arrays)
 
 
@@ -823,8 +870,14 @@ def test_wear_totals_sum_to_the_compensated_sum_up_to_the_cap() -> None:
     n_steps = 50_000
     e, a = np.array([3e-9, 1e-8, 1e-13]), np.array([1e-10, 2e-9, 3e-16])
     cap = np.array([1.0, 5e-4, 1.0])  # the second reaches its cap after ~42000 steps
-    state = WearState(attrition=np.zeros(3), flux=np.zeros(3), cap=cap, allowed=None,
-                      erosive=np.zeros(3), abrasive=np.zeros(3))  # fmt: skip
+    state = WearState(
+        attrition=np.zeros(3),
+        flux=np.zeros(3),
+        cap=cap,
+        allowed=None,
+        erosive=np.zeros(3),
+        abrasive=np.zeros(3),
+    )
     for _ in range(n_steps):
         state.apply(e, a, 1e-5)
     for k in (0, 2):
@@ -996,15 +1049,20 @@ def hard_impacts(draw: st.DrawFn) -> Impact:
     pair = draw(st.booleans())
     d2 = min(1.0, max(1e-6, d * draw(_log(1e-3, 1e3)))) if pair else None
     imp = Impact(
-        d=d, d2=d2, rho=draw(_log(1.0, 1e4)), rho2=draw(_log(1.0, 1e4)),
-        speed=draw(_log(1e-9, 100.0)), angle=draw(st.floats(0.0, 89.9)),
-        youngs=draw(_log(MIN_YOUNGS_MODULUS, 1e12)), youngs2=draw(_log(MIN_YOUNGS_MODULUS, 1e12)),
+        d=d,
+        d2=d2,
+        rho=draw(_log(1.0, 1e4)),
+        rho2=draw(_log(1.0, 1e4)),
+        speed=draw(_log(1e-9, 100.0)),
+        angle=draw(st.floats(0.0, 89.9)),
+        youngs=draw(_log(MIN_YOUNGS_MODULUS, 1e12)),
+        youngs2=draw(_log(MIN_YOUNGS_MODULUS, 1e12)),
         e=draw(st.one_of(st.just(1.0), st.floats(0.051, 1.0))),
         mu=draw(st.one_of(st.just(0.0), st.floats(0.0, 10.0))),
         abrasive=draw(st.one_of(st.just(0.0), _log(1e-6, 1e6))),
         erosive=draw(st.one_of(st.just(0.0), _log(1e-12, 1e3))),
         contacts=2.0,
-    )  # fmt: skip
+    )
     settings_ = {"outputAttritionSeparate": "on"}
     if draw(st.booleans()):
         settings_["heating_tangential_history"] = "on"
@@ -1055,8 +1113,9 @@ def test_sticking_contact_can_briefly_hold_more_energy(angle: float, d2: float |
     # step. Once the contact is over the energy is below the initial one, and e = 0.5 damps it away.
     gains = []
     for steps in (100, 300):
-        res = run_case(parse_case(Impact(e=1.0, mu=10.0, angle=angle, d2=d2,
-                                         steps_per_contact=steps).case()))  # fmt: skip
+        res = run_case(
+            parse_case(Impact(e=1.0, mu=10.0, angle=angle, d2=d2, steps_per_contact=steps).case())
+        )
         e = np.array([mechanical_energy(res, n) for n in range(len(res.samples.step))])
         gains.append((e.max() - e[0]) / e[0])
         assert e[-1] < e[0] and bounced(res)

@@ -26,9 +26,13 @@ PACKAGES = ("attrition", "refmodel", "harness", "service")
 def _pip(*args: str, cwd: Path) -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "pip", *args, "--no-deps", "--no-index", "--quiet"],
-        cwd=cwd, capture_output=True, text=True, timeout=300, check=False,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
         env={**os.environ, "PIP_DISABLE_PIP_VERSION_CHECK": "1"},
-    )  # fmt: skip
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
@@ -56,14 +60,17 @@ def _run(site: Path, cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
     """``args`` with the installed copy first on the path (the venv's editable finder
     comes after it), from ``cwd``, outside the checkout."""
     env = {**os.environ, "PYTHONPATH": str(site), "COLUMNS": "200"}
-    return subprocess.run(list(args), cwd=cwd, env=env, capture_output=True, text=True,
-                          timeout=300, check=False)  # fmt: skip
+    return subprocess.run(
+        list(args), cwd=cwd, env=env, capture_output=True, text=True, timeout=300, check=False
+    )
 
 
 def test_the_installed_copy_is_what_runs(installed: Path, tmp_path: Path) -> None:
-    code = ("import json, attrition, harness, refmodel, service; from refmodel.case import "
-            "CASES_DIR; print(json.dumps([m.__file__ for m in (attrition, harness, refmodel, "
-            "service)] + [str(CASES_DIR)]))")  # fmt: skip
+    code = (
+        "import json, attrition, harness, refmodel, service; from refmodel.case import "
+        "CASES_DIR; print(json.dumps([m.__file__ for m in (attrition, harness, refmodel, "
+        "service)] + [str(CASES_DIR)]))"
+    )
     proc = _run(installed, tmp_path, sys.executable, "-c", code)
     assert proc.returncode == 0, proc.stderr
     for path in json.loads(proc.stdout):

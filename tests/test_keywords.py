@@ -192,12 +192,40 @@ OUTPUTS_OF = {
     "coatingSpeciesName": {"species_mass"},
     "heating_tangential_history": {"frictionalHeatingPower", "frictionalHeat"},
 }
-ALWAYS = {"id", "type", "radius", "mass", "position", "velocity", "omega", "attrition",
-          "attritionFlux"}  # fmt: skip
-STATE = ["step", "time", "id", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
-         "radius", "mass", "attrition", "attritionFlux"]  # fmt: skip
-NO_SPECIES = {SETTINGS + "coatingSpeciesName": None, SETTINGS + "changeParticleMass": "off",
-              SETTINGS + "changeParticleSize": "off"}  # fmt: skip
+ALWAYS = {
+    "id",
+    "type",
+    "radius",
+    "mass",
+    "position",
+    "velocity",
+    "omega",
+    "attrition",
+    "attritionFlux",
+}
+STATE = [
+    "step",
+    "time",
+    "id",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "omegax",
+    "omegay",
+    "omegaz",
+    "radius",
+    "mass",
+    "attrition",
+    "attritionFlux",
+]
+NO_SPECIES = {
+    SETTINGS + "coatingSpeciesName": None,
+    SETTINGS + "changeParticleMass": "off",
+    SETTINGS + "changeParticleSize": "off",
+}
 SCENES: list[tuple[str, dict[str, object]]] = [
     ("heating_sliding", {}),
     ("heating_sliding", {SETTINGS + "heating_tangential_history": "off"}),
@@ -212,8 +240,9 @@ SCENES: list[tuple[str, dict[str, object]]] = [
 
 
 @pytest.mark.rule("R16")
-@pytest.mark.parametrize(("name", "changes"), SCENES,
-                         ids=[f"{n}-{'-'.join(c) or 'as-bundled'}" for n, c in SCENES])  # fmt: skip
+@pytest.mark.parametrize(
+    ("name", "changes"), SCENES, ids=[f"{n}-{'-'.join(c) or 'as-bundled'}" for n, c in SCENES]
+)
 def test_outputs_appear_only_with_their_setting(name: str, changes: dict[str, object]) -> None:
     """Each particle's summary has attrition and attritionFlux and, for each setting on,
     that setting's outputs, and nothing else; the time series' columns past the state
@@ -248,8 +277,11 @@ def _summary_holds_the_entries(name: str, quantities: tuple[str, ...]) -> int:
     entries = [e for e in result.scene.case.expect if e.quantity in quantities]
     for e in entries:
         got = rows[e.particle][e.quantity]
-        got = got[result.scene.case.contact.settings.coating_species_name] if isinstance(
-            got, dict) else got  # fmt: skip
+        got = (
+            got[result.scene.case.contact.settings.coating_species_name]
+            if isinstance(got, dict)
+            else got
+        )
         assert abs(got - e.value) <= e.allowed(e.value), (e.quantity, e.particle, got)
     return len(entries)
 

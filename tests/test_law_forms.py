@@ -65,8 +65,9 @@ def test_float_contact_velocity_is_the_wall_kinematics() -> None:
         r = rng.uniform(1e-3, 1e-2, 1)
         side = rng.choice([-1.0, 1.0])
         x = np.array([[0.3, -0.2, side * r[0] * (1 - rng.uniform(1e-8, 1e-2))]])
-        cols = ParticleColumns.of(x, rng.normal(size=(1, 3)), rng.normal(scale=300.0, size=(1, 3)),
-                                  r, np.ones(1))  # fmt: skip
+        cols = ParticleColumns.of(
+            x, rng.normal(size=(1, 3)), rng.normal(scale=300.0, size=(1, 3)), r, np.ones(1)
+        )
         wall_v = np.array([[rng.normal()], [0.0], [0.0]])
         kin = kinematics.wall_contacts(np.array([0]), np.array([2]), np.zeros(1), wall_v, cols)
         en = kin.en[:, 0]
@@ -83,9 +84,15 @@ def test_float_abrasion_is_the_kernel() -> None:
     sev, fmin = rng.uniform(0.0, 1e-2, STATES), rng.uniform(0.0, 5.0, STATES)
     for limit in (None, fmin):
         want = abrasion(fn, ds, sev, limit)
-        got = [abrasion_float(float(fn[k]), float(ds[k]), float(sev[k]),
-                              None if limit is None else float(limit[k]))
-               for k in range(STATES)]  # fmt: skip
+        got = [
+            abrasion_float(
+                float(fn[k]),
+                float(ds[k]),
+                float(sev[k]),
+                None if limit is None else float(limit[k]),
+            )
+            for k in range(STATES)
+        ]
         assert np.array_equal(got, want)  # the same operations in the same order
     assert abrasion_float(2.0, 1e-3, 1e-2, 2.0) > 0.0 == abrasion_float(1.9, 1e-3, 1e-2, 2.0)
 
@@ -121,8 +128,13 @@ def test_declared_scaling_is_the_normal_law(name: str) -> None:
     one, zero = np.ones(1), np.zeros(1)
 
     def law(delta: float, reff: float, meff: float) -> np.ndarray:
-        c = {"youngs_eff": one * 7e7, "shear_eff": one * 3e7, "beta_eff": one * -0.3,
-             "restitution_log": one * math.log(0.6), "characteristic_velocity": 1.0}
+        c = {
+            "youngs_eff": one * 7e7,
+            "shear_eff": one * 3e7,
+            "beta_eff": one * -0.3,
+            "restitution_log": one * math.log(0.6),
+            "characteristic_velocity": 1.0,
+        }
         keep = {k: c[k] for k in (*model.pair_coefficients, *model.global_coefficients)}
         f = model.force(one * delta, zero, one * reff, one * meff, **keep)
         return np.array([f.kn[0], f.kt[0], f.gamman[0], f.gammat[0]])
@@ -138,8 +150,11 @@ def test_declared_scaling_is_the_normal_law(name: str) -> None:
         want = law(delta, reff * q_r, meff * q_m)
         assert np.allclose(scaled, want, rtol=1e-14, atol=0.0)
         sc, h = model.scaling, 1e-5
-        for arg, exps in ((0, (sc.k_overlap, sc.g_overlap)), (1, (sc.k_reff, sc.g_reff)),
-                          (2, (sc.k_meff, sc.g_meff))):  # fmt: skip
+        for arg, exps in (
+            (0, (sc.k_overlap, sc.g_overlap)),
+            (1, (sc.k_reff, sc.g_reff)),
+            (2, (sc.k_meff, sc.g_meff)),
+        ):
             base = [delta, reff, meff]
             up, down = list(base), list(base)
             up[arg] *= 1 + h
@@ -153,8 +168,13 @@ def test_tangent_factor_is_the_elastic_slope(name: str) -> None:
     """tangent_factor = dF/d(delta) / kn of the undamped law (the time-step check's)."""
     model = registry.normal_model(name)
     one, zero = np.ones(1), np.zeros(1)
-    c = {"youngs_eff": one * 7e7, "shear_eff": one * 3e7, "beta_eff": zero,
-         "restitution_log": zero, "characteristic_velocity": 1.0}
+    c = {
+        "youngs_eff": one * 7e7,
+        "shear_eff": one * 3e7,
+        "beta_eff": zero,
+        "restitution_log": zero,
+        "characteristic_velocity": 1.0,
+    }
     keep = {k: c[k] for k in (*model.pair_coefficients, *model.global_coefficients)}
 
     def force(delta: float) -> tuple[float, float]:
@@ -198,8 +218,9 @@ def test_converged_right_hand_side_is_the_stepper_contact(case_name: str) -> Non
             kin = kinematics.pair_contacts(np.array([0]), np.array([1]), cols)
         else:
             w = scene.walls
-            kin = kinematics.wall_contacts(np.array([0]), w.axis[:1], w.offset[:1],
-                                           w.velocity[:1].T.copy(), cols)  # fmt: skip
+            kin = kinematics.wall_contacts(
+                np.array([0]), w.axis[:1], w.offset[:1], w.velocity[:1].T.copy(), cols
+            )
         model, t = case.contact.normal_model, scene.tables
         tj = int(p.type[1]) if pair else int(scene.walls.type[0])
         coeff = {k: getattr(t, k)[p.type[:1], tj] for k in model.pair_coefficients}

@@ -87,22 +87,29 @@ def test_the_clamp_cases_are_supported() -> None:
         assert name in SUPPORTED, name
 
 
-def _dumps(binary: str, case: Case, work: Path, tangential: str | None = None,
-           ranks: int = 1) -> dict[int, dict[str, np.ndarray]]:  # fmt: skip
+def _dumps(
+    binary: str, case: Case, work: Path, tangential: str | None = None, ranks: int = 1
+) -> dict[int, dict[str, np.ndarray]]:
     options = ScriptOptions(tangential=tangential)
     launcher = ["mpirun", "--allow-run-as-root", "-np", str(ranks)] if ranks > 1 else None
     run_liggghts(
-        binary, write_script(case, options), work, {options.data_file: write_data(case)},
+        binary,
+        write_script(case, options),
+        work,
+        {options.data_file: write_data(case)},
         launcher=launcher,
-    )  # fmt: skip
+    )
     return {f.step: f.columns for f in read_dump_custom(work / options.dump_file)}
 
 
 NO_FEEDBACK = [
-    n for n in SUPPORTED
-    if not any(load_case(CASES / f"{n}.toml").contact.settings.on(k)
-               for k in ("change_particle_mass", "change_particle_size"))
-]  # fmt: skip
+    n
+    for n in SUPPORTED
+    if not any(
+        load_case(CASES / f"{n}.toml").contact.settings.on(k)
+        for k in ("change_particle_mass", "change_particle_size")
+    )
+]
 STATE = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
 
 
@@ -122,8 +129,12 @@ def test_trajectories_equal_stock_history_where_wear_does_not_feed_back(
 
 
 #: (case, tolerance on attrition relative to its scale) for 1 against 2 MPI ranks
-RANKS = [("oblique_pp_30", 1e-12), ("normal_pw", 1e-12), ("headon_pp_damped", 1e-12),
-         ("colliding_cloud", 1e-9)]  # fmt: skip
+RANKS = [
+    ("oblique_pp_30", 1e-12),
+    ("normal_pw", 1e-12),
+    ("headon_pp_damped", 1e-12),
+    ("colliding_cloud", 1e-9),
+]
 
 
 @pytest.mark.parametrize(("name", "rel"), RANKS)
@@ -156,8 +167,9 @@ EFFECTS = [
 ]
 
 
-@pytest.mark.parametrize(("name", "effects", "left_out"), EFFECTS,
-                         ids=[f"{n}-without-{s}" for n, _, s in EFFECTS])  # fmt: skip
+@pytest.mark.parametrize(
+    ("name", "effects", "left_out"), EFFECTS, ids=[f"{n}-without-{s}" for n, _, s in EFFECTS]
+)
 def test_effects_are_checked_with_wear(
     name: str, effects: list[str], left_out: str, liggghts_attrition: str, tmp_path: Path
 ) -> None:
@@ -169,9 +181,11 @@ def test_effects_are_checked_with_wear(
     assert report.mechanics_only is None
     compared = {q.name for q in report.quantities}
     assert {"attrition", "attritionFlux"} <= compared
-    outputs = {"coating": {"coating", "surfaceLiquidContent"},
-               "heating": {"frictionalHeatingPower", "frictionalHeat"},
-               "mass_change": {"mass"}}  # fmt: skip
+    outputs = {
+        "coating": {"coating", "surfaceLiquidContent"},
+        "heating": {"frictionalHeatingPower", "frictionalHeat"},
+        "mass_change": {"mass"},
+    }
     assert not outputs.get(left_out, set()) & compared
     script = (tmp_path / "in.liggghts").read_text()
     if left_out in ("erosion", "abrasion"):

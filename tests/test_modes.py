@@ -28,11 +28,13 @@ def test_every_mode_measures_a_damped_impact(name: str) -> None:
 def test_the_registry_answers_by_name_and_kind() -> None:
     assert modes.fixed_step_names() == ["standard", "synchronised"]
     assert modes.mode("converged").fixed_step is False
-    with pytest.raises(ValueError, match="mode must be one of standard, synchronised, "
-                                         "converged, not 'leapfrog'"):  # fmt: skip
+    with pytest.raises(
+        ValueError, match="mode must be one of standard, synchronised, converged, not 'leapfrog'"
+    ):
         modes.mode("leapfrog")
-    with pytest.raises(ValueError, match="mode must be one of standard, synchronised, not "
-                                         "'converged'"):  # fmt: skip
+    with pytest.raises(
+        ValueError, match="mode must be one of standard, synchronised, not 'converged'"
+    ):
         run_case(variant("normal_pw"), mode="converged")
 
 
@@ -43,8 +45,9 @@ def test_the_converged_mode_refuses_what_it_cannot_solve() -> None:
     assert reason is not None and reason.startswith("particles: ")
     with pytest.raises(UnsupportedCase, match="newtons_cradle: particles: "):
         converged.outcome(variant("newtons_cradle"))
-    no_history = variant("oblique_pw_45", **{"contact.tangential": "no_history",
-                                             "contact.settings": {}})  # fmt: skip
+    no_history = variant(
+        "oblique_pw_45", **{"contact.tangential": "no_history", "contact.settings": {}}
+    )
     assert "contact.tangential" in (converged.refusal(no_history) or "")
 
 

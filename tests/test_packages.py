@@ -18,9 +18,16 @@ from typer.testing import CliRunner
 CLI_LIBRARIES = ("typer", "click", "rich")
 PLOT_LIBRARIES = ("matplotlib",)
 #: every command of ``attrition``, and the package that owns it
-COMMANDS = {"run": "refmodel", "advise": "refmodel", "run-all": "refmodel", "cases": "refmodel",
-            "expect": "refmodel", "check": "harness", "accuracy": "harness",
-            "serve": "service"}  # fmt: skip
+COMMANDS = {
+    "run": "refmodel",
+    "advise": "refmodel",
+    "run-all": "refmodel",
+    "cases": "refmodel",
+    "expect": "refmodel",
+    "check": "harness",
+    "accuracy": "harness",
+    "serve": "service",
+}
 
 
 def modules(package: str) -> list[str]:
@@ -40,8 +47,14 @@ def imported_by(names: list[str]) -> set[str]:
         "    importlib.import_module(name)\n"
         "print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120, check=False)  # fmt: skip
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr
     return set(json.loads(proc.stdout))
 
@@ -74,9 +87,11 @@ def imports_in_source(package: str, skip: tuple[str, ...] = ()) -> dict[str, set
 
 
 def test_no_module_names_a_consumer_even_lazily() -> None:
-    for package, consumers in (("refmodel", {"harness", "service", "attrition"}),
-                               ("harness", {"service", "attrition"}),
-                               ("service", {"harness", "attrition"})):  # fmt: skip
+    for package, consumers in (
+        ("refmodel", {"harness", "service", "attrition"}),
+        ("harness", {"service", "attrition"}),
+        ("service", {"harness", "attrition"}),
+    ):
         for name, used in imports_in_source(package).items():
             assert not used & consumers, (name, used & consumers)
 
@@ -105,8 +120,10 @@ def test_refmodel_model_modules_import_no_cli_or_plotting_library() -> None:
     # plots import matplotlib inside the function that draws them
     model = [m for m in modules("refmodel") if m != "refmodel.cli"]
     loaded = imported_by(model)
-    assert not loaded & {*CLI_LIBRARIES, *PLOT_LIBRARIES}, loaded & {*CLI_LIBRARIES,
-                                                                      *PLOT_LIBRARIES}
+    assert not loaded & {*CLI_LIBRARIES, *PLOT_LIBRARIES}, loaded & {
+        *CLI_LIBRARIES,
+        *PLOT_LIBRARIES,
+    }
 
 
 def test_harness_imports_no_service() -> None:
@@ -139,6 +156,9 @@ def test_the_entry_point_has_every_command_once() -> None:
 
     res = CliRunner().invoke(app, ["--help"])
     assert res.exit_code == 0, res.output
-    listed = [line.split()[1] for line in res.output.splitlines()
-              if line.startswith("│ ") and len(line.split()) > 1]  # fmt: skip
+    listed = [
+        line.split()[1]
+        for line in res.output.splitlines()
+        if line.startswith("│ ") and len(line.split()) > 1
+    ]
     assert [c for c in listed if c in COMMANDS] == list(COMMANDS)

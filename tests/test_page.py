@@ -18,18 +18,31 @@ from conftest import LiveServer, _required
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
 FLAGS = (
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--no-proxy-server", "--window-size=1280,1600",
-)  # fmt: skip
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-proxy-server",
+    "--window-size=1280,1600",
+)
 WAIT = 15.0  # s, for any one thing the page does
 
 #: the contact the test types in (none of them the page's defaults)
 CONTACT = {
-    "normalForce": -3.5, "slidingDistance": 2e-3, "impactSpeed": -4.0, "density": 3000.0,
-    "diameter": 2e-3, "abrasiveWearSeverity": 5e-4, "erosiveWearSeverity": 2e-7,
-    "attritionSoFar": 0.0, "attritionLimit": 5e-4,
-}  # fmt: skip
+    "normalForce": -3.5,
+    "slidingDistance": 2e-3,
+    "impactSpeed": -4.0,
+    "density": 3000.0,
+    "diameter": 2e-3,
+    "abrasiveWearSeverity": 5e-4,
+    "erosiveWearSeverity": 2e-7,
+    "attritionSoFar": 0.0,
+    "attritionLimit": 5e-4,
+}
 IMPACTS = 40
 
 
@@ -59,8 +72,9 @@ def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     # off the network should a later selenium run it anyway
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("SE_OFFLINE", "true")
-        service = Service(executable_path=str(CHROMEDRIVER),
-                          log_output=str(profile / "chromedriver.log"))  # fmt: skip
+        service = Service(
+            executable_path=str(CHROMEDRIVER), log_output=str(profile / "chromedriver.log")
+        )
         driver = webdriver.Chrome(service=service, options=options)
     driver.set_page_load_timeout(WAIT)
     try:
@@ -117,8 +131,11 @@ def _post(server: LiveServer, body: dict[str, Any]) -> dict[str, Any]:
 
 
 def test_one_contact_and_its_plot(page: Any, live_server: LiveServer) -> None:
-    _fill(page, {**CONTACT, "impacts": IMPACTS},
-          {"useVelocityLimit": False, "useForceLimit": False, "useAttritionLimit": True})
+    _fill(
+        page,
+        {**CONTACT, "impacts": IMPACTS},
+        {"useVelocityLimit": False, "useForceLimit": False, "useAttritionLimit": True},
+    )
     assert _compute(page) == "done", _text(page, "status")
 
     u, fn = CONTACT["impactSpeed"], CONTACT["normalForce"]
@@ -147,21 +164,24 @@ def test_one_contact_and_its_plot(page: Any, live_server: LiveServer) -> None:
     # and the chain is the service's: impact k starts from the attrition after k-1
     assert series[0] == direct["attrition"]
     for k in (2, 23, IMPACTS):
-        assert _post(live_server, {**body, "attritionSoFar": series[k - 2]})["attrition"] \
-            == series[k - 1]  # fmt: skip
+        assert (
+            _post(live_server, {**body, "attritionSoFar": series[k - 2]})["attrition"]
+            == series[k - 1]
+        )
     assert _text(page, "plot-xlabel") == "impact number"
     assert "attrition" in _text(page, "plot-ylabel")
 
     # nothing was loaded from anywhere but the service
-    urls = page.execute_script(
-        "return performance.getEntriesByType('resource').map(e => e.name)"
-    )  # fmt: skip
+    urls = page.execute_script("return performance.getEntriesByType('resource').map(e => e.name)")
     assert urls and all(str(x).startswith(live_server.url + "/") for x in urls), urls
 
 
 def test_limits_shown(page: Any) -> None:
-    _fill(page, {**CONTACT, "velocityLimit": 4.0, "impacts": 1},
-          {"useVelocityLimit": True, "useForceLimit": False, "useAttritionLimit": False})
+    _fill(
+        page,
+        {**CONTACT, "velocityLimit": 4.0, "impacts": 1},
+        {"useVelocityLimit": True, "useForceLimit": False, "useAttritionLimit": False},
+    )
     assert _compute(page) == "done", _text(page, "status")
     assert float(_text(page, "xi_erosive")) == 0.0  # |u| = u_0 does not erode
     assert _text(page, "limits") == "velocity"
@@ -170,9 +190,11 @@ def test_limits_shown(page: Any) -> None:
 
 def test_refused_input_is_shown_beside_its_field(page: Any) -> None:
     # forceLimit left empty: the page then leaves it out of the request
-    _fill(page, {**CONTACT, "diameter": -1e-3, "density": "dense", "forceLimit": "",
-                 "impacts": 5},
-          {"useVelocityLimit": False, "useForceLimit": True, "useAttritionLimit": False})
+    _fill(
+        page,
+        {**CONTACT, "diameter": -1e-3, "density": "dense", "forceLimit": "", "impacts": 5},
+        {"useVelocityLimit": False, "useForceLimit": True, "useAttritionLimit": False},
+    )
     assert _compute(page) == "error"
     assert "422" in _text(page, "status")
     assert _text(page, "diameter-error") == "Input should be greater than 0"

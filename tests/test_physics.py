@@ -169,8 +169,11 @@ def test_both_spheres_of_a_pair_lose_the_same_abrasive_fraction() -> None:
     step whatever their size (the seed's formula has none), bit for bit the same, and
     the sum over the contact is the converged mode's integral of alpha_a |F_n| |vtr| dt
     to the fixed step's first-order error (2e-4 measured at this dt, 1e-4 at dt / 2)."""
-    smaller = {"particles[1].diameter": 0.008, "particles[1].density": 3000.0,
-               "particles[1].position": [0.00405, 0.0, 0.0]}  # fmt: skip
+    smaller = {
+        "particles[1].diameter": 0.008,
+        "particles[1].density": 3000.0,
+        "particles[1].position": [0.00405, 0.0, 0.0],
+    }
     case = variant("oblique_pp_30", **smaller)
     result = run_case(case)
     assert result.abrasive[0] > 0.0 and result.abrasive[0] == result.abrasive[1]
@@ -188,12 +191,16 @@ def _resting_slider(**changes: object) -> Case:
     base = variant("heating_sliding")
     m_eff, r_eff, y_eff = hertz_inputs(base)
     delta = analytic.hertz_static_overlap(m_eff * G, r_eff, y_eff)
-    return variant("heating_sliding", **{
-        "interactions.1-1.coefficientFriction": 0.0,
-        "interactions.1-1.coefficientRestitution": 1.0,
-        "contact.settings.heating_tangential_history": None,
-        "particles[0].position": [0.0, 0.0, 0.005 - delta], **changes,
-    })  # fmt: skip
+    return variant(
+        "heating_sliding",
+        **{
+            "interactions.1-1.coefficientFriction": 0.0,
+            "interactions.1-1.coefficientRestitution": 1.0,
+            "contact.settings.heating_tangential_history": None,
+            "particles[0].position": [0.0, 0.0, 0.005 - delta],
+            **changes,
+        },
+    )
 
 
 @pytest.mark.rule("R9", "R3")
@@ -206,9 +213,11 @@ def test_no_wear_in_the_set_up_evaluation() -> None:
     force is m g, and the first half kick leaves v_z as it was."""
     steps, dt, severity = 1000, 1.0e-5, 1.0e-3
     m = analytic.sphere_mass(0.01, 2500.0)
-    common = {"interactions.1-1.abrasiveWearSeverity": severity,
-              "interactions.1-1.erosiveWearSeverity": 1.0e-7,
-              "simulation.duration": steps * dt}  # fmt: skip
+    common = {
+        "interactions.1-1.abrasiveWearSeverity": severity,
+        "interactions.1-1.erosiveWearSeverity": 1.0e-7,
+        "simulation.duration": steps * dt,
+    }
     resting = run_case(_resting_slider(**common))
     assert resting.abrasive[0] == approx(steps * severity * m * G * 0.5 * dt, rel=1e-9)
     vz = -0.005  # slow enough to stay in contact: it oscillates about the static overlap
@@ -227,8 +236,10 @@ def test_attrition_flux_is_the_step_loss_over_the_time_step() -> None:
     contact abrade by round-off only (a central contact's |vtr| <= 2 eps |vn|, docs/
     model.md), and the steps out of contact not at all. A frictionless sphere sliding
     at its static overlap abrades alpha_a m g vx a second."""
-    case = variant("normal_pw", **{"particles[0].position": [0.0, 0.0, 0.0052003],
-                                   "simulation.output_every": 1})  # fmt: skip
+    case = variant(
+        "normal_pw",
+        **{"particles[0].position": [0.0, 0.0, 0.0052003], "simulation.output_every": 1},
+    )
     touch = free_flight_contact(case)
     assert touch.step is not None
     result = run_case(case)
@@ -245,11 +256,15 @@ def test_attrition_flux_is_the_step_loss_over_the_time_step() -> None:
     assert np.all((others >= 0.0) & (others <= round_off))
     # the running total is the compensated sum of the steps' losses (docs/model.md)
     assert result.attrition[0] == approx(math.fsum(flux * dt), rel=4 * EPS)
-    slider = run_case(_resting_slider(**{"interactions.1-1.abrasiveWearSeverity": 1.0e-3,
-                                         "simulation.duration": 0.002}))  # fmt: skip
+    slider = run_case(
+        _resting_slider(
+            **{"interactions.1-1.abrasiveWearSeverity": 1.0e-3, "simulation.duration": 0.002}
+        )
+    )
     m = analytic.sphere_mass(0.01, 2500.0)
-    np.testing.assert_allclose(np.asarray(slider.samples.flux)[1:, 0], 1.0e-3 * m * G * 0.5,
-                               rtol=1e-9, atol=0.0)  # fmt: skip
+    np.testing.assert_allclose(
+        np.asarray(slider.samples.flux)[1:, 0], 1.0e-3 * m * G * 0.5, rtol=1e-9, atol=0.0
+    )
 
 
 @pytest.mark.rule("R7", "R14", "R3")
@@ -263,12 +278,16 @@ def test_fractions_are_of_the_initial_volume() -> None:
     follows the falling weight with a small oscillation (3e-4 measured)."""
     k, duration = 10.0, 0.05  # 1/s, s
     m0 = analytic.sphere_mass(0.01, 2500.0)
-    case = _resting_slider(**{
-        "interactions.1-1.abrasiveWearSeverity": k / (m0 * G * 0.5),
-        "contact.settings.changeParticleMass": "on",
-        "contact.settings.useAttritionLimit": "on", "materials.1.attritionLimit": 0.9,
-        "simulation.duration": duration, "simulation.output_every": 1000,
-    })  # fmt: skip
+    case = _resting_slider(
+        **{
+            "interactions.1-1.abrasiveWearSeverity": k / (m0 * G * 0.5),
+            "contact.settings.changeParticleMass": "on",
+            "contact.settings.useAttritionLimit": "on",
+            "materials.1.attritionLimit": 0.9,
+            "simulation.duration": duration,
+            "simulation.output_every": 1000,
+        }
+    )
     result = run_case(case)
     a = result.attrition[0]
     assert a == approx(1.0 - math.exp(-k * duration), rel=2e-3)

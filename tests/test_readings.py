@@ -82,8 +82,11 @@ def marks_in(source: str, name: str) -> list[Mark]:
 
 
 def all_marks() -> list[Mark]:
-    return [m for path in sorted(TESTS.glob("test_*.py"))
-            for m in marks_in(path.read_text(encoding="utf-8"), path.name)]  # fmt: skip
+    return [
+        m
+        for path in sorted(TESTS.glob("test_*.py"))
+        for m in marks_in(path.read_text(encoding="utf-8"), path.name)
+    ]
 
 
 def defined_tests() -> dict[str, set[str]]:
@@ -105,8 +108,12 @@ def unmarked(names: dict[str, str], marks: list[Mark]) -> list[str]:
 def unknown(names: dict[str, str], marks: list[Mark]) -> list[str]:
     """Marks the scan cannot read, or that name a reading docs/model.md does not have."""
     bad = [f"{m.where}: {m.problem}" for m in marks if m.problem]
-    bad += [f"{m.where}: {r} is not a reading of docs/model.md"
-            for m in marks for r in m.readings if r not in names]  # fmt: skip
+    bad += [
+        f"{m.where}: {r} is not a reading of docs/model.md"
+        for m in marks
+        for r in m.readings
+        if r not in names
+    ]
     return bad
 
 

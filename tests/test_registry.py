@@ -34,8 +34,15 @@ class Frictionless(TangentialModel):
     mechanics = "frictionless"
 
     def force(
-        self, kin: Kinematics, cn: NormalForce, slots: Mapping[str, Array], mu: Array,
-        dt: float, update_history: bool, heating: bool, slip: Array,
+        self,
+        kin: Kinematics,
+        cn: NormalForce,
+        slots: Mapping[str, Array],
+        mu: Array,
+        dt: float,
+        update_history: bool,
+        heating: bool,
+        slip: Array,
     ) -> TangentialForce:
         if update_history:
             slots["steps"] += 1
@@ -53,8 +60,9 @@ def toy() -> Iterator[TangentialModel]:
 
 
 def _oblique(tangential: str, **changes: object) -> object:
-    return variant("oblique_pw_45", **{"contact.tangential": tangential,
-                                       "contact.settings": {}, **changes})  # fmt: skip
+    return variant(
+        "oblique_pw_45", **{"contact.tangential": tangential, "contact.settings": {}, **changes}
+    )
 
 
 def test_a_toy_tangential_model_runs_a_case(toy: TangentialModel) -> None:
@@ -91,16 +99,20 @@ def test_the_validator_and_the_pipeline_ask_the_model(toy: TangentialModel) -> N
     case = _oblique("frictionless")
     why = {s.name: s.reason for s in compile_pipeline(case).stages}
     assert why["erosion"] == "tangential frictionless has no wear"
-    with pytest.raises(CaseError, match="contact.settings.useForceLimit: applies only to "
-                                        "tangential 'history/attrition', not 'frictionless'"):
+    with pytest.raises(
+        CaseError,
+        match="contact.settings.useForceLimit: applies only to "
+        "tangential 'history/attrition', not 'frictionless'",
+    ):
         _oblique("frictionless", **{"contact.settings": {"useForceLimit": "on"}})
     with pytest.raises(UnsupportedCase, match="contact.tangential: the converged mode"):
         converged(case)
 
 
 def test_an_unregistered_model_is_refused_by_name() -> None:
-    with pytest.raises(CaseError, match="contact.tangential: .*no tangential model "
-                                        "'frictionless'; the models are"):  # fmt: skip
+    with pytest.raises(
+        CaseError, match="contact.tangential: .*no tangential model 'frictionless'; the models are"
+    ):
         _oblique("frictionless")
 
 

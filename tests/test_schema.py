@@ -34,18 +34,33 @@ README = ROOT / "cases" / "README.md"
 
 #: the units in use, SI spelled one way ("1": dimensionless; None: not a quantity)
 UNITS = {
-    None, "1", "s", "m", "kg", "N", "Pa", "W", "J", "m/s", "m/s^2", "rad/s", "kg/m^3",
-    "1/s", "1/(N m)", "1/(Pa m)",
-}  # fmt: skip
+    None,
+    "1",
+    "s",
+    "m",
+    "kg",
+    "N",
+    "Pa",
+    "W",
+    "J",
+    "m/s",
+    "m/s^2",
+    "rad/s",
+    "kg/m^3",
+    "1/s",
+    "1/(N m)",
+    "1/(Pa m)",
+}
 
 
 def _api_models() -> list[type[pydantic.BaseModel]]:
     return [
         m
         for m in vars(schemas).values()
-        if isinstance(m, type) and issubclass(m, pydantic.BaseModel)
+        if isinstance(m, type)
+        and issubclass(m, pydantic.BaseModel)
         and m.__module__ == schemas.__name__
-    ]  # fmt: skip
+    ]
 
 
 def test_readme_field_tables_match_the_schema() -> None:
@@ -100,8 +115,11 @@ def test_every_case_and_api_field_is_documented() -> None:
 
 
 def test_units_are_spelled_one_way() -> None:
-    fields = [field_doc(m, a) for m in [t.model for t in tables(Case)] + _api_models()
-              for a in m.model_fields]  # fmt: skip
+    fields = [
+        field_doc(m, a)
+        for m in [t.model for t in tables(Case)] + _api_models()
+        for a in m.model_fields
+    ]
     assert {f.unit for f in fields} <= UNITS
     assert {o.unit for o in PARTICLE_OUTPUTS.values()} <= UNITS
     # every float is a quantity (a time series row holds columns of several units; an
@@ -150,9 +168,7 @@ WHERE: dict[type[pydantic.BaseModel], tuple[str | int, ...]] = {
 DOCUMENTED = [field_doc(model, attr) for model in WHERE for attr in model.model_fields]
 
 
-@pytest.mark.parametrize(
-    "doc", [d for d in DOCUMENTED if d.required_by], ids=lambda d: f"{d.name}"
-)
+@pytest.mark.parametrize("doc", [d for d in DOCUMENTED if d.required_by], ids=lambda d: f"{d.name}")
 def test_a_field_documented_as_required_by_a_setting_is_required(doc: Any) -> None:
     data = _full(species=doc.name == "species_mass")
     node = data
@@ -187,8 +203,9 @@ def test_the_wear_api_requires_what_it_documents() -> None:
     for model in (schemas.WearRequest, schemas.WearBatchRequest):
         for key, prop in model.REQUIRES:
             assert field_doc(model, prop).required_by == f"{key} on"
-        documented = {d.name for d in map(lambda a: field_doc(model, a), model.model_fields)
-                      if d.required_by}  # fmt: skip
+        documented = {
+            d.name for d in map(lambda a: field_doc(model, a), model.model_fields) if d.required_by
+        }
         assert documented == {prop for _, prop in model.REQUIRES}
 
 
@@ -257,14 +274,21 @@ def test_every_output_is_documented_once() -> None:
     for name, out in PARTICLE_OUTPUTS.items():
         doc = field_doc(schemas.ParticleSummary, name)
         assert (doc.description, doc.unit, doc.required_by) == (
-            out.description, out.unit, out.required_by
-        )  # fmt: skip
+            out.description,
+            out.unit,
+            out.required_by,
+        )
     # a short normal_pw with every output on: coatingAttrition, then the species instead
     short = {"simulation.duration": 1e-4, "contact.settings.heating_tangential_history": "on"}
-    coating = {"contact.settings.coatingAttrition": "on", "globals.coatingInit": 0.01,
-               "materials.1.maxMoisture": 0.0}  # fmt: skip
-    species = {"contact.settings.coatingSpeciesName": "coat",
-               "particles[0].species_mass": {"coat": 1e-7}}  # fmt: skip
+    coating = {
+        "contact.settings.coatingAttrition": "on",
+        "globals.coatingInit": 0.01,
+        "materials.1.maxMoisture": 0.0,
+    }
+    species = {
+        "contact.settings.coatingSpeciesName": "coat",
+        "particles[0].species_mass": {"coat": 1e-7},
+    }
     written: set[str] = set()
     for changes in (coating, species):
         for row in summary(run_case(variant("normal_pw", **short, **changes)))["particles"]:

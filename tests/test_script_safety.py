@@ -54,8 +54,9 @@ def _shown(path: tuple[Any, ...]) -> str:
 
 
 @pytest.mark.parametrize("attack", ATTACKS)
-@pytest.mark.parametrize(("path", "reason"), STRING_FIELDS,
-                         ids=[".".join(map(str, p)) for p, _ in STRING_FIELDS])  # fmt: skip
+@pytest.mark.parametrize(
+    ("path", "reason"), STRING_FIELDS, ids=[".".join(map(str, p)) for p, _ in STRING_FIELDS]
+)
 def test_injection_in_a_string_field_is_refused_before_any_script(
     path: tuple[Any, ...], reason: str, attack: str
 ) -> None:
@@ -80,8 +81,11 @@ def test_injection_in_an_interaction_key_or_species_key_is_refused(attack: str) 
 def test_free_text_never_reaches_the_script() -> None:
     """``description`` is free text: it is accepted, and never written."""
     case = variant("normal_pw", description="shell rm -rf / ; include evil")
-    for text in (write_script(case), write_script(case, ScriptOptions(tangential="history")),
-                 write_data(case)):  # fmt: skip
+    for text in (
+        write_script(case),
+        write_script(case, ScriptOptions(tangential="history")),
+        write_data(case),
+    ):
         assert "shell" not in text and "include" not in text and "rm -rf" not in text
 
 
@@ -104,11 +108,34 @@ def test_numbers_are_finite_and_numeric(bad: Any) -> None:
 
 def test_every_script_line_starts_with_a_known_command() -> None:
     """The writer emits only the commands it knows; a case cannot add one."""
-    known = {"#", "atom_style", "atom_modify", "boundary", "newton", "communicate", "units",
-             "read_data", "neighbor", "neigh_modify", "fix", "pair_style", "pair_coeff",
-             "timestep", "run", "set", "dump", "dump_modify", "hard_particles"}  # fmt: skip
-    for case_name in ("normal_pw", "coating_moisture", "species_mass_size", "bed_settling",
-                      "chung_ooi_1_glass_headon"):  # fmt: skip
+    known = {
+        "#",
+        "atom_style",
+        "atom_modify",
+        "boundary",
+        "newton",
+        "communicate",
+        "units",
+        "read_data",
+        "neighbor",
+        "neigh_modify",
+        "fix",
+        "pair_style",
+        "pair_coeff",
+        "timestep",
+        "run",
+        "set",
+        "dump",
+        "dump_modify",
+        "hard_particles",
+    }
+    for case_name in (
+        "normal_pw",
+        "coating_moisture",
+        "species_mass_size",
+        "bed_settling",
+        "chung_ooi_1_glass_headon",
+    ):
         for line in write_script(variant(case_name)).splitlines():
             assert line.split()[0] in known, line
 

@@ -14,9 +14,14 @@ from service.app import create_app
 from service.settings import Settings
 
 BASE = {
-    "normalForce": 2.0, "slidingDistance": 1e-3, "impactSpeed": 3.0, "density": 2500.0,
-    "diameter": 1e-3, "abrasiveWearSeverity": 1e-3, "erosiveWearSeverity": 1e-6,
-}  # fmt: skip
+    "normalForce": 2.0,
+    "slidingDistance": 1e-3,
+    "impactSpeed": 3.0,
+    "density": 2500.0,
+    "diameter": 1e-3,
+    "abrasiveWearSeverity": 1e-3,
+    "erosiveWearSeverity": 1e-6,
+}
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +36,16 @@ def post_text(client: TestClient, url: str, text: str):
 def test_health(client: TestClient) -> None:
     assert client.get("/healthz").json()["status"] == "ok"
     paths = client.get("/openapi.json").json()["paths"]
-    assert {"/healthz", "/v1/wear", "/v1/wear/batch", "/v1/simulate", "/v1/cases",
-            "/v1/cases/{name}", "/v1/cases/{name}/run", "/v1/model"} == set(paths)  # fmt: skip
+    assert {
+        "/healthz",
+        "/v1/wear",
+        "/v1/wear/batch",
+        "/v1/simulate",
+        "/v1/cases",
+        "/v1/cases/{name}",
+        "/v1/cases/{name}/run",
+        "/v1/model",
+    } == set(paths)
     docs = client.get("/docs")
     assert docs.status_code == 200 and "/openapi.json" in docs.text
 
@@ -98,23 +111,32 @@ def test_batch_matches_kernel_and_checks_lengths(client: TestClient) -> None:
     rng = np.random.default_rng(7)
     n = 500
     cols = {
-        "normalForce": rng.normal(0, 5, n), "slidingDistance": rng.random(n) * 1e-2,
-        "impactSpeed": rng.normal(0, 3, n), "density": 2500.0,
+        "normalForce": rng.normal(0, 5, n),
+        "slidingDistance": rng.random(n) * 1e-2,
+        "impactSpeed": rng.normal(0, 3, n),
+        "density": 2500.0,
         "diameter": rng.random(n) * 1e-2 + 1e-4,
-        "abrasiveWearSeverity": 1e-3, "erosiveWearSeverity": 1e-6,
-        "velocityLimit": 1.0, "forceLimit": rng.random(n) * 5,
-    }  # fmt: skip
+        "abrasiveWearSeverity": 1e-3,
+        "erosiveWearSeverity": 1e-6,
+        "velocityLimit": 1.0,
+        "forceLimit": rng.random(n) * 5,
+    }
     body = {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in cols.items()}
     body |= {"useVelocityLimit": "on", "useForceLimit": "on"}
     r = client.post("/v1/wear/batch", json=body)
     assert r.status_code == 200, r.text
     got = r.json()
     ref = wear_batch(
-        normal_force=cols["normalForce"], sliding_distance=cols["slidingDistance"],
-        impact_speed=cols["impactSpeed"], density=2500.0, diameter=cols["diameter"],
-        abrasive_severity=1e-3, erosive_severity=1e-6, velocity_limit=1.0,
+        normal_force=cols["normalForce"],
+        sliding_distance=cols["slidingDistance"],
+        impact_speed=cols["impactSpeed"],
+        density=2500.0,
+        diameter=cols["diameter"],
+        abrasive_severity=1e-3,
+        erosive_severity=1e-6,
+        velocity_limit=1.0,
         force_limit=cols["forceLimit"],
-    )  # fmt: skip
+    )
     assert got["count"] == n
     assert got["xi_erosive"] == ref.xi_erosive.tolist()
     assert got["xi_abrasive"] == ref.xi_abrasive.tolist()
@@ -130,8 +152,12 @@ def test_batch_matches_kernel_and_checks_lengths(client: TestClient) -> None:
 def test_batch_of_100000(client: TestClient) -> None:
     n = 100_000
     rng = np.random.default_rng(3)
-    body = {**BASE, "normalForce": rng.random(n).tolist(), "slidingDistance": [1e-3] * n,
-            "impactSpeed": rng.random(n).tolist()}  # fmt: skip
+    body = {
+        **BASE,
+        "normalForce": rng.random(n).tolist(),
+        "slidingDistance": [1e-3] * n,
+        "impactSpeed": rng.random(n).tolist(),
+    }
     got = client.post("/v1/wear/batch", json=body).json()
     assert got["count"] == n and len(got["attrition"]) == n
     assert np.isfinite(got["attrition"]).all()
@@ -139,8 +165,12 @@ def test_batch_of_100000(client: TestClient) -> None:
 
 def test_413_for_a_large_body() -> None:
     small = TestClient(create_app(Settings(max_body_bytes=1000)))
-    body = {**BASE, "normalForce": [1.0] * 500, "slidingDistance": [1.0] * 500,
-            "impactSpeed": [1.0] * 500}  # fmt: skip
+    body = {
+        **BASE,
+        "normalForce": [1.0] * 500,
+        "slidingDistance": [1.0] * 500,
+        "impactSpeed": [1.0] * 500,
+    }
     r = small.post("/v1/wear/batch", json=body)
     assert r.status_code == 413 and "exceeds 1000" in r.json()["detail"]
 

@@ -39,8 +39,9 @@ def test_live_server_end_to_end(live_server: LiveServer) -> None:
         ]
 
         n = live_server.max_body_bytes // 10
-        big = json.dumps({**c, "normalForce": [1.0] * n, "slidingDistance": [1.0] * n,
-                          "impactSpeed": [1.0] * n}).encode()  # fmt: skip
+        big = json.dumps(
+            {**c, "normalForce": [1.0] * n, "slidingDistance": [1.0] * n, "impactSpeed": [1.0] * n}
+        ).encode()
         assert len(big) > live_server.max_body_bytes
         headers = {"content-type": "application/json"}
         too_big = client.post("/v1/wear/batch", content=big, headers=headers)

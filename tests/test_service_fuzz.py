@@ -32,8 +32,7 @@ CHECKS = [
 ]
 
 
-def _fuzz(operation: Any, mode: GenerationMode, sent: Counter[str],
-          statuses: Counter[int]) -> None:  # fmt: skip
+def _fuzz(operation: Any, mode: GenerationMode, sent: Counter[str], statuses: Counter[int]) -> None:
     """EXAMPLES requests of one operation and mode; the checks raise on a failure."""
     name = f"{operation.method.upper()} {operation.path}"
 

@@ -114,15 +114,19 @@ def _set(path: tuple[str | int, ...], value: Any) -> Callable[[dict[str, Any]], 
 #: (the change to normal_pw, the path both the loader and the service must print)
 BAD_FIELDS = [
     (_set(("materials", "1", "poissonsRatio"), 0.6), "materials.1.poissonsRatio"),
-    (_set(("interactions", "1-2", "coefficientFriction"), -1.0),
-     'interactions."1-2".coefficientFriction'),
+    (
+        _set(("interactions", "1-2", "coefficientFriction"), -1.0),
+        'interactions."1-2".coefficientFriction',
+    ),
     (_set(("particles", 0, "type"), 7), "particles[0].type"),
     (_set(("particles", 0, "velocity", 2), "fast"), "particles[0].velocity[2]"),
     (_set(("contact", "settings", "useVelocityLimit"), "on"), 'interactions."1-1".velocityLimit'),
-    (_set(("interactions", "1-2", "erosiveWearSeverity"), DROP),
-     'interactions."1-2".erosiveWearSeverity'),
+    (
+        _set(("interactions", "1-2", "erosiveWearSeverity"), DROP),
+        'interactions."1-2".erosiveWearSeverity',
+    ),
     (_set(("interactions", "1-2"), DROP), 'interactions."1-2"'),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize("change, path", BAD_FIELDS, ids=[p for _, p in BAD_FIELDS])
@@ -188,15 +192,23 @@ def _wait_idle(app: FastAPI, timeout: float = 5.0) -> None:
 def test_a_full_queue_is_a_503_with_retry_after() -> None:
     app = create_app(Settings(workers=1, queue=1, sim_timeout_s=1.5))
 
-    batch = {"normalForce": [1.0, 2.0], "slidingDistance": [1e-3, 1e-3], "impactSpeed": [1.0, 2.0],
-             "density": 2500.0, "diameter": 1e-3, "abrasiveWearSeverity": 1e-3,
-             "erosiveWearSeverity": 1e-6}  # fmt: skip
+    batch = {
+        "normalForce": [1.0, 2.0],
+        "slidingDistance": [1e-3, 1e-3],
+        "impactSpeed": [1.0, 2.0],
+        "density": 2500.0,
+        "diameter": 1e-3,
+        "abrasiveWearSeverity": 1e-3,
+        "erosiveWearSeverity": 1e-6,
+    }
 
     async def scenario() -> tuple[list[int], httpx.Response, httpx.Response]:
         transport = httpx.ASGITransport(app=app)
         async with httpx.AsyncClient(transport=transport, base_url="http://t") as c:
-            busy = [asyncio.create_task(c.post("/v1/simulate", json={"case": _long_case()}))
-                    for _ in range(2)]  # fmt: skip
+            busy = [
+                asyncio.create_task(c.post("/v1/simulate", json={"case": _long_case()}))
+                for _ in range(2)
+            ]
             while app.state.queue.admitted < 2:  # one runs, one waits
                 await asyncio.sleep(0.01)
             refused = await c.post("/v1/simulate", json={"case": _long_case(steps=50)})
@@ -212,8 +224,14 @@ def test_a_full_queue_is_a_503_with_retry_after() -> None:
 
 
 def test_settings_come_from_the_environment_and_bad_ones_are_named() -> None:
-    s = Settings.from_env({"ATTRITION_WORKERS": "3", "ATTRITION_SIM_TIMEOUT_S": "2.5",
-                           "ATTRITION_PORT": "9001", "UNRELATED": "x"})  # fmt: skip
+    s = Settings.from_env(
+        {
+            "ATTRITION_WORKERS": "3",
+            "ATTRITION_SIM_TIMEOUT_S": "2.5",
+            "ATTRITION_PORT": "9001",
+            "UNRELATED": "x",
+        }
+    )
     assert (s.workers, s.sim_timeout_s, s.port, s.queue) == (3, 2.5, 9001, Settings().queue)
     with pytest.raises(ValueError, match="ATTRITION_QUEUE='many' is not a valid int"):
         Settings.from_env({"ATTRITION_QUEUE": "many"})

@@ -5,6 +5,12 @@ from .base import NormalForce, NormalModel, TangentialForce, TangentialModel
 from .registry import normal_model, register, tangential_model, unregister
 
 __all__ = [
-    "NormalForce", "NormalModel", "TangentialForce", "TangentialModel", "normal_model",
-    "register", "tangential_model", "unregister",
+    "NormalForce",
+    "NormalModel",
+    "TangentialForce",
+    "TangentialModel",
+    "normal_model",
+    "register",
+    "tangential_model",
+    "unregister",
 ]

@@ -87,8 +87,9 @@ class NormalModel(ABC):
     scaling: ClassVar[Scaling]
 
     @abstractmethod
-    def force(self, deltan: Array, vn: Array, reff: Array, meff: Array,
-              **coefficients: Array | float) -> NormalForce:  # fmt: skip
+    def force(
+        self, deltan: Array, vn: Array, reff: Array, meff: Array, **coefficients: Array | float
+    ) -> NormalForce:
         """The normal force of contacts with overlap ``deltan`` (m), normal relative
         velocity ``vn`` (m/s, negative approaching), R* (m) and m* (kg), and their
         coefficients (items 2 and 3)."""
@@ -102,8 +103,9 @@ class NormalModel(ABC):
         """(k, gamma) factors when R* and m* change by the ratios q_reff, q_meff."""
 
     @abstractmethod
-    def contact_time(self, m_eff: float, r_eff: float, speed: float,
-                     **coefficients: float) -> float | None:  # fmt: skip
+    def contact_time(
+        self, m_eff: float, r_eff: float, speed: float, **coefficients: float
+    ) -> float | None:
         """Elastic contact time (s) of effective mass ``m_eff`` (kg) and radius ``r_eff``
         (m) at approach ``speed`` (m/s), with the coefficients of item 2 and 3 as floats;
         None if it has none (nothing approaches)."""
@@ -147,9 +149,16 @@ class TangentialModel(ABC):
 
     @abstractmethod
     def force(
-        self, kin: Kinematics, cn: NormalForce, slots: Mapping[str, Array], mu: Array,
-        dt: float, update_history: bool, heating: bool, slip: Array,
-    ) -> TangentialForce:  # fmt: skip
+        self,
+        kin: Kinematics,
+        cn: NormalForce,
+        slots: Mapping[str, Array],
+        mu: Array,
+        dt: float,
+        update_history: bool,
+        heating: bool,
+        slip: Array,
+    ) -> TangentialForce:
         """The tangential force of contacts ``kin``: ``cn`` their normal force, ``mu``
         the friction coefficient, ``dt`` the step (s); ``heating``: compute the
         dissipated power (else zeros); ``slip`` (3, C) m/s: the velocity that moves a

@@ -28,9 +28,14 @@ SQRT_FIVE_OVER_SIX = 0.91287092917527685576161630466800355658790782499663875
 
 
 def hertz(
-    deltan: Array, vn: Array, reff: Array, meff: Array, youngs_eff: Array, shear_eff: Array,
+    deltan: Array,
+    vn: Array,
+    reff: Array,
+    meff: Array,
+    youngs_eff: Array,
+    shear_eff: Array,
     beta: Array,
-) -> NormalForce:  # fmt: skip
+) -> NormalForce:
     """Hertz normal force with LIGGGHTS' viscoelastic damping: overlap ``deltan`` (m),
     normal velocity ``vn`` (m/s), R* (m), m* (kg), Y* and G* (Pa), beta."""
     sqrtval = np.sqrt(reff * deltan)
@@ -50,13 +55,22 @@ class Hertz(NormalModel):
     pair_coefficients = ("youngs_eff", "shear_eff", "beta_eff")
     # the tangent stiffness dF/d(delta) = 3/2 kn
     tangent_factor = 1.5
-    scaling = Scaling(k_overlap=0.5, g_overlap=0.25, k_reff=0.5, k_meff=0.0, g_reff=0.25,
-                      g_meff=0.5)  # fmt: skip
+    scaling = Scaling(
+        k_overlap=0.5, g_overlap=0.25, k_reff=0.5, k_meff=0.0, g_reff=0.25, g_meff=0.5
+    )
 
-    def force(self, deltan: Array, vn: Array, reff: Array, meff: Array,
-              **c: Array | float) -> NormalForce:  # fmt: skip
-        return hertz(deltan, vn, reff, meff, np.asarray(c["youngs_eff"]),
-                     np.asarray(c["shear_eff"]), np.asarray(c["beta_eff"]))  # fmt: skip
+    def force(
+        self, deltan: Array, vn: Array, reff: Array, meff: Array, **c: Array | float
+    ) -> NormalForce:
+        return hertz(
+            deltan,
+            vn,
+            reff,
+            meff,
+            np.asarray(c["youngs_eff"]),
+            np.asarray(c["shear_eff"]),
+            np.asarray(c["beta_eff"]),
+        )
 
     def scale(self, delta: float) -> tuple[float, float]:
         sq = math.sqrt(delta)
@@ -65,8 +79,7 @@ class Hertz(NormalModel):
     def size_scale(self, q_reff: float, q_meff: float) -> tuple[float, float]:
         return math.sqrt(q_reff), math.sqrt(math.sqrt(q_reff) * q_meff)
 
-    def contact_time(self, m_eff: float, r_eff: float, speed: float,
-                     **c: float) -> float | None:  # fmt: skip
+    def contact_time(self, m_eff: float, r_eff: float, speed: float, **c: float) -> float | None:
         if speed <= 0.0:
             return None  # t_c grows without bound as the speed goes to 0
         return analytic.hertz_contact_time(m_eff, r_eff, c["youngs_eff"], speed)

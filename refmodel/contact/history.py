@@ -22,8 +22,17 @@ Array = NDArray[np.float64]
 
 
 def history(
-    shear: Array, vtr: Array, en: Array, fn: Array, kt: Array, gammat: Array, mu: Array,
-    dt: float, update_history: bool, heating: bool = True, slip: Array | None = None,
+    shear: Array,
+    vtr: Array,
+    en: Array,
+    fn: Array,
+    kt: Array,
+    gammat: Array,
+    mu: Array,
+    dt: float,
+    update_history: bool,
+    heating: bool = True,
+    slip: Array | None = None,
 ) -> TangentialForce:
     """History (spring-slider) tangential force. ``shear`` (3, C), in m, is updated in
     place; vectors are (3, C). ``slip`` (m/s), if given, is the velocity that moves
@@ -73,12 +82,28 @@ class History(TangentialModel):
     continuous = True
 
     def force(
-        self, kin: Kinematics, cn: NormalForce, slots: Mapping[str, Array], mu: Array,
-        dt: float, update_history: bool, heating: bool, slip: Array,
+        self,
+        kin: Kinematics,
+        cn: NormalForce,
+        slots: Mapping[str, Array],
+        mu: Array,
+        dt: float,
+        update_history: bool,
+        heating: bool,
+        slip: Array,
     ) -> TangentialForce:
         return history(
-            slots["shear"], kin.vtr, kin.en, cn.fn, cn.kt, cn.gammat, mu, dt,
-            update_history, heating=heating, slip=slip,
+            slots["shear"],
+            kin.vtr,
+            kin.en,
+            cn.fn,
+            cn.kt,
+            cn.gammat,
+            mu,
+            dt,
+            update_history,
+            heating=heating,
+            slip=slip,
         )
 
 

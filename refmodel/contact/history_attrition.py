@@ -19,11 +19,19 @@ class HistoryAttrition(History):
     wears = True
     # the model's per-pair properties; zero is valid and switches a law off (R17)
     pair_properties = ("abrasive_wear_severity", "erosive_wear_severity")
-    settings = frozenset({
-        "use_velocity_limit", "use_force_limit", "use_attrition_limit",
-        "output_attrition_separate", "heating_tangential_history", "coating_species_name",
-        "change_particle_mass", "change_particle_size", "coating_attrition",
-    })  # fmt: skip
+    settings = frozenset(
+        {
+            "use_velocity_limit",
+            "use_force_limit",
+            "use_attrition_limit",
+            "output_attrition_separate",
+            "heating_tangential_history",
+            "coating_species_name",
+            "change_particle_mass",
+            "change_particle_size",
+            "coating_attrition",
+        }
+    )
     mechanics = "history"
 
 

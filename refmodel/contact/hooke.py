@@ -24,9 +24,14 @@ Array = NDArray[np.float64]
 
 
 def hooke(
-    deltan: Array, vn: Array, reff: Array, meff: Array, youngs_eff: Array,
-    restitution_log: Array, characteristic_velocity: float,
-) -> NormalForce:  # fmt: skip
+    deltan: Array,
+    vn: Array,
+    reff: Array,
+    meff: Array,
+    youngs_eff: Array,
+    restitution_log: Array,
+    characteristic_velocity: float,
+) -> NormalForce:
     """Hooke normal force as LIGGGHTS: overlap ``deltan`` (m), normal velocity ``vn``
     (m/s), R* (m), m* (kg), Y* (Pa), ln(e), v_c (m/s)."""
     sqrtval = np.sqrt(reff)
@@ -50,14 +55,20 @@ class Hooke(NormalModel):
     pair_coefficients = ("youngs_eff", "restitution_log")
     global_coefficients = ("characteristic_velocity",)
     tangent_factor = 1.0
-    scaling = Scaling(k_overlap=0.0, g_overlap=0.0, k_reff=0.4, k_meff=0.2, g_reff=0.2,
-                      g_meff=0.6)  # fmt: skip
+    scaling = Scaling(k_overlap=0.0, g_overlap=0.0, k_reff=0.4, k_meff=0.2, g_reff=0.2, g_meff=0.6)
 
-    def force(self, deltan: Array, vn: Array, reff: Array, meff: Array,
-              **c: Array | float) -> NormalForce:  # fmt: skip
-        return hooke(deltan, vn, reff, meff, np.asarray(c["youngs_eff"]),
-                     np.asarray(c["restitution_log"]),
-                     float(c["characteristic_velocity"]))  # fmt: skip
+    def force(
+        self, deltan: Array, vn: Array, reff: Array, meff: Array, **c: Array | float
+    ) -> NormalForce:
+        return hooke(
+            deltan,
+            vn,
+            reff,
+            meff,
+            np.asarray(c["youngs_eff"]),
+            np.asarray(c["restitution_log"]),
+            float(c["characteristic_velocity"]),
+        )
 
     def scale(self, delta: float) -> tuple[float, float]:
         return 1.0, 1.0
@@ -65,11 +76,17 @@ class Hooke(NormalModel):
     def size_scale(self, q_reff: float, q_meff: float) -> tuple[float, float]:
         return q_reff**0.4 * q_meff**0.2, q_reff**0.2 * q_meff**0.6
 
-    def contact_time(self, m_eff: float, r_eff: float, speed: float,
-                     **c: float) -> float | None:  # fmt: skip
+    def contact_time(self, m_eff: float, r_eff: float, speed: float, **c: float) -> float | None:
         one = np.ones(1)
-        kn = hooke(np.zeros(1), np.zeros(1), r_eff * one, m_eff * one, c["youngs_eff"] * one,
-                   c["restitution_log"] * one, c["characteristic_velocity"]).kn  # fmt: skip
+        kn = hooke(
+            np.zeros(1),
+            np.zeros(1),
+            r_eff * one,
+            m_eff * one,
+            c["youngs_eff"] * one,
+            c["restitution_log"] * one,
+            c["characteristic_velocity"],
+        ).kn
         # a linear spring's half period, whatever the speed
         return float(np.pi * np.sqrt(m_eff / kn[0]))
 

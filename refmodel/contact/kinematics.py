@@ -68,9 +68,12 @@ class ParticleColumns:
     def of(cls, x: Array, v: Array, omega: Array, radius: Array, mass: Array) -> ParticleColumns:
         """From (N, 3) state arrays."""
         return cls(
-            np.ascontiguousarray(x.T), np.ascontiguousarray(v.T),
-            np.ascontiguousarray(omega.T), radius, mass,
-        )  # fmt: skip
+            np.ascontiguousarray(x.T),
+            np.ascontiguousarray(v.T),
+            np.ascontiguousarray(omega.T),
+            radius,
+            mass,
+        )
 
 
 def pair_touching(rsq: Any, radsum: Any) -> Any:
@@ -113,7 +116,14 @@ def contact_point_velocity(en: Array, v_rel: Array, w_lever: Array) -> tuple[flo
 
 
 def contact_velocity_floats(
-    e0: float, e1: float, e2: float, u0: float, u1: float, u2: float, l0: float, l1: float,
+    e0: float,
+    e1: float,
+    e2: float,
+    u0: float,
+    u1: float,
+    u2: float,
+    l0: float,
+    l1: float,
     l2: float,
 ) -> tuple[float, float, float, float, float, float, float]:
     """:func:`contact_point_velocity` on Python floats: unit normal (e0, e1, e2), relative
@@ -121,8 +131,15 @@ def contact_velocity_floats(
     vtr = vt - w_lever x en, component by component."""
     vn = u0 * e0 + u1 * e1 + u2 * e2
     vt0, vt1, vt2 = u0 - vn * e0, u1 - vn * e1, u2 - vn * e2
-    return (vn, vt0, vt1, vt2, vt0 - (l1 * e2 - l2 * e1), vt1 - (l2 * e0 - l0 * e2),
-            vt2 - (l0 * e1 - l1 * e0))  # fmt: skip
+    return (
+        vn,
+        vt0,
+        vt1,
+        vt2,
+        vt0 - (l1 * e2 - l2 * e1),
+        vt1 - (l2 * e0 - l0 * e2),
+        vt2 - (l0 * e1 - l1 * e0),
+    )
 
 
 def dot(a: Array, b: Array) -> Array:
@@ -155,9 +172,12 @@ def _relative_motion(
 
 
 def pair_contacts(
-    pi: Index, pj: Index, p: ParticleColumns, delta: Array | None = None,
+    pi: Index,
+    pj: Index,
+    p: ParticleColumns,
+    delta: Array | None = None,
     rsq: Array | None = None,
-) -> Kinematics:  # fmt: skip
+) -> Kinematics:
     """Kinematics of the touching particle pairs (pi[k], pj[k]); ``delta = x_i - x_j``
     (3, C) and its squared length ``rsq`` may be passed in when already computed."""
     if delta is None or rsq is None:
@@ -174,9 +194,17 @@ def pair_contacts(
     en, deltan, vn, vtr = _relative_motion(delta, r, radsum, v_rel, w_lever)
     mi, mj = np.take(p.mass, pi), np.take(p.mass, pj)
     return Kinematics(
-        i=pi, j=pj, en=en, deltan=deltan, vn=vn, vtr=vtr, cri=cri, crj=crj,
-        reff=ri * rj / (ri + rj), meff=mi * mj / (mi + mj),
-    )  # fmt: skip
+        i=pi,
+        j=pj,
+        en=en,
+        deltan=deltan,
+        vn=vn,
+        vtr=vtr,
+        cri=cri,
+        crj=crj,
+        reff=ri * rj / (ri + rj),
+        meff=mi * mj / (mi + mj),
+    )
 
 
 def wall_contacts(
@@ -196,6 +224,14 @@ def wall_contacts(
     v_rel = np.take(p.v, pi, axis=1) - wall_velocity
     en, deltan, vn, vtr = _relative_motion(delta, r, ri, v_rel, w_lever)
     return Kinematics(
-        i=pi, j=np.full(n, -1, dtype=np.intp), en=en, deltan=deltan, vn=vn, vtr=vtr,
-        cri=cri, crj=np.zeros(n), reff=ri.copy(), meff=np.take(p.mass, pi),
-    )  # fmt: skip
+        i=pi,
+        j=np.full(n, -1, dtype=np.intp),
+        en=en,
+        deltan=deltan,
+        vn=vn,
+        vtr=vtr,
+        cri=cri,
+        crj=np.zeros(n),
+        reff=ri.copy(),
+        meff=np.take(p.mass, pi),
+    )

@@ -35,8 +35,15 @@ class NoHistory(TangentialModel):
     mechanics = "no_history"
 
     def force(
-        self, kin: Kinematics, cn: NormalForce, slots: Mapping[str, Array], mu: Array,
-        dt: float, update_history: bool, heating: bool, slip: Array,
+        self,
+        kin: Kinematics,
+        cn: NormalForce,
+        slots: Mapping[str, Array],
+        mu: Array,
+        dt: float,
+        update_history: bool,
+        heating: bool,
+        slip: Array,
     ) -> TangentialForce:
         return no_history(kin.vtr, cn.fn, cn.gammat, mu)
 

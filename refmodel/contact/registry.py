@@ -22,8 +22,9 @@ class UnknownModel(ValueError):
     """A model name that no sub-model has; the message lists the names there are."""
 
 
-def _lookup(table: dict[str, NormalModel] | dict[str, TangentialModel], kind: str,
-            name: str) -> NormalModel | TangentialModel:  # fmt: skip
+def _lookup(
+    table: dict[str, NormalModel] | dict[str, TangentialModel], kind: str, name: str
+) -> NormalModel | TangentialModel:
     try:
         return table[name]
     except KeyError:

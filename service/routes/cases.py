@@ -23,8 +23,12 @@ def _catalog() -> dict[str, tuple[Case, dict[str, Any]]]:
 
 
 def _info(case: Case) -> dict[str, Any]:
-    return {"name": case.name, "description": case.description, "bodies": len(case.bodies),
-            "steps": case.simulation.steps}  # fmt: skip
+    return {
+        "name": case.name,
+        "description": case.description,
+        "bodies": len(case.bodies),
+        "steps": case.simulation.steps,
+    }
 
 
 @router.get("")

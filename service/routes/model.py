@@ -35,7 +35,7 @@ PROPERTIES: Group = (
         "particles[n]",
         Particle,
         ("diameter", "density", "coating", "surface_liquid_content", "species_mass"),
-    ),  # fmt: skip
+    ),
 )
 
 
@@ -77,10 +77,14 @@ def describe() -> dict[str, Any]:
             for attr in table.model.model_fields
         ],
         "outputs": [
-            {"name": name, "unit": out.unit, "description": out.description,
-             "required_by": out.required_by}
+            {
+                "name": name,
+                "unit": out.unit,
+                "description": out.description,
+                "required_by": out.required_by,
+            }
             for name, out in PARTICLE_OUTPUTS.items()
-        ],  # fmt: skip
+        ],
     }
 
 

@@ -11,7 +11,6 @@ from ..simulation import simulate
 router = APIRouter(prefix="/v1/simulate", tags=["simulate"])
 
 
-
 @router.post("", response_model_exclude_none=True, responses=WORK_RESPONSES)
 async def simulate_case(req: SimulateRequest, request: Request) -> SimulateResponse:
     """Run the case; the summary at its end, and the time series if asked for."""

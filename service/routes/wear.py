@@ -28,8 +28,11 @@ from ..schemas import WearBatchRequest, WearBatchResponse, WearRequest, WearResp
 router = APIRouter(prefix="/v1/wear", tags=["wear"])
 
 #: (which wear, BatchWear field, the input blamed) for a result that overflows a double
-_OVERFLOW = (("erosive", "xi_erosive", "impactSpeed"), ("abrasive", "xi_abrasive", "normalForce"),
-             ("total", "attrition", "normalForce"))  # fmt: skip
+_OVERFLOW = (
+    ("erosive", "xi_erosive", "impactSpeed"),
+    ("abrasive", "xi_abrasive", "normalForce"),
+    ("total", "attrition", "normalForce"),
+)
 
 
 def _overflowed(name: str, blame: str, where: int | None) -> RequestValidationError:
@@ -82,8 +85,9 @@ def compute_one(req: WearRequest) -> dict[str, Any]:
 def _json(content: Any) -> Response:
     # finite numbers only reach here (checked above); orjson writes shortest round-trip
     # decimals, as json.dumps does, and NumPy arrays directly
-    return Response(orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY),
-                    media_type="application/json")  # fmt: skip
+    return Response(
+        orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY), media_type="application/json"
+    )
 
 
 M = TypeVar("M", bound=BaseModel)
@@ -120,12 +124,10 @@ def _request_body(model: type[BaseModel]) -> dict[str, Any]:
     """OpenAPI's requestBody for a route that reads its body itself."""
     schema = model.model_json_schema()
     assert "$defs" not in schema  # inlined below: its references would not resolve
-    return {"requestBody": {"required": True,
-                            "content": {"application/json": {"schema": schema}}}}  # fmt: skip
+    return {"requestBody": {"required": True, "content": {"application/json": {"schema": schema}}}}
 
 
-@router.post("", response_model=WearResponse,
-             openapi_extra=_request_body(WearRequest))  # fmt: skip
+@router.post("", response_model=WearResponse, openapi_extra=_request_body(WearRequest))
 async def wear(request: Request) -> Response:
     """One contact -> its erosive and abrasive increments and the clamped total."""
     _json_body(request)
@@ -140,8 +142,11 @@ def encode_batch(out: BatchWear) -> bytes:
             "xi_abrasive": out.xi_abrasive,
             "xi_erosive": out.xi_erosive,
             "attrition": out.attrition,
-            "limits": {"velocity": out.velocity_limited, "force": out.force_limited,
-                       "attrition": out.attrition_limited},  # fmt: skip
+            "limits": {
+                "velocity": out.velocity_limited,
+                "force": out.force_limited,
+                "attrition": out.attrition_limited,
+            },
         },
         option=orjson.OPT_SERIALIZE_NUMPY,
     )
@@ -152,13 +157,18 @@ def answer_batch(raw: bytes) -> Response:
     return Response(encode_batch(compute(decode_batch(raw))), media_type="application/json")
 
 
-@router.post("/batch", response_model=WearBatchResponse, responses=WORK_RESPONSES,
-             openapi_extra=_request_body(WearBatchRequest))  # fmt: skip
+@router.post(
+    "/batch",
+    response_model=WearBatchResponse,
+    responses=WORK_RESPONSES,
+    openapi_extra=_request_body(WearBatchRequest),
+)
 async def wear_many(request: Request) -> Response:
     """Columns of up to 1,000,000 contacts, vectorised through the same kernel."""
     _json_body(request)
     raw = await request.body()  # within the app's body-size limits
     state = request.app.state
     # on the bounded work queue, like the simulations: 503 rather than a pile-up
-    return await state.queue.run(Deadline(state.settings.sim_timeout_s),
-                                 lambda _deadline: answer_batch(raw))  # fmt: skip
+    return await state.queue.run(
+        Deadline(state.settings.sim_timeout_s), lambda _deadline: answer_batch(raw)
+    )
