@@ -15,23 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from refmodel.case import EXPECT_QUANTITIES, Case
+from refmodel.output import STATE_COLUMNS
 
 from .compare import mechanics_case
 from .engine import run_case_liggghts
 
 #: What stock LIGGGHTS gives of the expect vocabulary: the state at the end.
 LIGGGHTS_QUANTITIES = (
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "omegax",
-    "omegay",
-    "omegaz",
-    "radius",
-    "mass",
+    *STATE_COLUMNS,
     "momentum_x",
     "momentum_y",
     "momentum_z",

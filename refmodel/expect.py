@@ -203,6 +203,18 @@ def run_for(case: Case, progress: Callable[[int, int], None] | None = None) -> R
     return run_case(case, progress=progress, trace=needs_trace(case))
 
 
+def _measured_once(run: Result) -> Callable[[], ContactOutcome]:
+    """The run's first-contact outcome (refmodel.outcome.measure), measured on first use."""
+    measured: list[ContactOutcome] = []
+
+    def outcome() -> ContactOutcome:
+        if not measured:
+            measured.append(measure(run))
+        return measured[0]
+
+    return outcome
+
+
 def _stored_disagrees(entry: Expectation, recomputed: float, what: str) -> str | None:
     allowed = max(STORED_AGREEMENT * abs(recomputed), entry.floor)
     if abs(entry.value - recomputed) <= allowed:
@@ -219,12 +231,7 @@ def check_case(
     if not case.expect:
         return out
     run = result if result is not None else run_for(case, progress)
-    measured: list[ContactOutcome] = []
-
-    def outcome() -> ContactOutcome:
-        if not measured:
-            measured.append(measure(run))
-        return measured[0]
+    outcome = _measured_once(run)
 
     conv: Converged | None = None
     conv_error: str | None = None
@@ -317,12 +324,7 @@ def regression_updates(
     if not any(e.source == "regression" for e in case.expect):
         return []
     run = result if result is not None else run_for(case, progress)
-    measured: list[ContactOutcome] = []
-
-    def outcome() -> ContactOutcome:
-        if not measured:
-            measured.append(measure(run))
-        return measured[0]
+    outcome = _measured_once(run)
 
     updates = []
     for n, e in enumerate(case.expect):
