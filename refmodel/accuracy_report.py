@@ -513,10 +513,10 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
     if both:
         out += [
             "",
-            "## LIGGGHTS against the reference's liggghts mode",
+            "## LIGGGHTS against the reference's standard mode",
             "",
             "Largest relative difference of the add-on's outcome from the reference's (mode "
-            "liggghts) at the same step, over the swept steps and the quantities above.",
+            "standard) at the same step, over the swept steps and the quantities above.",
             "",
         ]
         out += accuracy.md_table(
