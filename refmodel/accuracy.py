@@ -250,8 +250,10 @@ def sweep(
     caller has it (NaN: none), not to compute it again."""
     mode_names = modes if modes is not None else _modes.fixed_step_names()
     for m in mode_names:
-        if not isinstance(_modes.MODES.get(m), _modes.FixedStepMode):
-            raise ValueError(f"modes: {m!r} is not one of {', '.join(_modes.fixed_step_names())}")
+        try:
+            _modes.fixed_step_mode(m)
+        except ValueError as err:
+            raise ValueError(f"modes: {err}") from None
     runners = {REFERENCE: run_reference, **(runners or {})}
     for e in engines:
         if e not in runners:

@@ -152,8 +152,7 @@ def _contact_time(
 ) -> float | None:
     """The normal model's elastic contact time (s) of 0-based types ti, tj."""
     model = case.contact.normal_model
-    coefficients = {name: float(getattr(tables, name)[ti, tj]) for name in model.pair_coefficients}
-    coefficients.update({name: float(getattr(tables, name)) for name in model.global_coefficients})
+    coefficients = {k: float(v) for k, v in model.coefficients(tables, ti, tj).items()}
     return model.contact_time(m_eff, r_eff, speed, **coefficients)
 
 

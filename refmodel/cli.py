@@ -16,7 +16,7 @@ from rich.table import Table
 from .advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from .case import Case, CaseError, bundled_cases, load_case
 from .integrate import Result, run_case
-from .modes import DEFAULT, fixed_step_names
+from .modes import DEFAULT, fixed_step_mode
 from .output import summary, write_outputs
 from .pipeline import compile_pipeline
 
@@ -98,13 +98,11 @@ def run_command(
     ] = DEFAULT,
 ) -> None:
     """Run one case; write summary.json, timeseries.csv and attrition.png into OUT."""
-    if integrator not in fixed_step_names():
-        err_console.print(
-            f"[red]error:[/red] --integrator must be one of {', '.join(fixed_step_names())}, not "
-            f"{integrator!r}",
-            highlight=False,
-        )
-        raise typer.Exit(2)
+    try:
+        fixed_step_mode(integrator)
+    except ValueError as err:
+        err_console.print(f"[red]error:[/red] --integrator: {err}", highlight=False)
+        raise typer.Exit(2) from None
     case = load_or_exit(case_file)
     if explain:
         console.print(compile_pipeline(case).explain(), highlight=False)

@@ -342,10 +342,7 @@ class ContactODE:
         # the overlap, R* and m* of the moment (refmodel.contact.base.Scaling)
         self.model = case.contact.normal_model
         self.scaling = self.model.scaling
-        coefficients = {
-            name: getattr(t, name)[ti : ti + 1, tj] for name in self.model.pair_coefficients
-        }
-        coefficients.update({name: getattr(t, name) for name in self.model.global_coefficients})
+        coefficients = self.model.coefficients(t, slice(ti, ti + 1), tj)
         c = self.model.force(
             np.array([1.0]), np.array([0.0]), np.array([reff]), np.array([meff]), **coefficients
         )

@@ -356,6 +356,12 @@ class Stepper:
         if diagnostics:
             self.slots["contact_steps"] = (None, np.int64)
             self.slots["max_overlap"] = (None, float)
+        # the slots a candidate loses when it does not touch: the wear's flag always, the
+        # tangential model's at once for walls, for pairs at a neighbour rebuild (LIGGGHTS)
+        flag = (ERODED,) if ERODED in self.slots else ()
+        model_slots = tuple(self.tangential.slots)
+        self.cleared_pairs, self.cleared_walls = flag, (*flag, *model_slots)
+        self.cleared_at_rebuild = model_slots
         self.pairs, self.wall_candidates = self._candidates()
         for c in (self.pairs, self.wall_candidates):
             for name, (width, dtype) in self.slots.items():
@@ -419,18 +425,13 @@ class Stepper:
         wall_touch = kinematics.wall_touching(
             kinematics.wall_gap(p.x[wc.i, axis], w.offset[wc.j], p.radius[wc.i])
         )
-        model_slots = tuple(self.tangential.slots)
-        cleared: list[tuple[Candidates, NDArray[np.bool_], tuple[str, ...]]] = [
-            (pc, pair_touch, (ERODED,)),
-            (wc, wall_touch, (ERODED, *model_slots)),
-        ]
+        cleared = [(pc, pair_touch, self.cleared_pairs), (wc, wall_touch, self.cleared_walls)]
         if self.rebuilt:
             self.rebuilt = False
-            cleared.append((pc, pair_touch, model_slots))
+            cleared.append((pc, pair_touch, self.cleared_at_rebuild))
         for c, touch, names in cleared:
             for name in names:
-                if name in c.history:
-                    c.history[name][..., ~touch] = 0
+                c.history[name][..., ~touch] = 0
         groups = []
         pt = np.flatnonzero(pair_touch)
         if len(pt):
@@ -543,11 +544,8 @@ class Stepper:
 
     def _normal(self, kin: Kinematics, ti: Index, tj: Index) -> NormalForce:
         """The normal model's force, with its per-pair and global coefficients."""
-        model, t = self.normal, self.scene.tables
-        coefficients = {name: getattr(t, name)[ti, tj] for name in model.pair_coefficients}
-        for name in model.global_coefficients:
-            coefficients[name] = getattr(t, name)
-        return model.force(kin.deltan, kin.vn, kin.reff, kin.meff, **coefficients)
+        coefficients = self.normal.coefficients(self.scene.tables, ti, tj)
+        return self.normal.force(kin.deltan, kin.vn, kin.reff, kin.meff, **coefficients)
 
     def _tangential(
         self,

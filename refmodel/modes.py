@@ -86,21 +86,19 @@ class FixedStepMode(IntegrationMode):
     def half_step(self, particles: Particles, dt: float) -> ParticleColumns | None:
         """Item 5 of the contract."""
 
-    @abstractmethod
     def slip_velocity(
         self, group: Group, half: ParticleColumns, sl: slice, kin: Kinematics
     ) -> Array:
-        """Item 6 of the contract."""
+        """Item 6 of the contract; asked only where :meth:`half_step` gave a state, so a
+        mode that takes none keeps this default, the force evaluation's own ``vtr``."""
+        return kin.vtr
 
     def outcome(self, case: Case) -> ContactOutcome:
-        # measuring a contact's start and end needs every step's state
-        from .integrate import run_case
-        from .outcome import measure
-
-        return measure(run_case(case, mode=self.name, trace=True))
+        return self.timed_outcome(case)[0]
 
     def timed_outcome(self, case: Case) -> tuple[ContactOutcome, float]:
-        """The outcome, and the wall time (s) of the run itself (not of measuring it)."""
+        """The outcome, and the wall time (s) of the run itself (not of measuring it):
+        measuring a contact's start and end needs every step's state (``trace``)."""
         from .integrate import run_case
         from .outcome import measure
 
@@ -116,11 +114,6 @@ class Standard(FixedStepMode):
 
     def half_step(self, particles: Particles, dt: float) -> ParticleColumns | None:
         return None
-
-    def slip_velocity(
-        self, group: Group, half: ParticleColumns, sl: slice, kin: Kinematics
-    ) -> Array:
-        return kin.vtr
 
 
 class Synchronised(FixedStepMode):

@@ -15,12 +15,15 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .kinematics import Kinematics
+
+if TYPE_CHECKING:
+    from ..materials import PropertyTables
 
 Array = NDArray[np.float64]
 
@@ -66,8 +69,9 @@ class NormalModel(ABC):
 
     1. ``name``: the keyword of ``contact.normal`` in a case and in LIGGGHTS.
     2. ``pair_coefficients``: the per-type-pair tables of
-       :class:`refmodel.materials.PropertyTables` the law takes, by attribute name; the
-       stepper gathers them per contact and passes them to :meth:`force` by name.
+       :class:`refmodel.materials.PropertyTables` the law takes, by attribute name;
+       :meth:`coefficients` gathers them (per contact, for the stepper) and they reach
+       :meth:`force` by name.
     3. ``global_coefficients``: the fields of ``[globals]`` (attribute names of
        :class:`refmodel.case.Globals`) the law needs; the case validator requires them.
        They reach :meth:`force` as floats, by name.
@@ -85,6 +89,13 @@ class NormalModel(ABC):
     global_coefficients: ClassVar[tuple[str, ...]] = ()
     tangent_factor: ClassVar[float]
     scaling: ClassVar[Scaling]
+
+    def coefficients(self, tables: PropertyTables, ti: Any, tj: Any) -> dict[str, Any]:
+        """Items 2 and 3 for type (index) ``ti`` with ``tj``, by name: the pair tables at
+        ``[ti, tj]`` (arrays of 0-based types, or ints) and the global scalars."""
+        out = {name: getattr(tables, name)[ti, tj] for name in self.pair_coefficients}
+        out.update({name: getattr(tables, name) for name in self.global_coefficients})
+        return out
 
     @abstractmethod
     def force(

@@ -9,6 +9,8 @@ script writer) asks the model it gets from here what it needs and does.
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 from . import hertz, history, history_attrition, hooke, no_history
 from .base import NormalModel, TangentialModel
 
@@ -22,9 +24,10 @@ class UnknownModel(ValueError):
     """A model name that no sub-model has; the message lists the names there are."""
 
 
-def _lookup(
-    table: dict[str, NormalModel] | dict[str, TangentialModel], kind: str, name: str
-) -> NormalModel | TangentialModel:
+M = TypeVar("M", NormalModel, TangentialModel)
+
+
+def _lookup(table: dict[str, M], kind: str, name: str) -> M:
     try:
         return table[name]
     except KeyError:
@@ -35,16 +38,12 @@ def _lookup(
 
 def normal_model(name: str) -> NormalModel:
     """The normal model called ``name`` (``contact.normal``)."""
-    model = _lookup(NORMAL, "normal", name)
-    assert isinstance(model, NormalModel)
-    return model
+    return _lookup(NORMAL, "normal", name)
 
 
 def tangential_model(name: str) -> TangentialModel:
     """The tangential model called ``name`` (``contact.tangential``)."""
-    model = _lookup(TANGENTIAL, "tangential", name)
-    assert isinstance(model, TangentialModel)
-    return model
+    return _lookup(TANGENTIAL, "tangential", name)
 
 
 def register(model: NormalModel | TangentialModel) -> None:
