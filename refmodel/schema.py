@@ -30,17 +30,16 @@ def meta(
     required_by: str | None = None,
     if_absent: str | None = None,
     key: str | None = None,
+    **more: Any,
 ) -> dict[str, Any]:
     """``json_schema_extra`` of a documented field. ``unit`` must always be given (None:
     not a quantity); ``required_by``: the setting that makes an optional field required
     ("useVelocityLimit on"); ``if_absent``: what leaving the field out means, when the
     default value alone does not say it; ``key``: how a table of tables names its keys
-    ("T" for ``[materials.T]``)."""
-    out: dict[str, Any] = {"unit": unit}
-    for name, value in (("required_by", required_by), ("if_absent", if_absent), ("key", key)):
-        if value is not None:
-            out[name] = value
-    return out
+    ("T" for ``[materials.T]``); ``more``: further entries. An entry that is None, but
+    for ``unit``, is left out."""
+    entries = {"required_by": required_by, "if_absent": if_absent, "key": key, **more}
+    return {"unit": unit, **{k: v for k, v in entries.items() if v is not None}}
 
 
 def _extra(info: FieldInfo) -> dict[str, Any]:
@@ -56,13 +55,24 @@ def like(
     case's particle density. ``changes`` replace entries of :func:`meta`
     (``required_by=None`` drops it)."""
     info = model.model_fields[attr]
-    extra = {**_extra(info), **changes}
     return Field(
         default,
         alias=info.alias,
         description=info.description,
-        json_schema_extra={k: v for k, v in extra.items() if v is not None or k == "unit"},
+        json_schema_extra=meta(**{**_extra(info), **changes}),
     )
+
+
+def split_annotated(tp: Any) -> tuple[Any, list[Any]]:
+    """The bare type inside ``Annotated`` and the constraints around it (its
+    annotations, a ``Field(...)``'s metadata among them)."""
+    found: list[Any] = []
+    while get_origin(tp) is Annotated:
+        base, *extras = get_args(tp)
+        for extra in extras:
+            found.extend(extra.metadata if isinstance(extra, FieldInfo) else [extra])
+        tp = base
+    return tp, found
 
 
 def _metadata(info: FieldInfo) -> list[Any]:
@@ -70,13 +80,9 @@ def _metadata(info: FieldInfo) -> list[Any]:
     found = list(info.metadata)
     stack = [info.annotation]
     while stack:
-        tp = stack.pop()
-        if get_origin(tp) is Annotated:
-            for extra in get_args(tp)[1:]:
-                found.extend(extra.metadata if isinstance(extra, FieldInfo) else [extra])
-            stack.append(get_args(tp)[0])
-        else:
-            stack.extend(get_args(tp))
+        tp, constraints = split_annotated(stack.pop())
+        found.extend(constraints)
+        stack.extend(get_args(tp))
     return found
 
 
@@ -199,17 +205,12 @@ class Table:
 
 def _container(annotation: Any) -> tuple[str, type[BaseModel]] | None:
     """("table" | "tables" | "array", model) for a field that holds tables."""
-    tp = annotation
-    while True:
-        if get_origin(tp) is Annotated:
-            tp = get_args(tp)[0]
-        elif is_union(tp):
-            rest = [a for a in get_args(tp) if a is not type(None)]
-            if len(rest) != 1:
-                return None
-            tp = rest[0]
-        else:
-            break
+    tp, _ = split_annotated(annotation)
+    while is_union(tp):
+        rest = [a for a in get_args(tp) if a is not type(None)]
+        if len(rest) != 1:
+            return None
+        tp, _ = split_annotated(rest[0])
     if isinstance(tp, type) and issubclass(tp, BaseModel):
         return "table", tp
     inner = models_in(tp)

@@ -19,14 +19,23 @@ import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args, get_origin
+from typing import Any, Literal, get_args, get_origin
 
 import annotated_types as at
 from pydantic import BaseModel
-from pydantic.fields import FieldInfo
 
+from .accuracy import md_table
 from .case import Case
-from .schema import FieldDoc, Table, bounds_of, field_doc, is_union, models_in, tables
+from .schema import (
+    FieldDoc,
+    Table,
+    bounds_of,
+    field_docs,
+    is_union,
+    models_in,
+    split_annotated,
+    tables,
+)
 
 README = Path(__file__).resolve().parent.parent / "cases" / "README.md"
 COMMAND = "python -m refmodel.schema_doc --write"
@@ -70,21 +79,10 @@ def _range(found: Sequence[Any], var: str = "x") -> str:
     return ""
 
 
-def _split(tp: Any) -> tuple[Any, list[Any]]:
-    """The bare type and the constraints around it (Annotated and FieldInfo metadata)."""
-    found: list[Any] = []
-    while get_origin(tp) is Annotated:
-        base, *extras = get_args(tp)
-        for extra in extras:
-            found.extend(extra.metadata if isinstance(extra, FieldInfo) else [extra])
-        tp = base
-    return tp, found
-
-
 def allowed(tp: Any, constraints: Sequence[Any] = ()) -> str:
     """What a value of type ``tp`` may be, in words: "> 0", "integer ≥ 1", "3 numbers",
     the strings of a Literal, a pattern ..."""
-    tp, found = _split(tp)
+    tp, found = split_annotated(tp)
     found = [*constraints, *found]
     if is_union(tp):
         parts = [allowed(a) for a in get_args(tp) if a is not type(None)]
@@ -176,26 +174,27 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
 
-def _field_cell(table: Table, attr: str, held: dict[tuple[type[BaseModel], str], Table]) -> str:
-    child = held.get((table.model, attr))
-    if child is not None:
-        return f"`{child.header}`"
-    return f"`{field_doc(table.model, attr).name}`"
+#: each table that a field holds, by (the model of the field, its attribute)
+Held = dict[tuple[type[BaseModel], str], Table]
 
 
-def render_table(table: Table, every: list[Table] | None = None) -> str:
-    """One table of the case format as a Markdown table. The Unit column appears when
-    some field of the table has a unit."""
-    every = every if every is not None else tables(Case)
-    held = {t.parent: t for t in every if t.parent is not None}
-    docs = [field_doc(table.model, attr) for attr in table.model.model_fields]
+def _field_cell(doc: FieldDoc, held: Held) -> str:
+    child = held.get((doc.model, doc.attribute))
+    return f"`{child.header if child is not None else doc.name}`"
+
+
+def render_table(table: Table, held: Held) -> str:
+    """One table of the case format as a Markdown table; ``held``: every table of the
+    schema by the field holding it. The Unit column appears when some field of the
+    table has a unit."""
+    docs = field_docs(table.model)
     with_unit = any(d.unit for d in docs)
     head = ["Field", *(["Unit"] if with_unit else []), "Req. / default", "Allowed", "Meaning"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rows = []
     for d in docs:
-        info = table.model.model_fields[d.attribute]
+        info = d.info
         cells = [
-            _field_cell(table, d.attribute, held),
+            _field_cell(d, held),
             *([d.unit or ""] if with_unit else []),
             requirement(d),
             # a name checked against a registry (the contact models) lists its names
@@ -204,14 +203,15 @@ def render_table(table: Table, every: list[Table] | None = None) -> str:
             else allowed(info.annotation, info.metadata),
             d.description or "",
         ]
-        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
-    return "\n".join(lines) + "\n"
+        rows.append([_cell(c) for c in cells])
+    return "\n".join(md_table(head, rows)) + "\n"
 
 
 def render(readme: str) -> str:
     """``readme`` with every generated block rewritten from the schema."""
     every = tables(Case)
     by_name = {block_name(t): t for t in every}
+    held = {t.parent: t for t in every if t.parent is not None}
     found = [m.group("name") for m in _BEGIN.finditer(readme)]
     unknown = [n for n in found if n not in by_name]
     missing = [n for n in by_name if n not in found]
@@ -235,7 +235,7 @@ def render(readme: str) -> str:
         )
         if match is None:
             raise SchemaDocError(f"cases/README.md: the block of {name} has no line {end}")
-        out = out[: match.start()] + begin + render_table(table, every) + end + out[match.end() :]
+        out = out[: match.start()] + begin + render_table(table, held) + end + out[match.end() :]
     return out
 
 

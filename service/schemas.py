@@ -50,8 +50,15 @@ T = TypeVar("T")
 Column = Annotated[list[T], Field(min_length=1, max_length=MAX_BATCH)]
 
 
-def _field(default: Any = PydanticUndefined, *, unit: str | None, description: str) -> Any:
-    return Field(default, description=description, json_schema_extra=meta(unit=unit))
+def _field(
+    default: Any = PydanticUndefined,
+    *,
+    unit: str | None,
+    description: str,
+    required_by: str | None = None,
+) -> Any:
+    extra = meta(unit=unit, required_by=required_by)
+    return Field(default, description=description, json_schema_extra=extra)
 
 
 #: each input of a wear request, documented once for the one-contact and the batch call:
@@ -224,6 +231,7 @@ OUTPUTS: dict[str, Callable[..., Any]] = {
         description="The attrition cap (attritionLimit with "
         "useAttritionLimit on, else the whole volume) scaled the increments down.",
     ),
+    "limits": partial(_field, unit=None, description="Which limits acted."),
 }
 
 
@@ -241,7 +249,7 @@ class WearResponse(BaseModel):
     xi_abrasive: float = OUTPUTS["xi_abrasive"]()
     xi_erosive: float = OUTPUTS["xi_erosive"]()
     attrition: float = OUTPUTS["attrition"]()
-    limits: Limits = _field(unit=None, description="Which limits acted.")
+    limits: Limits = OUTPUTS["limits"]()
 
 
 class LimitColumns(BaseModel):
@@ -259,7 +267,7 @@ class WearBatchResponse(BaseModel):
     xi_abrasive: list[float] = OUTPUTS["xi_abrasive"]()
     xi_erosive: list[float] = OUTPUTS["xi_erosive"]()
     attrition: list[float] = OUTPUTS["attrition"]()
-    limits: LimitColumns = _field(unit=None, description="Which limits acted.")
+    limits: LimitColumns = OUTPUTS["limits"]()
 
 
 class CaseInfo(BaseModel):
@@ -310,8 +318,7 @@ class RunOptions(BaseModel):
 
 def _output(name: str, default: Any = PydanticUndefined) -> Any:
     out = PARTICLE_OUTPUTS[name]
-    extra = meta(unit=out.unit, required_by=out.required_by)
-    return Field(default, description=out.description, json_schema_extra=extra)
+    return _field(default, unit=out.unit, description=out.description, required_by=out.required_by)
 
 
 class ParticleSummary(BaseModel):

@@ -57,6 +57,40 @@ def _step(node: Any, part: str) -> Any:
     return node.setdefault(part, {})
 
 
+#: a change to a case mapping, made in place
+Mutation = Callable[[dict[str, Any]], None]
+
+
+def _node(data: dict[str, Any], path: str) -> tuple[Any, str | int]:
+    """The container holding the last part of dotted ``path`` ('particles.0.type')."""
+    parts = path.split(".")
+    node: Any = data
+    for part in parts[:-1]:
+        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
+    last = parts[-1]
+    return node, int(last) if isinstance(node, list) else last
+
+
+def put(path: str, value: Any) -> Mutation:
+    """Sets the entry at dotted ``path`` ('materials.1.poissonsRatio') to ``value``."""
+
+    def mutate(data: dict[str, Any]) -> None:
+        node, key = _node(data, path)
+        node[key] = value
+
+    return mutate
+
+
+def drop(path: str) -> Mutation:
+    """Deletes the entry at dotted ``path`` ('interactions.1-2')."""
+
+    def mutate(data: dict[str, Any]) -> None:
+        node, key = _node(data, path)
+        del node[key]
+
+    return mutate
+
+
 @functools.cache
 def run_named(name: str) -> Result:
     """A bundled case, run once per test process (tests only read the result)."""

@@ -8,13 +8,12 @@ import json
 import math
 import re
 import tomllib
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import BUNDLED, CASES, ROOT
+from conftest import BUNDLED, CASES, ROOT, Mutation, drop, put
 
 from refmodel.case import Case, CaseError, ContactSettings, load_case, parse_case
 
@@ -115,35 +114,7 @@ def base() -> dict[str, Any]:
     return copy.deepcopy(BASE)
 
 
-# --- mutations ----------------------------------------------------------------------
-
-Mutation = Callable[[dict[str, Any]], None]
-
-
-def _node(data: dict[str, Any], path: str) -> tuple[Any, str | int]:
-    """The container holding the last part of dotted ``path`` ('particles.0.type')."""
-    parts = path.split(".")
-    node: Any = data
-    for part in parts[:-1]:
-        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
-    last = parts[-1]
-    return node, int(last) if isinstance(node, list) else last
-
-
-def put(path: str, value: Any) -> Mutation:
-    def mutate(data: dict[str, Any]) -> None:
-        node, key = _node(data, path)
-        node[key] = value
-
-    return mutate
-
-
-def drop(path: str) -> Mutation:
-    def mutate(data: dict[str, Any]) -> None:
-        node, key = _node(data, path)
-        del node[key]
-
-    return mutate
+# --- mutations (put and drop: conftest.py) ------------------------------------------
 
 
 def each_pair(field: str, value: Any) -> Mutation:

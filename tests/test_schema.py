@@ -12,7 +12,7 @@ from typing import Any
 
 import pydantic
 import pytest
-from conftest import ROOT, case_dict, variant
+from conftest import ROOT, case_dict, drop, put, variant
 
 from refmodel import schema_doc
 from refmodel.case import (
@@ -27,7 +27,7 @@ from refmodel.case import (
 )
 from refmodel.integrate import run_case
 from refmodel.output import PARTICLE_OUTPUTS, summary
-from refmodel.schema import field_doc, tables, undocumented
+from refmodel.schema import field_doc, field_docs, tables, undocumented
 from service import schemas
 
 README = ROOT / "cases" / "README.md"
@@ -115,11 +115,7 @@ def test_every_case_and_api_field_is_documented() -> None:
 
 
 def test_units_are_spelled_one_way() -> None:
-    fields = [
-        field_doc(m, a)
-        for m in [t.model for t in tables(Case)] + _api_models()
-        for a in m.model_fields
-    ]
+    fields = [d for m in [t.model for t in tables(Case)] + _api_models() for d in field_docs(m)]
     assert {f.unit for f in fields} <= UNITS
     assert {o.unit for o in PARTICLE_OUTPUTS.values()} <= UNITS
     # every float is a quantity (a time series row holds columns of several units; an
@@ -165,7 +161,7 @@ WHERE: dict[type[pydantic.BaseModel], tuple[str | int, ...]] = {
     Globals: ("globals",),
     Particle: ("particles", 0),
 }
-DOCUMENTED = [field_doc(model, attr) for model in WHERE for attr in model.model_fields]
+DOCUMENTED = [d for model in WHERE for d in field_docs(model)]
 
 
 @pytest.mark.parametrize("doc", [d for d in DOCUMENTED if d.required_by], ids=lambda d: f"{d.name}")
@@ -203,9 +199,7 @@ def test_the_wear_api_requires_what_it_documents() -> None:
     for model in (schemas.WearRequest, schemas.WearBatchRequest):
         for key, prop in model.REQUIRES:
             assert field_doc(model, prop).required_by == f"{key} on"
-        documented = {
-            d.name for d in map(lambda a: field_doc(model, a), model.model_fields) if d.required_by
-        }
+        documented = {d.name for d in field_docs(model) if d.required_by}
         assert documented == {prop for _, prop in model.REQUIRES}
 
 
@@ -219,32 +213,12 @@ def _readme_example() -> dict[str, Any]:
     return tomllib.loads(block.group(1))
 
 
-def _drop(*path: str | int) -> Any:
-    def change(d: dict[str, Any]) -> None:
-        node = d
-        for key in path[:-1]:
-            node = node[key]
-        del node[path[-1]]
-
-    return change
-
-
-def _put(value: Any, *path: str | int) -> Any:
-    def change(d: dict[str, Any]) -> None:
-        node = d
-        for key in path[:-1]:
-            node = node[key]
-        node[path[-1]] = value
-
-    return change
-
-
 #: the field path of each example line, and the change to the README's example case
 EXAMPLES = {
-    "materials.1.poissonsRatio": _put(0.6, "materials", "1", "poissonsRatio"),
-    'interactions."1-2"': _drop("interactions", "1-2"),
-    'interactions."1-1".velocityLimit': _drop("interactions", "1-1", "velocityLimit"),
-    "particles[1].position": _put([0.002, 0.0, 0.005], "particles", 1, "position"),
+    "materials.1.poissonsRatio": put("materials.1.poissonsRatio", 0.6),
+    'interactions."1-2"': drop("interactions.1-2"),
+    'interactions."1-1".velocityLimit': drop("interactions.1-1.velocityLimit"),
+    "particles[1].position": put("particles.1.position", [0.002, 0.0, 0.005]),
 }
 
 

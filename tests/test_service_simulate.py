@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import asyncio
 import time
-from collections.abc import Callable
 from typing import Any
 
 import httpx
 import pytest
-from conftest import approx, case_dict, variant
+from conftest import Mutation, approx, case_dict, drop, put, variant
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
@@ -93,45 +92,21 @@ def test_a_bad_case_is_a_422_with_the_field_path(client: TestClient) -> None:
     assert _detail(client.post("/v1/simulate", json={"case": {}, "extra": 1}))
 
 
-DROP = object()
-
-
-def _set(path: tuple[str | int, ...], value: Any) -> Callable[[dict[str, Any]], None]:
-    """Sets (or with DROP deletes) the entry at ``path`` of a case mapping."""
-
-    def change(d: dict[str, Any]) -> None:
-        node = d
-        for key in path[:-1]:
-            node = node[key]
-        if value is DROP:
-            del node[path[-1]]
-        else:
-            node[path[-1]] = value
-
-    return change
-
-
 #: (the change to normal_pw, the path both the loader and the service must print)
 BAD_FIELDS = [
-    (_set(("materials", "1", "poissonsRatio"), 0.6), "materials.1.poissonsRatio"),
-    (
-        _set(("interactions", "1-2", "coefficientFriction"), -1.0),
-        'interactions."1-2".coefficientFriction',
-    ),
-    (_set(("particles", 0, "type"), 7), "particles[0].type"),
-    (_set(("particles", 0, "velocity", 2), "fast"), "particles[0].velocity[2]"),
-    (_set(("contact", "settings", "useVelocityLimit"), "on"), 'interactions."1-1".velocityLimit'),
-    (
-        _set(("interactions", "1-2", "erosiveWearSeverity"), DROP),
-        'interactions."1-2".erosiveWearSeverity',
-    ),
-    (_set(("interactions", "1-2"), DROP), 'interactions."1-2"'),
+    (put("materials.1.poissonsRatio", 0.6), "materials.1.poissonsRatio"),
+    (put("interactions.1-2.coefficientFriction", -1.0), 'interactions."1-2".coefficientFriction'),
+    (put("particles.0.type", 7), "particles[0].type"),
+    (put("particles.0.velocity.2", "fast"), "particles[0].velocity[2]"),
+    (put("contact.settings.useVelocityLimit", "on"), 'interactions."1-1".velocityLimit'),
+    (drop("interactions.1-2.erosiveWearSeverity"), 'interactions."1-2".erosiveWearSeverity'),
+    (drop("interactions.1-2"), 'interactions."1-2"'),
 ]
 
 
 @pytest.mark.parametrize("change, path", BAD_FIELDS, ids=[p for _, p in BAD_FIELDS])
 def test_422_field_paths_are_spelled_as_the_case_loader_spells_them(
-    client: TestClient, change: Callable[[dict[str, Any]], None], path: str
+    client: TestClient, change: Mutation, path: str
 ) -> None:
     d = case_dict("normal_pw")
     change(d)

@@ -7,6 +7,7 @@ refmodel.output.PARTICLE_OUTPUTS. Nothing here repeats a unit or a requirement."
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 from fastapi import APIRouter
@@ -15,27 +16,23 @@ from pydantic_core import to_jsonable_python
 
 from refmodel.case import Case, Contact, ContactSettings, Globals, Interaction, Material, Particle
 from refmodel.output import PARTICLE_OUTPUTS
-from refmodel.schema import FieldDoc, field_doc, tables
+from refmodel.schema import FieldDoc, field_docs, tables
 
 router = APIRouter(prefix="/v1", tags=["model"])
 
-Group = tuple[tuple[str, type[BaseModel], tuple[str, ...] | None], ...]
+Group = tuple[tuple[type[BaseModel], tuple[str, ...] | None], ...]
 
-#: which case fields are the seed's keywords and its properties: (section, model,
-#: attributes or None for all of them)
+#: which case fields are the seed's keywords and its properties: (model, attributes or
+#: None for all of them); the section of each is its table's path (refmodel.schema.tables)
 KEYWORDS: Group = (
-    ("contact", Contact, ("normal", "tangential")),
-    ("contact.settings", ContactSettings, None),
+    (Contact, ("normal", "tangential")),
+    (ContactSettings, None),
 )
 PROPERTIES: Group = (
-    ("materials.T", Material, None),
-    ('interactions."I-J"', Interaction, None),
-    ("globals", Globals, None),
-    (
-        "particles[n]",
-        Particle,
-        ("diameter", "density", "coating", "surface_liquid_content", "species_mass"),
-    ),
+    (Material, None),
+    (Interaction, None),
+    (Globals, None),
+    (Particle, ("diameter", "density", "coating", "surface_liquid_content", "species_mass")),
 )
 
 
@@ -57,25 +54,25 @@ def _row(section: str, doc: FieldDoc) -> dict[str, Any]:
     return row
 
 
-def _group(group: Group) -> list[dict[str, Any]]:
+def _group(group: Group, sections: dict[type[BaseModel], str]) -> list[dict[str, Any]]:
     return [
-        _row(section, field_doc(model, attr))
-        for section, model, names in group
-        for attr in model.model_fields
-        if names is None or attr in names
+        _row(sections[model], doc)
+        for model, names in group
+        for doc in field_docs(model)
+        if names is None or doc.attribute in names
     ]
 
 
+@functools.cache
 def describe() -> dict[str, Any]:
-    """The model's vocabulary, JSON-ready."""
+    """The model's vocabulary, JSON-ready; built once (the schema does not change while
+    the server runs), so the answer is shared: do not change it."""
+    every = tables(Case)
+    sections = {t.model: t.path for t in every}
     return {
-        "keywords": _group(KEYWORDS),
-        "properties": _group(PROPERTIES),
-        "case": [
-            _row(table.path, field_doc(table.model, attr))
-            for table in tables(Case)
-            for attr in table.model.model_fields
-        ],
+        "keywords": _group(KEYWORDS, sections),
+        "properties": _group(PROPERTIES, sections),
+        "case": _group(tuple((t.model, None) for t in every), sections),
         "outputs": [
             {
                 "name": name,
