@@ -49,12 +49,9 @@ PARTICLE_OUTPUTS: dict[str, Output] = {
         "1",
         "Volume lost to erosion and abrasion over the run, as a fraction of the particle's "
         "initial volume.",
-        "tangential history/attrition",
     ),
     "attritionFlux": Output(
-        "1/s",
-        "The last step's increase of attrition divided by the time step.",
-        "tangential history/attrition",
+        "1/s", "The last step's increase of attrition divided by the time step."
     ),
     "attrition_erosive": Output(
         "1", "The part of attrition lost to erosion (impacts).", "outputAttritionSeparate on"
