@@ -15,10 +15,10 @@ from refmodel.case import Case, with_changes
 from refmodel.outcome import ContactOutcome, Walls, measure_states
 from refmodel.pipeline import compile_pipeline
 
-from .compare import dumped_column, mechanics_case
+from .compare import dumped_column, mechanics_case, mechanics_only_reason
 from .engine import run_folder
 from .engines import LiggghtsEngine
-from .script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, UnsupportedByAddon, check_addon_supports
+from .script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, addon_unsupported
 
 
 def sweep_not_runnable(engine: LiggghtsEngine, case: Case) -> str | None:
@@ -27,15 +27,12 @@ def sweep_not_runnable(engine: LiggghtsEngine, case: Case) -> str | None:
     reason = engine.not_runnable(case)
     if reason is not None:
         return reason
-    if not engine.wear:
-        # its mechanics are the case's whole run only where nothing wears
-        wears = compile_pipeline(case).wear
-        return "stock LIGGGHTS has no history/attrition, and the case wears" if wears else None
-    try:
-        check_addon_supports(case)
-    except UnsupportedByAddon as err:
-        return str(err)
-    return None
+    if engine.wear:
+        return addon_unsupported(case)
+    # stock LIGGGHTS runs the mechanics: the case's whole run only where nothing wears
+    if not compile_pipeline(case).wear:
+        return None
+    return f"{mechanics_only_reason(case, engine)}, and the case wears"
 
 
 def addon_case(case: Case) -> Case:
@@ -51,10 +48,13 @@ def run_point(
     case: Case, binary: str, workdir: Path, engine: LiggghtsEngine
 ) -> tuple[ContactOutcome, float]:
     """Run ``case`` with ``binary`` as ``engine`` in ``workdir``; its outcome and the wall
-    time (s) of the LIGGGHTS process. Stock LIGGGHTS runs the case's mechanics (for a
-    case that wears nothing, all of it: see :func:`sweep_not_runnable`). Raises
+    time (s) of the LIGGGHTS process. Where the engine runs only the case's mechanics
+    (:func:`~harness.compare.mechanics_only_reason`: stock LIGGGHTS), it runs those (for
+    a case that wears nothing, all of it: see :func:`sweep_not_runnable`). Raises
     LiggghtsError if the run fails."""
-    run = addon_case(case) if engine.wear else mechanics_case(addon_case(case))
+    run = addon_case(case)
+    if mechanics_only_reason(run, engine) is not None:
+        run = mechanics_case(run)
     out = engine.run(binary, run, workdir)
     frames = out.frames()
 

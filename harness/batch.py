@@ -14,10 +14,10 @@ from .compare import CaseReport, check_case, has_attrition
 from .engine import run_folder
 from .engines import (
     LIGGGHTS,
-    LIGGGHTS_ATTRITION,
     LIGGGHTS_ENGINES,
-    REFERENCE,
     LiggghtsEngine,
+    UnknownEngine,
+    liggghts_engine,
 )
 
 
@@ -37,16 +37,12 @@ def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
     """The LIGGGHTS engine named ``engine`` and the binary to use. With an explicit
     ``liggghts`` binary that lacks ``history/attrition``, or without the add-on, only
     the mechanics can be checked (the stock engine)."""
-    if engine == REFERENCE:
-        raise CheckSetupError(
-            "--engine reference: check compares an engine with the reference; one of "
-            f"{', '.join(LIGGGHTS_ENGINES)}"
-        )
-    if engine not in LIGGGHTS_ENGINES:
-        raise CheckSetupError(
-            f"--engine must be one of {', '.join(LIGGGHTS_ENGINES)}, not {engine!r}"
-        )
-    chosen, stock = LIGGGHTS_ENGINES[engine], LIGGGHTS_ENGINES[LIGGGHTS]
+    try:
+        chosen = liggghts_engine(engine)
+    except UnknownEngine as err:
+        # the reference too: check compares a LIGGGHTS engine with it
+        raise CheckSetupError(f"--engine: {err}") from None
+    stock = LIGGGHTS_ENGINES[LIGGGHTS]
     if liggghts is not None:
         binary = shutil.which(liggghts)
         if binary is None:
@@ -62,16 +58,16 @@ def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
     found = chosen.find()
     if found is not None:
         return EngineChoice(chosen, found)
-    if engine == LIGGGHTS:
-        raise CheckSetupError("no LIGGGHTS binary found (set $LIGGGHTS or use --liggghts)")
+    missing = f"no binary found for {chosen.name}: {chosen.where}"
+    if chosen is stock:
+        raise CheckSetupError(f"{missing}; or use --liggghts")
     fallback = stock.find()
     if fallback is None:
-        raise CheckSetupError(f"no {LIGGGHTS_ATTRITION} (make setup builds it) and no {LIGGGHTS}")
+        raise CheckSetupError(f"{missing}; nor for {stock.name}: {stock.where}; or use --liggghts")
     return EngineChoice(
         stock,
         fallback,
-        f"no {LIGGGHTS_ATTRITION} found (make setup builds it): only the mechanics can be "
-        f"checked; using the stock engine {fallback}",
+        f"{missing}, so only the mechanics can be checked; using the stock engine {fallback}",
     )
 
 

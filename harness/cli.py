@@ -18,7 +18,8 @@ from refmodel.case import Case, bundled_cases
 from refmodel.cli import console, err_console, load_or_exit, progress_bar
 from refmodel.modes import fixed_step_names
 
-from .engines import ENGINES, LIGGGHTS_ATTRITION, LIGGGHTS_ENGINES, REFERENCE
+from .engines import ENGINES, LIGGGHTS_ATTRITION, LIGGGHTS_ENGINES, REFERENCE, UnknownEngine
+from .engines import engine as engine_called
 
 if TYPE_CHECKING:
     from refmodel.accuracy import Point, Runner, Sweep
@@ -70,10 +71,7 @@ def _check_table(report: CaseReport) -> Table:
 
 def _timing_table(reports: list[CaseReport]) -> Table:
     """Wall time of each case's LIGGGHTS run and reference run, with totals."""
-    from .report import timing_totals
-
-    def ratio(lig: float, ref: float) -> str:
-        return f"{lig / ref:.3g}" if ref > 0 else "n/a"
+    from .report import ratio, timing_totals
 
     table = Table(title="wall time (s)")
     for col in ("case", "bodies", "steps", "LIGGGHTS s", "reference s", "ratio"):
@@ -101,8 +99,7 @@ def check_command(
     engine: Annotated[
         str,
         typer.Option(
-            help=f"{LIGGGHTS_ATTRITION} (the add-on: mechanics and wear) or "
-            "liggghts (stock LIGGGHTS 3.8: mechanics only)"
+            help=" or ".join(f"{e.name} ({e.summary})" for e in LIGGGHTS_ENGINES.values())
         ),
     ] = LIGGGHTS_ATTRITION,
     liggghts: Annotated[str | None, typer.Option(help="the LIGGGHTS binary to use")] = None,
@@ -198,10 +195,10 @@ def parse_engines(text: str) -> list[str]:
     for e in names:
         if e in OLD_ENGINE_NAMES:
             raise _BadArgument(f"--engine {e!r} is now --engine {OLD_ENGINE_NAMES[e]}")
-        if e not in ENGINES:
-            raise _BadArgument(
-                f"--engine: {e!r} is not an engine; each one of {', '.join(ENGINES)}"
-            )
+        try:
+            engine_called(e)
+        except UnknownEngine as err:
+            raise _BadArgument(f"--engine: {err}") from None
     if not names:
         raise _BadArgument(f"--engine: none given; one or more of {', '.join(ENGINES)}")
     if len(set(names)) != len(names):
@@ -222,12 +219,7 @@ def _runners(engines: list[str], liggghts: str | None) -> dict[str, Runner]:
     for lig in wanted:
         binary = lig.find(liggghts)
         if binary is None:
-            where = (
-                "build/addon/liggghts-attrition (make setup) or $LIGGGHTS_ATTRITION"
-                if lig.wear
-                else "liggghts on PATH or $LIGGGHTS"
-            )
-            raise _BadArgument(f"--engine {lig.name} needs its binary: {where}, or --liggghts")
+            raise _BadArgument(f"--engine {lig.name} needs its binary: {lig.where}, or --liggghts")
         runners[lig.name] = liggghts_runner(lig, binary)
     return runners
 

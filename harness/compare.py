@@ -19,18 +19,13 @@ from typing import Any
 
 import numpy as np
 
-from refmodel.case import CHECK_QUANTITIES, Case, with_changes
+from refmodel.case import CHECK_QUANTITIES, Case, ContactSettings, with_changes
 from refmodel.integrate import Result, run_case
 
 from .engine import LiggghtsError, run_liggghts
 from .engines import LiggghtsEngine, liggghts_engine
-from .script import (
-    ADDON_TANGENTIAL,
-    ATTRITION_COLUMNS,
-    UnsupportedByAddon,
-    addon_settings,
-    check_addon_supports,
-)
+from .limits import ADDON_TANGENTIAL
+from .script import ATTRITION_COLUMNS, addon_unsupported
 
 #: assemblies (more than 2 bodies) are compared over their first steps only: granular
 #: chaos amplifies the round-off of a differently ordered contact sum (docs/harness.md)
@@ -184,11 +179,7 @@ def mechanics_only_reason(case: Case, engine: LiggghtsEngine) -> str | None:
         return "stock LIGGGHTS has no history/attrition"
     if not case.contact.tangential_model.wears:
         return f"the case's tangential model is {case.contact.tangential}"
-    try:
-        check_addon_supports(case)
-    except UnsupportedByAddon as err:
-        return str(err)
-    return None
+    return addon_unsupported(case)
 
 
 def tolerance(case: Case, quantity: str) -> float:
@@ -204,15 +195,17 @@ def _scale(name: str, series: list[np.ndarray]) -> float:
     return max(peak, SCALE_FLOORS.get(name, TINY_SCALE))
 
 
-def expected_series(case: Case, result: Result, wear: bool) -> dict[str, list[np.ndarray]]:
+def expected_series(
+    result: Result, settings: ContactSettings | None
+) -> dict[str, list[np.ndarray]]:
     """Reference value of every compared quantity at every sample (dump column or
-    vector quantity name -> per-sample arrays). With wear, the outputs of the stages
-    that run (the settings the add-on is told: script.addon_settings)."""
+    vector quantity name -> per-sample arrays). With wear, ``settings`` are the
+    settings the add-on is told (script.addon_settings), and the outputs of the stages
+    that run are added; None: the mechanics alone."""
     s = result.samples
     out: dict[str, list[np.ndarray]] = {"x": s.x, "v": s.v, "omega": s.omega}
-    if not wear:
+    if settings is None:
         return out
-    settings = addon_settings(case)
     p = result.scene.particles
     out["attrition"] = s.attrition
     out["attritionFlux"] = s.flux
@@ -276,7 +269,9 @@ def compare(
     """Per-quantity errors of the dumped ``frames`` against ``result``; and the number of
     samples compared."""
     s = result.samples
-    expected = expected_series(case, result, wear)
+    # what the add-on is told, from the pipeline the reference ran
+    told = result.pipeline.staged_settings(case).settings if wear else None
+    expected = expected_series(result, told)
     reports = []
     common = [n for n, step in enumerate(s.step) if step in frames]
     for name, series in expected.items():
@@ -289,7 +284,7 @@ def compare(
         tol = tolerance(case, name)
         rel = worst_abs / scale
         reports.append(QuantityReport(name, worst_abs, rel, scale, tol, worst_step, rel <= tol))
-    if wear and addon_settings(case).on("heating_tangential_history"):
+    if told is not None and told.on("heating_tangential_history"):
         # the reference keeps only the final cumulative heat: compared at the last step
         last = s.step[-1]
         if last in frames:

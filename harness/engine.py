@@ -159,5 +159,5 @@ def run_case_liggghts(
         launcher,
     )
     wall = time.perf_counter() - started
-    dumps = tuple(out.workdir / f for f in options.dump_files(case))
+    dumps = tuple(out.workdir / f for _, _, f in options.dumps(case))
     return CaseRun(out.workdir, out.log, wall, dumps)

@@ -1,8 +1,8 @@
 """The engines that run a case: the reference model and two LIGGGHTS builds.
 
 One object an engine: its name (what ``attrition check --engine`` and ``attrition
-accuracy --engine`` take), how its binary is found, which cases it cannot run
-(``not_runnable``: its own limits, never the model's), its script options and its run.
+accuracy --engine`` take), a summary (their help), how its binary is found, which cases
+it cannot run (``not_runnable``: its own limits, never the model's) and its run.
 
 - ``reference``: refmodel, the model itself; it runs every valid case.
 - ``liggghts``: stock Debian LIGGGHTS 3.8; mechanics only (no ``history/attrition``).
@@ -16,13 +16,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from refmodel.accuracy import REFERENCE
 from refmodel.case import Case
 
 from .engine import CaseRun, find_addon, find_liggghts, run_case_liggghts
 from .limits import LIGGGHTS_3_8, LiggghtsLimits
-from .script import ADDON_TANGENTIAL, ScriptOptions
+from .script import ScriptOptions
 
-REFERENCE = "reference"
 LIGGGHTS = "liggghts"
 LIGGGHTS_ATTRITION = "liggghts-attrition"
 
@@ -47,12 +47,9 @@ class LiggghtsEngine:
     summary: str
     #: whether it has tangential history/attrition (else only the mechanics run)
     wear: bool
+    #: where :meth:`find` looks for the binary, for a message that found none
+    where: str
     limits: LiggghtsLimits = LIGGGHTS_3_8
-
-    @property
-    def tangential_models(self) -> tuple[str, ...]:
-        """The tangential models it runs: the build's, and the add-on's with wear."""
-        return self.limits.tangential_models + (ADDON_TANGENTIAL if self.wear else ())
 
     def find(self, explicit: str | None = None) -> str | None:
         """Its binary: ``explicit``, else the engine's environment variable and default
@@ -65,14 +62,9 @@ class LiggghtsEngine:
         wear it runs the mechanics of the case's tangential model (``mechanics``)."""
         model = case.contact.tangential_model
         runs = model.name if self.wear else model.mechanics
-        if runs not in self.tangential_models:
+        if not self.limits.has_tangential(runs, addon=self.wear):
             return f"contact.tangential: {self.name} has no tangential model '{runs}'"
         return self.limits.not_runnable(case)
-
-    def script_options(self, case: Case, tangential: str | None = None) -> ScriptOptions:
-        """What the script asks of this LIGGGHTS for ``case``: ``tangential`` overrides
-        the case's model; ``hard_particles yes`` where a material needs it."""
-        return ScriptOptions(tangential=tangential, hard_particles=self.limits.hard_particles(case))
 
     def run(
         self,
@@ -83,9 +75,9 @@ class LiggghtsEngine:
         timeout_s: float = 300.0,
         launcher: Sequence[str] | None = None,
     ) -> CaseRun:
-        """Run ``case`` with ``binary`` in ``workdir`` (harness.engine.run_case_liggghts);
-        raises LiggghtsError if LIGGGHTS fails."""
-        options = self.script_options(case, tangential)
+        """Run ``case`` with ``binary`` in ``workdir`` (harness.engine.run_case_liggghts),
+        ``tangential`` overriding the case's model; raises LiggghtsError if LIGGGHTS fails."""
+        options = ScriptOptions(tangential=tangential)
         return run_case_liggghts(binary, case, workdir, options, timeout_s, launcher)
 
 
@@ -95,9 +87,17 @@ ENGINES: dict[str, Engine] = {
     e.name: e
     for e in (
         ReferenceEngine(),
-        LiggghtsEngine(LIGGGHTS, "stock LIGGGHTS 3.8 (mechanics only)", wear=False),
         LiggghtsEngine(
-            LIGGGHTS_ATTRITION, "LIGGGHTS 3.8 with the add-on history/attrition", wear=True
+            LIGGGHTS,
+            "stock LIGGGHTS 3.8: mechanics only",
+            wear=False,
+            where="liggghts on PATH or $LIGGGHTS",
+        ),
+        LiggghtsEngine(
+            LIGGGHTS_ATTRITION,
+            "LIGGGHTS 3.8 with the add-on history/attrition: mechanics and wear",
+            wear=True,
+            where="build/addon/liggghts-attrition (make setup) or $LIGGGHTS_ATTRITION",
         ),
     )
 }
@@ -120,10 +120,10 @@ def engine(name: str) -> Engine:
 
 
 def liggghts_engine(name: str) -> LiggghtsEngine:
-    """The LIGGGHTS engine called ``name``; UnknownEngine otherwise (also for the reference)."""
-    found = engine(name)
+    """The LIGGGHTS engine called ``name``; UnknownEngine (naming the LIGGGHTS engines)
+    otherwise, also for the reference."""
+    found = ENGINES.get(name)
     if not isinstance(found, LiggghtsEngine):
-        raise UnknownEngine(
-            f"engine {name!r} runs no LIGGGHTS; one of {', '.join(LIGGGHTS_ENGINES)}"
-        )
+        what = f"unknown engine {name!r}" if found is None else f"engine {name!r} runs no LIGGGHTS"
+        raise UnknownEngine(f"{what}; one of {', '.join(LIGGGHTS_ENGINES)}")
     return found

@@ -13,6 +13,10 @@ from dataclasses import dataclass
 
 from refmodel.case import Case
 
+#: the tangential model the add-on (harness/liggghts_addon) adds to LIGGGHTS 3.8,
+#: registered at run time
+ADDON_TANGENTIAL = ("history/attrition",)
+
 
 @dataclass(frozen=True)
 class LiggghtsLimits:
@@ -29,14 +33,24 @@ class LiggghtsLimits:
     #: above this youngsModulus LIGGGHTS 3.8 runs only with ``hard_particles yes``, which
     #: lifts that one check and changes nothing else: the script writer says it then
     hard_particles_above: float = 1.0e9
-    #: the contact models of the build, by their keywords (the case's names for them)
+    #: the contact models of the build, by their keywords (the case's names for them);
+    #: the add-on adds ADDON_TANGENTIAL
     normal_models: tuple[str, ...] = ("hertz", "hooke")
     tangential_models: tuple[str, ...] = ("no_history", "history")
+
+    def has_normal(self, model: str) -> bool:
+        """Whether the build has normal model ``model``."""
+        return model in self.normal_models
+
+    def has_tangential(self, model: str, addon: bool) -> bool:
+        """Whether the build (with the add-on's models if ``addon``) has tangential
+        model ``model``."""
+        return model in self.tangential_models or (addon and model in ADDON_TANGENTIAL)
 
     def not_runnable(self, case: Case) -> str | None:
         """Why LIGGGHTS refuses ``case`` (the first bound it breaks, naming the field),
         else None. Every type and type pair counts: the script writes them all."""
-        if case.contact.normal not in self.normal_models:
+        if not self.has_normal(case.contact.normal):
             return f"contact.normal: LIGGGHTS has no normal model '{case.contact.normal}'"
         for t, m in sorted(case.materials.items(), key=lambda kv: int(kv[0])):
             if m.youngs_modulus < self.min_youngs_modulus:

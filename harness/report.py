@@ -15,11 +15,8 @@ from pathlib import Path
 from .compare import CaseReport
 
 
-def _status(r: CaseReport) -> str:
-    return r.status
-
-
-def _ratio(num: float, den: float) -> str:
+def ratio(num: float, den: float) -> str:
+    """``num / den`` to 3 digits, ``n/a`` if ``den`` is not positive."""
     return f"{num / den:.3g}" if den > 0 else "n/a"
 
 
@@ -44,12 +41,12 @@ def timing_markdown(reports: Sequence[CaseReport]) -> list[str]:
     ]
     lines += [
         f"| {r.case} | {r.bodies} | {r.steps} | {r.liggghts_s:.2f} | {r.reference_s:.2f} | "
-        f"{_ratio(r.liggghts_s, r.reference_s)} |"
+        f"{ratio(r.liggghts_s, r.reference_s)} |"
         for r in reports
     ]
     t = timing_totals(reports)
     lig, ref = float(t["liggghts_s"] or 0.0), float(t["reference_s"] or 0.0)
-    lines.append(f"| **total** | | | {lig:.2f} | {ref:.2f} | {_ratio(lig, ref)} |")
+    lines.append(f"| **total** | | | {lig:.2f} | {ref:.2f} | {ratio(lig, ref)} |")
     return lines
 
 
@@ -94,12 +91,12 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
         lines += [f"- `{r.case}`: not runnable in `{r.engine}`: {r.not_runnable}" for r in skipped]
         lines.append("")
     for r in ran:
-        lines += [f"## {r.case}: {_status(r)}", ""]
+        lines += [f"## {r.case}: {r.status}", ""]
         notes = [
             f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
             f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
             f"wall time: LIGGGHTS {r.liggghts_s:.2f} s, reference {r.reference_s:.2f} s "
-            f"(ratio {_ratio(r.liggghts_s, r.reference_s)})",
+            f"(ratio {ratio(r.liggghts_s, r.reference_s)})",
         ]
         if r.shortened_to is not None:
             notes.append(f"shortened to its first {r.shortened_to} steps (an assembly)")
@@ -165,7 +162,7 @@ def plot_case(r: CaseReport) -> bytes:
     else:
         ax.text(0.5, 0.5, r.failure_message(), ha="center", va="center", wrap=True)
         ax.set_axis_off()
-    ax.set_title(f"{r.case}: {_status(r)}")
+    ax.set_title(f"{r.case}: {r.status}")
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png")

@@ -21,8 +21,6 @@ from .limits import LIGGGHTS_3_8
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)
-#: the tangential model the add-on adds to LIGGGHTS (registered at run time)
-ADDON_TANGENTIAL = ("history/attrition",)
 #: per-atom outputs of the add-on's history/attrition (fix property/atom IDs)
 ATTRITION_COLUMNS = ("f_attrition", "f_attritionFlux")
 SEPARATE_COLUMNS = ("f_attrition_erosive", "f_attrition_abrasive")
@@ -46,19 +44,6 @@ ADDON_SWITCHES = (
 )
 
 
-#: the pipeline stage (refmodel/pipeline.py) each setting of the add-on switches on
-SETTING_STAGES = (
-    ("use_attrition_limit", "attrition_limit"),
-    ("coating_attrition", "coating"),
-    ("coating_species_name", "species"),
-    ("change_particle_mass", "mass_change"),
-    ("change_particle_size", "size_change"),
-    ("heating_tangential_history", "heating"),
-)
-#: the pipeline stage each wear severity feeds
-SEVERITY_STAGES = {"erosive_wear_severity": "erosion", "abrasive_wear_severity": "abrasion"}
-
-
 class UnsupportedByAddon(ValueError):
     """A case that the add-on's history/attrition cannot run yet; names what."""
 
@@ -66,21 +51,8 @@ class UnsupportedByAddon(ValueError):
 def addon_settings(case: Case) -> ContactSettings:
     """The settings the add-on is told: the case's, with the setting of every stage that
     the compiled pipeline leaves out (``simulation.effects``, or nothing to wear) off, so
-    that the add-on runs the same stages as the reference."""
-    pipe = compile_pipeline(case)
-    off = {
-        attr: None if attr == "coating_species_name" else "off"
-        for attr, stage in SETTING_STAGES
-        if not pipe.active(stage)
-    }
-    return case.contact.settings.model_copy(update=off)
-
-
-def _severities(case: Case, field: str) -> list[float]:
-    """A wear severity's per-type-pair matrix as the add-on is told it: zero for a stage
-    the compiled pipeline leaves out."""
-    values = _pair_matrix(case, field)
-    return values if compile_pipeline(case).active(SEVERITY_STAGES[field]) else [0.0] * len(values)
+    that the add-on runs the same stages as the reference (Pipeline.staged_settings)."""
+    return compile_pipeline(case).staged_settings(case).settings
 
 
 def _addon_switches(case: Case) -> list[tuple[str, str, str]]:
@@ -93,38 +65,31 @@ def _addon_switches(case: Case) -> list[tuple[str, str, str]]:
     ]
 
 
-def check_addon_supports(case: Case) -> None:
-    """Raise UnsupportedByAddon unless the add-on implements every setting the case uses."""
+def addon_unsupported(case: Case) -> str | None:
+    """What of ``case`` the add-on does not implement, else None (it runs the case)."""
     s = case.contact.settings
     implemented = {attr for _, attr, _ in ADDON_SWITCHES} | {a for _, a in ADDON_OUTPUTS}
     implemented.add("coating_species_name")
     defaults = ContactSettings()
     for attr, info in ContactSettings.model_fields.items():
         if attr not in implemented and getattr(s, attr) != getattr(defaults, attr):
-            raise UnsupportedByAddon(f"the add-on does not implement {info.alias} yet")
+            return f"the add-on does not implement {info.alias} yet"
     if not s.on("coating_attrition") and any(
         p.coating is not None or p.surface_liquid_content for p in case.bodies
     ):
         # harmless for the reference, but the add-on would not write them anywhere
-        raise UnsupportedByAddon(
+        return (
             "the add-on writes per-particle coating / surfaceLiquidContent only with "
             "coatingAttrition on"
         )
+    return None
 
 
-def addon_supports(case: Case) -> bool:
-    try:
-        check_addon_supports(case)
-    except UnsupportedByAddon:
-        return False
-    return True
-
-
-def _per_particle_sets(case: Case) -> list[str]:
+def _per_particle_sets(case: Case, s: ContactSettings) -> list[str]:
     """``set atom K property/atom NAME VALUE`` for every particle whose initial coating
     or surfaceLiquidContent differs from the value its fix property/atom starts with
-    (coatingInit, 0), and for every particle's species_mass (coatingSpeciesName)."""
-    s = addon_settings(case)
+    (coatingInit, 0), and for every particle's species_mass (coatingSpeciesName);
+    ``s``: the settings the add-on is told (:func:`addon_settings`)."""
     lines = []
     species = s.coating_species_name
     if species is not None:
@@ -185,16 +150,16 @@ class ScriptOptions:
     last_dump_file: str = "dump.last"
     data_file: str = "data.atoms"
     tangential: str | None = None
-    steps: int | None = None
-    #: ``hard_particles yes``; None: as LIGGGHTS 3.8 needs it (harness/limits.py)
-    hard_particles: bool | None = None
 
-    def dump_files(self, case: Case) -> tuple[str, ...]:
-        """The dump files a run of ``case`` writes: every output_every steps, and the
-        last step in a file of its own if the step count is no multiple of it."""
-        steps = self.steps if self.steps is not None else case.simulation.steps
-        last = steps % case.simulation.output_every != 0
-        return (self.dump_file, self.last_dump_file) if last else (self.dump_file,)
+    def dumps(self, case: Case) -> tuple[tuple[str, int, str], ...]:
+        """The dumps a run of ``case`` writes, as (dump ID, every how many steps, file):
+        every output_every steps, and, if the step count is no multiple of it, the last
+        step in a file of its own (a dump every ``steps`` steps)."""
+        sim = case.simulation
+        sampled = ("atoms", sim.output_every, self.dump_file)
+        if sim.steps % sim.output_every == 0:
+            return (sampled,)
+        return (sampled, ("last", sim.steps, self.last_dump_file))
 
 
 def _box(case: Case) -> tuple[list[float], list[float]]:
@@ -237,15 +202,17 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     c = case.contact
     tangential = options.tangential or c.tangential
     # a model's name reaches the script only if LIGGGHTS (or the add-on) has the model
-    if tangential not in LIGGGHTS_3_8.tangential_models + ADDON_TANGENTIAL:
+    if not LIGGGHTS_3_8.has_tangential(tangential, addon=True):
         raise ValueError(f"no LIGGGHTS tangential model {tangential!r}")
-    if c.normal not in LIGGGHTS_3_8.normal_models:
+    if not LIGGGHTS_3_8.has_normal(c.normal):
         raise ValueError(f"no LIGGGHTS normal model {c.normal!r}")
     attrition = tangential_model(tangential).wears
-    if attrition:
-        check_addon_supports(case)
+    unsupported = addon_unsupported(case) if attrition else None
+    if unsupported is not None:
+        raise UnsupportedByAddon(unsupported)
     # the add-on runs the stages the reference runs (simulation.effects included)
-    told = addon_settings(case) if attrition else c.settings
+    staged = compile_pipeline(case).staged_settings(case)
+    told = staged.settings if attrition else c.settings
     model = f"model {c.normal} tangential {tangential}"
     # settings go after the model keywords in pair_style, at the end of fix wall/gran
     on = [key for key, _, _ in _addon_switches(case)] + [
@@ -255,12 +222,8 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     if attrition and told.coating_species_name is not None:
         settings += f" coatingSpeciesName {name(told.coating_species_name)}"
     n = case.n_types
-    dump_files = [file_name(f) for f in options.dump_files(case)]
+    dumps = [(dump_id, every, file_name(f)) for dump_id, every, f in options.dumps(case)]
     data_file = file_name(options.data_file)
-    steps = options.steps if options.steps is not None else case.simulation.steps
-    hard = options.hard_particles
-    if hard is None:
-        hard = LIGGGHTS_3_8.hard_particles(case)
     lines = [
         f"# generated from case {name(case.name)}",
         "atom_style granular",
@@ -269,7 +232,7 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         "newton off",
         "communicate single vel yes",
         "units si",
-        *(["hard_particles yes"] if hard else []),
+        *(["hard_particles yes"] if LIGGGHTS_3_8.hard_particles(case) else []),
         f"read_data {data_file}",
         f"neighbor {number(case.skin)} bin",
         "neigh_modify delay 0",
@@ -294,10 +257,12 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         ]
         wear += [(prop, field) for _, prop, field in _addon_switches(case)]
         for prop, field in wear:
-            values = _severities(case, field) if field in SEVERITY_STAGES else None
+            values = _pair_matrix(case, field)
+            if field in staged.zeroed:  # the severity of a wear stage the pipeline leaves out
+                values = [0.0] * len(values)
             lines.append(
                 f"fix {prop} all property/global {prop} peratomtypepair {number(n)} "
-                + numbers(values if values is not None else _pair_matrix(case, field))
+                + numbers(values)
             )
         per_type = []
         if told.on("use_attrition_limit"):
@@ -320,7 +285,7 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
         "pair_coeff * *",
         f"timestep {number(case.simulation.timestep)}",
     ]
-    sets = _per_particle_sets(case) if attrition else []
+    sets = _per_particle_sets(case, told) if attrition else []
     if sets:
         # LIGGGHTS 3.8 refuses `set ... property/atom` right after the fix property/atom
         # (created by pair_style) without a run in between; the set-up of `run 0`
@@ -341,15 +306,15 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     columns = dump_columns(told) if attrition else DUMP_COLUMNS
     lines.append("fix integr all nve/sphere")
     # the reference samples the last step too; a second dump, every `steps` steps, adds
-    # it when output_every does not divide the step count. One `run` command either
-    # way: a second run would redo the set-up force evaluation and a neighbour rebuild
-    dumps = [("atoms", case.simulation.output_every), ("last", steps)][: len(dump_files)]
-    for (dump_id, every), dump in zip(dumps, dump_files, strict=True):
+    # it when output_every does not divide the step count (ScriptOptions.dumps). One
+    # `run` command either way: a second run would redo the set-up force evaluation and
+    # a neighbour rebuild
+    for dump_id, every, dump in dumps:
         lines += [
             f"dump {dump_id} all custom {number(every)} {dump} {' '.join(columns)}",
             f'dump_modify {dump_id} format "%d %d' + " %.17g" * (len(columns) - 2) + '"',
         ]
-    lines.append(f"run {number(steps)}")
+    lines.append(f"run {number(case.simulation.steps)}")
     return "\n".join(lines) + "\n"
 
 

@@ -12,7 +12,24 @@ from functools import cached_property
 
 import numpy as np
 
-from .case import Case
+from .case import Case, ContactSettings
+
+#: the wear stages, each fed by a wear severity: (stage, keyword, Interaction field)
+SEVERITY_STAGES = (
+    ("erosion", "erosiveWearSeverity", "erosive_wear_severity"),
+    ("abrasion", "abrasiveWearSeverity", "abrasive_wear_severity"),
+)
+#: the stages a setting switches on that run only with erosion or abrasion: (stage,
+#: keyword, ContactSettings attribute)
+SETTING_STAGES = (
+    ("attrition_limit", "useAttritionLimit", "use_attrition_limit"),
+    ("coating", "coatingAttrition", "coating_attrition"),
+    ("species", "coatingSpeciesName", "coating_species_name"),
+    ("mass_change", "changeParticleMass", "change_particle_mass"),
+    ("size_change", "changeParticleSize", "change_particle_size"),
+)
+#: the stage heating_tangential_history switches on, with or without wear
+HEATING_STAGE = ("heating", "heating_tangential_history", "heating_tangential_history")
 
 
 @dataclass(frozen=True)
@@ -47,11 +64,35 @@ class Pipeline:
     def wear(self) -> bool:
         return self.active("erosion") or self.active("abrasion")
 
+    def staged_settings(self, case: Case) -> StagedSettings:
+        """What of ``case`` (the case this pipeline is compiled from) runs these stages
+        and no others: its settings with the setting of every stage left out off, and
+        the wear severities of the wear stages left out (``simulation.effects``, or
+        nothing to wear), which count as zero. The LIGGGHTS add-on is told these."""
+        off = {
+            attr: None if attr == "coating_species_name" else "off"
+            for stage, _, attr in (*SETTING_STAGES, HEATING_STAGE)
+            if not self.active(stage)
+        }
+        zeroed = frozenset(field for stage, _, field in SEVERITY_STAGES if not self.active(stage))
+        return StagedSettings(case.contact.settings.model_copy(update=off), zeroed)
+
     def explain(self) -> str:
         width = max(len(s.name) for s in self.stages)
         return "\n".join(
             f"{'+' if s.active else '-'} {s.name:<{width}}  {s.reason}" for s in self.stages
         )
+
+
+@dataclass(frozen=True)
+class StagedSettings:
+    """A case's settings and wear severities as its compiled stages run them
+    (:meth:`Pipeline.staged_settings`)."""
+
+    #: the case's settings, the setting of every stage left out off
+    settings: ContactSettings
+    #: the wear severities (Interaction fields) of the wear stages left out: zero
+    zeroed: frozenset[str]
 
 
 def compile_pipeline(case: Case) -> Pipeline:
@@ -81,26 +122,12 @@ def compile_pipeline(case: Case) -> Pipeline:
         else:
             stages.append(Stage(name, True, why))
 
-    wear_stage(
-        "erosion",
-        severities("erosive_wear_severity"),
-        "erosiveWearSeverity is zero for every type pair",
-        "erosiveWearSeverity > 0",
-    )
-    wear_stage(
-        "abrasion",
-        severities("abrasive_wear_severity"),
-        "abrasiveWearSeverity is zero for every type pair",
-        "abrasiveWearSeverity > 0",
-    )
+    for name, keyword, field in SEVERITY_STAGES:
+        wear_stage(
+            name, severities(field), f"{keyword} is zero for every type pair", f"{keyword} > 0"
+        )
     any_wear = any(st.active for st in stages if st.name in ("erosion", "abrasion"))
-    for name, keyword, attr in (
-        ("attrition_limit", "useAttritionLimit", "use_attrition_limit"),
-        ("coating", "coatingAttrition", "coating_attrition"),
-        ("species", "coatingSpeciesName", "coating_species_name"),
-        ("mass_change", "changeParticleMass", "change_particle_mass"),
-        ("size_change", "changeParticleSize", "change_particle_size"),
-    ):
+    for name, keyword, attr in SETTING_STAGES:
         value = getattr(s, attr)
         on = value is not None if attr == "coating_species_name" else value == "on"
         if not on:
@@ -109,11 +136,11 @@ def compile_pipeline(case: Case) -> Pipeline:
             stages.append(Stage(name, False, "no erosion or abrasion stage runs"))
         else:
             wear_stage(name, True, "", f"{keyword} {value}")
-    heating = s.on("heating_tangential_history")
-    if not heating:
-        stages.append(Stage("heating", False, "heating_tangential_history is off"))
-    elif restrict is not None and "heating" not in restrict:
-        stages.append(Stage("heating", False, "not listed in simulation.effects"))
+    name, keyword, attr = HEATING_STAGE
+    if not s.on(attr):
+        stages.append(Stage(name, False, f"{keyword} is off"))
+    elif restrict is not None and name not in restrict:
+        stages.append(Stage(name, False, "not listed in simulation.effects"))
     else:
-        stages.append(Stage("heating", True, "heating_tangential_history on"))
+        stages.append(Stage(name, True, f"{keyword} on"))
     return Pipeline(tuple(stages))

@@ -17,13 +17,13 @@ from conftest import BUNDLED, CASES, variant
 from harness.compare import check_case, shortened
 from harness.dumps import read_dump_custom
 from harness.engine import run_liggghts
-from harness.script import ScriptOptions, addon_supports, write_data, write_script
+from harness.script import ScriptOptions, addon_unsupported, write_data, write_script
 from refmodel.case import Case, load_case, sphere_mass
 from refmodel.integrate import run_case
 
 pytestmark = pytest.mark.liggghts
 
-SUPPORTED = [n for n in BUNDLED if addon_supports(load_case(CASES / f"{n}.toml"))]
+SUPPORTED = [n for n in BUNDLED if addon_unsupported(load_case(CASES / f"{n}.toml")) is None]
 
 
 def test_the_add_on_covers_a_good_share_of_the_cases() -> None:

@@ -161,6 +161,21 @@ def test_heating_left_out_by_effects() -> None:
     _assert_stages(pipe, {"abrasion"}, {"heating": "not listed in simulation.effects"})
 
 
+def test_staged_settings_switch_off_the_stages_left_out() -> None:
+    """What the LIGGGHTS add-on is told: the setting of a stage left out off, the
+    severity of a wear stage left out zero; the stages that run keep theirs."""
+    case = variant("species_mass_size", **{"simulation.effects": ["abrasion", "species"]})
+    staged = compile_pipeline(case).staged_settings(case)
+    s = staged.settings
+    assert s.coating_species_name == case.contact.settings.coating_species_name is not None
+    assert s.change_particle_mass == s.change_particle_size == "off"
+    assert staged.zeroed == {"erosive_wear_severity"}
+    case = variant("heating_sliding", **{"simulation.effects": ["heating"]})
+    staged = compile_pipeline(case).staged_settings(case)
+    assert staged.settings.on("heating_tangential_history")
+    assert staged.zeroed == {"erosive_wear_severity", "abrasive_wear_severity"}
+
+
 def test_explain_lists_every_stage() -> None:
     pipe = compile_pipeline(variant("stream_on_layer"))
     lines = pipe.explain().splitlines()
