@@ -9,28 +9,17 @@ changeParticleSize. The quantities are read from the dump frame of the last step
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
-import numpy as np
-
 from refmodel.case import EXPECT_QUANTITIES, Case
+from refmodel.expect import STATE_SCENE_QUANTITIES, scene_value
 from refmodel.output import STATE_COLUMNS
 
-from .compare import mechanics_case
-from .engine import run_case_liggghts
+from .compare import dumped_column, mechanics_case
+from .engines import LIGGGHTS, liggghts_engine
 
 #: What stock LIGGGHTS gives of the expect vocabulary: the state at the end.
-LIGGGHTS_QUANTITIES = (
-    *STATE_COLUMNS,
-    "momentum_x",
-    "momentum_y",
-    "momentum_z",
-    "com_x",
-    "com_y",
-    "com_z",
-    "kinetic_energy",
-)
+LIGGGHTS_QUANTITIES = (*STATE_COLUMNS, *STATE_SCENE_QUANTITIES)
 assert set(LIGGGHTS_QUANTITIES) <= set(EXPECT_QUANTITIES)
 
 
@@ -43,27 +32,17 @@ def liggghts_values(case: Case, binary: str, workdir: Path) -> dict[tuple[str, i
             f"{case.name}: with changeParticleMass or changeParticleSize the "
             "wear moves the particles; stock LIGGGHTS has no wear"
         )
-    steps, every = case.simulation.steps, case.simulation.output_every
-    if steps % every:
-        raise ValueError(f"{case.name}: the last step {steps} is not dumped (output_every {every})")
-    last = run_case_liggghts(binary, mechanics_case(case), workdir).frames()[-1]
+    steps = case.simulation.steps
+    run = liggghts_engine(LIGGGHTS).run(binary, mechanics_case(case), workdir)
+    last = run.frames()[-1]  # the harness always dumps the last step
     if last.step != steps:
         raise ValueError(f"{case.name}: the dump ends at step {last.step}, not {steps}")
     c = last.columns
     out: dict[tuple[str, int | None], float] = {}
     for row, atom in enumerate(c["id"].astype(int)):
-        for q in LIGGGHTS_QUANTITIES[:11]:
+        for q in STATE_COLUMNS:
             out[(q, int(atom))] = float(c[q][row])
-    m, r = c["mass"], c["radius"]
-    v = np.stack([c["vx"], c["vy"], c["vz"]], axis=1)
-    w = np.stack([c["omegax"], c["omegay"], c["omegaz"]], axis=1)
-    for k, axis in enumerate("xyz"):
-        out[(f"momentum_{axis}", None)] = math.fsum(m * v[:, k])
-        out[(f"com_{axis}", None)] = math.fsum(m * c[axis]) / math.fsum(m)
-    out[("kinetic_energy", None)] = math.fsum(
-        [
-            *(0.5 * m * np.einsum("ij,ij->i", v, v)),
-            *(0.2 * m * r**2 * np.einsum("ij,ij->i", w, w)),
-        ]
-    )
+    m, r, x, v, w = (dumped_column(c, name) for name in ("mass", "radius", "x", "v", "omega"))
+    for q in STATE_SCENE_QUANTITIES:
+        out[(q, None)] = scene_value(q, m, r, x, v, w)
     return out

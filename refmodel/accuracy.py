@@ -22,6 +22,7 @@ import numpy as np
 from . import analytic
 from . import modes as _modes
 from .case import Case, with_changes
+from .closed_forms import touches
 from .outcome import ContactOutcome
 
 #: the engine this module runs itself; any other comes with its runner (harness/)
@@ -66,74 +67,21 @@ def _require_two_body(case: Case) -> None:
 
 def first_contact_time(case: Case) -> float:
     """Elastic Hertz duration (s) of the case's first contact, its approach speed
-    taken where free flight (with gravity) first brings the two bodies together."""
-    bodies = case.bodies
+    taken where free flight (with gravity) first brings the two bodies together: the
+    pair of two particles, a particle and a wall of one (closed_forms.touches; an
+    impact after the start, approaching)."""
     _require_two_body(case)
-    g = np.array(case.simulation.gravity, dtype=float)
-    found: list[tuple[float, float, float, float, float]] = []  # (time, m*, R*, Y*, vn)
-    p = bodies[0]
-    mat_i = case.material(p.type)
-    m_i = analytic.sphere_mass(p.diameter, p.density)
-    if len(bodies) == 2:
-        q = bodies[1]
-        mat_j = case.material(q.type)
-        d = np.subtract(p.position, q.position)
-        w = np.subtract(p.velocity, q.velocity)  # gravity cancels
-        reach = 0.5 * (p.diameter + q.diameter)
-        a, b, c = float(w @ w), float(d @ w), float(d @ d) - reach * reach
-        disc = b * b - a * c
-        if a > 0.0 and disc >= 0.0 and (t := (-b - math.sqrt(disc)) / a) >= 0.0:
-            en = (d + w * t) / reach
-            found.append(
-                (
-                    t,
-                    analytic.effective(m_i, analytic.sphere_mass(q.diameter, q.density)),
-                    analytic.effective(p.radius, q.radius),
-                    analytic.youngs_eff(
-                        mat_i.youngs_modulus,
-                        mat_i.poissons_ratio,
-                        mat_j.youngs_modulus,
-                        mat_j.poissons_ratio,
-                    ),
-                    abs(float(w @ en)),
-                )
-            )
-    for wall in case.walls if len(bodies) == 1 else ():
-        mat_w = case.material(wall.type)
-        for body, m, mat in ((p, m_i, mat_i),):
-            s0 = body.position[wall.axis] - wall.offset
-            side = 1.0 if s0 >= 0.0 else -1.0
-            # speed and acceleration along the outward normal of the wall
-            u, acc = body.velocity[wall.axis] * side, g[wall.axis] * side
-            dist = abs(s0) - body.radius
-            # dist + u t + acc t^2 / 2 = 0, first root >= 0
-            vn_sq = u * u - 2.0 * acc * dist
-            if vn_sq <= 0.0:
-                continue
-            vn = math.sqrt(vn_sq)
-            t = (-u - vn) / acc if acc != 0.0 else (-dist / u if u < 0.0 else -1.0)
-            if t >= 0.0:
-                found.append(
-                    (
-                        t,
-                        m,
-                        body.radius,
-                        analytic.youngs_eff(
-                            mat.youngs_modulus,
-                            mat.poissons_ratio,
-                            mat_w.youngs_modulus,
-                            mat_w.poissons_ratio,
-                        ),
-                        vn,
-                    )
-                )
+    pair = len(case.bodies) == 2
+    found = [
+        t for t in touches(case, 0) if (t.j is not None) == pair and t.time > 0.0 and t.speed > 0.0
+    ]
     if not found:
         raise ValueError(
             "the case's bodies do not come together in free flight (no impact), so there "
             "is no Hertz contact time to choose the steps from: give the time steps (dts)"
         )
-    _, m_eff, r_eff, y_eff, vn = min(found)
-    return analytic.hertz_contact_time(m_eff, r_eff, y_eff, vn)
+    c = min(found, key=lambda t: (t.time, t.m_eff, t.r_eff, t.y_eff, t.speed))
+    return analytic.hertz_contact_time(c.m_eff, c.r_eff, c.y_eff, float(c.speed))
 
 
 def default_timesteps(case: Case, points: int = DEFAULT_POINTS) -> list[float]:

@@ -84,10 +84,11 @@ CHECK_QUANTITIES: tuple[str, ...] = (
 
 
 class ExpectQuantity(NamedTuple):
-    """A quantity an ``[[expect]]`` entry may name: its unit, what it is taken of
-    ("particle": one particle at the end of the run; "contact": the scene's first
-    contact, as refmodel.outcome.measure measures it; "scene": the whole scene at the
-    end of the run), and whether the converged mode gives it too."""
+    """A quantity an ``[[expect]]`` entry may name: its unit ("1": dimensionless), what
+    it is taken of ("particle": one particle at the end of the run; "contact": the
+    scene's first contact, as refmodel.outcome.measure measures it; "scene": the whole
+    scene at the end of the run), whether the converged mode gives it too, and what it
+    is (cases/README.md's vocabulary table, refmodel.expect.quantity_table)."""
 
     unit: str
     of: Literal["particle", "contact", "scene"]
@@ -97,41 +98,43 @@ class ExpectQuantity(NamedTuple):
 
 #: The vocabulary of ``[[expect]]`` (refmodel/expect.py measures each one; cases/README.md).
 EXPECT_QUANTITIES: dict[str, ExpectQuantity] = {
-    **{f"{c}": ExpectQuantity("m", "particle", False, f"position {c}") for c in "xyz"},
-    **{f"v{c}": ExpectQuantity("m/s", "particle", True, f"velocity {c}") for c in "xyz"},
-    **{
-        f"omega{c}": ExpectQuantity("rad/s", "particle", True, f"angular velocity {c}")
-        for c in "xyz"
-    },
-    "radius": ExpectQuantity("m", "particle", True, "radius"),
-    "mass": ExpectQuantity("kg", "particle", True, "mass"),
-    "attrition": ExpectQuantity("-", "particle", True, "volume fraction lost"),
-    "attrition_erosive": ExpectQuantity("-", "particle", True, "of it by erosion"),
-    "attrition_abrasive": ExpectQuantity("-", "particle", True, "of it by abrasion"),
-    "coating": ExpectQuantity("-", "particle", False, "coating left (coatingAttrition)"),
+    **{f"{c}": ExpectQuantity("m", "particle", False, "position") for c in "xyz"},
+    **{f"v{c}": ExpectQuantity("m/s", "particle", True, "velocity") for c in "xyz"},
+    **{f"omega{c}": ExpectQuantity("rad/s", "particle", True, "angular velocity") for c in "xyz"},
+    "radius": ExpectQuantity("m", "particle", True, "radius (changes with `changeParticleSize`)"),
+    "mass": ExpectQuantity("kg", "particle", True, "mass (changes with `changeParticleMass`)"),
+    "attrition": ExpectQuantity("1", "particle", True, "volume fraction lost"),
+    "attrition_erosive": ExpectQuantity("1", "particle", True, "of it by erosion"),
+    "attrition_abrasive": ExpectQuantity("1", "particle", True, "of it by abrasion"),
+    "coating": ExpectQuantity("1", "particle", False, "coating left (`coatingAttrition`)"),
     "species_mass": ExpectQuantity(
-        "kg", "particle", False, "mass of the coatingSpeciesName species left"
+        "kg", "particle", False, "mass of the `coatingSpeciesName` species left"
     ),
     "frictionalHeat": ExpectQuantity(
-        "J", "particle", False, "frictional heat (heating_tangential_history)"
+        "J", "particle", False, "frictional heat (`heating_tangential_history`)"
     ),
     "peak_force": ExpectQuantity(
-        "N", "particle", False, "largest contact force on the particle over the run"
+        "N",
+        "particle",
+        False,
+        "largest contact force on the particle over the run, m |Δv/Δt − g| a step",
     ),
-    "restitution": ExpectQuantity("-", "contact", True, "normal restitution"),
+    "restitution": ExpectQuantity("1", "contact", True, "−v_n(after) / v_n(before)"),
     "tangential_restitution": ExpectQuantity(
-        "-", "contact", True, "the contact point's tangential restitution"
+        "1", "contact", True, "of the contact point's tangential velocity"
     ),
-    "contact_duration": ExpectQuantity("s", "contact", True, "duration"),
+    "contact_duration": ExpectQuantity("s", "contact", True, "from touch to separation"),
     "max_overlap": ExpectQuantity("m", "contact", True, "largest overlap"),
     **{
-        f"momentum_{c}": ExpectQuantity("kg m/s", "scene", True, f"total linear momentum {c}")
+        f"momentum_{c}": ExpectQuantity("kg m/s", "scene", True, "total linear momentum")
         for c in "xyz"
     },
-    **{f"com_{c}": ExpectQuantity("m", "scene", False, f"centre of mass {c}") for c in "xyz"},
+    **{f"com_{c}": ExpectQuantity("m", "scene", False, "centre of mass") for c in "xyz"},
     "kinetic_energy": ExpectQuantity("J", "scene", True, "translational and rotational"),
-    "impacts": ExpectQuantity("-", "scene", False, "impacts the run recorded (contact starts)"),
-    "attrition_max": ExpectQuantity("-", "scene", True, "the largest particle attrition"),
+    "impacts": ExpectQuantity(
+        "1", "scene", False, "contact starts the run recorded (with erosion active)"
+    ),
+    "attrition_max": ExpectQuantity("1", "scene", True, "the largest particle attrition"),
 }
 #: Where an expected value comes from: a named closed form (refmodel/closed_forms.py),
 #: the converged mode, a LIGGGHTS 3.8 run, or our own output.
@@ -774,6 +777,11 @@ class Expectation(_Strict):
         """The closed form's name, for ``source = "closed_form:NAME"``."""
         return self.source.removeprefix("closed_form:") if ":" in self.source else None
 
+    @property
+    def uses_converged(self) -> bool:
+        """Whether the converged mode gives the value or is held to it too."""
+        return self.source == "converged" or self.converged_tolerance is not None
+
     def allowed(self, reference: float, tolerance: float | None = None) -> float:
         """The largest |got - reference| that passes, in the quantity's unit."""
         rel = self.tolerance if tolerance is None else tolerance
@@ -812,8 +820,7 @@ class Expectation(_Strict):
                 raise located(
                     ("source",), f"closed form '{name}' gives {gives}, not {self.quantity}"
                 )
-        converged = self.source == "converged" or self.converged_tolerance is not None
-        if converged and not q.converged:
+        if self.uses_converged and not q.converged:
             raise ValueError(f"the converged mode does not give {self.quantity}")
         if self.source == "converged" and self.converged_tolerance is not None:
             raise located(("converged_tolerance",), "the converged mode is this entry's source")
@@ -982,6 +989,7 @@ class Case(_Strict):
             # m dv/dt is the force only while the mass stays
             "peak_force": (not s.on("change_particle_mass"), "changeParticleMass off"),
         }
+        n_bodies = len(self.bodies)
         seen: dict[tuple[str, int | None, str], int] = {}
         for n, e in enumerate(self.expect):
             if e.particle is not None and e.particle not in ids:
@@ -990,13 +998,12 @@ class Case(_Strict):
             if not ok:
                 raise located(("expect", n, "quantity"), f"{e.quantity} needs {setting}")
             of = EXPECT_QUANTITIES[e.quantity].of
-            n_bodies = len(self.bodies)
             if of == "contact" and n_bodies > 2:
                 raise located(
                     ("expect", n, "quantity"),
                     f"{e.quantity} is measured on a scene of one or two particles, not {n_bodies}",
                 )
-            if (e.source == "converged" or e.converged_tolerance is not None) and n_bodies > 2:
+            if e.uses_converged and n_bodies > 2:
                 raise located(
                     ("expect", n, "source"),
                     f"the converged mode solves one or two particles, not {n_bodies}",
@@ -1122,6 +1129,26 @@ class Case(_Strict):
         effects = self.simulation.effects
         return effects is None or effect in effects
 
+    def attrition_bounds(self, n: int, mass: float | None = None) -> list[float]:
+        """The bounds the settings and effects put on body n's attrition (empty: it has
+        none): attritionLimit (times the starting coating with coatingAttrition), the
+        starting coating, and the coatingSpeciesName species over the body's mass
+        (``mass`` kg, default sphere_mass's; the closed forms give their own)."""
+        p, s = self.bodies[n], self.contact.settings
+        coating0 = p.coating if p.coating is not None else self.globals.coating_init
+        coating = s.on("coating_attrition") and self.effect_allowed("coating")
+        bounds = []
+        if s.on("use_attrition_limit") and self.effect_allowed("attrition_limit"):
+            limit = self.material(p.type).attrition_limit or 0.0  # required where it wears
+            bounds.append(limit * (coating0 or 0.0) if coating else limit)
+        if coating:
+            bounds.append(coating0 or 0.0)
+        name = s.coating_species_name
+        if name is not None and self.effect_allowed("species"):
+            m = sphere_mass(p.diameter, p.density) if mass is None else mass
+            bounds.append(p.species_mass[name] / m)
+        return bounds
+
     def _check_bounded_shrinking(self) -> None:
         """With changeParticleMass or changeParticleSize on, every particle's attrition
         must stay below 1: a particle that wore away whole would get zero mass or size."""
@@ -1137,19 +1164,8 @@ class Case(_Strict):
         ]
         if not shrinking or not self.contact.tangential_model.wears:
             return
-        for n, p in enumerate(self.bodies):
-            bounds = []
-            coating0 = p.coating if p.coating is not None else self.globals.coating_init
-            coating = s.on("coating_attrition") and self.effect_allowed("coating")
-            if s.on("use_attrition_limit") and self.effect_allowed("attrition_limit"):
-                limit = self.material(p.type).attrition_limit
-                assert limit is not None  # checked before
-                bounds.append(limit * (coating0 or 0.0) if coating else limit)
-            if coating:
-                bounds.append(coating0 or 0.0)
-            name = s.coating_species_name
-            if name is not None and self.effect_allowed("species"):
-                bounds.append(p.species_mass[name] / sphere_mass(p.diameter, p.density))
+        for n in range(len(self.bodies)):
+            bounds = self.attrition_bounds(n)
             if not bounds or min(bounds) >= 1.0:
                 raise self._body_error(
                     n,

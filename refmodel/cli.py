@@ -53,11 +53,7 @@ def load_or_exit(path: Path) -> Case:
 
 
 def _run_with_progress(case: Case, quiet: bool, mode: str = DEFAULT) -> Result:
-    with progress_bar(case.name, "steps", quiet, TimeRemainingColumn()) as bar:
-        task = bar.add_task("run", total=case.simulation.steps)
-        return run_case(
-            case, progress=lambda step, _total: bar.update(task, completed=step), mode=mode
-        )
+    return _with_steps(case.name, quiet, lambda tick: run_case(case, progress=tick, mode=mode))
 
 
 def _summary_table(result: Result) -> Table:

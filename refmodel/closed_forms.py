@@ -35,8 +35,10 @@ class NotApplicable(ValueError):
 
 @dataclass(frozen=True)
 class ClosedForm:
-    """A named closed form: the quantities it gives and how (``compute(case, quantity,
-    particle)``, particle None for quantities of the contact or the scene)."""
+    """A named closed form: the quantities it gives, what its value is (the closed-form
+    table of cases/README.md, refmodel.expect.closed_form_table) and how it is computed
+    (``compute(case, quantity, particle)``, particle None for quantities of the contact
+    or the scene)."""
 
     name: str
     quantities: frozenset[str]
@@ -49,10 +51,9 @@ class ClosedForm:
 
 @dataclass(frozen=True)
 class Touch:
-    """A contact that free flight from the start leads to."""
+    """A contact of particle i (touches' argument) that free flight from the start leads to."""
 
     time: float  # s from the start (0 for bodies touching at the start)
-    i: int  # the particle
     j: int | None  # the partner particle, or None for a wall
     wall: int | None  # the wall's index
     normal: Vector  # unit, from the partner to particle i
@@ -76,7 +77,7 @@ def _first_root(a: float, b: float, c: float) -> float | None:
     return roots[0] if roots and math.isfinite(roots[0]) else None
 
 
-def _touches(case: Case, i: int) -> list[Touch]:
+def touches(case: Case, i: int) -> list[Touch]:
     """Every contact of particle i that free flight from the start reaches."""
     bodies, g = case.bodies, np.array(case.simulation.gravity)
     p = bodies[i]
@@ -104,7 +105,6 @@ def _touches(case: Case, i: int) -> list[Touch]:
         )
         return Touch(
             t,
-            i,
             j,
             wall,
             normal,
@@ -158,7 +158,7 @@ def _touches(case: Case, i: int) -> list[Touch]:
 def first_touch(case: Case, particle: int | None = None) -> Touch:
     """The first contact of ``particle`` (or of the scene) in free flight from the start."""
     n = len(case.bodies)
-    found = [c for i in (range(n) if particle is None else [particle]) for c in _touches(case, i)]
+    found = [c for i in (range(n) if particle is None else [particle]) for c in touches(case, i)]
     if not found:
         raise NotApplicable("free flight from the start reaches no contact")
     return min(found, key=lambda c: c.time)
@@ -369,19 +369,12 @@ def _attrition_cap(case: Case, quantity: str, particle: int | None) -> float:
     mat = case.material(p.type)
     m0 = case_mass(case, particle)
     coating0 = p.coating if p.coating is not None else (case.globals.coating_init or 0.0)
-    coating = s.on("coating_attrition") and case.effect_allowed("coating")
-    bounds = []
-    if s.on("use_attrition_limit") and case.effect_allowed("attrition_limit"):
-        limit = mat.attrition_limit or 0.0
-        bounds.append(limit * coating0 if coating else limit)
-    if coating:
-        bounds.append(coating0)
+    bounds = case.attrition_bounds(particle, m0)
+    if s.on("coating_attrition") and case.effect_allowed("coating"):
         liquid, most = p.surface_liquid_content or 0.0, mat.max_moisture or 0.0
         if most > 0.0 and liquid >= most:  # a wet coating does not wear
             bounds.append(0.0)
     species = s.coating_species_name
-    if species is not None and case.effect_allowed("species"):
-        bounds.append(p.species_mass[species] / m0)
     if not bounds:
         raise NotApplicable("attrition_cap: the particle's attrition has no bound")
     a = min(bounds)
@@ -428,86 +421,95 @@ CLOSED_FORMS: dict[str, ClosedForm] = _registry(
     ClosedForm(
         "hertz_contact_time",
         frozenset({"contact_duration"}),
-        "elastic Hertz duration 2 I delta_max / v at the first contact's approach speed",
+        "elastic Hertz impact: 2 I δ_max / v, I = (2/5) B(2/5, 1/2), at the first contact's "
+        "approach speed v",
         _hertz_contact_time,
     ),
     ClosedForm(
         "hertz_max_overlap",
         frozenset({"max_overlap"}),
-        "elastic Hertz (15 m* v^2 / (16 Y* sqrt(R*)))^(2/5)",
+        "(15 m* v² / (16 Y* √R*))^(2/5)",
         _hertz_max_overlap,
     ),
     ClosedForm(
         "hertz_max_force",
         frozenset({"peak_force"}),
-        "elastic Hertz 4/3 Y* sqrt(R*) delta_max^(3/2)",
+        "4/3 Y* √R* δ_max^(3/2) (no gravity)",
         _hertz_max_force,
     ),
     ClosedForm(
         "hooke_contact_time",
         frozenset({"contact_duration"}),
-        "damped Hooke sqrt(m*/kn) sqrt(pi^2 + ln^2 e)",
+        "LIGGGHTS' damped Hooke: √(m*/k_n) √(π² + ln² e)",
         _hooke_contact_time,
     ),
     ClosedForm(
         "hooke_max_overlap",
         frozenset({"max_overlap"}),
-        "damped Hooke largest overlap",
+        "its largest overlap, (v/ω₀) exp(−ζ/√(1−ζ²) atan2(√(1−ζ²), ζ))",
         _hooke_max_overlap,
     ),
     ClosedForm(
         "coefficient_restitution",
         frozenset({"restitution"}),
-        "the contact's coefficientRestitution (LIGGGHTS' damping restitutes e)",
+        "the contact's `coefficientRestitution`: LIGGGHTS' damping restitutes e exactly "
+        "(Hertz and Hooke)",
         _coefficient_restitution,
     ),
     ClosedForm(
         "central_rebound",
         frozenset(_V),
-        "rigid central impact with restitution e, no gravity",
+        "a rigid central impact with restitution e: momentum kept, the normal relative "
+        "velocity reversed and scaled by e (no gravity, no tangential relative velocity)",
         _central_rebound,
     ),
     ClosedForm(
         "slide_to_roll_speed",
         frozenset({*_V, "omegax", "omegay", "omegaz"}),
-        "rolling at 5/7 v0, omega = n x v / r",
+        "a sphere put down sliding on a plane wall without spin, under gravity normal to it, "
+        "ends rolling at 5/7 v0 with ω = n × v / r",
         _slide_to_roll_speed,
     ),
     ClosedForm(
         "slide_to_roll_abrasion",
         frozenset({"attrition_abrasive"}),
-        "Archard alpha_a m v0^2 / (7 mu), 0 below forceLimit",
+        "Archard over that slip, α_a m v0² / (7 μ); 0 if `useForceLimit` and the weight is "
+        "below `forceLimit`",
         _slide_to_roll_abrasion,
     ),
     ClosedForm(
         "slide_to_roll_heat",
         frozenset({"frictionalHeat"}),
-        "LIGGGHTS' reported heat m v0^2 / 7 + kt dt v0^2 t_s / 6",
+        "the heat LIGGGHTS reports over that slip, m v0² / 7 + k_t Δt v0² t_s / 6 "
+        "(docs/model.md, R15)",
         _slide_to_roll_heat,
     ),
     ClosedForm(
         "erosion_normal_impact",
         frozenset({"attrition_erosive"}),
-        "Ghadiri & Zhang alpha_e u^2 rho d at the free-flight approach speed, 0 at "
-        "or below velocityLimit",
+        "Ghadiri & Zhang α_e u² ρ d with the particle's own ρ and d, u the normal approach "
+        "speed of its first contact; 0 at or below `velocityLimit`",
         _erosion_normal_impact,
     ),
     ClosedForm(
         "attrition_cap",
         frozenset({"attrition", "coating", "species_mass", "mass", "radius"}),
-        "the attrition bound reached (attritionLimit, coating, species), and what is left",
+        "the bound the particle's attrition reaches (the least of `attritionLimit`, times the "
+        "coating with `coatingAttrition`; the coating; the species over m0; 0 for a coating "
+        "held by `maxMoisture`), and the coating, species, mass m0 (1 − a) and radius "
+        "r0 (1 − a)^(1/3) left there",
         _attrition_cap,
     ),
     ClosedForm(
         "initial_momentum",
         frozenset({"momentum_x", "momentum_y", "momentum_z"}),
-        "momentum kept: no walls, no gravity",
+        "the momentum at the start: kept without walls and gravity",
         _initial_momentum,
     ),
     ClosedForm(
         "initial_kinetic_energy",
         frozenset({"kinetic_energy"}),
-        "energy kept: elastic, no friction work, no gravity",
+        "the energy at the start: kept by elastic contacts without friction work, without gravity",
         _initial_kinetic_energy,
     ),
 )

@@ -14,25 +14,36 @@ value, a tolerance (relative, with an absolute floor) and where the value comes 
 
 The run is the case as ``attrition run`` runs it (the default integration mode), once
 per case; the converged mode runs once per case that asks for it.
+
+The vocabulary's and the closed forms' tables of cases/README.md are generated here
+from EXPECT_QUANTITIES and CLOSED_FORMS: ``python -m refmodel.expect --write``.
 """
 
 from __future__ import annotations
 
 import math
-import os
 import re
-import tempfile
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cache, partial
 from pathlib import Path
 
 import numpy as np
 
-from .case import EXPECT_QUANTITIES, Case, CaseError, Expectation, load_case_data, parse_case
-from .closed_forms import NotApplicable, evaluate
+from .case import (
+    EXPECT_QUANTITIES,
+    Case,
+    CaseError,
+    Expectation,
+    ExpectQuantity,
+    load_case_data,
+    parse_case,
+)
+from .closed_forms import CLOSED_FORMS, NotApplicable, evaluate
 from .integrate import Result, run_case
 from .outcome import ContactOutcome, measure
+from .output import _atomic_write
 
 #: How closely a stored closed-form or converged value must equal the recomputed one,
 #: relative (or within the entry's floor): the stored number is written to 10 digits
@@ -84,15 +95,42 @@ def _index(case: Case, entry: Expectation) -> int | None:
     return None if entry.particle is None else case.body_ids.index(entry.particle)
 
 
-def _kinetic_energy(
-    mass: np.ndarray, radius: np.ndarray, v: np.ndarray, omega: np.ndarray
+#: The scene quantities a state of the bodies gives (scene_value).
+STATE_SCENE_QUANTITIES = (
+    "momentum_x",
+    "momentum_y",
+    "momentum_z",
+    "com_x",
+    "com_y",
+    "com_z",
+    "kinetic_energy",
+)
+
+
+def scene_value(
+    quantity: str,
+    mass: np.ndarray,
+    radius: np.ndarray,
+    x: np.ndarray | None,
+    v: np.ndarray,
+    omega: np.ndarray,
 ) -> float:
-    return math.fsum(
-        [
-            *(0.5 * mass * np.einsum("ij,ij->i", v, v)),
-            *(0.2 * mass * radius**2 * np.einsum("ij,ij->i", omega, omega)),
-        ]
-    )
+    """``quantity`` (one of STATE_SCENE_QUANTITIES) of bodies of masses ``mass`` (kg)
+    and radii ``radius`` (m), (n,), at positions ``x`` (m; None where not known),
+    velocities ``v`` (m/s) and spins ``omega`` (rad/s), (n, 3)."""
+    if quantity.startswith("momentum_"):
+        return math.fsum(mass * v[:, _AXIS[quantity[-1]]])
+    if quantity.startswith("com_"):
+        assert x is not None, "the centre of mass needs the positions"
+        return math.fsum(mass * x[:, _AXIS[quantity[-1]]]) / math.fsum(mass)
+    if quantity == "kinetic_energy":
+        return math.fsum(
+            [
+                *(0.5 * mass * np.einsum("ij,ij->i", v, v)),
+                *(0.2 * mass * radius**2 * np.einsum("ij,ij->i", omega, omega)),
+            ]
+        )
+    raise ValueError(f"{quantity} is not one of {', '.join(STATE_SCENE_QUANTITIES)}")
 
 
 def _peak_force(result: Result, k: int) -> float:
@@ -105,6 +143,14 @@ def _peak_force(result: Result, k: int) -> float:
     return float(s.particles.mass[k] * np.linalg.norm(accel, axis=1).max())
 
 
+#: The Result property of a per-particle wear quantity, where it is named otherwise.
+_RESULT_ARRAYS = {
+    "attrition_erosive": "erosive",
+    "attrition_abrasive": "abrasive",
+    "frictionalHeat": "heat",
+}
+
+
 def run_value(
     result: Result, outcome: Callable[[], ContactOutcome], quantity: str, k: int | None
 ) -> float:
@@ -115,12 +161,8 @@ def run_value(
     if of == "contact":
         return float(getattr(outcome(), quantity))
     if of == "scene":
-        if quantity.startswith("momentum_"):
-            return math.fsum(p.mass * p.v[:, _AXIS[quantity[-1]]])
-        if quantity.startswith("com_"):
-            return math.fsum(p.mass * p.x[:, _AXIS[quantity[-1]]]) / math.fsum(p.mass)
-        if quantity == "kinetic_energy":
-            return _kinetic_energy(p.mass, p.radius, p.v, p.omega)
+        if quantity in STATE_SCENE_QUANTITIES:
+            return scene_value(quantity, p.mass, p.radius, p.x, p.v, p.omega)
         if quantity == "impacts":
             return float(len(result.impacts))
         return float(result.attrition.max())  # attrition_max
@@ -133,17 +175,10 @@ def run_value(
         return float(p.v[k, _AXIS[quantity[-1]]])
     if quantity == "peak_force":
         return _peak_force(result, k)
-    arrays = {
-        "radius": p.radius,
-        "mass": p.mass,
-        "attrition": result.attrition,
-        "attrition_erosive": result.erosive,
-        "attrition_abrasive": result.abrasive,
-        "coating": result.coating,
-        "species_mass": result.species_mass,
-        "frictionalHeat": result.heat,
-    }
-    return float(arrays[quantity][k])
+    if quantity in ("radius", "mass"):
+        return float(getattr(p, quantity)[k])
+    # only the one array asked for is built (each is a Result property)
+    return float(getattr(result, _RESULT_ARRAYS.get(quantity, quantity))[k])
 
 
 @dataclass(frozen=True)
@@ -159,11 +194,10 @@ class Converged:
         if of == "contact":
             return float(getattr(out, quantity))
         if of == "scene":
-            if quantity.startswith("momentum_"):
-                return math.fsum(self.mass * out.velocity[:, _AXIS[quantity[-1]]])
-            if quantity == "kinetic_energy":
-                return _kinetic_energy(self.mass, self.radius, out.velocity, out.omega)
-            return float(out.attrition.max())  # attrition_max
+            if quantity == "attrition_max":
+                return float(out.attrition.max())
+            # the converged mode gives no positions, nor the centre of mass
+            return scene_value(quantity, self.mass, self.radius, None, out.velocity, out.omega)
         assert k is not None
         if quantity.startswith("omega"):
             return float(out.omega[k, _AXIS[quantity[-1]]])
@@ -205,37 +239,27 @@ def run_for(case: Case, progress: Callable[[int, int], None] | None = None) -> R
 
 def _measured_once(run: Result) -> Callable[[], ContactOutcome]:
     """The run's first-contact outcome (refmodel.outcome.measure), measured on first use."""
-    measured: list[ContactOutcome] = []
-
-    def outcome() -> ContactOutcome:
-        if not measured:
-            measured.append(measure(run))
-        return measured[0]
-
-    return outcome
+    return cache(partial(measure, run))
 
 
 def _stored_disagrees(entry: Expectation, recomputed: float, what: str) -> str | None:
-    allowed = max(STORED_AGREEMENT * abs(recomputed), entry.floor)
-    if abs(entry.value - recomputed) <= allowed:
+    if abs(entry.value - recomputed) <= entry.allowed(recomputed, STORED_AGREEMENT):
         return None
     return f"the stored value {entry.value!r} is not the {what}'s {recomputed!r}"
 
 
-def check_case(
-    case: Case, result: Result | None = None, progress: Callable[[int, int], None] | None = None
-) -> CaseChecks:
+def check_case(case: Case, result: Result | None = None) -> CaseChecks:
     """Every ``[[expect]]`` entry of ``case``, against one run (``result``, else run
     here) and, where asked, one converged solution."""
     out = CaseChecks(case.name)
     if not case.expect:
         return out
-    run = result if result is not None else run_for(case, progress)
+    run = result if result is not None else run_for(case)
     outcome = _measured_once(run)
 
     conv: Converged | None = None
     conv_error: str | None = None
-    if any(e.source == "converged" or e.converged_tolerance is not None for e in case.expect):
+    if any(e.uses_converged for e in case.expect):
         try:
             conv = solve_converged(case)
         except CaseError as err:  # UnsupportedCase: the converged mode refuses the scene
@@ -317,13 +341,12 @@ def _value_lines(lines: list[str], count: int, path: Path) -> list[int]:
 
 
 def regression_updates(
-    case: Case, result: Result | None = None, progress: Callable[[int, int], None] | None = None
+    case: Case, progress: Callable[[int, int], None] | None = None
 ) -> list[Update]:
-    """The regression entries of ``case`` whose value the run (``result``, else run
-    here) gives differently."""
+    """The regression entries of ``case`` whose value a fresh run gives differently."""
     if not any(e.source == "regression" for e in case.expect):
         return []
-    run = result if result is not None else run_for(case, progress)
+    run = run_for(case, progress)
     outcome = _measured_once(run)
 
     updates = []
@@ -367,7 +390,7 @@ def update_file(
     new_text = "".join(lines)
     _verify(case, new_text, updates, path)
     if updates:
-        _write_atomically(path, new_text.encode("utf-8"))
+        _atomic_write(path, new_text.encode("utf-8"), in_place=True)
     return updates
 
 
@@ -384,15 +407,82 @@ def _verify(case: Case, text: str, updates: list[Update], path: Path) -> None:
         raise UpdateError(f"{path}: rewriting the values would change more than the values")
 
 
-def _write_atomically(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, path.stat().st_mode & 0o7777)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+# -- the vocabulary's tables in cases/README.md ------------------------------------------
+
+README = Path(__file__).resolve().parent.parent / "cases" / "README.md"
+README_COMMAND = "python -m refmodel.expect --write"
+
+
+def _names(names: list[str]) -> str:
+    return ", ".join(f"`{n}`" for n in names)
+
+
+def _row(*cells: str) -> str:
+    return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+
+def quantity_table() -> str:
+    """EXPECT_QUANTITIES as a Markdown table, one row a run of quantities alike but for
+    their axis (same unit, of, converged and meaning); a dimensionless unit shows as –."""
+    groups: list[tuple[list[str], ExpectQuantity]] = []
+    for name, q in EXPECT_QUANTITIES.items():
+        if groups and groups[-1][1] == q:
+            groups[-1][0].append(name)
+        else:
+            groups.append(([name], q))
+    lines = ["| quantity | unit | of | converged | meaning |", "|---|---|---|---|---|"]
+    for names, q in groups:
+        unit = "–" if q.unit == "1" else q.unit
+        converged = "yes" if q.converged else "no"
+        lines.append(_row(_names(names), unit, q.of, converged, q.meaning))
+    return "\n".join(lines) + "\n"
+
+
+def closed_form_table() -> str:
+    """CLOSED_FORMS as a Markdown table: name, quantities (in the vocabulary's order),
+    value (the form's summary)."""
+    order = list(EXPECT_QUANTITIES)
+    lines = ["| name | quantities | value |", "|---|---|---|"]
+    for form in CLOSED_FORMS.values():
+        names = sorted(form.quantities, key=order.index)
+        lines.append(_row(f"`{form.name}`", _names(names), form.summary))
+    return "\n".join(lines) + "\n"
+
+
+def render_readme(text: str) -> str:
+    """``text`` (cases/README.md) with the blocks generated here rewritten: each between
+    ``<!-- expect NAME: generated by ... -->`` and ``<!-- end expect NAME -->``."""
+    for name, table in (("quantities", quantity_table), ("closed forms", closed_form_table)):
+        begin = f"<!-- expect {name}: generated by `{README_COMMAND}`, do not edit -->\n"
+        end = f"<!-- end expect {name} -->"
+        pattern = f"<!-- expect {re.escape(name)}: generated by .*? -->\n.*?{re.escape(end)}"
+        match = re.search(pattern, text, re.S)
+        if match is None:
+            raise ValueError(f"cases/README.md has no block {begin.strip()} ... {end}")
+        text = text[: match.start()] + begin + table() + end + text[match.end() :]
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m refmodel.expect [--write]``: whether cases/README.md's [[expect]]
+    tables are the vocabulary's and the closed forms' (exit 1 if not), or rewrite them."""
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m refmodel.expect",
+        description="Generate the [[expect]] tables of cases/README.md.",
+    )
+    parser.add_argument("--write", action="store_true", help="rewrite the README's tables")
+    args = parser.parse_args(argv)
+    old = README.read_text(encoding="utf-8")
+    new = render_readme(old)
+    if new != old and not args.write:
+        print(f"{README}: the [[expect]] tables are stale; run {README_COMMAND}")
+        return 1
+    if new != old:
+        README.write_text(new, encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -195,11 +195,19 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
     return header, rows
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
+def _atomic_write(path: Path, data: bytes, in_place: bool = False) -> None:
+    """Replace ``path`` by ``data`` at once (a temporary file beside it, renamed).
+    ``in_place``: a file rewritten where it is (refmodel.expect.update_file) keeps its
+    mode, and the data reach the disk before the rename."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+            if in_place:
+                fh.flush()
+                os.fsync(fh.fileno())
+        if in_place:
+            os.chmod(tmp, path.stat().st_mode & 0o7777)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
