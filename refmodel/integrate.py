@@ -37,7 +37,15 @@ from .contact import kinematics
 from .contact.base import NormalForce, TangentialForce
 from .contact.kinematics import Kinematics, ParticleColumns
 from .modes import FixedStepMode
-from .neighbors import Candidates, NeighborList, all_pairs, all_walls
+from .neighbors import (
+    Candidates,
+    MemberRebuilds,
+    NeighborList,
+    all_pairs,
+    all_walls,
+    member_pairs,
+    member_walls,
+)
 from .pipeline import Pipeline, compile_pipeline
 from .resolution import ResolutionCheck
 from .scene import Scene, build_scene
@@ -325,13 +333,32 @@ class Requests:
         return _sum_per_particle(self.n, index, np.concatenate([v for _, v in parts]))
 
 
+@dataclass(frozen=True)
+class Members:
+    """An ensemble's layout (refmodel.ensemble): the independent member each particle
+    and each wall belongs to (non-decreasing), and each member's neighbour skin (m).
+    Only a member's own pairs and walls are candidates, and each member rebuilds its
+    neighbours as it would alone."""
+
+    particle: Index  # (N,)
+    wall: Index  # (W,)
+    skin: Array  # (M,)
+    #: names particle k for a warning (a member's case label)
+    label: Callable[[int], str]
+
+    @property
+    def n(self) -> int:
+        return len(self.skin)
+
+
 class Stepper:
     """Advances one scene in time. ``forces`` is the force evaluation of one step.
 
     ``neighbors``: "all" tests every pair, "list" keeps a neighbour list with a skin,
     "auto" picks "all" for at most ALL_PAIRS_MAX particles. ``mode``: a fixed-step mode
     of refmodel.modes, "standard" (as fix nve/sphere and LIGGGHTS' history model) or
-    "synchronised"."""
+    "synchronised". ``members``: the scene is an ensemble of independent members
+    (``neighbors`` is then ignored)."""
 
     def __init__(
         self,
@@ -340,14 +367,21 @@ class Stepper:
         neighbors: str = "auto",
         diagnostics: bool = False,
         mode: str = modes.DEFAULT,
+        members: Members | None = None,
     ) -> None:
         self.mode: FixedStepMode = modes.fixed_step_mode(mode)
+        self.members = members
         self.scene = scene
         self.pipe = pipeline
         contact = scene.case.contact
         self.normal, self.tangential = contact.normal_model, contact.tangential_model
         p = scene.particles
-        self.use_list = neighbors == "list" or (neighbors == "auto" and p.n > ALL_PAIRS_MAX)
+        self.use_list = members is None and (
+            neighbors == "list" or (neighbors == "auto" and p.n > ALL_PAIRS_MAX)
+        )
+        self.member_rebuilds = (
+            None if members is None else MemberRebuilds.start(members.particle, members.skin, p.x)
+        )
         # rebuild events matter even when every pair is a candidate: they clear history
         self.neighbor_list = NeighborList(scene.skin)
         self.slots: dict[str, tuple[int | None, type]] = dict(self.tangential.slots)
@@ -369,11 +403,14 @@ class Stepper:
         self.wear = WearState.for_scene(scene, pipeline)
         self.heating = HeatingState.for_scene(scene, pipeline)
         self.impacts = ImpactLog()
-        self.resolution = ResolutionCheck(scene.dt, self.normal.tangent_factor, scene.case.label)
+        label = scene.case.label if members is None else members.label
+        self.resolution = ResolutionCheck(scene.dt, self.normal.tangent_factor, label)
         self.step = 0
         self.f = np.zeros((p.n, 3))
         self.torque = np.zeros((p.n, 3))
-        self.rebuilt = False  # a neighbour rebuild this step: _touching clears pair shear
+        # the pair candidates a neighbour rebuild reached this step (None: no rebuild):
+        # _touching clears the shear of those that do not touch
+        self.rebuilt: NDArray[np.bool_] | None = None
         self._mass_terms()
 
     def _mass_terms(self) -> None:
@@ -388,6 +425,9 @@ class Stepper:
 
     def _candidates(self) -> tuple[Candidates, Candidates]:
         p, w = self.scene.particles, self.scene.walls
+        if self.members is not None:  # every member's own pairs and walls, for good
+            m = self.members
+            return member_pairs(m.particle, m.n), member_walls(m.particle, m.wall, m.n)
         built = self.neighbor_list.build(p.x, p.radius, w.axis, w.offset)
         return built if self.use_list else (all_pairs(p.n), all_walls(p.n, w.n))
 
@@ -397,13 +437,19 @@ class Stepper:
         for pairs closer than the sum of their radii): :meth:`_touching` clears their
         shear in the force evaluation that follows, where it tests the same distance."""
         p = self.scene.particles
+        if self.member_rebuilds is not None:
+            due = self.member_rebuilds.due(p.x)
+            if due.any():
+                assert self.members is not None
+                self.rebuilt = due[self.members.particle[self.pairs.i]]
+            return
         if not self.neighbor_list.needs_rebuild(p.x):
             return
         pairs, walls = self._candidates()
         self.pairs.carry_history_to(pairs)
         self.wall_candidates.carry_history_to(walls)
         self.pairs, self.wall_candidates = pairs, walls
-        self.rebuilt = True
+        self.rebuilt = np.ones(len(pairs), dtype=bool)
 
     # -- one force evaluation ---------------------------------------------------------
 
@@ -425,13 +471,13 @@ class Stepper:
         wall_touch = kinematics.wall_touching(
             kinematics.wall_gap(p.x[wc.i, axis], w.offset[wc.j], p.radius[wc.i])
         )
-        cleared = [(pc, pair_touch, self.cleared_pairs), (wc, wall_touch, self.cleared_walls)]
-        if self.rebuilt:
-            self.rebuilt = False
-            cleared.append((pc, pair_touch, self.cleared_at_rebuild))
-        for c, touch, names in cleared:
+        cleared = [(pc, ~pair_touch, self.cleared_pairs), (wc, ~wall_touch, self.cleared_walls)]
+        if self.rebuilt is not None:
+            cleared.append((pc, ~pair_touch & self.rebuilt, self.cleared_at_rebuild))
+            self.rebuilt = None
+        for c, lose, names in cleared:
             for name in names:
-                c.history[name][..., ~touch] = 0
+                c.history[name][..., lose] = 0
         groups = []
         pt = np.flatnonzero(pair_touch)
         if len(pt):

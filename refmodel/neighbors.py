@@ -126,3 +126,74 @@ class NeighborList:
             pair_candidates(x, radius, self.skin),
             wall_candidates(x, radius, axis, offset, self.skin),
         )
+
+
+# -- ensembles: independent members in one scene -----------------------------------------
+
+
+def _blocks(member: Index, n_members: int) -> tuple[Index, Index]:
+    """(first index, count) of each member's block in ``member`` (non-decreasing)."""
+    count = np.bincount(member, minlength=n_members).astype(np.intp)
+    first = np.concatenate([[0], np.cumsum(count)[:-1]]).astype(np.intp)
+    return first, count
+
+
+def member_pairs(member: Index, n_members: int) -> Candidates:
+    """Every pair i < j of particles of the same member, sorted by (i, j): the pairs
+    each member alone would test (:func:`all_pairs`), never a pair across members.
+    ``member`` (N,) is each particle's member, non-decreasing."""
+    n = len(member)
+    first, count = _blocks(member, n_members)
+    parts_i, parts_j = [np.zeros(0, np.intp)], [np.zeros(0, np.intp)]
+    for size in np.unique(count[count > 1]):  # one array operation per member size
+        a, b = np.triu_indices(int(size), k=1)
+        starts = first[count == size][:, None]
+        parts_i.append((starts + a).ravel())
+        parts_j.append((starts + b).ravel())
+    i, j = _sorted(np.concatenate(parts_i), np.concatenate(parts_j), n)
+    return Candidates(i, j, n)
+
+
+def member_walls(member: Index, wall_member: Index, n_members: int) -> Candidates:
+    """Every particle with every wall of its own member, sorted by (i, wall)."""
+    first, count = _blocks(wall_member, n_members)
+    per_particle = count[member]
+    i = np.repeat(np.arange(len(member), dtype=np.intp), per_particle)
+    # the k-th wall of particle i's member: its block's first wall plus k
+    rank = np.arange(len(i), dtype=np.intp) - np.repeat(
+        np.cumsum(per_particle) - per_particle, per_particle
+    )
+    k = first[member[i]] + rank
+    return Candidates(i, k.astype(np.intp), len(wall_member))
+
+
+@dataclass
+class MemberRebuilds:
+    """The neighbour-rebuild events of independent members, each as if it ran alone: a
+    member rebuilds when one of its particles moved more than half its own skin (m)
+    since its last build (:meth:`NeighborList.needs_rebuild`). Every pair of a member
+    stays a candidate (members are small), so a rebuild changes no candidate; it only
+    clears the history of the member's pairs that do not touch then (LIGGGHTS)."""
+
+    member: Index  # (N,) each particle's member, non-decreasing
+    first: Index  # (M,) each member's first particle
+    skin: Array  # (M,) m
+    x_at_build: Array
+    builds: NDArray[np.int64]  # (M,)
+
+    @classmethod
+    def start(cls, member: Index, skin: Array, x: Array) -> MemberRebuilds:
+        """The first build of every member, at positions ``x`` (N, 3) m."""
+        first, _ = _blocks(member, len(skin))
+        return cls(member, first, skin, x.copy(), np.ones(len(skin), dtype=np.int64))
+
+    def due(self, x: Array) -> NDArray[np.bool_]:
+        """(M,) whether each member rebuilds now, at positions ``x``; records the builds."""
+        moved = x - self.x_at_build
+        farthest = np.maximum.reduceat(np.einsum("ij,ij->i", moved, moved), self.first)
+        due = np.asarray(farthest > (0.5 * self.skin) ** 2)
+        if due.any():
+            rebuilt = due[self.member]
+            self.x_at_build[rebuilt] = x[rebuilt]
+            self.builds += due
+        return due

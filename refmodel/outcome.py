@@ -99,11 +99,31 @@ def _peak(d: Array, k: int) -> float:
     """The largest overlap near sample k: the vertex of the parabola through samples
     k-1, k, k+1 (so the sampling adds an error of third order only)."""
     if 0 < k < len(d) - 1:
-        y0, y1, y2 = d[k - 1], d[k], d[k + 1]
-        curvature = y0 - 2.0 * y1 + y2
-        if curvature < 0.0:
-            return float(y1 - (y2 - y0) ** 2 / (8.0 * curvature))
+        return _vertex(d[k - 1], d[k], d[k + 1])
     return float(d[k])
+
+
+def _vertex(y0: float, y1: float, y2: float) -> float:
+    """The top of the parabola through three equally spaced samples, y1 the largest
+    (y1 itself where they do not bend down)."""
+    curvature = y0 - 2.0 * y1 + y2
+    if curvature < 0.0:
+        return float(y1 - (y2 - y0) ** 2 / (8.0 * curvature))
+    return float(y1)
+
+
+def _carried(x: Array, v: Array, gravity: Array, tau: float) -> tuple[Array, Array]:
+    """Positions and velocities (N, 3) carried ``tau`` s on in free flight under gravity."""
+    return x + v * tau + 0.5 * gravity * tau * tau, v + gravity * tau
+
+
+def _tangential_ratio(vn0: float, vt0: Array, vt1: Array) -> float:
+    """v_t(after) . v_t(before) / |v_t(before)|^2; nan without a tangential velocity
+    to speak of before."""
+    speed0 = float(np.linalg.norm(vt0))
+    if speed0 > 1e-12 * max(abs(vn0), 1e-300):
+        return float(vt1 @ vt0) / (speed0 * speed0)
+    return float("nan")
 
 
 def measure_states(
@@ -142,9 +162,8 @@ def measure_states(
     b = a + int(out[0]) if len(out) else None
 
     def state_at(s: int, t: float) -> tuple[float, Array]:
-        tau = t - time[s]
-        xs = x[s] + v[s] * tau + 0.5 * gravity * tau * tau
-        return _contact_velocities(i, partner, xs, v[s] + gravity * tau, omega[s], radius[s], walls)
+        xs, vs = _carried(x[s], v[s], gravity, t - time[s])
+        return _contact_velocities(i, partner, xs, vs, omega[s], radius[s], walls)
 
     t_start = float(time[0]) if a == 0 else _crossing(time[a - 1], time[a], d[a - 1], d[a])
     vn0, vt0 = state_at(max(a - 1, 0), t_start)
@@ -155,10 +174,7 @@ def measure_states(
         duration = t_end - t_start
         vn1, vt1 = state_at(b, t_end)
         restitution = -vn1 / vn0 if vn0 != 0.0 else nan
-        speed0 = float(np.linalg.norm(vt0))
-        # no tangential velocity to speak of before: the ratio means nothing
-        if speed0 > 1e-12 * max(abs(vn0), 1e-300):
-            tangential = float(vt1 @ vt0) / (speed0 * speed0)
+        tangential = _tangential_ratio(vn0, vt0, vt1)
     stretch = d[a:b]
     return ContactOutcome(
         velocity=v[-1].copy(),
@@ -193,3 +209,203 @@ def measure(result: Result) -> ContactOutcome:
         result.abrasive.copy(),
         result.attrition.copy(),
     )
+
+
+# -- measuring an ensemble as it runs -----------------------------------------------------
+
+
+class FirstContactMeter:
+    """:func:`measure_states` of every member of an ensemble, step by step, without
+    keeping every step's state: the same contacts in the same order, the same crossings,
+    velocities and peak, on the same numbers, so each member's outcome equals that of
+    its run alone bit for bit (tests/test_ensemble.py).
+
+    ``member`` (N,) and ``wall_member`` (W,): each particle's and wall's member
+    (non-decreasing); ``walls``: all walls; ``dt`` s; ``gravity`` (3,) m/s^2. Call
+    :meth:`observe` after the set-up (step 0) and after every step."""
+
+    def __init__(
+        self,
+        member: NDArray[np.intp],
+        wall_member: NDArray[np.intp],
+        walls: Walls,
+        dt: float,
+        gravity: Array,
+    ) -> None:
+        n_members = int(member.max()) + 1 if len(member) else 0
+        count = np.bincount(member, minlength=n_members)
+        if np.any((count < 1) | (count > 2)):
+            raise ValueError("every member of an ensemble has one or two particles")
+        self.first = np.concatenate([[0], np.cumsum(count)[:-1]]).astype(np.intp)
+        self.count = count
+        wall_count = np.bincount(wall_member, minlength=n_members)
+        self.wall_first = np.concatenate([[0], np.cumsum(wall_count)[:-1]]).astype(np.intp)
+        self.wall_count = wall_count
+        self.walls, self.dt, self.gravity = walls, dt, gravity
+        # the possible contacts of each member in measure_states' order: its pair, then
+        # every particle with every wall; (member, i, j or -1, wall or -1, partner code)
+        rows: list[tuple[int, int, int, int, int]] = []
+        for m in range(n_members):  # once, at the start
+            f, n = int(self.first[m]), int(count[m])
+            if n == 2:
+                rows.append((m, f, f + 1, -1, 1))
+            for i in range(n):
+                for k in range(int(wall_count[m])):
+                    rows.append((m, f + i, -1, int(self.wall_first[m]) + k, -1 - k))
+        table = np.array(rows, dtype=np.intp).reshape(-1, 5)
+        self.c_member, self.c_i, self.c_j, self.c_wall, self.c_partner = table.T
+        self.is_pair = self.c_j >= 0
+        self.pair_rows = np.flatnonzero(self.is_pair)
+        self.wall_rows = np.flatnonzero(~self.is_pair)
+        self.wall_axis = walls.axis[self.c_wall[self.wall_rows]]
+        self.wall_offset = walls.offset[self.c_wall[self.wall_rows]]
+        # per member: 0 before its first contact, 1 in it, 2 after it
+        self.phase = np.zeros(n_members, dtype=np.int8)
+        self.contact = np.full(n_members, -1, dtype=np.intp)  # the first contact's row
+        self.start = np.zeros(n_members, dtype=np.int64)  # step a
+        self.t_start = np.zeros(n_members)
+        self.vn0 = np.zeros(n_members)
+        self.vt0 = np.zeros((n_members, 3))
+        self.best = np.zeros(n_members)  # the largest overlap so far, at step k
+        self.k = np.zeros(n_members, dtype=np.int64)
+        self.y0 = np.zeros(n_members)  # the overlaps at k - 1 and k + 1
+        self.y2 = np.zeros(n_members)
+        self.has_y2 = np.zeros(n_members, dtype=bool)
+        #: members whose first contact ended: (duration s, restitution, tangential one)
+        self.ended: dict[int, tuple[float, float, float]] = {}
+        self.prev: tuple[Array, Array, Array, Array, Array] | None = None  # x v w r d
+        self.step = -1
+
+    def _overlaps(self, x: Array, radius: Array) -> Array:
+        """Every possible contact's overlap (m), as _contact_overlaps computes it."""
+        d = np.empty(len(self.c_member))
+        i, j = self.c_i[self.pair_rows], self.c_j[self.pair_rows]
+        delta = x[i] - x[j]
+        distance = np.sqrt(np.einsum("sk,sk->s", delta, delta))
+        d[self.pair_rows] = kinematics.pair_overlap(distance, radius[i] + radius[j])
+        iw = self.c_i[self.wall_rows]
+        gap = kinematics.wall_gap(x[iw, self.wall_axis], self.wall_offset, radius[iw])
+        d[self.wall_rows] = -gap
+        return d
+
+    def _member_walls(self, m: int) -> Walls:
+        w, f, n = self.walls, int(self.wall_first[m]), int(self.wall_count[m])
+        return Walls(w.axis[f : f + n], w.offset[f : f + n], w.velocity[f : f + n])
+
+    def _velocities(
+        self, m: int, row: int, state: tuple[Array, Array, Array, Array], tau: float
+    ) -> tuple[float, Array]:
+        """measure_states' state_at for member m's contact ``row``, from ``state``."""
+        f, n = int(self.first[m]), int(self.count[m])
+        x, v, omega, radius = (a[f : f + n] for a in state)
+        xs, vs = _carried(x, v, self.gravity, tau)
+        i = int(self.c_i[row]) - f
+        return _contact_velocities(
+            i, int(self.c_partner[row]), xs, vs, omega, radius, self._member_walls(m)
+        )
+
+    def observe(self, step: int, x: Array, v: Array, omega: Array, radius: Array) -> None:
+        """Take the state after ``step`` (x, v, omega (N, 3), radius (N,))."""
+        d = self._overlaps(x, radius)
+        time = float(np.float64(step) * self.dt)
+        state = (x, v, omega, radius)
+        prev = self.prev
+        # a peak's right-hand neighbour is this step's overlap, contact or not
+        fill = np.flatnonzero((self.phase > 0) & ~self.has_y2 & (self.k == step - 1))
+        self.y2[fill] = d[self.contact[fill]]
+        self.has_y2[fill] = True
+        active = np.flatnonzero(self.phase == 1)
+        if len(active):
+            dc = d[self.contact[active]]
+            for m in active[dc <= 0.0]:  # contacts that end now: a few a run
+                self._end(int(m), step, time, d, state)
+            higher = active[dc > np.where(dc > 0.0, self.best[active], np.inf)]
+            if len(higher):
+                assert prev is not None
+                self.best[higher] = d[self.contact[higher]]
+                self.k[higher] = step
+                self.y0[higher] = prev[4][self.contact[higher]]
+                self.has_y2[higher] = False
+        fresh = np.flatnonzero((d > 0.0) & (self.phase[self.c_member] == 0))
+        if len(fresh):
+            members, first_row = np.unique(self.c_member[fresh], return_index=True)
+            for m, row in zip(members, fresh[first_row], strict=True):  # once a member
+                self._begin(int(m), int(row), step, time, d, state)
+        self.prev = (x.copy(), v.copy(), omega.copy(), radius.copy(), d)
+        self.step = step
+
+    def _begin(
+        self,
+        m: int,
+        row: int,
+        step: int,
+        time: float,
+        d: Array,
+        state: tuple[Array, Array, Array, Array],
+    ) -> None:
+        prev = self.prev
+        t_start, at, t_at = time, state, time
+        if step > 0 and prev is not None:
+            t_prev = float(np.float64(step - 1) * self.dt)
+            t_start = _crossing(t_prev, time, prev[4][row], d[row])
+            at, t_at = prev[:4], t_prev
+        self.vn0[m], self.vt0[m] = self._velocities(m, row, at, t_start - t_at)
+        self.phase[m], self.contact[m], self.start[m] = 1, row, step
+        self.t_start[m] = t_start
+        self.best[m], self.k[m] = d[row], step
+        self.y0[m] = 0.0 if prev is None else prev[4][row]
+        self.has_y2[m] = False
+
+    def _end(
+        self,
+        m: int,
+        step: int,
+        time: float,
+        d: Array,
+        state: tuple[Array, Array, Array, Array],
+    ) -> None:
+        assert self.prev is not None
+        row = int(self.contact[m])
+        t_prev = float(np.float64(step - 1) * self.dt)
+        t_end = _crossing(t_prev, time, self.prev[4][row], d[row])
+        vn1, vt1 = self._velocities(m, row, state, t_end - time)
+        vn0 = float(self.vn0[m])
+        restitution = -vn1 / vn0 if vn0 != 0.0 else float("nan")
+        tangential = _tangential_ratio(vn0, self.vt0[m], vt1)
+        self.ended[m] = (float(t_end - self.t_start[m]), restitution, tangential)
+        self.phase[m] = 2
+
+    def outcome(
+        self,
+        m: int,
+        v: Array,
+        omega: Array,
+        erosive: Array,
+        abrasive: Array,
+        attrition: Array,
+    ) -> ContactOutcome:
+        """Member m's outcome at the end of the run: ``v``, ``omega`` (N, 3) and the wear
+        (N,) of the whole ensemble; ValueError if it had no contact (as measure)."""
+        if self.phase[m] == 0:
+            raise ValueError("the run has no contact to measure")
+        f, n = int(self.first[m]), int(self.count[m])
+        nan = float("nan")
+        duration, restitution, tangential = self.ended.get(m, (nan, nan, nan))
+        k = int(self.k[m])
+        peak = (
+            _vertex(self.y0[m], self.best[m], self.y2[m])
+            if 0 < k and self.has_y2[m]
+            else float(self.best[m])
+        )
+        part = slice(f, f + n)
+        return ContactOutcome(
+            velocity=v[part].copy(),
+            omega=omega[part].copy(),
+            restitution=restitution,
+            tangential_restitution=tangential,
+            contact_duration=duration,
+            max_overlap=peak,
+            xi_erosive=erosive[part].copy(),
+            xi_abrasive=abrasive[part].copy(),
+            attrition=attrition[part].copy(),
+        )
