@@ -1,0 +1,357 @@
+"""Ensembles in LIGGGHTS: many one- and two-body members in one LIGGGHTS process,
+compared member by member with the reference's ensemble (refmodel.ensemble).
+
+LIGGGHTS has no notion of members, so they are made apart in space: each member is
+shifted onto a grid point far enough from the others that no two ever come within a
+neighbour skin (:func:`spacing`), in the plane of its walls when it has walls. The
+members of one process are one valid case (:func:`place`) that the engine's input
+writer and runner take unchanged:
+
+- atom types: each distinct set of materials and interactions gets types of its own,
+  as in the reference; pairs of types of different sets never meet (their interaction
+  is any valid one, the first set's first);
+- walls: LIGGGHTS' walls act on every atom, so members run together only when their
+  walls are the same (plane, offset, motion and material set): sphere-wall members share
+  their walls; members with other walls run in a process of their own;
+- the run dumps the set-up and the last step; each member's final state is read back
+  and shifted home.
+
+What differs from a member run alone, and why it stays within the single-case
+tolerances (1e-9 of each quantity's scale): the shift makes positions round at the
+grid's coordinates (about 1e-16 of the ensemble's size, a few cm to m) instead of the
+member's; and LIGGGHTS rebuilds its neighbour list for all atoms at once, which clears
+the shear history of pairs not touching then (a pair that parts and touches again
+between two rebuilds of its own would see it; a one-impact member never does).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from refmodel.case import Case, parse_case, sphere_mass
+from refmodel.ensemble import MemberResult, ensemble_key, run_members
+
+from .compare import SCALE_FLOORS, TINY_SCALE, mechanics_case, mechanics_only_reason, tolerance
+from .engine import LiggghtsError
+from .engines import LiggghtsEngine, liggghts_engine
+
+Array = NDArray[np.float64]
+
+#: members one LIGGGHTS process takes at most
+CHUNK = 2048
+#: distinct material sets one process takes at most: the script writes T^2 numbers a
+#: pair property
+MATERIAL_SETS = 16
+
+
+def _material_key(case: Case) -> str:
+    return json.dumps(
+        case.model_dump(mode="json", include={"materials", "interactions"}), sort_keys=True
+    )
+
+
+def _wall_key(case: Case) -> str:
+    """The walls a member needs, with their material set (members sharing walls must
+    agree on both)."""
+    if not case.walls:
+        return ""
+    walls = [w.model_dump(mode="json") for w in case.walls]
+    return json.dumps([walls, _material_key(case)], sort_keys=True)
+
+
+def reach(case: Case) -> float:
+    """How far (m) any particle of ``case`` can get from where it starts over the run:
+    the speed of all the member's kinetic energy (translational and rotational) given to
+    its lightest particle, plus what gravity adds, times the duration."""
+    t = case.simulation.duration
+    g = math.sqrt(sum(c * c for c in case.simulation.gravity))
+    energy, lightest = 0.0, math.inf
+    for p in case.bodies:
+        m = sphere_mass(p.diameter, p.density)
+        v2 = sum(c * c for c in p.velocity)
+        w2 = sum(c * c for c in p.omega)
+        energy += 0.5 * m * v2 + 0.2 * m * p.radius**2 * w2
+        lightest = min(lightest, m)
+    speed = math.sqrt(2.0 * energy / lightest) + g * t
+    return speed * t
+
+
+def spacing(cases: Sequence[Case]) -> float:
+    """Grid spacing (m) that keeps members apart by more than twice their skin."""
+    extent = 0.0
+    for c in cases:
+        pos = np.array([p.position for p in c.bodies])
+        size = float(np.max(np.ptp(pos, axis=0))) if len(pos) > 1 else 0.0
+        biggest = max(p.diameter for p in c.bodies)
+        extent = max(extent, size + biggest + 2.0 * reach(c) + 2.0 * c.skin)
+    return 2.0 * extent
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Members as one case: ``offsets`` (M, 3) m, each member's shift; ``first`` and
+    ``count``: its atoms (0-based, in the case's order)."""
+
+    case: Case
+    offsets: Array
+    first: NDArray[np.intp]
+    count: NDArray[np.intp]
+
+
+def _grid(n: int, axes: tuple[int, ...], step: float) -> Array:
+    """``n`` grid points (n, 3) m along ``axes``, ``step`` apart, near the origin."""
+    side = math.ceil(n ** (1.0 / len(axes)) - 1e-9)
+    points = np.zeros((n, 3))
+    for k in range(n):
+        rest = k
+        for a in axes:
+            points[k, a] = (rest % side) * step
+            rest //= side
+    return points
+
+
+def place(cases: Sequence[Case], name: str = "ensemble", offsets: Array | None = None) -> Placement:
+    """One case of ``cases`` placed apart (or shifted by the ``offsets`` (M, 3) m
+    given); they must share their ensemble_key and their walls (:func:`groups`)."""
+    first_case = cases[0]
+    key = ensemble_key(first_case)
+    if any(ensemble_key(c) != key or _wall_key(c) != _wall_key(first_case) for c in cases):
+        raise ValueError("the members of one LIGGGHTS ensemble share their simulation and walls")
+    wall_axes = {w.axis for w in first_case.walls}
+    axes = tuple(a for a in range(3) if a not in wall_axes) or (0,)
+    if offsets is None:
+        offsets = _grid(len(cases), axes, spacing(cases))
+    data = first_case.model_dump(by_alias=True, exclude_unset=True, mode="json")
+    for table in ("particles", "particle_blocks", "expect", "check", "materials", "interactions"):
+        data.pop(table, None)
+    materials: dict[str, Any] = {}
+    interactions: dict[str, Any] = {}
+    set_base: dict[str, int] = {}
+    particles: list[dict[str, Any]] = []
+    for m, case in enumerate(cases):
+        mk = _material_key(case)
+        if mk not in set_base:
+            base = set_base[mk] = len(materials)
+            for t, mat in case.materials.items():
+                materials[str(base + int(t))] = mat.model_dump(by_alias=True, exclude_unset=True)
+            for pair, inter in case.interactions.items():
+                i, j = (int(s) for s in pair.split("-"))
+                interactions[f"{base + i}-{base + j}"] = inter.model_dump(
+                    by_alias=True, exclude_unset=True
+                )
+        base = set_base[mk]
+        for p in case.bodies:
+            d = p.model_dump(by_alias=True, exclude_unset=True, mode="json")
+            d.pop("id", None)
+            d["type"] = base + p.type
+            d["position"] = [float(x + o) for x, o in zip(p.position, offsets[m], strict=True)]
+            particles.append(d)
+    # pairs of types of different sets never meet: any valid interaction serves
+    filler = next(iter(interactions.values()))
+    n_types = len(materials)
+    for i in range(1, n_types + 1):
+        for j in range(i, n_types + 1):
+            interactions.setdefault(f"{i}-{j}", filler)
+    data.update(materials=materials, interactions=interactions, particles=particles)
+    # the comparison needs the last step only: dumped with the set-up, nothing between
+    data.setdefault("simulation", {})["output_every"] = first_case.simulation.steps
+    if first_case.walls:
+        data["walls"] = [
+            {**w.model_dump(by_alias=True, exclude_unset=True, mode="json"), "type": w.type}
+            for w in first_case.walls
+        ]  # the first set's types: every member shares them (_wall_key)
+    counts = np.array([len(c.bodies) for c in cases], dtype=np.intp)
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+    return Placement(parse_case(data, name), offsets, first, counts)
+
+
+def groups(cases: Sequence[Case]) -> list[list[int]]:
+    """Member indices in groups one LIGGGHTS process can run (:func:`place`)."""
+    by_key: dict[tuple[str, str], list[int]] = {}
+    for n, c in enumerate(cases):
+        by_key.setdefault((ensemble_key(c), _wall_key(c)), []).append(n)
+    out: list[list[int]] = []
+    for indices in by_key.values():
+        chunk: list[int] = []
+        sets: set[str] = set()
+        for n in indices:
+            mk = _material_key(cases[n])
+            if chunk and (len(chunk) >= CHUNK or (mk not in sets and len(sets) >= MATERIAL_SETS)):
+                out.append(chunk)
+                chunk, sets = [], set()
+            chunk.append(n)
+            sets.add(mk)
+        out.append(chunk)
+    return out
+
+
+#: per-particle quantities compared, and the dump column (or vector) each is read from
+FINAL_QUANTITIES = {
+    "x": "x",
+    "v": "v",
+    "omega": "omega",
+    "radius": "radius",
+    "mass": "mass",
+    "attrition": "f_attrition",
+    "attrition_erosive": "f_attrition_erosive",
+    "attrition_abrasive": "f_attrition_abrasive",
+    "coating": "f_coating",
+    "species_mass": "f_species_mass",
+    "frictionalHeat": "f_frictionalHeat",
+}
+_VECTORS = {"x": ("x", "y", "z"), "v": ("vx", "vy", "vz"), "omega": ("omegax", "omegay", "omegaz")}
+#: MemberResult's name of each compared quantity
+_RESULT = {
+    "attrition_erosive": "erosive",
+    "attrition_abrasive": "abrasive",
+    "frictionalHeat": "heat",
+}
+
+
+@dataclass
+class MemberCheck:
+    """One member compared: per quantity (relative error to its scale, tolerance)."""
+
+    member: int
+    errors: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return all(err <= tol for err, tol in self.errors.values())
+
+    @property
+    def worst(self) -> float:
+        """The largest error as a fraction of its tolerance."""
+        return max((e / t if t > 0 else math.inf * e for e, t in self.errors.values()), default=0.0)
+
+
+@dataclass
+class EnsembleCheck:
+    """A whole ensemble compared, member by member."""
+
+    engine: str
+    members: list[MemberCheck]
+    processes: int
+    liggghts_s: float
+    reference_s: float
+    mechanics_only: str | None = None
+    error: str | None = None
+
+    @property
+    def passed(self) -> bool:
+        return self.error is None and all(m.passed for m in self.members)
+
+
+def _compare(
+    case: Case, ours: MemberResult, columns: dict[str, Array], offset: Array
+) -> dict[str, tuple[float, float]]:
+    """Relative error and tolerance of each quantity the dump has, at the last step; the
+    scale of a quantity is its largest magnitude at the start or the end (and a floor)."""
+    errors = {}
+    start = {
+        "x": np.array([p.position for p in case.bodies]),
+        "v": np.array([p.velocity for p in case.bodies]),
+        "omega": np.array([p.omega for p in case.bodies]),
+    }
+    for quantity, column in FINAL_QUANTITIES.items():
+        if quantity in _VECTORS:
+            lig = np.column_stack([columns[c] for c in _VECTORS[quantity]])
+            if quantity == "x":
+                lig = lig - offset
+        elif column in columns:
+            lig = columns[column]
+        else:
+            continue
+        ref = np.asarray(getattr(ours, _RESULT.get(quantity, quantity)))
+        peak = max(float(np.max(np.abs(ref))), float(np.max(np.abs(start.get(quantity, 0.0)))))
+        scale = max(peak, SCALE_FLOORS.get(quantity, TINY_SCALE))
+        err = float(np.max(np.abs(ref - lig))) / scale
+        errors[quantity] = (err if err == err else math.inf, tolerance(case, quantity))
+    return errors
+
+
+def check_ensemble(
+    cases: Sequence[Case],
+    engine: str,
+    binary: str,
+    workroot: Path,
+    np_ranks: int = 1,
+    timeout_s: float = 600.0,
+    progress: Callable[[int, int], None] | None = None,
+) -> EnsembleCheck:
+    """Run ``cases`` as LIGGGHTS ensembles (one process a group) with the engine named
+    ``engine`` and as reference ensembles; compare every member at its last step.
+    ``progress(done, total)`` counts members."""
+    lig: LiggghtsEngine = liggghts_engine(engine)
+    reasons = {mechanics_only_reason(c, lig) for c in cases}
+    mechanics_only = next((r for r in reasons if r is not None), None)
+    tangential = None
+    run = list(cases)
+    if mechanics_only is not None:
+        run = [mechanics_case(c) for c in cases]
+        tangential = run[0].contact.tangential
+    for c in run:
+        why = lig.not_runnable(c)
+        if why is not None:
+            return EnsembleCheck(engine, [], 0, 0.0, 0.0, mechanics_only, f"{c.name}: {why}")
+    started = time.perf_counter()
+    ours = run_members(run)
+    reference_s = time.perf_counter() - started
+    checks: list[MemberCheck | None] = [None] * len(run)
+    launcher = ["mpirun", "--allow-run-as-root", "-np", str(np_ranks)] if np_ranks > 1 else None
+    liggghts_s, done = 0.0, 0
+    parts = groups(run)
+    for g, indices in enumerate(parts):
+        members = [run[n] for n in indices]
+        placed = place(members, f"ensemble_{g}")
+        steps = placed.case.simulation.steps
+        try:
+            out = lig.run(
+                binary, placed.case, workroot / f"ensemble_{g}", tangential, timeout_s, launcher
+            )
+            frame = out.frames()[-1]
+        except (LiggghtsError, OSError, ValueError, IndexError) as err:
+            return EnsembleCheck(
+                engine,
+                [],
+                len(parts),
+                liggghts_s,
+                reference_s,
+                mechanics_only,
+                f"group {g}: {str(err).splitlines()[0]}",
+            )
+        liggghts_s += out.wall_s
+        if frame.step != steps:
+            return EnsembleCheck(
+                engine,
+                [],
+                len(parts),
+                liggghts_s,
+                reference_s,
+                mechanics_only,
+                f"group {g}: the dump ends at step {frame.step}, not {steps}",
+            )
+        for k, n in enumerate(indices):
+            rows = slice(int(placed.first[k]), int(placed.first[k] + placed.count[k]))
+            columns = {name: values[rows] for name, values in frame.columns.items()}
+            checks[n] = MemberCheck(n, _compare(run[n], ours[n], columns, placed.offsets[k]))
+        done += len(indices)
+        if progress is not None:
+            progress(done, len(run))
+    return EnsembleCheck(
+        engine,
+        [c for c in checks if c is not None],
+        len(parts),
+        liggghts_s,
+        reference_s,
+        mechanics_only,
+    )
