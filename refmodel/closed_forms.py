@@ -361,6 +361,40 @@ def _erosion_normal_impact(case: Case, _q: str, particle: int | None) -> float:
     return analytic.erosion_normal_impact(severity, u, p.density, p.diameter)
 
 
+def _oblique_gross_sliding(case: Case, quantity: str, particle: int | None) -> float:
+    """analytic.oblique_rigid_rebound's sliding branch, as the vectors and spin of the
+    case's sphere: one sphere without spin, a resting wall, no gravity."""
+    name = "oblique_gross_sliding"
+    _no_gravity(case, name)
+    i = 0 if particle is None else particle
+    c = first_touch(case, i)
+    body = case.bodies[i]
+    if len(case.bodies) != 1 or c.wall is None:
+        raise NotApplicable(f"{name} is of one sphere and a wall")
+    if any(case.walls[c.wall].velocity) or any(body.omega):
+        raise NotApplicable(f"{name} needs a wall at rest and a sphere without spin")
+    e, mu = c.interaction.coefficient_restitution, c.interaction.coefficient_friction or 0.0
+    n = np.asarray(c.normal, dtype=float)
+    v = np.asarray(body.velocity, dtype=float)
+    v_t = v - float(v @ n) * n
+    slip = float(np.linalg.norm(v_t))
+    if c.speed <= 0.0 or mu <= 0.0:
+        raise NotApplicable(f"{name} needs an impact with friction")
+    tan_theta = slip / c.speed
+    if analytic.normalised_incidence(tan_theta, mu, e) < analytic.OBLIQUE_SLIDING_FROM:
+        raise NotApplicable(f"{name}: tan(angle) / (mu (1 + e)) is below 7/2, the contact sticks")
+    rebound = analytic.oblique_rigid_rebound(tan_theta, mu, e)
+    if quantity == "tangential_restitution":  # of the contact point, as outcome.measure
+        return float(rebound.contact_tangential_restitution)
+    t = v_t / slip
+    if quantity in _V:
+        after = float(rebound.tangential_restitution) * v_t + e * c.speed * n
+        return float(after[_COMPONENT[quantity]])
+    # the spin turns about n x t, the sense the sphere rolls in along t
+    spin = float(rebound.spin) * c.speed / body.radius
+    return float(spin * np.cross(n, t)[_COMPONENT[quantity]])
+
+
 def _attrition_cap(case: Case, quantity: str, particle: int | None) -> float:
     """The bound the particle's attrition reaches, and its coating, species, mass and
     radius there."""
@@ -490,6 +524,15 @@ CLOSED_FORMS: dict[str, ClosedForm] = _registry(
         "Ghadiri & Zhang α_e u² ρ d with the particle's own ρ and d, u the normal approach "
         "speed of its first contact; 0 at or below `velocityLimit`",
         _erosion_normal_impact,
+    ),
+    ClosedForm(
+        "oblique_gross_sliding",
+        frozenset({*_V, "omegax", "omegay", "omegaz", "tangential_restitution"}),
+        "a sphere without spin hits a resting wall at angle θ from the normal and slides "
+        "throughout (tan θ ≥ 7/2 μ (1 + e)): v_t' = v_t − μ (1 + e) v_n, v_n' = e v_n, "
+        "ω' = 5 μ (1 + e) v_n / (2 R) about n × t, contact-point e_t = 1 − 7 μ (1 + e) / "
+        "(2 tan θ) (no gravity)",
+        _oblique_gross_sliding,
     ),
     ClosedForm(
         "attrition_cap",
