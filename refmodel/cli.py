@@ -1,17 +1,19 @@
-"""The reference model's commands of ``attrition`` (run, advise, run-all, cases, expect), and
-the console helpers the other packages' commands share (attrition/cli.py joins them)."""
+"""The reference model's commands of ``attrition`` (run, advise, run-all, cases, expect,
+sweep), and the console helpers the other packages' commands share (attrition/cli.py
+joins them)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
 from rich.table import Table
+from typer.core import TyperGroup
 
 from .advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from .case import Case, CaseError, bundled_cases, load_case
@@ -283,3 +285,151 @@ def expect_command(
     )
     if missed:
         raise typer.Exit(1)
+
+
+# -- sweeps (docs/sweeps.md) -----------------------------------------------------------
+
+
+class _RunByDefault(TyperGroup):
+    """``attrition sweep TARGET ...`` is ``attrition sweep run TARGET ...``: an
+    argument that names no subcommand (merge, run) starts a run."""
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:  # a click Context
+        if args and args[0] not in self.commands and args[0] not in ctx.help_option_names:
+            args = ["run", *args]
+        return super().parse_args(ctx, args)
+
+
+sweep_app = typer.Typer(
+    cls=_RunByDefault,
+    no_args_is_help=True,
+    help="Sweep a case over axes (docs/sweeps.md). `attrition sweep CASE|SWEEPFILE ...` "
+    "runs one (the same as `attrition sweep run ...`); `attrition sweep merge DIR...` "
+    "joins the shards of one.",
+)
+app.add_typer(sweep_app, name="sweep")
+
+
+def _fail(err: Exception) -> typer.Exit:
+    err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+    return typer.Exit(2)
+
+
+@sweep_app.command("run")
+def sweep_run_command(
+    target: Annotated[
+        str,
+        typer.Argument(
+            help="a case (file or bundled name) with --vary, or a sweep file "
+            "(cases/sweeps/*.toml, or a bundled sweep's name)"
+        ),
+    ],
+    vary: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="an axis PATH=VALUES: 1,2,5 or linspace|logspace|uniform|loguniform:A:B:N, "
+            "e.g. impact.angle=linspace:0:85:18 (repeat for more axes)"
+        ),
+    ] = None,
+    zip_axes: Annotated[
+        bool, typer.Option("--zip", help="zip the axes (equal lengths) instead of a product")
+    ] = False,
+    seed: Annotated[
+        int | None, typer.Option(help="seed of the random axes (default: drawn and printed)")
+    ] = None,
+    mode: Annotated[str, typer.Option(help="standard or synchronised (docs/model.md)")] = DEFAULT,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="output folder; default out/sweeps/<name> (/shard_K_of_N)"),
+    ] = None,
+    shard: Annotated[
+        str | None, typer.Option(help="K/N: run only the K-th of N contiguous blocks")
+    ] = None,
+    quiet: Annotated[bool, typer.Option(help="no progress bar")] = False,
+) -> None:
+    """Run a sweep with the reference engine; write sweep.csv, sweep.json and plots
+    into OUT. Every member is built and validated before any runs. Exit status 2 for
+    bad arguments, an invalid axis or member."""
+    from .sweep import (
+        SweepError,
+        find_input,
+        load_sweep_file,
+        make_sweep,
+        parse_shard,
+        parse_vary,
+        shard_range,
+    )
+    from .sweep_report import run_sweep
+
+    try:
+        fixed_step_mode(mode)
+        kind, path = find_input(target)
+        if kind == "sweep":
+            if vary or zip_axes:
+                raise SweepError(f"{path} is a sweep file: give its axes there, not --vary/--zip")
+            sweep = load_sweep_file(path, seed)
+        else:
+            axes = [parse_vary(v) for v in vary or []]
+            case = load_case(path)
+            sweep = make_sweep(case, axes, "zip" if zip_axes else "product", seed, None, target)
+        k, n = parse_shard(shard) if shard is not None else (1, 1)
+        if shard is not None and sweep.seed_drawn:
+            raise SweepError(
+                "--shard with random axes needs --seed (or seed in the sweep file): every "
+                "shard must draw the same values"
+            )
+    except (SweepError, CaseError, ValueError) as err:
+        raise _fail(err) from None
+    start, stop = shard_range(sweep.total, k, n)
+    if out is None:
+        out = Path("out") / "sweeps" / sweep.name
+        if shard is not None:
+            out = out / f"shard_{k}_of_{n}"
+    part = f", shard {k}/{n}: members {start}..{stop - 1}" if shard is not None else ""
+    drawn = f" (drawn: --seed {sweep.seed} repeats it)" if sweep.seed_drawn else ""
+    seeded = f", seed {sweep.seed}{drawn}" if sweep.seed is not None else ""
+    console.print(
+        f"sweep {sweep.name}: {sweep.total} members ({sweep.combine} of "
+        f"{', '.join(f'{a.path} ({len(a)})' for a in sweep.axes)}){part}, mode {mode}{seeded}",
+        highlight=False,
+        soft_wrap=True,
+    )
+    with progress_bar("checking", "members", quiet, TimeRemainingColumn()) as bar:
+        task = bar.add_task("check", total=stop - start)
+        try:
+            sweep.validate(start, stop, lambda done: bar.update(task, completed=done))
+        except SweepError as err:
+            raise _fail(err) from None
+    with progress_bar(sweep.name, "members", quiet, TimeRemainingColumn()) as bar:
+        task = bar.add_task("run", total=stop - start)
+        meta = run_sweep(
+            sweep, out, mode, start, stop, shard, lambda done: bar.update(task, completed=done)
+        )
+    console.print(
+        f"{stop - start} members in {meta['elapsed_s']:.2f} s; wrote {out}/sweep.csv, "
+        f"sweep.json{''.join(', ' + p for p in meta['plots'])}",
+        highlight=False,
+        soft_wrap=True,
+    )
+
+
+@sweep_app.command("merge")
+def sweep_merge_command(
+    folders: Annotated[list[Path], typer.Argument(help="the folders of the shards")],
+    out: Annotated[
+        Path | None, typer.Option(help="output folder; default out/sweeps/<name>")
+    ] = None,
+) -> None:
+    """Join the shards of one sweep (attrition sweep --shard K/N) into OUT: checks that
+    they are the same sweep and hold every member once; writes the merged sweep.csv,
+    sweep.json and plots. Exit status 2 naming the folder and the reason otherwise."""
+    from .sweep_report import SweepOutputError, merge
+
+    try:
+        where, meta = merge(folders, out)
+    except SweepOutputError as err:
+        raise _fail(err) from None
+    console.print(
+        f"merged {len(folders)} shard(s), {meta['members']['total']} members, into {where}",
+        highlight=False,
+    )
