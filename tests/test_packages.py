@@ -24,6 +24,7 @@ COMMANDS = {
     "run-all": "refmodel",
     "cases": "refmodel",
     "expect": "refmodel",
+    "sweep": "refmodel",  # a group: sweep [run] and sweep merge
     "check": "harness",
     "accuracy": "harness",
     "serve": "service",
@@ -147,7 +148,7 @@ def test_each_package_owns_its_commands(package: str) -> None:
     import importlib
 
     app = importlib.import_module(f"{package}.cli").app
-    owned = {c.name for c in app.registered_commands}
+    owned = {c.name for c in app.registered_commands} | {g.name for g in app.registered_groups}
     assert owned == {c for c, p in COMMANDS.items() if p == package}
 
 
