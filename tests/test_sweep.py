@@ -486,3 +486,11 @@ def test_axis_spec_label_is_what_errors_begin_with() -> None:
     spec = AxisSpec("impact.angle", Values("values", (100.0,)), "x.toml: vary[0] (impact.angle)")
     with pytest.raises(SweepError, match=r"^x.toml: vary\[0\] \(impact.angle\): 100.0 deg"):
         make_sweep(variant("normal_pw"), [spec])
+
+
+@pytest.mark.parametrize("path", sorted((CASES / "sweeps").glob("*.toml")), ids=lambda p: p.stem)
+def test_the_bundled_sweep_files_load(path: Path) -> None:
+    sweep = load_sweep_file(path)
+    assert sweep.name == path.stem and sweep.total > 1
+    assert not sweep.seed_drawn  # a bundled sweep gives the same members everywhere
+    sweep.build(sweep.member(sweep.total - 1))
