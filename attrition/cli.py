@@ -1,6 +1,6 @@
 """The ``attrition`` command line: run cases, list them, explain their pipeline, advise
-on their time step, cross-check them against LIGGGHTS, sweep their time step, and
-serve the HTTP API."""
+on their time step, sweep them over their parameters, cross-check them against
+LIGGGHTS, sweep their time step, and serve the HTTP API."""
 
 from __future__ import annotations
 
