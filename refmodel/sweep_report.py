@@ -559,12 +559,17 @@ def merge(folders: Sequence[Path], out: Path | None = None) -> tuple[Path, dict[
     total = int(meta0["members"]["total"])
     ordered = sorted(metas, key=lambda fm: (fm[1]["members"]["start"], fm[1]["members"]["stop"]))
     reached, last = 0, None
+    if len({f.resolve() for f in folders}) < len(folders):
+        twice = next(
+            f for k, f in enumerate(folders) if f.resolve() in {g.resolve() for g in folders[:k]}
+        )
+        raise SweepOutputError(f"{twice}: given twice")
     for folder, meta in ordered:
         start, stop = int(meta["members"]["start"]), int(meta["members"]["stop"])
         if start > reached:
-            after = f"after {last}" if last is not None else "before any shard"
+            after = f"after {last}, " if last is not None else ""
             raise SweepOutputError(
-                f"{folder}: members {reached}..{start - 1} are missing ({after}, before this "
+                f"{folder}: members {reached}..{start - 1} are missing ({after}before this "
                 "shard): a shard is not given"
             )
         if start < reached:
