@@ -350,28 +350,12 @@ def sweep_run_command(
     """Run a sweep with the reference engine; write sweep.csv, sweep.json and plots
     into OUT. Every member is built and validated before any runs. Exit status 2 for
     bad arguments, an invalid axis or member."""
-    from .sweep import (
-        SweepError,
-        find_input,
-        load_sweep_file,
-        make_sweep,
-        parse_shard,
-        parse_vary,
-        shard_range,
-    )
+    from .sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
     from .sweep_report import run_sweep
 
     try:
         fixed_step_mode(mode)
-        kind, path = find_input(target)
-        if kind == "sweep":
-            if vary or zip_axes:
-                raise SweepError(f"{path} is a sweep file: give its axes there, not --vary/--zip")
-            sweep = load_sweep_file(path, seed)
-        else:
-            axes = [parse_vary(v) for v in vary or []]
-            case = load_case(path)
-            sweep = make_sweep(case, axes, "zip" if zip_axes else "product", seed, None, target)
+        sweep = sweep_from_arguments(target, vary or [], zip_axes, seed)
         k, n = parse_shard(shard) if shard is not None else (1, 1)
         if shard is not None and sweep.seed_drawn:
             raise SweepError(
@@ -411,6 +395,30 @@ def sweep_run_command(
         highlight=False,
         soft_wrap=True,
     )
+    failed = _print_expectations(meta["expect"])
+    if failed:
+        raise typer.Exit(1)
+
+
+def _print_expectations(records: list[dict[str, Any]]) -> int:
+    """One line a sweep [[expect]] entry (refmodel.sweep_expect); how many fail."""
+    for r in records:
+        of = f" of particle {r['particle']}" if "particle" in r else ""
+        status = "[green]pass[/green]" if r["passed"] else "[red]FAIL[/red]"
+        worst = (
+            f", worst {r['worst']:.2g} of the allowed error (member {r['worst_member']})"
+            if r["applied"]
+            else ""
+        )
+        few = f", needs {r['at_least']}" if r["applied"] < r["at_least"] else ""
+        first = f"; first failure {r['first_failure']}" if r["first_failure"] else ""
+        console.print(
+            f"{status} {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
+            f"{few}{worst}{first}",
+            highlight=False,
+            soft_wrap=True,
+        )
+    return sum(not r["passed"] for r in records)
 
 
 @sweep_app.command("merge")

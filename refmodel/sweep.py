@@ -38,6 +38,7 @@ from . import modes
 from .case import CASES_DIR, Case, CaseError, load_case, parse_case
 from .ensemble import MemberResult, run_members
 from .schema import is_union, split_annotated
+from .sweep_expect import SweepExpectation, SweepExpectError, parse_expect
 
 Array = NDArray[np.float64]
 
@@ -432,6 +433,8 @@ class Sweep:
     frame: ImpactFrame | None = None
     #: True if no seed was given and one was drawn for the random axes
     seed_drawn: bool = False
+    #: what every member must give: the sweep file's [[expect]] (refmodel.sweep_expect)
+    expect: tuple[SweepExpectation, ...] = ()
     _base: dict[str, Any] = field(default_factory=dict, repr=False)
     _full: dict[str, Any] = field(default_factory=dict, repr=False)
 
@@ -708,7 +711,7 @@ def run_chunks(
 
 #: bundled sweep files: ``cases/sweeps/*.toml``
 SWEEPS_DIR = CASES_DIR / "sweeps"
-_FILE_KEYS = ("case", "combine", "seed", "vary")
+_FILE_KEYS = ("case", "combine", "seed", "vary", "expect")
 
 
 def parse_vary(text: str) -> AxisSpec:
@@ -828,6 +831,13 @@ def load_sweep_file(path: Path, seed: int | None = None) -> Sweep:
         case_path = find_case(case_text, relative_to=path.parent)
     except SweepError as err:
         raise SweepError(f"{source}: case: {err}") from None
+    expect = data.get("expect", [])
+    if not isinstance(expect, list):
+        raise SweepError(f"{source}: expect: must be [[expect]] tables")
+    try:
+        expectations = tuple(parse_expect(source, k, t) for k, t in enumerate(expect))
+    except SweepExpectError as err:
+        raise SweepError(str(err)) from None
     case = load_case(case_path)
     sweep = make_sweep(
         case,
@@ -837,4 +847,19 @@ def load_sweep_file(path: Path, seed: int | None = None) -> Sweep:
         name=path.stem,
         case_source=case_text,
     )
+    sweep.expect = expectations
     return sweep
+
+
+def sweep_from_arguments(
+    target: str, vary: Sequence[str], zip_axes: bool, seed: int | None
+) -> Sweep:
+    """The sweep a command line names: a sweep file (no ``vary``/``zip_axes`` then), or
+    a case (file or bundled name) with ``--vary`` axes. SweepError or CaseError."""
+    kind, path = find_input(target)
+    if kind == "sweep":
+        if vary or zip_axes:
+            raise SweepError(f"{path} is a sweep file: give its axes there, not --vary/--zip")
+        return load_sweep_file(path, seed)
+    axes = [parse_vary(v) for v in vary]
+    return make_sweep(load_case(path), axes, "zip" if zip_axes else "product", seed, None, target)

@@ -33,6 +33,7 @@ from . import modes
 from .ensemble import MemberResult
 from .output import _atomic_write
 from .sweep import Member, Sweep, Values, run_chunks
+from .sweep_expect import ExpectCheck, check_expectations, merged_records, reference_value
 
 Array = NDArray[np.float64]
 
@@ -230,9 +231,14 @@ def run_sweep(
     out.mkdir(parents=True, exist_ok=True)
     cols = columns(sweep)
     began = time.perf_counter()
+    checks = [ExpectCheck(e) for e in sweep.expect]
     with StreamedCsv(out / CSV_NAME, [c.name for c in cols]) as table:
         for members, results in run_chunks(sweep, start, stop, mode, progress):
             table.write(rows(sweep, members, results))
+            if checks:
+                check_expectations(
+                    checks, [(m.index, sweep.build(m)) for m in members], _values_of(results)
+                )
         elapsed = time.perf_counter() - began
         meta = {
             "name": sweep.name,
@@ -244,9 +250,21 @@ def run_sweep(
             "elapsed_s": elapsed,
             "columns": [{"name": c.name, "unit": c.unit} for c in cols],
             "impact_frame": None if sweep.frame is None else sweep.frame.describe(),
+            "expect": [c.record() for c in checks],
         }
         table.commit()
     return _finish(out, meta)
+
+
+def _values_of(
+    results: Sequence[MemberResult],
+) -> Callable[[int, str, int | None], float | None]:
+    """What the reference gives of a chunk's members, for their [[expect]] checks."""
+
+    def value(n: int, quantity: str, k: int | None) -> float | None:
+        return reference_value(results[n], quantity, k)
+
+    return value
 
 
 def _finish(out: Path, meta: dict[str, Any]) -> dict[str, Any]:
@@ -315,7 +333,8 @@ def write_plots(out: Path, meta: dict[str, Any]) -> list[Path]:
 
 
 def plot_images(csv_path: Path, meta: dict[str, Any]) -> dict[str, bytes]:
-    """PNG bytes by file name. One axis: outcomes.png, the main outcomes against it
+    """PNG bytes by file name, over the axes of more than one value. One axis:
+    outcomes.png, the main outcomes against it
     (lines for a grid, points for random values). Two axes or more: wear_map.png
     (particle 1's attrition) and restitution_map.png: heat maps over the first two
     axes of a product of grid axes (small multiples, at most MAX_PANELS, for the values
@@ -325,6 +344,10 @@ def plot_images(csv_path: Path, meta: dict[str, Any]) -> dict[str, bytes]:
     matplotlib.use("Agg")
 
     vary = meta["spec"]["vary"]
+    # an axis of one value sets a field for every member: nothing to plot against
+    varied = [v for v in vary if _axis_values(v)[1].count > 1] or vary[:1]
+    if meta["spec"]["combine"] == "product":
+        vary = varied
     paths = [v["path"] for v in vary]
     wanted = [
         *paths,
@@ -592,6 +615,7 @@ def merge(folders: Sequence[Path], out: Path | None = None) -> tuple[Path, dict[
             **{k: v for k, v in meta0.items() if k != "plots"},
             "members": {"total": total, "start": 0, "stop": total, "shard": None},
             "elapsed_s": math.fsum(float(m["elapsed_s"]) for _, m in metas),
+            "expect": merged_records([m.get("expect", []) for _, m in ordered]),
             "merged_from": [
                 {
                     "folder": str(f),

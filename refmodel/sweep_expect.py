@@ -1,0 +1,241 @@
+"""What a sweep must give: a sweep file's ``[[expect]]`` entries, each a closed form
+(refmodel.closed_forms) that every member it applies to is held to.
+
+An entry names a quantity of the ``[[expect]]`` vocabulary that a member gives (a
+particle's state or wear at the end of the run, or its first contact's outcome), the
+closed form, a relative tolerance and an absolute floor, and how many members it
+must at least apply to (a closed form that does not apply to a member, say the
+gross-sliding form to a sticking impact, skips it). The same entries are checked on
+the reference's ensemble (``attrition sweep``) and on an engine's (``attrition check
+--sweep``), from what each gives: an engine that dumps the last step only gives the
+state and the wear, not the first contact's outcome. docs/sweeps.md.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from .case import EXPECT_QUANTITIES, Case
+from .closed_forms import CLOSED_FORMS, NotApplicable, evaluate
+from .ensemble import MemberResult
+
+#: keys of an ``[[expect]]`` table of a sweep file
+KEYS = ("quantity", "particle", "closed_form", "tolerance", "floor", "at_least", "note")
+#: the vector components of the state quantities, by name
+_AXIS = {"x": 0, "y": 1, "z": 2}
+#: MemberResult's array of each per-particle wear quantity
+_WEAR = {
+    "attrition": "attrition",
+    "attrition_erosive": "erosive",
+    "attrition_abrasive": "abrasive",
+    "coating": "coating",
+    "species_mass": "species_mass",
+    "frictionalHeat": "heat",
+    "radius": "radius",
+    "mass": "mass",
+}
+
+
+class SweepExpectError(ValueError):
+    """A bad ``[[expect]]`` table of a sweep file; names the entry, the key and why."""
+
+
+@dataclass(frozen=True)
+class SweepExpectation:
+    """One entry: ``quantity`` of ``particle`` (1-based, in the case's order; None for
+    a first-contact quantity) equals ``closed_form`` within max(tolerance |value|,
+    floor), on at least ``at_least`` members."""
+
+    quantity: str
+    particle: int | None
+    closed_form: str
+    tolerance: float
+    floor: float = 0.0
+    at_least: int = 1
+    note: str = ""
+
+    @property
+    def label(self) -> str:
+        of = f" of particle {self.particle}" if self.particle is not None else ""
+        return f"{self.quantity}{of} = {self.closed_form}"
+
+    def allowed(self, value: float) -> float:
+        """The largest |got - value| that passes, in the quantity's unit."""
+        return max(self.tolerance * abs(value), self.floor)
+
+    def table(self) -> dict[str, Any]:
+        """The entry as a sweep file's table."""
+        out: dict[str, Any] = {"quantity": self.quantity, "closed_form": self.closed_form}
+        if self.particle is not None:
+            out["particle"] = self.particle
+        out.update(tolerance=self.tolerance, floor=self.floor, at_least=self.at_least)
+        return out
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def parse_expect(source: str, k: int, table: Any) -> SweepExpectation:
+    """Entry ``k`` of the ``[[expect]]`` tables of sweep file ``source``."""
+    where = f"{source}: expect[{k}]"
+    if not isinstance(table, dict):
+        raise SweepExpectError(f"{where}: must be a table ({', '.join(KEYS)})")
+    unknown = sorted(set(table) - set(KEYS))
+    if unknown:
+        raise SweepExpectError(f"{where}.{unknown[0]}: unknown key (known: {', '.join(KEYS)})")
+    quantity = table.get("quantity")
+    q = EXPECT_QUANTITIES.get(quantity) if isinstance(quantity, str) else None
+    if q is None or q.of == "scene":
+        raise SweepExpectError(
+            f"{where}.quantity: {quantity!r} is not a particle or first-contact quantity of "
+            "the [[expect]] vocabulary (cases/README.md)"
+        )
+    particle = table.get("particle")
+    if q.of == "particle":
+        if not (isinstance(particle, int) and not isinstance(particle, bool) and particle >= 1):
+            raise SweepExpectError(f"{where}.particle: required for {quantity}, 1 or 2")
+    elif particle is not None:
+        raise SweepExpectError(f"{where}.particle: {quantity} is of the first contact, no particle")
+    name = table.get("closed_form")
+    if name not in CLOSED_FORMS:
+        raise SweepExpectError(
+            f"{where}.closed_form: {name!r} is not one of {', '.join(sorted(CLOSED_FORMS))}"
+        )
+    if quantity not in CLOSED_FORMS[name].quantities:
+        gives = ", ".join(sorted(CLOSED_FORMS[name].quantities))
+        raise SweepExpectError(f"{where}.closed_form: {name} gives {gives}, not {quantity}")
+    numbers = {}
+    for key, default in (("tolerance", None), ("floor", 0.0), ("at_least", 1)):
+        value = table.get(key, default)
+        if value is None or not _number(value) or value < 0:
+            raise SweepExpectError(f"{where}.{key}: must be a number >= 0")
+        numbers[key] = value
+    if not float(numbers["at_least"]).is_integer() or numbers["at_least"] < 1:
+        raise SweepExpectError(f"{where}.at_least: must be a whole number >= 1")
+    note = table.get("note", "")
+    if not isinstance(note, str):
+        raise SweepExpectError(f"{where}.note: must be text")
+    return SweepExpectation(
+        quantity=quantity,
+        particle=particle,
+        closed_form=name,
+        tolerance=float(numbers["tolerance"]),
+        floor=float(numbers["floor"]),
+        at_least=int(numbers["at_least"]),
+        note=note,
+    )
+
+
+def reference_value(result: MemberResult, quantity: str, k: int | None) -> float | None:
+    """``quantity`` of body index ``k`` (None: of the first contact) in a member's
+    result; None where it has none (no contact, or a contact that had not ended)."""
+    if k is None:
+        if result.outcome is None:
+            return None
+        return float(getattr(result.outcome, quantity))
+    if quantity in _WEAR:
+        return float(getattr(result, _WEAR[quantity])[k])
+    for prefix, array in (("omega", result.omega), ("v", result.v), ("", result.x)):
+        if quantity.startswith(prefix) and quantity[len(prefix) :] in _AXIS:
+            return float(array[k, _AXIS[quantity[len(prefix) :]]])
+    raise ValueError(f"a member gives no {quantity}")
+
+
+@dataclass
+class ExpectCheck:
+    """One entry over the members: the worst member and how many it applied to."""
+
+    expectation: SweepExpectation
+    applied: int = 0
+    failed: list[int] = field(default_factory=list)  # member indices
+    unavailable: int = 0  # members whose engine does not give the quantity
+    worst: float = 0.0  # the largest |got - value| / allowed
+    worst_member: int | None = None
+    first_failure: str | None = None
+
+    @property
+    def passed(self) -> bool:
+        return not self.failed and self.applied >= self.expectation.at_least
+
+    def summary(self) -> str:
+        e = self.expectation
+        status = "pass" if self.passed else "FAIL"
+        few = f" (needs {e.at_least})" if self.applied < e.at_least else ""
+        worst = f", worst {self.worst:.2g} of allowed at member {self.worst_member}"
+        return (
+            f"{status}: {e.label} on {self.applied} members{few}{worst if self.applied else ''}"
+            + (f"; {len(self.failed)} fail, first {self.first_failure}" if self.failed else "")
+        )
+
+    def record(self) -> dict[str, Any]:
+        """The check as sweep.json holds it."""
+        return {
+            **self.expectation.table(),
+            "passed": self.passed,
+            "applied": self.applied,
+            "unavailable": self.unavailable,
+            "failed": len(self.failed),
+            "worst": self.worst,
+            "worst_member": self.worst_member,
+            "first_failure": self.first_failure,
+        }
+
+
+def check_expectations(
+    checks: Sequence[ExpectCheck],
+    members: Sequence[tuple[int, Case]],
+    value_of: Callable[[int, str, int | None], float | None],
+) -> None:
+    """Add to each check its entry on every member (member index, its case) it applies
+    to; ``value_of(position, quantity, k)`` gives the member's value (``position`` in
+    ``members``), None where the engine does not give it. Called chunk by chunk."""
+    for check in checks:
+        e = check.expectation
+        k = None if e.particle is None else e.particle - 1
+        for position, (index, case) in enumerate(members):
+            if k is not None and k >= len(case.bodies):
+                continue
+            try:
+                want = evaluate(e.closed_form, case, e.quantity, k)
+            except NotApplicable:
+                continue
+            got = value_of(position, e.quantity, k)
+            if got is None:
+                check.unavailable += 1
+                continue
+            check.applied += 1
+            allowed = e.allowed(want)
+            err = abs(got - want)
+            ratio = err / allowed if allowed > 0 else (0.0 if err == 0 else math.inf)
+            if not ratio <= 1.0:  # nan fails
+                check.failed.append(index)
+                if check.first_failure is None:
+                    check.first_failure = f"member {index}: got {got:.10g}, want {want:.10g}"
+            if not ratio <= check.worst:
+                check.worst, check.worst_member = ratio, index
+
+
+def merged_records(shards: Sequence[Sequence[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """The records (ExpectCheck.record) of the shards of one sweep, in member order,
+    joined: counts added, the worst kept, the first failure the earliest."""
+    if not shards:
+        return []
+    out = []
+    for entries in zip(*shards, strict=True):
+        first = entries[0]
+        worst = max(entries, key=lambda r: r["worst"])
+        failures = [r["first_failure"] for r in entries if r["first_failure"] is not None]
+        joined = {
+            **first,
+            **{key: sum(r[key] for r in entries) for key in ("applied", "unavailable", "failed")},
+            "worst": worst["worst"],
+            "worst_member": worst["worst_member"],
+            "first_failure": failures[0] if failures else None,
+        }
+        joined["passed"] = joined["failed"] == 0 and joined["applied"] >= first["at_least"]
+        out.append(joined)
+    return out
