@@ -112,10 +112,23 @@ def check_command(
         Path | None, typer.Option(help="folder for report.json, report.md, junit.xml, PNGs")
     ] = None,
     quiet: Annotated[bool, typer.Option(help="no progress bar, no tables")] = False,
+    sweep: Annotated[
+        str | None,
+        typer.Option(
+            help="check a sweep instead of cases: a sweep file or bundled sweep, or a case "
+            "with --vary (docs/sweeps.md); members run as ensembles in both engines"
+        ),
+    ] = None,
+    vary: Annotated[
+        list[str] | None, typer.Option(help="with --sweep CASE: an axis PATH=VALUES")
+    ] = None,
+    zip_axes: Annotated[bool, typer.Option("--zip", help="with --sweep: zip the axes")] = False,
+    seed: Annotated[int | None, typer.Option(help="with --sweep: the random axes' seed")] = None,
 ) -> None:
     """Run cases in LIGGGHTS and in the reference and compare them sample by sample;
     a case outside the engine's limits is listed as not runnable, with the reason.
-    Exit status 1 if a case fails, 2 for bad arguments."""
+    With --sweep, every member of a sweep at its last step, and the sweep's [[expect]]
+    in both engines. Exit status 1 if a case fails, 2 for bad arguments."""
     from .batch import CheckSetupError, choose_engine, parse_shard, run_checks
     from .batch import shard as take_shard
     from .report import write_report
@@ -125,6 +138,10 @@ def check_command(
             raise CheckSetupError("--np and --jobs must be at least 1")
         if np > 1 and shutil.which("mpirun") is None:
             raise CheckSetupError("--np > 1 needs mpirun (openmpi-bin)")
+        if sweep is None and (vary or zip_axes or seed is not None):
+            raise CheckSetupError("--vary, --zip and --seed go with --sweep")
+        if sweep is not None and (cases or shard is not None):
+            raise CheckSetupError("--sweep checks one sweep: no case files, no --shard")
         k, n = parse_shard(shard) if shard is not None else (1, 1)
         choice = choose_engine(engine, liggghts)
     except CheckSetupError as err:
@@ -132,6 +149,11 @@ def check_command(
         raise typer.Exit(2) from None
     if choice.note is not None:
         err_console.print(f"[yellow]note:[/yellow] {choice.note}", highlight=False)
+    if sweep is not None:
+        _check_sweep(
+            sweep, vary or [], zip_axes, seed, choice.engine.name, choice.binary, np, report, quiet
+        )
+        return
     loaded = [load_or_exit(p) for p in (cases or bundled_cases())]
     unique = list({c.name: c for c in loaded}.values())
     selected = take_shard(unique, k, n)
@@ -169,6 +191,68 @@ def check_command(
             f"report in {report}/ (report.md, report.json, junit.xml, <case>.png)", highlight=False
         )
     if failed:
+        raise typer.Exit(1)
+
+
+def _check_sweep(
+    target: str,
+    vary: list[str],
+    zip_axes: bool,
+    seed: int | None,
+    engine: str,
+    binary: str,
+    np: int,
+    report: Path | None,
+    quiet: bool,
+) -> None:
+    """``attrition check --sweep``: see check_command."""
+    import tempfile
+
+    from refmodel.case import CaseError
+    from refmodel.cli import _print_expectations
+    from refmodel.sweep import SweepError, sweep_from_arguments
+
+    from .sweep_check import check_sweep, write_sweep_check
+
+    try:
+        swept = sweep_from_arguments(target, vary, zip_axes, seed)
+        swept.validate()
+    except (SweepError, CaseError) as err:
+        err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+        raise typer.Exit(2) from None
+    console.print(
+        f"sweep {swept.name}: {swept.total} members, {engine} against the reference",
+        highlight=False,
+    )
+    with tempfile.TemporaryDirectory(prefix="check-sweep-") as tmp:
+        workroot = report / "runs" if report is not None else Path(tmp)
+        with progress_bar(swept.name, "members", quiet, TextColumn("")) as bar:
+            task = bar.add_task("", total=swept.total)
+            result = check_sweep(
+                swept, engine, binary, workroot, np, lambda d: bar.update(task, completed=d)
+            )
+    if result.error is not None:
+        console.print(f"[red]FAIL[/red] {swept.name}: {result.error}", highlight=False)
+    failed = result.failed_members
+    worst = max((c.worst for _, c in result.members), default=0.0)
+    console.print(
+        f"{len(result.members) - len(failed)} of {len(result.members)} members pass in "
+        f"{engine} (worst {worst:.2g} of the tolerance; {result.processes} LIGGGHTS "
+        f"processes, {result.liggghts_s:.1f} s; reference {result.reference_s:.1f} s)"
+        + (f"; failing members {failed[:10]}" if failed else ""),
+        highlight=False,
+        soft_wrap=True,
+    )
+    if result.mechanics_only:
+        console.print(f"[yellow]mechanics only:[/yellow] {result.mechanics_only}", highlight=False)
+    for name, checks in (("reference", result.reference_expect), (engine, result.engine_expect)):
+        if checks:
+            console.print(f"[bold]expectations in {name}[/bold]", highlight=False)
+            _print_expectations([c.record() for c in checks])
+    if report is not None:
+        written = write_sweep_check(result, report)
+        console.print(f"report in {report}/ ({', '.join(p.name for p in written)})")
+    if not result.passed:
         raise typer.Exit(1)
 
 

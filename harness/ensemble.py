@@ -119,15 +119,44 @@ def _grid(n: int, axes: tuple[int, ...], step: float) -> Array:
     return points
 
 
+def still_axes(cases: Sequence[Case]) -> list[int]:
+    """The coordinate axes along which no member can move: no velocity, gravity or wall
+    motion along it, every particle of a member at the same coordinate on it, spins
+    about it only, and no wall across it. Members shifted along such an axis keep the
+    bits of their motion: the coordinate is the same for all their particles, so every
+    difference along it is exactly zero, and the other coordinates are untouched."""
+    out = []
+    for a in range(3):
+        others = [b for b in range(3) if b != a]
+
+        def still(c: Case, a: int = a, others: list[int] = others) -> bool:
+            bodies = c.bodies
+            return (
+                c.simulation.gravity[a] == 0.0
+                and len({p.position[a] for p in bodies}) == 1
+                and all(p.velocity[a] == 0.0 for p in bodies)
+                and all(p.omega[b] == 0.0 for p in bodies for b in others)
+                and all(w.axis != a and w.velocity[a] == 0.0 for w in c.walls)
+            )
+
+        if all(still(c) for c in cases):
+            out.append(a)
+    return out
+
+
 def place(cases: Sequence[Case], name: str = "ensemble", offsets: Array | None = None) -> Placement:
     """One case of ``cases`` placed apart (or shifted by the ``offsets`` (M, 3) m
-    given); they must share their ensemble_key and their walls (:func:`groups`)."""
+    given); they must share their ensemble_key and their walls (:func:`groups`).
+    Members go in a row along an axis they do not move along, where there is one
+    (:func:`still_axes`: their motion keeps its bits), else on a grid in the plane of
+    their walls (or in space)."""
     first_case = cases[0]
     key = ensemble_key(first_case)
     if any(ensemble_key(c) != key or _wall_key(c) != _wall_key(first_case) for c in cases):
         raise ValueError("the members of one LIGGGHTS ensemble share their simulation and walls")
     wall_axes = {w.axis for w in first_case.walls}
-    axes = tuple(a for a in range(3) if a not in wall_axes) or (0,)
+    still = still_axes(cases)
+    axes = tuple(still[:1]) or tuple(a for a in range(3) if a not in wall_axes) or (0,)
     if offsets is None:
         offsets = _grid(len(cases), axes, spacing(cases))
     data = first_case.model_dump(by_alias=True, exclude_unset=True, mode="json")
@@ -219,10 +248,12 @@ _RESULT = {
 
 @dataclass
 class MemberCheck:
-    """One member compared: per quantity (relative error to its scale, tolerance)."""
+    """One member compared: per quantity (relative error to its scale, tolerance), and
+    what the engine gave at the last step (dump columns, positions shifted home)."""
 
     member: int
     errors: dict[str, tuple[float, float]] = field(default_factory=dict)
+    values: dict[str, Array] = field(default_factory=dict, repr=False)
 
     @property
     def passed(self) -> bool:
@@ -245,6 +276,8 @@ class EnsembleCheck:
     reference_s: float
     mechanics_only: str | None = None
     error: str | None = None
+    #: the reference's results, member by member (of the mechanics if mechanics_only)
+    reference: list[MemberResult] = field(default_factory=list, repr=False)
 
     @property
     def passed(self) -> bool:
@@ -252,7 +285,7 @@ class EnsembleCheck:
 
 
 def _compare(
-    case: Case, ours: MemberResult, columns: dict[str, Array], offset: Array
+    case: Case, ours: MemberResult, columns: dict[str, Array]
 ) -> dict[str, tuple[float, float]]:
     """Relative error and tolerance of each quantity the dump has, at the last step; the
     scale of a quantity is its largest magnitude at the start or the end (and a floor)."""
@@ -265,8 +298,6 @@ def _compare(
     for quantity, column in FINAL_QUANTITIES.items():
         if quantity in _VECTORS:
             lig = np.column_stack([columns[c] for c in _VECTORS[quantity]])
-            if quantity == "x":
-                lig = lig - offset
         elif column in columns:
             lig = columns[column]
         else:
@@ -343,7 +374,9 @@ def check_ensemble(
         for k, n in enumerate(indices):
             rows = slice(int(placed.first[k]), int(placed.first[k] + placed.count[k]))
             columns = {name: values[rows] for name, values in frame.columns.items()}
-            checks[n] = MemberCheck(n, _compare(run[n], ours[n], columns, placed.offsets[k]))
+            for axis, name in enumerate(_VECTORS["x"]):
+                columns[name] = columns[name] - placed.offsets[k, axis]
+            checks[n] = MemberCheck(n, _compare(run[n], ours[n], columns), columns)
         done += len(indices)
         if progress is not None:
             progress(done, len(run))
@@ -354,4 +387,5 @@ def check_ensemble(
         liggghts_s,
         reference_s,
         mechanics_only,
+        reference=ours,
     )

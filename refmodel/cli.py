@@ -410,11 +410,12 @@ def _print_expectations(records: list[dict[str, Any]]) -> int:
             if r["applied"]
             else ""
         )
-        few = f", needs {r['at_least']}" if r["applied"] < r["at_least"] else ""
+        few = f", needs {r['at_least']}" if r["applied"] + r["unavailable"] < r["at_least"] else ""
+        mute = f", {r['unavailable']} not given by the engine" if r["unavailable"] else ""
         first = f"; first failure {r['first_failure']}" if r["first_failure"] else ""
         console.print(
             f"{status} {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
-            f"{few}{worst}{first}",
+            f"{mute}{few}{worst}{first}",
             highlight=False,
             soft_wrap=True,
         )

@@ -1,9 +1,10 @@
 """LIGGGHTS ensembles (harness/ensemble.py): many members in one LIGGGHTS process,
 each within the single-case tolerances of the reference's ensemble, and each equal
-bit for bit to itself run alone by LIGGGHTS at the same place."""
+bit for bit to itself run alone by LIGGGHTS; and ``attrition check --sweep``."""
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 from typing import Any
@@ -11,9 +12,11 @@ from typing import Any
 import numpy as np
 import pytest
 from conftest import variant
+from typer.testing import CliRunner
 
+from attrition.cli import app
 from harness.engines import LIGGGHTS, LIGGGHTS_ATTRITION, liggghts_engine
-from harness.ensemble import check_ensemble, groups, place, reach
+from harness.ensemble import check_ensemble, groups, place, reach, still_axes
 from refmodel.case import Case
 
 
@@ -97,20 +100,68 @@ def test_two_ranks_run_an_ensemble(liggghts_attrition: str, tmp_path: Path) -> N
     assert check.passed, check.error or [m.errors for m in check.members if not m.passed]
 
 
-def test_a_member_equals_itself_run_alone_at_its_place(
-    liggghts_attrition: str, tmp_path: Path
+@pytest.mark.parametrize("base", ["oblique_pp_30", "oblique_pw_45"])
+def test_a_member_equals_itself_run_alone(
+    base: str, liggghts_attrition: str, tmp_path: Path
 ) -> None:
-    """No member feels another: LIGGGHTS gives a member in the ensemble the same bits as
-    the member alone at the same position."""
-    members = _members("oblique_pp_30", 6, 6)
+    """No member feels another, and the shift keeps the bits: the members go in a row
+    along an axis none of them moves along, so LIGGGHTS gives a member in the ensemble
+    the same bits as the member run alone where it is (all but the shifted coordinate,
+    which is the member's own plus the shift)."""
+    # sphere-wall members share their wall with its material: one material set
+    members = _members(base, 6, 6, stiffness=base == "oblique_pp_30")
+    (axis,) = still_axes(members)[:1]
     engine = liggghts_engine(LIGGGHTS_ATTRITION)
     placed = place(members)
+    assert np.count_nonzero(placed.offsets[:, [a for a in range(3) if a != axis]]) == 0
     together = engine.run(liggghts_attrition, placed.case, tmp_path / "all").frames()[-1]
+    shifted = "xyz"[axis]
     for k in (1, 4):
-        alone_case = place([members[k]], offsets=placed.offsets[k : k + 1]).case
-        alone = engine.run(liggghts_attrition, alone_case, tmp_path / f"alone{k}").frames()[-1]
+        alone = engine.run(liggghts_attrition, members[k], tmp_path / f"alone{k}").frames()[-1]
         rows = slice(int(placed.first[k]), int(placed.first[k] + placed.count[k]))
         for column, values in alone.columns.items():
             if column in ("id", "type"):
                 continue
-            assert together.columns[column][rows].tobytes() == values.tobytes(), column
+            got = together.columns[column][rows]
+            if column == shifted:
+                np.testing.assert_allclose(got - placed.offsets[k, axis], values, atol=1e-15)
+            else:
+                assert got.tobytes() == values.tobytes(), column
+
+
+def test_a_sweep_checks_in_liggghts_with_its_expectations(
+    liggghts_attrition: str, tmp_path: Path
+) -> None:
+    """attrition check --sweep end to end: every member against the reference, the
+    bundled sweep's closed forms in both engines, the report's files."""
+    result = CliRunner().invoke(
+        app, ["check", "--sweep", "chung_ooi_4_angles", "--report", str(tmp_path), "--quiet"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "21 of 21 members pass" in result.output
+    data = json.loads((tmp_path / "sweep_check.json").read_text())
+    assert data["passed"] and data["members"] == 21 and data["processes"] == 1
+    engine_checks = data["expect"][LIGGGHTS_ATTRITION]
+    assert {r["quantity"] for r in engine_checks if r["applied"]} == {"vx", "vz", "omegay"}
+    assert all(r["passed"] for r in [*engine_checks, *data["expect"]["reference"]])
+    rows = (tmp_path / "sweep_check.csv").read_text().splitlines()
+    assert len(rows) == 22 and rows[0].startswith("member,impact.angle,")
+    assert (tmp_path / "error_map.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_a_sweep_member_outside_the_engine_is_named(liggghts: str, tmp_path: Path) -> None:
+    result = CliRunner().invoke(
+        app,
+        [
+            "check",
+            "--sweep",
+            "normal_pw",
+            "--vary",
+            "materials.1.youngsModulus=1e6,5e6",
+            "--engine",
+            LIGGGHTS,
+            "--quiet",
+        ],
+    )
+    assert result.exit_code == 1
+    assert "youngsModulus" in result.output and "minimum" in result.output
