@@ -76,8 +76,13 @@ lint: setup
 test: setup lint
 	$(VENV)/bin/pytest -n 2
 
+# the bundled cases, then every bundled sweep (cases/sweeps/), each against the add-on
 run: setup
 	$(VENV)/bin/attrition check --report out/report
+	@status=0; for sweep in cases/sweeps/*.toml; do \
+	  $(VENV)/bin/attrition check --sweep $$sweep --quiet \
+	    --report out/sweeps/$$(basename $$sweep .toml) || status=1; \
+	done; exit $$status
 
 serve: setup
 	$(VENV)/bin/attrition serve
