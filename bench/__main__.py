@@ -1,4 +1,4 @@
-"""``python -m bench [kernel] [step] [gating] [memory] [service]``: run the benchmarks
+"""``python -m bench [kernel] [step] [gating] [memory] [service] [ensemble]``: run the benchmarks
 (all by default), print Markdown tables, write plots and figures to out/bench/."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import gating, kernel, memory, service, step
+from . import ensemble, gating, kernel, memory, service, step
 
-ALL = ["kernel", "step", "gating", "memory", "service"]
+ALL = ["kernel", "step", "gating", "memory", "service", "ensemble"]
 
 
 def main(argv: list[str]) -> None:
@@ -33,6 +33,8 @@ def main(argv: list[str]) -> None:
             print(f"\nPlot: {out / 'step_cost.png'}")
         elif name == "gating":
             print(gating.report(gating.run()))
+        elif name == "ensemble":
+            print(ensemble.report(ensemble.run()))
         elif name == "memory":
             print(memory.report(memory.run()))
         elif name == "service":
