@@ -1,5 +1,6 @@
-"""``python -m bench [kernel] [step] [gating] [memory] [service] [ensemble]``: run the benchmarks
-(all by default), print Markdown tables, write plots and figures to out/bench/."""
+"""``python -m bench [NAME ...]`` (kernel, step, gating, memory, service, ensemble,
+sweep_memory): run the benchmarks (all by default), print Markdown tables, write plots
+and figures to out/bench/."""
 
 from __future__ import annotations
 
@@ -9,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ensemble, gating, kernel, memory, service, step
+from . import ensemble, gating, kernel, memory, service, step, sweep_memory
 
-ALL = ["kernel", "step", "gating", "memory", "service", "ensemble"]
+ALL = ["kernel", "step", "gating", "memory", "service", "ensemble", "sweep_memory"]
 
 
 def main(argv: list[str]) -> None:
@@ -33,6 +34,8 @@ def main(argv: list[str]) -> None:
             print(f"\nPlot: {out / 'step_cost.png'}")
         elif name == "gating":
             print(gating.report(gating.run()))
+        elif name == "sweep_memory":
+            print(sweep_memory.report(sweep_memory.run()))
         elif name == "ensemble":
             print(ensemble.report(ensemble.run()))
         elif name == "memory":
