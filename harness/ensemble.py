@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from refmodel.case import Case, parse_case, sphere_mass
-from refmodel.ensemble import MemberResult, ensemble_key, run_members
+from refmodel.ensemble import MemberResult, ensemble_key, group_members, material_key, run_members
 
 from .compare import SCALE_FLOORS, TINY_SCALE, mechanics_case, mechanics_only_reason, tolerance
 from .engine import LiggghtsError
@@ -53,19 +53,13 @@ CHUNK = 2048
 MATERIAL_SETS = 16
 
 
-def _material_key(case: Case) -> str:
-    return json.dumps(
-        case.model_dump(mode="json", include={"materials", "interactions"}), sort_keys=True
-    )
-
-
 def _wall_key(case: Case) -> str:
     """The walls a member needs, with their material set (members sharing walls must
     agree on both)."""
     if not case.walls:
         return ""
     walls = [w.model_dump(mode="json") for w in case.walls]
-    return json.dumps([walls, _material_key(case)], sort_keys=True)
+    return json.dumps([walls, material_key(case)], sort_keys=True)
 
 
 def reach(case: Case) -> float:
@@ -167,7 +161,7 @@ def place(cases: Sequence[Case], name: str = "ensemble", offsets: Array | None =
     set_base: dict[str, int] = {}
     particles: list[dict[str, Any]] = []
     for m, case in enumerate(cases):
-        mk = _material_key(case)
+        mk = material_key(case)
         if mk not in set_base:
             base = set_base[mk] = len(materials)
             for t, mat in case.materials.items():
@@ -205,22 +199,11 @@ def place(cases: Sequence[Case], name: str = "ensemble", offsets: Array | None =
 
 def groups(cases: Sequence[Case]) -> list[list[int]]:
     """Member indices in groups one LIGGGHTS process can run (:func:`place`)."""
-    by_key: dict[tuple[str, str], list[int]] = {}
-    for n, c in enumerate(cases):
-        by_key.setdefault((ensemble_key(c), _wall_key(c)), []).append(n)
-    out: list[list[int]] = []
-    for indices in by_key.values():
-        chunk: list[int] = []
-        sets: set[str] = set()
-        for n in indices:
-            mk = _material_key(cases[n])
-            if chunk and (len(chunk) >= CHUNK or (mk not in sets and len(sets) >= MATERIAL_SETS)):
-                out.append(chunk)
-                chunk, sets = [], set()
-            chunk.append(n)
-            sets.add(mk)
-        out.append(chunk)
-    return out
+
+    def key(case: Case) -> str:
+        return json.dumps([ensemble_key(case), _wall_key(case)])
+
+    return group_members(cases, key, CHUNK, MATERIAL_SETS)
 
 
 #: per-particle quantities compared, and the dump column (or vector) each is read from
@@ -237,7 +220,8 @@ FINAL_QUANTITIES = {
     "species_mass": "f_species_mass",
     "frictionalHeat": "f_frictionalHeat",
 }
-_VECTORS = {"x": ("x", "y", "z"), "v": ("vx", "vy", "vz"), "omega": ("omegax", "omegay", "omegaz")}
+#: the dump columns of the vector quantities
+VECTORS = {"x": ("x", "y", "z"), "v": ("vx", "vy", "vz"), "omega": ("omegax", "omegay", "omegaz")}
 #: MemberResult's name of each compared quantity
 _RESULT = {
     "attrition_erosive": "erosive",
@@ -296,8 +280,8 @@ def _compare(
         "omega": np.array([p.omega for p in case.bodies]),
     }
     for quantity, column in FINAL_QUANTITIES.items():
-        if quantity in _VECTORS:
-            lig = np.column_stack([columns[c] for c in _VECTORS[quantity]])
+        if quantity in VECTORS:
+            lig = np.column_stack([columns[c] for c in VECTORS[quantity]])
         elif column in columns:
             lig = columns[column]
         else:
@@ -350,7 +334,10 @@ def check_ensemble(
                 binary, placed.case, workroot / f"ensemble_{g}", tangential, timeout_s, launcher
             )
             frame = out.frames()[-1]
+            problem = None if frame.step == steps else f"the dump ends at step {frame.step}"
         except (LiggghtsError, OSError, ValueError, IndexError) as err:
+            problem = str(err).splitlines()[0]
+        if problem is not None:
             return EnsembleCheck(
                 engine,
                 [],
@@ -358,23 +345,13 @@ def check_ensemble(
                 liggghts_s,
                 reference_s,
                 mechanics_only,
-                f"group {g}: {str(err).splitlines()[0]}",
+                f"group {g}: {problem}",
             )
         liggghts_s += out.wall_s
-        if frame.step != steps:
-            return EnsembleCheck(
-                engine,
-                [],
-                len(parts),
-                liggghts_s,
-                reference_s,
-                mechanics_only,
-                f"group {g}: the dump ends at step {frame.step}, not {steps}",
-            )
         for k, n in enumerate(indices):
             rows = slice(int(placed.first[k]), int(placed.first[k] + placed.count[k]))
             columns = {name: values[rows] for name, values in frame.columns.items()}
-            for axis, name in enumerate(_VECTORS["x"]):
+            for axis, name in enumerate(VECTORS["x"]):
                 columns[name] = columns[name] - placed.offsets[k, axis]
             checks[n] = MemberCheck(n, _compare(run[n], ours[n], columns), columns)
         done += len(indices)

@@ -33,16 +33,8 @@ from .ensemble import MemberCheck, check_ensemble
 
 #: what a LIGGGHTS dump gives of the [[expect]] vocabulary: state and wear columns
 _ENGINE_COLUMNS = {
-    **{f"{p}{c}": f"{p}{c}" for p in ("v", "omega") for c in "xyz"},
-    **{c: c for c in "xyz"},
-    "radius": "radius",
-    "mass": "mass",
-    "attrition": "f_attrition",
-    "attrition_erosive": "f_attrition_erosive",
-    "attrition_abrasive": "f_attrition_abrasive",
-    "coating": "f_coating",
-    "species_mass": "f_species_mass",
-    "frictionalHeat": "f_frictionalHeat",
+    **{c: c for vector in ensemble.VECTORS.values() for c in vector},
+    **{q: c for q, c in ensemble.FINAL_QUANTITIES.items() if q not in ensemble.VECTORS},
 }
 
 

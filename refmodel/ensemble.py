@@ -113,7 +113,7 @@ def ensemble_key(case: Case) -> str:
     return json.dumps([sim, contact, globals_, stages], sort_keys=True)
 
 
-def _material_key(case: Case) -> str:
+def material_key(case: Case) -> str:
     """A member's materials and interactions: members with the same share atom types."""
     return json.dumps(
         case.model_dump(mode="json", include={"materials", "interactions"}), sort_keys=True
@@ -169,7 +169,7 @@ def combine(cases: Sequence[Case]) -> Ensemble:
             )
         if n and ensemble_key(case) != key:
             raise ValueError(f"member {n} ({case.name}) cannot run with member 0 (ensemble_key)")
-        mk = _material_key(case)
+        mk = material_key(case)
         if mk not in material_sets:
             material_sets[mk] = len(set_tables)
             set_tables.append(build_tables(case))
@@ -274,23 +274,25 @@ def run_ensemble(
     return out
 
 
-def _chunks(cases: Sequence[Case]) -> list[list[int]]:
-    """Member indices grouped by ensemble key, in chunks of at most CHUNK members and
-    about TYPES atom types."""
+def group_members(
+    cases: Sequence[Case], key: Callable[[Case], str], most: int, most_sets: int
+) -> list[list[int]]:
+    """Member indices grouped by ``key``, in member order, in chunks of at most ``most``
+    members and ``most_sets`` distinct material sets (:func:`material_key`)."""
     groups: dict[str, list[int]] = {}
     for n, case in enumerate(cases):
-        groups.setdefault(ensemble_key(case), []).append(n)
+        groups.setdefault(key(case), []).append(n)
     chunks: list[list[int]] = []
     for indices in groups.values():
         chunk: list[int] = []
-        kinds: set[str] = set()
+        sets: set[str] = set()
         for n in indices:
-            kind = _material_key(cases[n])
-            if chunk and (len(chunk) >= CHUNK or (kind not in kinds and len(kinds) * 2 >= TYPES)):
+            kind = material_key(cases[n])
+            if chunk and (len(chunk) >= most or (kind not in sets and len(sets) >= most_sets)):
                 chunks.append(chunk)
-                chunk, kinds = [], set()
+                chunk, sets = [], set()
             chunk.append(n)
-            kinds.add(kind)
+            sets.add(kind)
         chunks.append(chunk)
     return chunks
 
@@ -304,7 +306,8 @@ def run_members(
     ``progress(done, total)`` counts members, a running chunk by its steps done."""
     out: list[MemberResult | None] = [None] * len(cases)
     done, total = 0, len(cases)
-    for chunk in _chunks(cases):
+    # a material set of a two-body member has at most two types
+    for chunk in group_members(cases, ensemble_key, CHUNK, TYPES // 2):
         members = [cases[n] for n in chunk]
         steps = members[0].simulation.steps
 

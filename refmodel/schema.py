@@ -203,14 +203,23 @@ class Table:
     parent: tuple[type[BaseModel], str] | None
 
 
-def _container(annotation: Any) -> tuple[str, type[BaseModel]] | None:
-    """("table" | "tables" | "array", model) for a field that holds tables."""
+def bare_type(annotation: Any) -> Any:
+    """The type inside Annotated and Optional (``Positive | None`` gives float); a union
+    of more than one type stays that union."""
     tp, _ = split_annotated(annotation)
     while is_union(tp):
         rest = [a for a in get_args(tp) if a is not type(None)]
         if len(rest) != 1:
-            return None
+            return tp
         tp, _ = split_annotated(rest[0])
+    return tp
+
+
+def _container(annotation: Any) -> tuple[str, type[BaseModel]] | None:
+    """("table" | "tables" | "array", model) for a field that holds tables."""
+    tp = bare_type(annotation)
+    if is_union(tp):
+        return None
     if isinstance(tp, type) and issubclass(tp, BaseModel):
         return "table", tp
     inner = models_in(tp)

@@ -37,7 +37,7 @@ from pydantic import BaseModel
 from . import modes
 from .case import CASES_DIR, Case, CaseError, load_case, parse_case
 from .ensemble import MemberResult, run_members
-from .schema import is_union, split_annotated
+from .schema import bare_type
 from .sweep_expect import SweepExpectation, SweepExpectError, parse_expect
 
 Array = NDArray[np.float64]
@@ -167,17 +167,6 @@ class FieldTarget:
     integer: bool
 
 
-def _bare(annotation: Any) -> Any:
-    """The type inside Annotated and Optional: ``Positive | None`` gives float."""
-    tp, _ = split_annotated(annotation)
-    while is_union(tp):
-        args = [a for a in get_args(tp) if a is not type(None)]
-        if len(args) != 1:
-            return tp
-        tp, _ = split_annotated(args[0])
-    return tp
-
-
 def _alias_of(model: type[BaseModel], part: str) -> tuple[str, str] | None:
     """(attribute, alias) of the field ``part`` names (its keyword, else its name)."""
     for attr, info in model.model_fields.items():
@@ -196,7 +185,7 @@ def resolve_path(case: Case, path: str) -> FieldTarget:
     done: list[str] = []
     for part in path.split("."):
         where = ".".join(done) or "the case"
-        tp = _bare(annotation)
+        tp = bare_type(annotation)
         if isinstance(node, BaseModel):
             found = _alias_of(type(node), part)
             if found is None:
@@ -235,7 +224,7 @@ def resolve_path(case: Case, path: str) -> FieldTarget:
         else:
             raise ValueError(f"{where} is a single value: nothing is inside it at '{part}'")
         done.append(part)
-    leaf = _bare(annotation)
+    leaf = bare_type(annotation)
     if get_origin(leaf) is not None or leaf not in (float, int) or isinstance(node, bool):
         hint = "; give a component, from 0" if isinstance(node, tuple) else ""
         raise ValueError(f"{path} is not a number of the case (it is {_kind_of(node)}){hint}")
