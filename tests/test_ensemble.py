@@ -114,3 +114,14 @@ def test_an_ensemble_member_has_one_or_two_particles() -> None:
         combine([cradle])
     with pytest.raises(CaseError):
         variant("normal_pw", **{"particles[0].diameter": -1.0})
+
+
+def test_members_equal_their_runs_alone_in_the_synchronised_mode() -> None:
+    rng = np.random.default_rng(3)
+    members = [_random_member(rng, n) for n in (0, 1, 3, 4)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        together = run_members(members, mode="synchronised")
+        alone = [run_alone(c, mode="synchronised") for c in members]
+    for got, expected in zip(together, alone, strict=True):
+        assert_same(got, expected)
