@@ -144,6 +144,10 @@ class Samples:
     erosive: list[Array] = field(default_factory=list)
     abrasive: list[Array] = field(default_factory=list)
     heating_power: list[Array] = field(default_factory=list)
+    #: with ``contact_series`` only (else empty): per particle, the sum of its contacts'
+    #: normal forces (N, signed, positive repulsive) and their largest overlap (m)
+    normal_force: list[Array] = field(default_factory=list)
+    overlap: list[Array] = field(default_factory=list)
 
 
 @dataclass
@@ -358,7 +362,9 @@ class Stepper:
     "auto" picks "all" for at most ALL_PAIRS_MAX particles. ``mode``: a fixed-step mode
     of refmodel.modes, "standard" (as fix nve/sphere and LIGGGHTS' history model) or
     "synchronised". ``members``: the scene is an ensemble of independent members
-    (``neighbors`` is then ignored)."""
+    (``neighbors`` is then ignored). ``contact_series``: keep, per particle, the
+    normal force (N) and the largest overlap (m) of its contacts in the last force
+    evaluation (``contact_normal_force``, ``contact_overlap``), for the time series."""
 
     def __init__(
         self,
@@ -368,6 +374,7 @@ class Stepper:
         diagnostics: bool = False,
         mode: str = modes.DEFAULT,
         members: Members | None = None,
+        contact_series: bool = False,
     ) -> None:
         self.mode: FixedStepMode = modes.fixed_step_mode(mode)
         self.members = members
@@ -408,6 +415,9 @@ class Stepper:
         self.step = 0
         self.f = np.zeros((p.n, 3))
         self.torque = np.zeros((p.n, 3))
+        self.contact_series = contact_series
+        self.contact_normal_force = np.zeros(p.n)
+        self.contact_overlap = np.zeros(p.n)
         # the pair candidates a neighbour rebuild reached this step (None: no rebuild):
         # _touching clears the shear of those that do not touch
         self.rebuilt: NDArray[np.bool_] | None = None
@@ -515,6 +525,9 @@ class Stepper:
         requests = Requests(n)
         cols = self._columns()
         half_step = self.mode.half_step(p, s.dt) if update_history else None
+        if self.contact_series:  # this evaluation's, refilled by _chunk
+            self.contact_normal_force = np.zeros(n)
+            self.contact_overlap = np.zeros(n)
         for g in self._touching(cols):
             m = len(g)
             if m <= CHUNK:  # one chunk: its arrays as they are
@@ -565,6 +578,11 @@ class Stepper:
         slots = {name: np.take(hist[name], touching, axis=-1) for name in self.tangential.slots}
         slip = kin.vtr if half_step is None else self.mode.slip_velocity(g, half_step, sl, kin)
         tan = self._tangential(kin, cn, slots, ti, tj, update_history, slip)
+        if self.contact_series:
+            # outputs only, off the force path: both particles of a pair feel the contact
+            for k in (kin.i,) if g.wall is not None else (kin.i, kin.j):
+                np.add.at(self.contact_normal_force, k, cn.fn)
+                np.maximum.at(self.contact_overlap, k, kin.deltan)
         if update_history:
             j = kin.j if g.wall is None else None
             self.resolution.contacts(
@@ -714,6 +732,9 @@ def record(samples: Samples, stepper: Stepper) -> None:
     samples.erosive.append(kept(None if w is None else w.erosive))
     samples.abrasive.append(kept(None if w is None else w.abrasive))
     samples.heating_power.append(kept(None if h is None else h.power))
+    if stepper.contact_series:
+        samples.normal_force.append(stepper.contact_normal_force.copy())
+        samples.overlap.append(stepper.contact_overlap.copy())
 
 
 def run(
@@ -724,13 +745,23 @@ def run(
     diagnostics: bool = False,
     mode: str = modes.DEFAULT,
     trace: bool = False,
+    contact_series: bool = False,
 ) -> Result:
     """Run ``scene`` for its number of steps. ``progress(step, steps)`` is called some
     200 times, and at least every 100 steps. The scene's particle arrays are advanced in
     place. ``mode``: see :class:`Stepper`; ``trace`` keeps every step's state
-    (``Result.trajectory``)."""
+    (``Result.trajectory``); ``contact_series`` samples each particle's normal contact
+    force (N) and overlap (m) with the time series (``Samples.normal_force``,
+    ``Samples.overlap``)."""
     pipe = pipeline or compile_pipeline(scene.case)
-    stepper = Stepper(scene, pipe, neighbors=neighbors, diagnostics=diagnostics, mode=mode)
+    stepper = Stepper(
+        scene,
+        pipe,
+        neighbors=neighbors,
+        diagnostics=diagnostics,
+        mode=mode,
+        contact_series=contact_series,
+    )
     samples = Samples()
     recorder = TrajectoryRecorder() if trace else None
     start = time.perf_counter()
@@ -772,8 +803,9 @@ def run_case(
     diagnostics: bool = False,
     mode: str = modes.DEFAULT,
     trace: bool = False,
+    contact_series: bool = False,
 ) -> Result:
-    """Build the scene of a validated case and run it."""
+    """Build the scene of a validated case and run it (:func:`run` has the options)."""
     return run(
         build_scene(case),
         progress=progress,
@@ -781,4 +813,5 @@ def run_case(
         diagnostics=diagnostics,
         mode=mode,
         trace=trace,
+        contact_series=contact_series,
     )

@@ -82,6 +82,22 @@ PARTICLE_OUTPUTS: dict[str, Output] = {
         "heating_tangential_history on",
     ),
 }
+#: The time series' contact columns, written only for a run with ``contact_series``
+#: (refmodel.integrate.run): the contact force's normal part and the overlap, as the
+#: force evaluation of the sampled step computed them.
+CONTACT_SERIES: dict[str, Output] = {
+    "normalForce": Output(
+        "N",
+        "Normal contact force on the particle: the sum over its contacts (pairs and walls) "
+        "of the normal model's F_n (elastic plus damping, signed, positive repulsive), "
+        "as the sampled step applied it; 0 without contact.",
+    ),
+    "overlap": Output(
+        "m",
+        "Overlap delta_n of the particle's contacts (the largest if it has several), as "
+        "the sampled step saw it; 0 without contact.",
+    ),
+}
 #: Per-particle state columns, named as LIGGGHTS' ``dump custom`` names them.
 STATE_COLUMNS = (
     "x",
@@ -158,7 +174,8 @@ def summary(result: Result) -> dict[str, Any]:
 
 
 def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]:
-    """Header and rows of the time series: one row per sample and particle."""
+    """Header and rows of the time series: one row per sample and particle; a run
+    with ``contact_series`` adds the :data:`CONTACT_SERIES` columns at the end."""
     cols = _columns(result)
     header = ["step", "time", "id", *STATE_COLUMNS, "attrition", "attritionFlux"]
     if cols["separate"]:
@@ -168,6 +185,9 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
     if cols["heating"]:
         header += ["frictionalHeatingPower"]
     s, p = result.samples, result.scene.particles
+    contacts = bool(s.normal_force)  # only a run with contact_series samples them
+    if contacts:
+        header += list(CONTACT_SERIES)
     dt = result.scene.dt
     rows: list[list[float | int]] = []
     for n, step in enumerate(s.step):
@@ -191,6 +211,8 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
                 row += [coating[k]]
             if cols["heating"]:
                 row += [s.heating_power[n][k]]
+            if contacts:
+                row += [s.normal_force[n][k], s.overlap[n][k]]
             rows.append([v if isinstance(v, int) else float(v) for v in row])
     return header, rows
 

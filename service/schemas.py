@@ -26,7 +26,7 @@ from refmodel.case import (
     Particle,
     Simulation,
 )
-from refmodel.output import PARTICLE_OUTPUTS
+from refmodel.output import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.schema import like, meta
 
 from .fields import finite
@@ -306,6 +306,13 @@ class SimulateRequest(BaseModel):
 
     case: Case = _field(unit=None, description="The case to run, in the case format.")
     timeseries: bool = _TIMESERIES(False)
+    contacts: bool = _field(
+        False,
+        unit=None,
+        description="Also put each particle's contact columns into the time series: "
+        + "; ".join(f"{k} ({o.unit}): {o.description}" for k, o in CONTACT_SERIES.items())
+        + " Needs timeseries.",
+    )
 
 
 class RunOptions(BaseModel):
@@ -350,7 +357,8 @@ class TimeSeries(BaseModel):
     columns: list[str] = _field(
         unit=None,
         description="Names of the row entries: step, time, id, the state as "
-        "LIGGGHTS' dump names it (x, vx, omegax, radius, mass ...) and the outputs; SI units.",
+        "LIGGGHTS' dump names it (x, vx, omegax, radius, mass ...) and the outputs, then "
+        "with contacts normalForce (N) and overlap (m); SI units.",
     )
     rows: list[list[float]] = _field(unit=None, description="The rows, in sample order.")
 

@@ -57,10 +57,13 @@ def _all_finite(value: Any) -> bool:
     return True
 
 
-def _run(case: Case, timeseries: bool, field: str, deadline: Deadline) -> SimulateResponse:
+def _run(
+    case: Case, timeseries: bool, field: str, deadline: Deadline, contacts: bool = False
+) -> SimulateResponse:
     """The run and its answer, all on the worker: a long time series is checked and
-    validated there, not on the event loop."""
-    result = run_case(case, progress=deadline.check)
+    validated there, not on the event loop. ``contacts``: the time series has the
+    contact columns (refmodel.output.CONTACT_SERIES)."""
+    result = run_case(case, progress=deadline.check, contact_series=contacts)
     out = summary(result)
     if timeseries:
         columns, rows = timeseries_rows(result)
@@ -79,11 +82,17 @@ def _run(case: Case, timeseries: bool, field: str, deadline: Deadline) -> Simula
 
 
 async def simulate(
-    case: Case, timeseries: bool, settings: Settings, queue: WorkQueue, field: str = "case"
+    case: Case,
+    timeseries: bool,
+    settings: Settings,
+    queue: WorkQueue,
+    field: str = "case",
+    contacts: bool = False,
 ) -> SimulateResponse:
-    """Run ``case`` within the service's limits; its summary (and time series)."""
+    """Run ``case`` within the service's limits; its summary (and time series, with
+    the contact columns if ``contacts``)."""
     check_limits(case, timeseries, settings, field)
     return await queue.run(
         Deadline(settings.sim_timeout_s),
-        lambda deadline: _run(case, timeseries, field, deadline),
+        lambda deadline: _run(case, timeseries, field, deadline, contacts),
     )

@@ -8,7 +8,7 @@ from typing import Any
 
 import httpx
 import pytest
-from conftest import Mutation, approx, case_dict, drop, put, variant
+from conftest import Mutation, approx, case_dict, drop, hertz_inputs, put, variant
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
@@ -212,3 +212,62 @@ def test_settings_come_from_the_environment_and_bad_ones_are_named() -> None:
         Settings.from_env({"ATTRITION_QUEUE": "many"})
     with pytest.raises(ValueError, match="ATTRITION_WORKERS must be > 0"):
         Settings.from_env({"ATTRITION_WORKERS": "0"})
+
+
+def _series(body: dict[str, Any], name: str, particle: int = 1) -> list[float]:
+    ts = body["timeseries"]
+    col, ids = ts["columns"].index(name), ts["columns"].index("id")
+    return [row[col] for row in ts["rows"] if row[ids] == particle]
+
+
+def test_contacts_add_the_normal_force_and_overlap_to_the_time_series(client: TestClient) -> None:
+    """normal_pw sampled every step, no gravity: the head-on wall contact's normal force
+    is the only force, so its sum over the steps times dt is the momentum change (velocity
+    Verlet: v_N = v_0 + dt sum f_k, the set-up's and the last force zero); the largest
+    sampled overlap is the run's, and Hertz's F_n = 4/3 Y* sqrt(R*) delta^(3/2) holds
+    where the damping vanishes (restitution 1)."""
+    d = case_dict("normal_pw")
+    d["simulation"]["output_every"] = 1
+    d.pop("expect")
+    r = client.post("/v1/simulate", json={"case": d, "timeseries": True, "contacts": True})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    columns = body["timeseries"]["columns"]
+    assert columns[-2:] == ["normalForce", "overlap"]
+    fn, overlap = _series(body, "normalForce"), _series(body, "overlap")
+    assert fn[0] == 0.0 and fn[-1] == 0.0 and overlap[0] == 0.0 and max(fn) > 0.0
+    case = parse_case(d, "normal_pw")
+    m = analytic.sphere_mass(0.01, 2500.0)
+    dv = body["particles"][0]["velocity"][2] - case.bodies[0].velocity[2]
+    assert sum(fn) * case.simulation.timestep == approx(m * dv, rel=1e-9)
+    direct = run_case(case, diagnostics=True)
+    assert max(overlap) == float(direct.max_overlap.max())
+
+    d["interactions"]["1-2"]["coefficientRestitution"] = 1.0  # no damping: Hertz alone
+    r = client.post("/v1/simulate", json={"case": d, "timeseries": True, "contacts": True})
+    body = r.json()
+    m_eff, r_eff, y_eff = hertz_inputs(parse_case(d, "normal_pw"))
+    for f, delta in zip(_series(body, "normalForce"), _series(body, "overlap"), strict=True):
+        assert f == approx(4.0 / 3.0 * y_eff * r_eff**0.5 * delta**1.5, rel=1e-12)
+    assert max(_series(body, "overlap")) == approx(
+        analytic.hertz_max_overlap(m_eff, r_eff, y_eff, 2.0), rel=1e-4
+    )
+
+
+def test_contacts_leave_the_answer_unchanged_and_need_the_time_series(
+    client: TestClient,
+) -> None:
+    d = case_dict("oblique_pp_30")
+    plain = client.post("/v1/simulate", json={"case": d, "timeseries": True}).json()
+    more = client.post(
+        "/v1/simulate", json={"case": d, "timeseries": True, "contacts": True}
+    ).json()
+    n = len(plain["timeseries"]["columns"])
+    assert more["timeseries"]["columns"][:n] == plain["timeseries"]["columns"]
+    assert [row[:n] for row in more["timeseries"]["rows"]] == plain["timeseries"]["rows"]
+    assert more["particles"] == plain["particles"]
+    # a pair: both particles feel the same normal force and overlap
+    assert _series(more, "normalForce", 1) == _series(more, "normalForce", 2)
+    assert _series(more, "overlap", 1) == _series(more, "overlap", 2)
+    (err,) = _detail(client.post("/v1/simulate", json={"case": d, "contacts": True}))
+    assert err["field"] == "contacts" and "timeseries" in err["msg"]

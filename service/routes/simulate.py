@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request
 
-from ..errors import WORK_RESPONSES
+from ..errors import WORK_RESPONSES, invalid
 from ..schemas import SimulateRequest, SimulateResponse
 from ..simulation import simulate
 
@@ -13,6 +13,11 @@ router = APIRouter(prefix="/v1/simulate", tags=["simulate"])
 
 @router.post("", response_model_exclude_none=True, responses=WORK_RESPONSES)
 async def simulate_case(req: SimulateRequest, request: Request) -> SimulateResponse:
-    """Run the case; the summary at its end, and the time series if asked for."""
+    """Run the case; the summary at its end, and the time series if asked for (with
+    ``contacts``, each particle's normal contact force and overlap in it)."""
+    if req.contacts and not req.timeseries:
+        raise invalid([("contacts", "needs timeseries true: the contact columns are its own")])
     state = request.app.state
-    return await simulate(req.case, req.timeseries, state.settings, state.queue)
+    return await simulate(
+        req.case, req.timeseries, state.settings, state.queue, contacts=req.contacts
+    )
