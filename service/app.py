@@ -10,7 +10,7 @@ from fastapi.exceptions import RequestValidationError
 
 from .errors import COMMON_RESPONSES, BodySizeLimit, validation_handler
 from .jobs import WorkQueue
-from .routes import cases, health, model, page, simulate, wear
+from .routes import cases, health, model, page, simulate, sweep, wear
 from .settings import Settings
 
 
@@ -32,7 +32,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.queue = WorkQueue(settings.workers, settings.queue)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     app.add_exception_handler(RequestValidationError, validation_handler)
-    for module in (health, wear, simulate, cases, model):
+    for module in (health, wear, simulate, sweep, cases, model):
         app.include_router(module.router)
     app.include_router(page.router)
     return app

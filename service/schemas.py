@@ -12,9 +12,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from functools import partial
-from typing import Annotated, Any, ClassVar, TypeVar
+from typing import Annotated, Any, ClassVar, Literal, TypeVar
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 from pydantic_core import PydanticUndefined
 
 from refmodel.case import (
@@ -28,6 +35,7 @@ from refmodel.case import (
 )
 from refmodel.output import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.schema import like, meta
+from refmodel.sweep import GENERATORS, Values
 
 from .fields import finite
 from .settings import MAX_BATCH
@@ -406,3 +414,199 @@ class ValidationProblem(BaseModel):
     """422: every field that is wrong, and why."""
 
     detail: list[FieldError] = _field(unit=None, description="One entry a refused field.")
+
+
+# -- sweeps (POST /v1/sweep, docs/sweeps.md) -----------------------------------------
+
+SweepNumber = Annotated[float, Field(allow_inf_nan=False)]
+#: a generator's start, stop and count
+Generator = Annotated[list[SweepNumber], Field(min_length=3, max_length=3)]
+#: the generators of refmodel.sweep.GENERATORS but ``values`` (a list of its own)
+GENERATOR_HELP = {
+    "linspace": "count values evenly spaced from start to stop (numpy.linspace)",
+    "logspace": "count values spaced geometrically from start to stop, both > 0 "
+    "(numpy.geomspace: the values themselves, not their exponents)",
+    "uniform": "count random values, uniform on [start, stop), drawn from seed",
+    "loguniform": "count random values, exp(uniform(ln start, ln stop)), start and "
+    "stop > 0, drawn from seed",
+}
+_AXIS_NUMBERS = "; in the unit of the field the path names (impact.angle: deg)."
+
+
+def _generator(kind: str) -> Any:
+    return _field(
+        None,
+        unit=None,
+        description=f"[start, stop, count]: {GENERATOR_HELP[kind]}" + _AXIS_NUMBERS,
+    )
+
+
+class SweepAxis(BaseModel):
+    """One axis, as a sweep file's ``[[vary]]`` table: the path of a numeric field of
+    the case (or an impact helper) and exactly one of ``values``, ``linspace``,
+    ``logspace``, ``uniform``, ``loguniform``."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {"path": "impact.speed", "linspace": [1.0, 4.0, 4]},
+                {"path": "impact.angle", "values": [0.0, 30.0, 60.0]},
+                {"path": "materials.1.youngsModulus", "logspace": [5e6, 5e8, 3]},
+            ]
+        },
+    )
+
+    path: str = Field(
+        min_length=1,
+        max_length=200,
+        description="The field varied, by the case file's keywords, dotted "
+        "(materials.1.youngsModulus, interactions.1-2.erosiveWearSeverity, "
+        "particles.1.diameter, particles.1.velocity.0: lists counted from 1, vector "
+        "components from 0), or an impact helper: impact.speed (m/s), impact.angle "
+        "(deg, 0 head-on to 90 grazing), impact.spin (rad/s), in the base case's "
+        "impact frame (docs/sweeps.md).",
+        json_schema_extra=meta(unit=None, examples=["impact.speed"]),
+    )
+    values: list[SweepNumber] | None = _field(
+        None, unit=None, description="The values themselves, in this order" + _AXIS_NUMBERS
+    )
+    linspace: Generator | None = _generator("linspace")
+    logspace: Generator | None = _generator("logspace")
+    uniform: Generator | None = _generator("uniform")
+    loguniform: Generator | None = _generator("loguniform")
+
+    @field_validator("values", "linspace", "logspace", "uniform", "loguniform")
+    @classmethod
+    def _numbers(cls, numbers: list[float] | None, info: ValidationInfo) -> list[float] | None:
+        # the sweep module's own check, so that its reasons are the ones the CLI prints
+        if numbers is not None:
+            assert info.field_name is not None
+            Values(info.field_name, tuple(numbers)).check()
+        return numbers
+
+    @model_validator(mode="after")
+    def _one_generator(self) -> SweepAxis:
+        if len(self.given()) != 1:
+            raise ValueError(
+                f"give exactly one of {', '.join(GENERATORS)}, not {len(self.given())}"
+            )
+        return self
+
+    def given(self) -> list[tuple[str, list[float]]]:
+        """(generator, numbers) of each generator given (one, when valid)."""
+        return [
+            (kind, numbers)
+            for kind in ("values", *GENERATOR_HELP)
+            if (numbers := getattr(self, kind)) is not None
+        ]
+
+
+class SweepRequest(BaseModel):
+    """A case and the axes to sweep it over (docs/sweeps.md): the members are the case
+    with the axes' values applied, run by the reference model as one vectorised
+    ensemble (refmodel.ensemble)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    case: Case = _field(
+        unit=None,
+        description="The base case, in the case format (as POST /v1/simulate takes "
+        "it): one particle and walls, or two particles.",
+    )
+    axes: list[SweepAxis] = Field(
+        min_length=1,
+        max_length=8,
+        description="The axes, the first the slowest of a product.",
+        json_schema_extra=meta(
+            unit=None,
+            examples=[
+                [
+                    {"path": "impact.speed", "linspace": [1.0, 4.0, 4]},
+                    {"path": "impact.angle", "values": [0.0, 45.0]},
+                ]
+            ],
+        ),
+    )
+    combine: Literal["product", "zip"] = _field(
+        "product",
+        unit=None,
+        description="product: every combination, the first axis slowest; zip: member m "
+        "takes the m-th value of each axis (equal lengths).",
+    )
+    seed: int | None = Field(
+        None,
+        ge=0,
+        le=2**63 - 1,
+        description="Seed of the random axes (uniform, loguniform): the same seed draws "
+        "the same values. Without one a seed is drawn and returned; a sweep without "
+        "random axes has none (null).",
+        json_schema_extra=meta(unit=None),
+    )
+    mode: Literal["standard", "synchronised"] = _field(
+        "standard",
+        unit=None,
+        description="The fixed-step integration mode (docs/model.md): standard is "
+        "LIGGGHTS' step, synchronised moves the tangential spring with the half "
+        "step's relative velocity.",
+    )
+
+
+class SweepAxisResult(BaseModel):
+    """An axis of the sweep as it ran: its path, unit, how its values were given and
+    the values themselves."""
+
+    path: str = _field(unit=None, description="The path varied.")
+    unit: str = _field(
+        unit=None,
+        description='The unit of its values ("" where the field has none; impact.angle deg).',
+    )
+    generator: str = _field(
+        unit=None, description="values, linspace, logspace, uniform or loguniform."
+    )
+    arguments: list[float] = _field(
+        unit=None,
+        description="The values as given, or a generator's start, stop and count.",
+    )
+    values: list[float] = _field(
+        unit=None, description="The axis's values, in order (random ones as drawn)."
+    )
+
+
+#: a cell of a sweep's table: a number, a member's index, a reason, or null
+Cell = float | int | str | None
+
+
+class SweepResponse(BaseModel):
+    """The sweep's table, one entry a member in member order, as columns: the columns
+    of ``attrition sweep``'s sweep.csv (docs/sweeps.md) with their units. A cell the
+    csv leaves empty (a member without contact) or that is not finite (NaN: a contact
+    that has not ended) is null. With ``Accept: text/csv`` the answer is instead the
+    bytes of the sweep.csv ``attrition sweep`` writes for the same sweep."""
+
+    case: str = like(Case, "name")
+    mode: str = _field(unit=None, description="The integration mode it ran in.")
+    combine: str = _field(unit=None, description="product or zip.")
+    members: int = _field(unit="1", description="Number of members (rows).")
+    seed: int | None = _field(
+        unit=None, description="The random axes' seed (drawn if none was given); null without."
+    )
+    axes: list[SweepAxisResult] = _field(unit=None, description="The axes, in order.")
+    columns: dict[str, list[Cell]] = _field(
+        unit=None,
+        description="Each column of sweep.csv by name, in its order: member (index), one "
+        "an axis (by its path), vx_K ... omegaz_K, restitution, tangential_restitution, "
+        "contact_duration, max_overlap, attrition_K, attrition_erosive_K, "
+        "attrition_abrasive_K (and coating_K, species_mass_K, frictionalHeat_K as the "
+        "case's settings add them), no_contact (null, or why a member had no contact). "
+        "Units in units.",
+    )
+    units: dict[str, str] = _field(
+        unit=None,
+        description='Each column\'s unit: SI, "1" dimensionless, "" for the index and labels.',
+    )
+    sweep_hash: str = _field(
+        unit=None,
+        description="sha256 of the spec and mode, as sweep.json's: equal hashes, the same sweep.",
+    )
+    elapsed_s: float = _field(unit="s", description="Wall-clock time of the run.")

@@ -21,6 +21,15 @@ class Settings:
     - ``sim_max_work``: most particles x steps one simulation may ask for (422 above).
     - ``sim_timeout_s``: wall-clock limit of one job, queueing included (504 after it).
     - ``sim_max_rows``: most time-series rows (samples x particles) one answer may carry.
+    - ``sweep_max_members``: most members one ``POST /v1/sweep`` may have (422 above).
+    - ``sweep_max_work``: most members x steps of one sweep (422 above).
+    - ``sweep_max_steps``: most steps one member of a sweep may take (422 above): the
+      run's cost is mostly per step, so few members of many steps would pass the
+      members x steps limit and still run for minutes.
+
+    The sweep defaults keep a sweep under some 3 s on 2 cores (docs/service.md has the
+    measurements): a step of an ensemble costs some 0.4 ms plus 1 us a member, in chunks
+    of 256 members.
     """
 
     host: str = "127.0.0.1"
@@ -31,6 +40,9 @@ class Settings:
     sim_max_work: int = 10_000_000
     sim_timeout_s: float = 60.0
     sim_max_rows: int = 200_000
+    sweep_max_members: int = 4096
+    sweep_max_work: int = 1_000_000
+    sweep_max_steps: int = 6000
 
     def __post_init__(self) -> None:
         for name in (
@@ -40,6 +52,9 @@ class Settings:
             "sim_max_work",
             "sim_timeout_s",
             "sim_max_rows",
+            "sweep_max_members",
+            "sweep_max_work",
+            "sweep_max_steps",
         ):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ATTRITION_{name.upper()} must be > 0")

@@ -119,8 +119,17 @@ def test_units_are_spelled_one_way() -> None:
     assert {f.unit for f in fields} <= UNITS
     assert {o.unit for o in PARTICLE_OUTPUTS.values()} <= UNITS
     # every float is a quantity (a time series row holds columns of several units; an
-    # expected value and its floor are in the unit of the quantity they name)
-    varies = {("TimeSeries", "rows"), ("Expectation", "value"), ("Expectation", "floor")}
+    # expected value and its floor are in the unit of the quantity they name, a sweep
+    # axis's numbers in its path's, a sweep's columns in their own, given beside them)
+    varies = {
+        ("TimeSeries", "rows"),
+        ("Expectation", "value"),
+        ("Expectation", "floor"),
+        *(("SweepAxis", k) for k in ("values", "linspace", "logspace", "uniform", "loguniform")),
+        ("SweepAxisResult", "arguments"),
+        ("SweepAxisResult", "values"),
+        ("SweepResponse", "columns"),
+    }
     for f in fields:
         if "float" in str(f.info.annotation) and (f.model.__name__, f.name) not in varies:
             assert f.unit is not None, f"{f.model.__name__}.{f.attribute}"

@@ -57,9 +57,9 @@ def _fuzz(operation: Any, mode: GenerationMode, sent: Counter[str], statuses: Co
 
 
 def test_generated_requests_get_no_5xx_and_answers_that_match_the_schema() -> None:
-    # small work limits: a generated case is refused (422) or runs in milliseconds,
+    # small work limits: a generated case or sweep is refused (422) or runs in milliseconds,
     # so that no request can end in 504; one worker with a deep queue, so no 503
-    app = create_app(Settings(sim_max_work=3000, sim_max_rows=2000, queue=64))
+    app = create_app(Settings(sim_max_work=3000, sim_max_rows=2000, sweep_max_work=3000, queue=64))
     schema = schemathesis.openapi.from_asgi("/openapi.json", app)
     sent: Counter[str] = Counter()
     statuses: Counter[int] = Counter()
