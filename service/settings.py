@@ -27,9 +27,9 @@ class Settings:
       run's cost is mostly per step, so few members of many steps would pass the
       members x steps limit and still run for minutes.
 
-    The sweep defaults keep a sweep under some 3 s on 2 cores (docs/service.md has the
-    measurements): a step of an ensemble costs some 0.4 ms plus 1 us a member, in chunks
-    of 256 members.
+    The sweep defaults keep a sweep under some 3 s on 2 cores shared with other work
+    (docs/service.md has the measurements): a step costs some 0.3 ms plus a few us a
+    member (in chunks of 256), and a member some 0.8 ms besides (built twice, its row).
     """
 
     host: str = "127.0.0.1"
@@ -40,7 +40,7 @@ class Settings:
     sim_max_work: int = 10_000_000
     sim_timeout_s: float = 60.0
     sim_max_rows: int = 200_000
-    sweep_max_members: int = 4096
+    sweep_max_members: int = 1024
     sweep_max_work: int = 1_000_000
     sweep_max_steps: int = 6000
 
