@@ -1,4 +1,5 @@
-"""``GET /``: the page (service/static/), one contact and its attrition over N impacts."""
+"""``GET /``: the page (service/static/): one contact and its attrition over N impacts
+(app.js), one impact's time series and a wear map over speed and angle (impact.js)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ STATIC = Path(__file__).resolve().parent.parent / "static"
 FILES = {
     "index.html": "text/html; charset=utf-8",
     "app.js": "text/javascript; charset=utf-8",
+    "impact.js": "text/javascript; charset=utf-8",
     "style.css": "text/css; charset=utf-8",
 }
 
