@@ -41,6 +41,7 @@ def test_health(client: TestClient) -> None:
         "/v1/wear",
         "/v1/wear/batch",
         "/v1/simulate",
+        "/v1/sweep",
         "/v1/cases",
         "/v1/cases/{name}",
         "/v1/cases/{name}/run",
