@@ -58,8 +58,10 @@
     return n;
   }
 
-  async function postWear(body) {
-    const response = await fetch("/v1/wear", {
+  // POST a JSON body; the answer's status and its JSON (null if it is not JSON: only
+  // the status is shown then). Shared with impact.js (loaded after this file).
+  async function postJson(url, body) {
+    const response = await fetch(url, {
       method: "POST",
       headers: { "content-type": "application/json", accept: "application/json" },
       body: JSON.stringify(body),
@@ -68,9 +70,14 @@
     try {
       data = await response.json();
     } catch (_err) {
-      data = null; // a body that is not JSON: only the status is shown
+      data = null;
     }
     return { ok: response.ok, status: response.status, data };
+  }
+  window.attritionPage = { postJson };
+
+  function postWear(body) {
+    return postJson("/v1/wear", body);
   }
 
   function clearErrors() {

@@ -192,19 +192,9 @@
     }
   }
 
-  async function post(url, body) {
-    const response = await fetch(url, {
-      method: "POST",
-      headers: { "content-type": "application/json", accept: "application/json" },
-      body: JSON.stringify(body),
-    });
-    let data = null;
-    try {
-      data = await response.json();
-    } catch (_err) {
-      data = null; // not JSON: only the status is shown
-    }
-    return { ok: response.ok, status: response.status, data };
+  // app.js (loaded first) posts for both views
+  function post(url, body) {
+    return window.attritionPage.postJson(url, body);
   }
 
   // -- drawing -----------------------------------------------------------------------
