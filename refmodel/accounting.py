@@ -177,3 +177,69 @@ def radius_change(r0: float, a_from: float, a_to: float, cbrt_from: float) -> tu
     x = (1.0 - a_to) ** (1.0 / 3.0)
     z = cbrt_from
     return r0 * (a_from - a_to) / (x * x + x * z + z * z), -r0 * x / (3.0 * (1.0 - a_to))
+
+
+class Ledger:
+    """The stepper's accounting of one step, in few array operations: the requests of
+    every contact summed per particle by one ``np.bincount``, granted within the caps
+    and added to the totals by one compensated sum over all totals at once.
+
+    The totals live in one (4, N) array, rows attrition, erosive, abrasive, heat (J);
+    ``wear`` and ``heating`` (the states the results read) hold views of its rows, so a
+    row of a stage that does not run is kept (zeros) but never read. The arithmetic is
+    :meth:`WearState.grant`'s and :meth:`HeatingState.apply`'s, operation for operation.
+    """
+
+    #: rows of the requests summed per particle (:meth:`settle`'s ``requests``)
+    EROSIVE, ABRASIVE, POWER = 1, 2, 4
+    ROWS = 5
+
+    def __init__(self, scene: Scene, pipe: Pipeline) -> None:
+        n = scene.particles.n
+        self.n, self.dt = n, scene.dt
+        self.totals, self.carry = np.zeros((4, n)), np.zeros((4, n))
+        self._y, self._t = np.empty((4, n)), np.empty((4, n))
+        wear = WearState.for_scene(scene, pipe)
+        if wear is not None:
+            wear.attrition = self.totals[0]
+            wear.erosive = None if wear.erosive is None else self.totals[1]
+            wear.abrasive = None if wear.abrasive is None else self.totals[2]
+            wear.carry = self.carry[:3]
+        self.wear = wear
+        heating = HeatingState.for_scene(scene, pipe)
+        if heating is not None:
+            heating.heat, heating.carry = self.totals[3], self.carry[3]
+        self.heating = heating
+
+    def settle(self, index: NDArray[np.intp], values: Array) -> None:
+        """Sum this step's requests ``values`` per flat ``index`` (row * N + particle,
+        rows EROSIVE, ABRASIVE, POWER; in the order the contacts made them), grant them
+        within the caps and add them, and the heat, to the totals."""
+        n, w = self.n, self.wear
+        summed = np.bincount(index, weights=values, minlength=self.ROWS * n)
+        d = summed.astype(np.float64, copy=False).reshape(self.ROWS, n)  # none: int zeros
+        if w is not None:
+            if w.allowed is not None:
+                d[1:3] *= w.allowed
+            step = np.add(d[1], d[2], out=d[0])  # the request, granted whole if it fits
+            room = np.maximum(w.cap - w.attrition, 0.0)
+            limited = bool((step > room).any())
+            if limited:
+                granted = clamp(d[1], d[2], w.attrition, w.cap)
+                d[1], d[2] = granted.erosive, granted.abrasive
+                np.add(d[1], d[2], out=step)
+        np.multiply(d[4], self.dt, out=d[3])  # heat = power dt
+        # kahan_add on the four totals at once
+        y = np.subtract(d[:4], self.carry, out=self._y)
+        t = np.add(self.totals, y, out=self._t)
+        np.subtract(t, self.totals, out=self.carry)
+        self.carry -= y
+        self.totals[...] = t
+        if w is not None:
+            if limited:
+                # a capped particle lands exactly on its cap, nothing left over
+                np.copyto(w.attrition, granted.total, where=granted.limited)
+                self.carry[0, granted.limited] = 0.0
+            w.flux = d[0] / self.dt
+        if self.heating is not None:
+            self.heating.power = d[4]

@@ -31,16 +31,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import modes
-from .accounting import HeatingState, WearState, follow_attrition
+from .accounting import HeatingState, Ledger, WearState, follow_attrition
 from .case import Case
 from .contact import kinematics
-from .contact.base import NormalForce, TangentialForce
+from .contact.base import NormalForce
 from .contact.kinematics import Kinematics, ParticleColumns
 from .modes import FixedStepMode
 from .neighbors import Candidates, NeighborList, all_pairs, all_walls
 from .pipeline import Pipeline, compile_pipeline
 from .resolution import ResolutionCheck
-from .scene import Scene, build_scene
+from .scene import Particles, Scene, build_scene
 from .wear import abrasion, erosion
 
 Array = NDArray[np.float64]
@@ -50,6 +50,8 @@ INERTIA = 0.4  # moment of inertia of a solid sphere, in units of m r^2
 ALL_PAIRS_MAX = 16
 #: Contacts per chunk of the per-contact stages: small enough to stay in cache.
 CHUNK = 65536
+#: the force on i and on j of a pair: df and -df
+SIGNS = np.array([[1.0], [-1.0]])
 #: The wear's history slot: whether a contact has eroded (R1). It is cleared as soon as
 #: the contact is not touching; the tangential model's own slots are cleared at once for
 #: a wall contact but for a particle pair only at the next neighbour rebuild, as
@@ -257,14 +259,6 @@ class Result:
         return self.diagnostics.max_overlap
 
 
-def _sum_per_particle(n: int, index: Index, weights: Array) -> Array:
-    """Sum of ``weights`` (C,) or (3, C) per particle ``index`` (C,), in contact
-    order; (N,) or (N, 3)."""
-    if weights.ndim == 1:
-        return np.bincount(index, weights=weights, minlength=n).astype(np.float64, copy=False)
-    return np.column_stack([np.bincount(index, weights=row, minlength=n) for row in weights])
-
-
 @dataclass
 class Group:
     """The touching contacts of one kind in one force evaluation: particle pairs
@@ -275,26 +269,31 @@ class Group:
     touching: Index  # their indices among the candidates
     i: Index
     j: Index  # partner particle (pairs)
-    tj: Index  # 0-based type of the partner (particle or wall)
+    #: the contacts' constants (rows of :attr:`Stepper.rows`), (K, C)
+    constants: Array
     wall: Index | None = None
     delta: Array | None = None  # pairs: x_i - x_j, (3, C)
     rsq: Array | None = None  # pairs: |delta|^2
     axis: Index | None = None  # walls
     offset: Array | None = None  # walls
+    along: Array | None = None  # walls: x_i - offset along the axis
     velocity: Array | None = None  # walls, (3, C)
 
     def __len__(self) -> int:
         return len(self.touching)
 
-    def kinematics(self, cols: ParticleColumns, sl: slice) -> Kinematics:
+    def kinematics(self, p: Particles, rm: Array, sl: slice) -> Kinematics:
+        """Kinematics of contacts ``sl`` at the particles' state; ``rm`` (2, N) their
+        radii and masses."""
+        v, omega = p.v.T, p.omega.T
         if self.wall is None:
             assert self.delta is not None and self.rsq is not None
-            return kinematics.pair_contacts(
-                self.i[sl], self.j[sl], cols, delta=self.delta[:, sl], rsq=self.rsq[sl]
+            return kinematics.pair_kinematics(
+                self.i[sl], self.j[sl], self.delta[:, sl], self.rsq[sl], v, omega, rm
             )
-        assert self.axis is not None and self.offset is not None and self.velocity is not None
-        return kinematics.wall_contacts(
-            self.i[sl], self.axis[sl], self.offset[sl], self.velocity[:, sl], cols
+        assert self.axis is not None and self.along is not None and self.velocity is not None
+        return kinematics.wall_kinematics(
+            self.i[sl], self.axis[sl], self.along[sl], self.velocity[:, sl], v, omega, rm
         )
 
     def kinematics_at(self, cols: ParticleColumns, sl: slice) -> Kinematics:
@@ -302,27 +301,30 @@ class Group:
         level than the one the group was found at; the overlap may be negative)."""
         if self.wall is None:
             return kinematics.pair_contacts(self.i[sl], self.j[sl], cols)
-        return self.kinematics(cols, sl)
+        assert self.axis is not None and self.offset is not None and self.velocity is not None
+        return kinematics.wall_contacts(
+            self.i[sl], self.axis[sl], self.offset[sl], self.velocity[:, sl], cols
+        )
 
 
 class Requests:
-    """One step's wear requests and heating power, per contact; summed per particle
-    once at the end (:meth:`total`)."""
+    """One step's wear requests and heating power, per contact, in the order the
+    contacts make them: flat indices ``row * N + particle`` (rows of
+    :class:`refmodel.accounting.Ledger`) and values, summed once at the end."""
 
     def __init__(self, n: int) -> None:
         self.n = n
-        self.parts: dict[str, list[tuple[Index, Array]]] = {}
+        self.index: list[Index] = []
+        self.values: list[Array] = []
 
-    def add(self, kind: str, index: Index, values: Array) -> None:
-        self.parts.setdefault(kind, []).append((index, values))
+    def add(self, row: int, index: Index, values: Array) -> None:
+        self.index.append(index + row * self.n)
+        self.values.append(values)
 
-    def total(self, kind: str) -> Array | None:
-        """Per-particle sum of ``kind``, None if nothing was added."""
-        parts = self.parts.get(kind)
-        if not parts:
-            return None
-        index = np.concatenate([ix for ix, _ in parts])
-        return _sum_per_particle(self.n, index, np.concatenate([v for _, v in parts]))
+    def flat(self) -> tuple[Index, Array]:
+        if not self.index:
+            return np.zeros(0, dtype=np.intp), np.zeros(0)
+        return np.concatenate(self.index), np.concatenate(self.values)
 
 
 class Stepper:
@@ -366,23 +368,61 @@ class Stepper:
         for c in (self.pairs, self.wall_candidates):
             for name, (width, dtype) in self.slots.items():
                 c.add_history(name, width, dtype)
-        self.wear = WearState.for_scene(scene, pipeline)
-        self.heating = HeatingState.for_scene(scene, pipeline)
+        self.ledger = Ledger(scene, pipeline)
+        self.wear, self.heating = self.ledger.wear, self.ledger.heating
         self.impacts = ImpactLog()
         self.resolution = ResolutionCheck(scene.dt, self.normal.tangent_factor, scene.case.label)
         self.step = 0
         self.f = np.zeros((p.n, 3))
         self.torque = np.zeros((p.n, 3))
         self.rebuilt = False  # a neighbour rebuild this step: _touching clears pair shear
+        self._rows()
+        self._pair_constants: tuple[Candidates, Index, Array] | None = None
+        self._wall_constants: tuple[Candidates, Array, Index, Array, Array, Index] | None = None
+        self._walls_touched = True  # whether a wall candidate touched at the last evaluation
+        #: per kind (0 pairs, 1 walls): the candidates touching for the first time, or None
+        self._fresh: dict[int, NDArray[np.bool_] | None] = {}
         self._mass_terms()
+
+    def _rows(self) -> None:
+        """The rows of a contact's constants (:attr:`Group.constants`), gathered once per
+        set of candidates from the type-pair tables: the normal model's
+        (NormalModel.constants), then the friction and the wear's coefficients."""
+        settings = self.scene.case.contact.settings
+        k = self.normal.constants(self.scene.tables, np.zeros(1, np.intp), np.zeros(1, np.intp))
+        self.k_mu = len(k)
+        self.k_erosive, self.k_velocity, self.k_abrasive, self.k_force = range(
+            self.k_mu + 1, self.k_mu + 5
+        )
+        self.extra: list[str] = ["friction"]
+        if self.wear is not None:
+            self.extra += ["erosive_severity", "velocity_limit", "abrasive_severity", "force_limit"]
+        self.use_velocity_limit = settings.on("use_velocity_limit")
+        self.use_force_limit = settings.on("use_force_limit")
+
+    def _constants(self, ti: Index, tj: Index) -> Array:
+        t = self.scene.tables
+        extra = np.array([getattr(t, name)[ti, tj] for name in self.extra], dtype=float)
+        return np.concatenate((self.normal.constants(t, ti, tj), extra.reshape(len(extra), -1)))
 
     def _mass_terms(self) -> None:
         """The half kick's factors and the weight, per particle: constant unless the
-        size or the mass changes (refreshed by :meth:`_end_of_step`)."""
+        size or the mass changes (refreshed by :meth:`_end_of_step`); the radii and
+        masses as one (2, N) array for the contacts' gathers."""
         p, dtf = self.scene.particles, 0.5 * self.scene.dt
         self.dtfm = (dtf / p.mass)[:, None]
         self.dtirotate = ((dtf / INERTIA) / (p.radius * p.radius * p.mass))[:, None]
-        self.weight = p.mass[:, None] * self.scene.gravity
+        self.weight = p.mass * self.scene.gravity[:, None]  # (3, N)
+        self.rm = np.stack((p.radius, p.mass))
+        self._rm_of = (p.radius, p.mass)
+
+    def _radii_masses(self) -> Array:
+        """(2, N) the particles' radii and masses, for the contacts' gathers (built
+        again should the arrays have been replaced from outside)."""
+        p = self.scene.particles
+        if self._rm_of[0] is not p.radius or self._rm_of[1] is not p.mass:
+            self._mass_terms()
+        return self.rm
 
     # -- candidates ------------------------------------------------------------------
 
@@ -407,160 +447,239 @@ class Stepper:
 
     # -- one force evaluation ---------------------------------------------------------
 
-    def _columns(self) -> ParticleColumns:
-        p = self.scene.particles
-        return ParticleColumns.of(p.x, p.v, p.omega, p.radius, p.mass)
+    def _pairs_gathered(self) -> tuple[Index, Array]:
+        """i then j of the pair candidates, and their constants: once per set."""
+        pc, cached = self.pairs, self._pair_constants
+        if cached is None or cached[0] is not pc:
+            t = self.scene.particles.type
+            cached = (pc, np.concatenate((pc.i, pc.j)), self._constants(t[pc.i], t[pc.j]))
+            self._pair_constants = cached
+        return cached[1], cached[2]
 
-    def _touching(self, cols: ParticleColumns) -> list[Group]:
+    def _walls_gathered(self) -> tuple[Array, Index, Array, Array, Index]:
+        """The wall candidates' constants, axes, offsets, velocities (3, C) and the flat
+        index of the particle's coordinate along the axis: once per set."""
+        wc, w, cached = self.wall_candidates, self.scene.walls, self._wall_constants
+        if cached is None or cached[0] is not wc:
+            k, axis = wc.j, w.axis[wc.j]
+            const = self._constants(self.scene.particles.type[wc.i], w.type[k])
+            velocity = np.ascontiguousarray(w.velocity[k].T)
+            cached = (wc, const, axis, w.offset[k], velocity, wc.i * 3 + axis)
+            self._wall_constants = cached
+        return cached[1:]
+
+    def _touching(self, update_history: bool) -> list[Group]:
         """The touching pairs and wall contacts, as groups. Candidates that do not
         touch lose their erosion flag, wall contacts also their tangential history, and
         after a neighbour rebuild pairs that do not touch lose theirs."""
-        p, w = self.scene.particles, self.scene.walls
-        pc, wc = self.pairs, self.wall_candidates
-        d = np.take(cols.x, pc.i, axis=1) - np.take(cols.x, pc.j, axis=1)
+        p = self.scene.particles
+        pc = self.pairs
+        groups: list[Group] = []
+        nc = len(pc)
+        if not nc:
+            self.rebuilt = False
+            return groups + self._touching_walls(update_history)
+        ij, const = self._pairs_gathered()
+        xg = np.take(p.x.T, ij, axis=1)
+        d = xg[:, :nc] - xg[:, nc:]
         rsq = kinematics.dot(d, d)
-        radsum = np.take(p.radius, pc.i) + np.take(p.radius, pc.j)
-        pair_touch = kinematics.pair_touching(rsq, radsum)
-        axis = w.axis[wc.j]
-        wall_touch = kinematics.wall_touching(
-            kinematics.wall_gap(p.x[wc.i, axis], w.offset[wc.j], p.radius[wc.i])
-        )
-        cleared = [(pc, pair_touch, self.cleared_pairs), (wc, wall_touch, self.cleared_walls)]
+        rg = np.take(p.radius, ij)
+        pair_touch = kinematics.pair_touching(rsq, rg[:nc] + rg[nc:])
         if self.rebuilt:
             self.rebuilt = False
-            cleared.append((pc, pair_touch, self.cleared_at_rebuild))
-        for c, touch, names in cleared:
-            for name in names:
-                c.history[name][..., ~touch] = 0
-        groups = []
+            for name in self.cleared_at_rebuild:
+                pc.history[name][..., ~pair_touch] = 0
+        self._flag_first_touch(0, pc, pair_touch, update_history)
         pt = np.flatnonzero(pair_touch)
-        if len(pt):
-            j = pc.j[pt]
+        if len(pt) == nc and nc:  # every candidate touches: their arrays as they are
+            groups.append(Group(pc, pt, pc.i, pc.j, const, delta=d, rsq=rsq))
+        elif len(pt):
             groups.append(
-                Group(pc, pt, pc.i[pt], j, p.type[j], delta=np.take(d, pt, axis=1), rsq=rsq[pt])
+                Group(
+                    pc,
+                    pt,
+                    pc.i[pt],
+                    pc.j[pt],
+                    np.take(const, pt, axis=1),
+                    delta=np.take(d, pt, axis=1),
+                    rsq=rsq[pt],
+                )
             )
+        return groups + self._touching_walls(update_history)
+
+    def _touching_walls(self, update_history: bool) -> list[Group]:
+        """The touching wall contacts, as :meth:`_touching`'s groups."""
+        p, wc = self.scene.particles, self.wall_candidates
+        if not len(wc):
+            return []
+        groups = []
+        const, axis, offset, velocity, flat = self._walls_gathered()
+        along = np.take(p.x, flat) - offset
+        wall_touch = kinematics.wall_touching(np.abs(along) - np.take(p.radius, wc.i))
+        if self._walls_touched:  # else every slot was cleared at the last evaluation
+            apart = ~wall_touch
+            for name in self.tangential.slots:
+                np.copyto(wc.history[name], 0, where=apart)
+        self._flag_first_touch(1, wc, wall_touch, update_history)
         wt = np.flatnonzero(wall_touch)
-        if len(wt):
-            k = wc.j[wt]
+        self._walls_touched = bool(len(wt))
+        if len(wt) == len(wc):
+            none = np.full(len(wt), -1, dtype=np.intp)
+            groups.append(
+                Group(
+                    wc,
+                    wt,
+                    wc.i,
+                    none,
+                    const,
+                    wall=wc.j,
+                    axis=axis,
+                    offset=offset,
+                    along=along,
+                    velocity=velocity,
+                )
+            )
+        elif len(wt):
             groups.append(
                 Group(
                     wc,
                     wt,
                     wc.i[wt],
                     np.full(len(wt), -1, dtype=np.intp),
-                    w.type[k],
-                    wall=k,
+                    np.take(const, wt, axis=1),
+                    wall=wc.j[wt],
                     axis=axis[wt],
-                    offset=w.offset[k],
-                    velocity=np.ascontiguousarray(w.velocity[k].T),
+                    offset=offset[wt],
+                    along=along[wt],
+                    velocity=np.take(velocity, wt, axis=1),
                 )
             )
         return groups
+
+    def _flag_first_touch(
+        self, kind: int, c: Candidates, touch: NDArray[np.bool_], update_history: bool
+    ) -> None:
+        """The erosion flag (ERODED) of candidates ``c``: cleared where they do not touch;
+        in an evaluation that updates history, set where they touch, the candidates
+        touching for the first time kept in ``self._fresh[kind]`` for the wear."""
+        if ERODED not in c.history:
+            return
+        eroded = c.history[ERODED]
+        if update_history:
+            fresh = touch > eroded
+            self._fresh[kind] = fresh if fresh.any() else None
+            np.copyto(eroded, touch)
+        else:
+            eroded &= touch
 
     def forces(self, update_history: bool) -> None:
         """Forces and torques at the current positions and (half-step) velocities:
         particle pairs first, then walls, then gravity, as LIGGGHTS adds them.
 
         Contacts go through the stages CHUNK at a time, so that the temporaries of
-        the many NumPy operations stay in the processor's cache."""
+        the many NumPy operations stay in the processor's cache. A group's forces and
+        torques on its particles are summed by one ``np.bincount`` (a particle's in
+        contact order, i of every pair, then j)."""
         s, p = self.scene, self.scene.particles
         n = p.n
-        f, torque = np.zeros((n, 3)), np.zeros((n, 3))
         requests = Requests(n)
-        cols = self._columns()
         half_step = self.mode.half_step(p, s.dt) if update_history else None
-        for g in self._touching(cols):
+        total: Array | None = None
+        for g in self._touching(update_history):
             m = len(g)
             if m <= CHUNK:  # one chunk: its arrays as they are
-                df, tor, cri, crj = self._chunk(
-                    g, cols, slice(0, m), update_history, requests, half_step
-                )
+                df, tor, lever = self._chunk(g, slice(0, m), update_history, requests, half_step)
             else:
-                df, tor = np.empty((3, m)), np.empty((3, m))
-                cri, crj = np.empty(m), np.empty(m)
+                df, tor, lever = np.empty((3, m)), np.empty((3, m)), np.empty((2, m))
                 for start in range(0, m, CHUNK):
                     sl = slice(start, min(start + CHUNK, m))
-                    df[:, sl], tor[:, sl], cri[sl], crj[sl] = self._chunk(
-                        g, cols, sl, update_history, requests, half_step
+                    df[:, sl], tor[:, sl], lever[:, sl] = self._chunk(
+                        g, sl, update_history, requests, half_step
                     )
             if g.wall is None:  # each pair adds to i and to j
-                index = np.concatenate([g.i, g.j])
-                f += _sum_per_particle(n, index, np.concatenate([df, -df], axis=1))
-                lever = np.concatenate([cri, crj])
-                torque += _sum_per_particle(n, index, -lever * np.concatenate([tor, tor], axis=1))
+                index = np.concatenate((g.i, g.j))
+                weights = np.empty((2, 3, 2, m))
+                np.multiply(df[:, None, :], SIGNS, out=weights[0])  # df on i, -df on j
+                np.multiply(tor[:, None, :], -lever, out=weights[1])  # -cri tor, -crj tor
             else:
-                f += _sum_per_particle(n, g.i, df)
-                torque += _sum_per_particle(n, g.i, -cri * tor)
-        if update_history and self.wear is not None:
-            self.wear.apply(requests.total("erosive"), requests.total("abrasive"), s.dt)
-        if update_history and self.heating is not None:
-            power = requests.total("power")
-            self.heating.apply(np.zeros(n) if power is None else power, s.dt)
-        f += self.weight
-        self.f, self.torque = f, torque
+                index = g.i
+                weights = np.empty((2, 3, m))
+                weights[0] = df
+                np.multiply(tor, -lever[0], out=weights[1])
+            # rows force x, y, z and torque x, y, z of a flat (6 N) sum
+            flat = (index + (np.arange(6) * n)[:, None]).ravel()
+            summed = np.bincount(flat, weights=weights.ravel(), minlength=6 * n)
+            sums = summed.astype(np.float64, copy=False).reshape(2, 3, n)
+            if total is None:
+                total = sums
+            else:
+                total += sums
+        if total is None:
+            total = np.zeros((2, 3, n))
+        if update_history and (self.wear is not None or self.heating is not None):
+            self.ledger.settle(*requests.flat())
+        total[0] += self.weight
+        self.f, self.torque = total[0].T, total[1].T
 
     def _chunk(
         self,
         g: Group,
-        cols: ParticleColumns,
         sl: slice,
         update_history: bool,
         requests: Requests,
         half_step: ParticleColumns | None = None,
-    ) -> tuple[Array, Array, Array, Array]:
+    ) -> tuple[Array, Array, Array]:
         """The stages for contacts ``sl`` of group ``g``: their force on i, the
-        cross product en x Ft, and the two lever arms. With ``half_step`` the spring and
-        the abrasion move with the velocity the mode takes there (refmodel.modes)."""
+        cross product en x Ft, and the lever arms (cri, crj; cri alone for walls). With
+        ``half_step`` the spring and the abrasion move with the velocity the mode takes
+        there (refmodel.modes)."""
         p = self.scene.particles
-        kin = g.kinematics(cols, sl)
-        touching, hist, tj = g.touching[sl], g.candidates.history, g.tj[sl]
-        ti = p.type[kin.i]
-        cn = self._normal(kin, ti, tj)
-        slots = {name: np.take(hist[name], touching, axis=-1) for name in self.tangential.slots}
+        kin = g.kinematics(p, self._radii_masses(), sl)
+        hist, const = g.candidates.history, g.constants[:, sl]
+        gathered = len(g) != len(g.candidates)  # else the slots are the history itself
+        touching = g.touching[sl]
+        slots = {
+            name: np.take(hist[name], touching, axis=-1) if gathered else hist[name][..., sl]
+            for name in self.tangential.slots
+        }
+        cn = self.normal.force_from(
+            const[: self.k_mu], self.scene.tables, kin.deltan, kin.vn, kin.reff, kin.meff
+        )
         slip = kin.vtr if half_step is None else self.mode.slip_velocity(g, half_step, sl, kin)
-        tan = self._tangential(kin, cn, slots, ti, tj, update_history, slip)
+        tan = self.tangential.force(
+            kin,
+            cn,
+            slots,
+            const[self.k_mu],
+            self.scene.dt,
+            update_history,
+            self.heating is not None,
+            slip,
+        )
+        pair = g.wall is None
         if update_history:
-            j = kin.j if g.wall is None else None
-            self.resolution.contacts(
-                self.step, kin.i, j, cn.kn, cn.kt, kin.meff, kin.deltan, p.radius
-            )
-            for name, values in slots.items():
-                hist[name][..., touching] = values
+            radii = kin.radii
+            r_small = kin.reff if radii is None else np.minimum(radii[0], radii[1])
+            self.resolution.contacts(self.step, kin.i, cn.kn, cn.kt, kin.meff, kin.deltan, r_small)
+            if gathered:
+                for name, values in slots.items():
+                    hist[name][..., touching] = values
             if "contact_steps" in hist:
                 hist["contact_steps"][touching] += 1
                 hist["max_overlap"][touching] = np.maximum(
                     hist["max_overlap"][touching], kin.deltan
                 )
             if self.wear is not None:
-                self._wear(g, sl, kin, cn, ti, tj, requests, slip)
+                self._wear(g, sl, kin, cn, const, requests, slip)
             if self.heating is not None:
                 # each surface of a contact takes half its dissipated power (docs/model.md)
                 half = 0.5 * tan.p_diss
-                requests.add("power", kin.i, half)
-                if g.wall is None:
-                    requests.add("power", kin.j, half)
+                requests.add(Ledger.POWER, kin.i, half)
+                if pair:
+                    requests.add(Ledger.POWER, kin.j, half)
         df = cn.fn * kin.en + tan.ft
-        return df, kinematics.cross(kin.en, tan.ft), kin.cri, kin.crj
-
-    def _normal(self, kin: Kinematics, ti: Index, tj: Index) -> NormalForce:
-        """The normal model's force, with its per-pair and global coefficients."""
-        coefficients = self.normal.coefficients(self.scene.tables, ti, tj)
-        return self.normal.force(kin.deltan, kin.vn, kin.reff, kin.meff, **coefficients)
-
-    def _tangential(
-        self,
-        kin: Kinematics,
-        cn: NormalForce,
-        slots: dict[str, Array],
-        ti: Index,
-        tj: Index,
-        update_history: bool,
-        slip: Array,
-    ) -> TangentialForce:
-        mu = self.scene.tables.friction[ti, tj]
-        return self.tangential.force(
-            kin, cn, slots, mu, self.scene.dt, update_history, self.heating is not None, slip
-        )
+        lever = np.stack((kin.cri, kin.crj)) if pair else kin.cri[None, :]
+        return df, kinematics.cross(kin.en, tan.ft), lever
 
     def _wear(
         self,
@@ -568,32 +687,29 @@ class Stepper:
         sl: slice,
         kin: Kinematics,
         cn: NormalForce,
-        ti: Index,
-        tj: Index,
+        const: Array,
         requests: Requests,
         slip: Array,
     ) -> None:
         """Erosion (first step of each contact) and abrasion requests of a chunk;
         ``slip`` (3, C) m/s is the relative tangential velocity that slides."""
-        p, t, dt = self.scene.particles, self.scene.tables, self.scene.dt
-        settings = self.scene.case.contact.settings
+        p, dt = self.scene.particles, self.scene.dt
         pair = g.wall is None
-        if self.pipe.active("erosion"):
-            eroded, touching = g.candidates.history[ERODED], g.touching[sl]
-            k = np.flatnonzero(~eroded[touching])  # a contact's first step in contact
-            eroded[touching] = True
+        fresh = self._fresh.get(0 if pair else 1)
+        if self.pipe.active("erosion") and fresh is not None:
+            k = np.flatnonzero(fresh[g.touching[sl]])  # a contact's first step in contact
             if len(k):
                 u = np.abs(kin.vn[k])
-                a_e = t.erosive_severity[ti[k], tj[k]]
-                u0 = t.velocity_limit[ti[k], tj[k]] if settings.on("use_velocity_limit") else None
+                a_e = const[self.k_erosive, k]
+                u0 = const[self.k_velocity, k] if self.use_velocity_limit else None
                 i = kin.i[k]
                 xi_i = erosion(u, p.density[i], 2.0 * p.radius[i], a_e, u0)
-                requests.add("erosive", i, xi_i)
+                requests.add(Ledger.EROSIVE, i, xi_i)
                 none = np.full(len(k), -1, dtype=np.intp)
                 if pair:
                     j = kin.j[k]
                     xi_j = erosion(u, p.density[j], 2.0 * p.radius[j], a_e, u0)
-                    requests.add("erosive", j, xi_j)
+                    requests.add(Ledger.EROSIVE, j, xi_j)
                     self.impacts.add(self.step, i, j, none, u, xi_i, xi_j)
                 else:
                     assert g.wall is not None
@@ -601,11 +717,11 @@ class Stepper:
                     self.impacts.add(self.step, i, none, wall, u, xi_i, np.zeros(len(k)))
         if self.pipe.active("abrasion"):
             ds = np.sqrt(kinematics.dot(slip, slip)) * dt
-            fmin = t.force_limit[ti, tj] if settings.on("use_force_limit") else None
-            xi = abrasion(cn.fn, ds, t.abrasive_severity[ti, tj], fmin)
-            requests.add("abrasive", kin.i, xi)
+            fmin = const[self.k_force] if self.use_force_limit else None
+            xi = abrasion(cn.fn, ds, const[self.k_abrasive], fmin)
+            requests.add(Ledger.ABRASIVE, kin.i, xi)
             if pair:  # both particles of a pair lose the same fraction
-                requests.add("abrasive", kin.j, xi)
+                requests.add(Ledger.ABRASIVE, kin.j, xi)
 
     # -- integration ------------------------------------------------------------------
 

@@ -65,19 +65,17 @@ class ResolutionCheck:
         self,
         step: int,
         i: Index,
-        j: Index | None,
         kn: Array,
         kt: Array,
         meff: Array,
         deltan: Array,
-        radius: Array,
+        r_small: Array,
     ) -> None:
-        """Contacts of particles ``i`` with particles ``j`` (None: with walls), in a
-        force evaluation of ``step``: normal and tangential stiffness ``kn``, ``kt``
-        (N/m), effective mass ``meff`` (kg) and overlap ``deltan`` (m); ``radius`` (m)
-        is every particle's. The overlap is measured against the smaller radius (the
-        particle's own for a wall)."""
-        if not len(i):
+        """Contacts of particles ``i`` in a force evaluation of ``step``: normal and
+        tangential stiffness ``kn``, ``kt`` (N/m), effective mass ``meff`` (kg), overlap
+        ``deltan`` (m) and ``r_small`` (m), the smaller radius of the two particles (the
+        particle's own for a wall), against which the overlap is measured."""
+        if not len(i) or (self.warned_contact and self.warned_overlap):
             return
         if not self.warned_contact:
             omega_dt_sq = np.maximum(self.tangent * kn, kt) / meff * self.dt_sq
@@ -95,7 +93,6 @@ class ResolutionCheck:
                     stacklevel=4,
                 )
         if not self.warned_overlap:
-            r_small = radius[i] if j is None else np.minimum(radius[i], radius[j])
             strain = deltan / r_small
             if strain.max() > MAX_OVERLAP:
                 self.warned_overlap = True

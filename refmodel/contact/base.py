@@ -97,6 +97,29 @@ class NormalModel(ABC):
         out.update({name: getattr(tables, name) for name in self.global_coefficients})
         return out
 
+    def constants(self, tables: PropertyTables, ti: Any, tj: Any) -> Array:
+        """The per-contact constants of contacts of types ``ti`` with ``tj`` (arrays of
+        0-based types), rows (K, C): the stepper gathers them once per set of candidate
+        contacts and hands them to :meth:`force_from`. By default the pair tables of item
+        2, in their order; a law may store products of them that stay constant."""
+        rows = [getattr(tables, name)[ti, tj] for name in self.pair_coefficients]
+        return np.array(rows, dtype=float).reshape(len(rows), -1)
+
+    def force_from(
+        self,
+        constants: Array,
+        tables: PropertyTables,
+        deltan: Array,
+        vn: Array,
+        reff: Array,
+        meff: Array,
+    ) -> NormalForce:
+        """:meth:`force` with the pair coefficients given as :meth:`constants` (rows of
+        the contacts'), the global ones read from ``tables``."""
+        out: dict[str, Any] = dict(zip(self.pair_coefficients, constants, strict=True))
+        out.update({name: getattr(tables, name) for name in self.global_coefficients})
+        return self.force(deltan, vn, reff, meff, **out)
+
     @abstractmethod
     def force(
         self, deltan: Array, vn: Array, reff: Array, meff: Array, **coefficients: Array | float

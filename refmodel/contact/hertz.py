@@ -15,12 +15,16 @@ R*^(1/4) m*^(1/2).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .. import analytic
 from .base import NormalForce, NormalModel, Scaling
+
+if TYPE_CHECKING:
+    from ..materials import PropertyTables
 
 Array = NDArray[np.float64]
 
@@ -38,14 +42,27 @@ def hertz(
 ) -> NormalForce:
     """Hertz normal force with LIGGGHTS' viscoelastic damping: overlap ``deltan`` (m),
     normal velocity ``vn`` (m/s), R* (m), m* (kg), Y* and G* (Pa), beta."""
+    shape = np.broadcast_shapes(*(np.shape(v) for v in (deltan, vn, reff, meff)))
+    y, g, b = (np.broadcast_to(v, shape) for v in (youngs_eff, shear_eff, beta))
+    return hertz_from(hertz_constants(y, g, b), deltan, vn, reff, meff)
+
+
+def hertz_constants(youngs_eff: Array, shear_eff: Array, beta: Array) -> Array:
+    """The factors of S and of sqrt(S m*) that stay constant for a type pair, rows
+    (4, ...): 2 Y*, 8 G*, 4/3 Y* (of Sn, kt and kn) and -2 sqrt(5/6) beta (of the
+    dampings), each rounded as LIGGGHTS rounds it (its expressions, left to right)."""
+    y, g, b = np.broadcast_arrays(youngs_eff, shear_eff, beta)
+    return np.array([2.0 * y, 8.0 * g, 4.0 / 3.0 * y, -2.0 * SQRT_FIVE_OVER_SIX * b], dtype=float)
+
+
+def hertz_from(c: Array, deltan: Array, vn: Array, reff: Array, meff: Array) -> NormalForce:
+    """:func:`hertz` with the constants ``c`` of :func:`hertz_constants`: Sn, kt and kn
+    as one product, gamman and gammat as another."""
     sqrtval = np.sqrt(reff * deltan)
-    sn = 2.0 * youngs_eff * sqrtval
-    st = 8.0 * shear_eff * sqrtval
-    kn = 4.0 / 3.0 * youngs_eff * sqrtval
-    gamman = -2.0 * SQRT_FIVE_OVER_SIX * beta * np.sqrt(sn * meff)
-    gammat = -2.0 * SQRT_FIVE_OVER_SIX * beta * np.sqrt(st * meff)
-    fn = -gamman * vn + kn * deltan
-    return NormalForce(fn=fn, kn=kn, kt=st, gamman=gamman, gammat=gammat)
+    k = c[:3] * sqrtval  # Sn, kt (= St), kn
+    gamma = c[3] * np.sqrt(k[:2] * meff)  # gamman, gammat
+    fn = -gamma[0] * vn + k[2] * deltan
+    return NormalForce(fn=fn, kn=k[2], kt=k[1], gamman=gamma[0], gammat=gamma[1])
 
 
 class Hertz(NormalModel):
@@ -58,6 +75,21 @@ class Hertz(NormalModel):
     scaling = Scaling(
         k_overlap=0.5, g_overlap=0.25, k_reff=0.5, k_meff=0.0, g_reff=0.25, g_meff=0.5
     )
+
+    def constants(self, tables: PropertyTables, ti: Any, tj: Any) -> Array:
+        t = tables
+        return hertz_constants(t.youngs_eff[ti, tj], t.shear_eff[ti, tj], t.beta_eff[ti, tj])
+
+    def force_from(
+        self,
+        constants: Array,
+        tables: PropertyTables,
+        deltan: Array,
+        vn: Array,
+        reff: Array,
+        meff: Array,
+    ) -> NormalForce:
+        return hertz_from(constants, deltan, vn, reff, meff)
 
     def force(
         self, deltan: Array, vn: Array, reff: Array, meff: Array, **c: Array | float

@@ -51,23 +51,21 @@ def history(
     ft_shear = kt * shrmag
     ft_friction = mu * np.abs(fn)
     sliding = ft_shear > ft_friction
-    p_diss = np.zeros(len(fn))
-    if np.any(sliding):
-        s = sliding
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(shrmag[s] != 0.0, ft_friction[s] / ft_shear[s], 0.0)
-        ft[:, s] *= ratio
-        if heating:
-            p_diss[s] = (
-                (ft_shear[s] - ft_friction[s]) * (ft_shear[s] + ft_friction[s]) / (dt * kt[s])
-            )
-        if update_history:
-            shear[:, s] = -ft[:, s] / kt[s]
     stick = ~sliding
+    # while sticking: gammat |vtr|^2; the sliding contacts' entries are replaced below
+    p_diss = gammat * dot(vtr, vtr) if heating else np.zeros(len(fn))
+    if sliding.any():
+        # ft_friction / ft_shear where sliding (LIGGGHTS takes 0 where |shear| = 0, but
+        # a sliding contact has kt |shear| > mu |Fn| >= 0, so |shear| > 0 there), 1 else
+        ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
+        ft *= ratio
+        if heating:
+            squares = (ft_shear - ft_friction) * (ft_shear + ft_friction)
+            np.divide(squares, dt * kt, out=p_diss, where=sliding)
+        if update_history:
+            np.divide(-ft, kt, out=shear, where=sliding)
     # damping only while sticking; adding 0 * vtr elsewhere leaves those forces exact
     ft -= np.where(stick, gammat, 0.0) * vtr
-    if heating:
-        p_diss[stick] = gammat[stick] * dot(vtr[:, stick], vtr[:, stick])
     return TangentialForce(ft=ft, p_diss=p_diss)
 
 

@@ -52,6 +52,7 @@ class Kinematics:
     crj: Array  # (C,) lever arm of j (0 for a wall)
     reff: Array  # (C,) effective radius
     meff: Array  # (C,) effective mass
+    radii: Array | None = None  # pairs: (2, C) radii of i and j
 
 
 @dataclass
@@ -143,32 +144,72 @@ def contact_velocity_floats(
 
 
 def dot(a: Array, b: Array) -> Array:
-    """Per-contact dot product of (3, C) arrays, summed x + y + z as LIGGGHTS."""
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    """Per-contact dot product of (3, C) arrays, summed x + y + z as LIGGGHTS (one
+    product of the arrays, then its rows added left to right: not ``sum``, which may
+    add them in another order)."""
+    ab = a * b
+    return ab[0] + ab[1] + ab[2]
+
+
+#: the rows of a and b whose products make a x b: rows 0-2 less rows 3-5
+_CROSS_A = np.array([1, 2, 0, 2, 0, 1])
+_CROSS_B = np.array([2, 0, 1, 1, 2, 0])
 
 
 def cross(a: Array, b: Array) -> Array:
-    """Per-contact cross product of (3, C) arrays."""
-    return np.stack(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+    """Per-contact cross product of (3, C) arrays: (a1 b2 - a2 b1, a2 b0 - a0 b2,
+    a0 b1 - a1 b0), the six products as one."""
+    ab = np.take(a, _CROSS_A, axis=0) * np.take(b, _CROSS_B, axis=0)
+    return ab[:3] - ab[3:]
 
 
 def _relative_motion(
-    delta: Array, r: Array, radsum: Array, v_rel: Array, w_lever: Array
-) -> tuple[Array, Array, Array, Array]:
-    """Normal, overlap, normal speed and contact-point tangential velocity.
+    delta: Array, r: Array, v_rel: Array, w_lever: Array
+) -> tuple[Array, Array, Array]:
+    """Normal, normal speed and contact-point tangential velocity.
 
     ``w_lever`` is ``cri * w_i + crj * w_j`` (rad m/s)."""
     rinv = 1.0 / r
     en = delta * rinv
     vn = dot(v_rel, en)
     vt = v_rel - vn * en
-    deltan = pair_overlap(r, radsum)  # a wall: radsum is the radius, r the distance
     wr = w_lever * rinv
     # LIGGGHTS: vtr1 = vt1 - (dz*wr2 - dy*wr3), i.e. vt - wr x delta
     vtr = vt - cross(wr, delta)
-    return en, deltan, vn, vtr
+    return en, vn, vtr
+
+
+def pair_kinematics(
+    pi: Index, pj: Index, delta: Array, rsq: Array, v: Array, omega: Array, rm: Array
+) -> Kinematics:
+    """Kinematics of the touching particle pairs (pi[k], pj[k]) with ``delta = x_i -
+    x_j`` (3, C) and its squared length ``rsq``; ``v`` and ``omega`` (3, N) are the
+    particles', ``rm`` (2, N) their radii and masses. The quantities of i and of j are
+    gathered together and computed as one: (2, C) rows for the lever arms, R* and m*."""
+    c = len(pi)
+    ij = np.concatenate((pi, pj))
+    g = np.take(rm, ij, axis=1).reshape(2, 2, c)  # (radius, mass) x (i, j)
+    r = np.sqrt(rsq)
+    sums = g[:, 0] + g[:, 1]  # ri + rj, mi + mj
+    eff = g[:, 0] * g[:, 1] / sums  # R*, m*
+    deltan = pair_overlap(r, sums[0])
+    lever = lever_arm(g[0], deltan)  # cri, crj
+    w = np.take(omega, ij, axis=1).reshape(3, 2, c) * lever
+    vg = np.take(v, ij, axis=1).reshape(3, 2, c)
+    en, vn, vtr = _relative_motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
+    return Kinematics(
+        i=pi,
+        j=pj,
+        en=en,
+        deltan=deltan,
+        vn=vn,
+        vtr=vtr,
+        cri=lever[0],
+        crj=lever[1],
+        reff=eff[0],
+        meff=eff[1],
+        radii=g[0],
+    )
 
 
 def pair_contacts(
@@ -183,46 +224,26 @@ def pair_contacts(
     if delta is None or rsq is None:
         delta = np.take(p.x, pi, axis=1) - np.take(p.x, pj, axis=1)
         rsq = dot(delta, delta)
-    r = np.sqrt(rsq)
-    ri, rj = np.take(p.radius, pi), np.take(p.radius, pj)
-    radsum = ri + rj
-    deltan = pair_overlap(r, radsum)
-    cri = lever_arm(ri, deltan)
-    crj = lever_arm(rj, deltan)
-    w_lever = cri * np.take(p.omega, pi, axis=1) + crj * np.take(p.omega, pj, axis=1)
-    v_rel = np.take(p.v, pi, axis=1) - np.take(p.v, pj, axis=1)
-    en, deltan, vn, vtr = _relative_motion(delta, r, radsum, v_rel, w_lever)
-    mi, mj = np.take(p.mass, pi), np.take(p.mass, pj)
-    return Kinematics(
-        i=pi,
-        j=pj,
-        en=en,
-        deltan=deltan,
-        vn=vn,
-        vtr=vtr,
-        cri=cri,
-        crj=crj,
-        reff=ri * rj / (ri + rj),
-        meff=mi * mj / (mi + mj),
-    )
+    return pair_kinematics(pi, pj, delta, rsq, p.v, p.omega, np.stack((p.radius, p.mass)))
 
 
-def wall_contacts(
-    pi: Index, axis: Index, offset: Array, wall_velocity: Array, p: ParticleColumns
+def wall_kinematics(
+    pi: Index, axis: Index, along: Array, wall_velocity: Array, v: Array, omega: Array, rm: Array
 ) -> Kinematics:
-    """Kinematics of particles pi[k] touching plane walls (axis[k], offset[k]) that
-    move in their plane at ``wall_velocity`` (3, C) m/s."""
+    """Kinematics of particles pi[k] touching plane walls of axis ``axis[k]``, whose
+    centres are ``along[k]`` from the plane along that axis (signed, m), the walls moving
+    in their plane at ``wall_velocity`` (3, C) m/s; ``v``, ``omega`` (3, N) and ``rm``
+    (2, N) as for :func:`pair_kinematics`."""
     n = len(pi)
     delta = np.zeros((3, n))
-    cols = np.arange(n)
-    delta[axis, cols] = p.x[axis, pi] - offset
-    r = np.abs(delta[axis, cols])
-    ri = np.take(p.radius, pi)
-    deltan = ri - r
-    cri = lever_arm(ri, deltan)
-    w_lever = cri * np.take(p.omega, pi, axis=1)
-    v_rel = np.take(p.v, pi, axis=1) - wall_velocity
-    en, deltan, vn, vtr = _relative_motion(delta, r, ri, v_rel, w_lever)
+    delta[axis, np.arange(n)] = along
+    r = np.abs(along)
+    g = np.take(rm, pi, axis=1)  # radius, mass
+    deltan = pair_overlap(r, g[0])  # a wall: the radius is the sum of the radii
+    cri = lever_arm(g[0], deltan)
+    w_lever = cri * np.take(omega, pi, axis=1)
+    v_rel = np.take(v, pi, axis=1) - wall_velocity
+    en, vn, vtr = _relative_motion(delta, r, v_rel, w_lever)
     return Kinematics(
         i=pi,
         j=np.full(n, -1, dtype=np.intp),
@@ -232,6 +253,17 @@ def wall_contacts(
         vtr=vtr,
         cri=cri,
         crj=np.zeros(n),
-        reff=ri.copy(),
-        meff=np.take(p.mass, pi),
+        reff=g[0],
+        meff=g[1],
+    )
+
+
+def wall_contacts(
+    pi: Index, axis: Index, offset: Array, wall_velocity: Array, p: ParticleColumns
+) -> Kinematics:
+    """Kinematics of particles pi[k] touching plane walls (axis[k], offset[k]) that
+    move in their plane at ``wall_velocity`` (3, C) m/s."""
+    along = p.x[axis, pi] - offset
+    return wall_kinematics(
+        pi, axis, along, wall_velocity, p.v, p.omega, np.stack((p.radius, p.mass))
     )
