@@ -1,4 +1,4 @@
-"""``python -m bench [kernel] [step] [gating] [memory] [service]``: run the benchmarks
+"""``python -m bench [kernel] [step] [small_step] [gating] [memory] [service]``: run the benchmarks
 (all by default), print Markdown tables, write plots and figures to out/bench/."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import gating, kernel, memory, service, step
+from . import gating, kernel, memory, service, small_step, step
 
-ALL = ["kernel", "step", "gating", "memory", "service"]
+ALL = ["kernel", "step", "small_step", "gating", "memory", "service"]
 
 
 def main(argv: list[str]) -> None:
@@ -31,6 +31,8 @@ def main(argv: list[str]) -> None:
             print(step.report(rows))
             step.plot(rows, out / "step_cost.png")
             print(f"\nPlot: {out / 'step_cost.png'}")
+        elif name == "small_step":
+            print(small_step.report(small_step.run()))
         elif name == "gating":
             print(gating.report(gating.run()))
         elif name == "memory":

@@ -10,8 +10,10 @@ coating settings are kept as they are.
 
 The earlier commit's step runs in a subprocess on a ``git archive`` of that commit
 (its own ``PYTHONPATH``); the two codes alternate, round by round, so that both see
-the same machine load. This module imports nothing of refmodel's at the top: the
-subprocess imports it as a file, against the old refmodel.
+the same machine load. A step's cost is the process' CPU time (``time.process_time``)
+over the whole run of a case, set-up excluded: on a shared machine it moves less than
+the wall time, which counts the waits for a core. This module imports nothing of
+refmodel's at the top: the subprocess imports it as a file, against the old refmodel.
 """
 
 from __future__ import annotations
@@ -60,9 +62,11 @@ def every_stage_on(case: Case) -> Case:
     interactions = {}
     for key, values in data["interactions"].items():
         pair = dict(values)
-        for name, default in (SEVERITY | LIMITS).items():
+        for name, value in SEVERITY.items():
             if not pair.get(name):
-                pair[name] = default if name in SEVERITY else pair.get(name, default)
+                pair[name] = value
+        for name, value in LIMITS.items():
+            pair.setdefault(name, value)
         interactions[key] = pair
     materials = {
         key: {"attritionLimit": ATTRITION_LIMIT, **values}
@@ -98,10 +102,10 @@ def step_us(case: Case) -> float:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         stepper.setup()
-        start = time.perf_counter()
+        start = time.process_time()
         for _ in range(scene.steps):
             stepper.advance()
-    return (time.perf_counter() - start) / scene.steps * 1e6
+    return (time.process_time() - start) / scene.steps * 1e6
 
 
 def _time_all() -> dict[str, float]:

@@ -179,6 +179,11 @@ def radius_change(r0: float, a_from: float, a_to: float, cbrt_from: float) -> tu
     return r0 * (a_from - a_to) / (x * x + x * z + z * z), -r0 * x / (3.0 * (1.0 - a_to))
 
 
+def _same_bits(a: Array, b: Array) -> bool:
+    """Whether two float arrays hold the same bits (-0.0 is not 0.0)."""
+    return bool(np.array_equal(a.view(np.int64), b.view(np.int64)))
+
+
 class Ledger:
     """The stepper's accounting of one step, in few array operations: the requests of
     every contact summed per particle by one ``np.bincount``, granted within the caps
@@ -210,12 +215,21 @@ class Ledger:
         if heating is not None:
             heating.heat, heating.carry = self.totals[3], self.carry[3]
         self.heating = heating
+        self.attrition_changed = False
+        #: whether a step without requests leaves every total and carry as it is
+        self.settled = False
 
     def settle(self, index: NDArray[np.intp], values: Array) -> None:
         """Sum this step's requests ``values`` per flat ``index`` (row * N + particle,
         rows EROSIVE, ABRASIVE, POWER; in the order the contacts made them), grant them
         within the caps and add them, and the heat, to the totals."""
         n, w = self.n, self.wear
+        if self.settled and not len(index):
+            # nothing requested, and the sums at a fixed point: no total moves, the flux
+            # and the power stay the zeros of the last step
+            self.attrition_changed = False
+            return
+        before = None if len(index) else (self.totals.copy(), self.carry.copy())
         summed = np.bincount(index, weights=values, minlength=self.ROWS * n)
         d = summed.astype(np.float64, copy=False).reshape(self.ROWS, n)  # none: int zeros
         if w is not None:
@@ -223,7 +237,7 @@ class Ledger:
                 d[1:3] *= w.allowed
             step = np.add(d[1], d[2], out=d[0])  # the request, granted whole if it fits
             room = np.maximum(w.cap - w.attrition, 0.0)
-            limited = bool((step > room).any())
+            limited = bool(np.count_nonzero(step > room))
             if limited:
                 granted = clamp(d[1], d[2], w.attrition, w.cap)
                 d[1], d[2] = granted.erosive, granted.abrasive
@@ -234,6 +248,14 @@ class Ledger:
         t = np.add(self.totals, y, out=self._t)
         np.subtract(t, self.totals, out=self.carry)
         self.carry -= y
+        #: whether a particle's attrition moved this step (mass and size follow it)
+        self.attrition_changed = w is not None and (
+            limited or bool(np.count_nonzero(t[0] != w.attrition))
+        )
+        if before is not None:  # nothing requested: the same again next time?
+            self.settled = _same_bits(t, before[0]) and _same_bits(self.carry, before[1])
+        else:
+            self.settled = False
         self.totals[...] = t
         if w is not None:
             if limited:

@@ -277,6 +277,8 @@ class Group:
     axis: Index | None = None  # walls
     offset: Array | None = None  # walls
     along: Array | None = None  # walls: x_i - offset along the axis
+    distance: Array | None = None  # walls: |along|
+    on_axis: NDArray[np.bool_] | None = None  # walls: (3, C), the axis' row
     velocity: Array | None = None  # walls, (3, C)
 
     def __len__(self) -> int:
@@ -291,9 +293,18 @@ class Group:
             return kinematics.pair_kinematics(
                 self.i[sl], self.j[sl], self.delta[:, sl], self.rsq[sl], v, omega, rm
             )
-        assert self.axis is not None and self.along is not None and self.velocity is not None
+        assert self.along is not None and self.distance is not None
+        assert self.on_axis is not None and self.velocity is not None
         return kinematics.wall_kinematics(
-            self.i[sl], self.axis[sl], self.along[sl], self.velocity[:, sl], v, omega, rm
+            self.i[sl],
+            self.j[sl],
+            self.on_axis[:, sl],
+            self.along[sl],
+            self.distance[sl],
+            self.velocity[:, sl],
+            v,
+            omega,
+            rm,
         )
 
     def kinematics_at(self, cols: ParticleColumns, sl: slice) -> Kinematics:
@@ -305,6 +316,23 @@ class Group:
         return kinematics.wall_contacts(
             self.i[sl], self.axis[sl], self.offset[sl], self.velocity[:, sl], cols
         )
+
+
+@dataclass
+class WallSet:
+    """What the wall candidates keep while they are the candidates: their constants
+    (rows of :attr:`Group.constants`), the walls' axes, offsets and velocities (3, C),
+    the flat index of the particle's coordinate along the axis in ``x`` (N, 3), the
+    axis' row of each as a (3, C) mask, and -1 for every partner."""
+
+    candidates: Candidates
+    constants: Array
+    axis: Index
+    offset: Array
+    velocity: Array
+    flat: Index
+    on_axis: NDArray[np.bool_]
+    none: Index
 
 
 class Requests:
@@ -378,7 +406,9 @@ class Stepper:
         self.rebuilt = False  # a neighbour rebuild this step: _touching clears pair shear
         self._rows()
         self._pair_constants: tuple[Candidates, Index, Array] | None = None
-        self._wall_constants: tuple[Candidates, Array, Index, Array, Array, Index] | None = None
+        self._wall_set: WallSet | None = None
+        #: (6, 1) offsets of force x, y, z and torque x, y, z in a flat (6 N) sum
+        self._sum_rows = (np.arange(6) * p.n)[:, None]
         self._walls_touched = True  # whether a wall candidate touched at the last evaluation
         #: per kind (0 pairs, 1 walls): the candidates touching for the first time, or None
         self._fresh: dict[int, NDArray[np.bool_] | None] = {}
@@ -413,7 +443,8 @@ class Stepper:
         self.dtfm = (dtf / p.mass)[:, None]
         self.dtirotate = ((dtf / INERTIA) / (p.radius * p.radius * p.mass))[:, None]
         self.weight = p.mass * self.scene.gravity[:, None]  # (3, N)
-        self.rm = np.stack((p.radius, p.mass))
+        self.rm = np.empty((2, p.n))
+        self.rm[0], self.rm[1] = p.radius, p.mass
         self._rm_of = (p.radius, p.mass)
 
     def _radii_masses(self) -> Array:
@@ -456,17 +487,23 @@ class Stepper:
             self._pair_constants = cached
         return cached[1], cached[2]
 
-    def _walls_gathered(self) -> tuple[Array, Index, Array, Array, Index]:
-        """The wall candidates' constants, axes, offsets, velocities (3, C) and the flat
-        index of the particle's coordinate along the axis: once per set."""
-        wc, w, cached = self.wall_candidates, self.scene.walls, self._wall_constants
-        if cached is None or cached[0] is not wc:
+    def _walls_gathered(self) -> WallSet:
+        """The wall candidates' constants and geometry: once per set."""
+        wc, w, cached = self.wall_candidates, self.scene.walls, self._wall_set
+        if cached is None or cached.candidates is not wc:
             k, axis = wc.j, w.axis[wc.j]
-            const = self._constants(self.scene.particles.type[wc.i], w.type[k])
-            velocity = np.ascontiguousarray(w.velocity[k].T)
-            cached = (wc, const, axis, w.offset[k], velocity, wc.i * 3 + axis)
-            self._wall_constants = cached
-        return cached[1:]
+            cached = WallSet(
+                candidates=wc,
+                constants=self._constants(self.scene.particles.type[wc.i], w.type[k]),
+                axis=axis,
+                offset=w.offset[k],
+                velocity=np.ascontiguousarray(w.velocity[k].T),
+                flat=wc.i * 3 + axis,
+                on_axis=np.arange(3)[:, None] == axis,
+                none=np.full(len(wc), -1, dtype=np.intp),
+            )
+            self._wall_set = cached
+        return cached
 
     def _touching(self, update_history: bool) -> list[Group]:
         """The touching pairs and wall contacts, as groups. Candidates that do not
@@ -480,17 +517,17 @@ class Stepper:
             self.rebuilt = False
             return groups + self._touching_walls(update_history)
         ij, const = self._pairs_gathered()
-        xg = np.take(p.x.T, ij, axis=1)
+        xg = p.x.T.take(ij, axis=1)
         d = xg[:, :nc] - xg[:, nc:]
         rsq = kinematics.dot(d, d)
-        rg = np.take(p.radius, ij)
+        rg = p.radius.take(ij)
         pair_touch = kinematics.pair_touching(rsq, rg[:nc] + rg[nc:])
         if self.rebuilt:
             self.rebuilt = False
             for name in self.cleared_at_rebuild:
                 pc.history[name][..., ~pair_touch] = 0
         self._flag_first_touch(0, pc, pair_touch, update_history)
-        pt = np.flatnonzero(pair_touch)
+        pt = pair_touch.nonzero()[0]
         if len(pt) == nc and nc:  # every candidate touches: their arrays as they are
             groups.append(Group(pc, pt, pc.i, pc.j, const, delta=d, rsq=rsq))
         elif len(pt):
@@ -500,8 +537,8 @@ class Stepper:
                     pt,
                     pc.i[pt],
                     pc.j[pt],
-                    np.take(const, pt, axis=1),
-                    delta=np.take(d, pt, axis=1),
+                    const.take(pt, axis=1),
+                    delta=d.take(pt, axis=1),
                     rsq=rsq[pt],
                 )
             )
@@ -512,49 +549,53 @@ class Stepper:
         p, wc = self.scene.particles, self.wall_candidates
         if not len(wc):
             return []
-        groups = []
-        const, axis, offset, velocity, flat = self._walls_gathered()
-        along = np.take(p.x, flat) - offset
-        wall_touch = kinematics.wall_touching(np.abs(along) - np.take(p.radius, wc.i))
-        if self._walls_touched:  # else every slot was cleared at the last evaluation
+        ws = self._walls_gathered()
+        along = p.x.take(ws.flat) - ws.offset
+        distance = np.abs(along)
+        wall_touch = kinematics.wall_touching(distance - p.radius.take(wc.i))
+        wt = wall_touch.nonzero()[0]
+        every = len(wt) == len(wc)
+        if self._walls_touched and not every:  # else nothing to clear
             apart = ~wall_touch
             for name in self.tangential.slots:
                 np.copyto(wc.history[name], 0, where=apart)
-        self._flag_first_touch(1, wc, wall_touch, update_history)
-        wt = np.flatnonzero(wall_touch)
         self._walls_touched = bool(len(wt))
-        if len(wt) == len(wc):
-            none = np.full(len(wt), -1, dtype=np.intp)
-            groups.append(
+        self._flag_first_touch(1, wc, wall_touch, update_history)
+        if every:  # every candidate touches: their arrays as they are
+            return [
                 Group(
                     wc,
                     wt,
                     wc.i,
-                    none,
-                    const,
+                    ws.none,
+                    ws.constants,
                     wall=wc.j,
-                    axis=axis,
-                    offset=offset,
+                    axis=ws.axis,
+                    offset=ws.offset,
                     along=along,
-                    velocity=velocity,
+                    distance=distance,
+                    on_axis=ws.on_axis,
+                    velocity=ws.velocity,
                 )
+            ]
+        if not len(wt):
+            return []
+        return [
+            Group(
+                wc,
+                wt,
+                wc.i[wt],
+                ws.none[wt],
+                ws.constants.take(wt, axis=1),
+                wall=wc.j[wt],
+                axis=ws.axis[wt],
+                offset=ws.offset[wt],
+                along=along[wt],
+                distance=distance[wt],
+                on_axis=ws.on_axis.take(wt, axis=1),
+                velocity=ws.velocity.take(wt, axis=1),
             )
-        elif len(wt):
-            groups.append(
-                Group(
-                    wc,
-                    wt,
-                    wc.i[wt],
-                    np.full(len(wt), -1, dtype=np.intp),
-                    np.take(const, wt, axis=1),
-                    wall=wc.j[wt],
-                    axis=axis[wt],
-                    offset=offset[wt],
-                    along=along[wt],
-                    velocity=np.take(velocity, wt, axis=1),
-                )
-            )
-        return groups
+        ]
 
     def _flag_first_touch(
         self, kind: int, c: Candidates, touch: NDArray[np.bool_], update_history: bool
@@ -567,7 +608,7 @@ class Stepper:
         eroded = c.history[ERODED]
         if update_history:
             fresh = touch > eroded
-            self._fresh[kind] = fresh if fresh.any() else None
+            self._fresh[kind] = fresh if np.count_nonzero(fresh) else None
             np.copyto(eroded, touch)
         else:
             eroded &= touch
@@ -603,11 +644,8 @@ class Stepper:
                 np.multiply(tor[:, None, :], -lever, out=weights[1])  # -cri tor, -crj tor
             else:
                 index = g.i
-                weights = np.empty((2, 3, m))
-                weights[0] = df
-                np.multiply(tor, -lever[0], out=weights[1])
-            # rows force x, y, z and torque x, y, z of a flat (6 N) sum
-            flat = (index + (np.arange(6) * n)[:, None]).ravel()
+                weights = np.concatenate((df, tor * -lever[0]))
+            flat = (index + self._sum_rows).ravel()
             summed = np.bincount(flat, weights=weights.ravel(), minlength=6 * n)
             sums = summed.astype(np.float64, copy=False).reshape(2, 3, n)
             if total is None:
@@ -639,7 +677,7 @@ class Stepper:
         gathered = len(g) != len(g.candidates)  # else the slots are the history itself
         touching = g.touching[sl]
         slots = {
-            name: np.take(hist[name], touching, axis=-1) if gathered else hist[name][..., sl]
+            name: hist[name].take(touching, axis=-1) if gathered else hist[name][..., sl]
             for name in self.tangential.slots
         }
         cn = self.normal.force_from(
@@ -670,7 +708,9 @@ class Stepper:
                     hist["max_overlap"][touching], kin.deltan
                 )
             if self.wear is not None:
-                self._wear(g, sl, kin, cn, const, requests, slip)
+                # |slip|^2: the law's |vtr|^2 when the spring slides with vtr
+                slip_sq = tan.vtr_sq if slip is kin.vtr else None
+                self._wear(g, sl, kin, cn, const, requests, slip, slip_sq)
             if self.heating is not None:
                 # each surface of a contact takes half its dissipated power (docs/model.md)
                 half = 0.5 * tan.p_diss
@@ -678,7 +718,7 @@ class Stepper:
                 if pair:
                     requests.add(Ledger.POWER, kin.j, half)
         df = cn.fn * kin.en + tan.ft
-        lever = np.stack((kin.cri, kin.crj)) if pair else kin.cri[None, :]
+        lever = kin.cri[None, :] if kin.levers is None else kin.levers
         return df, kinematics.cross(kin.en, tan.ft), lever
 
     def _wear(
@@ -690,14 +730,16 @@ class Stepper:
         const: Array,
         requests: Requests,
         slip: Array,
+        slip_sq: Array | None = None,
     ) -> None:
         """Erosion (first step of each contact) and abrasion requests of a chunk;
-        ``slip`` (3, C) m/s is the relative tangential velocity that slides."""
+        ``slip`` (3, C) m/s is the relative tangential velocity that slides, ``slip_sq``
+        its squared length if known."""
         p, dt = self.scene.particles, self.scene.dt
         pair = g.wall is None
         fresh = self._fresh.get(0 if pair else 1)
         if self.pipe.active("erosion") and fresh is not None:
-            k = np.flatnonzero(fresh[g.touching[sl]])  # a contact's first step in contact
+            k = fresh[g.touching[sl]].nonzero()[0]  # a contact's first step in contact
             if len(k):
                 u = np.abs(kin.vn[k])
                 a_e = const[self.k_erosive, k]
@@ -716,9 +758,9 @@ class Stepper:
                     wall = g.wall[sl][k]
                     self.impacts.add(self.step, i, none, wall, u, xi_i, np.zeros(len(k)))
         if self.pipe.active("abrasion"):
-            ds = np.sqrt(kinematics.dot(slip, slip)) * dt
+            ds = np.sqrt(kinematics.dot(slip, slip) if slip_sq is None else slip_sq) * dt
             fmin = const[self.k_force] if self.use_force_limit else None
-            xi = abrasion(cn.fn, ds, const[self.k_abrasive], fmin)
+            xi = abrasion(cn.fn, ds, const[self.k_abrasive], fmin, out=np.empty(len(ds)))
             requests.add(Ledger.ABRASIVE, kin.i, xi)
             if pair:  # both particles of a pair lose the same fraction
                 requests.add(Ledger.ABRASIVE, kin.j, xi)
@@ -750,7 +792,7 @@ class Stepper:
         if self.wear is None:
             return
         mass, size = self.pipe.active("mass_change"), self.pipe.active("size_change")
-        if mass or size:
+        if (mass or size) and self.ledger.attrition_changed:  # else r and m are as they were
             follow_attrition(self.scene.particles, self.wear.attrition, mass, size)
             self._mass_terms()
 

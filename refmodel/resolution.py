@@ -79,7 +79,7 @@ class ResolutionCheck:
             return
         if not self.warned_contact:
             omega_dt_sq = np.maximum(self.tangent * kn, kt) / meff * self.dt_sq
-            if omega_dt_sq.max() > self.omega_dt_sq_limit:
+            if np.count_nonzero(omega_dt_sq > self.omega_dt_sq_limit):  # max() > limit
                 self.warned_contact = True
                 k = int(np.argmax(omega_dt_sq))
                 omega_dt = float(np.sqrt(omega_dt_sq[k]))
@@ -94,7 +94,7 @@ class ResolutionCheck:
                 )
         if not self.warned_overlap:
             strain = deltan / r_small
-            if strain.max() > MAX_OVERLAP:
+            if np.count_nonzero(strain > MAX_OVERLAP):
                 self.warned_overlap = True
                 k = int(np.argmax(strain))
                 warnings.warn(
@@ -111,8 +111,10 @@ class ResolutionCheck:
         """Particle velocities ``v`` (N, 3) m/s used for this step's drift; ``radius`` m."""
         if self.warned_motion:
             return
-        ratio_sq = np.einsum("ij,ij->i", v, v) * self.dt_sq / (radius * radius)
-        if ratio_sq.max() > 1.0:
+        ratio_sq = np.einsum("ij,ij->i", v, v)
+        ratio_sq *= self.dt_sq
+        ratio_sq /= radius * radius
+        if np.count_nonzero(ratio_sq > 1.0):
             self.warned_motion = True
             k = int(np.argmax(ratio_sq))
             warnings.warn(

@@ -47,6 +47,8 @@ class TangentialForce:
 
     ft: Array
     p_diss: Array
+    #: |vtr|^2 per contact where the law computed it (else None), for the wear
+    vtr_sq: Array | None = None
 
 
 @dataclass(frozen=True)

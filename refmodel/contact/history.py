@@ -46,27 +46,36 @@ def history(
         shear += (vtr if slip is None else slip) * dt
         rsht = dot(shear, en)
         shear -= rsht * en
-    shrmag = np.sqrt(dot(shear, shear))
+    vtr_sq = None
+    if heating:  # |shear|^2 and |vtr|^2 as one product
+        both = np.concatenate((shear, vtr)).reshape(2, 3, -1)
+        both *= both
+        squares = both[:, 0] + both[:, 1] + both[:, 2]
+        shrmag = np.sqrt(squares[0])
+        # while sticking: gammat |vtr|^2; the sliding contacts' entries are replaced below
+        vtr_sq = squares[1]
+        p_diss = gammat * vtr_sq
+    else:
+        shrmag = np.sqrt(dot(shear, shear))
+        p_diss = np.zeros(len(fn))
     ft = -(kt * shear)
     ft_shear = kt * shrmag
     ft_friction = mu * np.abs(fn)
     sliding = ft_shear > ft_friction
     stick = ~sliding
-    # while sticking: gammat |vtr|^2; the sliding contacts' entries are replaced below
-    p_diss = gammat * dot(vtr, vtr) if heating else np.zeros(len(fn))
-    if sliding.any():
+    if np.count_nonzero(sliding):
         # ft_friction / ft_shear where sliding (LIGGGHTS takes 0 where |shear| = 0, but
         # a sliding contact has kt |shear| > mu |Fn| >= 0, so |shear| > 0 there), 1 else
         ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
         ft *= ratio
         if heating:
-            squares = (ft_shear - ft_friction) * (ft_shear + ft_friction)
-            np.divide(squares, dt * kt, out=p_diss, where=sliding)
+            excess = (ft_shear - ft_friction) * (ft_shear + ft_friction)
+            np.divide(excess, dt * kt, out=p_diss, where=sliding)
         if update_history:
             np.divide(-ft, kt, out=shear, where=sliding)
     # damping only while sticking; adding 0 * vtr elsewhere leaves those forces exact
     ft -= np.where(stick, gammat, 0.0) * vtr
-    return TangentialForce(ft=ft, p_diss=p_diss)
+    return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
 
 
 class History(TangentialModel):

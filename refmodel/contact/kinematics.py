@@ -53,6 +53,7 @@ class Kinematics:
     reff: Array  # (C,) effective radius
     meff: Array  # (C,) effective mass
     radii: Array | None = None  # pairs: (2, C) radii of i and j
+    levers: Array | None = None  # pairs: (2, C) cri and crj
 
 
 @dataclass
@@ -159,7 +160,7 @@ _CROSS_B = np.array([2, 0, 1, 1, 2, 0])
 def cross(a: Array, b: Array) -> Array:
     """Per-contact cross product of (3, C) arrays: (a1 b2 - a2 b1, a2 b0 - a0 b2,
     a0 b1 - a1 b0), the six products as one."""
-    ab = np.take(a, _CROSS_A, axis=0) * np.take(b, _CROSS_B, axis=0)
+    ab = a.take(_CROSS_A, axis=0) * b.take(_CROSS_B, axis=0)
     return ab[:3] - ab[3:]
 
 
@@ -188,14 +189,14 @@ def pair_kinematics(
     gathered together and computed as one: (2, C) rows for the lever arms, R* and m*."""
     c = len(pi)
     ij = np.concatenate((pi, pj))
-    g = np.take(rm, ij, axis=1).reshape(2, 2, c)  # (radius, mass) x (i, j)
+    g = rm.take(ij, axis=1).reshape(2, 2, c)  # (radius, mass) x (i, j)
     r = np.sqrt(rsq)
     sums = g[:, 0] + g[:, 1]  # ri + rj, mi + mj
     eff = g[:, 0] * g[:, 1] / sums  # R*, m*
     deltan = pair_overlap(r, sums[0])
     lever = lever_arm(g[0], deltan)  # cri, crj
-    w = np.take(omega, ij, axis=1).reshape(3, 2, c) * lever
-    vg = np.take(v, ij, axis=1).reshape(3, 2, c)
+    w = omega.take(ij, axis=1).reshape(3, 2, c) * lever
+    vg = v.take(ij, axis=1).reshape(3, 2, c)
     en, vn, vtr = _relative_motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
     return Kinematics(
         i=pi,
@@ -209,6 +210,7 @@ def pair_kinematics(
         reff=eff[0],
         meff=eff[1],
         radii=g[0],
+        levers=lever,
     )
 
 
@@ -222,37 +224,43 @@ def pair_contacts(
     """Kinematics of the touching particle pairs (pi[k], pj[k]); ``delta = x_i - x_j``
     (3, C) and its squared length ``rsq`` may be passed in when already computed."""
     if delta is None or rsq is None:
-        delta = np.take(p.x, pi, axis=1) - np.take(p.x, pj, axis=1)
+        delta = p.x.take(pi, axis=1) - p.x.take(pj, axis=1)
         rsq = dot(delta, delta)
     return pair_kinematics(pi, pj, delta, rsq, p.v, p.omega, np.stack((p.radius, p.mass)))
 
 
 def wall_kinematics(
-    pi: Index, axis: Index, along: Array, wall_velocity: Array, v: Array, omega: Array, rm: Array
+    pi: Index,
+    pj: Index,
+    on_axis: NDArray[np.bool_],
+    along: Array,
+    distance: Array,
+    wall_velocity: Array,
+    v: Array,
+    omega: Array,
+    rm: Array,
 ) -> Kinematics:
-    """Kinematics of particles pi[k] touching plane walls of axis ``axis[k]``, whose
-    centres are ``along[k]`` from the plane along that axis (signed, m), the walls moving
-    in their plane at ``wall_velocity`` (3, C) m/s; ``v``, ``omega`` (3, N) and ``rm``
-    (2, N) as for :func:`pair_kinematics`."""
-    n = len(pi)
-    delta = np.zeros((3, n))
-    delta[axis, np.arange(n)] = along
-    r = np.abs(along)
-    g = np.take(rm, pi, axis=1)  # radius, mass
-    deltan = pair_overlap(r, g[0])  # a wall: the radius is the sum of the radii
+    """Kinematics of particles pi[k] touching plane walls, ``on_axis`` (3, C) the row of
+    each wall's axis, the centres ``along[k]`` (signed, m) from the plane along that axis
+    and ``distance`` = |along|, the walls moving in their plane at ``wall_velocity`` (3,
+    C) m/s; ``pj`` the partners (-1); ``v``, ``omega`` (3, N) and ``rm`` (2, N) as for
+    :func:`pair_kinematics`."""
+    delta = np.where(on_axis, along, 0.0)
+    g = rm.take(pi, axis=1)  # radius, mass
+    deltan = pair_overlap(distance, g[0])  # a wall: the radius is the sum of the radii
     cri = lever_arm(g[0], deltan)
-    w_lever = cri * np.take(omega, pi, axis=1)
-    v_rel = np.take(v, pi, axis=1) - wall_velocity
-    en, vn, vtr = _relative_motion(delta, r, v_rel, w_lever)
+    w_lever = cri * omega.take(pi, axis=1)
+    v_rel = v.take(pi, axis=1) - wall_velocity
+    en, vn, vtr = _relative_motion(delta, distance, v_rel, w_lever)
     return Kinematics(
         i=pi,
-        j=np.full(n, -1, dtype=np.intp),
+        j=pj,
         en=en,
         deltan=deltan,
         vn=vn,
         vtr=vtr,
         cri=cri,
-        crj=np.zeros(n),
+        crj=np.zeros(len(pi)),
         reff=g[0],
         meff=g[1],
     )
@@ -265,5 +273,13 @@ def wall_contacts(
     move in their plane at ``wall_velocity`` (3, C) m/s."""
     along = p.x[axis, pi] - offset
     return wall_kinematics(
-        pi, axis, along, wall_velocity, p.v, p.omega, np.stack((p.radius, p.mass))
+        pi,
+        np.full(len(pi), -1, dtype=np.intp),
+        np.arange(3)[:, None] == axis,
+        along,
+        np.abs(along),
+        wall_velocity,
+        p.v,
+        p.omega,
+        np.stack((p.radius, p.mass)),
     )
