@@ -8,7 +8,8 @@ initial mass (coatingSpeciesName). Under coatingAttrition a particle at or above
 its type's maxMoisture (when that is > 0) loses nothing. See docs/model.md R6-R14.
 
 Arrays exist only for the stages that run: a scene without erosion has no
-erosive totals, one without heating no heating arrays.
+erosive totals, one without heating no heating arrays (the stepper's :class:`Ledger`
+keeps every total as a row of one array, and gives the states only the rows of theirs).
 
 The running totals (attrition, its erosive and abrasive parts, frictional heat) are
 compensated (Kahan) sums of the per-step increments: a plain running sum of a

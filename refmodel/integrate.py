@@ -26,6 +26,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -284,38 +285,49 @@ class Group:
     def __len__(self) -> int:
         return len(self.touching)
 
-    def kinematics(self, p: Particles, rm: Array, sl: slice) -> Kinematics:
-        """Kinematics of contacts ``sl`` at the particles' state; ``rm`` (2, N) their
+    def part(self, sl: slice) -> Group:
+        """Contacts ``sl`` of the group, as a group (a chunk)."""
+
+        def cut(a: Any) -> Any:
+            return None if a is None else a[..., sl]
+
+        return Group(
+            self.candidates,
+            self.touching[sl],
+            self.i[sl],
+            self.j[sl],
+            self.constants[:, sl],
+            wall=cut(self.wall),
+            delta=cut(self.delta),
+            rsq=cut(self.rsq),
+            axis=cut(self.axis),
+            offset=cut(self.offset),
+            along=cut(self.along),
+            distance=cut(self.distance),
+            on_axis=cut(self.on_axis),
+            velocity=cut(self.velocity),
+        )
+
+    def kinematics(self, p: Particles, rm: Array) -> Kinematics:
+        """Kinematics of the contacts at the particles' state; ``rm`` (2, N) their
         radii and masses."""
         v, omega = p.v.T, p.omega.T
         if self.wall is None:
             assert self.delta is not None and self.rsq is not None
-            return kinematics.pair_kinematics(
-                self.i[sl], self.j[sl], self.delta[:, sl], self.rsq[sl], v, omega, rm
-            )
+            return kinematics.pair_kinematics(self.i, self.j, self.delta, self.rsq, v, omega, rm)
         assert self.along is not None and self.distance is not None
         assert self.on_axis is not None and self.velocity is not None
         return kinematics.wall_kinematics(
-            self.i[sl],
-            self.j[sl],
-            self.on_axis[:, sl],
-            self.along[sl],
-            self.distance[sl],
-            self.velocity[:, sl],
-            v,
-            omega,
-            rm,
+            self.i, self.j, self.on_axis, self.along, self.distance, self.velocity, v, omega, rm
         )
 
-    def kinematics_at(self, cols: ParticleColumns, sl: slice) -> Kinematics:
-        """Kinematics of contacts ``sl`` with the particles at ``cols`` (another time
+    def kinematics_at(self, cols: ParticleColumns) -> Kinematics:
+        """Kinematics of the contacts with the particles at ``cols`` (another time
         level than the one the group was found at; the overlap may be negative)."""
         if self.wall is None:
-            return kinematics.pair_contacts(self.i[sl], self.j[sl], cols)
+            return kinematics.pair_contacts(self.i, self.j, cols)
         assert self.axis is not None and self.offset is not None and self.velocity is not None
-        return kinematics.wall_contacts(
-            self.i[sl], self.axis[sl], self.offset[sl], self.velocity[:, sl], cols
-        )
+        return kinematics.wall_contacts(self.i, self.axis, self.offset, self.velocity, cols)
 
 
 @dataclass
@@ -401,8 +413,11 @@ class Stepper:
         self.impacts = ImpactLog()
         self.resolution = ResolutionCheck(scene.dt, self.normal.tangent_factor, scene.case.label)
         self.step = 0
-        self.f = np.zeros((p.n, 3))
-        self.torque = np.zeros((p.n, 3))
+        # the particles' v and omega as one (2, N, 3) array, for the half kicks
+        self.motion = np.stack((p.v, p.omega))
+        p.v, p.omega = self.motion
+        self.loads = np.zeros((2, p.n, 3))  # the last force evaluation's forces, torques
+        self.f, self.torque = self.loads
         self.rebuilt = False  # a neighbour rebuild this step: _touching clears pair shear
         self._rows()
         self._pair_constants: tuple[Candidates, Index, Array] | None = None
@@ -427,6 +442,9 @@ class Stepper:
         self.extra: list[str] = ["friction"]
         if self.wear is not None:
             self.extra += ["erosive_severity", "velocity_limit", "abrasive_severity", "force_limit"]
+        active = self.pipe.active
+        self.erosion, self.abrasion = active("erosion"), active("abrasion")
+        self.mass_change, self.size_change = active("mass_change"), active("size_change")
         self.use_velocity_limit = settings.on("use_velocity_limit")
         self.use_force_limit = settings.on("use_force_limit")
 
@@ -440,8 +458,11 @@ class Stepper:
         size or the mass changes (refreshed by :meth:`_end_of_step`); the radii and
         masses as one (2, N) array for the contacts' gathers."""
         p, dtf = self.scene.particles, 0.5 * self.scene.dt
-        self.dtfm = (dtf / p.mass)[:, None]
-        self.dtirotate = ((dtf / INERTIA) / (p.radius * p.radius * p.mass))[:, None]
+        # the factors of the half kick of v (row 0) and of omega (row 1), (2, N, 1)
+        self.kick = np.empty((2, p.n, 1))
+        np.divide(dtf, p.mass, out=self.kick[0, :, 0])
+        np.divide(dtf / INERTIA, p.radius * p.radius * p.mass, out=self.kick[1, :, 0])
+        self.dtfm, self.dtirotate = self.kick[0], self.kick[1]
         self.weight = p.mass * self.scene.gravity[:, None]  # (3, N)
         self.rm = np.empty((2, p.n))
         self.rm[0], self.rm[1] = p.radius, p.mass
@@ -629,13 +650,14 @@ class Stepper:
         for g in self._touching(update_history):
             m = len(g)
             if m <= CHUNK:  # one chunk: its arrays as they are
-                df, tor, lever = self._chunk(g, slice(0, m), update_history, requests, half_step)
+                df, tor, lever = self._chunk(g, update_history, requests, half_step)
             else:
-                df, tor, lever = np.empty((3, m)), np.empty((3, m)), np.empty((2, m))
+                df, tor = np.empty((3, m)), np.empty((3, m))
+                lever = np.empty((2 if g.wall is None else 1, m))
                 for start in range(0, m, CHUNK):
                     sl = slice(start, min(start + CHUNK, m))
                     df[:, sl], tor[:, sl], lever[:, sl] = self._chunk(
-                        g, sl, update_history, requests, half_step
+                        g.part(sl), update_history, requests, half_step
                     )
             if g.wall is None:  # each pair adds to i and to j
                 index = np.concatenate((g.i, g.j))
@@ -657,33 +679,32 @@ class Stepper:
         if update_history and (self.wear is not None or self.heating is not None):
             self.ledger.settle(*requests.flat())
         total[0] += self.weight
-        self.f, self.torque = total[0].T, total[1].T
+        self.loads = total.transpose(0, 2, 1)  # (2, N, 3): force, torque
+        self.f, self.torque = self.loads
 
     def _chunk(
         self,
         g: Group,
-        sl: slice,
         update_history: bool,
         requests: Requests,
         half_step: ParticleColumns | None = None,
     ) -> tuple[Array, Array, Array]:
-        """The stages for contacts ``sl`` of group ``g``: their force on i, the
+        """The stages for the contacts of group ``g`` (a chunk): their force on i, the
         cross product en x Ft, and the lever arms (cri, crj; cri alone for walls). With
         ``half_step`` the spring and the abrasion move with the velocity the mode takes
         there (refmodel.modes)."""
         p = self.scene.particles
-        kin = g.kinematics(p, self._radii_masses(), sl)
-        hist, const = g.candidates.history, g.constants[:, sl]
+        kin = g.kinematics(p, self._radii_masses())
+        hist, const, touching = g.candidates.history, g.constants, g.touching
         gathered = len(g) != len(g.candidates)  # else the slots are the history itself
-        touching = g.touching[sl]
         slots = {
-            name: hist[name].take(touching, axis=-1) if gathered else hist[name][..., sl]
+            name: hist[name].take(touching, axis=-1) if gathered else hist[name]
             for name in self.tangential.slots
         }
         cn = self.normal.force_from(
             const[: self.k_mu], self.scene.tables, kin.deltan, kin.vn, kin.reff, kin.meff
         )
-        slip = kin.vtr if half_step is None else self.mode.slip_velocity(g, half_step, sl, kin)
+        slip = kin.vtr if half_step is None else self.mode.slip_velocity(g, half_step, kin)
         tan = self.tangential.force(
             kin,
             cn,
@@ -710,7 +731,7 @@ class Stepper:
             if self.wear is not None:
                 # |slip|^2: the law's |vtr|^2 when the spring slides with vtr
                 slip_sq = tan.vtr_sq if slip is kin.vtr else None
-                self._wear(g, sl, kin, cn, const, requests, slip, slip_sq)
+                self._wear(g, kin, cn, const, requests, slip, slip_sq)
             if self.heating is not None:
                 # each surface of a contact takes half its dissipated power (docs/model.md)
                 half = 0.5 * tan.p_diss
@@ -724,7 +745,6 @@ class Stepper:
     def _wear(
         self,
         g: Group,
-        sl: slice,
         kin: Kinematics,
         cn: NormalForce,
         const: Array,
@@ -738,8 +758,8 @@ class Stepper:
         p, dt = self.scene.particles, self.scene.dt
         pair = g.wall is None
         fresh = self._fresh.get(0 if pair else 1)
-        if self.pipe.active("erosion") and fresh is not None:
-            k = fresh[g.touching[sl]].nonzero()[0]  # a contact's first step in contact
+        if self.erosion and fresh is not None:
+            k = fresh[g.touching].nonzero()[0]  # a contact's first step in contact
             if len(k):
                 u = np.abs(kin.vn[k])
                 a_e = const[self.k_erosive, k]
@@ -755,9 +775,9 @@ class Stepper:
                     self.impacts.add(self.step, i, j, none, u, xi_i, xi_j)
                 else:
                     assert g.wall is not None
-                    wall = g.wall[sl][k]
+                    wall = g.wall[k]
                     self.impacts.add(self.step, i, none, wall, u, xi_i, np.zeros(len(k)))
-        if self.pipe.active("abrasion"):
+        if self.abrasion:
             ds = np.sqrt(kinematics.dot(slip, slip) if slip_sq is None else slip_sq) * dt
             fmin = const[self.k_force] if self.use_force_limit else None
             xi = abrasion(cn.fn, ds, const[self.k_abrasive], fmin, out=np.empty(len(ds)))
@@ -768,10 +788,9 @@ class Stepper:
     # -- integration ------------------------------------------------------------------
 
     def _half_kick(self) -> None:
-        """v += dt/2 f/m and w += dt/2 T/(0.4 m r^2), in LIGGGHTS' arithmetic."""
-        p = self.scene.particles
-        p.v += self.dtfm * self.f
-        p.omega += self.dtirotate * self.torque
+        """v += dt/2 f/m and w += dt/2 T/(0.4 m r^2), in LIGGGHTS' arithmetic: both as
+        one product and one sum, on the particles' v and omega held together."""
+        self.motion += self.kick * self.loads
 
     def setup(self) -> None:
         self.forces(update_history=False)
@@ -791,7 +810,7 @@ class Stepper:
     def _end_of_step(self) -> None:
         if self.wear is None:
             return
-        mass, size = self.pipe.active("mass_change"), self.pipe.active("size_change")
+        mass, size = self.mass_change, self.size_change
         if (mass or size) and self.ledger.attrition_changed:  # else r and m are as they were
             follow_attrition(self.scene.particles, self.wear.attrition, mass, size)
             self._mass_terms()
@@ -839,7 +858,8 @@ def run(
 ) -> Result:
     """Run ``scene`` for its number of steps. ``progress(step, steps)`` is called some
     200 times, and at least every 100 steps. The scene's particle arrays are advanced in
-    place. ``mode``: see :class:`Stepper`; ``trace`` keeps every step's state
+    place (the stepper holds ``v`` and ``omega`` as one array: from its start the scene's
+    ``v`` and ``omega`` are views of it). ``mode``: see :class:`Stepper`; ``trace`` keeps every step's state
     (``Result.trajectory``)."""
     pipe = pipeline or compile_pipeline(scene.case)
     stepper = Stepper(scene, pipe, neighbors=neighbors, diagnostics=diagnostics, mode=mode)

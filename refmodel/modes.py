@@ -86,9 +86,7 @@ class FixedStepMode(IntegrationMode):
     def half_step(self, particles: Particles, dt: float) -> ParticleColumns | None:
         """Item 5 of the contract."""
 
-    def slip_velocity(
-        self, group: Group, half: ParticleColumns, sl: slice, kin: Kinematics
-    ) -> Array:
+    def slip_velocity(self, group: Group, half: ParticleColumns, kin: Kinematics) -> Array:
         """Item 6 of the contract; asked only where :meth:`half_step` gave a state, so a
         mode that takes none keeps this default, the force evaluation's own ``vtr``."""
         return kin.vtr
@@ -126,10 +124,8 @@ class Synchronised(FixedStepMode):
         p = particles
         return ParticleColumns.of(p.x - (0.5 * dt) * p.v, p.v, p.omega, p.radius, p.mass)
 
-    def slip_velocity(
-        self, group: Group, half: ParticleColumns, sl: slice, kin: Kinematics
-    ) -> Array:
-        slip = group.kinematics_at(half, sl).vtr
+    def slip_velocity(self, group: Group, half: ParticleColumns, kin: Kinematics) -> Array:
+        slip = group.kinematics_at(half).vtr
         # the damping acts at the full step: the half step's vtr in the current tangent plane
         kin.vtr = slip - dot(slip, kin.en) * kin.en
         return slip

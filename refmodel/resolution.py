@@ -60,6 +60,8 @@ class ResolutionCheck:
         self.warned_contact = False
         self.warned_motion = False
         self.warned_overlap = False
+        self._radius_of: Array | None = None  # the radii the bound below is for
+        self._below = np.zeros(0)
 
     def contacts(
         self,
@@ -111,9 +113,13 @@ class ResolutionCheck:
         """Particle velocities ``v`` (N, 3) m/s used for this step's drift; ``radius`` m."""
         if self.warned_motion:
             return
-        ratio_sq = np.einsum("ij,ij->i", v, v)
-        ratio_sq *= self.dt_sq
-        ratio_sq /= radius * radius
+        v_sq = np.einsum("ij,ij->i", v, v)
+        if radius is not self._radius_of:
+            # (r / dt)^2, a little less: below it no particle can be found moving its radius
+            self._radius_of, self._below = radius, radius * radius / self.dt_sq * (1.0 - 1e-9)
+        if not np.count_nonzero(v_sq > self._below):
+            return
+        ratio_sq = v_sq * self.dt_sq / (radius * radius)
         if np.count_nonzero(ratio_sq > 1.0):
             self.warned_motion = True
             k = int(np.argmax(ratio_sq))
