@@ -121,7 +121,7 @@ def _old_code(commit: str, into: Path) -> Path:
         capture_output=True,
     ).stdout
     with tarfile.open(fileobj=BytesIO(tar)) as archive:
-        archive.extractall(into, filter="data")
+        archive.extractall(into)  # noqa: S202 - our own repository's files
     return into
 
 

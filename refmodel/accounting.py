@@ -157,11 +157,11 @@ def follow_attrition(
     """changeParticleMass / changeParticleSize (R14): each particle's mass and radius
     from its attrition ``a`` (volume fraction of the initial volume), ``m = m0 (1 - a)``
     and ``r = r0 (1 - a)^(1/3)``, in place."""
-    p = particles
+    p, left = particles, 1.0 - attrition
     if size_change:
-        p.radius = p.radius0 * np.cbrt(1.0 - attrition)
+        p.radius = p.radius0 * np.cbrt(left)
     if mass_change:
-        p.mass = mass_after(p.mass0, attrition)
+        p.mass = p.mass0 * left  # mass_after
 
 
 def mass_after(mass0: Any, attrition: Any) -> Any:

@@ -41,7 +41,7 @@ from .modes import FixedStepMode
 from .neighbors import Candidates, NeighborList, all_pairs, all_walls
 from .pipeline import Pipeline, compile_pipeline
 from .resolution import ResolutionCheck
-from .scene import Particles, Scene, build_scene
+from .scene import Scene, build_scene
 from .wear import abrasion, erosion
 
 Array = NDArray[np.float64]
@@ -308,17 +308,16 @@ class Group:
             velocity=cut(self.velocity),
         )
 
-    def kinematics(self, p: Particles, rm: Array) -> Kinematics:
-        """Kinematics of the contacts at the particles' state; ``rm`` (2, N) their
-        radii and masses."""
-        v, omega = p.v.T, p.omega.T
+    def kinematics(self, vw: Array, rm: Array) -> Kinematics:
+        """Kinematics of the contacts at the particles' state: ``vw`` (2, 3, N) their v
+        and omega, ``rm`` (2, N) their radii and masses."""
         if self.wall is None:
             assert self.delta is not None and self.rsq is not None
-            return kinematics.pair_kinematics(self.i, self.j, self.delta, self.rsq, v, omega, rm)
+            return kinematics.pair_kinematics(self.i, self.j, self.delta, self.rsq, vw, rm)
         assert self.along is not None and self.distance is not None
         assert self.on_axis is not None and self.velocity is not None
         return kinematics.wall_kinematics(
-            self.i, self.j, self.on_axis, self.along, self.distance, self.velocity, v, omega, rm
+            self.i, self.j, self.on_axis, self.along, self.distance, self.velocity, vw, rm
         )
 
     def kinematics_at(self, cols: ParticleColumns) -> Kinematics:
@@ -693,8 +692,7 @@ class Stepper:
         cross product en x Ft, and the lever arms (cri, crj; cri alone for walls). With
         ``half_step`` the spring and the abrasion move with the velocity the mode takes
         there (refmodel.modes)."""
-        p = self.scene.particles
-        kin = g.kinematics(p, self._radii_masses())
+        kin = g.kinematics(self.motion.transpose(0, 2, 1), self._radii_masses())
         hist, const, touching = g.candidates.history, g.constants, g.touching
         gathered = len(g) != len(g.candidates)  # else the slots are the history itself
         slots = {
@@ -859,8 +857,8 @@ def run(
     """Run ``scene`` for its number of steps. ``progress(step, steps)`` is called some
     200 times, and at least every 100 steps. The scene's particle arrays are advanced in
     place (the stepper holds ``v`` and ``omega`` as one array: from its start the scene's
-    ``v`` and ``omega`` are views of it). ``mode``: see :class:`Stepper`; ``trace`` keeps every step's state
-    (``Result.trajectory``)."""
+    ``v`` and ``omega`` are views of it). ``mode``: see :class:`Stepper`; ``trace`` keeps
+    every step's state (``Result.trajectory``)."""
     pipe = pipeline or compile_pipeline(scene.case)
     stepper = Stepper(scene, pipe, neighbors=neighbors, diagnostics=diagnostics, mode=mode)
     samples = Samples()

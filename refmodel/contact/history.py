@@ -62,7 +62,6 @@ def history(
     ft_shear = kt * shrmag
     ft_friction = mu * np.abs(fn)
     sliding = ft_shear > ft_friction
-    stick = ~sliding
     if np.count_nonzero(sliding):
         # ft_friction / ft_shear where sliding (LIGGGHTS takes 0 where |shear| = 0, but
         # a sliding contact has kt |shear| > mu |Fn| >= 0, so |shear| > 0 there), 1 else
@@ -74,7 +73,7 @@ def history(
         if update_history:
             np.divide(-ft, kt, out=shear, where=sliding)
     # damping only while sticking; adding 0 * vtr elsewhere leaves those forces exact
-    ft -= np.where(stick, gammat, 0.0) * vtr
+    ft -= np.where(sliding, 0.0, gammat) * vtr
     return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
 
 

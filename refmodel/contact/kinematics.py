@@ -181,11 +181,11 @@ def _relative_motion(
 
 
 def pair_kinematics(
-    pi: Index, pj: Index, delta: Array, rsq: Array, v: Array, omega: Array, rm: Array
+    pi: Index, pj: Index, delta: Array, rsq: Array, vw: Array, rm: Array
 ) -> Kinematics:
     """Kinematics of the touching particle pairs (pi[k], pj[k]) with ``delta = x_i -
-    x_j`` (3, C) and its squared length ``rsq``; ``v`` and ``omega`` (3, N) are the
-    particles', ``rm`` (2, N) their radii and masses. The quantities of i and of j are
+    x_j`` (3, C) and its squared length ``rsq``; ``vw`` (2, 3, N) are the particles' v
+    and omega, ``rm`` (2, N) their radii and masses. The quantities of i and of j are
     gathered together and computed as one: (2, C) rows for the lever arms, R* and m*."""
     c = len(pi)
     ij = np.concatenate((pi, pj))
@@ -195,8 +195,8 @@ def pair_kinematics(
     eff = g[:, 0] * g[:, 1] / sums  # R*, m*
     deltan = pair_overlap(r, sums[0])
     lever = lever_arm(g[0], deltan)  # cri, crj
-    w = omega.take(ij, axis=1).reshape(3, 2, c) * lever
-    vg = v.take(ij, axis=1).reshape(3, 2, c)
+    vg, wg = vw.take(ij, axis=2).reshape(2, 3, 2, c)  # v, omega of i and j
+    w = wg * lever
     en, vn, vtr = _relative_motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
     return Kinematics(
         i=pi,
@@ -226,7 +226,8 @@ def pair_contacts(
     if delta is None or rsq is None:
         delta = p.x.take(pi, axis=1) - p.x.take(pj, axis=1)
         rsq = dot(delta, delta)
-    return pair_kinematics(pi, pj, delta, rsq, p.v, p.omega, np.stack((p.radius, p.mass)))
+    vw, rm = np.stack((p.v, p.omega)), np.stack((p.radius, p.mass))
+    return pair_kinematics(pi, pj, delta, rsq, vw, rm)
 
 
 def wall_kinematics(
@@ -236,21 +237,21 @@ def wall_kinematics(
     along: Array,
     distance: Array,
     wall_velocity: Array,
-    v: Array,
-    omega: Array,
+    vw: Array,
     rm: Array,
 ) -> Kinematics:
     """Kinematics of particles pi[k] touching plane walls, ``on_axis`` (3, C) the row of
     each wall's axis, the centres ``along[k]`` (signed, m) from the plane along that axis
     and ``distance`` = |along|, the walls moving in their plane at ``wall_velocity`` (3,
-    C) m/s; ``pj`` the partners (-1); ``v``, ``omega`` (3, N) and ``rm`` (2, N) as for
+    C) m/s; ``pj`` the partners (-1); ``vw`` (2, 3, N) and ``rm`` (2, N) as for
     :func:`pair_kinematics`."""
     delta = np.where(on_axis, along, 0.0)
     g = rm.take(pi, axis=1)  # radius, mass
     deltan = pair_overlap(distance, g[0])  # a wall: the radius is the sum of the radii
     cri = lever_arm(g[0], deltan)
-    w_lever = cri * omega.take(pi, axis=1)
-    v_rel = v.take(pi, axis=1) - wall_velocity
+    vi, wi = vw.take(pi, axis=2)
+    w_lever = cri * wi
+    v_rel = vi - wall_velocity
     en, vn, vtr = _relative_motion(delta, distance, v_rel, w_lever)
     return Kinematics(
         i=pi,
@@ -279,7 +280,6 @@ def wall_contacts(
         along,
         np.abs(along),
         wall_velocity,
-        p.v,
-        p.omega,
+        np.stack((p.v, p.omega)),
         np.stack((p.radius, p.mass)),
     )
