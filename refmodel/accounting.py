@@ -238,11 +238,13 @@ class Ledger:
                 d[1:3] *= w.allowed
             step = np.add(d[1], d[2], out=d[0])  # the request, granted whole if it fits
             room = np.maximum(w.cap - w.attrition, 0.0)
-            limited = bool(np.count_nonzero(step > room))
-            if limited:
-                granted = clamp(d[1], d[2], w.attrition, w.cap)
-                d[1], d[2] = granted.erosive, granted.abrasive
+            over = step > room
+            limited = bool(np.count_nonzero(over))
+            if limited:  # wear.clamp's arithmetic: scaled so that the total lands on the cap
+                scale = np.divide(room, step, out=np.ones(n), where=over)
+                d[1:3] *= scale
                 np.add(d[1], d[2], out=step)
+                on_cap = np.maximum(w.cap, w.attrition)
         np.multiply(d[4], self.dt, out=d[3])  # heat = power dt
         # kahan_add on the four totals at once
         y = np.subtract(d[:4], self.carry, out=self._y)
@@ -261,8 +263,8 @@ class Ledger:
         if w is not None:
             if limited:
                 # a capped particle lands exactly on its cap, nothing left over
-                np.copyto(w.attrition, granted.total, where=granted.limited)
-                self.carry[0, granted.limited] = 0.0
+                np.copyto(w.attrition, on_cap, where=over)
+                self.carry[0, over] = 0.0
             w.flux = d[0] / self.dt
         if self.heating is not None:
             self.heating.power = d[4]

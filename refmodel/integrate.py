@@ -426,6 +426,10 @@ class Stepper:
         self._walls_touched = True  # whether a wall candidate touched at the last evaluation
         #: per kind (0 pairs, 1 walls): the candidates touching for the first time, or None
         self._fresh: dict[int, NDArray[np.bool_] | None] = {}
+        # the factors of the half kick of v (row 0) and of omega (row 1), (2, N, 1), and
+        # the radii and masses (2, N): filled by _mass_terms
+        self.kick, self.rm = np.empty((2, p.n, 1)), np.empty((2, p.n))
+        self.dtfm, self.dtirotate = self.kick[0], self.kick[1]
         self._mass_terms()
 
     def _rows(self) -> None:
@@ -457,13 +461,9 @@ class Stepper:
         size or the mass changes (refreshed by :meth:`_end_of_step`); the radii and
         masses as one (2, N) array for the contacts' gathers."""
         p, dtf = self.scene.particles, 0.5 * self.scene.dt
-        # the factors of the half kick of v (row 0) and of omega (row 1), (2, N, 1)
-        self.kick = np.empty((2, p.n, 1))
         np.divide(dtf, p.mass, out=self.kick[0, :, 0])
         np.divide(dtf / INERTIA, p.radius * p.radius * p.mass, out=self.kick[1, :, 0])
-        self.dtfm, self.dtirotate = self.kick[0], self.kick[1]
         self.weight = p.mass * self.scene.gravity[:, None]  # (3, N)
-        self.rm = np.empty((2, p.n))
         self.rm[0], self.rm[1] = p.radius, p.mass
         self._rm_of = (p.radius, p.mass)
 
