@@ -128,20 +128,23 @@ def _old_code(commit: str, into: Path) -> Path:
 def _old_times(code: Path) -> dict[str, float]:
     """:func:`_time_all` in a subprocess importing refmodel from ``code``."""
     script = (
-        "import importlib.util, json, sys\n"
+        "import importlib.util, json, sys, refmodel\n"
         f"spec = importlib.util.spec_from_file_location('small_step', {str(Path(__file__))!r})\n"
         "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m)\n"
-        f"print(json.dumps(m._time_all()))\n"
+        "print(json.dumps([refmodel.__file__, m._time_all()]))\n"
     )
-    out = subprocess.run(
+    out = subprocess.run(  # in ``code``: python -c puts the working directory first
         [sys.executable, "-c", script],
         check=True,
         capture_output=True,
         text=True,
+        cwd=code,
         env={"PYTHONPATH": str(code), "PATH": "/usr/bin:/bin"},
     ).stdout
-    times: dict[str, float] = json.loads(out)
-    return times
+    where, times = json.loads(out)
+    if not Path(where).resolve().is_relative_to(code.resolve()):
+        raise RuntimeError(f"the old step imported refmodel from {where}, not from {code}")
+    return dict(times)
 
 
 def run(commit: str = OLD_COMMIT, rounds: int = ROUNDS) -> dict[str, Any]:
