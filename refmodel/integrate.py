@@ -397,12 +397,10 @@ class Stepper:
         if diagnostics:
             self.slots["contact_steps"] = (None, np.int64)
             self.slots["max_overlap"] = (None, float)
-        # the slots a candidate loses when it does not touch: the wear's flag always, the
-        # tangential model's at once for walls, for pairs at a neighbour rebuild (LIGGGHTS)
-        flag = (ERODED,) if ERODED in self.slots else ()
-        model_slots = tuple(self.tangential.slots)
-        self.cleared_pairs, self.cleared_walls = flag, (*flag, *model_slots)
-        self.cleared_at_rebuild = model_slots
+        # the slots a candidate loses when it does not touch: the wear's flag always
+        # (_flag_first_touch), the tangential model's at once for walls (_touching_walls),
+        # for pairs at a neighbour rebuild (LIGGGHTS)
+        self.cleared_at_rebuild = tuple(self.tangential.slots)
         self.pairs, self.wall_candidates = self._candidates()
         for c in (self.pairs, self.wall_candidates):
             for name, (width, dtype) in self.slots.items():
@@ -418,7 +416,7 @@ class Stepper:
         self.loads = np.zeros((2, p.n, 3))  # the last force evaluation's forces, torques
         self.f, self.torque = self.loads
         self.rebuilt = False  # a neighbour rebuild this step: _touching clears pair shear
-        self._rows()
+        self._contact_settings()
         self._pair_constants: tuple[Candidates, Index, Array] | None = None
         self._wall_set: WallSet | None = None
         #: (6, 1) offsets of force x, y, z and torque x, y, z in a flat (6 N) sum
@@ -432,10 +430,11 @@ class Stepper:
         self.dtfm, self.dtirotate = self.kick[0], self.kick[1]
         self._mass_terms()
 
-    def _rows(self) -> None:
+    def _contact_settings(self) -> None:
         """The rows of a contact's constants (:attr:`Group.constants`), gathered once per
         set of candidates from the type-pair tables: the normal model's
-        (NormalModel.constants), then the friction and the wear's coefficients."""
+        (NormalModel.constants), then the friction and the wear's coefficients; and the
+        stages and settings the step asks for, looked up once."""
         settings = self.scene.case.contact.settings
         k = self.normal.constants(self.scene.tables, np.zeros(1, np.intp), np.zeros(1, np.intp))
         self.k_mu = len(k)
