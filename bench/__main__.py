@@ -1,6 +1,6 @@
-"""``python -m bench [NAME ...]`` (kernel, step, gating, memory, service, ensemble,
-sweep_memory): run the benchmarks (all by default), print Markdown tables, write plots
-and figures to out/bench/."""
+"""``python -m bench [NAME ...]`` (kernel, step, small_step, gating, memory, service,
+ensemble, sweep_memory): run the benchmarks (all by default), print Markdown tables,
+write plots and figures to out/bench/."""
 
 from __future__ import annotations
 
@@ -10,9 +10,18 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ensemble, gating, kernel, memory, service, step, sweep_memory
+from . import ensemble, gating, kernel, memory, service, small_step, step, sweep_memory
 
-ALL = ["kernel", "step", "gating", "memory", "service", "ensemble", "sweep_memory"]
+ALL = [
+    "kernel",
+    "step",
+    "small_step",
+    "gating",
+    "memory",
+    "service",
+    "ensemble",
+    "sweep_memory",
+]
 
 
 def main(argv: list[str]) -> None:
@@ -32,6 +41,8 @@ def main(argv: list[str]) -> None:
             print(step.report(rows))
             step.plot(rows, out / "step_cost.png")
             print(f"\nPlot: {out / 'step_cost.png'}")
+        elif name == "small_step":
+            print(small_step.report(small_step.run()))
         elif name == "gating":
             print(gating.report(gating.run()))
         elif name == "sweep_memory":

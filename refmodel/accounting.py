@@ -8,7 +8,8 @@ initial mass (coatingSpeciesName). Under coatingAttrition a particle at or above
 its type's maxMoisture (when that is > 0) loses nothing. See docs/model.md R6-R14.
 
 Arrays exist only for the stages that run: a scene without erosion has no
-erosive totals, one without heating no heating arrays.
+erosive totals, one without heating no heating arrays (the stepper's :class:`Ledger`
+keeps every total as a row of one array, and gives the states only the rows of theirs).
 
 The running totals (attrition, its erosive and abrasive parts, frictional heat) are
 compensated (Kahan) sums of the per-step increments: a plain running sum of a
@@ -156,11 +157,11 @@ def follow_attrition(
     """changeParticleMass / changeParticleSize (R14): each particle's mass and radius
     from its attrition ``a`` (volume fraction of the initial volume), ``m = m0 (1 - a)``
     and ``r = r0 (1 - a)^(1/3)``, in place."""
-    p = particles
+    p, left = particles, 1.0 - attrition
     if size_change:
-        p.radius = p.radius0 * np.cbrt(1.0 - attrition)
+        p.radius = p.radius0 * np.cbrt(left)
     if mass_change:
-        p.mass = mass_after(p.mass0, attrition)
+        p.mass = p.mass0 * left  # mass_after
 
 
 def mass_after(mass0: Any, attrition: Any) -> Any:
@@ -177,3 +178,93 @@ def radius_change(r0: float, a_from: float, a_to: float, cbrt_from: float) -> tu
     x = (1.0 - a_to) ** (1.0 / 3.0)
     z = cbrt_from
     return r0 * (a_from - a_to) / (x * x + x * z + z * z), -r0 * x / (3.0 * (1.0 - a_to))
+
+
+def _same_bits(a: Array, b: Array) -> bool:
+    """Whether two float arrays hold the same bits (-0.0 is not 0.0)."""
+    return bool(np.array_equal(a.view(np.int64), b.view(np.int64)))
+
+
+class Ledger:
+    """The stepper's accounting of one step, in few array operations: the requests of
+    every contact summed per particle by one ``np.bincount``, granted within the caps
+    and added to the totals by one compensated sum over all totals at once.
+
+    The totals live in one (4, N) array, rows attrition, erosive, abrasive, heat (J);
+    ``wear`` and ``heating`` (the states the results read) hold views of its rows, so a
+    row of a stage that does not run is kept (zeros) but never read. The arithmetic is
+    :meth:`WearState.grant`'s and :meth:`HeatingState.apply`'s, operation for operation.
+    """
+
+    #: rows of the requests summed per particle (:meth:`settle`'s ``requests``)
+    EROSIVE, ABRASIVE, POWER = 1, 2, 4
+    ROWS = 5
+
+    def __init__(self, scene: Scene, pipe: Pipeline) -> None:
+        n = scene.particles.n
+        self.n, self.dt = n, scene.dt
+        self.totals, self.carry = np.zeros((4, n)), np.zeros((4, n))
+        self._y, self._t = np.empty((4, n)), np.empty((4, n))
+        wear = WearState.for_scene(scene, pipe)
+        if wear is not None:
+            wear.attrition = self.totals[0]
+            wear.erosive = None if wear.erosive is None else self.totals[1]
+            wear.abrasive = None if wear.abrasive is None else self.totals[2]
+            wear.carry = self.carry[:3]
+        self.wear = wear
+        heating = HeatingState.for_scene(scene, pipe)
+        if heating is not None:
+            heating.heat, heating.carry = self.totals[3], self.carry[3]
+        self.heating = heating
+        self.attrition_changed = False
+        #: whether a step without requests leaves every total and carry as it is
+        self.settled = False
+
+    def settle(self, index: NDArray[np.intp], values: Array) -> None:
+        """Sum this step's requests ``values`` per flat ``index`` (row * N + particle,
+        rows EROSIVE, ABRASIVE, POWER; in the order the contacts made them), grant them
+        within the caps and add them, and the heat, to the totals."""
+        n, w = self.n, self.wear
+        if self.settled and not len(index):
+            # nothing requested, and the sums at a fixed point: no total moves, the flux
+            # and the power stay the zeros of the last step
+            self.attrition_changed = False
+            return
+        before = None if len(index) else (self.totals.copy(), self.carry.copy())
+        summed = np.bincount(index, weights=values, minlength=self.ROWS * n)
+        d = summed.astype(np.float64, copy=False).reshape(self.ROWS, n)  # none: int zeros
+        if w is not None:
+            if w.allowed is not None:
+                d[1:3] *= w.allowed
+            step = np.add(d[1], d[2], out=d[0])  # the request, granted whole if it fits
+            room = np.maximum(w.cap - w.attrition, 0.0)
+            over = step > room
+            limited = bool(np.count_nonzero(over))
+            if limited:  # wear.clamp's arithmetic: scaled so that the total lands on the cap
+                scale = np.divide(room, step, out=np.ones(n), where=over)
+                d[1:3] *= scale
+                np.add(d[1], d[2], out=step)
+                on_cap = np.maximum(w.cap, w.attrition)
+        np.multiply(d[4], self.dt, out=d[3])  # heat = power dt
+        # kahan_add on the four totals at once
+        y = np.subtract(d[:4], self.carry, out=self._y)
+        t = np.add(self.totals, y, out=self._t)
+        np.subtract(t, self.totals, out=self.carry)
+        self.carry -= y
+        #: whether a particle's attrition moved this step (mass and size follow it)
+        self.attrition_changed = w is not None and (
+            limited or bool(np.count_nonzero(t[0] != w.attrition))
+        )
+        if before is not None:  # nothing requested: the same again next time?
+            self.settled = _same_bits(t, before[0]) and _same_bits(self.carry, before[1])
+        else:
+            self.settled = False
+        self.totals[...] = t
+        if w is not None:
+            if limited:
+                # a capped particle lands exactly on its cap, nothing left over
+                np.copyto(w.attrition, on_cap, where=over)
+                self.carry[0, over] = 0.0
+            w.flux = d[0] / self.dt
+        if self.heating is not None:
+            self.heating.power = d[4]

@@ -60,28 +60,28 @@ class ResolutionCheck:
         self.warned_contact = False
         self.warned_motion = False
         self.warned_overlap = False
+        self._radius_of: Array | None = None  # the radii the bound below is for
+        self._below = np.zeros(0)
 
     def contacts(
         self,
         step: int,
         i: Index,
-        j: Index | None,
         kn: Array,
         kt: Array,
         meff: Array,
         deltan: Array,
-        radius: Array,
+        r_small: Array,
     ) -> None:
-        """Contacts of particles ``i`` with particles ``j`` (None: with walls), in a
-        force evaluation of ``step``: normal and tangential stiffness ``kn``, ``kt``
-        (N/m), effective mass ``meff`` (kg) and overlap ``deltan`` (m); ``radius`` (m)
-        is every particle's. The overlap is measured against the smaller radius (the
-        particle's own for a wall)."""
-        if not len(i):
+        """Contacts of particles ``i`` in a force evaluation of ``step``: normal and
+        tangential stiffness ``kn``, ``kt`` (N/m), effective mass ``meff`` (kg), overlap
+        ``deltan`` (m) and ``r_small`` (m), the smaller radius of the two particles (the
+        particle's own for a wall), against which the overlap is measured."""
+        if not len(i) or (self.warned_contact and self.warned_overlap):
             return
         if not self.warned_contact:
             omega_dt_sq = np.maximum(self.tangent * kn, kt) / meff * self.dt_sq
-            if omega_dt_sq.max() > self.omega_dt_sq_limit:
+            if np.count_nonzero(omega_dt_sq > self.omega_dt_sq_limit):  # max() > limit
                 self.warned_contact = True
                 k = int(np.argmax(omega_dt_sq))
                 omega_dt = float(np.sqrt(omega_dt_sq[k]))
@@ -95,9 +95,8 @@ class ResolutionCheck:
                     stacklevel=4,
                 )
         if not self.warned_overlap:
-            r_small = radius[i] if j is None else np.minimum(radius[i], radius[j])
             strain = deltan / r_small
-            if strain.max() > MAX_OVERLAP:
+            if np.count_nonzero(strain > MAX_OVERLAP):
                 self.warned_overlap = True
                 k = int(np.argmax(strain))
                 warnings.warn(
@@ -114,8 +113,14 @@ class ResolutionCheck:
         """Particle velocities ``v`` (N, 3) m/s used for this step's drift; ``radius`` m."""
         if self.warned_motion:
             return
-        ratio_sq = np.einsum("ij,ij->i", v, v) * self.dt_sq / (radius * radius)
-        if ratio_sq.max() > 1.0:
+        v_sq = np.einsum("ij,ij->i", v, v)
+        if radius is not self._radius_of:
+            # (r / dt)^2, a little less: below it no particle can be found moving its radius
+            self._radius_of, self._below = radius, radius * radius / self.dt_sq * (1.0 - 1e-9)
+        if not np.count_nonzero(v_sq > self._below):
+            return
+        ratio_sq = v_sq * self.dt_sq / (radius * radius)
+        if np.count_nonzero(ratio_sq > 1.0):
             self.warned_motion = True
             k = int(np.argmax(ratio_sq))
             warnings.warn(

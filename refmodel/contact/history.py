@@ -46,29 +46,35 @@ def history(
         shear += (vtr if slip is None else slip) * dt
         rsht = dot(shear, en)
         shear -= rsht * en
-    shrmag = np.sqrt(dot(shear, shear))
+    vtr_sq = None
+    if heating:  # |shear|^2 and |vtr|^2 as one product
+        both = np.concatenate((shear, vtr)).reshape(2, 3, -1)
+        both *= both
+        squares = both[:, 0] + both[:, 1] + both[:, 2]
+        shrmag = np.sqrt(squares[0])
+        # while sticking: gammat |vtr|^2; the sliding contacts' entries are replaced below
+        vtr_sq = squares[1]
+        p_diss = gammat * vtr_sq
+    else:
+        shrmag = np.sqrt(dot(shear, shear))
+        p_diss = np.zeros(len(fn))
     ft = -(kt * shear)
     ft_shear = kt * shrmag
     ft_friction = mu * np.abs(fn)
     sliding = ft_shear > ft_friction
-    p_diss = np.zeros(len(fn))
-    if np.any(sliding):
-        s = sliding
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(shrmag[s] != 0.0, ft_friction[s] / ft_shear[s], 0.0)
-        ft[:, s] *= ratio
+    if np.count_nonzero(sliding):
+        # ft_friction / ft_shear where sliding (LIGGGHTS takes 0 where |shear| = 0, but
+        # a sliding contact has kt |shear| > mu |Fn| >= 0, so |shear| > 0 there), 1 else
+        ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
+        ft *= ratio
         if heating:
-            p_diss[s] = (
-                (ft_shear[s] - ft_friction[s]) * (ft_shear[s] + ft_friction[s]) / (dt * kt[s])
-            )
+            excess = (ft_shear - ft_friction) * (ft_shear + ft_friction)
+            np.divide(excess, dt * kt, out=p_diss, where=sliding)
         if update_history:
-            shear[:, s] = -ft[:, s] / kt[s]
-    stick = ~sliding
+            np.divide(-ft, kt, out=shear, where=sliding)
     # damping only while sticking; adding 0 * vtr elsewhere leaves those forces exact
-    ft -= np.where(stick, gammat, 0.0) * vtr
-    if heating:
-        p_diss[stick] = gammat[stick] * dot(vtr[:, stick], vtr[:, stick])
-    return TangentialForce(ft=ft, p_diss=p_diss)
+    ft -= np.where(sliding, 0.0, gammat) * vtr
+    return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
 
 
 class History(TangentialModel):
