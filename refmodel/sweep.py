@@ -677,6 +677,19 @@ def run_chunks(
     """Members ``start`` to ``stop`` run in chunks of ``chunk`` through
     refmodel.ensemble.run_members, in member order: each chunk's members and results.
     ``progress(done)`` counts the members done."""
+    for block, _cases, results in run_built_chunks(sweep, start, stop, mode, progress, chunk):
+        yield block, results
+
+
+def run_built_chunks(
+    sweep: Sweep,
+    start: int = 0,
+    stop: int | None = None,
+    mode: str = modes.DEFAULT,
+    progress: Callable[[int], None] | None = None,
+    chunk: int = CHUNK_MEMBERS,
+) -> Iterator[tuple[list[Member], list[Case], list[MemberResult]]]:
+    """:func:`run_chunks` with each chunk's cases as well (as built to run them)."""
     stop = sweep.total if stop is None else stop
     done = 0
     members = sweep.members(start, stop)
@@ -693,7 +706,7 @@ def run_chunks(
 
         results = run_members(cases, mode, tick)
         done += len(block)
-        yield block, results
+        yield block, cases, results
 
 
 # -- sweep files and the command line's axes ----------------------------------------

@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from . import modes
 from .ensemble import MemberResult
 from .output import _atomic_write
-from .sweep import Member, Sweep, Values, run_chunks
+from .sweep import Member, Sweep, Values, run_built_chunks
 from .sweep_expect import ExpectCheck, check_expectations, merged_records, reference_value
 
 Array = NDArray[np.float64]
@@ -233,12 +233,11 @@ def run_sweep(
     began = time.perf_counter()
     checks = [ExpectCheck(e) for e in sweep.expect]
     with StreamedCsv(out / CSV_NAME, [c.name for c in cols]) as table:
-        for members, results in run_chunks(sweep, start, stop, mode, progress):
+        for members, cases, results in run_built_chunks(sweep, start, stop, mode, progress):
             table.write(rows(sweep, members, results))
             if checks:
-                check_expectations(
-                    checks, [(m.index, sweep.build(m)) for m in members], _values_of(results)
-                )
+                indexed = [(m.index, c) for m, c in zip(members, cases, strict=True)]
+                check_expectations(checks, indexed, _values_of(results))
         elapsed = time.perf_counter() - began
         meta = {
             "name": sweep.name,
