@@ -226,14 +226,21 @@ def expected_series(
     return out
 
 
+def dump_columns(name: str) -> tuple[str, ...]:
+    """The dump columns quantity ``name`` (see :func:`dumped_column`) is read from."""
+    if name in VECTOR_COLUMNS:
+        return VECTOR_COLUMNS[name]
+    if name in ("radius", "mass"):
+        return (name,)
+    return (f"f_{name}",)
+
+
 def dumped_column(frame: dict[str, np.ndarray], name: str) -> np.ndarray:
     """Quantity ``name`` (a CHECK_QUANTITIES name, ``x``, ``v``, ``omega``, ``radius`` or
     ``mass``) of one dump frame: an (n, 3) array for a vector, else (n,)."""
     if name in VECTOR_COLUMNS:
         return np.column_stack([frame[c] for c in VECTOR_COLUMNS[name]])
-    if name in ("radius", "mass"):
-        return frame[name]
-    return frame[f"f_{name}"]
+    return frame[dump_columns(name)[0]]
 
 
 def _series(

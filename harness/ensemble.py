@@ -40,7 +40,16 @@ from numpy.typing import NDArray
 from refmodel.case import Case, parse_case, sphere_mass
 from refmodel.ensemble import MemberResult, ensemble_key, group_members, material_key, run_members
 
-from .compare import SCALE_FLOORS, TINY_SCALE, mechanics_case, mechanics_only_reason, tolerance
+from .compare import (
+    SCALE_FLOORS,
+    TINY_SCALE,
+    VECTOR_COLUMNS,
+    dump_columns,
+    dumped_column,
+    mechanics_case,
+    mechanics_only_reason,
+    tolerance,
+)
 from .engine import LiggghtsError
 from .engines import LiggghtsEngine, liggghts_engine
 
@@ -206,22 +215,20 @@ def groups(cases: Sequence[Case]) -> list[list[int]]:
     return group_members(cases, key, CHUNK, MATERIAL_SETS)
 
 
-#: per-particle quantities compared, and the dump column (or vector) each is read from
-FINAL_QUANTITIES = {
-    "x": "x",
-    "v": "v",
-    "omega": "omega",
-    "radius": "radius",
-    "mass": "mass",
-    "attrition": "f_attrition",
-    "attrition_erosive": "f_attrition_erosive",
-    "attrition_abrasive": "f_attrition_abrasive",
-    "coating": "f_coating",
-    "species_mass": "f_species_mass",
-    "frictionalHeat": "f_frictionalHeat",
-}
-#: the dump columns of the vector quantities
-VECTORS = {"x": ("x", "y", "z"), "v": ("vx", "vy", "vz"), "omega": ("omegax", "omegay", "omegaz")}
+#: per-particle quantities compared (read from the dump by compare.dumped_column)
+FINAL_QUANTITIES = (
+    "x",
+    "v",
+    "omega",
+    "radius",
+    "mass",
+    "attrition",
+    "attrition_erosive",
+    "attrition_abrasive",
+    "coating",
+    "species_mass",
+    "frictionalHeat",
+)
 #: MemberResult's name of each compared quantity
 _RESULT = {
     "attrition_erosive": "erosive",
@@ -279,13 +286,10 @@ def _compare(
         "v": np.array([p.velocity for p in case.bodies]),
         "omega": np.array([p.omega for p in case.bodies]),
     }
-    for quantity, column in FINAL_QUANTITIES.items():
-        if quantity in VECTORS:
-            lig = np.column_stack([columns[c] for c in VECTORS[quantity]])
-        elif column in columns:
-            lig = columns[column]
-        else:
+    for quantity in FINAL_QUANTITIES:
+        if quantity not in VECTOR_COLUMNS and dump_columns(quantity)[0] not in columns:
             continue
+        lig = dumped_column(columns, quantity)
         ref = np.asarray(getattr(ours, _RESULT.get(quantity, quantity)))
         peak = max(float(np.max(np.abs(ref))), float(np.max(np.abs(start.get(quantity, 0.0)))))
         scale = max(peak, SCALE_FLOORS.get(quantity, TINY_SCALE))
@@ -351,7 +355,7 @@ def check_ensemble(
         for k, n in enumerate(indices):
             rows = slice(int(placed.first[k]), int(placed.first[k] + placed.count[k]))
             columns = {name: values[rows] for name, values in frame.columns.items()}
-            for axis, name in enumerate(VECTORS["x"]):
+            for axis, name in enumerate(VECTOR_COLUMNS["x"]):
                 columns[name] = columns[name] - placed.offsets[k, axis]
             checks[n] = MemberCheck(n, _compare(run[n], ours[n], columns), columns)
         done += len(indices)

@@ -29,12 +29,13 @@ from refmodel.sweep import Member, Sweep
 from refmodel.sweep_expect import ExpectCheck, check_expectations, reference_value
 
 from . import ensemble
+from .compare import VECTOR_COLUMNS, dump_columns
 from .ensemble import MemberCheck, check_ensemble
 
 #: what a LIGGGHTS dump gives of the [[expect]] vocabulary: state and wear columns
 _ENGINE_COLUMNS = {
-    **{c: c for vector in ensemble.VECTORS.values() for c in vector},
-    **{q: c for q, c in ensemble.FINAL_QUANTITIES.items() if q not in ensemble.VECTORS},
+    **{c: c for vector in VECTOR_COLUMNS.values() for c in vector},
+    **{q: dump_columns(q)[0] for q in ensemble.FINAL_QUANTITIES if q not in VECTOR_COLUMNS},
 }
 
 
