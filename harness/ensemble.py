@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 
 from refmodel.case import Case, parse_case, sphere_mass
 from refmodel.ensemble import MemberResult, ensemble_key, group_members, material_key, run_members
+from refmodel.expect import RESULT_ARRAYS
 
 from .compare import (
     SCALE_FLOORS,
@@ -229,12 +230,6 @@ FINAL_QUANTITIES = (
     "species_mass",
     "frictionalHeat",
 )
-#: MemberResult's name of each compared quantity
-_RESULT = {
-    "attrition_erosive": "erosive",
-    "attrition_abrasive": "abrasive",
-    "frictionalHeat": "heat",
-}
 
 
 @dataclass
@@ -290,7 +285,7 @@ def _compare(
         if quantity not in VECTOR_COLUMNS and dump_columns(quantity)[0] not in columns:
             continue
         lig = dumped_column(columns, quantity)
-        ref = np.asarray(getattr(ours, _RESULT.get(quantity, quantity)))
+        ref = np.asarray(getattr(ours, RESULT_ARRAYS.get(quantity, quantity)))
         peak = max(float(np.max(np.abs(ref))), float(np.max(np.abs(start.get(quantity, 0.0)))))
         scale = max(peak, SCALE_FLOORS.get(quantity, TINY_SCALE))
         err = float(np.max(np.abs(ref - lig))) / scale

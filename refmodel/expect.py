@@ -51,7 +51,7 @@ from .output import _atomic_write
 STORED_AGREEMENT = 1e-9
 
 #: Components of the per-particle vector quantities.
-_AXIS = {"x": 0, "y": 1, "z": 2}
+AXIS = {"x": 0, "y": 1, "z": 2}
 
 
 @dataclass(frozen=True)
@@ -119,10 +119,10 @@ def scene_value(
     and radii ``radius`` (m), (n,), at positions ``x`` (m; None where not known),
     velocities ``v`` (m/s) and spins ``omega`` (rad/s), (n, 3)."""
     if quantity.startswith("momentum_"):
-        return math.fsum(mass * v[:, _AXIS[quantity[-1]]])
+        return math.fsum(mass * v[:, AXIS[quantity[-1]]])
     if quantity.startswith("com_"):
         assert x is not None, "the centre of mass needs the positions"
-        return math.fsum(mass * x[:, _AXIS[quantity[-1]]]) / math.fsum(mass)
+        return math.fsum(mass * x[:, AXIS[quantity[-1]]]) / math.fsum(mass)
     if quantity == "kinetic_energy":
         return math.fsum(
             [
@@ -143,8 +143,9 @@ def _peak_force(result: Result, k: int) -> float:
     return float(s.particles.mass[k] * np.linalg.norm(accel, axis=1).max())
 
 
-#: The Result property of a per-particle wear quantity, where it is named otherwise.
-_RESULT_ARRAYS = {
+#: The Result property (and MemberResult field, refmodel.ensemble) of a per-particle
+#: wear quantity, where it is named otherwise.
+RESULT_ARRAYS = {
     "attrition_erosive": "erosive",
     "attrition_abrasive": "abrasive",
     "frictionalHeat": "heat",
@@ -167,18 +168,18 @@ def run_value(
             return float(len(result.impacts))
         return float(result.attrition.max())  # attrition_max
     assert k is not None
-    if quantity in _AXIS:
-        return float(p.x[k, _AXIS[quantity]])
+    if quantity in AXIS:
+        return float(p.x[k, AXIS[quantity]])
     if quantity.startswith("omega"):
-        return float(p.omega[k, _AXIS[quantity[-1]]])
+        return float(p.omega[k, AXIS[quantity[-1]]])
     if quantity in ("vx", "vy", "vz"):
-        return float(p.v[k, _AXIS[quantity[-1]]])
+        return float(p.v[k, AXIS[quantity[-1]]])
     if quantity == "peak_force":
         return _peak_force(result, k)
     if quantity in ("radius", "mass"):
         return float(getattr(p, quantity)[k])
     # only the one array asked for is built (each is a Result property)
-    return float(getattr(result, _RESULT_ARRAYS.get(quantity, quantity))[k])
+    return float(getattr(result, RESULT_ARRAYS.get(quantity, quantity))[k])
 
 
 @dataclass(frozen=True)
@@ -200,9 +201,9 @@ class Converged:
             return scene_value(quantity, self.mass, self.radius, None, out.velocity, out.omega)
         assert k is not None
         if quantity.startswith("omega"):
-            return float(out.omega[k, _AXIS[quantity[-1]]])
+            return float(out.omega[k, AXIS[quantity[-1]]])
         if quantity in ("vx", "vy", "vz"):
-            return float(out.velocity[k, _AXIS[quantity[-1]]])
+            return float(out.velocity[k, AXIS[quantity[-1]]])
         arrays = {
             "radius": self.radius,
             "mass": self.mass,

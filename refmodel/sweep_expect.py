@@ -21,22 +21,22 @@ from typing import Any
 from .case import EXPECT_QUANTITIES, Case
 from .closed_forms import CLOSED_FORMS, NotApplicable, evaluate
 from .ensemble import MemberResult
+from .expect import AXIS, RESULT_ARRAYS
 
 #: keys of an ``[[expect]]`` table of a sweep file
 KEYS = ("quantity", "particle", "closed_form", "tolerance", "floor", "at_least", "note")
-#: the vector components of the state quantities, by name
-_AXIS = {"x": 0, "y": 1, "z": 2}
-#: MemberResult's array of each per-particle wear quantity
-_WEAR = {
-    "attrition": "attrition",
-    "attrition_erosive": "erosive",
-    "attrition_abrasive": "abrasive",
-    "coating": "coating",
-    "species_mass": "species_mass",
-    "frictionalHeat": "heat",
-    "radius": "radius",
-    "mass": "mass",
-}
+#: the per-particle quantities a MemberResult holds an array of (its field named by
+#: refmodel.expect.RESULT_ARRAYS where the name differs)
+_ARRAYS = (
+    "attrition",
+    "attrition_erosive",
+    "attrition_abrasive",
+    "coating",
+    "species_mass",
+    "frictionalHeat",
+    "radius",
+    "mass",
+)
 
 
 class SweepExpectError(ValueError):
@@ -137,11 +137,11 @@ def reference_value(result: MemberResult, quantity: str, k: int | None) -> float
         if result.outcome is None:
             return None
         return float(getattr(result.outcome, quantity))
-    if quantity in _WEAR:
-        return float(getattr(result, _WEAR[quantity])[k])
+    if quantity in _ARRAYS:
+        return float(getattr(result, RESULT_ARRAYS.get(quantity, quantity))[k])
     for prefix, array in (("omega", result.omega), ("v", result.v), ("", result.x)):
-        if quantity.startswith(prefix) and quantity[len(prefix) :] in _AXIS:
-            return float(array[k, _AXIS[quantity[len(prefix) :]]])
+        if quantity.startswith(prefix) and quantity[len(prefix) :] in AXIS:
+            return float(array[k, AXIS[quantity[len(prefix) :]]])
     raise ValueError(f"a member gives no {quantity}")
 
 
