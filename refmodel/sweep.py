@@ -787,16 +787,16 @@ def is_sweep_file(path: Path) -> bool:
 
 def find_input(text: str) -> tuple[Literal["case", "sweep"], Path]:
     """What ``attrition sweep TARGET`` names: a sweep file or a case file (a path),
-    else a bundled case, else a bundled sweep file (cases/sweeps/) of that name."""
-    path = Path(text)
-    if path.is_file():
-        return ("sweep" if is_sweep_file(path) else "case"), path
-    if "/" not in text:
-        if (CASES_DIR / f"{text}.toml").is_file():
-            return "case", CASES_DIR / f"{text}.toml"
-        if (SWEEPS_DIR / f"{text}.toml").is_file():
-            return "sweep", SWEEPS_DIR / f"{text}.toml"
-    raise SweepError(f"'{text}' is not a file, a bundled case or a bundled sweep")
+    else a bundled case (:func:`find_case`), else a bundled sweep file (cases/sweeps/)
+    of that name."""
+    try:
+        path = find_case(text)
+    except SweepError:
+        bundled = SWEEPS_DIR / f"{text}.toml"
+        if "/" in text or not bundled.is_file():
+            raise SweepError(f"'{text}' is not a file, a bundled case or a bundled sweep") from None
+        return "sweep", bundled
+    return ("sweep" if is_sweep_file(path) else "case"), path
 
 
 def load_sweep_file(path: Path, seed: int | None = None) -> Sweep:
