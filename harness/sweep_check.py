@@ -26,7 +26,7 @@ import numpy as np
 
 from refmodel.output import _atomic_write
 from refmodel.sweep import Member, Sweep
-from refmodel.sweep_expect import ExpectCheck, check_expectations, reference_value
+from refmodel.sweep_expect import ExpectCheck, check_expectations, reference_values
 
 from . import ensemble
 from .compare import VECTOR_COLUMNS, dump_columns
@@ -119,12 +119,7 @@ def check_sweep(
         result.members += list(zip(block, checked.members, strict=True))
         indexed = [(m.index, c) for m, c in zip(block, cases, strict=True)]
         check_expectations(result.engine_expect, indexed, _engine_values(checked.members))
-        refs = checked.reference
-
-        def ours(n: int, quantity: str, k: int | None, refs: list[Any] = refs) -> float | None:
-            return reference_value(refs[n], quantity, k)
-
-        check_expectations(result.reference_expect, indexed, ours)
+        check_expectations(result.reference_expect, indexed, reference_values(checked.reference))
         done += len(block)
         if progress is not None:
             progress(done)

@@ -145,6 +145,18 @@ def reference_value(result: MemberResult, quantity: str, k: int | None) -> float
     raise ValueError(f"a member gives no {quantity}")
 
 
+def reference_values(
+    results: Sequence[MemberResult],
+) -> Callable[[int, str, int | None], float | None]:
+    """What the reference gives of a chunk's members (:func:`reference_value` of
+    ``results[position]``), as :func:`check_expectations` asks for it."""
+
+    def value(n: int, quantity: str, k: int | None) -> float | None:
+        return reference_value(results[n], quantity, k)
+
+    return value
+
+
 @dataclass
 class ExpectCheck:
     """One entry over the members: the worst member and how many it applied to."""

@@ -33,7 +33,7 @@ from . import modes
 from .ensemble import MemberResult
 from .output import _atomic_write
 from .sweep import Member, Sweep, Values, run_built_chunks
-from .sweep_expect import ExpectCheck, check_expectations, merged_records, reference_value
+from .sweep_expect import ExpectCheck, check_expectations, merged_records, reference_values
 
 Array = NDArray[np.float64]
 
@@ -237,7 +237,7 @@ def run_sweep(
             table.write(rows(sweep, members, results))
             if checks:
                 indexed = [(m.index, c) for m, c in zip(members, cases, strict=True)]
-                check_expectations(checks, indexed, _values_of(results))
+                check_expectations(checks, indexed, reference_values(results))
         elapsed = time.perf_counter() - began
         meta = {
             "name": sweep.name,
@@ -253,17 +253,6 @@ def run_sweep(
         }
         table.commit()
     return _finish(out, meta)
-
-
-def _values_of(
-    results: Sequence[MemberResult],
-) -> Callable[[int, str, int | None], float | None]:
-    """What the reference gives of a chunk's members, for their [[expect]] checks."""
-
-    def value(n: int, quantity: str, k: int | None) -> float | None:
-        return reference_value(results[n], quantity, k)
-
-    return value
 
 
 def _finish(out: Path, meta: dict[str, Any]) -> dict[str, Any]:
