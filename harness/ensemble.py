@@ -248,7 +248,18 @@ class MemberCheck:
     @property
     def worst(self) -> float:
         """The largest error as a fraction of its tolerance."""
-        return max((e / t if t > 0 else math.inf * e for e, t in self.errors.values()), default=0.0)
+        return self.worst_quantity[0]
+
+    @property
+    def worst_quantity(self) -> tuple[float, str]:
+        """The largest error as a fraction of its tolerance, and its quantity ("" when
+        nothing was compared); an error of 0 at a tolerance of 0 is no error."""
+        ratios = {
+            q: e / t if t > 0 else (0.0 if e == 0 else math.inf)
+            for q, (e, t) in self.errors.items()
+        }
+        name = max(ratios, key=lambda q: ratios[q]) if ratios else ""
+        return ratios.get(name, 0.0), name
 
 
 @dataclass

@@ -15,7 +15,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -130,15 +129,6 @@ def check_sweep(
 # -- the report ---------------------------------------------------------------------------
 
 
-def _worst(check: MemberCheck) -> tuple[float, str]:
-    """The worst error as a fraction of its tolerance, and its quantity."""
-    ratios = {
-        q: (e / t if t > 0 else (0.0 if e == 0 else math.inf)) for q, (e, t) in check.errors.items()
-    }
-    name = max(ratios, key=lambda q: ratios[q]) if ratios else ""
-    return ratios.get(name, 0.0), name
-
-
 def sweep_check_csv(result: SweepCheck) -> str:
     """One row a member: its axis values, pass, the worst error over its tolerance
     and its quantity, and every quantity's relative error."""
@@ -150,7 +140,7 @@ def sweep_check_csv(result: SweepCheck) -> str:
         + [f"error_{q}" for q in quantities]
     )
     for member, check in result.members:
-        worst, name = _worst(check)
+        worst, name = check.worst_quantity
         writer.writerow(
             [member.index, *(repr(v) for v in member.values), check.passed, repr(worst), name]
             + [repr(check.errors[q][0]) if q in check.errors else "" for q in quantities]
@@ -160,7 +150,7 @@ def sweep_check_csv(result: SweepCheck) -> str:
 
 def sweep_check_json(result: SweepCheck) -> dict[str, Any]:
     """The run, its totals and the expectations, as sweep_check.json holds them."""
-    worst = max((_worst(c)[0] for _, c in result.members), default=0.0)
+    worst = max((c.worst for _, c in result.members), default=0.0)
     return {
         "sweep": result.sweep.name,
         "spec": result.sweep.spec(),
@@ -195,7 +185,7 @@ def error_map(result: SweepCheck) -> bytes:
     from matplotlib.colors import LogNorm
 
     axes = [k for k, a in enumerate(result.sweep.axes) if len(a) > 1] or [0]
-    worst = np.array([max(_worst(c)[0], 1e-16) for _, c in result.members])
+    worst = np.array([max(c.worst, 1e-16) for _, c in result.members])
     values = np.array([m.values for m, _ in result.members], dtype=float).reshape(len(worst), -1)
     fig, ax = plt.subplots(figsize=(7, 5), dpi=110, layout="constrained")
     title = f"{result.sweep.name}: {result.engine} against the reference"
