@@ -229,12 +229,10 @@ def test_coefficients_follow_refmodel_normal() -> None:
     (the sphere-wall pair: Y 5e6 Pa, nu 0.45 on Y 5e7 Pa, nu 0.3)."""
     case = variant("oblique_pw_45")
     scene = build_scene(case)
-    from refmodel.converged import Candidate
-
     ode = ContactODE(scene, Candidate(0, wall=0), abrasion=True, use_force_limit=False)
     t = scene.tables
     m, y_eff = analytic.sphere_mass(D, RHO), analytic.youngs_eff(5e6, 0.45, 5e7, 0.3)
-    g_eff = 1.0 / (2 * (2 - 0.45) * (1 + 0.45) / 5e6 + 2 * (2 - 0.3) * (1 + 0.3) / 5e7)
+    g_eff = analytic.shear_eff(5e6, 0.45, 5e7, 0.3)
     beta = abs(math.log(0.7)) / math.sqrt(math.log(0.7) ** 2 + math.pi**2)
     for delta in (1e-9, 1e-6, 3e-4):
         c = hertz(
