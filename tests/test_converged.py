@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import FEW_BODIES, approx, initial_momentum, variant
+from conftest import FEW_BODIES, approx, initial_momentum, run_named, variant
 
 from refmodel import analytic
 from refmodel.case import Case, parse_case
@@ -21,7 +21,7 @@ from refmodel.converged import (
     converged,
     converged_bodies,
 )
-from refmodel.integrate import run_case
+from refmodel.integrate import Result, run_case
 from refmodel.outcome import ContactOutcome
 from refmodel.scene import build_scene
 
@@ -256,9 +256,7 @@ def test_coefficients_follow_refmodel_normal() -> None:
         assert c.gammat[0] == approx(damping * math.sqrt(kt * m), rel=1e-13)
 
 
-def _rebound_error(name: str, ref: ContactOutcome, factor: float) -> float:
-    dt = variant(name).simulation.timestep * factor
-    result = run_case(variant(name, **{"simulation.timestep": dt}))
+def _rebound_error(result: Result, ref: ContactOutcome) -> float:
     v = result.scene.particles.v
     return float(np.linalg.norm(v - ref.velocity) / np.linalg.norm(ref.velocity))
 
@@ -276,8 +274,7 @@ def test_fixed_step_converges_at_second_order_for_a_smooth_impact() -> None:
     for n in per_contact:
         data = case.model_dump(by_alias=True, exclude_none=True)
         data["simulation"]["timestep"] = ref.contact_duration / n
-        v = run_case(parse_case(data)).scene.particles.v
-        errors.append(float(np.linalg.norm(v - ref.velocity) / np.linalg.norm(ref.velocity)))
+        errors.append(_rebound_error(run_case(parse_case(data)), ref))
     order = -np.polyfit(np.log(per_contact), np.log(errors), 1)[0]
     assert 1.85 < order < 2.15, (order, errors)
 
@@ -288,7 +285,9 @@ def test_fixed_step_converges_to_it_for_a_damped_sliding_impact() -> None:
     error 5.3e-5, 1.0e-4, 3.7e-5, 6.9e-6 at dt x 2, 1, 1/2, 1/4); the limit is the same."""
     name = "oblique_pw_45"
     ref = converged(variant(name))
-    coarse, fine = _rebound_error(name, ref, 1.0), _rebound_error(name, ref, 0.25)
+    quarter = {"simulation.timestep": variant(name).simulation.timestep * 0.25}
+    coarse = _rebound_error(run_named(name), ref)  # the case's own dt
+    fine = _rebound_error(run_case(variant(name, **quarter)), ref)
     assert fine < coarse / 3
     assert fine < 2e-5
 
