@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import variant
+from conftest import run_named, variant
 
 from refmodel import modes
 from refmodel.converged import UnsupportedCase
@@ -60,8 +60,8 @@ class Relabelled(modes.Standard):
 def test_a_registered_mode_runs_in_the_stepper() -> None:
     modes.register(Relabelled())
     try:
-        case = variant("oblique_pw_45")
-        mine, standard = run_case(case, mode="relabelled"), run_case(case)
+        mine = run_case(variant("oblique_pw_45"), mode="relabelled")
+        standard = run_named("oblique_pw_45")  # the bundled case, run once for the session
         assert mine.mode == "relabelled"
         assert np.array_equal(mine.samples.v, standard.samples.v)
         assert np.array_equal(mine.attrition, standard.attrition)
