@@ -8,7 +8,7 @@ from typing import Any
 
 import httpx
 import pytest
-from conftest import Mutation, approx, case_dict, drop, hertz_inputs, put, variant
+from conftest import Mutation, approx, case_dict, drop, hertz_inputs, put, run_named
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
@@ -43,7 +43,7 @@ def test_simulate_returns_what_refmodel_computes(client: TestClient) -> None:
     r = client.post("/v1/simulate", json={"case": case_dict("oblique_pp_30"), "timeseries": True})
     assert r.status_code == 200, r.text
     body = r.json()
-    direct = run_case(variant("oblique_pp_30"))
+    direct = run_named("oblique_pp_30")
     for k, row in enumerate(body["particles"]):
         assert row["velocity"] == direct.scene.particles.v[k].tolist()
         assert row["omega"] == direct.scene.particles.omega[k].tolist()
