@@ -8,6 +8,7 @@ the cases around their keywords' edges."""
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -15,7 +16,7 @@ import pytest
 from conftest import approx, free_flight_contact, hertz_inputs, run_named, variant
 
 from refmodel import analytic
-from refmodel.integrate import run_case
+from refmodel.integrate import Result, run_case
 from refmodel.output import summary, timeseries_rows
 from refmodel.wear import abrasion, erosion
 
@@ -101,9 +102,15 @@ def test_attrition_limit_on_never_exceeds_the_cap() -> None:
     assert np.all(np.diff(a) >= 0.0)
 
 
+@functools.cache
+def _attrition_unlimited() -> Result:
+    """attrition_limit_reached with useAttritionLimit off, run once for this module."""
+    return run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
+
+
 @pytest.mark.rule("R6")
 def test_attrition_limit_off_goes_past_the_limit() -> None:
-    result = run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
+    result = _attrition_unlimited()
     expected = analytic.slide_to_roll_abrasion(10.0, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
     assert result.attrition[0] == pytest.approx(expected, rel=5e-3)
     assert result.attrition[0] > 0.001
@@ -119,10 +126,7 @@ def test_attrition_limit_edges(limit: float) -> None:
         m = analytic.sphere_mass(0.01, 2500.0)
         expected = analytic.slide_to_roll_abrasion(10.0, m, 0.5, 0.3)
         assert result.attrition[0] == pytest.approx(expected, rel=5e-3)
-        free = run_case(
-            variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"})
-        )
-        assert result.attrition[0] == free.attrition[0]
+        assert result.attrition[0] == _attrition_unlimited().attrition[0]
 
 
 # -- outputAttritionSeparate -----------------------------------------------------------
