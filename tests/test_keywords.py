@@ -173,7 +173,7 @@ def test_heating_on_reports_liggghts_slip_power() -> None:
     r = s.radius[n][0]
     delta = r - s.x[n][0, 2]
     slip = s.v[n][0, 0] - s.omega[n][0, 1] * (r - delta / 2)
-    g_eff = 1.0 / (2 * 2 * (2 - 0.45) * (1 + 0.45) / 5.0e6)
+    g_eff = analytic.shear_eff(5.0e6, 0.45, 5.0e6, 0.45)
     kt = 8 * g_eff * math.sqrt(r * delta)
     ff = 0.3 * _weight()
     dt = scene.dt
@@ -183,8 +183,7 @@ def test_heating_on_reports_liggghts_slip_power() -> None:
     m, v0, mu, g = analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3, 9.81
     _, r_eff, y_eff = hertz_inputs(scene.case)
     kt_static = 8 * g_eff * math.sqrt(r_eff * analytic.hertz_static_overlap(m * g, r_eff, y_eff))
-    slip_time = analytic.slide_to_roll_time(v0, mu, g)
-    heat = m * v0**2 / 7 + kt_static * dt * v0**2 * slip_time / 6  # 6.912e-5 J
+    heat = analytic.slide_to_roll_heat(m, v0, mu, g, kt_static, dt)  # 6.912e-5 J
     row = summary(result)["particles"][0]
     assert row["frictionalHeat"] == approx(heat, rel=3e-3)  # 6e-4 measured
 
