@@ -368,16 +368,7 @@ def test_change_mass_or_size_off_keeps_it(keyword: str) -> None:
 
 @pytest.mark.rule("R13")
 def test_without_species_attrition_is_not_bounded_by_it() -> None:
-    result = run_case(
-        variant(
-            "species_mass_size",
-            **{
-                SETTINGS + "coatingSpeciesName": None,
-                SETTINGS + "changeParticleMass": "off",
-                SETTINGS + "changeParticleSize": "off",
-            },
-        )
-    )
+    result = run_case(variant("species_mass_size", **NO_SPECIES))
     m0 = analytic.sphere_mass(0.01, 2500.0)
     assert result.attrition[0] > 1.0e-6 / m0
 
