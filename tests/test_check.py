@@ -80,7 +80,7 @@ def test_stock_engine_checks_the_mechanics(liggghts: str, tmp_path: Path) -> Non
     assert (report / "oblique_pw_45.png").is_file()
 
 
-def test_stock_binary_for_the_add_on_engine_falls_back(liggghts: str, tmp_path: Path) -> None:
+def test_stock_binary_for_the_add_on_engine_falls_back(liggghts: str) -> None:
     result = runner.invoke(app, ["check", *_paths("normal_pw"), "--liggghts", liggghts])
     assert result.exit_code == 0, result.output
     assert "only the mechanics can be checked" in _text(result.output)
