@@ -65,7 +65,8 @@ def _oblique(tangential: str, **changes: object) -> object:
     )
 
 
-def test_a_toy_tangential_model_runs_a_case(toy: TangentialModel) -> None:
+@pytest.mark.usefixtures("toy")
+def test_a_toy_tangential_model_runs_a_case() -> None:
     """Without a tangential force an oblique impact on a wall keeps its tangential
     velocity and gets no spin, bit for bit, and its normal motion is that of the same
     impact without tangential velocity (the wall's normal is an axis: v_n is v_z)."""
@@ -81,7 +82,8 @@ def test_a_toy_tangential_model_runs_a_case(toy: TangentialModel) -> None:
     assert p.v[0, 2] > 0.0  # it rebounded
 
 
-def test_the_toy_models_slots_are_kept_per_contact(toy: TangentialModel) -> None:
+@pytest.mark.usefixtures("toy")
+def test_the_toy_models_slots_are_kept_per_contact() -> None:
     case = _oblique("frictionless")
     scene = build_scene(case)
     stepper = Stepper(scene, compile_pipeline(case), diagnostics=True)
@@ -95,7 +97,8 @@ def test_the_toy_models_slots_are_kept_per_contact(toy: TangentialModel) -> None
     assert walls["contact_steps"][0] > 10
 
 
-def test_the_validator_and_the_pipeline_ask_the_model(toy: TangentialModel) -> None:
+@pytest.mark.usefixtures("toy")
+def test_the_validator_and_the_pipeline_ask_the_model() -> None:
     case = _oblique("frictionless")
     why = {s.name: s.reason for s in compile_pipeline(case).stages}
     assert why["erosion"] == "tangential frictionless has no wear"
