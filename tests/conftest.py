@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 
 from refmodel import analytic
 from refmodel.case import Case, parse_case, sphere_mass
+from refmodel.expect import needs_trace
 from refmodel.integrate import Result, run_case
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -93,8 +94,11 @@ def drop(path: str) -> Mutation:
 
 @functools.cache
 def run_named(name: str) -> Result:
-    """A bundled case, run once per test process (tests only read the result)."""
-    return run_case(variant(name), diagnostics=True)
+    """A bundled case, run once per test process (tests only read the result), with
+    the diagnostics, and every step's state where an ``[[expect]]`` entry of the case
+    needs it (refmodel.expect.needs_trace: the run ``attrition expect`` checks)."""
+    case = variant(name)
+    return run_case(case, diagnostics=True, trace=needs_trace(case))
 
 
 #: Every bundled case by name (the stems of cases/*.toml), sorted.

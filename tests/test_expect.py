@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import BUNDLED, CASES, case_dict, hertz_inputs, variant
+from conftest import BUNDLED, CASES, case_dict, hertz_inputs, run_named, variant
 from scipy.integrate import solve_ivp
 from typer.testing import CliRunner
 
@@ -33,10 +33,10 @@ WITH_ENTRIES = [n for n in BUNDLED if variant(n).expect]
 
 @pytest.mark.parametrize("name", WITH_ENTRIES)
 def test_bundled_expectations_hold(name: str) -> None:
-    """One run of the case (and one converged solution where an entry asks for it);
-    every entry on every path within its tolerance, every closed form applicable and
-    equal to its stored value."""
-    checks = check_case(load_case(CASES / f"{name}.toml"))
+    """One run of the case (run_named's, which other modules read too; and one
+    converged solution where an entry asks for it): every entry on every path within
+    its tolerance, every closed form applicable and equal to its stored value."""
+    checks = check_case(load_case(CASES / f"{name}.toml"), run_named(name))
     failed = [
         f"expect[{c.index}] {c.entry.quantity} ({c.path}): got {c.got!r}, want "
         f"{c.reference!r} +- {c.allowed:.3g}; {c.problem or ''}"
