@@ -36,7 +36,11 @@ def request_field(loc: Sequence[int | str]) -> str:
     return field_path(loc[1:] if loc and loc[0] in ("body", "path", "query") else loc)
 
 
-def invalid(problems: list[tuple[str | tuple[str | int, ...], str]]) -> RequestValidationError:
+#: checks across fields: (field or loc in the body, reason) pairs, for :func:`invalid`
+Problems = list[tuple[str | tuple[str | int, ...], str]]
+
+
+def invalid(problems: Problems) -> RequestValidationError:
     """A 422 for checks across fields: (field or loc, reason) pairs."""
     return RequestValidationError(
         [

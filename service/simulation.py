@@ -13,7 +13,7 @@ from refmodel.case import Case
 from refmodel.integrate import run_case
 from refmodel.output import summary, timeseries_rows
 
-from .errors import invalid
+from .errors import Problems, invalid
 from .jobs import Deadline, WorkQueue
 from .schemas import SimulateResponse
 from .settings import Settings
@@ -23,7 +23,7 @@ def check_limits(case: Case, timeseries: bool, settings: Settings, field: str) -
     """422 when ``case`` asks for more than the service allows; ``field`` is where the
     case sits in the request (for the error's path)."""
     n, steps = len(case.bodies), case.simulation.steps
-    problems: list[tuple[str | tuple[str | int, ...], str]] = []
+    problems: Problems = []
     if n * steps > settings.sim_max_work:
         problems.append(
             (

@@ -38,7 +38,7 @@ from refmodel.sweep import (
 )
 from refmodel.sweep_report import columns, rows
 
-from .errors import invalid
+from .errors import Problems, invalid
 from .jobs import Deadline, WorkQueue
 from .schemas import SweepRequest
 from .settings import Settings
@@ -47,7 +47,6 @@ CSV_MEDIA_TYPE = "text/csv; charset=utf-8"
 #: an axis's label in refmodel.sweep's messages: ``axes[k]: reason``
 _LABELED = re.compile(r"axes\[(\d+)\]: (.*)", re.DOTALL)
 
-Problems = list[tuple[str | tuple[str | int, ...], str]]
 #: the case fields a member's number of steps follows
 STEP_FIELDS = (("simulation", "duration"), ("simulation", "timestep"))
 
