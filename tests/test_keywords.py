@@ -8,6 +8,7 @@ the cases around their keywords' edges."""
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -15,7 +16,7 @@ import pytest
 from conftest import approx, free_flight_contact, hertz_inputs, run_named, variant
 
 from refmodel import analytic
-from refmodel.integrate import run_case
+from refmodel.integrate import Result, run_case
 from refmodel.output import summary, timeseries_rows
 from refmodel.wear import abrasion, erosion
 
@@ -101,9 +102,15 @@ def test_attrition_limit_on_never_exceeds_the_cap() -> None:
     assert np.all(np.diff(a) >= 0.0)
 
 
+@functools.cache
+def _attrition_unlimited() -> Result:
+    """attrition_limit_reached with useAttritionLimit off, run once for this module."""
+    return run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
+
+
 @pytest.mark.rule("R6")
 def test_attrition_limit_off_goes_past_the_limit() -> None:
-    result = run_case(variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"}))
+    result = _attrition_unlimited()
     expected = analytic.slide_to_roll_abrasion(10.0, analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3)
     assert result.attrition[0] == pytest.approx(expected, rel=5e-3)
     assert result.attrition[0] > 0.001
@@ -119,10 +126,7 @@ def test_attrition_limit_edges(limit: float) -> None:
         m = analytic.sphere_mass(0.01, 2500.0)
         expected = analytic.slide_to_roll_abrasion(10.0, m, 0.5, 0.3)
         assert result.attrition[0] == pytest.approx(expected, rel=5e-3)
-        free = run_case(
-            variant("attrition_limit_reached", **{SETTINGS + "useAttritionLimit": "off"})
-        )
-        assert result.attrition[0] == free.attrition[0]
+        assert result.attrition[0] == _attrition_unlimited().attrition[0]
 
 
 # -- outputAttritionSeparate -----------------------------------------------------------
@@ -169,7 +173,7 @@ def test_heating_on_reports_liggghts_slip_power() -> None:
     r = s.radius[n][0]
     delta = r - s.x[n][0, 2]
     slip = s.v[n][0, 0] - s.omega[n][0, 1] * (r - delta / 2)
-    g_eff = 1.0 / (2 * 2 * (2 - 0.45) * (1 + 0.45) / 5.0e6)
+    g_eff = analytic.shear_eff(5.0e6, 0.45, 5.0e6, 0.45)
     kt = 8 * g_eff * math.sqrt(r * delta)
     ff = 0.3 * _weight()
     dt = scene.dt
@@ -179,8 +183,7 @@ def test_heating_on_reports_liggghts_slip_power() -> None:
     m, v0, mu, g = analytic.sphere_mass(0.01, 2500.0), 0.5, 0.3, 9.81
     _, r_eff, y_eff = hertz_inputs(scene.case)
     kt_static = 8 * g_eff * math.sqrt(r_eff * analytic.hertz_static_overlap(m * g, r_eff, y_eff))
-    slip_time = analytic.slide_to_roll_time(v0, mu, g)
-    heat = m * v0**2 / 7 + kt_static * dt * v0**2 * slip_time / 6  # 6.912e-5 J
+    heat = analytic.slide_to_roll_heat(m, v0, mu, g, kt_static, dt)  # 6.912e-5 J
     row = summary(result)["particles"][0]
     assert row["frictionalHeat"] == approx(heat, rel=3e-3)  # 6e-4 measured
 
@@ -365,16 +368,7 @@ def test_change_mass_or_size_off_keeps_it(keyword: str) -> None:
 
 @pytest.mark.rule("R13")
 def test_without_species_attrition_is_not_bounded_by_it() -> None:
-    result = run_case(
-        variant(
-            "species_mass_size",
-            **{
-                SETTINGS + "coatingSpeciesName": None,
-                SETTINGS + "changeParticleMass": "off",
-                SETTINGS + "changeParticleSize": "off",
-            },
-        )
-    )
+    result = run_case(variant("species_mass_size", **NO_SPECIES))
     m0 = analytic.sphere_mass(0.01, 2500.0)
     assert result.attrition[0] > 1.0e-6 / m0
 
