@@ -474,7 +474,6 @@ class Stepper:
         # the factors of the half kick of v (row 0) and of omega (row 1), (2, N, 1), and
         # the radii and masses (2, N): filled by _mass_terms
         self.kick, self.rm = np.empty((2, p.n, 1)), np.empty((2, p.n))
-        self.dtfm, self.dtirotate = self.kick[0], self.kick[1]
         self._mass_terms()
 
     def _contact_settings(self) -> None:

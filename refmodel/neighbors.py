@@ -179,21 +179,20 @@ class MemberRebuilds:
     first: Index  # (M,) each member's first particle
     skin: Array  # (M,) m
     x_at_build: Array
-    builds: NDArray[np.int64]  # (M,)
 
     @classmethod
     def start(cls, member: Index, skin: Array, x: Array) -> MemberRebuilds:
         """The first build of every member, at positions ``x`` (N, 3) m."""
         first, _ = _blocks(member, len(skin))
-        return cls(member, first, skin, x.copy(), np.ones(len(skin), dtype=np.int64))
+        return cls(member, first, skin, x.copy())
 
     def due(self, x: Array) -> NDArray[np.bool_]:
-        """(M,) whether each member rebuilds now, at positions ``x``; records the builds."""
+        """(M,) whether each member rebuilds now, at positions ``x``; records the builds'
+        positions."""
         moved = x - self.x_at_build
         farthest = np.maximum.reduceat(np.einsum("ij,ij->i", moved, moved), self.first)
         due = np.asarray(farthest > (0.5 * self.skin) ** 2)
         if due.any():
             rebuilt = due[self.member]
             self.x_at_build[rebuilt] = x[rebuilt]
-            self.builds += due
         return due

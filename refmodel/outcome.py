@@ -254,15 +254,13 @@ class FirstContactMeter:
                     rows.append((m, f + i, -1, int(self.wall_first[m]) + k, -1 - k))
         table = np.array(rows, dtype=np.intp).reshape(-1, 5)
         self.c_member, self.c_i, self.c_j, self.c_wall, self.c_partner = table.T
-        self.is_pair = self.c_j >= 0
-        self.pair_rows = np.flatnonzero(self.is_pair)
-        self.wall_rows = np.flatnonzero(~self.is_pair)
+        self.pair_rows = np.flatnonzero(self.c_j >= 0)
+        self.wall_rows = np.flatnonzero(self.c_j < 0)
         self.wall_axis = walls.axis[self.c_wall[self.wall_rows]]
         self.wall_offset = walls.offset[self.c_wall[self.wall_rows]]
         # per member: 0 before its first contact, 1 in it, 2 after it
         self.phase = np.zeros(n_members, dtype=np.int8)
         self.contact = np.full(n_members, -1, dtype=np.intp)  # the first contact's row
-        self.start = np.zeros(n_members, dtype=np.int64)  # step a
         self.t_start = np.zeros(n_members)
         self.vn0 = np.zeros(n_members)
         self.vt0 = np.zeros((n_members, 3))
@@ -274,7 +272,6 @@ class FirstContactMeter:
         #: members whose first contact ended: (duration s, restitution, tangential one)
         self.ended: dict[int, tuple[float, float, float]] = {}
         self.prev: tuple[Array, Array, Array, Array, Array] | None = None  # x v w r d
-        self.step = -1
 
     def _overlaps(self, x: Array, radius: Array) -> Array:
         """Every possible contact's overlap (m), as _contact_overlaps computes it."""
@@ -332,7 +329,6 @@ class FirstContactMeter:
             for m, row in zip(members, fresh[first_row], strict=True):  # once a member
                 self._begin(int(m), int(row), step, time, d, state)
         self.prev = (x.copy(), v.copy(), omega.copy(), radius.copy(), d)
-        self.step = step
 
     def _begin(
         self,
@@ -350,7 +346,7 @@ class FirstContactMeter:
             t_start = _crossing(t_prev, time, prev[4][row], d[row])
             at, t_at = prev[:4], t_prev
         self.vn0[m], self.vt0[m] = self._velocities(m, row, at, t_start - t_at)
-        self.phase[m], self.contact[m], self.start[m] = 1, row, step
+        self.phase[m], self.contact[m] = 1, row
         self.t_start[m] = t_start
         self.best[m], self.k[m] = d[row], step
         self.y0[m] = 0.0 if prev is None else prev[4][row]
