@@ -131,7 +131,7 @@ class NeighborList:
 # -- ensembles: independent members in one scene -----------------------------------------
 
 
-def _blocks(member: Index, n_members: int) -> tuple[Index, Index]:
+def blocks(member: Index, n_members: int) -> tuple[Index, Index]:
     """(first index, count) of each member's block in ``member`` (non-decreasing)."""
     count = np.bincount(member, minlength=n_members).astype(np.intp)
     first = np.concatenate([[0], np.cumsum(count)[:-1]]).astype(np.intp)
@@ -143,7 +143,7 @@ def member_pairs(member: Index, n_members: int) -> Candidates:
     each member alone would test (:func:`all_pairs`), never a pair across members.
     ``member`` (N,) is each particle's member, non-decreasing."""
     n = len(member)
-    first, count = _blocks(member, n_members)
+    first, count = blocks(member, n_members)
     parts_i, parts_j = [np.zeros(0, np.intp)], [np.zeros(0, np.intp)]
     for size in np.unique(count[count > 1]):  # one array operation per member size
         a, b = np.triu_indices(int(size), k=1)
@@ -156,7 +156,7 @@ def member_pairs(member: Index, n_members: int) -> Candidates:
 
 def member_walls(member: Index, wall_member: Index, n_members: int) -> Candidates:
     """Every particle with every wall of its own member, sorted by (i, wall)."""
-    first, count = _blocks(wall_member, n_members)
+    first, count = blocks(wall_member, n_members)
     per_particle = count[member]
     i = np.repeat(np.arange(len(member), dtype=np.intp), per_particle)
     # the k-th wall of particle i's member: its block's first wall plus k
@@ -183,7 +183,7 @@ class MemberRebuilds:
     @classmethod
     def start(cls, member: Index, skin: Array, x: Array) -> MemberRebuilds:
         """The first build of every member, at positions ``x`` (N, 3) m."""
-        first, _ = _blocks(member, len(skin))
+        first, _ = blocks(member, len(skin))
         return cls(member, first, skin, x.copy())
 
     def due(self, x: Array) -> NDArray[np.bool_]:

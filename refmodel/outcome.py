@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .contact import kinematics
+from .neighbors import blocks
 
 if TYPE_CHECKING:
     from .integrate import Result
@@ -233,13 +234,11 @@ class FirstContactMeter:
         gravity: Array,
     ) -> None:
         n_members = int(member.max()) + 1 if len(member) else 0
-        count = np.bincount(member, minlength=n_members)
+        self.first, count = blocks(member, n_members)
         if np.any((count < 1) | (count > 2)):
             raise ValueError("every member of an ensemble has one or two particles")
-        self.first = np.concatenate([[0], np.cumsum(count)[:-1]]).astype(np.intp)
         self.count = count
-        wall_count = np.bincount(wall_member, minlength=n_members)
-        self.wall_first = np.concatenate([[0], np.cumsum(wall_count)[:-1]]).astype(np.intp)
+        self.wall_first, wall_count = blocks(wall_member, n_members)
         self.wall_count = wall_count
         self.walls, self.dt, self.gravity = walls, dt, gravity
         # the possible contacts of each member in measure_states' order: its pair, then
