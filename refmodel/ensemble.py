@@ -74,24 +74,39 @@ class MemberResult:
     no_contact: str | None = None
 
 
-def member_result(result: Result, outcome: ContactOutcome | None, why: str | None) -> MemberResult:
-    """A MemberResult from a run of the member alone."""
-    p = result.scene.particles
+#: the wear outputs of a MemberResult, read from a Result by these names
+_WEAR = ("attrition", "erosive", "abrasive", "coating", "species_mass", "heat")
+
+
+def _wear_of(result: Result) -> dict[str, Array]:
+    """The per-particle wear outputs of ``result`` (each Result property builds its array
+    anew: read them once)."""
+    return {name: getattr(result, name) for name in _WEAR}
+
+
+def _member_result(
+    p: Particles,
+    wear: dict[str, Array],
+    part: slice,
+    outcome: ContactOutcome | None,
+    why: str | None,
+) -> MemberResult:
+    """A MemberResult of particles ``part`` of ``p``, with ``wear`` (:func:`_wear_of`)."""
     return MemberResult(
-        x=p.x.copy(),
-        v=p.v.copy(),
-        omega=p.omega.copy(),
-        radius=p.radius.copy(),
-        mass=p.mass.copy(),
-        attrition=result.attrition.copy(),
-        erosive=result.erosive.copy(),
-        abrasive=result.abrasive.copy(),
-        coating=result.coating.copy(),
-        species_mass=result.species_mass.copy(),
-        heat=result.heat.copy(),
+        x=p.x[part].copy(),
+        v=p.v[part].copy(),
+        omega=p.omega[part].copy(),
+        radius=p.radius[part].copy(),
+        mass=p.mass[part].copy(),
+        **{name: values[part].copy() for name, values in wear.items()},
         outcome=outcome,
         no_contact=why,
     )
+
+
+def member_result(result: Result, outcome: ContactOutcome | None, why: str | None) -> MemberResult:
+    """A MemberResult from a run of the member alone."""
+    return _member_result(result.scene.particles, _wear_of(result), slice(None), outcome, why)
 
 
 def run_alone(case: Case, mode: str = modes.DEFAULT) -> MemberResult:
@@ -243,10 +258,7 @@ def run_ensemble(
         elapsed_s=0.0,
         mode=mode,
     )
-    wear = {
-        name: getattr(result, name)
-        for name in ("attrition", "erosive", "abrasive", "coating", "species_mass", "heat")
-    }
+    wear = _wear_of(result)
     out = []
     for m, f in enumerate(ens.first):
         part = slice(int(f), int(f) + len(cases[m].bodies))
@@ -259,18 +271,7 @@ def run_ensemble(
             )
         except ValueError as err:
             outcome, why = None, str(err)
-        out.append(
-            MemberResult(
-                x=p.x[part].copy(),
-                v=p.v[part].copy(),
-                omega=p.omega[part].copy(),
-                radius=p.radius[part].copy(),
-                mass=p.mass[part].copy(),
-                **{name: values[part].copy() for name, values in wear.items()},
-                outcome=outcome,
-                no_contact=why,
-            )
-        )
+        out.append(_member_result(p, wear, part, outcome, why))
     return out
 
 
