@@ -282,9 +282,10 @@ class Group:
     touching: Index  # their indices among the candidates
     i: Index
     j: Index  # partner particle (pairs)
-    #: the contacts' constants (rows of :attr:`Stepper.rows`), (K, C)
+    #: the contacts' constants (rows as :meth:`Stepper._contact_settings` lays them out), (K, C)
     constants: Array
     wall: Index | None = None
+    ij: Index | None = None  # pairs: (2, C), i and j as rows (``i``, ``j`` view them)
     delta: Array | None = None  # pairs: x_i - x_j, (3, C)
     rsq: Array | None = None  # pairs: |delta|^2
     axis: Index | None = None  # walls
@@ -310,6 +311,7 @@ class Group:
             self.j[sl],
             self.constants[:, sl],
             wall=cut(self.wall),
+            ij=cut(self.ij),
             delta=cut(self.delta),
             rsq=cut(self.rsq),
             axis=cut(self.axis),
@@ -324,8 +326,8 @@ class Group:
         """Kinematics of the contacts at the particles' state: ``vw`` (2, 3, N) their v
         and omega, ``rm`` (2, N) their radii and masses."""
         if self.wall is None:
-            assert self.delta is not None and self.rsq is not None
-            return kinematics.pair_kinematics(self.i, self.j, self.delta, self.rsq, vw, rm)
+            assert self.ij is not None and self.delta is not None and self.rsq is not None
+            return kinematics.pair_kinematics(self.ij, self.delta, self.rsq, vw, rm)
         assert self.along is not None and self.distance is not None
         assert self.on_axis is not None and self.velocity is not None
         return kinematics.wall_kinematics(
@@ -553,11 +555,12 @@ class Stepper:
     # -- one force evaluation ---------------------------------------------------------
 
     def _pairs_gathered(self) -> tuple[Index, Array]:
-        """i then j of the pair candidates, and their constants: once per set."""
+        """i and j of the pair candidates as rows (2, C), and their constants: once per
+        set."""
         pc, cached = self.pairs, self._pair_constants
         if cached is None or cached[0] is not pc:
             t = self.scene.particles.type
-            cached = (pc, np.concatenate((pc.i, pc.j)), self._constants(t[pc.i], t[pc.j]))
+            cached = (pc, np.stack((pc.i, pc.j)), self._constants(t[pc.i], t[pc.j]))
             self._pair_constants = cached
         return cached[1], cached[2]
 
@@ -591,11 +594,11 @@ class Stepper:
             self.rebuilt = None
             return groups + self._touching_walls(update_history)
         ij, const = self._pairs_gathered()
-        xg = p.x.T.take(ij, axis=1)
-        d = xg[:, :nc] - xg[:, nc:]
+        xg = p.x.T.take(ij, axis=1)  # (3, 2, C)
+        d = xg[:, 0] - xg[:, 1]
         rsq = kinematics.dot(d, d)
         rg = p.radius.take(ij)
-        pair_touch = kinematics.pair_touching(rsq, rg[:nc] + rg[nc:])
+        pair_touch = kinematics.pair_touching(rsq, rg[0] + rg[1])
         if self.rebuilt is not None:
             lose = ~pair_touch & self.rebuilt
             self.rebuilt = None
@@ -603,16 +606,18 @@ class Stepper:
                 pc.history[name][..., lose] = 0
         self._flag_first_touch(0, pc, pair_touch, update_history)
         pt = pair_touch.nonzero()[0]
-        if len(pt) == nc and nc:  # every candidate touches: their arrays as they are
-            groups.append(Group(pc, pt, pc.i, pc.j, const, delta=d, rsq=rsq))
+        if len(pt) == nc:  # every candidate touches: their arrays as they are
+            groups.append(Group(pc, pt, ij[0], ij[1], const, ij=ij, delta=d, rsq=rsq))
         elif len(pt):
+            ijt = ij.take(pt, axis=1)
             groups.append(
                 Group(
                     pc,
                     pt,
-                    pc.i[pt],
-                    pc.j[pt],
+                    ijt[0],
+                    ijt[1],
                     const.take(pt, axis=1),
+                    ij=ijt,
                     delta=d.take(pt, axis=1),
                     rsq=rsq[pt],
                 )
@@ -717,7 +722,8 @@ class Stepper:
                         g.part(sl), update_history, requests, half_step
                     )
             if g.wall is None:  # each pair adds to i and to j
-                index = np.concatenate((g.i, g.j))
+                assert g.ij is not None
+                index = g.ij.ravel()  # i of every pair, then j
                 weights = np.empty((2, 3, 2, m))
                 np.multiply(df[:, None, :], SIGNS, out=weights[0])  # df on i, -df on j
                 np.multiply(tor[:, None, :], -lever, out=weights[1])  # -cri tor, -crj tor

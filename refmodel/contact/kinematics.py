@@ -180,27 +180,24 @@ def _relative_motion(
     return en, vn, vtr
 
 
-def pair_kinematics(
-    pi: Index, pj: Index, delta: Array, rsq: Array, vw: Array, rm: Array
-) -> Kinematics:
-    """Kinematics of the touching particle pairs (pi[k], pj[k]) with ``delta = x_i -
-    x_j`` (3, C) and its squared length ``rsq``; ``vw`` (2, 3, N) are the particles' v
-    and omega, ``rm`` (2, N) their radii and masses. The quantities of i and of j are
-    gathered together and computed as one: (2, C) rows for the lever arms, R* and m*."""
-    c = len(pi)
-    ij = np.concatenate((pi, pj))
-    g = rm.take(ij, axis=1).reshape(2, 2, c)  # (radius, mass) x (i, j)
+def pair_kinematics(ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array) -> Kinematics:
+    """Kinematics of the touching particle pairs (ij[0, k], ij[1, k]), ``ij`` (2, C), with
+    ``delta = x_i - x_j`` (3, C) and its squared length ``rsq``; ``vw`` (2, 3, N) are the
+    particles' v and omega, ``rm`` (2, N) their radii and masses. The quantities of i and
+    of j are gathered together and computed as one: (2, C) rows for the lever arms, R* and
+    m*."""
+    g = rm.take(ij, axis=1)  # (radius, mass) x (i, j)
     r = np.sqrt(rsq)
     sums = g[:, 0] + g[:, 1]  # ri + rj, mi + mj
     eff = g[:, 0] * g[:, 1] / sums  # R*, m*
     deltan = pair_overlap(r, sums[0])
     lever = lever_arm(g[0], deltan)  # cri, crj
-    vg, wg = vw.take(ij, axis=2).reshape(2, 3, 2, c)  # v, omega of i and j
+    vg, wg = vw.take(ij, axis=2)  # v, omega of i and j
     w = wg * lever
     en, vn, vtr = _relative_motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
     return Kinematics(
-        i=pi,
-        j=pj,
+        i=ij[0],
+        j=ij[1],
         en=en,
         deltan=deltan,
         vn=vn,
@@ -227,7 +224,7 @@ def pair_contacts(
         delta = p.x.take(pi, axis=1) - p.x.take(pj, axis=1)
         rsq = dot(delta, delta)
     vw, rm = np.stack((p.v, p.omega)), np.stack((p.radius, p.mass))
-    return pair_kinematics(pi, pj, delta, rsq, vw, rm)
+    return pair_kinematics(np.stack((pi, pj)), delta, rsq, vw, rm)
 
 
 def wall_kinematics(
