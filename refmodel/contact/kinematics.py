@@ -25,6 +25,7 @@ for measuring outcomes. tests/test_law_forms.py holds both to :func:`pair_contac
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -65,6 +66,16 @@ class ParticleColumns:
     omega: Array
     radius: Array
     mass: Array
+
+    @cached_property
+    def vw(self) -> Array:
+        """(2, 3, N) v and omega, as the contacts' gathers take them (built once)."""
+        return np.stack((self.v, self.omega))
+
+    @cached_property
+    def rm(self) -> Array:
+        """(2, N) radii and masses, as the contacts' gathers take them (built once)."""
+        return np.stack((self.radius, self.mass))
 
     @classmethod
     def of(cls, x: Array, v: Array, omega: Array, radius: Array, mass: Array) -> ParticleColumns:
@@ -223,8 +234,7 @@ def pair_contacts(
     if delta is None or rsq is None:
         delta = p.x.take(pi, axis=1) - p.x.take(pj, axis=1)
         rsq = dot(delta, delta)
-    vw, rm = np.stack((p.v, p.omega)), np.stack((p.radius, p.mass))
-    return pair_kinematics(np.stack((pi, pj)), delta, rsq, vw, rm)
+    return pair_kinematics(np.stack((pi, pj)), delta, rsq, p.vw, p.rm)
 
 
 def wall_kinematics(
@@ -277,6 +287,6 @@ def wall_contacts(
         along,
         np.abs(along),
         wall_velocity,
-        np.stack((p.v, p.omega)),
-        np.stack((p.radius, p.mass)),
+        p.vw,
+        p.rm,
     )
