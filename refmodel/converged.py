@@ -352,8 +352,8 @@ class ContactODE:
         self.a_a = float(t.abrasive_severity[ti, tj]) if abrasion else 0.0
         self.a_e = float(t.erosive_severity[ti, tj])
         self.u0 = float(t.velocity_limit[ti, tj])
-        self.fmin = float(t.force_limit[ti, tj]) if use_force_limit else -1.0
-        self.force_limit = self.fmin if use_force_limit else None
+        #: F_n,min of useForceLimit on (N), None with it off
+        self.force_limit = float(t.force_limit[ti, tj]) if use_force_limit else None
         self.g = [float(c) for c in scene.gravity]
         # mass and size follow the attrition a(A) = a0 + min(A, room) inside the contact
         self.mass_change, self.size_change = mass_change, size_change
@@ -913,10 +913,11 @@ def _contact(
     common = [ev_end, ev_vn]
     if ode.gn1 != 0.0:
         common += [_Event("fn_down", q(3), -1.0), _Event("fn_up", q(3), 1.0)]
-    if ode.fmin >= 0.0 and ode.a_a > 0.0:
+    fmin = ode.force_limit
+    if fmin is not None and ode.a_a > 0.0:
 
         def fgap(tt: float, yy: Array) -> float:
-            return abs(ode.quantity(yy, 3)) - ode.fmin
+            return abs(ode.quantity(yy, 3)) - fmin
 
         common += [_Event("fmin_down", fgap, -1.0), _Event("fmin_up", fgap, 1.0)]
     if ode.changes:  # mass and size stop changing at a cap: a kink in the motion
