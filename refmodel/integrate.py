@@ -448,6 +448,8 @@ class Stepper:
         for c in (self.pairs, self.wall_candidates):
             for name, (width, dtype) in self.slots.items():
                 c.add_history(name, width, dtype)
+        # an ensemble's pair candidates are for good: the member of each, for its rebuilds
+        self._pair_member = None if members is None else members.particle[self.pairs.i]
         self.ledger = Ledger(scene, pipeline)
         self.wear, self.heating = self.ledger.wear, self.ledger.heating
         self.impacts = ImpactLog()
@@ -541,8 +543,8 @@ class Stepper:
         if self.member_rebuilds is not None:
             due = self.member_rebuilds.due(p.x)
             if due.any():
-                assert self.members is not None
-                self.rebuilt = due[self.members.particle[self.pairs.i]]
+                assert self._pair_member is not None
+                self.rebuilt = due[self._pair_member]
             return
         if not self.neighbor_list.needs_rebuild(p.x):
             return
