@@ -502,8 +502,7 @@ class Stepper:
 
     def _constants(self, ti: Index, tj: Index) -> Array:
         t = self.scene.tables
-        extra = np.array([getattr(t, name)[ti, tj] for name in self.extra], dtype=float)
-        return np.concatenate((self.normal.constants(t, ti, tj), extra.reshape(len(extra), -1)))
+        return np.concatenate((self.normal.constants(t, ti, tj), t.pair_rows(self.extra, ti, tj)))
 
     def _mass_terms(self) -> None:
         """The half kick's factors and the weight, per particle: constant unless the

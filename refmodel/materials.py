@@ -11,7 +11,9 @@ Tables are indexed with 0-based types (LIGGGHTS type 1 is row 0).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,6 +39,12 @@ class PropertyTables:
     attrition_limit: Array  # -, per type (inf where not given)
     max_moisture: Array  # -, per type (0 where not given)
     characteristic_velocity: float  # m/s, hooke only (nan where not given)
+
+    def pair_rows(self, names: Sequence[str], ti: Any, tj: Any) -> Array:
+        """The pair tables ``names`` (attribute names) at ``[ti, tj]`` (arrays of 0-based
+        types), as rows (K, C)."""
+        rows = [getattr(self, name)[ti, tj] for name in names]
+        return np.array(rows, dtype=float).reshape(len(rows), -1)
 
 
 def youngs_eff(y_i: Array, nu_i: Array, y_j: Array, nu_j: Array) -> Array:

@@ -104,8 +104,7 @@ class NormalModel(ABC):
         0-based types), rows (K, C): the stepper gathers them once per set of candidate
         contacts and hands them to :meth:`force_from`. By default the pair tables of item
         2, in their order; a law may store products of them that stay constant."""
-        rows = [getattr(tables, name)[ti, tj] for name in self.pair_coefficients]
-        return np.array(rows, dtype=float).reshape(len(rows), -1)
+        return tables.pair_rows(self.pair_coefficients, ti, tj)
 
     def force_from(
         self,
