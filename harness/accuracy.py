@@ -15,7 +15,7 @@ from refmodel.case import Case, with_changes
 from refmodel.outcome import ContactOutcome, Walls, measure_states
 from refmodel.pipeline import compile_pipeline
 
-from .compare import dumped_column, mechanics_case, mechanics_only_reason
+from .compare import dumped_column, mechanics_case
 from .engine import run_folder
 from .engines import LiggghtsEngine
 from .script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, addon_unsupported
@@ -32,7 +32,7 @@ def sweep_not_runnable(engine: LiggghtsEngine, case: Case) -> str | None:
     # stock LIGGGHTS runs the mechanics: the case's whole run only where nothing wears
     if not compile_pipeline(case).wear:
         return None
-    return f"{mechanics_only_reason(case, engine)}, and the case wears"
+    return f"{engine.mechanics_only_reason(case)}, and the case wears"
 
 
 def addon_case(case: Case) -> Case:
@@ -49,11 +49,11 @@ def run_point(
 ) -> tuple[ContactOutcome, float]:
     """Run ``case`` with ``binary`` as ``engine`` in ``workdir``; its outcome and the wall
     time (s) of the LIGGGHTS process. Where the engine runs only the case's mechanics
-    (:func:`~harness.compare.mechanics_only_reason`: stock LIGGGHTS), it runs those (for
+    (``engine.mechanics_only_reason``: stock LIGGGHTS), it runs those (for
     a case that wears nothing, all of it: see :func:`sweep_not_runnable`). Raises
     LiggghtsError if the run fails."""
     run = addon_case(case)
-    if mechanics_only_reason(run, engine) is not None:
+    if engine.mechanics_only_reason(run) is not None:
         run = mechanics_case(run)
     out = engine.run(binary, run, workdir)
     frames = out.frames()

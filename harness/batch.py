@@ -16,8 +16,9 @@ from .engines import (
     LIGGGHTS,
     LIGGGHTS_ENGINES,
     LiggghtsEngine,
+    ProductionEngine,
     UnknownEngine,
-    liggghts_engine,
+    production_engine,
 )
 
 
@@ -27,26 +28,33 @@ class CheckSetupError(ValueError):
 
 @dataclass(frozen=True)
 class EngineChoice:
-    engine: LiggghtsEngine
+    engine: ProductionEngine
     binary: str
     #: a note for the user (e.g. why only the mechanics are checked), else None
     note: str | None = None
 
 
 def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
-    """The LIGGGHTS engine named ``engine`` and the binary to use. With an explicit
-    ``liggghts`` binary that lacks ``history/attrition``, or without the add-on, only
-    the mechanics can be checked (the stock engine)."""
+    """The production engine named ``engine`` and the binary to use (``liggghts``, the
+    ``--binary`` given, else the engine's own). For LIGGGHTS: with an explicit binary
+    that lacks ``history/attrition``, or without the add-on, only the mechanics can be
+    checked (the stock engine)."""
     try:
-        chosen = liggghts_engine(engine)
+        chosen = production_engine(engine)
     except UnknownEngine as err:
-        # the reference too: check compares a LIGGGHTS engine with it
+        # the reference too: check compares a production engine with it
         raise CheckSetupError(f"--engine: {err}") from None
+    if not isinstance(chosen, LiggghtsEngine):
+        found = chosen.find(liggghts)
+        if found is None:
+            given = f"--binary {liggghts}: not an executable file" if liggghts else None
+            raise CheckSetupError(given or f"no binary found for {chosen.name}: {chosen.where}")
+        return EngineChoice(chosen, found)
     stock = LIGGGHTS_ENGINES[LIGGGHTS]
     if liggghts is not None:
         binary = shutil.which(liggghts)
         if binary is None:
-            raise CheckSetupError(f"--liggghts {liggghts}: not an executable file")
+            raise CheckSetupError(f"--binary {liggghts}: not an executable file")
         if chosen.wear and not has_attrition(binary):
             return EngineChoice(
                 stock,
@@ -60,10 +68,10 @@ def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
         return EngineChoice(chosen, found)
     missing = f"no binary found for {chosen.name}: {chosen.where}"
     if chosen is stock:
-        raise CheckSetupError(f"{missing}; or use --liggghts")
+        raise CheckSetupError(f"{missing}; or use --binary")
     fallback = stock.find()
     if fallback is None:
-        raise CheckSetupError(f"{missing}; nor for {stock.name}: {stock.where}; or use --liggghts")
+        raise CheckSetupError(f"{missing}; nor for {stock.name}: {stock.where}; or use --binary")
     return EngineChoice(
         stock,
         fallback,

@@ -1,4 +1,4 @@
-"""The harness's commands of ``attrition``: ``check`` (a LIGGGHTS engine against the
+"""The harness's commands of ``attrition``: ``check`` (a production engine against the
 reference, sample by sample) and ``accuracy`` (the time-step sweep, in any engine);
 attrition/cli.py joins them with the other packages' commands."""
 
@@ -18,7 +18,14 @@ from refmodel.case import Case, bundled_cases
 from refmodel.cli import console, err_console, load_or_exit, progress_bar
 from refmodel.modes import fixed_step_names
 
-from .engines import ENGINES, LIGGGHTS_ATTRITION, LIGGGHTS_ENGINES, REFERENCE, UnknownEngine
+from .engines import (
+    ENGINES,
+    LIGGGHTS_ATTRITION,
+    LIGGGHTS_ENGINES,
+    PRODUCTION_ENGINES,
+    REFERENCE,
+    UnknownEngine,
+)
 from .engines import engine as engine_called
 
 if TYPE_CHECKING:
@@ -42,7 +49,7 @@ def _check_table(report: CaseReport) -> Table:
         f"{report.engine}",
         f"{report.bodies} bodies",
         f"{report.steps} steps",
-        f"LIGGGHTS {report.liggghts_s:.2f} s, reference {report.reference_s:.2f} s",
+        f"{report.engine} {report.engine_s:.2f} s, reference {report.reference_s:.2f} s",
     ]
     if report.shortened_to is not None:
         notes.append(f"shortened to its first {report.shortened_to} steps")
@@ -70,23 +77,23 @@ def _check_table(report: CaseReport) -> Table:
 
 
 def _timing_table(reports: list[CaseReport]) -> Table:
-    """Wall time of each case's LIGGGHTS run and reference run, with totals."""
+    """Wall time of each case's engine run and reference run, with totals."""
     from .report import ratio, timing_totals
 
     table = Table(title="wall time (s)")
-    for col in ("case", "bodies", "steps", "LIGGGHTS s", "reference s", "ratio"):
+    for col in ("case", "bodies", "steps", "engine s", "reference s", "ratio"):
         table.add_column(col, justify="left" if col == "case" else "right")
     for r in reports:
         table.add_row(
             r.case,
             str(r.bodies),
             str(r.steps),
-            f"{r.liggghts_s:.2f}",
+            f"{r.engine_s:.2f}",
             f"{r.reference_s:.2f}",
-            ratio(r.liggghts_s, r.reference_s),
+            ratio(r.engine_s, r.reference_s),
         )
     t = timing_totals(reports)
-    lig, ref = float(t["liggghts_s"] or 0.0), float(t["reference_s"] or 0.0)
+    lig, ref = float(t["engine_s"] or 0.0), float(t["reference_s"] or 0.0)
     table.add_row("total", "", "", f"{lig:.2f}", f"{ref:.2f}", ratio(lig, ref), style="bold")
     return table
 
@@ -99,11 +106,14 @@ def check_command(
     engine: Annotated[
         str,
         typer.Option(
-            help=" or ".join(f"{e.name} ({e.summary})" for e in LIGGGHTS_ENGINES.values())
+            help=" or ".join(f"{e.name} ({e.summary})" for e in PRODUCTION_ENGINES.values())
         ),
     ] = LIGGGHTS_ATTRITION,
-    liggghts: Annotated[str | None, typer.Option(help="the LIGGGHTS binary to use")] = None,
-    np: Annotated[int, typer.Option("--np", help="MPI ranks a LIGGGHTS run (mpirun)")] = 1,
+    liggghts: Annotated[
+        str | None,
+        typer.Option("--binary", "--liggghts", help="the engine's binary (LIGGGHTS, lmp ...)"),
+    ] = None,
+    np: Annotated[int, typer.Option("--np", help="MPI ranks an engine's run (mpirun)")] = 1,
     jobs: Annotated[int, typer.Option(help="cases checked in parallel (processes)")] = 2,
     shard: Annotated[
         str | None, typer.Option(help="K/N: every N-th case starting with the K-th")
@@ -125,7 +135,8 @@ def check_command(
     zip_axes: Annotated[bool, typer.Option("--zip", help="with --sweep: zip the axes")] = False,
     seed: Annotated[int | None, typer.Option(help="with --sweep: the random axes' seed")] = None,
 ) -> None:
-    """Run cases in LIGGGHTS and in the reference and compare them sample by sample;
+    """Run cases in a production engine and in the reference and compare them sample by
+    sample;
     a case outside the engine's limits is listed as not runnable, with the reason.
     With --sweep, every member of a sweep at its last step, and the sweep's [[expect]]
     in both engines. Exit status 1 if a case fails, 2 for bad arguments."""

@@ -1,11 +1,12 @@
-"""The cross-check: one case run by LIGGGHTS and by the reference, compared sample by sample.
+"""The cross-check: one case run by a production engine and by the reference, compared
+sample by sample.
 
-``check_case`` writes the case's LIGGGHTS script for an engine, runs it, runs refmodel on
-the same case and compares every dumped sample quantity by quantity against a tolerance
-relative to the quantity's scale over the run (see docs/harness.md). A LIGGGHTS failure
-becomes a failed :class:`CaseReport` carrying the relevant log lines; a case outside the
-engine's limits (harness/limits.py) a report that is neither passed nor failed, with
-the reason.
+``check_case`` runs the case in an engine (harness.engines: LIGGGHTS writes its input
+script and runs it), runs refmodel on the same case (in the engine's dialect) and
+compares every dumped sample quantity by quantity against a tolerance relative to the
+quantity's scale over the run (see docs/harness.md). A failed run becomes a failed
+:class:`CaseReport` carrying the relevant log lines; a case outside the engine's limits
+(harness/limits.py) a report that is neither passed nor failed, with the reason.
 """
 
 from __future__ import annotations
@@ -22,10 +23,10 @@ import numpy as np
 from refmodel.case import CHECK_QUANTITIES, Case, ContactSettings, with_changes
 from refmodel.integrate import Result, run_case
 
-from .engine import LiggghtsError, run_liggghts
-from .engines import LiggghtsEngine, liggghts_engine
+from .engine import EngineError, LiggghtsError, run_liggghts
+from .engines import production_engine
 from .limits import ADDON_TANGENTIAL
-from .script import ATTRITION_COLUMNS, addon_unsupported
+from .script import ATTRITION_COLUMNS
 
 #: assemblies (more than 2 bodies) are compared over their first steps only: granular
 #: chaos amplifies the round-off of a differently ordered contact sum (docs/harness.md)
@@ -83,7 +84,7 @@ class Series:
     label: str
     time: list[float] = field(default_factory=list)
     reference: list[float] = field(default_factory=list)
-    liggghts: list[float] = field(default_factory=list)
+    engine: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -108,10 +109,10 @@ class CaseReport:
     quantities: list[QuantityReport] = field(default_factory=list)
     error: str | None = None
     log_lines: list[str] = field(default_factory=list)
-    #: wall time of the whole check (script, LIGGGHTS, reference, comparison), s
+    #: wall time of the whole check (inputs, engine, reference, comparison), s
     elapsed_s: float = 0.0
-    #: wall time of the LIGGGHTS process alone (start to exit), s
-    liggghts_s: float = 0.0
+    #: wall time of the engine's run (its inputs written, the process start to exit), s
+    engine_s: float = 0.0
     #: wall time of the reference run alone (``run_case``), s; 0 if it did not run
     reference_s: float = 0.0
     series: Series | None = None
@@ -130,8 +131,8 @@ class CaseReport:
 
     @property
     def time_ratio(self) -> float | None:
-        """LIGGGHTS wall time / reference wall time, None if the reference did not run."""
-        return self.liggghts_s / self.reference_s if self.reference_s > 0 else None
+        """Engine wall time / reference wall time, None if the reference did not run."""
+        return self.engine_s / self.reference_s if self.reference_s > 0 else None
 
     def worst(self) -> QuantityReport | None:
         """The quantity furthest from (or beyond) its tolerance."""
@@ -171,15 +172,6 @@ def mechanics_case(case: Case) -> Case:
     return with_changes(
         case, contact={"tangential": case.contact.tangential_model.mechanics, "settings": {}}
     )
-
-
-def mechanics_only_reason(case: Case, engine: LiggghtsEngine) -> str | None:
-    """Why ``engine`` runs and compares only the mechanics of ``case``, else None."""
-    if not engine.wear:
-        return "stock LIGGGHTS has no history/attrition"
-    if not case.contact.tangential_model.wears:
-        return f"the case's tangential model is {case.contact.tangential}"
-    return addon_unsupported(case)
 
 
 def tolerance(case: Case, quantity: str) -> float:
@@ -266,7 +258,7 @@ def _series(
         lig = frames[step][ATTRITION_COLUMNS[0]][k] if wear else frames[step]["v" + "xyz"[d]][k]
         out.time.append(step * case.simulation.timestep)
         out.reference.append(float(ref))
-        out.liggghts.append(float(lig))
+        out.engine.append(float(lig))
     return out
 
 
@@ -314,21 +306,19 @@ def check_case(
     np: int = 1,
     timeout_s: float = 600.0,
 ) -> CaseReport:
-    """Run ``case`` with ``binary`` as the LIGGGHTS engine named ``engine`` and with the
-    reference; compare them.
+    """Run ``case`` with ``binary`` as the production engine named ``engine`` and with
+    the reference (in the engine's dialect: ``reference_case``); compare them.
 
-    ``liggghts-attrition`` runs the case as is (only its mechanics, with tangential
-    ``history``, when the add-on does not implement a setting it uses); ``liggghts``
-    (stock) runs its mechanics only. A case outside the engine's limits is not run: its
-    report says why (``not_runnable``)."""
-    lig = liggghts_engine(engine)
+    Where the engine runs only the mechanics of a case (``mechanics_only_reason``:
+    stock LIGGGHTS, a setting the add-on lacks), both run the case without its wear
+    (:func:`mechanics_case`). A case outside the engine's limits is not run: its report
+    says why (``not_runnable``)."""
+    eng = production_engine(engine)
     start = time.perf_counter()
     run, shortened_to = shortened(case)
-    mechanics_only = mechanics_only_reason(run, lig)
-    tangential: str | None = None
+    mechanics_only = eng.mechanics_only_reason(run)
     if mechanics_only is not None:
         run = mechanics_case(run)
-        tangential = run.contact.tangential
     report = CaseReport(
         case=case.name,
         engine=engine,
@@ -337,7 +327,7 @@ def check_case(
         bodies=len(case.bodies),
         steps=run.simulation.steps,
         passed=False,
-        not_runnable=lig.not_runnable(run),
+        not_runnable=eng.not_runnable(run),
         shortened_to=shortened_to,
         mechanics_only=mechanics_only,
     )
@@ -347,20 +337,21 @@ def check_case(
     launcher = ["mpirun", "--allow-run-as-root", "-np", str(np)] if np > 1 else None
     started = time.perf_counter()
     try:
-        out = lig.run(binary, run, workdir, tangential, timeout_s, launcher)
-        report.liggghts_s = out.wall_s
+        out = eng.run(binary, run, workdir, timeout_s, launcher)
+        report.engine_s = out.wall_s
         frames = {f.step: f.columns for f in out.frames()}
-    except LiggghtsError as err:
-        report.liggghts_s = time.perf_counter() - started
+    except EngineError as err:
+        report.engine_s = time.perf_counter() - started
         report.error = str(err).splitlines()[0]
         report.log_lines = str(err).splitlines()[1:][-MAX_LOG_LINES:]
         report.elapsed_s = time.perf_counter() - start
         return report
     except (OSError, ValueError, IndexError) as err:
-        report.error = f"cannot read the LIGGGHTS dump: {err}"
+        report.error = f"cannot read the output of {engine}: {err}"
         report.elapsed_s = time.perf_counter() - start
         return report
     started = time.perf_counter()
+    run = eng.reference_case(run)
     result = run_case(run)
     report.reference_s = time.perf_counter() - started
     wear = mechanics_only is None
@@ -368,7 +359,7 @@ def check_case(
     missing = [step for step in result.samples.step if step not in frames]
     if missing:
         report.error = (
-            f"LIGGGHTS dumped {report.samples} of the reference's "
+            f"{engine} dumped {report.samples} of the reference's "
             f"{len(result.samples.step)} samples (missing: step "
             f"{', '.join(str(m) for m in missing[:5])}"
             f"{' ...' if len(missing) > 5 else ''})"

@@ -1,4 +1,4 @@
-"""Finding and running a LIGGGHTS binary."""
+"""Finding and running a LIGGGHTS binary; the error of a failed production run."""
 
 from __future__ import annotations
 
@@ -18,7 +18,12 @@ from .dumps import Frame, read_dump_custom
 from .script import ScriptOptions, write_data, write_script
 
 
-class LiggghtsError(RuntimeError):
+class EngineError(RuntimeError):
+    """A production engine's run that failed. The first line of the message says how;
+    the lines after it are the relevant lines of the engine's log."""
+
+
+class LiggghtsError(EngineError):
     """A LIGGGHTS run that failed: non-zero exit, an ERROR line, or a time-out."""
 
 

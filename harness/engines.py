@@ -1,8 +1,14 @@
-"""The engines that run a case: the reference model and two LIGGGHTS builds.
+"""The engines that run a case: the reference model and the production codes.
 
 One object an engine: its name (what ``attrition check --engine`` and ``attrition
 accuracy --engine`` take), a summary (their help), how its binary is found, which cases
 it cannot run (``not_runnable``: its own limits, never the model's) and its run.
+
+A production engine (:class:`ProductionEngine`, everything but the reference) is what
+``attrition check`` compares with the reference: besides running a case it says where
+it runs only the case's mechanics (``mechanics_only_reason``) and which case the
+reference runs to compare with it (``reference_case``: the case in the engine's dialect
+of the contact model).
 
 - ``reference``: refmodel, the model itself; it runs every valid case.
 - ``liggghts``: stock Debian LIGGGHTS 3.8; mechanics only (no ``history/attrition``).
@@ -15,13 +21,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 from refmodel.accuracy import REFERENCE
 from refmodel.case import Case
 
+from .dumps import Frame
 from .engine import CaseRun, find_addon, find_liggghts, run_case_liggghts
 from .limits import LIGGGHTS_3_8, LiggghtsLimits
-from .script import ScriptOptions
+from .script import ScriptOptions, addon_unsupported
 
 LIGGGHTS = "liggghts"
 LIGGGHTS_ATTRITION = "liggghts-attrition"
@@ -37,6 +45,64 @@ class ReferenceEngine:
     def not_runnable(self, case: Case) -> str | None:
         """None: every valid case is one the reference can compute."""
         return None
+
+
+class EngineRun(Protocol):
+    """A finished run of a production engine."""
+
+    #: wall time (s) of writing the inputs and running the engine
+    wall_s: float
+    log: str
+
+    def frames(self) -> list[Frame]:
+        """Its samples, one frame a step in step order, with the dump columns of
+        harness.compare.dump_columns (raises OSError, ValueError or IndexError on bad
+        output)."""
+        ...
+
+
+class ProductionEngine(Protocol):
+    """An engine ``attrition check`` compares with the reference."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def summary(self) -> str: ...
+
+    @property
+    def where(self) -> str:
+        """Where :meth:`find` looks, for a message that found nothing."""
+        ...
+
+    def find(self, explicit: str | None = None) -> str | None:
+        """Its program: ``explicit``, else the engine's default; None if none is there."""
+        ...
+
+    def not_runnable(self, case: Case) -> str | None:
+        """Why the engine cannot run ``case`` (its limits), else None."""
+        ...
+
+    def mechanics_only_reason(self, case: Case) -> str | None:
+        """Why the engine runs and is compared on only the mechanics of ``case``
+        (harness.compare.mechanics_case), else None."""
+        ...
+
+    def reference_case(self, case: Case) -> Case:
+        """The case the reference runs to compare with this engine's run of ``case``."""
+        ...
+
+    def run(
+        self,
+        binary: str,
+        case: Case,
+        workdir: Path,
+        timeout_s: float = 300.0,
+        launcher: Sequence[str] | None = None,
+    ) -> EngineRun:
+        """Run ``case`` with ``binary`` in ``workdir`` (``launcher``: e.g. mpirun -np 2);
+        raises harness.engine.EngineError if the run fails."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -66,19 +132,30 @@ class LiggghtsEngine:
             return f"contact.tangential: {self.name} has no tangential model '{runs}'"
         return self.limits.not_runnable(case)
 
+    def mechanics_only_reason(self, case: Case) -> str | None:
+        """Why this engine runs and compares only the mechanics of ``case``, else None:
+        stock LIGGGHTS has no wear, and the add-on lacks some settings."""
+        if not self.wear:
+            return "stock LIGGGHTS has no history/attrition"
+        if not case.contact.tangential_model.wears:
+            return f"the case's tangential model is {case.contact.tangential}"
+        return addon_unsupported(case)
+
+    def reference_case(self, case: Case) -> Case:
+        """``case`` itself: LIGGGHTS speaks the reference's default dialect."""
+        return case
+
     def run(
         self,
         binary: str,
         case: Case,
         workdir: Path,
-        tangential: str | None = None,
         timeout_s: float = 300.0,
         launcher: Sequence[str] | None = None,
     ) -> CaseRun:
-        """Run ``case`` with ``binary`` in ``workdir`` (harness.engine.run_case_liggghts),
-        ``tangential`` overriding the case's model; raises LiggghtsError if LIGGGHTS fails."""
-        options = ScriptOptions(tangential=tangential)
-        return run_case_liggghts(binary, case, workdir, options, timeout_s, launcher)
+        """Run ``case`` with ``binary`` in ``workdir`` (harness.engine.run_case_liggghts);
+        raises LiggghtsError if LIGGGHTS fails."""
+        return run_case_liggghts(binary, case, workdir, ScriptOptions(), timeout_s, launcher)
 
 
 Engine = ReferenceEngine | LiggghtsEngine
@@ -101,10 +178,12 @@ ENGINES: dict[str, Engine] = {
         ),
     )
 }
-#: the engines that run LIGGGHTS, which ``attrition check`` compares with the reference
+#: the engines that run LIGGGHTS
 LIGGGHTS_ENGINES: dict[str, LiggghtsEngine] = {
     name: e for name, e in ENGINES.items() if isinstance(e, LiggghtsEngine)
 }
+#: the engines ``attrition check`` compares with the reference
+PRODUCTION_ENGINES: dict[str, ProductionEngine] = dict(LIGGGHTS_ENGINES)
 
 
 class UnknownEngine(ValueError):
@@ -117,6 +196,20 @@ def engine(name: str) -> Engine:
         return ENGINES[name]
     except KeyError:
         raise UnknownEngine(f"unknown engine {name!r}; one of {', '.join(ENGINES)}") from None
+
+
+def production_engine(name: str) -> ProductionEngine:
+    """The production engine called ``name``; UnknownEngine (naming them) otherwise,
+    also for the reference."""
+    found = PRODUCTION_ENGINES.get(name)
+    if found is None:
+        what = (
+            "the reference is what engines are checked against"
+            if name == REFERENCE
+            else (f"unknown engine {name!r}")
+        )
+        raise UnknownEngine(f"{what}; one of {', '.join(PRODUCTION_ENGINES)}")
+    return found
 
 
 def liggghts_engine(name: str) -> LiggghtsEngine:

@@ -48,7 +48,6 @@ from .compare import (
     dump_columns,
     dumped_column,
     mechanics_case,
-    mechanics_only_reason,
     tolerance,
 )
 from .engine import LiggghtsError
@@ -317,13 +316,11 @@ def check_ensemble(
     ``engine`` and as reference ensembles; compare every member at its last step.
     ``progress(done, total)`` counts members."""
     lig: LiggghtsEngine = liggghts_engine(engine)
-    reasons = {mechanics_only_reason(c, lig) for c in cases}
+    reasons = {lig.mechanics_only_reason(c) for c in cases}
     mechanics_only = next((r for r in reasons if r is not None), None)
-    tangential = None
     run = list(cases)
     if mechanics_only is not None:
         run = [mechanics_case(c) for c in cases]
-        tangential = run[0].contact.tangential
     for c in run:
         why = lig.not_runnable(c)
         if why is not None:
@@ -340,9 +337,7 @@ def check_ensemble(
         placed = place(members, f"ensemble_{g}")
         steps = placed.case.simulation.steps
         try:
-            out = lig.run(
-                binary, placed.case, workroot / f"ensemble_{g}", tangential, timeout_s, launcher
-            )
+            out = lig.run(binary, placed.case, workroot / f"ensemble_{g}", timeout_s, launcher)
             frame = out.frames()[-1]
             problem = None if frame.step == steps else f"the dump ends at step {frame.step}"
         except (LiggghtsError, OSError, ValueError, IndexError) as err:

@@ -21,12 +21,12 @@ def ratio(num: float, den: float) -> str:
 
 
 def timing_totals(reports: Sequence[CaseReport]) -> dict[str, float | None]:
-    """Summed wall times (s) of the LIGGGHTS runs, the reference runs and the checks,
-    and LIGGGHTS / reference (None if no reference ran)."""
-    lig = sum(r.liggghts_s for r in reports)
+    """Summed wall times (s) of the engine's runs, the reference runs and the checks,
+    and engine / reference (None if no reference ran)."""
+    lig = sum(r.engine_s for r in reports)
     ref = sum(r.reference_s for r in reports)
     return {
-        "liggghts_s": lig,
+        "engine_s": lig,
         "reference_s": ref,
         "elapsed_s": sum(r.elapsed_s for r in reports),
         "time_ratio": lig / ref if ref > 0 else None,
@@ -36,16 +36,16 @@ def timing_totals(reports: Sequence[CaseReport]) -> dict[str, float | None]:
 def timing_markdown(reports: Sequence[CaseReport]) -> list[str]:
     """The per-case wall-time table (markdown lines), with a totals row."""
     lines = [
-        "| case | bodies | steps | LIGGGHTS s | reference s | LIGGGHTS / reference |",
+        "| case | bodies | steps | engine s | reference s | engine / reference |",
         "|---|---:|---:|---:|---:|---:|",
     ]
     lines += [
-        f"| {r.case} | {r.bodies} | {r.steps} | {r.liggghts_s:.2f} | {r.reference_s:.2f} | "
-        f"{ratio(r.liggghts_s, r.reference_s)} |"
+        f"| {r.case} | {r.bodies} | {r.steps} | {r.engine_s:.2f} | {r.reference_s:.2f} | "
+        f"{ratio(r.engine_s, r.reference_s)} |"
         for r in reports
     ]
     t = timing_totals(reports)
-    lig, ref = float(t["liggghts_s"] or 0.0), float(t["reference_s"] or 0.0)
+    lig, ref = float(t["engine_s"] or 0.0), float(t["reference_s"] or 0.0)
     lines.append(f"| **total** | | | {lig:.2f} | {ref:.2f} | {ratio(lig, ref)} |")
     return lines
 
@@ -75,7 +75,7 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
     failed = [r.case for r in reports if r.failed]
     skipped = [r for r in reports if r.not_runnable is not None]
     lines = [
-        "# LIGGGHTS cross-check",
+        f"# Cross-check: {', '.join(sorted({r.engine for r in reports}))} against the reference",
         "",
         f"{len(ran) - len(failed)} of {len(ran)} cases pass"
         + (f"; failed: {', '.join(failed)}" if failed else ".")
@@ -95,8 +95,8 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
         notes = [
             f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
             f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
-            f"wall time: LIGGGHTS {r.liggghts_s:.2f} s, reference {r.reference_s:.2f} s "
-            f"(ratio {ratio(r.liggghts_s, r.reference_s)})",
+            f"wall time: {r.engine} {r.engine_s:.2f} s, reference {r.reference_s:.2f} s "
+            f"(ratio {ratio(r.engine_s, r.reference_s)})",
         ]
         if r.shortened_to is not None:
             notes.append(f"shortened to its first {r.shortened_to} steps (an assembly)")
@@ -144,7 +144,7 @@ def report_junit(reports: Sequence[CaseReport]) -> str:
 
 
 def plot_case(r: CaseReport) -> bytes:
-    """PNG of the reference and LIGGGHTS against time (or a note if nothing ran)."""
+    """PNG of the reference and the engine against time (or a note if nothing ran)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -154,7 +154,7 @@ def plot_case(r: CaseReport) -> bytes:
     if r.series is not None and r.series.time:
         t = [v * 1e3 for v in r.series.time]
         ax.plot(t, r.series.reference, "-", lw=2.5, alpha=0.6, label="reference (refmodel)")
-        ax.plot(t, r.series.liggghts, "k--", lw=1, label=f"LIGGGHTS ({r.engine})")
+        ax.plot(t, r.series.engine, "k--", lw=1, label=r.engine)
         ax.set_xlabel("time (ms)")
         ax.set_ylabel(r.series.label)
         ax.legend(fontsize="small")

@@ -261,12 +261,12 @@ def test_wall_times_are_reported(liggghts_attrition: str, tmp_path: Path) -> Non
     assert "wall time (s)" in result.output
     data = json.loads((report / "report.json").read_text())
     (r,) = data["reports"]
-    assert 0 < r["liggghts_s"] < r["elapsed_s"] and 0 < r["reference_s"] < r["elapsed_s"]
-    assert r["time_ratio"] == pytest.approx(r["liggghts_s"] / r["reference_s"])
+    assert 0 < r["engine_s"] < r["elapsed_s"] and 0 < r["reference_s"] < r["elapsed_s"]
+    assert r["time_ratio"] == pytest.approx(r["engine_s"] / r["reference_s"])
     timing = data["timing"]
-    assert timing["liggghts_s"] == pytest.approx(r["liggghts_s"])
+    assert timing["engine_s"] == pytest.approx(r["engine_s"])
     assert timing["reference_s"] == pytest.approx(r["reference_s"])
-    assert "LIGGGHTS / reference" in (report / "report.md").read_text()
+    assert "engine / reference" in (report / "report.md").read_text()
 
 
 def _variant_file(tmp_path: Path, name: str, new_name: str, edit: dict[str, str]) -> Path:
