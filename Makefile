@@ -7,7 +7,7 @@ SHELL := /bin/bash
 
 # Debian packages the project needs (checked one by one, installed only if missing).
 APT_PACKAGES := python3 python3-venv python3-dev g++ make cmake \
-                liggghts libliggghts-dev libopenmpi-dev openmpi-bin \
+                liggghts libliggghts-dev libopenmpi-dev openmpi-bin lammps \
                 chromium chromium-driver wrk
 
 # Use Debian's interpreter for the venv, never whatever python3 is first on PATH.
