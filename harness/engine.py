@@ -81,21 +81,58 @@ def run_liggghts(
     """Run ``script`` in ``workdir`` (created, with ``files`` written into it) with
     ``binary``, behind ``launcher`` if given (e.g. ``mpirun -np 2``); raise LiggghtsError
     on failure."""
+    return run_program(LIGGGHTS_PROGRAM, binary, script, workdir, files, timeout_s, launcher)
+
+
+@dataclass(frozen=True)
+class Program:
+    """How a production code that reads an input script is run and fails."""
+
+    #: its name in messages
+    label: str
+    #: the error a failed run raises
+    error: type[EngineError]
+    #: the input script's and the log's file names in the run folder
+    script_file: str
+    log_file: str
+    #: further command-line arguments
+    extra_args: tuple[str, ...] = ()
+
+
+LIGGGHTS_PROGRAM = Program("LIGGGHTS", LiggghtsError, "in.liggghts", "log.liggghts")
+
+
+def run_program(
+    program: Program,
+    binary: str,
+    script: str,
+    workdir: Path,
+    files: Mapping[str, str] | None = None,
+    timeout_s: float = 300.0,
+    launcher: Sequence[str] | None = None,
+) -> RunOutput:
+    """Run ``script`` in ``workdir`` (created, with ``files`` written into it) with
+    ``binary`` (``-in SCRIPT -log LOG -echo none``), behind ``launcher`` if given (e.g.
+    ``mpirun -np 2``); raise ``program.error`` on a non-zero exit, an ERROR line, lost
+    atoms or a time-out, with the ERROR lines (else the log's last lines) after the
+    first line. The log is what the program printed (stdout and stderr)."""
     workdir.mkdir(parents=True, exist_ok=True)
-    (workdir / "in.liggghts").write_text(script, encoding="ascii")
+    (workdir / program.script_file).write_text(script, encoding="ascii")
     for file_name, text in (files or {}).items():
         (workdir / file_name).write_text(text, encoding="ascii")
+    label, error = program.label, program.error
     try:
         proc = subprocess.run(
             [
                 *(launcher or ()),
                 binary,
                 "-in",
-                "in.liggghts",
+                program.script_file,
                 "-log",
-                "log.liggghts",
+                program.log_file,
                 "-echo",
                 "none",
+                *program.extra_args,
             ],
             cwd=workdir,
             capture_output=True,
@@ -106,16 +143,16 @@ def run_liggghts(
             stdin=subprocess.DEVNULL,
         )
     except subprocess.TimeoutExpired as err:
-        raise LiggghtsError(f"LIGGGHTS timed out after {timeout_s:g} s") from err
+        raise error(f"{label} timed out after {timeout_s:g} s") from err
     except OSError as err:
-        raise LiggghtsError(f"cannot start LIGGGHTS: {err}") from err
+        raise error(f"cannot start {label}: {err}") from err
     log = proc.stdout + proc.stderr
     errors = [line for line in log.splitlines() if "ERROR" in line]
     if proc.returncode != 0 or errors:
         tail = "\n".join(errors or log.splitlines()[-15:])
-        raise LiggghtsError(f"LIGGGHTS failed (exit {proc.returncode}):\n{tail}")
+        raise error(f"{label} failed (exit {proc.returncode}):\n{tail}")
     if "Lost atoms" in log:
-        raise LiggghtsError("LIGGGHTS lost atoms")
+        raise error(f"{label} lost atoms")
     return RunOutput(workdir, log)
 
 

@@ -14,6 +14,8 @@ of the contact model).
 - ``liggghts``: stock Debian LIGGGHTS 3.8; mechanics only (no ``history/attrition``).
 - ``liggghts-attrition``: the add-on (harness/liggghts_addon), LIGGGHTS 3.8 with
   ``history/attrition``: mechanics and wear.
+- ``lammps``: Debian's LAMMPS (harness/lammps), ``pair_style granular``: mechanics only,
+  in the reference's lammps dialect; ``check`` only.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from refmodel.case import Case
 
 from .dumps import Frame
 from .engine import CaseRun, find_addon, find_liggghts, run_case_liggghts
+from .lammps.engine import LAMMPS, LammpsEngine
 from .limits import LIGGGHTS_3_8, LiggghtsLimits
 from .script import ScriptOptions, addon_unsupported
 
@@ -182,8 +185,9 @@ ENGINES: dict[str, Engine] = {
 LIGGGHTS_ENGINES: dict[str, LiggghtsEngine] = {
     name: e for name, e in ENGINES.items() if isinstance(e, LiggghtsEngine)
 }
-#: the engines ``attrition check`` compares with the reference
-PRODUCTION_ENGINES: dict[str, ProductionEngine] = dict(LIGGGHTS_ENGINES)
+#: the engines ``attrition check`` compares with the reference (LAMMPS: ``check`` only,
+#: ``accuracy`` has no LAMMPS runner)
+PRODUCTION_ENGINES: dict[str, ProductionEngine] = {**LIGGGHTS_ENGINES, LAMMPS: LammpsEngine()}
 
 
 class UnknownEngine(ValueError):

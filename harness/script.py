@@ -152,17 +152,24 @@ class ScriptOptions:
     tangential: str | None = None
 
     def dumps(self, case: Case) -> tuple[tuple[str, int, str], ...]:
-        """The dumps a run of ``case`` writes, as (dump ID, every how many steps, file):
-        every output_every steps, and, if the step count is no multiple of it, the last
-        step in a file of its own (a dump every ``steps`` steps)."""
-        sim = case.simulation
-        sampled = ("atoms", sim.output_every, self.dump_file)
-        if sim.steps % sim.output_every == 0:
-            return (sampled,)
-        return (sampled, ("last", sim.steps, self.last_dump_file))
+        """The dumps a run of ``case`` writes (:func:`sample_dumps`)."""
+        return sample_dumps(case, self.dump_file, self.last_dump_file)
 
 
-def _box(case: Case) -> tuple[list[float], list[float]]:
+def sample_dumps(
+    case: Case, dump_file: str, last_dump_file: str
+) -> tuple[tuple[str, int, str], ...]:
+    """The dumps that give the reference's samples of ``case``, as (dump ID, every how
+    many steps, file): every output_every steps, and, if the step count is no multiple
+    of it, the last step in a file of its own (a dump every ``steps`` steps)."""
+    sim = case.simulation
+    sampled = ("atoms", sim.output_every, dump_file)
+    if sim.steps % sim.output_every == 0:
+        return (sampled,)
+    return (sampled, ("last", sim.steps, last_dump_file))
+
+
+def box(case: Case) -> tuple[list[float], list[float]]:
     """A box holding every particle's reach over the run and every wall."""
     lo = [math.inf] * 3
     hi = [-math.inf] * 3
@@ -179,7 +186,7 @@ def _box(case: Case) -> tuple[list[float], list[float]]:
     return lo, hi
 
 
-def _shear(velocity: tuple[float, float, float]) -> str:
+def wall_shear(velocity: tuple[float, float, float]) -> str:
     """`` shear DIM SPEED`` for a wall moving in its plane, else nothing."""
     for dim, speed in zip("xyz", velocity, strict=True):
         if speed != 0.0:
@@ -294,7 +301,7 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     for k, w in enumerate(case.walls, start=1):
         lines.append(
             f"fix wall{number(k)} all wall/gran {model} primitive type {number(w.type)} "
-            f"{name(w.plane)} {number(w.offset)}{_shear(w.velocity)}{settings}"
+            f"{name(w.plane)} {number(w.offset)}{wall_shear(w.velocity)}{settings}"
         )
     if attrition:
         # grants the step's wear requests of the pair and all wall passes (R6 clamp)
@@ -334,12 +341,13 @@ def dump_columns(told: ContactSettings) -> tuple[str, ...]:
     return columns
 
 
-def write_data(case: Case) -> str:
+def write_data(case: Case, program: str = "LIGGGHTS") -> str:
     """The ``read_data`` file of ``case``: box, atoms (type, diameter, density,
-    position) and velocities (with spins), for atom_style granular."""
-    lo, hi = _box(case)
+    position) and velocities (with spins), for atom_style granular (LIGGGHTS) and
+    sphere (LAMMPS: the same columns); ``program`` names the code in its title line."""
+    lo, hi = box(case)
     lines = [
-        f"LIGGGHTS data file of case {name(case.name)}",
+        f"{name(program)} data file of case {name(case.name)}",
         "",
         f"{number(len(case.bodies))} atoms",
         f"{number(case.n_types)} atom types",

@@ -1,0 +1,10 @@
+"""The LAMMPS engine: Debian's ``lammps`` (29 Sep 2021, update 2) with ``pair_style
+granular`` and ``fix wall/gran granular``, checked against the reference in its lammps
+dialect (docs/harness.md, "LAMMPS").
+
+- :mod:`.script`: the input writer (data file and input script of a validated case),
+  and what LAMMPS cannot express (:func:`.script.unsupported`);
+- :mod:`.damping`: the tsuji damping coefficient solved from the restitution;
+- :mod:`.engine`: finding ``lmp``, running it, reading its dumps, and the engine object
+  that ``attrition check --engine lammps`` uses.
+"""
