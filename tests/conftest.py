@@ -339,6 +339,14 @@ def liggghts_attrition() -> str:
     return _required(find_addon(), "build/addon/liggghts-attrition is missing")
 
 
+@pytest.fixture(scope="session")
+def lammps() -> str:
+    """The LAMMPS binary (``lmp``, Debian's lammps; or ``$LAMMPS``)."""
+    from harness.lammps.engine import find_lammps
+
+    return _required(find_lammps(), "no LAMMPS binary (lmp) was found", "installs Debian's lammps")
+
+
 # --- A real server on loopback (test_page.py, test_service_e2e.py) -------------------------
 # (appended below the helpers above, which stay as they were: hence the late import)
 from collections.abc import Iterator  # noqa: E402

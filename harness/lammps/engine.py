@@ -4,6 +4,7 @@ lammps`` compares with the reference in its lammps dialect."""
 from __future__ import annotations
 
 import os
+import shutil
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -27,9 +28,12 @@ LAMMPS_PROGRAM = Program("LAMMPS", LammpsError, "in.lammps", "log.lammps", ("-no
 
 
 def find_lammps(explicit: str | None = None) -> str | None:
-    """The LAMMPS binary: ``explicit``, ``$LAMMPS``, or ``lmp`` on PATH (Debian's
+    """The LAMMPS binary: ``explicit`` (None if it is no executable: a binary asked for
+    is never replaced by another), else ``$LAMMPS`` or ``lmp`` on PATH (Debian's
     ``lammps`` package, which make setup installs)."""
-    return _which_first(explicit, os.environ.get("LAMMPS"), "lmp")
+    if explicit is not None:
+        return shutil.which(explicit)
+    return _which_first(os.environ.get("LAMMPS"), "lmp")
 
 
 def run_case_lammps(

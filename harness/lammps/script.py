@@ -127,9 +127,7 @@ def _type_body(case: Case, t: int) -> tuple[float, float] | None:
     return None
 
 
-def coefficients(
-    case: Case, tables: PropertyTables, ti: int, tj: int, wall: bool
-) -> Coefficients:
+def coefficients(case: Case, tables: PropertyTables, ti: int, tj: int, wall: bool) -> Coefficients:
     """The LAMMPS model of contacts between types ``ti`` (a particle's) and ``tj`` (a
     particle's, or a wall's if ``wall``)."""
     inter = case.interaction(ti, tj)
@@ -143,9 +141,13 @@ def coefficients(
     if normal == "hooke" and body_i is not None and (wall or body_j is not None):
         # m*, R* are one value a type pair (unsupported() checks); a wall: m, R
         ri, mi = body_i
-        reff, meff = (ri, mi) if body_j is None else (
-            ri * body_j[0] / (ri + body_j[0]),
-            mi * body_j[1] / (mi + body_j[1]),
+        reff, meff = (
+            (ri, mi)
+            if body_j is None
+            else (
+                ri * body_j[0] / (ri + body_j[0]),
+                mi * body_j[1] / (mi + body_j[1]),
+            )
         )
         vc = case.globals.characteristic_velocity
         assert vc is not None  # the validator requires it for hooke

@@ -1,0 +1,251 @@
+"""``attrition check --engine lammps``: Debian's LAMMPS against the reference in its
+lammps dialect, on the bundled cases, across MPI ranks, with a planted error, a case
+LAMMPS cannot express and a failing LAMMPS."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from conftest import CASES, FEW_BODIES
+from typer.testing import CliRunner
+
+from attrition.cli import app
+from harness.batch import EngineChoice, run_checks
+from harness.compare import CaseReport, tolerance
+from harness.lammps.engine import LammpsEngine
+from refmodel.case import load_case
+
+pytestmark = pytest.mark.lammps
+
+runner = CliRunner()
+
+
+def _text(output: str) -> str:
+    """The output with rich's line wrapping undone."""
+    return " ".join(output.split())
+
+
+@pytest.fixture(scope="module")
+def few_body_reports(lammps: str) -> dict[str, CaseReport]:
+    """Every bundled one- and two-body case checked once, two at a time."""
+    cases = [load_case(CASES / f"{name}.toml") for name in FEW_BODIES]
+    reports = run_checks(cases, EngineChoice(LammpsEngine(), lammps), jobs=2)
+    return {r.case: r for r in reports}
+
+
+@pytest.mark.parametrize("name", FEW_BODIES)
+def test_every_one_and_two_body_case_passes(
+    few_body_reports: dict[str, CaseReport], name: str
+) -> None:
+    """Positions, velocities and spins at every sample within 1e-9 of their scale, in
+    the lammps dialect (normal and oblique impacts, walls, gravity, sliding, rolling)."""
+    r = few_body_reports[name]
+    assert r.passed, r.failure_message()
+    assert r.mechanics_only == "LAMMPS has no attrition model"
+    assert {q.name for q in r.quantities} == {"x", "v", "omega"}
+    assert r.error is None  # every sample of the reference was dumped and compared
+    case = load_case(CASES / f"{name}.toml")
+    assert all(q.tolerance == tolerance(case, q.name) == 1e-9 for q in r.quantities)
+
+
+def test_an_assembly_passes_within_its_looser_bound(lammps: str, tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app,
+        [
+            "check",
+            str(CASES / "newtons_cradle.toml"),
+            "--engine",
+            "lammps",
+            "--binary",
+            lammps,
+            "--report",
+            str(report),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["passed"] and r["engine"] == "lammps" and r["bodies"] == 6
+    assert r["shortened_to"] == 4000
+    assert all(q["tolerance"] == 1e-6 for q in r["quantities"])
+
+
+def test_two_ranks_give_the_same_two_body_result(lammps: str, tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app,
+        [
+            "check",
+            str(CASES / "oblique_pp_30.toml"),
+            "--engine",
+            "lammps",
+            "--binary",
+            lammps,
+            "--np",
+            "2",
+            "--report",
+            str(report),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["passed"] and r["np"] == 2
+    log = (report / "runs" / "oblique_pp_30" / "log.lammps").read_text()
+    assert "2 by 1 by 1 MPI processor grid" in log
+
+
+def _planted_lammps(tmp_path: Path, real: str, command: str, word: int) -> Path:
+    """A wrapper of ``real`` that first multiplies by 1.01 the ``word``-th word of every
+    line of the input script (``-in FILE``) that starts with ``command`` (e.g. the KN of
+    a wall fix), then runs ``real`` with the same arguments."""
+    wrapper = tmp_path / "planted-lmp"
+    wrapper.write_text(
+        f"""#!/bin/bash
+set -eu
+args=("$@")
+for ((i = 0; i < ${{#args[@]}} - 1; i++)); do
+  if [ "${{args[i]}}" = "-in" ]; then
+    python3 - "${{args[i + 1]}}" <<'PY'
+import sys
+path = sys.argv[1]
+lines = open(path).read().splitlines()
+for i, line in enumerate(lines):
+    words = line.split()
+    if line.startswith("{command}"):
+        words[{word}] = repr(1.01 * float(words[{word}]))
+        lines[i] = " ".join(words)
+        print("planted:", lines[i], file=sys.stderr)
+open(path, "w").write("\\n".join(lines) + "\\n")
+PY
+  fi
+done
+exec "{real}" "$@"
+"""
+    )
+    wrapper.chmod(0o755)
+    return wrapper
+
+
+@pytest.mark.parametrize(
+    ("case", "command", "word", "planted"),
+    [
+        # the wall's KN (fix wall1_t1 type1 wall/gran granular hertz KN ...): stiffer
+        ("normal_pw", "fix wall1_t1 ", 6, "7578315.513036954"),
+        # the friction coefficient of the pair (pair_coeff 1 1 hertz KN C tangential
+        # mindlin KT XGT MU ...)
+        ("oblique_pp_30", "pair_coeff 1 1 ", 10, "0.303"),
+    ],
+    ids=["wall-stiffness", "friction"],
+)
+def test_a_planted_disagreement_fails_and_names_the_quantity(
+    lammps: str,
+    few_body_reports: dict[str, CaseReport],
+    tmp_path: Path,
+    case: str,
+    command: str,
+    word: int,
+    planted: str,
+) -> None:
+    assert few_body_reports[case].passed, "the case must pass unplanted"
+    wrapper = _planted_lammps(tmp_path, lammps, command, word)
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app,
+        [
+            "check",
+            str(CASES / f"{case}.toml"),
+            "--engine",
+            "lammps",
+            "--binary",
+            str(wrapper),
+            "--report",
+            str(report),
+        ],
+    )
+    assert result.exit_code == 1, result.output
+    # the wrapper really edited the script the harness wrote
+    script = (report / "runs" / case / "in.lammps").read_text()
+    (line,) = [ln for ln in script.splitlines() if ln.startswith(command)]
+    assert line.split()[word] == planted
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["error"] is None and not r["passed"]
+    failed = {q["name"] for q in r["quantities"] if not q["passed"]}
+    assert "v" in failed
+    assert f"FAIL {case}: " in _text(result.output)
+
+
+def test_a_case_lammps_cannot_express_is_reported_not_runnable(lammps: str, tmp_path: Path) -> None:
+    """Hooke with two sizes of one type: LAMMPS' Hooke stiffness is one number a type
+    pair, LIGGGHTS' (and the reference's) depends on the contact's m* and R*."""
+    text = (CASES / "hooke_pw.toml").read_text().replace('"hooke_pw"', '"hooke_two_sizes"')
+    # a second sphere of type 1, twice as large, away from the first
+    text += (
+        "\n[[particles]]\ntype = 1\ndiameter = 0.02\ndensity = 2500.0\n"
+        "position = [0.05, 0.0, 0.02]\n"
+    )
+    path = tmp_path / "hooke_two_sizes.toml"
+    path.write_text(text)
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app,
+        ["check", str(path), "--engine", "lammps", "--binary", lammps, "--report", str(report)],
+    )
+    assert result.exit_code == 0, result.output
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["not_runnable"].startswith("contact.normal = hooke: ")
+    assert "not runnable in lammps: contact.normal = hooke" in _text(result.output)
+    assert not (report / "runs" / "hooke_two_sizes" / "in.lammps").exists()
+
+
+def test_a_lammps_error_is_a_failed_case_with_its_log_lines(lammps: str, tmp_path: Path) -> None:
+    """A LAMMPS that stops on an ERROR (here a command it does not know, appended to the
+    script by a wrapper): a failed case whose report carries LAMMPS' ERROR line."""
+    wrapper = tmp_path / "lmp-bad-script"
+    wrapper.write_text(
+        f"""#!/bin/bash
+set -eu
+echo "no_such_command 1" >> in.lammps
+exec "{lammps}" "$@"
+"""
+    )
+    wrapper.chmod(0o755)
+    report = tmp_path / "report"
+    result = runner.invoke(
+        app,
+        [
+            "check",
+            str(CASES / "normal_pw.toml"),
+            "--engine",
+            "lammps",
+            "--binary",
+            str(wrapper),
+            "--report",
+            str(report),
+        ],
+    )
+    assert result.exit_code == 1, result.output
+    assert "Traceback" not in _text(result.output)
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["error"] == "LAMMPS failed (exit 1):"
+    assert any(
+        line.startswith("ERROR: Unknown command: no_such_command") for line in r["log_lines"]
+    )
+    assert "ERROR: Unknown command" in (report / "report.md").read_text()
+
+
+def test_a_missing_lammps_binary_is_a_bad_argument(tmp_path: Path) -> None:
+    result = runner.invoke(
+        app,
+        [
+            "check",
+            str(CASES / "normal_pw.toml"),
+            "--engine",
+            "lammps",
+            "--binary",
+            str(tmp_path / "no-lmp"),
+        ],
+    )
+    assert result.exit_code == 2, result.output
+    assert "not an executable file" in _text(result.output)
