@@ -33,6 +33,7 @@ from pydantic import (
 from pydantic_core import InitErrorDetails
 from scipy.spatial import cKDTree
 
+from .contact import dialect as dialects
 from .contact import kinematics, registry
 from .contact.base import NormalModel, TangentialModel
 from .generate import generate_block
@@ -330,6 +331,14 @@ class Contact(_Strict):
         description="The keywords of tangential history/attrition.",
         json_schema_extra=meta(unit=None, if_absent="every keyword at its default"),
     )
+    dialect: str = Field(
+        "liggghts",
+        description="Whose arithmetic the contact laws follow: liggghts (LIGGGHTS 3.8) or "
+        "lammps (LAMMPS' pair_style granular and fix wall/gran granular, 29 Sep 2021): the "
+        "lever arms, the shear's update, the Coulomb cap and the damping coefficient "
+        "(docs/model.md, Dialects).",
+        json_schema_extra={**meta(unit=None), "enum": list(dialects.DIALECTS)},
+    )
 
     @field_validator("normal")
     @classmethod
@@ -343,6 +352,12 @@ class Contact(_Strict):
         registry.tangential_model(value)
         return value
 
+    @field_validator("dialect")
+    @classmethod
+    def _dialect_known(cls, value: str) -> str:
+        dialects.dialect(value)
+        return value
+
     @property
     def normal_model(self) -> NormalModel:
         return registry.normal_model(self.normal)
@@ -350,6 +365,31 @@ class Contact(_Strict):
     @property
     def tangential_model(self) -> TangentialModel:
         return registry.tangential_model(self.tangential)
+
+    @property
+    def dialect_switches(self) -> dialects.Dialect:
+        """The dialect ``dialect`` names (refmodel.contact.dialect)."""
+        return dialects.dialect(self.dialect)
+
+    @property
+    def mechanics(self) -> dialects.Mechanics:
+        """The models and kinematics of this contact model in its dialect."""
+        return dialects.mechanics(self.dialect_switches, self.normal, self.tangential)
+
+    @model_validator(mode="after")
+    def _dialect_has_the_model(self) -> Contact:
+        """The dialect has a variant of the models; heating is LIGGGHTS' formula."""
+        try:
+            mech = self.mechanics
+        except registry.UnknownModel as err:
+            raise located(("dialect",), str(err)) from None
+        if self.settings.on("heating_tangential_history") and not mech.tangential.heats:
+            raise located(
+                ("settings", "heating_tangential_history"),
+                f"the frictional heating is LIGGGHTS' formula for its own history update and "
+                f"Coulomb cap; dialect '{self.dialect}' changes them (LAMMPS has no heating)",
+            )
+        return self
 
     @model_validator(mode="after")
     def _settings_of_the_model(self) -> Contact:

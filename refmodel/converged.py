@@ -127,6 +127,7 @@ from scipy.integrate import solve_ivp
 from .accounting import WearState, follow_attrition, mass_after, radius_change
 from .case import Case, CaseError
 from .contact import kinematics, registry
+from .contact.dialect import LIGGGHTS
 from .contact.kinematics import contact_velocity_floats, lever_arm
 from .integrate import INERTIA
 from .outcome import ContactOutcome
@@ -193,6 +194,11 @@ def refusal(case: Case) -> str | None:
     n = len(case.bodies)
     if n > 2:
         return f"particles: the converged mode solves two-body scenes, this case has {n} particles"
+    if case.contact.dialect_switches != LIGGGHTS:
+        return (
+            f"contact.dialect: the converged mode implements the continuous limit of the "
+            f"liggghts dialect, not of '{case.contact.dialect}'"
+        )
     model = case.contact.tangential_model
     if not model.continuous:
         solved = [name for name, m in registry.TANGENTIAL.items() if m.continuous]

@@ -294,6 +294,8 @@ class Group:
     distance: Array | None = None  # walls: |along|
     on_axis: NDArray[np.bool_] | None = None  # walls: (3, C), the axis' row
     velocity: Array | None = None  # walls, (3, C)
+    #: the dialect's kinematics (refmodel.contact.dialect)
+    geometry: kinematics.Geometry = kinematics.LIGGGHTS
 
     def __len__(self) -> int:
         return len(self.touching)
@@ -320,6 +322,7 @@ class Group:
             distance=cut(self.distance),
             on_axis=cut(self.on_axis),
             velocity=cut(self.velocity),
+            geometry=self.geometry,
         )
 
     def kinematics(self, vw: Array, rm: Array) -> Kinematics:
@@ -327,10 +330,10 @@ class Group:
         and omega, ``rm`` (2, N) their radii and masses."""
         if self.wall is None:
             assert self.ij is not None and self.delta is not None and self.rsq is not None
-            return kinematics.pair_kinematics(self.ij, self.delta, self.rsq, vw, rm)
+            return self.geometry.pair(self.ij, self.delta, self.rsq, vw, rm)
         assert self.along is not None and self.distance is not None
         assert self.on_axis is not None and self.velocity is not None
-        return kinematics.wall_kinematics(
+        return self.geometry.wall(
             self.i, self.j, self.on_axis, self.along, self.distance, self.velocity, vw, rm
         )
 
@@ -338,9 +341,9 @@ class Group:
         """Kinematics of the contacts with the particles at ``cols`` (another time
         level than the one the group was found at; the overlap may be negative)."""
         if self.wall is None:
-            return kinematics.pair_contacts(self.i, self.j, cols)
+            return self.geometry.pair_contacts(self.i, self.j, cols)
         assert self.axis is not None and self.offset is not None and self.velocity is not None
-        return kinematics.wall_contacts(self.i, self.axis, self.offset, self.velocity, cols)
+        return self.geometry.wall_contacts(self.i, self.axis, self.offset, self.velocity, cols)
 
 
 @dataclass
@@ -423,8 +426,10 @@ class Stepper:
         self.members = members
         self.scene = scene
         self.pipe = pipeline
-        contact = scene.case.contact
-        self.normal, self.tangential = contact.normal_model, contact.tangential_model
+        # the dialect's models and kinematics, resolved once (refmodel.contact.dialect)
+        mech = scene.case.contact.mechanics
+        self.normal, self.tangential, self.geometry = mech.normal, mech.tangential, mech.geometry
+        self.clear_pairs_apart = mech.clear_pairs_apart
         p = scene.particles
         self.use_list = members is None and (
             neighbors == "list" or (neighbors == "auto" and p.n > ALL_PAIRS_MAX)
@@ -500,9 +505,10 @@ class Stepper:
         self.use_velocity_limit = settings.on("use_velocity_limit")
         self.use_force_limit = settings.on("use_force_limit")
 
-    def _constants(self, ti: Index, tj: Index) -> Array:
+    def _constants(self, ti: Index, tj: Index, wall: bool = False) -> Array:
         t = self.scene.tables
-        return np.concatenate((self.normal.constants(t, ti, tj), t.pair_rows(self.extra, ti, tj)))
+        normal = (self.normal.wall_constants if wall else self.normal.constants)(t, ti, tj)
+        return np.concatenate((normal, t.pair_rows(self.extra, ti, tj)))
 
     def _mass_terms(self) -> None:
         """The half kick's factors and the weight, per particle: constant unless the
@@ -572,7 +578,7 @@ class Stepper:
             k, axis = wc.j, w.axis[wc.j]
             cached = WallSet(
                 candidates=wc,
-                constants=self._constants(self.scene.particles.type[wc.i], w.type[k]),
+                constants=self._constants(self.scene.particles.type[wc.i], w.type[k], wall=True),
                 axis=axis,
                 offset=w.offset[k],
                 velocity=np.ascontiguousarray(w.velocity[k].T),
@@ -600,15 +606,18 @@ class Stepper:
         rsq = kinematics.dot(d, d)
         rg = p.radius.take(ij)
         pair_touch = kinematics.pair_touching(rsq, rg[0] + rg[1])
-        if self.rebuilt is not None:
-            lose = ~pair_touch & self.rebuilt
+        if self.rebuilt is not None or self.clear_pairs_apart:
+            # LIGGGHTS clears at a rebuild, LAMMPS at once (the dialect's pair_history)
+            lose = ~pair_touch if self.clear_pairs_apart else ~pair_touch & self.rebuilt
             self.rebuilt = None
             for name in self.cleared_at_rebuild:
                 pc.history[name][..., lose] = 0
         self._flag_first_touch(0, pc, pair_touch, update_history)
         pt = pair_touch.nonzero()[0]
         if len(pt) == nc:  # every candidate touches: their arrays as they are
-            groups.append(Group(pc, pt, ij[0], ij[1], const, ij=ij, delta=d, rsq=rsq))
+            groups.append(
+                Group(pc, pt, ij[0], ij[1], const, ij=ij, delta=d, rsq=rsq, geometry=self.geometry)
+            )
         elif len(pt):
             ijt = ij.take(pt, axis=1)
             groups.append(
@@ -621,6 +630,7 @@ class Stepper:
                     ij=ijt,
                     delta=d.take(pt, axis=1),
                     rsq=rsq[pt],
+                    geometry=self.geometry,
                 )
             )
         return groups + self._touching_walls(update_history)
@@ -633,7 +643,7 @@ class Stepper:
         ws = self._walls_gathered()
         along = p.x.take(ws.flat) - ws.offset
         distance = np.abs(along)
-        wall_touch = kinematics.wall_touching(distance - p.radius.take(wc.i))
+        wall_touch = self.geometry.wall_touching(distance, p.radius.take(wc.i))
         wt = wall_touch.nonzero()[0]
         every = len(wt) == len(wc)
         if self._walls_touched and not every:  # else nothing to clear
@@ -657,6 +667,7 @@ class Stepper:
                     distance=distance,
                     on_axis=ws.on_axis,
                     velocity=ws.velocity,
+                    geometry=self.geometry,
                 )
             ]
         if not len(wt):
@@ -675,6 +686,7 @@ class Stepper:
                 distance=distance[wt],
                 on_axis=ws.on_axis.take(wt, axis=1),
                 velocity=ws.velocity.take(wt, axis=1),
+                geometry=self.geometry,
             )
         ]
 

@@ -13,7 +13,7 @@ Arrays are per contact, vectors component-major (3, C) (see
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -106,6 +106,12 @@ class NormalModel(ABC):
         2, in their order; a law may store products of them that stay constant."""
         return tables.pair_rows(self.pair_coefficients, ti, tj)
 
+    def wall_constants(self, tables: PropertyTables, ti: Any, tj: Any) -> Array:
+        """:meth:`constants` of particle-wall contacts (particle type ``ti``, wall type
+        ``tj``): the same rows, unless a law computes a wall's otherwise (LAMMPS'
+        fix wall/gran evaluates its damping fit with ``pow``: hertz_lammps)."""
+        return self.constants(tables, ti, tj)
+
     def force_from(
         self,
         constants: Array,
@@ -153,6 +159,23 @@ class NormalModel(ABC):
 #: (width or None for a scalar, dtype) of a contact's history slot
 Slot = tuple[int | None, type]
 
+#: A dialect's history update (switch ``history_update``, refmodel.contact.dialect):
+#: ``update(shear, slip, en, kt, fscrit, dt)`` moves the shear displacement (3, C) m in
+#: place by the slip velocity (3, C) m/s over dt (s), with the unit normals (3, C), the
+#: tangential stiffness (N/m) and the Coulomb bound mu |Fn| (N) per contact.
+HistoryUpdate = Callable[[Array, Array, Array, Array, Array, float], None]
+
+
+@dataclass(frozen=True)
+class CoulombCap:
+    """A dialect's Coulomb cap (switch ``coulomb_cap``): ``spring(shear, vtr, fn, kt,
+    gammat, mu, update_history)`` the capped force (3, C) N of a spring-slider, resetting
+    the shear (3, C) m in place where it slides when ``update_history``;
+    ``viscous(vtr, fn, gammat, mu)`` the capped force of a dashpot (no_history)."""
+
+    spring: Callable[[Array, Array, Array, Array, Array, Array, bool], Array]
+    viscous: Callable[[Array, Array, Array, Array], Array]
+
 
 class TangentialModel(ABC):
     """A tangential contact law. The contract, for implementers:
@@ -172,6 +195,8 @@ class TangentialModel(ABC):
     7. ``continuous``: whether the converged mode implements its continuous limit.
     8. :meth:`force`: the vectorised law, in LIGGGHTS' arithmetic; it updates its
        slots in place when ``update_history``.
+    9. :meth:`dialect_variant`: the model with a dialect's history update and Coulomb
+       cap (refmodel.contact.dialect); by default the model itself, unchanged.
     """
 
     name: ClassVar[str]
@@ -198,3 +223,15 @@ class TangentialModel(ABC):
         the friction coefficient, ``dt`` the step (s); ``heating``: compute the
         dissipated power (else zeros); ``slip`` (3, C) m/s: the velocity that moves a
         spring (``kin.vtr`` but in the synchronised mode)."""
+
+    def dialect_variant(self, update: HistoryUpdate, cap: CoulombCap) -> TangentialModel:
+        """This law with the history update ``update`` and the Coulomb cap ``cap`` of a
+        dialect (item 9). A variant keeps the name, slots, properties and settings; it
+        computes no dissipated power unless it is the model itself (``heats``)."""
+        return self
+
+    @property
+    def heats(self) -> bool:
+        """Whether :meth:`force` computes the dissipated power (``heating``): LIGGGHTS'
+        formula, so the model itself, not a dialect's variant of it."""
+        return True

@@ -6,6 +6,10 @@ force ``-kt shear`` is capped at ``mu |Fn|`` (the shear is rescaled so that
 ``kt |shear| = mu |Fn|``); while sticking the damping ``-gammat vtr`` is added without
 re-checking the cap, so |Ft| may exceed mu |Fn|. The converged mode implements this
 model's continuous limit (refmodel.converged).
+
+A dialect (refmodel.contact.dialect) may replace the history update and the Coulomb cap
+with LAMMPS' (:func:`rotate_increment`, :func:`total_cap`); LIGGGHTS' pair of them
+(:func:`increment_project`, :func:`elastic_cap`) runs as the one law :func:`history`.
 """
 
 from __future__ import annotations
@@ -15,10 +19,13 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import NormalForce, TangentialForce, TangentialModel
+from .base import CoulombCap, HistoryUpdate, NormalForce, TangentialForce, TangentialModel
 from .kinematics import Kinematics, dot
 
 Array = NDArray[np.float64]
+
+#: LAMMPS' threshold of the frame update: |shear . n| kt > EPSILON mu |Fn| (pair_granular.cpp:53)
+EPSILON = 1e-10
 
 
 def history(
@@ -77,8 +84,105 @@ def history(
     return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
 
 
+def increment_project(
+    shear: Array, slip: Array, en: Array, kt: Array, fscrit: Array, dt: float
+) -> None:
+    """LIGGGHTS' history update (tangential_model_history.h): ``shear += slip dt``, then
+    the shear's normal component is removed (its length is not kept)."""
+    shear += slip * dt
+    shear -= dot(shear, en) * en
+
+
+def rotate_increment(
+    shear: Array, slip: Array, en: Array, kt: Array, fscrit: Array, dt: float
+) -> None:
+    """LAMMPS' history update (pair_granular.cpp:451-481, fix_wall_gran.cpp:1294-1324):
+    where ``|shear . n| kt > 1e-10 mu |Fn|`` the old shear is projected onto the current
+    tangent plane and rescaled to its old length (0 if the projection is 0), then
+    ``shear += slip dt``."""
+    rsht = dot(shear, en)
+    frame = np.abs(rsht) * kt > EPSILON * fscrit
+    if np.count_nonzero(frame):
+        shrmag = np.sqrt(dot(shear, shear))
+        projected = shear - rsht * en
+        prjmag = np.sqrt(dot(projected, projected))
+        scalefac = np.divide(shrmag, prjmag, out=np.zeros(len(kt)), where=prjmag > 0)
+        np.copyto(shear, projected * scalefac, where=frame)
+    shear += slip * dt
+
+
+def elastic_cap(
+    shear: Array, vtr: Array, fn: Array, kt: Array, gammat: Array, mu: Array, update_history: bool
+) -> Array:
+    """LIGGGHTS' Coulomb cap (:func:`history` without the heating): the elastic force
+    ``-kt shear`` is capped at mu |Fn| (and the shear reset to match it); the damping
+    ``-gammat vtr`` is added only while sticking."""
+    ft = -(kt * shear)
+    ft_shear = kt * np.sqrt(dot(shear, shear))
+    ft_friction = mu * np.abs(fn)
+    sliding = ft_shear > ft_friction
+    if np.count_nonzero(sliding):
+        ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
+        ft *= ratio
+        if update_history:
+            np.divide(-ft, kt, out=shear, where=sliding)
+    ft -= np.where(sliding, 0.0, gammat) * vtr
+    return ft
+
+
+def total_cap(
+    shear: Array, vtr: Array, fn: Array, kt: Array, gammat: Array, mu: Array, update_history: bool
+) -> Array:
+    """LAMMPS' Coulomb cap (pair_granular.cpp:496-532, fix_wall_gran.cpp:1339-1375): the
+    whole force ``fs = -kt shear - gammat vtr`` is capped, ``|fs| <= Fscrit = mu |Fn|``;
+    where it slides the shear is reset to ``-(Fscrit fs/|fs| + gammat vtr) / kt``, so that
+    the next step's elastic force carries the cap, and where it slides with a zero shear
+    (the set-up evaluation of a contact touching at t = 0) the force is 0.
+
+    LAMMPS resets the shear in the set-up evaluation too; the shear is 0 there (contacts
+    start with none), so nothing is reset and ``update_history`` only keeps a gathered
+    copy from being written."""
+    fscrit = mu * np.abs(fn)
+    fs = -kt * shear - gammat * vtr
+    fsmag = np.sqrt(dot(fs, fs))
+    sliding = fsmag > fscrit
+    if not np.count_nonzero(sliding):
+        return fs
+    shrmag = np.sqrt(dot(shear, shear))
+    held = sliding & (shrmag != 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if update_history:
+            reset = (-1.0 / kt) * (fscrit * fs / fsmag + gammat * vtr)
+            np.copyto(shear, reset, where=held)
+        capped = fs * (fscrit / fsmag)
+    return np.where(held, capped, np.where(sliding, 0.0, fs))
+
+
+def history_variant(
+    shear: Array,
+    vtr: Array,
+    en: Array,
+    fn: Array,
+    kt: Array,
+    gammat: Array,
+    mu: Array,
+    dt: float,
+    update_history: bool,
+    slip: Array,
+    update: HistoryUpdate,
+    cap: CoulombCap,
+) -> TangentialForce:
+    """The history law with a dialect's ``update`` and ``cap``: as :func:`history` (the
+    shear updated in place) but for the two steps; no dissipated power (zeros)."""
+    if update_history:
+        update(shear, slip, en, kt, mu * np.abs(fn), dt)
+    ft = cap.spring(shear, vtr, fn, kt, gammat, mu, update_history)
+    return TangentialForce(ft=ft, p_diss=np.zeros(len(fn)))
+
+
 class History(TangentialModel):
-    """``tangential history``: a spring-slider with the shear displacement as history."""
+    """``tangential history``: a spring-slider with the shear displacement as history.
+    ``update`` and ``cap``: a dialect's variants (LIGGGHTS' by default, :func:`history`)."""
 
     name = "history"
     slots = {"shear": (3, float)}
@@ -86,6 +190,18 @@ class History(TangentialModel):
     settings = frozenset({"heating_tangential_history"})
     mechanics = "history"
     continuous = True
+
+    def __init__(self, update: HistoryUpdate | None = None, cap: CoulombCap | None = None) -> None:
+        self.update, self.cap = update, cap
+
+    def dialect_variant(self, update: HistoryUpdate, cap: CoulombCap) -> TangentialModel:
+        if update is increment_project and cap.spring is elastic_cap:
+            return self
+        return type(self)(update, cap)
+
+    @property
+    def heats(self) -> bool:
+        return self.cap is None
 
     def force(
         self,
@@ -98,6 +214,21 @@ class History(TangentialModel):
         heating: bool,
         slip: Array,
     ) -> TangentialForce:
+        if self.update is not None and self.cap is not None:
+            return history_variant(
+                slots["shear"],
+                kin.vtr,
+                kin.en,
+                cn.fn,
+                cn.kt,
+                cn.gammat,
+                mu,
+                dt,
+                update_history,
+                slip,
+                self.update,
+                self.cap,
+            )
         return history(
             slots["shear"],
             kin.vtr,

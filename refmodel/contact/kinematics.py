@@ -20,12 +20,19 @@ costs about a microsecond; :func:`contact_velocity_floats` is the float form of 
 contact-point velocity for it, and :func:`contact_point_velocity` the (3,)-vector form
 for measuring outcomes. tests/test_law_forms.py holds both to :func:`pair_contacts` and
 :func:`wall_contacts` on random states (1e-14).
+
+A dialect (refmodel.contact.dialect) may compute the kinematics otherwise: LAMMPS takes the
+full radii as the lever of the contact-point velocity (:data:`RADIUS`) and the radius as a
+wall contact's torque arm (:func:`full_radius`), and tests a wall contact on squared
+distances (:func:`wall_touching_squared`). :class:`Geometry` holds a dialect's choices;
+:data:`LIGGGHTS` is the functions above.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, partial
 from typing import Any
 
 import numpy as np
@@ -290,3 +297,170 @@ def wall_contacts(
         p.vw,
         p.rm,
     )
+
+
+# -- dialects ------------------------------------------------------------------------------
+
+
+def full_radius(radius: Any, deltan: Any) -> Any:
+    """LAMMPS' lever arm: the radius itself (m), whatever the overlap
+    (pair_granular.cpp:395, fix_wall_gran.cpp:1236 and, a wall's torque, 1512)."""
+    return radius
+
+
+def _relative_motion_lammps(
+    delta: Array, r: Array, v_rel: Array, w_lever: Array
+) -> tuple[Array, Array, Array]:
+    """:func:`_relative_motion` in LAMMPS' arithmetic (pair_granular.cpp:298-402):
+    ``vtr = vt - w_lever x n`` with ``w_lever = R_i w_i + R_j w_j``, not divided by r."""
+    rinv = 1.0 / r
+    en = delta * rinv
+    vn = dot(v_rel, en)
+    vt = v_rel - vn * en
+    # LAMMPS: vtr1 = vt1 - (nz*wr2-ny*wr3), i.e. vt - wr x n
+    return en, vn, vt - cross(w_lever, en)
+
+
+Motion = Callable[[Array, Array, Array, Array], tuple[Array, Array, Array]]
+
+
+@dataclass(frozen=True)
+class SlipArm:
+    """A dialect's switch ``slip_arm``: the lever arm (radius, deltan) -> m of the
+    contact-point velocity, and the relative motion (en, vn, vtr) formed with it."""
+
+    lever: Callable[[Any, Any], Any]
+    relative_motion: Motion
+
+
+#: LIGGGHTS: R - deltan/2 (surface_model_default.h)
+CONTACT_POINT = SlipArm(lever_arm, _relative_motion)
+#: LAMMPS: the full radii
+RADIUS = SlipArm(full_radius, _relative_motion_lammps)
+
+
+def wall_touching_gap(distance: Array, radius: Array) -> NDArray[np.bool_]:
+    """LIGGGHTS' wall contact test on the centre's ``distance`` (m) from the plane and the
+    ``radius`` (m): gap <= 0 (:func:`wall_touching`)."""
+    return wall_touching(distance - radius)  # type: ignore[no-any-return]
+
+
+def wall_touching_squared(distance: Array, radius: Array) -> NDArray[np.bool_]:
+    """LAMMPS' wall contact test (fix_wall_gran.cpp:680, ``rsq > rad*rad`` is apart): the
+    squared distance at most the squared radius (differs from the gap's only where the
+    squares round together, an ulp from touching)."""
+    return distance * distance <= radius * radius  # type: ignore[no-any-return]
+
+
+def pair_kinematics_with(
+    slip: SlipArm, ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array
+) -> Kinematics:
+    """:func:`pair_kinematics` with the slip lever arm ``slip``; the torque arm stays
+    R - deltan/2, as in both codes (pair_granular.cpp:663, 684)."""
+    g = rm.take(ij, axis=1)  # (radius, mass) x (i, j)
+    r = np.sqrt(rsq)
+    sums = g[:, 0] + g[:, 1]
+    eff = g[:, 0] * g[:, 1] / sums  # R*, m*
+    deltan = pair_overlap(r, sums[0])
+    torque_lever = lever_arm(g[0], deltan)
+    vg, wg = vw.take(ij, axis=2)
+    w = wg * slip.lever(g[0], deltan)
+    en, vn, vtr = slip.relative_motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
+    return Kinematics(
+        i=ij[0],
+        j=ij[1],
+        en=en,
+        deltan=deltan,
+        vn=vn,
+        vtr=vtr,
+        cri=torque_lever[0],
+        crj=torque_lever[1],
+        reff=eff[0],
+        meff=eff[1],
+        radii=g[0],
+        levers=torque_lever,
+    )
+
+
+def wall_kinematics_with(
+    slip: SlipArm,
+    torque_lever: Callable[[Any, Any], Any],
+    pi: Index,
+    pj: Index,
+    on_axis: NDArray[np.bool_],
+    along: Array,
+    distance: Array,
+    wall_velocity: Array,
+    vw: Array,
+    rm: Array,
+) -> Kinematics:
+    """:func:`wall_kinematics` with the slip lever arm ``slip`` and the torque arm
+    ``torque_lever`` (radius, deltan) -> m, which ``cri`` holds."""
+    delta = np.where(on_axis, along, 0.0)
+    g = rm.take(pi, axis=1)
+    deltan = pair_overlap(distance, g[0])
+    vi, wi = vw.take(pi, axis=2)
+    en, vn, vtr = slip.relative_motion(
+        delta, distance, vi - wall_velocity, slip.lever(g[0], deltan) * wi
+    )
+    return Kinematics(
+        i=pi,
+        j=pj,
+        en=en,
+        deltan=deltan,
+        vn=vn,
+        vtr=vtr,
+        cri=np.asarray(torque_lever(g[0], deltan)),
+        crj=np.zeros(len(pi)),
+        reff=g[0],
+        meff=g[1],
+    )
+
+
+class Geometry:
+    """A dialect's contact kinematics: ``pair`` (as :func:`pair_kinematics`), ``wall``
+    (as :func:`wall_kinematics`) and ``wall_touching(distance, radius)``, from its slip
+    lever arm, its wall torque arm and its wall contact test. LIGGGHTS' choices are the
+    functions of this module themselves."""
+
+    def __init__(
+        self,
+        slip: SlipArm,
+        wall_torque_lever: Callable[[Any, Any], Any],
+        wall_touch: Callable[[Array, Array], NDArray[np.bool_]],
+    ) -> None:
+        self.slip, self.wall_torque_lever = slip, wall_torque_lever
+        self.pair: Callable[..., Kinematics] = (
+            pair_kinematics if slip is CONTACT_POINT else partial(pair_kinematics_with, slip)
+        )
+        self.wall: Callable[..., Kinematics] = (
+            wall_kinematics
+            if slip is CONTACT_POINT and wall_torque_lever is lever_arm
+            else partial(wall_kinematics_with, slip, wall_torque_lever)
+        )
+        self.wall_touching = wall_touch
+
+    def pair_contacts(self, pi: Index, pj: Index, p: ParticleColumns) -> Kinematics:
+        """:func:`pair_contacts` in this geometry."""
+        delta = p.x.take(pi, axis=1) - p.x.take(pj, axis=1)
+        return self.pair(np.stack((pi, pj)), delta, dot(delta, delta), p.vw, p.rm)
+
+    def wall_contacts(
+        self, pi: Index, axis: Index, offset: Array, wall_velocity: Array, p: ParticleColumns
+    ) -> Kinematics:
+        """:func:`wall_contacts` in this geometry."""
+        along = p.x[axis, pi] - offset
+        return self.wall(
+            pi,
+            np.full(len(pi), -1, dtype=np.intp),
+            np.arange(3)[:, None] == axis,
+            along,
+            np.abs(along),
+            wall_velocity,
+            p.vw,
+            p.rm,
+        )
+
+
+#: LIGGGHTS' kinematics
+LIGGGHTS = Geometry(CONTACT_POINT, lever_arm, wall_touching_gap)

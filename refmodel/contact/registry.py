@@ -5,18 +5,60 @@ Adding a sub-model is a new module in this package with one instance of a
 below (or, from outside the package, a call of :func:`register`). Every part of the kit
 (stepper, converged mode, advisor, time-step checks, case validator, pipeline, LIGGGHTS
 script writer) asks the model it gets from here what it needs and does.
+
+A dialect (refmodel.contact.dialect) names one variant of each of its switches; the
+variants are looked up here too, in :data:`SWITCHES` (switch -> value -> variant).
 """
 
 from __future__ import annotations
 
-from typing import TypeVar
+from typing import Any, TypeVar
 
-from . import hertz, history, history_attrition, hooke, no_history
-from .base import NormalModel, TangentialModel
+from . import hertz, hertz_lammps, history, history_attrition, hooke, kinematics, no_history
+from .base import CoulombCap, NormalModel, TangentialModel
 
 NORMAL: dict[str, NormalModel] = {m.name: m for m in (hertz.MODEL, hooke.MODEL)}
 TANGENTIAL: dict[str, TangentialModel] = {
     m.name: m for m in (no_history.MODEL, history.MODEL, history_attrition.MODEL)
+}
+
+# -- the variants of a dialect's switches (refmodel.contact.dialect), by value -------------
+
+#: slip_arm: the lever of the contact-point velocity (kinematics.SlipArm)
+SLIP_ARM = {"contact_point": kinematics.CONTACT_POINT, "radius": kinematics.RADIUS}
+#: wall_torque_arm: a wall contact's torque arm, (radius, deltan) -> m
+WALL_TORQUE_ARM = {"contact_point": kinematics.lever_arm, "radius": kinematics.full_radius}
+#: wall_touch: the test of a sphere touching a plane, (distance, radius) -> bool
+WALL_TOUCH = {"gap": kinematics.wall_touching_gap, "squared": kinematics.wall_touching_squared}
+#: history_update: how the shear displacement moves (base.HistoryUpdate)
+HISTORY_UPDATE = {
+    "increment_project": history.increment_project,
+    "rotate_increment": history.rotate_increment,
+}
+#: coulomb_cap: what the Coulomb bound mu |Fn| limits (base.CoulombCap)
+COULOMB_CAP = {
+    "elastic": CoulombCap(spring=history.elastic_cap, viscous=no_history.viscous_cap),
+    "total": CoulombCap(spring=history.total_cap, viscous=no_history.no_history_lammps),
+}
+#: damping: the normal models' damping and arithmetic, by normal model name. LAMMPS'
+#: hooke with ``damping velocity`` is LIGGGHTS' hooke bit for bit where it can express it
+#: (one R* and m* a type pair: refmodel.contact.lammps), so its variant is hooke itself.
+DAMPING: dict[str, dict[str, NormalModel]] = {
+    "liggghts": NORMAL,
+    "lammps": {"hertz": hertz_lammps.MODEL, "hooke": hooke.MODEL},
+}
+#: pair_history: whether a particle pair's tangential history is cleared as soon as it does
+#: not touch (LAMMPS, pair_granular.cpp:282-287) or at the next neighbour rebuild (LIGGGHTS)
+PAIR_HISTORY = {"rebuild": False, "apart": True}
+
+SWITCHES: dict[str, dict[str, Any]] = {
+    "slip_arm": SLIP_ARM,
+    "wall_torque_arm": WALL_TORQUE_ARM,
+    "wall_touch": WALL_TOUCH,
+    "history_update": HISTORY_UPDATE,
+    "coulomb_cap": COULOMB_CAP,
+    "damping": DAMPING,
+    "pair_history": PAIR_HISTORY,
 }
 
 
@@ -36,9 +78,30 @@ def _lookup(table: dict[str, M], kind: str, name: str) -> M:
         ) from None
 
 
-def normal_model(name: str) -> NormalModel:
-    """The normal model called ``name`` (``contact.normal``)."""
-    return _lookup(NORMAL, "normal", name)
+def normal_model(name: str, damping: str = "liggghts") -> NormalModel:
+    """The normal model called ``name`` (``contact.normal``), in the variant of the
+    dialect switch ``damping`` (the model itself for "liggghts")."""
+    models: dict[str, NormalModel] = variant("damping", damping)
+    if name not in models:
+        _lookup(NORMAL, "normal", name)  # an unknown model: that error first
+        raise UnknownModel(f"the damping '{damping}' has no variant of normal model '{name}'")
+    return models[name]
+
+
+def variant(switch: str, value: str) -> Any:
+    """The variant ``value`` of the dialect switch ``switch`` (:data:`SWITCHES`)."""
+    try:
+        table = SWITCHES[switch]
+    except KeyError:
+        raise UnknownModel(
+            f"no dialect switch '{switch}'; the switches are {', '.join(map(repr, SWITCHES))}"
+        ) from None
+    try:
+        return table[value]
+    except KeyError:
+        raise UnknownModel(
+            f"no {switch} '{value}'; the values are {', '.join(map(repr, table))}"
+        ) from None
 
 
 def tangential_model(name: str) -> TangentialModel:
