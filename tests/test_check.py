@@ -156,8 +156,8 @@ def test_shards_partition_the_cases(tmp_path: Path) -> None:
     assert sorted(seen) == BUNDLED and len(seen) == len(set(seen))
 
 
-@pytest.mark.parametrize("engine", ["reference", "ref", "lammps"])
-def test_check_takes_only_a_liggghts_engine(engine: str) -> None:
+@pytest.mark.parametrize("engine", ["reference", "ref", "yade"])
+def test_check_takes_only_a_production_engine(engine: str) -> None:
     result = runner.invoke(app, ["check", *_paths("normal_pw"), "--engine", engine])
     assert result.exit_code == 2, result.output
     assert "liggghts-attrition" in _text(result.output)

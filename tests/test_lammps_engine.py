@@ -8,13 +8,11 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import CASES, FEW_BODIES
+from conftest import CASES, FEW_BODIES, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness.batch import EngineChoice, run_checks
-from harness.compare import CaseReport, tolerance
-from harness.lammps.engine import LammpsEngine
+from harness.compare import check_case, tolerance
 from refmodel.case import load_case
 
 pytestmark = pytest.mark.lammps
@@ -27,27 +25,44 @@ def _text(output: str) -> str:
     return " ".join(output.split())
 
 
-@pytest.fixture(scope="module")
-def few_body_reports(lammps: str) -> dict[str, CaseReport]:
-    """Every bundled one- and two-body case checked once, two at a time."""
-    cases = [load_case(CASES / f"{name}.toml") for name in FEW_BODIES]
-    reports = run_checks(cases, EngineChoice(LammpsEngine(), lammps), jobs=2)
-    return {r.case: r for r in reports}
-
-
 @pytest.mark.parametrize("name", FEW_BODIES)
-def test_every_one_and_two_body_case_passes(
-    few_body_reports: dict[str, CaseReport], name: str
-) -> None:
+def test_every_one_and_two_body_case_passes(lammps: str, tmp_path: Path, name: str) -> None:
     """Positions, velocities and spins at every sample within 1e-9 of their scale, in
     the lammps dialect (normal and oblique impacts, walls, gravity, sliding, rolling)."""
-    r = few_body_reports[name]
+    case = load_case(CASES / f"{name}.toml")
+    r = check_case(case, "lammps", lammps, tmp_path)
     assert r.passed, r.failure_message()
+    assert r.error is None  # every sample of the reference was dumped and compared
     assert r.mechanics_only == "LAMMPS has no attrition model"
     assert {q.name for q in r.quantities} == {"x", "v", "omega"}
-    assert r.error is None  # every sample of the reference was dumped and compared
-    case = load_case(CASES / f"{name}.toml")
     assert all(q.tolerance == tolerance(case, q.name) == 1e-9 for q in r.quantities)
+
+
+#: the writer's other branches, each a bundled case changed
+VARIANTS = {
+    "no_history_wall": ("oblique_pw_45", {"contact.tangential": "no_history"}),
+    "no_history_pair": ("oblique_pp_30", {"contact.tangential": "no_history"}),
+    "hooke_no_history": ("hooke_pw", {"contact.tangential": "no_history"}),
+    "hooke_oblique": ("hooke_pw", {"particles[0].velocity": [1.0, 0.5, -2.0]}),
+    "shearing_wall": ("slide_to_roll", {"walls[0].velocity": [0.0, -0.25, 0.0]}),
+    "elastic_wall": ("oblique_pw_45", {"interactions.1-2.coefficientRestitution": 1.0}),
+    "negative_tsuji_argument": ("oblique_pw_45", {"interactions.1-2.coefficientRestitution": 0.06}),
+    "last_step_off_the_grid": ("oblique_pp_30", {"simulation.output_every": 7}),
+}
+
+
+@pytest.mark.parametrize("label", VARIANTS)
+def test_variants_pass(lammps: str, tmp_path: Path, label: str) -> None:
+    """No history (pair and wall), hooke's linear_history and linear_nohistory with
+    ``damping velocity``, a wall shearing in its plane (``shear``), e = 1 (``damping
+    velocity`` 0), a negative tsuji argument (e = 0.06), a last step that is no multiple
+    of output_every (a second dump): each within 1e-9 in the lammps dialect."""
+    name, changes = VARIANTS[label]
+    if "contact.tangential" in changes:
+        changes = {**changes, "contact.settings": {}}
+    r = check_case(variant(name, **changes), "lammps", lammps, tmp_path)
+    assert r.passed, r.failure_message()
+    assert r.error is None
 
 
 def test_an_assembly_passes_within_its_looser_bound(lammps: str, tmp_path: Path) -> None:
@@ -141,14 +156,14 @@ exec "{real}" "$@"
 )
 def test_a_planted_disagreement_fails_and_names_the_quantity(
     lammps: str,
-    few_body_reports: dict[str, CaseReport],
     tmp_path: Path,
     case: str,
     command: str,
     word: int,
     planted: str,
 ) -> None:
-    assert few_body_reports[case].passed, "the case must pass unplanted"
+    unplanted = check_case(load_case(CASES / f"{case}.toml"), "lammps", lammps, tmp_path / "as is")
+    assert unplanted.passed, unplanted.failure_message()
     wrapper = _planted_lammps(tmp_path, lammps, command, word)
     report = tmp_path / "report"
     result = runner.invoke(

@@ -20,7 +20,6 @@ from conftest import BUNDLED, approx, case_dict, variant
 from test_script_safety import ATTACKS
 
 from harness.compare import mechanics_case
-from harness.lammps.damping import lammps_alpha, tsuji_argument, tsuji_pair, tsuji_wall
 from harness.lammps.engine import LammpsEngine
 from harness.lammps.script import LammpsOptions, unsupported, write_script
 from harness.script import write_data
@@ -319,29 +318,19 @@ def test_a_perfectly_elastic_pair_has_no_damping_at_all() -> None:
     assert _pair_coeffs(write_script(case))[(1, 1)][-1] == "tsuji"
 
 
-def test_the_tsuji_argument_of_e_one_half_is_the_measured_one() -> None:
-    """lammps.md measured C = 0.36665 for e = 0.5 (not 0.5); p(C) = sqrt(5) |beta|."""
-    beta = math.log(0.5) / math.sqrt(math.log(0.5) ** 2 + math.pi**2)
-    alpha = math.sqrt(5.0) * abs(beta)
-    assert lammps_alpha(beta) == alpha
-    for fit in (tsuji_pair, tsuji_wall):
-        c = tsuji_argument(alpha, fit)
-        assert round(c, 5) == 0.36665
-        assert float(TSUJI(c)) == approx(alpha, rel=1e-14)
-
-
-@pytest.mark.parametrize("e", [0.06, 0.2, 0.5, 0.9, 0.999, 0.9999, 0.99999])
-def test_the_tsuji_argument_solves_the_fit(e: float) -> None:
-    """p falls monotonically over the roots, which are above 1 for e within about 4e-4
-    of 1 (p(1) = 3e-4) and below 0 for e below about 0.13 (p(0) = 1.2728)."""
+@pytest.mark.parametrize(
+    ("e", "measured"),
+    [(0.5, 0.36665), (0.06, -0.04533), (0.9999, 1.0005)],
+)
+def test_the_tsuji_argument_is_solved_from_the_restitution(e: float, measured: float) -> None:
+    """The script damps with the C whose p(C) is sqrt(5) |beta|, not with e: lammps.md
+    measured C = 0.36665 for e = 0.5; C is negative for e below 0.11 (p(0) = 1.2728) and
+    above 1 for e within 4e-4 of 1 (p(1) = 3e-4)."""
+    case = _lammps("oblique_pw_45", **{"interactions.1-2.coefficientRestitution": e})
+    c = float(_wall_coeffs(write_script(case))[(1, 1)][2])
+    assert round(c, len(str(measured).split(".")[1])) == measured
     beta = math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi**2)
-    alpha = lammps_alpha(beta)
-    c = tsuji_argument(alpha)
-    assert float(TSUJI(c)) == approx(alpha, abs=4e-15)
-    assert (c > 1.0) == (alpha < float(TSUJI(1.0)))
-    assert (c < 0.0) == (alpha > 1.2728)
-    with pytest.raises(ValueError):
-        tsuji_argument(2.0 * float(TSUJI(-2.0)))
+    assert float(TSUJI(c)) == approx(math.sqrt(5.0) * abs(beta), abs=4e-15)
 
 
 # --- Dumps, walls, what LAMMPS cannot run ----------------------------------------------

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from refmodel.case import Case
+from refmodel.case import Case, with_changes
 
 from ..engine import CaseRun, EngineError, Program, _which_first, run_program
 from ..script import write_data
@@ -86,12 +86,8 @@ class LammpsEngine:
         return "LAMMPS has no attrition model"
 
     def reference_case(self, case: Case) -> Case:
-        """``case`` in the reference's lammps dialect of the contact model.
-
-        TODO(dialect): ``with_changes(case, contact={"dialect": "lammps"})`` once the
-        dialect branch has landed; until then the case itself, which agrees with
-        LAMMPS only on head-on impacts."""
-        return case
+        """``case`` in the reference's lammps dialect of the contact model."""
+        return with_changes(case, contact={"dialect": "lammps"})
 
     def run(
         self,

@@ -10,8 +10,9 @@ as ``description`` never appear.
 
 The setup, and why each choice (docs/harness.md, "LAMMPS"): per type pair
 ``hertz KN C tangential mindlin KT XGT MU damping tsuji`` with KN = 4/3 Y*, KT = 8 G*,
-XGT = 2 sqrt(G*/Y*) and C solved from the restitution (harness.lammps.damping); the same
-for each plane wall and particle type, in a ``fix wall/gran granular`` of its own.
+XGT = 2 sqrt(G*/Y*) and C solved from the restitution (refmodel.contact.lammps_damping,
+the C the reference's lammps dialect damps with); the same for each plane wall and
+particle type, in a ``fix wall/gran granular`` of its own.
 """
 
 from __future__ import annotations
@@ -23,11 +24,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from refmodel.case import Case, sphere_mass
+from refmodel.contact import hertz_lammps
 from refmodel.contact.hooke import hooke
+from refmodel.contact.lammps_damping import damping_keyword
 from refmodel.materials import PropertyTables, build_tables
 
 from ..script import DUMP_COLUMNS, file_name, name, number, numbers, sample_dumps, wall_shear
-from .damping import lammps_alpha, tsuji_argument, tsuji_pair, tsuji_wall
 
 #: the reference's normal models LAMMPS' ``granular`` expresses (its keyword for them)
 NORMAL = {"hertz": "hertz", "hooke": "hooke"}
@@ -135,7 +137,6 @@ def coefficients(case: Case, tables: PropertyTables, ti: int, tj: int, wall: boo
     y = float(tables.youngs_eff[ti - 1, tj - 1])
     g = float(tables.shear_eff[ti - 1, tj - 1])
     beta = float(tables.beta_eff[ti - 1, tj - 1])
-    elastic = inter.coefficient_restitution == 1.0
     body_i = _type_body(case, ti)
     body_j = None if wall else _type_body(case, tj)
     if normal == "hooke" and body_i is not None and (wall or body_j is not None):
@@ -174,21 +175,18 @@ def coefficients(case: Case, tables: PropertyTables, ti: int, tj: int, wall: boo
         )
     # hertz; also the pairs of a hooke case that no two bodies form (a type that only
     # walls have): LAMMPS wants every pair set, and these never act
-    kt = 8.0 * g if tangential == "history" else None
-    xgt = 2.0 * math.sqrt(g / y)
-    if elastic:
-        # e = 1: no damping at all (tsuji's fit would leave a residue of 1e-15)
-        damping_argument, damping = 0.0, "velocity"
-    else:
-        fit = tsuji_wall if wall else tsuji_pair
-        damping_argument, damping = tsuji_argument(lammps_alpha(beta), fit), "tsuji"
+    kn, kt, xgt = hertz_lammps.coefficients(y, g)
+    # tsuji with the C whose p(C) is sqrt(5) |beta| (pair and wall alike: the wall's
+    # evaluation of p may differ by an ulp, and the dialect knows it); e = 1: `velocity`
+    # with 0, no damping at all (no C gives p(C) = 0 exactly)
+    damping, damping_argument = damping_keyword(beta)
     return Coefficients(
         "hertz",
-        4.0 / 3.0 * y,
+        kn,
         damping_argument,
         damping,
         TANGENTIAL[("hertz", tangential)],
-        kt,
+        kt if tangential == "history" else None,
         xgt,
         inter.coefficient_friction,
     )
