@@ -76,9 +76,11 @@ lint: setup
 test: setup lint
 	$(VENV)/bin/pytest -n 2
 
-# the bundled cases, then every bundled sweep (cases/sweeps/), each against the add-on
+# the bundled cases against the add-on and against LAMMPS (its dialect, mechanics only),
+# then every bundled sweep (cases/sweeps/) against the add-on
 run: setup
 	$(VENV)/bin/attrition check --report out/report
+	$(VENV)/bin/attrition check --engine lammps --report out/lammps
 	@status=0; for sweep in cases/sweeps/*.toml; do \
 	  $(VENV)/bin/attrition check --sweep $$sweep --quiet \
 	    --report out/sweeps/$$(basename $$sweep .toml) || status=1; \

@@ -8,12 +8,15 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import CASES, FEW_BODIES, variant
+from conftest import CASES, FEW_BODIES, approx, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness.compare import check_case, tolerance
-from refmodel.case import load_case
+from harness.compare import check_case, mechanics_case, tolerance
+from harness.dumps import read_dump_custom
+from harness.lammps.engine import run_case_lammps
+from harness.lammps.script import LammpsOptions
+from refmodel.case import load_case, sphere_mass
 
 pytestmark = pytest.mark.lammps
 
@@ -63,6 +66,28 @@ def test_variants_pass(lammps: str, tmp_path: Path, label: str) -> None:
     r = check_case(variant(name, **changes), "lammps", lammps, tmp_path)
     assert r.passed, r.failure_message()
     assert r.error is None
+
+
+def test_the_contacts_dumps_carry_every_contact_at_every_step(lammps: str, tmp_path: Path) -> None:
+    """``LammpsOptions(contacts=True)``: every step, each pair (``dump local``) and each
+    wall fix's contacts per atom. Two spheres stacked on a plane under gravity, at rest:
+    the pair carries the upper sphere's weight m g, the wall both, 2 m g, and only the
+    lower sphere touches the wall (later the spin rocks them)."""
+    case = mechanics_case(variant("pressed_sliding_pair"))
+    run_case_lammps(lammps, case, tmp_path, LammpsOptions(contacts=True))
+    steps = case.simulation.steps
+    pairs = read_dump_custom(tmp_path / "dump.pairs")
+    walls = read_dump_custom(tmp_path / "dump.walls")
+    assert [f.step for f in pairs] == [f.step for f in walls] == list(range(steps + 1))
+    top = case.bodies[1]
+    weight = sphere_mass(top.diameter, top.density) * 9.81
+    for k in (1, 10, 100):  # placed at the static overlaps, it starts at rest
+        pair, wall = pairs[k].columns, walls[k].columns
+        assert pair["c_contact_ids[1]"].tolist() == [1.0]
+        assert pair["c_contact_ids[2]"].tolist() == [2.0]
+        assert pair["c_contact_pairs[2]"][0] == approx(weight, rel=1e-3)  # force
+        assert wall["f_wall1_t1[1]"].tolist() == [1.0, 0.0]  # flag
+        assert wall["f_wall1_t1[4]"][0] == approx(2 * weight, rel=1e-3)  # fz on atom 1
 
 
 def test_an_assembly_passes_within_its_looser_bound(lammps: str, tmp_path: Path) -> None:
