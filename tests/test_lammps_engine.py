@@ -289,3 +289,12 @@ def test_a_missing_lammps_binary_is_a_bad_argument(tmp_path: Path) -> None:
     )
     assert result.exit_code == 2, result.output
     assert "not an executable file" in _text(result.output)
+
+
+def test_a_sweep_is_refused_with_the_reason(lammps: str) -> None:
+    """Sweeps run as LIGGGHTS ensembles (harness/ensemble.py): not in LAMMPS."""
+    result = runner.invoke(
+        app, ["check", "--sweep", "normal_pw_speed", "--engine", "lammps", "--binary", lammps]
+    )
+    assert result.exit_code == 2, result.output
+    assert "--sweep runs ensembles in LIGGGHTS" in _text(result.output)
