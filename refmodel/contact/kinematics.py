@@ -342,14 +342,14 @@ RADIUS = SlipArm(full_radius, _relative_motion_lammps)
 def wall_touching_gap(distance: Array, radius: Array) -> NDArray[np.bool_]:
     """LIGGGHTS' wall contact test on the centre's ``distance`` (m) from the plane and the
     ``radius`` (m): gap <= 0 (:func:`wall_touching`)."""
-    return wall_touching(distance - radius)  # type: ignore[no-any-return]
+    return wall_touching(distance - radius)
 
 
 def wall_touching_squared(distance: Array, radius: Array) -> NDArray[np.bool_]:
     """LAMMPS' wall contact test (fix_wall_gran.cpp:680, ``rsq > rad*rad`` is apart): the
     squared distance at most the squared radius (differs from the gap's only where the
     squares round together, an ulp from touching)."""
-    return distance * distance <= radius * radius  # type: ignore[no-any-return]
+    return distance * distance <= radius * radius
 
 
 def pair_kinematics_with(

@@ -72,13 +72,7 @@ def tsuji_alpha_wall(c: float) -> float:
     a0, a1, a2, a3, a4, a5, a6 = _P
     pw = math.pow
     return (
-        a0
-        + a1 * c
-        + a2 * pw(c, 2)
-        + a3 * pw(c, 3)
-        + a4 * pw(c, 4)
-        + a5 * pw(c, 5)
-        + a6 * pw(c, 6)
+        a0 + a1 * c + a2 * pw(c, 2) + a3 * pw(c, 3) + a4 * pw(c, 4) + a5 * pw(c, 5) + a6 * pw(c, 6)
     )
 
 

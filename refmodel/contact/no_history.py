@@ -7,12 +7,10 @@ that is smaller (Coulomb friction caps the viscous force). It keeps no history. 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
-
-from collections.abc import Callable
 
 from .base import CoulombCap, HistoryUpdate, NormalForce, TangentialForce, TangentialModel
 from .kinematics import Kinematics, dot
