@@ -173,9 +173,9 @@ exec "{real}" "$@"
     [
         # the wall's KN (fix wall1_t1 type1 wall/gran granular hertz KN ...): stiffer
         ("normal_pw", "fix wall1_t1 ", 6, "7578315.513036954"),
-        # the friction coefficient of the pair (pair_coeff 1 1 hertz KN C tangential
-        # mindlin KT XGT MU ...)
-        ("oblique_pp_30", "pair_coeff 1 1 ", 10, "0.303"),
+        # the friction coefficient of the pair (pair_coeff 1 1 hertz KN C damping tsuji
+        # tangential mindlin KT XGT MU)
+        ("oblique_pp_30", "pair_coeff 1 1 ", 12, "0.303"),
     ],
     ids=["wall-stiffness", "friction"],
 )
@@ -234,8 +234,8 @@ def test_a_case_lammps_cannot_express_is_reported_not_runnable(lammps: str, tmp_
     )
     assert result.exit_code == 0, result.output
     (r,) = json.loads((report / "report.json").read_text())["reports"]
-    assert r["not_runnable"].startswith("contact.normal = hooke: ")
-    assert "not runnable in lammps: contact.normal = hooke" in _text(result.output)
+    assert r["not_runnable"].startswith("contact.normal: hooke's stiffness")
+    assert "not runnable in lammps: contact.normal: hooke's" in _text(result.output)
     assert not (report / "runs" / "hooke_two_sizes" / "in.lammps").exists()
 
 

@@ -212,16 +212,18 @@ def _lammps_law(
 ) -> dict[str, float]:
     """LAMMPS' normal stiffness kn (dF/d delta / 1.5 for hertz), normal and tangential
     damping and tangential stiffness of one contact (overlap ``delta``, R*, m*) under
-    ``words`` (``hertz|hooke KN ARG tangential MODEL [KT] XGT MU damping MODEL``), as
+    ``words`` (``hertz|hooke KN ARG``, ``damping MODEL``, ``tangential MODEL [KT] XGT
+    MU``), as
     pair_granular.cpp / fix_wall_gran.cpp compute them."""
     normal, kn, arg = words[0], float(words[1]), float(words[2])
-    assert words[3] == "tangential"
-    model = words[4]
-    rest = words[5:]
-    kt = float(rest.pop(0)) if model != "linear_nohistory" else None
-    xgt, mu = float(rest[0]), float(rest[1])
-    assert rest[2] == "damping"
-    damping = rest[3]
+    damping = words[words.index("damping") + 1]
+    t = words.index("tangential")
+    model = words[t + 1]
+    values = [float(w) for w in words[t + 2 : t + 5] if w not in ("damping", "tangential")]
+    if model == "linear_nohistory":  # no stiffness
+        kt, (xgt, mu) = None, values[:2]
+    else:
+        kt, xgt, mu = values[:3]
     a = math.sqrt(reff * delta)
     knfac = kn * a if normal == "hertz" else kn
     if damping == "tsuji":
@@ -314,8 +316,8 @@ def test_a_perfectly_elastic_pair_has_no_damping_at_all() -> None:
     case = _lammps("oblique_pw_45", **{"interactions.1-2.coefficientRestitution": 1.0})
     walls = _wall_coeffs(write_script(case))
     words = walls[(1, 1)]
-    assert words[2] == "0.0" and words[-2:] == ["damping", "velocity"]
-    assert _pair_coeffs(write_script(case))[(1, 1)][-1] == "tsuji"
+    assert words[2] == "0.0" and words[3:5] == ["damping", "velocity"]
+    assert _pair_coeffs(write_script(case))[(1, 1)][3:5] == ["damping", "tsuji"]
 
 
 @pytest.mark.parametrize(
@@ -359,7 +361,7 @@ def test_a_hooke_case_whose_types_mix_sizes_is_not_runnable() -> None:
     data["particles"].append(second)
     case = mechanics_case(parse_case(data))
     reason = LammpsEngine().not_runnable(case)
-    assert reason is not None and reason.startswith("contact.normal = hooke: ")
+    assert reason is not None and reason.startswith("contact.normal: hooke's stiffness")
     assert "type 1" in reason
     with pytest.raises(ValueError, match="contact.normal"):
         write_script(case)

@@ -9,9 +9,10 @@ validated floats and ints, and names checked against a strict pattern. Text fiel
 as ``description`` never appear.
 
 The setup, and why each choice (docs/harness.md, "LAMMPS"): per type pair
-``hertz KN C tangential mindlin KT XGT MU damping tsuji`` with KN = 4/3 Y*, KT = 8 G*,
-XGT = 2 sqrt(G*/Y*) and C solved from the restitution (refmodel.contact.lammps_damping,
-the C the reference's lammps dialect damps with); the same for each plane wall and
+``hertz KN C damping tsuji tangential mindlin KT XGT MU`` with KN = 4/3 Y*, KT = 8 G*,
+XGT = 2 sqrt(G*/Y*) and C solved from the restitution (Hooke: ``hooke KN GAMMA damping
+velocity tangential linear_history KN 1 MU``), the coefficients the reference's lammps
+dialect computes with (refmodel.contact.lammps); the same for each plane wall and
 particle type, in a ``fix wall/gran granular`` of its own.
 """
 
@@ -21,25 +22,27 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-import numpy as np
-
-from refmodel.case import Case, sphere_mass
-from refmodel.contact import hertz_lammps
-from refmodel.contact.hooke import hooke
-from refmodel.contact.lammps_damping import damping_keyword
-from refmodel.materials import PropertyTables, build_tables
+from refmodel.case import Case
+from refmodel.contact import lammps
+from refmodel.contact.lammps import lammps_unsupported
+from refmodel.scene import Scene, build_scene
 
 from ..script import DUMP_COLUMNS, file_name, name, number, numbers, sample_dumps, wall_shear
 
-#: the reference's normal models LAMMPS' ``granular`` expresses (its keyword for them)
-NORMAL = {"hertz": "hertz", "hooke": "hooke"}
-#: the reference's tangential mechanics LAMMPS expresses, for each normal model
-TANGENTIAL = {
-    ("hertz", "history"): "mindlin",
-    ("hertz", "no_history"): "linear_nohistory",
-    ("hooke", "history"): "linear_history",
-    ("hooke", "no_history"): "linear_nohistory",
-}
+#: the words of refmodel.contact.lammps' coefficients that are not numbers
+COEFFICIENT_KEYWORDS = frozenset(
+    {
+        "hertz",
+        "hooke",
+        "damping",
+        "tsuji",
+        "velocity",
+        "tangential",
+        "mindlin",
+        "linear_history",
+        "linear_nohistory",
+    }
+)
 
 
 @dataclass(frozen=True)
@@ -61,135 +64,27 @@ class LammpsOptions:
         return sample_dumps(case, self.dump_file, self.last_dump_file)
 
 
-def _mechanics(case: Case) -> tuple[str, str]:
-    """The case's normal model and tangential mechanics (history/attrition -> history)."""
-    return case.contact.normal, case.contact.tangential_model.mechanics
-
-
-def _uniform_types(case: Case) -> str | None:
-    """Why hooke's per-pair stiffness is no constant of a type pair, else None."""
-    seen: dict[int, tuple[float, float]] = {}
-    for n, p in enumerate(case.bodies):
-        first = seen.setdefault(p.type, (p.diameter, p.density))
-        if first != (p.diameter, p.density):
-            return (
-                f"contact.normal = hooke: LIGGGHTS' Hooke stiffness depends on each "
-                f"contact's m* and R*, LAMMPS' is one number a type pair, and particles of "
-                f"type {p.type} differ in diameter or density ({case.label(n)})"
-            )
-    return None
-
-
 def unsupported(case: Case) -> str | None:
-    """What of ``case``'s mechanics LAMMPS' granular models cannot express (naming the
-    case field), else None. Its wear is never run (LAMMPS has no attrition model)."""
-    normal, tangential = _mechanics(case)
-    if normal not in NORMAL:
-        return f"contact.normal: LAMMPS' pair granular has no counterpart of '{normal}'"
-    if (normal, tangential) not in TANGENTIAL:
-        return (
-            f"contact.tangential: LAMMPS' pair granular has no counterpart of '{tangential}' "
-            f"(with normal {normal})"
-        )
-    if normal == "hooke":
-        return _uniform_types(case)
-    return None
+    """What of ``case`` LAMMPS cannot express as the reference's lammps dialect computes
+    it (naming the case field), else None: refmodel.contact.lammps.lammps_unsupported."""
+    return lammps_unsupported(case)
 
 
-@dataclass(frozen=True)
-class Coefficients:
-    """One contact's model in LAMMPS words: normal stiffness KN (N/m^2 for hertz, N/m for
-    hooke), its damping argument (tsuji: C; velocity: the damping in N s/m), the
-    tangential stiffness KT (the same units as KN; None for no history), the ratio XGT of
-    tangential to normal damping, the friction coefficient MU."""
-
-    normal: str
-    kn: float
-    damping_argument: float
-    damping: str
-    tangential: str
-    kt: float | None
-    xgt: float
-    mu: float
-
-    def words(self) -> str:
-        kt = "" if self.kt is None else f"{number(self.kt)} "
-        return (
-            f"{self.normal} {number(self.kn)} {number(self.damping_argument)} "
-            f"tangential {self.tangential} {kt}{number(self.xgt)} {number(self.mu)} "
-            f"damping {self.damping}"
-        )
+def _checked(word: str) -> str:
+    """A coefficient word as it may reach the script: one of COEFFICIENT_KEYWORDS, or a
+    number, written anew by harness.script.number (ValueError for anything else)."""
+    if word in COEFFICIENT_KEYWORDS:
+        return word
+    return number(float(word))
 
 
-def _type_body(case: Case, t: int) -> tuple[float, float] | None:
-    """(radius, mass) of the particles of type ``t`` (uniform for hooke), None if none."""
-    for p in case.bodies:
-        if p.type == t:
-            return p.radius, sphere_mass(p.diameter, p.density)
-    return None
-
-
-def coefficients(case: Case, tables: PropertyTables, ti: int, tj: int, wall: bool) -> Coefficients:
-    """The LAMMPS model of contacts between types ``ti`` (a particle's) and ``tj`` (a
-    particle's, or a wall's if ``wall``)."""
-    inter = case.interaction(ti, tj)
-    normal, tangential = _mechanics(case)
-    y = float(tables.youngs_eff[ti - 1, tj - 1])
-    g = float(tables.shear_eff[ti - 1, tj - 1])
-    beta = float(tables.beta_eff[ti - 1, tj - 1])
-    body_i = _type_body(case, ti)
-    body_j = None if wall else _type_body(case, tj)
-    if normal == "hooke" and body_i is not None and (wall or body_j is not None):
-        # m*, R* are one value a type pair (unsupported() checks); a wall: m, R
-        ri, mi = body_i
-        reff, meff = (
-            (ri, mi)
-            if body_j is None
-            else (
-                ri * body_j[0] / (ri + body_j[0]),
-                mi * body_j[1] / (mi + body_j[1]),
-            )
-        )
-        vc = case.globals.characteristic_velocity
-        assert vc is not None  # the validator requires it for hooke
-        force = hooke(
-            np.zeros(1),
-            np.zeros(1),
-            np.array([reff]),
-            np.array([meff]),
-            np.array([y]),
-            np.array([float(tables.restitution_log[ti - 1, tj - 1])]),
-            vc,
-        )
-        kn, gamman = float(force.kn[0]), float(force.gamman[0])
-        # LIGGGHTS' hooke: kt = kn, gammat = gamman; `velocity` damps with its argument
-        return Coefficients(
-            "hooke",
-            kn,
-            gamman,
-            "velocity",
-            TANGENTIAL[("hooke", tangential)],
-            kn if tangential == "history" else None,
-            1.0,
-            inter.coefficient_friction,
-        )
-    # hertz; also the pairs of a hooke case that no two bodies form (a type that only
-    # walls have): LAMMPS wants every pair set, and these never act
-    kn, kt, xgt = hertz_lammps.coefficients(y, g)
-    # tsuji with the C whose p(C) is sqrt(5) |beta| (pair and wall alike: the wall's
-    # evaluation of p may differ by an ulp, and the dialect knows it); e = 1: `velocity`
-    # with 0, no damping at all (no C gives p(C) = 0 exactly)
-    damping, damping_argument = damping_keyword(beta)
-    return Coefficients(
-        "hertz",
-        kn,
-        damping_argument,
-        damping,
-        TANGENTIAL[("hertz", tangential)],
-        kt if tangential == "history" else None,
-        xgt,
-        inter.coefficient_friction,
-    )
+def coefficient_words(case: Case, scene: Scene, ti: int, tj: int, wall: bool) -> str:
+    """The model of contacts between types ``ti`` (a particle's) and ``tj`` (a particle's,
+    or with ``wall`` a wall's), 1-based, in LAMMPS' words (``hertz KN C damping tsuji
+    tangential mindlin KT XGT MU`` ...): refmodel.contact.lammps.coefficients, each word
+    checked."""
+    words = lammps.coefficients(case, scene, ti - 1, tj - 1, wall).words()
+    return " ".join(_checked(w) for w in words)
 
 
 def particle_types(case: Case) -> list[int]:
@@ -211,7 +106,7 @@ def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
     reason = unsupported(case)
     if reason is not None:
         raise ValueError(reason)
-    tables = build_tables(case)
+    scene = build_scene(case)
     n = case.n_types
     dumps = [(dump_id, every, file_name(f)) for dump_id, every, f in options.dumps(case)]
     lines = [
@@ -230,17 +125,17 @@ def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
     ]
     for i in range(1, n + 1):
         for j in range(i, n + 1):
-            c = coefficients(case, tables, i, j, wall=False)
-            lines.append(f"pair_coeff {number(i)} {number(j)} {c.words()}")
+            words = coefficient_words(case, scene, i, j, wall=False)
+            lines.append(f"pair_coeff {number(i)} {number(j)} {words}")
     lines.append(f"timestep {number(case.simulation.timestep)}")
     for t in particle_types(case):
         lines.append(f"group type{number(t)} type {number(t)}")
     contacts = " contacts" if options.contacts else ""
     for fix_id, k, t in wall_fixes(case):
         w = case.walls[k - 1]
-        c = coefficients(case, tables, t, w.type, wall=True)
+        words = coefficient_words(case, scene, t, w.type, wall=True)
         lines.append(
-            f"fix {name(fix_id)} type{number(t)} wall/gran granular {c.words()} "
+            f"fix {name(fix_id)} type{number(t)} wall/gran granular {words} "
             f"{name(w.plane)} {number(w.offset)} NULL{wall_shear(w.velocity)}{contacts}"
         )
     g = case.simulation.gravity
