@@ -297,4 +297,4 @@ def test_a_sweep_is_refused_with_the_reason(lammps: str) -> None:
         app, ["check", "--sweep", "normal_pw_speed", "--engine", "lammps", "--binary", lammps]
     )
     assert result.exit_code == 2, result.output
-    assert "--sweep runs ensembles in LIGGGHTS" in _text(result.output)
+    assert "--sweep runs LIGGGHTS engines only, not lammps" in _text(result.output)
