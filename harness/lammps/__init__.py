@@ -3,8 +3,8 @@ granular`` and ``fix wall/gran granular``, checked against the reference in its 
 dialect (docs/harness.md, "LAMMPS").
 
 - :mod:`.script`: the input writer (data file and input script of a validated case),
-  and what LAMMPS cannot express (:func:`.script.unsupported`); the tsuji damping
-  coefficient is the reference's (refmodel.contact.lammps_damping);
+  and what LAMMPS cannot express (:func:`.script.unsupported`); the coefficients and
+  those limits are the reference's lammps dialect's (refmodel.contact.lammps);
 - :mod:`.engine`: finding ``lmp``, running it, reading its dumps, and the engine object
   that ``attrition check --engine lammps`` uses.
 """

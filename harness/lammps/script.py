@@ -115,7 +115,7 @@ def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
         "atom_style sphere",
         "atom_modify map array",
         "boundary f f f",
-        # LIGGGHTS' setup: each pair once, on the rank that owns atom i
+        # as LIGGGHTS' script: a pair across two ranks is computed on both
         "newton off",
         "comm_modify vel yes",
         f"read_data {file_name(options.data_file)}",
