@@ -643,7 +643,7 @@ class Stepper:
         ws = self._walls_gathered()
         along = p.x.take(ws.flat) - ws.offset
         distance = np.abs(along)
-        wall_touch = self.geometry.wall_touching(distance, p.radius.take(wc.i))
+        wall_touch = kinematics.wall_touching(distance - p.radius.take(wc.i))
         wt = wall_touch.nonzero()[0]
         every = len(wt) == len(wc)
         if self._walls_touched and not every:  # else nothing to clear

@@ -9,8 +9,6 @@ differently by LIGGGHTS 3.8 and by LAMMPS' ``pair_style granular`` (29 Sep 2021)
   (``contact_point``, LIGGGHTS) or R (``radius``, LAMMPS);
 - ``wall_torque_arm``: a wall contact's torque arm, R - deltan/2 or R (a pair's is
   R - deltan/2 in both);
-- ``wall_touch``: a wall contact's test, gap <= 0 (``gap``) or distance^2 <= R^2
-  (``squared``);
 - ``history_update``: ``increment_project`` (shear += vtr dt, then projected onto the
   tangent plane) or ``rotate_increment`` (projected and rescaled to keep its length, then
   shear += vtr dt);
@@ -43,7 +41,6 @@ class Dialect:
 
     slip_arm: str = "contact_point"
     wall_torque_arm: str = "contact_point"
-    wall_touch: str = "gap"
     history_update: str = "increment_project"
     coulomb_cap: str = "elastic"
     damping: str = "liggghts"
@@ -85,7 +82,6 @@ LIGGGHTS = Dialect()
 LAMMPS = Dialect(
     slip_arm="radius",
     wall_torque_arm="radius",
-    wall_touch="squared",
     history_update="rotate_increment",
     coulomb_cap="total",
     damping="lammps",
@@ -141,7 +137,6 @@ def mechanics(d: Dialect, normal: str, tangential: str) -> Mechanics:
         geometry=Geometry(
             v("slip_arm", d.slip_arm),
             v("wall_torque_arm", d.wall_torque_arm),
-            v("wall_touch", d.wall_touch),
         ),
         clear_pairs_apart=v("pair_history", d.pair_history),
     )

@@ -23,9 +23,10 @@ for measuring outcomes. tests/test_law_forms.py holds both to :func:`pair_contac
 
 A dialect (refmodel.contact.dialect) may compute the kinematics otherwise: LAMMPS takes the
 full radii as the lever of the contact-point velocity (:data:`RADIUS`) and the radius as a
-wall contact's torque arm (:func:`full_radius`), and tests a wall contact on squared
-distances (:func:`wall_touching_squared`). :class:`Geometry` holds a dialect's choices;
-:data:`LIGGGHTS` is the functions above.
+wall contact's torque arm (:func:`full_radius`). :class:`Geometry` holds a dialect's
+choices; :data:`LIGGGHTS` is the functions above. (LAMMPS tests a wall contact on squared
+distances, ``rsq > rad*rad`` apart, fix_wall_gran.cpp:680: in binary64 that is the gap's
+test exactly, since d > R implies fl(d^2) > fl(R^2); docs/model.md, "Dialects".)
 """
 
 from __future__ import annotations
@@ -339,19 +340,6 @@ CONTACT_POINT = SlipArm(lever_arm, _relative_motion)
 RADIUS = SlipArm(full_radius, _relative_motion_lammps)
 
 
-def wall_touching_gap(distance: Array, radius: Array) -> NDArray[np.bool_]:
-    """LIGGGHTS' wall contact test on the centre's ``distance`` (m) from the plane and the
-    ``radius`` (m): gap <= 0 (:func:`wall_touching`)."""
-    return wall_touching(distance - radius)
-
-
-def wall_touching_squared(distance: Array, radius: Array) -> NDArray[np.bool_]:
-    """LAMMPS' wall contact test (fix_wall_gran.cpp:680, ``rsq > rad*rad`` is apart): the
-    squared distance at most the squared radius (differs from the gap's only where the
-    squares round together, an ulp from touching)."""
-    return distance * distance <= radius * radius
-
-
 def pair_kinematics_with(
     slip: SlipArm, ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array
 ) -> Kinematics:
@@ -418,17 +406,11 @@ def wall_kinematics_with(
 
 
 class Geometry:
-    """A dialect's contact kinematics: ``pair`` (as :func:`pair_kinematics`), ``wall``
-    (as :func:`wall_kinematics`) and ``wall_touching(distance, radius)``, from its slip
-    lever arm, its wall torque arm and its wall contact test. LIGGGHTS' choices are the
-    functions of this module themselves."""
+    """A dialect's contact kinematics: ``pair`` (as :func:`pair_kinematics`) and ``wall``
+    (as :func:`wall_kinematics`), from its slip lever arm and its wall torque arm.
+    LIGGGHTS' choices are the functions of this module themselves."""
 
-    def __init__(
-        self,
-        slip: SlipArm,
-        wall_torque_lever: Callable[[Any, Any], Any],
-        wall_touch: Callable[[Array, Array], NDArray[np.bool_]],
-    ) -> None:
+    def __init__(self, slip: SlipArm, wall_torque_lever: Callable[[Any, Any], Any]) -> None:
         self.slip, self.wall_torque_lever = slip, wall_torque_lever
         self.pair: Callable[..., Kinematics] = (
             pair_kinematics if slip is CONTACT_POINT else partial(pair_kinematics_with, slip)
@@ -438,7 +420,6 @@ class Geometry:
             if slip is CONTACT_POINT and wall_torque_lever is lever_arm
             else partial(wall_kinematics_with, slip, wall_torque_lever)
         )
-        self.wall_touching = wall_touch
 
     def pair_contacts(self, pi: Index, pj: Index, p: ParticleColumns) -> Kinematics:
         """:func:`pair_contacts` in this geometry."""
@@ -463,4 +444,4 @@ class Geometry:
 
 
 #: LIGGGHTS' kinematics
-LIGGGHTS = Geometry(CONTACT_POINT, lever_arm, wall_touching_gap)
+LIGGGHTS = Geometry(CONTACT_POINT, lever_arm)

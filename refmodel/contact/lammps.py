@@ -97,7 +97,7 @@ def _type_size(scene: Scene, t: int) -> tuple[float, float]:
 def _hertz(scene: Scene, ti: int, tj: int, wall: bool, tangential: str) -> GranularCoefficients:
     t = scene.tables
     kn, kt, xgt = hertz_lammps.coefficients(float(t.youngs_eff[ti, tj]), float(t.shear_eff[ti, tj]))
-    damping, c = lammps_damping.damping_keyword(float(t.beta_eff[ti, tj]))
+    damping, c = lammps_damping.damping_keyword(float(t.beta_eff[ti, tj]), wall)
     return GranularCoefficients(
         "hertz", kn, damping, c, tangential, kt, xgt, float(t.friction[ti, tj])
     )

@@ -9,10 +9,11 @@ kn = KN sqrt(R* delta), where ``damping tsuji C`` gives alpha by a polynomial fi
 
 evaluated in two ways: ``pair_style granular`` with ``square``, ``cube`` and ``powint``
 (src/GRANULAR/pair_granular.cpp:990, math_special.h), ``fix wall/gran granular`` with
-``pow`` (src/GRANULAR/fix_wall_gran.cpp:537). About a third of the C give alphas one ulp
-apart, so the two are kept apart here. LIGGGHTS' gamma_n is LAMMPS' with alpha =
+``pow`` (src/GRANULAR/fix_wall_gran.cpp:537). About a third of the C give alphas an ulp or
+more apart, so the two are kept apart here. LIGGGHTS' gamma_n is LAMMPS' with alpha =
 sqrt(5) |beta|, beta = ln e / sqrt(ln^2 e + pi^2) (refmodel.materials), so the kit writes
-the C with p(C) = sqrt(5) |beta| (not e itself: e = 0.5 needs C = 0.3667).
+the C with p(C) = sqrt(5) |beta| (not e itself: e = 0.5 needs C = 0.3667), solved with the
+pair style's p for ``pair_coeff`` and with the wall's for ``fix wall/gran`` (``wall``).
 
 p falls from +inf (C -> -inf) through p(0) = 1.2728 and p(1) = 0.0003 to 0 at C = 1.00065
 and is monotonic there (its first minimum is at C = 1.1186): every e in (0, 1) has one C,
@@ -82,57 +83,60 @@ def tsuji_target(beta: float) -> float:
 
 
 @lru_cache(maxsize=4096)
-def tsuji_coefficient(beta: float) -> float:
+def tsuji_coefficient(beta: float, wall: bool = False) -> float:
     """The C of ``damping tsuji C`` for LIGGGHTS' damping ratio ``beta`` (-1 < beta < 0,
-    ``PropertyTables.beta_eff``): the double whose :func:`tsuji_alpha_pair` is nearest to
-    sqrt(5) |beta|. Bisection on p, which decreases on the bracket, to adjacent doubles,
-    then the best of the doubles a few ulps around (rounding makes p, in floating point,
-    not quite monotonic from one double to the next). ValueError for beta = 0 (e = 1:
+    ``PropertyTables.beta_eff``): the double whose :func:`tsuji_alpha_pair` (with
+    ``wall``, :func:`tsuji_alpha_wall`) is nearest to sqrt(5) |beta|. Bisection on p,
+    which decreases on the bracket, to adjacent doubles, then the best of the 64 doubles
+    either side (rounding makes p, in floating point, not quite monotonic from one double
+    to the next). ValueError for beta = 0 (e = 1:
     write ``damping velocity`` with 0, :func:`damping_keyword`) or a beta out of range."""
     if not -1.0 < beta < 0.0:
         raise ValueError(
             f"beta must be in (-1, 0) for damping tsuji (0 < e < 1), not {beta!r}"
             + ("; e = 1 is damping velocity 0" if beta == 0.0 else "")
         )
+    p = tsuji_alpha_wall if wall else tsuji_alpha_pair
     target = tsuji_target(beta)
     hi = _C_MAX  # p(hi) < 0 < target
     lo = 0.0
-    while tsuji_alpha_pair(lo) <= target:  # p -> +inf as C -> -inf
+    while p(lo) <= target:  # p -> +inf as C -> -inf
         lo = 2.0 * lo - 1.0
     while True:
         mid = 0.5 * (lo + hi)
         if mid in (lo, hi):
             break
-        if tsuji_alpha_pair(mid) > target:
+        if p(mid) > target:
             lo = mid
         else:
             hi = mid
-    best, err = lo, abs(tsuji_alpha_pair(lo) - target)
-    for start, toward in ((lo, -math.inf), (lo, math.inf)):
-        c = start
+    best, err = lo, abs(p(lo) - target)
+    for toward in (-math.inf, math.inf):
+        c = lo
         for _ in range(64):
             c = math.nextafter(c, toward)
-            e = abs(tsuji_alpha_pair(c) - target)
+            e = abs(p(c) - target)
             if e < err:
                 best, err = c, e
     return best
 
 
-def damping_keyword(beta: float) -> tuple[str, float]:
-    """The LAMMPS damping model and its coefficient for ``beta``: ("tsuji", C) for
-    beta < 0, ("velocity", 0.0) for beta = 0 (e = 1)."""
+def damping_keyword(beta: float, wall: bool = False) -> tuple[str, float]:
+    """The LAMMPS damping model and its coefficient for ``beta``, for ``pair_coeff`` (or,
+    ``wall``, for ``fix wall/gran``): ("tsuji", C) for beta < 0, ("velocity", 0.0) for
+    beta = 0 (e = 1)."""
     if beta == 0.0:
         return "velocity", 0.0
-    return "tsuji", tsuji_coefficient(beta)
+    return "tsuji", tsuji_coefficient(beta, wall)
 
 
 def tsuji_alpha(beta: float, wall: bool = False) -> float:
-    """The alpha LAMMPS damps with when given :func:`damping_keyword` (``beta``): p(C) as
-    the pair style (or, ``wall``, as fix wall/gran) evaluates it, 0 for e = 1 (nan for a
-    nan beta: the cross-set entries of an ensemble's tables, never used)."""
+    """The alpha LAMMPS damps with when given :func:`damping_keyword` (``beta``, ``wall``):
+    p(C) as the pair style (or, ``wall``, as fix wall/gran) evaluates it, 0 for e = 1 (nan
+    for a nan beta: the cross-set entries of an ensemble's tables, never used)."""
     if math.isnan(beta):
         return math.nan
     if beta == 0.0:  # damping velocity 0: gamma_n = 0 * 1
         return 0.0
-    c = tsuji_coefficient(beta)
+    c = tsuji_coefficient(beta, wall)
     return tsuji_alpha_wall(c) if wall else tsuji_alpha_pair(c)

@@ -28,8 +28,6 @@ TANGENTIAL: dict[str, TangentialModel] = {
 SLIP_ARM = {"contact_point": kinematics.CONTACT_POINT, "radius": kinematics.RADIUS}
 #: wall_torque_arm: a wall contact's torque arm, (radius, deltan) -> m
 WALL_TORQUE_ARM = {"contact_point": kinematics.lever_arm, "radius": kinematics.full_radius}
-#: wall_touch: the test of a sphere touching a plane, (distance, radius) -> bool
-WALL_TOUCH = {"gap": kinematics.wall_touching_gap, "squared": kinematics.wall_touching_squared}
 #: history_update: how the shear displacement moves (base.HistoryUpdate)
 HISTORY_UPDATE = {
     "increment_project": history.increment_project,
@@ -54,7 +52,6 @@ PAIR_HISTORY = {"rebuild": False, "apart": True}
 SWITCHES: dict[str, dict[str, Any]] = {
     "slip_arm": SLIP_ARM,
     "wall_torque_arm": WALL_TORQUE_ARM,
-    "wall_touch": WALL_TOUCH,
     "history_update": HISTORY_UPDATE,
     "coulomb_cap": COULOMB_CAP,
     "damping": DAMPING,
