@@ -1,6 +1,6 @@
 """Hertz normal force in LAMMPS' dialect: ``pair_style granular`` (and ``fix wall/gran
 granular``) ``hertz KN C damping tsuji tangential mindlin KT XGT MU``, as LAMMPS 29 Sep 2021
-computes it (src/GRANULAR/pair_granular.cpp:323-389, fix_wall_gran.cpp:1186-1265).
+computes it (src/GRANULAR/pair_granular.cpp:323-428, fix_wall_gran.cpp:1166-1264).
 
 The kit writes KN = 4/3 Y*, KT = 8 G*, XGT = 2 sqrt(G*/Y*) (:func:`coefficients`) and the C
 of refmodel.contact.lammps_damping; LAMMPS then computes, with a = sqrt(delta R*):
@@ -60,7 +60,7 @@ def hertz_lammps_constants(
 
 def hertz_lammps_from(c: Array, deltan: Array, vn: Array, reff: Array, meff: Array) -> NormalForce:
     """The normal force of contacts with the constants ``c`` (rows KN, KT, XGT, alpha), in
-    LAMMPS' order of operations (pair_granular.cpp:345-389)."""
+    LAMMPS' order of operations (pair_granular.cpp:348-376, 427-428)."""
     a = np.sqrt(deltan * reff)  # dR = delta*Reff; a = sqrt(dR)
     knfac = c[0] * a
     fne = c[0] * deltan * a  # Fne = knfac*delta with knfac = E, then Fne *= a

@@ -96,7 +96,7 @@ def increment_project(
 def rotate_increment(
     shear: Array, slip: Array, en: Array, kt: Array, fscrit: Array, dt: float
 ) -> None:
-    """LAMMPS' history update (pair_granular.cpp:451-481, fix_wall_gran.cpp:1294-1324):
+    """LAMMPS' history update (pair_granular.cpp:450-481, fix_wall_gran.cpp:1294-1324):
     where ``|shear . n| kt > 1e-10 mu |Fn|`` the old shear is projected onto the current
     tangent plane and rescaled to its old length (0 if the projection is 0), then
     ``shear += slip dt``."""
@@ -133,7 +133,7 @@ def elastic_cap(
 def total_cap(
     shear: Array, vtr: Array, fn: Array, kt: Array, gammat: Array, mu: Array, update_history: bool
 ) -> Array:
-    """LAMMPS' Coulomb cap (pair_granular.cpp:496-532, fix_wall_gran.cpp:1339-1375): the
+    """LAMMPS' Coulomb cap (pair_granular.cpp:495-532, fix_wall_gran.cpp:1339-1375): the
     whole force ``fs = -kt shear - gammat vtr`` is capped, ``|fs| <= Fscrit = mu |Fn|``;
     where it slides the shear is reset to ``-(Fscrit fs/|fs| + gammat vtr) / kt``, so that
     the next step's elastic force carries the cap, and where it slides with a zero shear

@@ -312,8 +312,9 @@ def full_radius(radius: Any, deltan: Any) -> Any:
 def _relative_motion_lammps(
     delta: Array, r: Array, v_rel: Array, w_lever: Array
 ) -> tuple[Array, Array, Array]:
-    """:func:`_relative_motion` in LAMMPS' arithmetic (pair_granular.cpp:298-402):
-    ``vtr = vt - w_lever x n`` with ``w_lever = R_i w_i + R_j w_j``, not divided by r."""
+    """:func:`_relative_motion` in LAMMPS' arithmetic (pair_granular.cpp:298-402,
+    fix_wall_gran.cpp:1159-1243): ``vtr = vt - w_lever x n`` with ``w_lever = R_i w_i +
+    R_j w_j``, not divided by r."""
     rinv = 1.0 / r
     en = delta * rinv
     vn = dot(v_rel, en)
@@ -344,7 +345,7 @@ def pair_kinematics_with(
     slip: SlipArm, ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array
 ) -> Kinematics:
     """:func:`pair_kinematics` with the slip lever arm ``slip``; the torque arm stays
-    R - deltan/2, as in both codes (pair_granular.cpp:663, 684)."""
+    R - deltan/2, as in both codes (pair_granular.cpp:663, 693)."""
     g = rm.take(ij, axis=1)  # (radius, mass) x (i, j)
     r = np.sqrt(rsq)
     sums = g[:, 0] + g[:, 1]

@@ -12,7 +12,7 @@ LAMMPS itself against it).
 - Hooke: LIGGGHTS' stiffness kn = 16/15 sqrt(R*) Y* (15 m* v_c^2 / (16 sqrt(R*) Y*))^(1/5)
   and damping gamma_n = sqrt(4 m* kn ln^2 e / (ln^2 e + pi^2)) depend on each contact's
   R* and m*, LAMMPS' ``hooke KN GAMMA damping velocity`` takes one KN and one gamma_n per
-  type pair (damp_normal = 1, pair_granular.cpp:361; tsuji's sqrt(m* KN) cannot carry
+  type pair (damp_normal = 1, pair_granular.cpp:364; tsuji's sqrt(m* KN) cannot carry
   kn's m*^(1/5)). They are equal where every particle of a type has one radius and one
   mass: then each type pair (and each particle type on a wall) has one R* and m*, and
   ``hooke KN GAMMA damping velocity tangential linear_history KN 1 MU`` (kt = kn, gamma_t
