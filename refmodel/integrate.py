@@ -15,8 +15,9 @@ bodies, else a neighbour list with a skin, checked after the position update as
 LIGGGHTS does. Every per-contact quantity is a NumPy array over the touching
 contacts; per-particle sums are ``np.bincount``.
 
-The contact laws are the case's sub-models (refmodel.contact.registry): the stepper
-asks them which history slots and coefficients they need. The fixed-step integration
+The contact laws are the case's sub-models (refmodel.contact.registry) in the case's
+dialect (``contact.dialect``, refmodel.contact.dialect), resolved once when the stepper
+is built: the stepper asks them which history slots and coefficients they need. The fixed-step integration
 modes of refmodel.modes (``standard``, LIGGGHTS' step, and ``synchronised``) differ in
 the velocity that moves the tangential spring; the stepper asks its mode for it.
 """
