@@ -17,9 +17,10 @@ contacts; per-particle sums are ``np.bincount``.
 
 The contact laws are the case's sub-models (refmodel.contact.registry) in the case's
 dialect (``contact.dialect``, refmodel.contact.dialect), resolved once when the stepper
-is built: the stepper asks them which history slots and coefficients they need. The fixed-step integration
-modes of refmodel.modes (``standard``, LIGGGHTS' step, and ``synchronised``) differ in
-the velocity that moves the tangential spring; the stepper asks its mode for it.
+is built: the stepper asks them which history slots and coefficients they need. The
+fixed-step integration modes of refmodel.modes (``standard``, LIGGGHTS' step, and
+``synchronised``) differ in the velocity that moves the tangential spring; the stepper
+asks its mode for it.
 """
 
 from __future__ import annotations

@@ -51,14 +51,19 @@ class GranularCoefficients:
     mu: float
 
     def words(self) -> list[str]:
-        """The keywords in LAMMPS' syntax, numbers as ``repr`` of floats (exact)."""
-        tangential = [repr(self.xgt), repr(self.mu)]
+        """The keywords in LAMMPS' syntax: the names from this module's tables, the
+        numbers as ``repr`` of Python floats (exact, and never NumPy's ``np.float64(...)``)."""
+
+        def num(value: float) -> str:
+            return repr(float(value))
+
+        tangential = [num(self.xgt), num(self.mu)]
         if self.tangential != "linear_nohistory":  # it takes no stiffness
-            tangential.insert(0, repr(self.kt))
+            tangential.insert(0, num(self.kt))
         return [
             self.normal,
-            repr(self.kn),
-            repr(self.damping_coefficient),
+            num(self.kn),
+            num(self.damping_coefficient),
             "damping",
             self.damping,
             "tangential",
