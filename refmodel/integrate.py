@@ -15,10 +15,12 @@ bodies, else a neighbour list with a skin, checked after the position update as
 LIGGGHTS does. Every per-contact quantity is a NumPy array over the touching
 contacts; per-particle sums are ``np.bincount``.
 
-The contact laws are the case's sub-models (refmodel.contact.registry): the stepper
-asks them which history slots and coefficients they need. The fixed-step integration
-modes of refmodel.modes (``standard``, LIGGGHTS' step, and ``synchronised``) differ in
-the velocity that moves the tangential spring; the stepper asks its mode for it.
+The contact laws are the case's sub-models (refmodel.contact.registry) in the case's
+dialect (``contact.dialect``, refmodel.contact.dialect), resolved once when the stepper
+is built: the stepper asks them which history slots and coefficients they need. The
+fixed-step integration modes of refmodel.modes (``standard``, LIGGGHTS' step, and
+``synchronised``) differ in the velocity that moves the tangential spring; the stepper
+asks its mode for it.
 """
 
 from __future__ import annotations
@@ -643,7 +645,7 @@ class Stepper:
         ws = self._walls_gathered()
         along = p.x.take(ws.flat) - ws.offset
         distance = np.abs(along)
-        wall_touch = self.geometry.wall_touching(distance, p.radius.take(wc.i))
+        wall_touch = kinematics.wall_touching(distance - p.radius.take(wc.i))
         wt = wall_touch.nonzero()[0]
         every = len(wt) == len(wc)
         if self._walls_touched and not every:  # else nothing to clear

@@ -12,7 +12,7 @@ LAMMPS itself against it).
 - Hooke: LIGGGHTS' stiffness kn = 16/15 sqrt(R*) Y* (15 m* v_c^2 / (16 sqrt(R*) Y*))^(1/5)
   and damping gamma_n = sqrt(4 m* kn ln^2 e / (ln^2 e + pi^2)) depend on each contact's
   R* and m*, LAMMPS' ``hooke KN GAMMA damping velocity`` takes one KN and one gamma_n per
-  type pair (damp_normal = 1, pair_granular.cpp:361; tsuji's sqrt(m* KN) cannot carry
+  type pair (damp_normal = 1, pair_granular.cpp:364; tsuji's sqrt(m* KN) cannot carry
   kn's m*^(1/5)). They are equal where every particle of a type has one radius and one
   mass: then each type pair (and each particle type on a wall) has one R* and m*, and
   ``hooke KN GAMMA damping velocity tangential linear_history KN 1 MU`` (kt = kn, gamma_t
@@ -51,14 +51,19 @@ class GranularCoefficients:
     mu: float
 
     def words(self) -> list[str]:
-        """The keywords in LAMMPS' syntax, numbers as ``repr`` of floats (exact)."""
-        tangential = [repr(self.xgt), repr(self.mu)]
+        """The keywords in LAMMPS' syntax: the names from this module's tables, the
+        numbers as ``repr`` of Python floats (exact, and never NumPy's ``np.float64(...)``)."""
+
+        def num(value: float) -> str:
+            return repr(float(value))
+
+        tangential = [num(self.xgt), num(self.mu)]
         if self.tangential != "linear_nohistory":  # it takes no stiffness
-            tangential.insert(0, repr(self.kt))
+            tangential.insert(0, num(self.kt))
         return [
             self.normal,
-            repr(self.kn),
-            repr(self.damping_coefficient),
+            num(self.kn),
+            num(self.damping_coefficient),
             "damping",
             self.damping,
             "tangential",
@@ -97,7 +102,7 @@ def _type_size(scene: Scene, t: int) -> tuple[float, float]:
 def _hertz(scene: Scene, ti: int, tj: int, wall: bool, tangential: str) -> GranularCoefficients:
     t = scene.tables
     kn, kt, xgt = hertz_lammps.coefficients(float(t.youngs_eff[ti, tj]), float(t.shear_eff[ti, tj]))
-    damping, c = lammps_damping.damping_keyword(float(t.beta_eff[ti, tj]))
+    damping, c = lammps_damping.damping_keyword(float(t.beta_eff[ti, tj]), wall)
     return GranularCoefficients(
         "hertz", kn, damping, c, tangential, kt, xgt, float(t.friction[ti, tj])
     )
