@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import CASES, hertz_inputs, variant
+from conftest import CASES, approx, hertz_inputs, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
@@ -70,9 +70,9 @@ def test_measure_of_an_elastic_hertz_impact_is_the_closed_form(case: Case) -> No
         o = measure(run_case(accuracy.with_timestep(case, dt), trace=True))
         # velocity Verlet and the interpolated start and end are second order
         bound = 2.0 * (dt / tc) ** 2
-        assert o.restitution == pytest.approx(1.0, abs=bound)
-        assert o.contact_duration == pytest.approx(tc, rel=bound)
-        assert o.max_overlap == pytest.approx(dmax, rel=bound)
+        assert o.restitution == approx(1.0, abs=bound)
+        assert o.contact_duration == approx(tc, rel=bound)
+        assert o.max_overlap == approx(dmax, rel=bound)
         assert math.isnan(o.tangential_restitution)  # nothing tangential to speak of
         errs.append(abs(o.contact_duration / tc - 1.0))
     assert errs[0] / errs[1] > 3.0  # halving the step quarters the duration's error
@@ -135,7 +135,7 @@ def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attritio
             if math.isnan(b.errors[q]):
                 assert math.isnan(a.errors[q])
             elif b.errors[q] > 1e-9:  # the engines agree to 1e-9: so do their errors
-                assert a.errors[q] == pytest.approx(b.errors[q], rel=1e-4), q
+                assert a.errors[q] == approx(b.errors[q], rel=1e-4), q
 
 
 def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attrition: str) -> None:
@@ -251,7 +251,7 @@ def test_errors_are_na_where_the_reference_is_zero_or_round_off() -> None:
     assert math.isnan(errs["omega"]) and math.isnan(errs["xi_abrasive"])
     assert math.isnan(errs["tangential_restitution"])
     assert errs["xi_erosive"] == 0.0 and errs["velocity"] == 0.0
-    assert errs["attrition"] == pytest.approx(3e-7 / 2e-5, rel=1e-6)
+    assert errs["attrition"] == approx(3e-7 / 2e-5, rel=1e-6)
 
 
 def test_cli_asks_for_steps_when_the_case_has_no_contact(tmp_path: Path) -> None:
@@ -449,7 +449,7 @@ def test_engine_agreement_compares_outcomes_at_the_same_step() -> None:
     p = twin[1]
     assert p.outcome is not None
     twin[1].outcome = dataclasses.replace(p.outcome, velocity=p.outcome.velocity * (1.0 + 1e-6))
-    assert summary.engines_agree() == pytest.approx(1e-6, rel=1e-6)
+    assert summary.engines_agree() == approx(1e-6, rel=1e-6)
 
 
 def test_an_engine_that_cannot_run_the_case_is_left_out_with_the_reason(

@@ -87,13 +87,11 @@ def test_elastic_hertz_impact_matches_closed_form(wall: bool) -> None:
     m = analytic.sphere_mass(D, RHO)
     y_eff = analytic.youngs_eff(Y, NU, Y, NU)
     m_eff, r_eff = (m, D / 2) if wall else (m / 2, D / 4)
-    assert out.contact_duration == pytest.approx(
+    assert out.contact_duration == approx(
         analytic.hertz_contact_time(m_eff, r_eff, y_eff, v), rel=1e-9
     )
-    assert out.max_overlap == pytest.approx(
-        analytic.hertz_max_overlap(m_eff, r_eff, y_eff, v), rel=1e-9
-    )
-    assert out.restitution == pytest.approx(1.0, abs=1e-9)
+    assert out.max_overlap == approx(analytic.hertz_max_overlap(m_eff, r_eff, y_eff, v), rel=1e-9)
+    assert out.restitution == approx(1.0, abs=1e-9)
     assert math.isnan(out.tangential_restitution)  # head-on: no tangential velocity
 
 
@@ -103,7 +101,7 @@ def test_radau_is_selectable_and_agrees() -> None:
     m = analytic.sphere_mass(D, RHO)
     y_eff = analytic.youngs_eff(Y, NU, Y, NU)
     tc = analytic.hertz_contact_time(m, D / 2, y_eff, v)
-    assert out.contact_duration == pytest.approx(tc, rel=1e-8)
+    assert out.contact_duration == approx(tc, rel=1e-8)
 
 
 @pytest.mark.parametrize("restitution", [0.3, 0.9])
@@ -111,7 +109,7 @@ def test_damped_hertz_restitutes_exactly_e(restitution: float) -> None:
     """LIGGGHTS' damping gives the binary restitution e at every speed (physics-facts)."""
     for v in (0.5, 3.0):
         out = converged(_impact(v, restitution, wall=False))
-        assert out.restitution == pytest.approx(restitution, rel=1e-9)
+        assert out.restitution == approx(restitution, rel=1e-9)
 
 
 @pytest.mark.rule("R3")
@@ -135,12 +133,12 @@ def test_bouncing_ball_erodes_at_every_impact() -> None:
     u1 = math.sqrt(u0 * u0 + 2 * g * gap)  # at the first impact
     out = converged(case)
     geometric = sum(analytic.erosion_normal_impact(1e-7, u1 * e**k, RHO, D) for k in range(3))
-    assert out.xi_erosive[0] == pytest.approx(geometric, rel=1e-2)
+    assert out.xi_erosive[0] == approx(geometric, rel=1e-2)
     data = case.model_dump(by_alias=True, exclude_none=True)
     data["simulation"]["timestep"] = 1e-5
     fixed = run_case(parse_case(data))
     assert len(fixed.impacts) == 3
-    assert fixed.erosive[0] == pytest.approx(out.xi_erosive[0], rel=2e-3)
+    assert fixed.erosive[0] == approx(out.xi_erosive[0], rel=2e-3)
 
 
 def test_a_contact_from_the_start_lasts_the_whole_run() -> None:
@@ -151,21 +149,21 @@ def test_a_contact_from_the_start_lasts_the_whole_run() -> None:
     case = variant("slide_to_roll")
     out = converged(case)
     assert math.isnan(out.restitution)
-    assert out.contact_duration == pytest.approx(case.simulation.steps * 1e-5, rel=1e-12)
+    assert out.contact_duration == approx(case.simulation.steps * 1e-5, rel=1e-12)
 
 
 @pytest.mark.rule("R6")
 def test_a_capped_attrition_is_the_sum_of_its_parts() -> None:
     """(The cap itself, reached exactly, is an entry of attrition_limit_reached.)"""
     out = converged(variant("attrition_limit_reached"))
-    assert out.xi_abrasive[0] + out.xi_erosive[0] == pytest.approx(out.attrition[0], rel=1e-15)
+    assert out.xi_abrasive[0] + out.xi_erosive[0] == approx(out.attrition[0], rel=1e-15)
 
 
 def test_elastic_energy_is_conserved_in_a_frictionless_oblique_impact() -> None:
     """(headon_pp_elastic's energy is an entry of that case.)"""
     case = _impact(2.0, 1.0, wall=True, mu=0.0, angle=0.6)
     out = converged(case)
-    assert _energy(case, out) == pytest.approx(_energy(case), rel=1e-10)
+    assert _energy(case, out) == approx(_energy(case), rel=1e-10)
 
 
 def test_oblique_impacts_slide_then_stick_and_spin() -> None:
@@ -343,7 +341,7 @@ def test_free_flight_only() -> None:
     )
     out = converged(case)
     t = case.simulation.steps * case.simulation.timestep
-    assert out.velocity[0] == pytest.approx([0.1, 0.0, 1.0 - 9.81 * t], rel=1e-15)
+    assert out.velocity[0] == approx([0.1, 0.0, 1.0 - 9.81 * t], rel=1e-15)
     assert math.isnan(out.restitution) and out.contact_duration == 0.0
 
 
@@ -446,7 +444,7 @@ def test_erosion_that_shrinks_a_particle_out_of_touch_erodes_again() -> None:
     assert touches > 2
     assert out.xi_erosive[0] == approx(cap, rel=1e-12)
     assert radius[0] == approx(r0 * (1 - cap) ** (1 / 3), rel=1e-14)
-    assert out.restitution == pytest.approx(0.9, rel=1e-6)  # the contact that proceeds
+    assert out.restitution == approx(0.9, rel=1e-6)  # the contact that proceeds
     # the stepper resolves the cascade once u dt is below the radius change (~4e-7 m)
     short = variant(
         "species_mass_size",
@@ -529,7 +527,7 @@ def test_changed_overlap_and_force_follow_refmodel_normal(law: str) -> None:
         a = np.minimum(0.01, room)
         r = np.array([0.005, 0.004]) * (1 - a) ** (1 / 3)
         m = np.array([analytic.sphere_mass(d, RHO) for d in (0.01, 0.008)]) * (1 - a)
-        assert delta == pytest.approx(r.sum() - 0.0089, rel=1e-9)
+        assert delta == approx(r.sum() - 0.0089, rel=1e-9)
         args = (
             np.array([delta]),
             np.array([vn]),
@@ -541,11 +539,11 @@ def test_changed_overlap_and_force_follow_refmodel_normal(law: str) -> None:
             want = hertz(*args, t.shear_eff[0:1, 0], t.beta_eff[0:1, 0])
         else:
             want = hooke(*args, t.restitution_log[0:1, 0], t.characteristic_velocity)
-        assert fn == pytest.approx(float(want.fn[0]), rel=1e-12)
+        assert fn == approx(float(want.fn[0]), rel=1e-12)
         assert vn != 0.0
         # the slip test's rate of c = mu|F_n|/kt, against central differences along dy/dt
         dy = np.array(ode.eval(y)[0])
         h = 1e-8
         c_plus, c_minus = ode.quantity(y + h * dy, 6), ode.quantity(y - h * dy, 6)
         cdot = float(np.linalg.norm(ode.vtr(y))) - ode.quantity(y, 5)  # s = 0: e along vtr
-        assert cdot == pytest.approx((c_plus - c_minus) / (2 * h), rel=1e-6)
+        assert cdot == approx((c_plus - c_minus) / (2 * h), rel=1e-6)

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import BUNDLED, CASES, case_dict, hertz_inputs, run_named, variant
+from conftest import BUNDLED, CASES, approx, case_dict, hertz_inputs, run_named, variant
 from scipy.integrate import solve_ivp
 from typer.testing import CliRunner
 
@@ -281,8 +281,8 @@ def test_free_flight_under_gravity_reaches_the_wall_at_the_closed_form_time() ->
     )
     touch = first_touch(case)
     assert touch.wall == 0 and touch.j is None
-    assert touch.time == pytest.approx((v + math.sqrt(v * v + 2 * g * h)) / g, rel=1e-12)
-    assert touch.speed == pytest.approx(math.sqrt(v * v + 2 * g * h), rel=1e-12)
+    assert touch.time == approx((v + math.sqrt(v * v + 2 * g * h)) / g, rel=1e-12)
+    assert touch.speed == approx(math.sqrt(v * v + 2 * g * h), rel=1e-12)
     np.testing.assert_array_equal(touch.normal, [0.0, 0.0, 1.0])
 
 
@@ -290,7 +290,7 @@ def test_hertz_closed_forms_use_the_bodies_of_the_first_contact() -> None:
     case = variant("headon_pp_elastic")
     m_eff, r_eff, y_eff = hertz_inputs(case)
     got = evaluate("hertz_contact_time", case, "contact_duration", None)
-    assert got == pytest.approx(analytic.hertz_contact_time(m_eff, r_eff, y_eff, 2.0), rel=1e-12)
+    assert got == approx(analytic.hertz_contact_time(m_eff, r_eff, y_eff, 2.0), rel=1e-12)
 
 
 def _damped_oscillator(m: float, k: float, e: float, v: float) -> tuple[float, float]:
@@ -325,8 +325,8 @@ def _damped_oscillator(m: float, k: float, e: float, v: float) -> tuple[float, f
 def test_hooke_closed_forms_match_the_damped_oscillator() -> None:
     m, k, e, v = 2e-3, 350.0, 0.7, 2.0
     duration, overlap = _damped_oscillator(m, k, e, v)
-    assert analytic.hooke_damped_contact_time(m, k, e) == pytest.approx(duration, rel=1e-9)
-    assert analytic.hooke_damped_max_overlap(m, k, e, v) == pytest.approx(overlap, rel=1e-9)
+    assert analytic.hooke_damped_contact_time(m, k, e) == approx(duration, rel=1e-9)
+    assert analytic.hooke_damped_max_overlap(m, k, e, v) == approx(overlap, rel=1e-9)
     assert analytic.hooke_damped_contact_time(m, k, 1.0) == analytic.hooke_contact_time(m, k)
 
 
@@ -336,7 +336,7 @@ def test_central_rebound_keeps_momentum_and_restitutes_e() -> None:
     after_i = analytic.central_rebound(m_i, m_j, v_i, v_j, n, e)
     after_j = analytic.central_rebound(m_j, m_i, v_j, v_i, -n, e)
     np.testing.assert_allclose(m_i * after_i + m_j * after_j, m_i * v_i + m_j * v_j, rtol=1e-15)
-    assert (after_i - after_j) @ n == pytest.approx(-e * (v_i - v_j) @ n, rel=1e-15)
+    assert (after_i - after_j) @ n == approx(-e * (v_i - v_j) @ n, rel=1e-15)
     np.testing.assert_allclose(after_i[1:], v_i[1:])  # the tangential part stays
     wall = analytic.central_rebound(1.0, math.inf, [0, 0, -2.0], [0, 0, 0], [0, 0, 1.0], 0.5)
     np.testing.assert_allclose(wall, [0.0, 0.0, 1.0])

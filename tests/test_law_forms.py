@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import variant
+from conftest import approx, variant
 
 from refmodel.accounting import follow_attrition, radius_change
 from refmodel.contact import kinematics, registry
@@ -115,7 +115,7 @@ def test_float_radius_change_is_the_size_law() -> None:
         assert change == pytest.approx(r_to - r_from, rel=1e-9, abs=1e-14 * r0)
         h = 1e-6
         slope = r0 * (np.cbrt(1.0 - a_to - h) - np.cbrt(1.0 - a_to + h)) / (2 * h)
-        assert rate == pytest.approx(slope, rel=1e-7)
+        assert rate == approx(slope, rel=1e-7)
 
 
 @pytest.mark.parametrize("name", sorted(registry.NORMAL))
@@ -183,7 +183,7 @@ def test_tangent_factor_is_the_elastic_slope(name: str) -> None:
 
     delta, h = 2e-5, 1e-9
     slope = (force(delta + h)[0] - force(delta - h)[0]) / (2 * h)
-    assert slope / force(delta)[1] == pytest.approx(model.tangent_factor, rel=1e-6)
+    assert slope / force(delta)[1] == approx(model.tangent_factor, rel=1e-6)
 
 
 @pytest.mark.parametrize("case_name", ["oblique_pp_30", "hooke_pw"])
@@ -227,7 +227,7 @@ def test_converged_right_hand_side_is_the_stepper_contact(case_name: str) -> Non
         coeff.update({k: getattr(t, k) for k in model.global_coefficients})
         want = model.force(kin.deltan, kin.vn, kin.reff, kin.meff, **coeff)
         speed = float(np.abs(flight.v).max() + np.abs(flight.w).max() * p.radius.max())
-        assert delta == pytest.approx(kin.deltan[0], rel=1e-9)
+        assert delta == approx(kin.deltan[0], rel=1e-9)
         assert _close(vn, kin.vn[0], speed, 1e-12)
-        assert fn == pytest.approx(float(want.fn[0]), rel=1e-9)
+        assert fn == approx(float(want.fn[0]), rel=1e-9)
         assert _close(ode.vtr(y), kin.vtr[:, 0], speed, 1e-12)
