@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from refmodel.output import _atomic_write
+from refmodel.output import atomic_write
 from refmodel.sweep import Member, Sweep
 from refmodel.sweep_expect import ExpectCheck, check_expectations, reference_values
 
@@ -223,10 +223,10 @@ def write_sweep_check(result: SweepCheck, out: Path) -> list[Path]:
     """sweep_check.csv, sweep_check.json and error_map.png (when members ran) in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "sweep_check.csv", out / "sweep_check.json"]
-    _atomic_write(written[0], sweep_check_csv(result).encode())
+    atomic_write(written[0], sweep_check_csv(result).encode())
     data = json.dumps(sweep_check_json(result), indent=2, allow_nan=True) + "\n"
-    _atomic_write(written[1], data.encode())
+    atomic_write(written[1], data.encode())
     if result.members:
         written.append(out / "error_map.png")
-        _atomic_write(written[-1], error_map(result))
+        atomic_write(written[-1], error_map(result))
     return written

@@ -43,7 +43,7 @@ from .case import (
 from .closed_forms import CLOSED_FORMS, NotApplicable, evaluate
 from .integrate import Result, run_case
 from .outcome import ContactOutcome, measure
-from .output import _atomic_write
+from .output import atomic_write
 
 #: How closely a stored closed-form or converged value must equal the recomputed one,
 #: relative (or within the entry's floor): the stored number is written to 10 digits
@@ -391,7 +391,7 @@ def update_file(
     new_text = "".join(lines)
     _verify(case, new_text, updates, path)
     if updates:
-        _atomic_write(path, new_text.encode("utf-8"), in_place=True)
+        atomic_write(path, new_text.encode("utf-8"), in_place=True)
     return updates
 
 

@@ -217,7 +217,7 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
     return header, rows
 
 
-def _atomic_write(path: Path, data: bytes, in_place: bool = False) -> None:
+def atomic_write(path: Path, data: bytes, in_place: bool = False) -> None:
     """Replace ``path`` by ``data`` at once (a temporary file beside it, renamed).
     ``in_place``: a file rewritten where it is (refmodel.expect.update_file) keeps its
     mode, and the data reach the disk before the rename."""
@@ -283,5 +283,5 @@ def write_outputs(result: Result, out_dir: str | Path) -> dict[str, Path]:
         "plot": plot_attrition(result),
     }
     for key, path in files.items():
-        _atomic_write(path, payloads[key])
+        atomic_write(path, payloads[key])
     return files

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from . import modes
 from .ensemble import MemberResult
-from .output import _atomic_write
+from .output import atomic_write
 from .sweep import Member, Sweep, Values, run_built_chunks
 from .sweep_expect import ExpectCheck, check_expectations, merged_records, reference_values
 
@@ -211,7 +211,7 @@ class StreamedCsv:
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
-    _atomic_write(path, (json.dumps(data, indent=2, allow_nan=False) + "\n").encode())
+    atomic_write(path, (json.dumps(data, indent=2, allow_nan=False) + "\n").encode())
 
 
 def run_sweep(
@@ -313,7 +313,7 @@ def write_plots(out: Path, meta: dict[str, Any]) -> list[Path]:
     for name in PLOT_NAMES:
         path = out / name
         if name in images:
-            _atomic_write(path, images[name])
+            atomic_write(path, images[name])
             written.append(path)
         else:
             path.unlink(missing_ok=True)
