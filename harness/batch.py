@@ -13,6 +13,7 @@ from refmodel.case import Case
 from .compare import CaseReport, check_case, has_attrition
 from .engine import run_folder
 from .engines import (
+    EXEC_PREFIX,
     LIGGGHTS,
     LIGGGHTS_ENGINES,
     LiggghtsEngine,
@@ -44,6 +45,8 @@ def choose_engine(engine: str, liggghts: str | None) -> EngineChoice:
     except UnknownEngine as err:
         # the reference too: check compares a production engine with it
         raise CheckSetupError(f"--engine: {err}") from None
+    if liggghts is not None and engine.startswith(EXEC_PREFIX):
+        raise CheckSetupError(f"--binary: {engine} names its program; no --binary with it")
     if not isinstance(chosen, LiggghtsEngine):
         found = chosen.find(liggghts)
         if found is None:

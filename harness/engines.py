@@ -14,6 +14,7 @@ of the contact model).
 - ``liggghts``: stock Debian LIGGGHTS 3.8; mechanics only (no ``history/attrition``).
 - ``liggghts-attrition``: the add-on (harness/liggghts_addon), LIGGGHTS 3.8 with
   ``history/attrition``: mechanics and wear.
+- ``exec:PROGRAM``: any program speaking the protocol of harness/exec_engine.py.
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ from .script import ScriptOptions, addon_unsupported
 
 LIGGGHTS = "liggghts"
 LIGGGHTS_ATTRITION = "liggghts-attrition"
+#: ``exec:PROGRAM``: a program as the engine (harness/exec_engine.py)
+EXEC_PREFIX = "exec:"
 
 
 @dataclass(frozen=True)
@@ -200,7 +203,12 @@ def engine(name: str) -> Engine:
 
 def production_engine(name: str) -> ProductionEngine:
     """The production engine called ``name``; UnknownEngine (naming them) otherwise,
-    also for the reference."""
+    also for the reference. ``exec:PROGRAM`` is PROGRAM, described by its ``--describe``
+    (harness.exec_engine.ExecEngineError, an UnknownEngine, if that fails)."""
+    if name.startswith(EXEC_PREFIX):
+        from .exec_engine import exec_engine  # it imports this module
+
+        return exec_engine(name)
     found = PRODUCTION_ENGINES.get(name)
     if found is None:
         what = (
@@ -208,7 +216,8 @@ def production_engine(name: str) -> ProductionEngine:
             if name == REFERENCE
             else (f"unknown engine {name!r}")
         )
-        raise UnknownEngine(f"{what}; one of {', '.join(PRODUCTION_ENGINES)}")
+        known = ", ".join(PRODUCTION_ENGINES)
+        raise UnknownEngine(f"{what}; one of {known} or {EXEC_PREFIX}PROGRAM")
     return found
 
 
