@@ -24,6 +24,7 @@ from .engines import (
     LIGGGHTS_ENGINES,
     PRODUCTION_ENGINES,
     REFERENCE,
+    LiggghtsEngine,
     UnknownEngine,
 )
 from .engines import engine as engine_called
@@ -107,6 +108,7 @@ def check_command(
         str,
         typer.Option(
             help=" or ".join(f"{e.name} ({e.summary})" for e in PRODUCTION_ENGINES.values())
+            + " or exec:PROGRAM (your own engine, docs/harness.md)"
         ),
     ] = LIGGGHTS_ATTRITION,
     liggghts: Annotated[
@@ -155,6 +157,8 @@ def check_command(
             raise CheckSetupError("--sweep checks one sweep: no case files, no --shard")
         k, n = parse_shard(shard) if shard is not None else (1, 1)
         choice = choose_engine(engine, liggghts)
+        if sweep is not None and not isinstance(choice.engine, LiggghtsEngine):
+            raise CheckSetupError(f"--sweep runs LIGGGHTS engines only, not {engine}")
     except CheckSetupError as err:
         err_console.print(f"[red]error:[/red] {err}", highlight=False)
         raise typer.Exit(2) from None

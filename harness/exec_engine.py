@@ -82,11 +82,12 @@ def has_dialects() -> bool:
 def parse_description(text: str) -> Description:
     """The description printed by ``--describe`` (one JSON object with exactly the fields
     of :class:`Description`); ValueError saying what is wrong otherwise."""
+    if not text.strip():
+        raise ValueError("nothing, not a JSON object")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as err:
-        shown = text.strip()[:60] or "nothing"
-        raise ValueError(f"not JSON ({err.msg} at char {err.pos}): {shown!r}") from None
+        raise ValueError(f"{text.strip()[:60]!r}: not JSON ({err.msg}, char {err.pos})") from None
     if not isinstance(data, dict):
         raise ValueError(f"not a JSON object but {type(data).__name__}")
     missing = [f for f in DESCRIPTION_FIELDS if f not in data]
