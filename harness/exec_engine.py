@@ -83,13 +83,14 @@ def parse_description(text: str) -> Description:
     """The description printed by ``--describe`` (one JSON object with exactly the fields
     of :class:`Description`); ValueError saying what is wrong otherwise."""
     if not text.strip():
-        raise ValueError("nothing, not a JSON object")
+        raise ValueError("printed nothing, not a JSON object")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as err:
-        raise ValueError(f"{text.strip()[:60]!r}: not JSON ({err.msg}, char {err.pos})") from None
+        shown = text.strip()[:60]
+        raise ValueError(f"printed {shown!r}, not JSON ({err.msg}, char {err.pos})") from None
     if not isinstance(data, dict):
-        raise ValueError(f"not a JSON object but {type(data).__name__}")
+        raise ValueError(f"printed a JSON {type(data).__name__}, not an object")
     missing = [f for f in DESCRIPTION_FIELDS if f not in data]
     if missing:
         raise ValueError(f"no field {', '.join(missing)} (fields: {', '.join(DESCRIPTION_FIELDS)})")
@@ -142,7 +143,7 @@ def describe(program: str) -> Description:
     try:
         return parse_description(proc.stdout)
     except ValueError as err:
-        raise ExecEngineError(f"{program} --describe printed {err}") from None
+        raise ExecEngineError(f"{program} --describe: {err}") from None
 
 
 def exec_engine(name: str) -> ExecEngine:

@@ -5,7 +5,7 @@
 Defects of the description: ``describe-not-json``, ``describe-no-dialect``; of the run:
 ``exit-3`` (fails, saying why on stderr), ``no-samples``, ``drop-column`` (no omegaz),
 ``drop-step`` (no rows at the last step), ``nan`` (vx of the first row),
-``perturb`` (vx of every row times 1 + 1e-6).
+``perturb`` (the velocity of every row times 1 + 1e-6).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference_engine  # noqa: E402
 
 Rows = list[list[str]]
+Edit = Callable[[float], str]
 
 
 def _drop_column(rows: Rows) -> Rows:
@@ -32,19 +33,22 @@ def _drop_step(rows: Rows) -> Rows:
     return [rows[0], *(r for r in rows[1:] if int(r[0]) != last)]
 
 
-def _scaled(rows: Rows, first_only: bool, value: Callable[[float], str]) -> Rows:
-    k = rows[0].index("vx")
+def _edited(rows: Rows, columns: tuple[str, ...], first_only: bool, value: Edit) -> Rows:
+    """``rows`` with ``value`` applied to ``columns`` of the first row or of every row."""
+    ks = [rows[0].index(c) for c in columns]
     out = [rows[0]]
-    for n, r in enumerate(rows[1:]):
-        out.append(r[:k] + [value(float(r[k]))] + r[k + 1 :] if n == 0 or not first_only else r)
+    for n, row in enumerate(rows[1:]):
+        if n == 0 or not first_only:
+            row = [value(float(v)) if k in ks else v for k, v in enumerate(row)]
+        out.append(row)
     return out
 
 
 EDITS: dict[str, Callable[[Rows], Rows]] = {
     "drop-column": _drop_column,
     "drop-step": _drop_step,
-    "nan": lambda rows: _scaled(rows, True, lambda v: "nan"),
-    "perturb": lambda rows: _scaled(rows, False, lambda v: repr(v * (1.0 + 1e-6))),
+    "nan": lambda rows: _edited(rows, ("vx",), True, lambda v: "nan"),
+    "perturb": lambda rows: _edited(rows, ("vx", "vy", "vz"), False, lambda v: repr(v * 1.000001)),
 }
 
 
