@@ -12,11 +12,13 @@ particle a sample, which :func:`read_samples` validates and turns into the frame
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -116,21 +118,38 @@ def parse_description(text: str) -> Description:
     return Description(data["name"], data["version"], dialect, data["wear"])
 
 
+def run_program(
+    command: Sequence[str], cwd: Path, timeout_s: float
+) -> subprocess.CompletedProcess[str]:
+    """Run ``command`` in ``cwd``, stdin closed, its output captured, in a session of its
+    own: a time-out (subprocess.TimeoutExpired) or an interrupt ends it and every
+    process it started (a wrapper script's interpreter, mpirun's ranks)."""
+    with subprocess.Popen(
+        command,
+        cwd=cwd,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        errors="replace",
+        start_new_session=True,
+    ) as proc:
+        try:
+            out, err = proc.communicate(timeout=timeout_s)
+        except BaseException:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+            raise
+    return subprocess.CompletedProcess(list(command), proc.returncode, out, err)
+
+
 @cache
 def describe(program: str) -> Description:
     """``program --describe``, validated; read once a process (ExecEngineError)."""
     with tempfile.TemporaryDirectory(prefix="describe-") as tmp:
         try:
-            proc = subprocess.run(
-                [program, "--describe"],
-                cwd=tmp,
-                capture_output=True,
-                text=True,
-                errors="replace",
-                timeout=DESCRIBE_TIMEOUT_S,
-                check=False,
-                stdin=subprocess.DEVNULL,
-            )
+            proc = run_program([program, "--describe"], Path(tmp), DESCRIBE_TIMEOUT_S)
         except subprocess.TimeoutExpired:
             raise ExecEngineError(
                 f"{program} --describe: no answer in {DESCRIBE_TIMEOUT_S:g} s"
@@ -335,7 +354,10 @@ def prepare_run_folder(workdir: Path) -> None:
     emptied; any other folder with files in it is refused (EngineError)."""
     if workdir.is_dir() and any(workdir.iterdir()):
         if not (workdir / CASE_FILE).is_file():
-            raise EngineError(f"run folder {workdir} is not empty")
+            raise EngineError(
+                f"run folder {workdir} holds files of another run (no {CASE_FILE}): "
+                "empty it, or give another --report folder"
+            )
         shutil.rmtree(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
 
@@ -398,16 +420,7 @@ class ExecEngine:
         (workdir / CASE_FILE).write_text(case_json(self.reference_case(case)), encoding="utf-8")
         command = [*(launcher or ()), binary, CASE_FILE, str(workdir.resolve())]
         try:
-            proc = subprocess.run(
-                command,
-                cwd=workdir,
-                capture_output=True,
-                text=True,
-                errors="replace",
-                timeout=timeout_s,
-                check=False,
-                stdin=subprocess.DEVNULL,
-            )
+            proc = run_program(command, workdir, timeout_s)
         except subprocess.TimeoutExpired:
             raise EngineError(f"{self.name} timed out after {timeout_s:g} s") from None
         except OSError as err:

@@ -293,17 +293,26 @@ def test_engine_names_and_binaries(tmp_path: Path) -> None:
     assert result.exit_code == 2 and "--sweep runs LIGGGHTS engines only" in _text(result.output)
 
 
-def test_a_program_that_hangs_times_out(tmp_path: Path) -> None:
+def _alive(pid: int) -> bool:
+    status = Path(f"/proc/{pid}/status")
+    try:
+        return "State:\tZ" not in status.read_text()
+    except FileNotFoundError:
+        return False
+
+
+def test_a_program_that_hangs_times_out_with_what_it_started(tmp_path: Path) -> None:
     program = tmp_path / "hangs"
     described = json.dumps(reference_engine.description(True, "liggghts"))
-    program.write_text(
+    program.write_text(  # no exec: sleep is the shell's child, as a wrapper's program is
         f'#!/bin/sh\n[ "$1" = --describe ] && echo {shlex.quote(described)} && exit 0\n'
-        "exec sleep 30\n"
+        "sleep 30 & echo $! > sleep.pid; wait\n"
     )
     program.chmod(0o755)
     engine = f"exec:{program}"
-    report = check_case(_case(WALL), engine, str(program), tmp_path / "run", timeout_s=0.5)
-    assert report.failed and report.error == f"{engine} timed out after 0.5 s"
+    report = check_case(_case(WALL), engine, str(program), tmp_path / "run", timeout_s=1.0)
+    assert report.failed and report.error == f"{engine} timed out after 1 s"
+    assert not _alive(int((tmp_path / "run" / "sleep.pid").read_text()))
 
 
 # -- the samples.csv validator -------------------------------------------------------------
@@ -411,6 +420,6 @@ def test_a_run_folder_is_emptied_only_if_a_run_left_it(tmp_path: Path) -> None:
     other = tmp_path / "other"
     other.mkdir()
     (other / "notes.txt").write_text("mine")
-    with pytest.raises(EngineError, match="is not empty"):
+    with pytest.raises(EngineError, match="holds files of another run"):
         prepare_run_folder(other)
     assert (other / "notes.txt").read_text() == "mine"
