@@ -108,6 +108,7 @@ def check_command(
         str,
         typer.Option(
             help=" or ".join(f"{e.name} ({e.summary})" for e in PRODUCTION_ENGINES.values())
+            + " or exec:PROGRAM (your own engine, docs/harness.md)"
         ),
     ] = LIGGGHTS_ATTRITION,
     liggghts: Annotated[
