@@ -1,6 +1,6 @@
 """The ``attrition`` command line: run cases, list them, explain their pipeline, advise
 on their time step, sweep them over their parameters, cross-check them against
-LIGGGHTS, sweep their time step, and serve the HTTP API."""
+LIGGGHTS, sweep their time step, compare LAMMPS with LIGGGHTS, and serve the HTTP API."""
 
 from __future__ import annotations
 

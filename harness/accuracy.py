@@ -17,7 +17,7 @@ from refmodel.pipeline import compile_pipeline
 
 from .compare import dumped_column, mechanics_case
 from .engine import run_folder
-from .engines import LiggghtsEngine
+from .engines import LiggghtsEngine, ProductionEngine
 from .script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, addon_unsupported
 
 
@@ -45,13 +45,13 @@ def addon_case(case: Case) -> Case:
 
 
 def run_point(
-    case: Case, binary: str, workdir: Path, engine: LiggghtsEngine
+    case: Case, binary: str, workdir: Path, engine: ProductionEngine
 ) -> tuple[ContactOutcome, float]:
     """Run ``case`` with ``binary`` as ``engine`` in ``workdir``; its outcome and the wall
-    time (s) of the LIGGGHTS process. Where the engine runs only the case's mechanics
-    (``engine.mechanics_only_reason``: stock LIGGGHTS), it runs those (for
+    time (s) of the engine's process. Where the engine runs only the case's mechanics
+    (``engine.mechanics_only_reason``: stock LIGGGHTS, LAMMPS), it runs those (for
     a case that wears nothing, all of it: see :func:`sweep_not_runnable`). Raises
-    LiggghtsError if the run fails."""
+    the engine's EngineError if the run fails."""
     run = addon_case(case)
     if engine.mechanics_only_reason(run) is not None:
         run = mechanics_case(run)

@@ -1,6 +1,7 @@
 """The harness's commands of ``attrition``: ``check`` (a production engine against the
-reference, sample by sample) and ``accuracy`` (the time-step sweep, in any engine);
-attrition/cli.py joins them with the other packages' commands."""
+reference, sample by sample), ``accuracy`` (the time-step sweep, in any engine) and
+``codes`` (how LAMMPS and LIGGGHTS differ, switch by switch); attrition/cli.py joins
+them with the other packages' commands."""
 
 from __future__ import annotations
 
@@ -504,3 +505,137 @@ def _accuracy_all(
     console.print(
         f"wrote {', '.join(str(f) for f in files.values())} and {out}/<case>/", highlight=False
     )
+
+
+@app.command("codes")
+def codes_command(
+    cases: Annotated[
+        list[str] | None,
+        typer.Argument(
+            help="two-body case files or bundled case names; default: every bundled case of "
+            "two spheres or a sphere and a wall"
+        ),
+    ] = None,
+    out: Annotated[
+        Path, typer.Option(help="folder for codes.md, codes.json and PNGs (or <sweep>.*)")
+    ] = Path("out/codes"),
+    sweep: Annotated[
+        str | None,
+        typer.Option(
+            help="compare a sweep's members instead: a sweep file or bundled sweep, or a case "
+            "with --vary (docs/sweeps.md)"
+        ),
+    ] = None,
+    vary: Annotated[
+        list[str] | None, typer.Option(help="with --sweep CASE: an axis PATH=VALUES")
+    ] = None,
+    zip_axes: Annotated[bool, typer.Option("--zip", help="with --sweep: zip the axes")] = False,
+    seed: Annotated[int | None, typer.Option(help="with --sweep: the random axes' seed")] = None,
+    liggghts: Annotated[
+        str | None, typer.Option(help="the LIGGGHTS add-on (liggghts-attrition) to run")
+    ] = None,
+    lammps: Annotated[str | None, typer.Option(help="the LAMMPS binary (lmp) to run")] = None,
+    jobs: Annotated[int, typer.Option(help="engine runs at a time (processes)")] = 2,
+    quiet: Annotated[bool, typer.Option(help="no progress bar, no tables")] = False,
+) -> None:
+    """How LAMMPS and LIGGGHTS differ: run two-body cases in both (LIGGGHTS with the
+    add-on's wear), each in its own dialect, dumped every step; report the differences of
+    the first contact's outcomes (rebound velocity and spin, restitutions, contact time,
+    largest overlap, attrition) and attribute each to the dialect switches, turning one
+    at a time in the reference (docs/codes.md). Exit status 1 if a run fails or the
+    reference's dialects do not equal the codes, 2 for bad arguments."""
+    from refmodel.case import CaseError, load_case
+    from refmodel.sweep import SweepError, find_case, sweep_from_arguments
+
+    from . import codes as cmp
+    from . import codes_report as rep
+
+    def fail(message: str) -> typer.Exit:
+        err_console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)
+        return typer.Exit(2)
+
+    if jobs < 1:
+        raise fail("--jobs must be at least 1")
+    if sweep is None and (vary or zip_axes or seed is not None):
+        raise fail("--vary, --zip and --seed go with --sweep")
+    if sweep is not None and cases:
+        raise fail("--sweep compares one sweep: no cases with it")
+    binaries = {}
+    for code, given in ((cmp.LIGGGHTS_ATTRITION, liggghts), (cmp.LAMMPS_ENGINE, lammps)):
+        engine = PRODUCTION_ENGINES[code]
+        found = engine.find(given)
+        if found is None:
+            flag = "--liggghts" if code == cmp.LIGGGHTS_ATTRITION else "--lammps"
+            raise fail(f"{code} is needed: {engine.where}, or {flag}")
+        binaries[code] = found
+    swept = None
+    try:
+        if sweep is not None:
+            swept = sweep_from_arguments(sweep, vary or [], zip_axes, seed)
+            targets = [
+                cmp.Target(
+                    cmp.member_name(swept, m), c, swept.frame or cmp.target(c).frame, m.values
+                )
+                for m, c in swept.cases()
+            ]
+            for t in targets[:1]:
+                cmp.target(t.case)  # a two-body scene, or the reason it is not
+        elif cases:
+            targets = [cmp.target(load_case(find_case(text))) for text in cases]
+        else:
+            loaded = [load_case(p) for p in bundled_cases()]
+            targets = [cmp.target(c) for c in loaded if cmp.two_body(c)]
+    except (SweepError, CaseError, ValueError) as err:
+        raise fail(str(err)) from None
+    words = ["attrition codes", *(cases or [])]
+    if sweep is not None:
+        words += [f"--sweep {sweep}", *(f"--vary {v}" for v in vary or [])]
+        words += ["--zip"] if zip_axes else []
+        words += [f"--seed {seed}"] if seed is not None else []
+    info = rep.RunInfo(" ".join([*words, f"--out {out}"]), binaries)
+    with progress_bar("codes", "steps", quiet, TextColumn("{task.description}")) as bar:
+        engines_task = bar.add_task("engine runs", total=len(targets) * len(cmp.CODES))
+        reference_task = bar.add_task("reference runs", total=None)
+
+        def engine_done(name: str, code: str) -> None:
+            bar.update(engines_task, advance=1, description=f"{code} {name}")
+
+        def reference(done: int, total: int) -> None:
+            bar.update(reference_task, completed=done, total=total)
+
+        results = cmp.compare(
+            targets, binaries, jobs=jobs, engines_done=engine_done, reference_progress=reference
+        )
+    if swept is None:
+        written = rep.write_cases(results, out, info)
+        tables = [t for c in results if c.complete for t in rep.case_tables(c)]
+    else:
+        written = rep.write_sweep(results, swept, out, info)
+        tables = rep.sweep_tables(results, swept)
+    if not quiet:
+        for table in tables:
+            console.print(table)
+    for c in results:
+        if c.not_runnable is not None:
+            console.print(f"{c.name}: [yellow]{c.not_runnable}[/yellow]", highlight=False)
+        elif c.error is not None:
+            console.print(f"[red]FAIL[/red] {c.name}: {c.error}", highlight=False, soft_wrap=True)
+    done = [c for c in results if c.complete]
+    mismatched = [c.name for c in done if not c.dialects_match]
+    worst = max((c.worst_dialect_error() for c in done), default=0.0)
+    console.print(
+        f"{len(done)} compared, {len(results) - len(done)} not; the reference's dialects "
+        f"against the codes: largest difference {worst:.2g} of an outcome's scale"
+        + (
+            f" [red]above {cmp.DIALECT_TOLERANCE:g} in {', '.join(mismatched)}[/red]"
+            if mismatched
+            else ""
+        ),
+        highlight=False,
+        soft_wrap=True,
+    )
+    if any(c.attrition_from.get(cmp.LAMMPS_ENGINE) == cmp.LAMMPS_ATTRITION_FROM for c in done):
+        console.print(f"LAMMPS' attrition: {cmp.LAMMPS_ATTRITION_FROM}", highlight=False)
+    console.print(f"wrote {', '.join(str(p) for p in written)}", highlight=False, soft_wrap=True)
+    if mismatched or any(c.error is not None for c in results):
+        raise typer.Exit(1)
