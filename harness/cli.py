@@ -560,6 +560,21 @@ def codes_command(
         raise fail("--vary, --zip and --seed go with --sweep")
     if sweep is not None and cases:
         raise fail("--sweep compares one sweep: no cases with it")
+    swept = None
+    try:
+        if sweep is not None:
+            swept = sweep_from_arguments(sweep, vary or [], zip_axes, seed)
+            targets = [
+                cmp.target(c, cmp.member_name(swept, m), swept.frame, m.values)
+                for m, c in swept.cases()
+            ]
+        elif cases:
+            targets = [cmp.target(load_case(find_case(text))) for text in cases]
+        else:
+            loaded = [load_case(p) for p in bundled_cases()]
+            targets = [cmp.target(c) for c in loaded if cmp.two_body(c)]
+    except (SweepError, CaseError, ValueError) as err:
+        raise fail(str(err)) from None
     binaries = {}
     for code, given in ((cmp.LIGGGHTS_ATTRITION, liggghts), (cmp.LAMMPS_ENGINE, lammps)):
         engine = PRODUCTION_ENGINES[code]
@@ -568,32 +583,13 @@ def codes_command(
             flag = "--liggghts" if code == cmp.LIGGGHTS_ATTRITION else "--lammps"
             raise fail(f"{code} is needed: {engine.where}, or {flag}")
         binaries[code] = found
-    swept = None
-    try:
-        if sweep is not None:
-            swept = sweep_from_arguments(sweep, vary or [], zip_axes, seed)
-            targets = [
-                cmp.Target(
-                    cmp.member_name(swept, m), c, swept.frame or cmp.target(c).frame, m.values
-                )
-                for m, c in swept.cases()
-            ]
-            for t in targets[:1]:
-                cmp.target(t.case)  # a two-body scene, or the reason it is not
-        elif cases:
-            targets = [cmp.target(load_case(find_case(text))) for text in cases]
-        else:
-            loaded = [load_case(p) for p in bundled_cases()]
-            targets = [cmp.target(c) for c in loaded if cmp.two_body(c)]
-    except (SweepError, CaseError, ValueError) as err:
-        raise fail(str(err)) from None
     words = ["attrition codes", *(cases or [])]
     if sweep is not None:
         words += [f"--sweep {sweep}", *(f"--vary {v}" for v in vary or [])]
         words += ["--zip"] if zip_axes else []
         words += [f"--seed {seed}"] if seed is not None else []
     info = rep.RunInfo(" ".join([*words, f"--out {out}"]), binaries)
-    with progress_bar("codes", "steps", quiet, TextColumn("{task.description}")) as bar:
+    with progress_bar("codes", "runs", quiet, TextColumn("{task.description}")) as bar:
         engines_task = bar.add_task("engine runs", total=len(targets) * len(cmp.CODES))
         reference_task = bar.add_task("reference runs", total=None)
 

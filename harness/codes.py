@@ -143,12 +143,18 @@ def outcome_values(outcome: ContactOutcome, frame: ImpactFrame) -> dict[str, flo
 
 
 def _gap(a: float, b: float) -> float:
-    """a - b; 0 where both are nan (neither run has the outcome), inf where one is."""
+    """a - b; nan where both are nan (neither run has the outcome: a contact that never
+    ends has no contact time), inf where only one is."""
     if math.isnan(a) and math.isnan(b):
-        return 0.0
+        return math.nan
     if math.isnan(a) or math.isnan(b):
         return math.inf
     return a - b
+
+
+def _size(d: float) -> float:
+    """abs(d), 0 for nan (an outcome neither run has: no difference)."""
+    return 0.0 if math.isnan(d) else abs(d)
 
 
 def relative_to(difference: float, value: float) -> float:
@@ -227,6 +233,12 @@ class Comparison:
         lig = self.values[LIGGGHTS_ATTRITION]
         return {q: relative_to(d, lig[q]) for q, d in differences.items()}
 
+    def significant(self, differences: dict[str, float]) -> dict[str, float]:
+        """:meth:`relative`, with the differences that are round-off (:meth:`negligible`)
+        as 0."""
+        rel = self.relative(differences)
+        return {q: 0.0 if self.negligible(q, d) else rel[q] for q, d in differences.items()}
+
     def scale(self, quantity: str) -> float:
         """The size of ``quantity`` the dialect check measures errors against: the impact
         speed (velocities), that over body 1's radius (spin), 1 (ratios), LIGGGHTS'
@@ -252,7 +264,12 @@ class Comparison:
             self.reference_difference()[quantity],
             *(d[quantity] for d in self.switch_differences().values()),
         ]
-        return max(abs(d) for d in diffs) / self.scale(quantity)
+        return max(_size(d) for d in diffs) / self.scale(quantity)
+
+    def negligible(self, quantity: str, difference: float) -> bool:
+        """Whether ``difference`` in ``quantity`` is round-off: at most ROUND_OFF of its
+        :meth:`scale`, and not 0."""
+        return 0.0 < abs(difference) <= ROUND_OFF * self.scale(quantity)
 
     @property
     def round_off_only(self) -> bool:
@@ -271,7 +288,7 @@ class Comparison:
             out[code] = {
                 q: None
                 if borrowed and q in WEAR_OUTCOMES
-                else abs(_gap(ref[q], self.values[code][q])) / self.scale(q)
+                else _size(_gap(ref[q], self.values[code][q])) / self.scale(q)
                 for q in OUTCOMES
             }
         return out
@@ -305,7 +322,12 @@ def two_body(case: Case) -> bool:
     return n == 2 or (n == 1 and bool(case.walls))
 
 
-def target(case: Case, name: str | None = None, frame: ImpactFrame | None = None) -> Target:
+def target(
+    case: Case,
+    name: str | None = None,
+    frame: ImpactFrame | None = None,
+    axis_values: tuple[float | int, ...] = (),
+) -> Target:
     """A :class:`Target` of ``case`` (ValueError if it is not a two-body case), in its
     own impact frame unless ``frame`` is given (a sweep's: the base case's)."""
     if not two_body(case):
@@ -313,7 +335,7 @@ def target(case: Case, name: str | None = None, frame: ImpactFrame | None = None
             f"{case.name}: the codes are compared on two bodies (two spheres, or a sphere "
             f"and a wall), not {len(case.bodies)} particle(s) and {len(case.walls)} wall(s)"
         )
-    return Target(name or case.name, case, frame or impact_frame(case))
+    return Target(name or case.name, case, frame or impact_frame(case), axis_values)
 
 
 def not_runnable(case: Case) -> str | None:
@@ -430,6 +452,7 @@ def as_record(c: Comparison) -> dict[str, object]:
     record.update(
         {
             "values": {s: clean(v) for s, v in c.values.items()},
+            "scale": {q: c.scale(q) for q in OUTCOMES},
             "attrition_from": c.attrition_from,
             "wall_s": c.wall_s,
             "difference": clean(diff),

@@ -98,10 +98,23 @@ def diff_text(v: float) -> str:
 
 def percent_text(v: float) -> str:
     """A relative difference in per cent, signed; "–" where it has no meaning (the
-    LIGGGHTS value is 0 and the difference is not)."""
+    LIGGGHTS value is 0 and the difference is not, or neither run has the outcome)."""
     if not math.isfinite(v):
         return "–"
     return "0" if v == 0.0 else f"{100.0 * v:+.3g} %"
+
+
+#: a difference at round-off level (Comparison.negligible), in tables
+ROUND_OFF_TEXT = "≈0"
+
+
+def _relative_cells(c: Comparison, differences: dict[str, float]) -> dict[str, str]:
+    """Each outcome's difference relative to LIGGGHTS as text; round-off as ≈0."""
+    rel = c.relative(differences)
+    return {
+        q: ROUND_OFF_TEXT if c.negligible(q, d) else percent_text(rel[q])
+        for q, d in differences.items()
+    }
 
 
 # -- one case --------------------------------------------------------------------------
@@ -122,7 +135,7 @@ def _headline(c: Comparison) -> str:
 def difference_rows(c: Comparison) -> list[list[str]]:
     """outcome, unit, LIGGGHTS, LAMMPS, LAMMPS - LIGGGHTS, relative."""
     diff = c.difference()
-    rel = c.relative(diff)
+    rel = _relative_cells(c, diff)
     lig, lam = c.values[LIGGGHTS_ATTRITION], c.values[LAMMPS_ENGINE]
     rows = []
     for q, o in OUTCOMES.items():
@@ -136,7 +149,7 @@ def difference_rows(c: Comparison) -> list[list[str]]:
                 value_text(lig[q]),
                 value_text(lam[q]),
                 diff_text(diff[q]),
-                percent_text(rel[q]),
+                rel[q],
             ]
         )
     return rows
@@ -156,17 +169,18 @@ ATTRIBUTION_HEADER = [
 def attribution_rows(c: Comparison) -> list[list[str]]:
     """outcome, each switch's relative difference alone, their sum, the remainder, the
     whole difference in the reference and between the codes (all relative)."""
-    singles = {s: c.relative(d) for s, d in c.switch_differences().items()}
-    total, rest = c.relative(c.switch_sum()), c.relative(c.remainder())
-    whole, codes = c.relative(c.reference_difference()), c.relative(c.difference())
+    singles = {s: _relative_cells(c, d) for s, d in c.switch_differences().items()}
+    total, rest = _relative_cells(c, c.switch_sum()), _relative_cells(c, c.remainder())
+    whole = _relative_cells(c, c.reference_difference())
+    codes = _relative_cells(c, c.difference())
     return [
         [
             o.label,
-            *(percent_text(singles[s][q]) for s in SWITCHES),
-            percent_text(total[q]),
-            percent_text(rest[q]),
-            percent_text(whole[q]),
-            percent_text(codes[q]),
+            *(singles[s][q] for s in SWITCHES),
+            total[q],
+            rest[q],
+            whole[q],
+            codes[q],
         ]
         for q, o in OUTCOMES.items()
     ]
@@ -263,11 +277,11 @@ def overview_rows(comparisons: Sequence[Comparison]) -> list[list[str]]:
             why = c.not_runnable or c.error or "incomplete"
             rows.append([c.name, why, *[""] * (len(OUTCOMES) - 1)])
             continue
-        rel = c.relative(c.difference())
+        rel = _relative_cells(c, c.difference())
         cells = []
         for q in OUTCOMES:
             top = dominant_switch(c, q) if c.largest_difference(q) > ROUND_OFF else None
-            cells.append(percent_text(rel[q]) + (f" ({top})" if top else ""))
+            cells.append(rel[q] + (f" ({top})" if top else ""))
         rows.append([c.name, *cells])
     return rows
 
@@ -348,12 +362,13 @@ def case_plot(c: Comparison) -> bytes:
     fig, (top, bottom) = plt.subplots(
         2, 1, figsize=(9, 6.4), dpi=80, sharex=True, layout="constrained"
     )
-    codes = c.relative(c.difference())
+    codes = c.significant(c.difference())
+    text = _relative_cells(c, c.difference())
     heights = np.array([100.0 * codes[q] if math.isfinite(codes[q]) else 0.0 for q in names])
     top.bar(x, heights, color="0.35")
     for k, q in enumerate(names):
         top.annotate(
-            percent_text(codes[q]),
+            text[q],
             (k, heights[k]),
             xytext=(0, 3 if heights[k] >= 0 else -10),
             textcoords="offset points",
@@ -372,7 +387,9 @@ def case_plot(c: Comparison) -> bytes:
     for label, diff in parts.items():
         h = np.array(
             [
-                100.0 * diff[q] / whole[q] if whole[q] != 0.0 and math.isfinite(whole[q]) else 0.0
+                100.0 * diff[q] / whole[q]
+                if math.isfinite(whole[q]) and whole[q] != 0.0 and not c.negligible(q, whole[q])
+                else 0.0
                 for q in names
             ]
         )
@@ -489,14 +506,14 @@ def sweep_summary_rows(comparisons: Sequence[Comparison]) -> list[list[str]]:
             vals = [c.values[code][q] for c in done if math.isfinite(c.values[code][q])]
             return f"{min(vals):.4g} … {max(vals):.4g}" if vals else "–"
 
-        rel = [c.relative(c.difference())[q] for c in done]
+        rel = [c.significant(c.difference())[q] for c in done]
         finite = [(abs(r), r, c) for r, c in zip(rel, done, strict=True) if math.isfinite(r)]
         worst = max(finite, key=lambda t: t[0], default=None)
         weight = {s: math.fsum(abs(c.switch_differences()[s][q]) for c in done) for s in SWITCHES}
         top = max(SWITCHES, key=lambda s: weight[s])
         if max((c.largest_difference(q) for c in done), default=0.0) <= ROUND_OFF:
             top = "none (round-off)"
-        rest = [abs(c.relative(c.remainder())[q]) for c in done]
+        rest = [abs(c.significant(c.remainder())[q]) for c in done]
         rest = [r for r in rest if math.isfinite(r)]
         rows.append(
             [
@@ -532,8 +549,8 @@ def member_rows(comparisons: Sequence[Comparison]) -> list[list[str]]:
         if not c.complete:
             rows.append([c.name, c.not_runnable or c.error or "incomplete"])
             continue
-        rel = c.relative(c.difference())
-        rows.append([c.name, *(percent_text(rel[q]) for q in OUTCOMES)])
+        rel = _relative_cells(c, c.difference())
+        rows.append([c.name, *(rel[q] for q in OUTCOMES)])
     return rows
 
 
