@@ -329,12 +329,19 @@ SWITCH_STYLES = dict(zip(SWITCHES, ("-o", "--s", "-.^", "-v", ":x", "--+"), stri
 
 
 def _png(fig: Any) -> bytes:
+    """The figure as a PNG of at most 128 colours: a third of the size of matplotlib's
+    own for line and bar plots, so that docs/codes/ stays small in the repository."""
     import matplotlib.pyplot as plt
+    from PIL import Image
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)
-    return buf.getvalue()
+    buf.seek(0)
+    image = Image.open(buf).convert("RGB").quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+    out = io.BytesIO()
+    image.save(out, format="PNG", optimize=True)
+    return out.getvalue()
 
 
 def _pyplot() -> Any:
@@ -377,6 +384,7 @@ def case_plot(c: Comparison) -> bytes:
         )
     small = np.abs(heights[heights != 0.0])
     top.set_yscale("symlog", linthresh=max(float(small.min()) if len(small) else 1e-3, 1e-6))
+    top.margins(y=0.2)
     top.axhline(0.0, color="k", lw=0.6)
     top.set_ylabel("LAMMPS − LIGGGHTS (%)")
     top.set_title(f"{c.name}: LAMMPS against LIGGGHTS, and each switch's share")
