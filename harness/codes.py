@@ -32,7 +32,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from refmodel.case import Case, with_changes
+from refmodel import closed_forms
+from refmodel.case import Case, parse_case, with_changes
 from refmodel.contact.dialect import LAMMPS, LIGGGHTS, register_dialect, unregister_dialect
 from refmodel.ensemble import run_members
 from refmodel.outcome import ContactOutcome
@@ -123,11 +124,12 @@ def one_switch_dialects() -> Iterator[dict[str, str]]:
 
 def outcome_values(outcome: ContactOutcome, frame: ImpactFrame) -> dict[str, float]:
     """The :data:`OUTCOMES` of one run. The rebound velocity is body 1's velocity
-    relative to body 2's (or to the wall's) at the end of the run, along the frame's
-    normal n and tangent t (m/s); the rebound spin is body 1's about n x t (rad/s); the
-    attrition is body 1's. The first contact gives the rest (refmodel.outcome)."""
+    relative to body 2's (to the wall's, in a sphere-wall frame) at the end of the run,
+    along the frame's normal n and tangent t (m/s); the rebound spin is body 1's about
+    n x t (rad/s); the attrition is body 1's. The first contact gives the rest
+    (refmodel.outcome)."""
     v1, omega1 = outcome.velocity[0], outcome.omega[0]
-    partner = outcome.velocity[1] if len(outcome.velocity) == 2 else frame.reference_velocity
+    partner = outcome.velocity[1] if frame.kind == "two-body" else frame.reference_velocity
     relative = v1 - partner
     return {
         "rebound_normal_velocity": float(relative @ frame.normal),
@@ -241,13 +243,21 @@ class Comparison:
 
     def scale(self, quantity: str) -> float:
         """The size of ``quantity`` the dialect check measures errors against: the impact
-        speed (velocities), that over body 1's radius (spin), 1 (ratios), LIGGGHTS'
-        value (contact time, overlap), the larger of the codes' values (wear)."""
+        speed (velocities; LIGGGHTS' rebound speed if larger), that over body 1's radius
+        (spin; LIGGGHTS' if larger), 1 (ratios), LIGGGHTS' value (contact time,
+        overlap), the larger of the codes' values (wear)."""
         kind = OUTCOMES[quantity].kind
+        lig = self.values.get(LIGGGHTS_ATTRITION, {})
+
+        def sizes(*names: str) -> list[float]:
+            """LIGGGHTS' values of ``names`` (bodies at rest at the start: no speed)."""
+            return [abs(v) for n in names if math.isfinite(v := lig.get(n, math.nan))]
+
         if kind == "speed":
-            return max(self.frame.speed, 1e-300)
+            speeds = sizes("rebound_normal_velocity", "rebound_tangential_velocity")
+            return max([self.frame.speed, *speeds, 1e-300])
         if kind == "spin":
-            return max(self.frame.speed / self.radius, 1e-300)
+            return max([self.frame.speed / self.radius, *sizes("rebound_spin"), 1e-300])
         if kind == "one":
             return 1.0
         values = [self.values[c][quantity] for c in CODES]
@@ -335,7 +345,25 @@ def target(
             f"{case.name}: the codes are compared on two bodies (two spheres, or a sphere "
             f"and a wall), not {len(case.bodies)} particle(s) and {len(case.walls)} wall(s)"
         )
-    return Target(name or case.name, case, frame or impact_frame(case), axis_values)
+    return Target(name or case.name, case, frame or case_frame(case), axis_values)
+
+
+def case_frame(case: Case) -> ImpactFrame:
+    """The impact frame of a two-body ``case`` (refmodel.sweep.impact_frame); where two
+    spheres have walls too and body 1's first contact in free flight is a wall (two
+    spheres rolling side by side on a plane), the frame of body 1 and that wall."""
+    if len(case.bodies) == 2 and case.walls and not case.particle_blocks:
+        try:
+            first = closed_forms.first_touch(case, 0)
+        except closed_forms.NotApplicable:
+            return impact_frame(case)
+        if first.wall is not None:
+            data = case.model_dump(by_alias=True, exclude_unset=True, mode="json")
+            data.pop("expect", None)
+            data["particles"] = data["particles"][:1]
+            data["walls"] = [data["walls"][first.wall]]
+            return impact_frame(parse_case(data, case.name))
+    return impact_frame(case)
 
 
 def not_runnable(case: Case) -> str | None:

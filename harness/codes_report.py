@@ -461,6 +461,7 @@ def sweep_plots(sweep: Sweep, comparisons: Sequence[Comparison]) -> tuple[bytes,
         for code, style in ((LIGGGHTS_ATTRITION, "-o"), (LAMMPS_ENGINE, "--s")):
             ax.plot(x, [c.values[code][q] for c in done], style, ms=3, label=CODE_LABELS[code])
         ax.set_title(f"{OUTCOMES[q].label} ({OUTCOMES[q].unit})", fontsize="small")
+        ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize="small")
     values_png = _png(fig)
@@ -480,6 +481,7 @@ def sweep_plots(sweep: Sweep, comparisons: Sequence[Comparison]) -> tuple[bytes,
                 fontsize="small",
                 transform=ax.transAxes,
             )
+            ax.set_yticks([])
             continue
         ax.plot(x, [c.difference()[q] for c in done], "k-", lw=2.5, label="LAMMPS − LIGGGHTS")
         for s in SWITCHES:

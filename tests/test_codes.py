@@ -193,9 +193,11 @@ def test_one_switch_dialects_are_unregistered_even_when_the_run_fails() -> None:
 @pytest.mark.liggghts
 @pytest.mark.lammps
 def test_a_sweep_in_both_codes(liggghts_attrition: str, lammps: str, tmp_path: Path) -> None:
-    """Two angles of Chung & Ooi's test 4 sweep: the files are written, and at 60 degrees
-    (gross sliding) the whole spin difference between LAMMPS and LIGGGHTS, two
-    programs, is the torque arm's closed form."""
+    """Two angles of Chung & Ooi's test 4 sweep: the files are written. At 60 degrees
+    (gross sliding on a plane) the slip arm and the history update change nothing, the
+    torque arm changes the spin by its closed form, and the spin difference between
+    LAMMPS and LIGGGHTS, two programs, is the torque arm's and the Coulomb cap's (which
+    acts at the contact's onset only, when the first steps stick) and nothing else."""
     args = [
         "codes",
         "--sweep",
@@ -221,8 +223,14 @@ def test_a_sweep_in_both_codes(liggghts_attrition: str, lammps: str, tmp_path: P
     assert set(members) == {"impact.angle=20", "impact.angle=60"}
     assert all(m["dialects_match"] for m in members.values())
     sixty = members["impact.angle=60"]
-    spin = sixty["relative_difference"]["rebound_spin"]
-    assert spin == pytest.approx(_torque_arm_estimate(_gross_sliding(60.0)), rel=0.02)
+    spin = {s: sw["relative_difference"]["rebound_spin"] for s, sw in sixty["switches"].items()}
+    assert spin["slip_arm"] == spin["history_update"] == 0.0
+    assert spin["wall_torque_arm"] == pytest.approx(
+        _torque_arm_estimate(_gross_sliding(60.0)), rel=0.02
+    )
+    whole = sixty["relative_difference"]["rebound_spin"]
+    acting = spin["wall_torque_arm"] + spin["coulomb_cap"]
+    assert whole == pytest.approx(acting, rel=1e-3)
 
 
 def test_bad_arguments_are_refused_before_anything_runs(tmp_path: Path) -> None:
