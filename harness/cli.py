@@ -609,7 +609,12 @@ def codes_command(
         written = rep.write_sweep(results, swept, out, info)
         tables = rep.sweep_tables(results, swept)
     if not quiet:
-        for table in tables:
+        for data in tables:
+            table = Table(title=data.title, caption=data.caption)
+            for k, col in enumerate(data.header):
+                table.add_column(col, justify="left" if k < data.left else "right")
+            for row in data.rows:
+                table.add_row(*row)
             console.print(table)
     for c in results:
         if c.not_runnable is not None:

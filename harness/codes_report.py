@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rich.table import Table
 
 from refmodel.output import atomic_write
 from refmodel.sweep import Sweep
@@ -193,26 +192,37 @@ def _attrition_note(c: Comparison) -> str | None:
     return "; ".join(f"* {CODE_LABELS[code]}' attrition: {why}" for code, why in borrowed.items())
 
 
-def case_tables(c: Comparison) -> list[Table]:
+@dataclass(frozen=True)
+class TableData:
+    """A table for the terminal (harness/cli.py draws it): the first ``left`` columns
+    align left, the others right."""
+
+    title: str
+    header: list[str]
+    rows: list[list[str]]
+    caption: str | None = None
+    left: int = 1
+
+
+def case_tables(c: Comparison) -> list[TableData]:
     """The terminal tables of one comparison: the differences; then, one row a switch,
     its relative difference alone in each outcome, their sum, the remainder and the
     whole (outcomes by their symbols, named in the caption)."""
-    diff = Table(title=f"{c.name}: LAMMPS − LIGGGHTS", caption=_attrition_note(c))
-    for k, col in enumerate(DIFFERENCE_HEADER):
-        diff.add_column(col, justify="left" if k < 2 else "right")
-    for row in difference_rows(c):
-        diff.add_row(*row)
-    symbols = ", ".join(f"{o.symbol} {o.label}" for o in OUTCOMES.values())
-    attribution = Table(
-        title=f"{c.name}: each switch alone, relative to LIGGGHTS",
-        caption=f"{symbols}. {_headline(c)}",
+    diff = TableData(
+        f"{c.name}: LAMMPS − LIGGGHTS",
+        DIFFERENCE_HEADER,
+        difference_rows(c),
+        _attrition_note(c),
+        left=2,
     )
-    attribution.add_column("")
-    for o in OUTCOMES.values():
-        attribution.add_column(o.symbol, justify="right")
+    symbols = ", ".join(f"{o.symbol} {o.label}" for o in OUTCOMES.values())
     columns = list(zip(*attribution_rows(c), strict=True))[1:]
-    for label, cells in zip(ATTRIBUTION_HEADER[1:], columns, strict=True):
-        attribution.add_row(label, *cells)
+    attribution = TableData(
+        f"{c.name}: each switch alone, relative to LIGGGHTS",
+        ["", *(o.symbol for o in OUTCOMES.values())],
+        [[label, *cells] for label, cells in zip(ATTRIBUTION_HEADER[1:], columns, strict=True)],
+        f"{symbols}. {_headline(c)}",
+    )
     return [diff, attribution]
 
 
@@ -564,14 +574,16 @@ def member_rows(comparisons: Sequence[Comparison]) -> list[list[str]]:
     return rows
 
 
-def sweep_tables(comparisons: Sequence[Comparison], sweep: Sweep) -> list[Table]:
+def sweep_tables(comparisons: Sequence[Comparison], sweep: Sweep) -> list[TableData]:
     """The terminal table of a sweep: its summary by outcome."""
-    t = Table(title=f"{sweep.name}: LAMMPS − LIGGGHTS over {len(comparisons)} members")
-    for k, col in enumerate(SWEEP_SUMMARY_HEADER):
-        t.add_column(col, justify="left" if k < 2 else "right")
-    for row in sweep_summary_rows(comparisons):
-        t.add_row(*row)
-    return [t]
+    return [
+        TableData(
+            f"{sweep.name}: LAMMPS − LIGGGHTS over {len(comparisons)} members",
+            SWEEP_SUMMARY_HEADER,
+            sweep_summary_rows(comparisons),
+            left=2,
+        )
+    ]
 
 
 def sweep_markdown(comparisons: Sequence[Comparison], sweep: Sweep, info: RunInfo) -> str:
