@@ -189,7 +189,7 @@ def _attrition_note(c: Comparison) -> str | None:
     borrowed = {code: why for code, why in c.attrition_from.items() if why != "the engine"}
     if not borrowed:
         return None
-    return "; ".join(f"* {CODE_LABELS[code]}' attrition: {why}" for code, why in borrowed.items())
+    return "; ".join(f"*: {CODE_LABELS[code]}' attrition: {why}" for code, why in borrowed.items())
 
 
 @dataclass(frozen=True)
