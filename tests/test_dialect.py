@@ -624,6 +624,30 @@ def test_the_lammps_dialect_is_lammps(lammps: str, which: str, tmp_path: Path) -
     assert _scaled_gap(cols[:, :, 3:6], other.v) > 1e-4  # the dialect is what makes it agree
 
 
+@pytest.mark.parametrize("e", [0.05, 0.9999, 1.0])
+def test_lammps_takes_a_negative_c_a_c_above_1_and_damping_velocity_0(
+    lammps: str, e: float, tmp_path: Path
+) -> None:
+    """e = 0.05 needs C < 0, e = 0.9999 C > 1, e = 1 is ``damping velocity 0``: LAMMPS
+    runs each, and the lammps dialect equals it."""
+    data = pair_data(e=e)
+    case = case_of(data)
+    words = coefficients(case, build_scene(case), 0, 0).words()
+    c, model = float(words[2]), words[4]
+    assert (model, c < 0.0, c > 1.0) == {
+        0.05: ("tsuji", True, False),
+        0.9999: ("tsuji", False, True),
+        1.0: ("velocity", False, False),
+    }[e]
+    _, cols = _run_lammps(lammps, case, tmp_path / "run")
+    ref = run_case(case, trace=True).trajectory
+    assert ref is not None
+    gaps = [
+        _scaled_gap(cols[:, :, k : k + 3], getattr(ref, n)) for n, k in (("v", 3), ("omega", 6))
+    ]
+    assert max(gaps) <= 1e-9, gaps
+
+
 def _post_processed_wear(case: Case, cols: Array) -> tuple[Array, Array]:
     """Erosion and abrasion per particle from LAMMPS' dump, by the lammps dialect's
     definition: each step's force sees the step's positions and the half-step velocities
