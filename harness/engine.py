@@ -12,7 +12,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from refmodel.case import Case
+from refmodel.case import Case, with_changes
 
 from .dumps import Frame, read_dump_custom
 from .script import ScriptOptions, write_data, write_script
@@ -23,6 +23,14 @@ class EngineError(RuntimeError):
     the lines after it are the relevant lines of the engine's log."""
 
 
+def in_dialect(case: Case, dialect: str) -> Case:
+    """``case`` in the reference's ``dialect`` of the contact model (``contact.dialect``),
+    whatever dialect the case names: an engine is compared in the dialect it speaks."""
+    if case.contact.dialect == dialect:
+        return case
+    return with_changes(case, contact={"dialect": dialect})
+
+
 class LiggghtsError(EngineError):
     """A LIGGGHTS run that failed: non-zero exit, an ERROR line, or a time-out."""
 
@@ -30,7 +38,7 @@ class LiggghtsError(EngineError):
 ADDON_BUILT = Path(__file__).resolve().parent.parent / "build" / "addon" / "liggghts-attrition"
 
 
-def _which_first(*candidates: str | None) -> str | None:
+def which_first(*candidates: str | None) -> str | None:
     """The path of the first candidate given that names an executable."""
     for candidate in candidates:
         if candidate:
@@ -43,12 +51,12 @@ def _which_first(*candidates: str | None) -> str | None:
 def find_addon(explicit: str | None = None) -> str | None:
     """The add-on launcher: ``explicit``, ``$LIGGGHTS_ATTRITION``, or the one
     ``make setup`` builds (build/addon/liggghts-attrition)."""
-    return _which_first(explicit, os.environ.get("LIGGGHTS_ATTRITION"), str(ADDON_BUILT))
+    return which_first(explicit, os.environ.get("LIGGGHTS_ATTRITION"), str(ADDON_BUILT))
 
 
 def find_liggghts(explicit: str | None = None) -> str | None:
     """The path of a LIGGGHTS binary: ``explicit``, ``$LIGGGHTS``, or ``liggghts`` on PATH."""
-    return _which_first(explicit, os.environ.get("LIGGGHTS"), "liggghts")
+    return which_first(explicit, os.environ.get("LIGGGHTS"), "liggghts")
 
 
 @contextmanager

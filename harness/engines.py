@@ -30,13 +30,15 @@ from refmodel.accuracy import REFERENCE
 from refmodel.case import Case
 
 from .dumps import Frame
-from .engine import CaseRun, find_addon, find_liggghts, run_case_liggghts
+from .engine import CaseRun, find_addon, find_liggghts, in_dialect, run_case_liggghts
 from .lammps.engine import LAMMPS, LammpsEngine
 from .limits import LIGGGHTS_3_8, LiggghtsLimits
 from .script import ScriptOptions, addon_unsupported
 
 LIGGGHTS = "liggghts"
 LIGGGHTS_ATTRITION = "liggghts-attrition"
+#: the contact.dialect of LIGGGHTS (refmodel.contact.dialect.DIALECTS)
+LIGGGHTS_DIALECT = "liggghts"
 #: ``exec:PROGRAM``: a program as the engine (harness/exec_engine.py)
 EXEC_PREFIX = "exec:"
 
@@ -148,8 +150,8 @@ class LiggghtsEngine:
         return addon_unsupported(case)
 
     def reference_case(self, case: Case) -> Case:
-        """``case`` itself: LIGGGHTS speaks the reference's default dialect."""
-        return case
+        """``case`` in the liggghts dialect, the one LIGGGHTS computes."""
+        return in_dialect(case, LIGGGHTS_DIALECT)
 
     def run(
         self,

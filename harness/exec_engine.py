@@ -31,13 +31,14 @@ from typing import cast
 
 import numpy as np
 
-from refmodel.case import Case, Contact, with_changes
+from refmodel.case import Case
+from refmodel.contact.dialect import DIALECTS as DIALECT_NAMES
 from refmodel.integrate import Result, Samples
 from refmodel.pipeline import compile_pipeline
 
 from .compare import DEFAULT_TOLERANCES, VECTOR_COLUMNS, dump_columns, expected_series
 from .dumps import Frame
-from .engine import EngineError
+from .engine import EngineError, in_dialect
 from .engines import EXEC_PREFIX, UnknownEngine
 
 CASE_FILE = "case.json"
@@ -45,9 +46,8 @@ SAMPLES_FILE = "samples.csv"
 DESCRIBE_TIMEOUT_S = 30.0
 #: lines of the program's stderr a failed run's report shows
 TAIL_LINES = 15
-#: the dialects of the protocol (refmodel's ``contact.dialect``, issue 12)
-DIALECTS = ("liggghts", "lammps")
-DEFAULT_DIALECT = "liggghts"
+#: the dialects of the protocol: those of the production codes (refmodel's ``contact.dialect``)
+DIALECTS = tuple(DIALECT_NAMES)
 DESCRIPTION_FIELDS: dict[str, type] = {"name": str, "version": str, "dialect": str, "wear": bool}
 MAX_NAME = 80
 
@@ -74,11 +74,6 @@ class Description:
     version: str
     dialect: str
     wear: bool
-
-
-def has_dialects() -> bool:
-    """Whether refmodel's contact model has dialects (``contact.dialect``) yet."""
-    return "dialect" in Contact.model_fields
 
 
 def parse_description(text: str) -> Description:
@@ -110,11 +105,6 @@ def parse_description(text: str) -> Description:
     dialect = data["dialect"]
     if dialect not in DIALECTS:
         raise ValueError(f"dialect: {dialect!r} is not one of {', '.join(DIALECTS)}")
-    if dialect != DEFAULT_DIALECT and not has_dialects():
-        raise ValueError(
-            f"dialect: {dialect!r}: this kit's reference has no contact.dialect yet, only "
-            f"{DEFAULT_DIALECT!r}"
-        )
     return Description(data["name"], data["version"], dialect, data["wear"])
 
 
@@ -398,11 +388,7 @@ class ExecEngine:
 
     def reference_case(self, case: Case) -> Case:
         """``case`` in the program's dialect."""
-        dialect = self.description.dialect
-        if dialect != DEFAULT_DIALECT:
-            # only accepted once refmodel has contact.dialect (parse_description)
-            return with_changes(case, contact={"dialect": dialect})
-        return case
+        return in_dialect(case, self.description.dialect)
 
     def run(
         self,

@@ -22,10 +22,8 @@ from harness.engines import production_engine
 from harness.exec_engine import (
     CASE_FILE,
     SAMPLES_FILE,
-    ExecEngineError,
     case_json,
     compared_columns,
-    has_dialects,
     parse_description,
     prepare_run_folder,
     read_samples,
@@ -154,10 +152,6 @@ def test_an_engine_without_wear_is_compared_on_the_mechanics(tmp_path: Path) -> 
 
 def test_the_dialect_decides_the_reference(tmp_path: Path) -> None:
     engine = _engine(tmp_path, EXAMPLE, "--dialect", "lammps")
-    if not has_dialects():  # refmodel without contact.dialect (issue 12, part 1)
-        with pytest.raises(ExecEngineError, match="no contact.dialect yet, only 'liggghts'"):
-            production_engine(engine)
-        return
     report = _check(engine, _case(PAIR), tmp_path)
     assert report.passed, report.failure_message()
     sent = json.loads((tmp_path / "run" / CASE_FILE).read_text())["case"]

@@ -10,9 +10,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from refmodel.case import Case, with_changes
+from refmodel.case import Case
 
-from ..engine import CaseRun, EngineError, Program, _which_first, run_program
+from ..engine import CaseRun, EngineError, Program, in_dialect, run_program, which_first
 from ..script import write_data
 from .script import LammpsOptions, unsupported, write_script
 
@@ -33,7 +33,7 @@ def find_lammps(explicit: str | None = None) -> str | None:
     ``lammps`` package, which make setup installs)."""
     if explicit is not None:
         return shutil.which(explicit)
-    return _which_first(os.environ.get("LAMMPS"), "lmp")
+    return which_first(os.environ.get("LAMMPS"), "lmp")
 
 
 def run_case_lammps(
@@ -87,7 +87,7 @@ class LammpsEngine:
 
     def reference_case(self, case: Case) -> Case:
         """``case`` in the reference's lammps dialect of the contact model."""
-        return with_changes(case, contact={"dialect": "lammps"})
+        return in_dialect(case, "lammps")
 
     def run(
         self,
