@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
-from conftest import BUNDLED, CASES
+from conftest import BUNDLED, CASES, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
@@ -356,3 +356,15 @@ def test_the_last_sample_is_compared_when_output_every_does_not_divide_the_steps
     script = (report / "runs" / "normal_pw_7" / "in.liggghts").read_text().splitlines()
     assert sum(line.startswith("run ") for line in script) == 1
     assert any(line.startswith("dump last all custom 3000 ") for line in script)
+
+
+def test_liggghts_is_compared_in_its_own_dialect(liggghts_attrition: str, tmp_path: Path) -> None:
+    """A case that names the lammps dialect still runs LIGGGHTS' physics in LIGGGHTS; the
+    reference it is compared with computes LIGGGHTS' dialect (the lammps one differs by
+    percents on this oblique impact), so the check passes."""
+    from harness.compare import check_case
+    from harness.engines import LIGGGHTS_ATTRITION
+
+    case = variant("oblique_pp_30", **{"contact.dialect": "lammps"})
+    report = check_case(case, LIGGGHTS_ATTRITION, liggghts_attrition, tmp_path)
+    assert report.passed, report.failure_message()
