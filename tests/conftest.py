@@ -305,7 +305,7 @@ def kernel_answer(c: dict[str, Any]) -> dict[str, object]:
     }
 
 
-def _required(
+def required_engine(
     binary: str | None,
     missing: str,
     installs: str = "installs and builds it",
@@ -328,7 +328,7 @@ def liggghts() -> str:
     """The stock LIGGGHTS binary."""
     from harness.engine import find_liggghts
 
-    return _required(find_liggghts(), "no LIGGGHTS binary was found")
+    return required_engine(find_liggghts(), "no LIGGGHTS binary was found")
 
 
 @pytest.fixture(scope="session")
@@ -336,7 +336,7 @@ def liggghts_attrition() -> str:
     """The add-on launcher built by make setup (build/addon/liggghts-attrition)."""
     from harness.engine import find_addon
 
-    return _required(find_addon(), "build/addon/liggghts-attrition is missing")
+    return required_engine(find_addon(), "build/addon/liggghts-attrition is missing")
 
 
 @pytest.fixture(scope="session")
@@ -344,7 +344,9 @@ def lammps() -> str:
     """The LAMMPS binary (``lmp``, Debian's lammps; or ``$LAMMPS``)."""
     from harness.lammps.engine import find_lammps
 
-    return _required(find_lammps(), "no LAMMPS binary (lmp) was found", "installs Debian's lammps")
+    return required_engine(
+        find_lammps(), "no LAMMPS binary (lmp) was found", "installs Debian's lammps"
+    )
 
 
 # --- A real server on loopback (test_page.py, test_service_e2e.py) -------------------------

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import _required
+from conftest import required_engine
 
 from refmodel.case import Case, CaseError, parse_case, with_changes
 from refmodel.contact import dialect as dialects
@@ -505,7 +505,7 @@ def test_what_lammps_cannot_express_is_named() -> None:
 @pytest.fixture(scope="session")
 def lammps() -> str:
     """Debian's LAMMPS (``lmp``, 20220106)."""
-    return _required(shutil.which("lmp"), "no LAMMPS binary (lmp) was found", "installs it")
+    return required_engine(shutil.which("lmp"), "no LAMMPS binary (lmp) was found", "installs it")
 
 
 #: the columns of the dump, after id

@@ -17,7 +17,7 @@ from typing import Any, NoReturn
 
 import httpx
 import pytest
-from conftest import LiveServer, _required
+from conftest import LiveServer, required_engine
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
@@ -52,8 +52,8 @@ IMPACTS = 40
 
 def _missing(reason: str) -> NoReturn:
     """Chromium is part of make setup: a failure in CI, else a skip."""
-    _required(None, reason, "installs chromium and chromium-driver", also_ci=True)
-    raise AssertionError("unreachable: _required(None, ...) fails or skips")
+    required_engine(None, reason, "installs chromium and chromium-driver", also_ci=True)
+    raise AssertionError("unreachable: required_engine(None, ...) fails or skips")
 
 
 @pytest.fixture(scope="module")
