@@ -199,12 +199,16 @@ def _relative_motion(
     return en, vn, vtr
 
 
-def pair_kinematics(ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array) -> Kinematics:
+def pair_kinematics(
+    ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array, slip: SlipArm | None = None
+) -> Kinematics:
     """Kinematics of the touching particle pairs (ij[0, k], ij[1, k]), ``ij`` (2, C), with
     ``delta = x_i - x_j`` (3, C) and its squared length ``rsq``; ``vw`` (2, 3, N) are the
     particles' v and omega, ``rm`` (2, N) their radii and masses. The quantities of i and
     of j are gathered together and computed as one: (2, C) rows for the lever arms, R* and
-    m*."""
+    m*. ``slip``: a dialect's lever arm of the contact-point velocity (None: LIGGGHTS'
+    R - deltan/2); the torque arm is R - deltan/2 in both codes (pair_granular.cpp:663,
+    693)."""
     g = rm.take(ij, axis=1)  # (radius, mass) x (i, j)
     r = np.sqrt(rsq)
     sums = g[:, 0] + g[:, 1]  # ri + rj, mi + mj
@@ -212,8 +216,9 @@ def pair_kinematics(ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array) -
     deltan = pair_overlap(r, sums[0])
     lever = lever_arm(g[0], deltan)  # cri, crj
     vg, wg = vw.take(ij, axis=2)  # v, omega of i and j
-    w = wg * lever
-    en, vn, vtr = _relative_motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
+    w = wg * (lever if slip is None else slip.lever(g[0], deltan))
+    motion = _relative_motion if slip is None else slip.relative_motion
+    en, vn, vtr = motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
     return Kinematics(
         i=ij[0],
         j=ij[1],
@@ -236,13 +241,15 @@ def pair_contacts(
     p: ParticleColumns,
     delta: Array | None = None,
     rsq: Array | None = None,
+    slip: SlipArm | None = None,
 ) -> Kinematics:
     """Kinematics of the touching particle pairs (pi[k], pj[k]); ``delta = x_i - x_j``
-    (3, C) and its squared length ``rsq`` may be passed in when already computed."""
+    (3, C) and its squared length ``rsq`` may be passed in when already computed;
+    ``slip`` as for :func:`pair_kinematics`."""
     if delta is None or rsq is None:
         delta = p.x.take(pi, axis=1) - p.x.take(pj, axis=1)
         rsq = dot(delta, delta)
-    return pair_kinematics(np.stack((pi, pj)), delta, rsq, p.vw, p.rm)
+    return pair_kinematics(np.stack((pi, pj)), delta, rsq, p.vw, p.rm, slip)
 
 
 def wall_kinematics(
@@ -254,20 +261,25 @@ def wall_kinematics(
     wall_velocity: Array,
     vw: Array,
     rm: Array,
+    slip: SlipArm | None = None,
+    torque_lever: Callable[[Any, Any], Any] | None = None,
 ) -> Kinematics:
     """Kinematics of particles pi[k] touching plane walls, ``on_axis`` (3, C) the row of
     each wall's axis, the centres ``along[k]`` (signed, m) from the plane along that axis
     and ``distance`` = |along|, the walls moving in their plane at ``wall_velocity`` (3,
     C) m/s; ``pj`` the partners (-1); ``vw`` (2, 3, N) and ``rm`` (2, N) as for
-    :func:`pair_kinematics`."""
+    :func:`pair_kinematics`. A dialect's ``slip`` lever arm (as for pair_kinematics) and
+    ``torque_lever`` (radius, deltan) -> m, which ``cri`` holds (None: R - deltan/2)."""
     delta = np.where(on_axis, along, 0.0)
     g = rm.take(pi, axis=1)  # radius, mass
     deltan = pair_overlap(distance, g[0])  # a wall: the radius is the sum of the radii
-    cri = lever_arm(g[0], deltan)
+    arm = lever_arm(g[0], deltan)
+    cri = arm if torque_lever is None else np.asarray(torque_lever(g[0], deltan))
     vi, wi = vw.take(pi, axis=2)
-    w_lever = cri * wi
+    w_lever = (arm if slip is None else slip.lever(g[0], deltan)) * wi
     v_rel = vi - wall_velocity
-    en, vn, vtr = _relative_motion(delta, distance, v_rel, w_lever)
+    motion = _relative_motion if slip is None else slip.relative_motion
+    en, vn, vtr = motion(delta, distance, v_rel, w_lever)
     return Kinematics(
         i=pi,
         j=pj,
@@ -283,10 +295,17 @@ def wall_kinematics(
 
 
 def wall_contacts(
-    pi: Index, axis: Index, offset: Array, wall_velocity: Array, p: ParticleColumns
+    pi: Index,
+    axis: Index,
+    offset: Array,
+    wall_velocity: Array,
+    p: ParticleColumns,
+    slip: SlipArm | None = None,
+    torque_lever: Callable[[Any, Any], Any] | None = None,
 ) -> Kinematics:
     """Kinematics of particles pi[k] touching plane walls (axis[k], offset[k]) that
-    move in their plane at ``wall_velocity`` (3, C) m/s."""
+    move in their plane at ``wall_velocity`` (3, C) m/s; ``slip`` and ``torque_lever``
+    as for :func:`wall_kinematics`."""
     along = p.x[axis, pi] - offset
     return wall_kinematics(
         pi,
@@ -297,6 +316,8 @@ def wall_contacts(
         wall_velocity,
         p.vw,
         p.rm,
+        slip,
+        torque_lever,
     )
 
 
@@ -341,107 +362,34 @@ CONTACT_POINT = SlipArm(lever_arm, _relative_motion)
 RADIUS = SlipArm(full_radius, _relative_motion_lammps)
 
 
-def pair_kinematics_with(
-    slip: SlipArm, ij: Index, delta: Array, rsq: Array, vw: Array, rm: Array
-) -> Kinematics:
-    """:func:`pair_kinematics` with the slip lever arm ``slip``; the torque arm stays
-    R - deltan/2, as in both codes (pair_granular.cpp:663, 693)."""
-    g = rm.take(ij, axis=1)  # (radius, mass) x (i, j)
-    r = np.sqrt(rsq)
-    sums = g[:, 0] + g[:, 1]
-    eff = g[:, 0] * g[:, 1] / sums  # R*, m*
-    deltan = pair_overlap(r, sums[0])
-    torque_lever = lever_arm(g[0], deltan)
-    vg, wg = vw.take(ij, axis=2)
-    w = wg * slip.lever(g[0], deltan)
-    en, vn, vtr = slip.relative_motion(delta, r, vg[:, 0] - vg[:, 1], w[:, 0] + w[:, 1])
-    return Kinematics(
-        i=ij[0],
-        j=ij[1],
-        en=en,
-        deltan=deltan,
-        vn=vn,
-        vtr=vtr,
-        cri=torque_lever[0],
-        crj=torque_lever[1],
-        reff=eff[0],
-        meff=eff[1],
-        radii=g[0],
-        levers=torque_lever,
-    )
-
-
-def wall_kinematics_with(
-    slip: SlipArm,
-    torque_lever: Callable[[Any, Any], Any],
-    pi: Index,
-    pj: Index,
-    on_axis: NDArray[np.bool_],
-    along: Array,
-    distance: Array,
-    wall_velocity: Array,
-    vw: Array,
-    rm: Array,
-) -> Kinematics:
-    """:func:`wall_kinematics` with the slip lever arm ``slip`` and the torque arm
-    ``torque_lever`` (radius, deltan) -> m, which ``cri`` holds."""
-    delta = np.where(on_axis, along, 0.0)
-    g = rm.take(pi, axis=1)
-    deltan = pair_overlap(distance, g[0])
-    vi, wi = vw.take(pi, axis=2)
-    en, vn, vtr = slip.relative_motion(
-        delta, distance, vi - wall_velocity, slip.lever(g[0], deltan) * wi
-    )
-    return Kinematics(
-        i=pi,
-        j=pj,
-        en=en,
-        deltan=deltan,
-        vn=vn,
-        vtr=vtr,
-        cri=np.asarray(torque_lever(g[0], deltan)),
-        crj=np.zeros(len(pi)),
-        reff=g[0],
-        meff=g[1],
-    )
-
-
 class Geometry:
-    """A dialect's contact kinematics: ``pair`` (as :func:`pair_kinematics`) and ``wall``
-    (as :func:`wall_kinematics`), from its slip lever arm and its wall torque arm.
-    LIGGGHTS' choices are the functions of this module themselves."""
+    """A dialect's contact kinematics, from its slip lever arm and its wall torque arm:
+    ``pair`` and ``wall`` are :func:`pair_kinematics` and :func:`wall_kinematics` with
+    them (for LIGGGHTS' arms, the functions themselves)."""
 
     def __init__(self, slip: SlipArm, wall_torque_lever: Callable[[Any, Any], Any]) -> None:
         self.slip, self.wall_torque_lever = slip, wall_torque_lever
+        # None: the functions' own arms, LIGGGHTS'
+        self._slip = None if slip is CONTACT_POINT else slip
+        self._torque = None if wall_torque_lever is lever_arm else wall_torque_lever
         self.pair: Callable[..., Kinematics] = (
-            pair_kinematics if slip is CONTACT_POINT else partial(pair_kinematics_with, slip)
+            pair_kinematics if self._slip is None else partial(pair_kinematics, slip=self._slip)
         )
         self.wall: Callable[..., Kinematics] = (
             wall_kinematics
-            if slip is CONTACT_POINT and wall_torque_lever is lever_arm
-            else partial(wall_kinematics_with, slip, wall_torque_lever)
+            if self._slip is None and self._torque is None
+            else partial(wall_kinematics, slip=self._slip, torque_lever=self._torque)
         )
 
     def pair_contacts(self, pi: Index, pj: Index, p: ParticleColumns) -> Kinematics:
         """:func:`pair_contacts` in this geometry."""
-        delta = p.x.take(pi, axis=1) - p.x.take(pj, axis=1)
-        return self.pair(np.stack((pi, pj)), delta, dot(delta, delta), p.vw, p.rm)
+        return pair_contacts(pi, pj, p, slip=self._slip)
 
     def wall_contacts(
         self, pi: Index, axis: Index, offset: Array, wall_velocity: Array, p: ParticleColumns
     ) -> Kinematics:
         """:func:`wall_contacts` in this geometry."""
-        along = p.x[axis, pi] - offset
-        return self.wall(
-            pi,
-            np.full(len(pi), -1, dtype=np.intp),
-            np.arange(3)[:, None] == axis,
-            along,
-            np.abs(along),
-            wall_velocity,
-            p.vw,
-            p.rm,
-        )
+        return wall_contacts(pi, axis, offset, wall_velocity, p, self._slip, self._torque)
 
 
 #: LIGGGHTS' kinematics
