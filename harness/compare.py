@@ -105,6 +105,11 @@ class CaseReport:
     shortened_to: int | None = None
     #: why only the mechanics were compared, else None
     mechanics_only: str | None = None
+    #: how the engine's wear was had, where the engine computes none (LAMMPS: from its
+    #: contacts, harness.postprocess), else None
+    post_processed: str | None = None
+    #: wall time of that post-processing (reading the contacts included), s
+    postprocess_s: float = 0.0
     samples: int = 0
     quantities: list[QuantityReport] = field(default_factory=list)
     error: str | None = None
@@ -339,6 +344,8 @@ def check_case(
     try:
         out = eng.run(binary, run, workdir, timeout_s, launcher)
         report.engine_s = out.wall_s
+        report.post_processed = getattr(out, "post_processed", None)
+        report.postprocess_s = getattr(out, "postprocess_s", 0.0)
         frames = {f.step: f.columns for f in out.frames()}
     except EngineError as err:
         report.engine_s = time.perf_counter() - started

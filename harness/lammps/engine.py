@@ -1,5 +1,7 @@
 """Finding and running LAMMPS (``lmp``), and the engine ``attrition check --engine
-lammps`` compares with the reference in its lammps dialect."""
+lammps`` compares with the reference in its lammps dialect: the mechanics as LAMMPS
+computes them, the wear post-processed from its contacts of every step
+(harness.lammps.contacts, harness.postprocess)."""
 
 from __future__ import annotations
 
@@ -7,14 +9,17 @@ import os
 import shutil
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from refmodel.case import Case, with_changes
 
+from ..dumps import Frame
 from ..engine import CaseRun, EngineError, Program, _which_first, run_program
+from ..postprocess import NOTE, WearSamples, not_post_processable, post_process
 from ..script import write_data
-from .script import LammpsOptions, unsupported, write_script
+from .contacts import contact_records
+from .script import LammpsOptions, unsupported, wall_fixes, write_script
 
 LAMMPS = "lammps"
 
@@ -65,12 +70,49 @@ def run_case_lammps(
     return CaseRun(out.workdir, out.log, wall, dumps)
 
 
+@dataclass
+class LammpsRun(CaseRun):
+    """A LAMMPS run of a case, with its wear post-processed (None: only the mechanics)."""
+
+    wear: WearSamples | None = None
+    #: what the report says of the wear (harness.postprocess.NOTE), None without it
+    post_processed: str | None = None
+    #: wall time (s) of reading the contacts and post-processing the wear
+    postprocess_s: float = 0.0
+    _merged: list[Frame] | None = field(default=None, repr=False)
+
+    def frames(self) -> list[Frame]:
+        """The sample dumps' frames, with the post-processed wear of each sample as
+        per-atom columns named as the add-on's (``f_attrition`` ...)."""
+        if self._merged is not None:
+            return self._merged
+        frames = super().frames()
+        if self.wear is not None:
+            at = {step: k for k, step in enumerate(self.wear.step)}
+            for frame in frames:
+                if frame.step in at:
+                    for key, values in self.wear.outputs(at[frame.step]).items():
+                        frame.columns[f"f_{key}"] = values
+        self._merged = frames
+        return frames
+
+
+def post_processed_reason(case: Case) -> str | None:
+    """Why LAMMPS' run of ``case`` is compared on its mechanics only (the wear cannot be
+    post-processed: harness.postprocess.not_post_processable), else None."""
+    reason = not_post_processable(case)
+    if reason is None:
+        return None
+    return f"LAMMPS has no attrition model, and the wear is not post-processed: {reason}"
+
+
 @dataclass(frozen=True)
 class LammpsEngine:
-    """LAMMPS' granular models, compared on the mechanics in the lammps dialect."""
+    """LAMMPS' granular models, compared in the lammps dialect: the mechanics, and the
+    wear post-processed from LAMMPS' contacts of every step."""
 
     name: str = LAMMPS
-    summary: str = "LAMMPS (pair_style granular): mechanics only, in its dialect"
+    summary: str = "LAMMPS (pair_style granular), in its dialect: mechanics, wear post-processed"
     where: str = "lmp on PATH (make setup installs Debian's lammps) or $LAMMPS"
 
     def find(self, explicit: str | None = None) -> str | None:
@@ -82,8 +124,9 @@ class LammpsEngine:
         return unsupported(case)
 
     def mechanics_only_reason(self, case: Case) -> str | None:
-        """Always a reason: LAMMPS has no wear."""
-        return "LAMMPS has no attrition model"
+        """Why only the mechanics are compared (:func:`post_processed_reason`), else None:
+        the wear is post-processed."""
+        return post_processed_reason(case)
 
     def reference_case(self, case: Case) -> Case:
         """``case`` in the reference's lammps dialect of the contact model."""
@@ -96,6 +139,22 @@ class LammpsEngine:
         workdir: Path,
         timeout_s: float = 300.0,
         launcher: Sequence[str] | None = None,
-    ) -> CaseRun:
-        """Run ``case``'s mechanics with ``binary`` in ``workdir``; raises LammpsError."""
-        return run_case_lammps(binary, case, workdir, None, timeout_s, launcher)
+    ) -> LammpsRun:
+        """Run ``case`` with ``binary`` in ``workdir``; where its wear can be
+        post-processed, with the contacts dump, whose records are post-processed and
+        which is then deleted (an assembly's is some 100 MB). Raises LammpsError if
+        LAMMPS fails, ValueError (harness.lammps.contacts.ContactDumpError,
+        harness.postprocess.RecordError) if its contacts dump is not the run's."""
+        wear = post_processed_reason(case) is None
+        options = LammpsOptions(contacts=wear)
+        out = run_case_lammps(binary, case, workdir, options, timeout_s, launcher)
+        run = LammpsRun(out.workdir, out.log, out.wall_s, out.dumps)
+        if wear:
+            started = time.perf_counter()
+            dump = out.workdir / options.contacts_file
+            records = contact_records(case, dump, list(wall_fixes(case)))
+            dump.unlink()
+            run.wear = post_process(case, records)
+            run.post_processed = NOTE
+            run.postprocess_s = time.perf_counter() - started
+        return run

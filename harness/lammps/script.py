@@ -28,6 +28,7 @@ from refmodel.contact.lammps import lammps_unsupported
 from refmodel.scene import Scene, build_scene
 
 from ..script import DUMP_COLUMNS, file_name, name, number, numbers, sample_dumps, wall_shear
+from .contacts import contact_columns
 
 #: the words of refmodel.contact.lammps' coefficients that are not numbers
 COEFFICIENT_KEYWORDS = frozenset(
@@ -53,11 +54,11 @@ class LammpsOptions:
     #: the last step alone, when the step count is no multiple of output_every
     last_dump_file: str = "dump.last"
     data_file: str = "data.atoms"
-    #: also dump every contact at every step (raw material for post-processing wear):
-    #: the pairs (``compute pair/local``) and each wall fix's per-atom ``contacts``
+    #: also dump, at every step, what post-processing the wear needs: every atom's state,
+    #: force and torque and each wall fix's ``contacts`` flag and axial force, in binary
+    #: (harness.lammps.contacts)
     contacts: bool = False
-    pair_contacts_file: str = "dump.pairs"
-    wall_contacts_file: str = "dump.walls"
+    contacts_file: str = "dump.contacts.bin"
 
     def dumps(self, case: Case) -> tuple[tuple[str, int, str], ...]:
         """The dumps of the samples (harness.script.sample_dumps)."""
@@ -157,37 +158,16 @@ def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
     return "\n".join(lines) + "\n"
 
 
-#: per pair of ``compute pair/local``: distance, force, the tangential force on atom i
-#: (p1-p3) and the separation x_i - x_j (p10-p12), pair_granular.cpp ``single``
-PAIR_CONTACT_VALUES = ("dist", "force", "p1", "p2", "p3", "p10", "p11", "p12")
-#: per atom of a wall fix's ``contacts`` array: flag, force on the atom (3), contact
-#: point (3), radius (fix_wall_gran.cpp ``post_force``)
-WALL_CONTACT_COLUMNS = ("flag", "fx", "fy", "fz", "px", "py", "pz", "radius")
-
-
 def _contact_dumps(case: Case, options: LammpsOptions) -> list[str]:
-    """Every step: each pair within the force cutoff (``dump local``: the atom IDs, then
-    :data:`PAIR_CONTACT_VALUES`), and each wall fix's contacts array per atom."""
-    pair_file = file_name(options.pair_contacts_file)
-    lines = [
-        "compute contact_ids all property/local patom1 patom2",
-        f"compute contact_pairs all pair/local {' '.join(PAIR_CONTACT_VALUES)}",
-        "dump pairs all local 1 "
-        + pair_file
-        + " c_contact_ids[1] c_contact_ids[2] "
-        + " ".join(f"c_contact_pairs[{k}]" for k in range(1, len(PAIR_CONTACT_VALUES) + 1)),
-        "dump_modify pairs format float %.17g",
+    """Every step, every atom: the columns harness.lammps.contacts reads
+    (``contact_columns``), in binary (the file name ends in ``.bin``): the text of %.17g
+    costs LAMMPS 3-7 s on an assembly's 4000 steps, the binary 0.2 s."""
+    fixes = [(name(fix_id), k, t) for fix_id, k, t in wall_fixes(case)]
+    columns = contact_columns(case, fixes)
+    contacts_file = file_name(options.contacts_file)
+    if not contacts_file.endswith(".bin"):
+        raise ValueError(f"contacts_file {contacts_file!r}: a binary dump's name ends in .bin")
+    return [
+        f"dump contacts all custom 1 {contacts_file} {' '.join(columns)}",
+        "dump_modify contacts sort id",
     ]
-    fixes = [fix_id for fix_id, _, _ in wall_fixes(case)]
-    if fixes:
-        columns = [
-            f"f_{name(fix_id)}[{k}]"
-            for fix_id in fixes
-            for k in range(1, len(WALL_CONTACT_COLUMNS) + 1)
-        ]
-        lines += [
-            f"dump walls all custom 1 {file_name(options.wall_contacts_file)} id "
-            + " ".join(columns),
-            "dump_modify walls format float %.17g sort id",
-        ]
-    return lines
