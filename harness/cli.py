@@ -56,6 +56,8 @@ def _check_table(report: CaseReport) -> Table:
         notes.append(f"shortened to its first {report.shortened_to} steps")
     if report.mechanics_only is not None:
         notes.append(f"mechanics only ({report.mechanics_only})")
+    if report.post_processed is not None:
+        notes.append(f"{report.post_processed}, {report.postprocess_s:.2f} s")
     table = Table(title=f"{report.case}: {status}", caption=", ".join(notes))
     for col in ("quantity", "max abs error", "max rel error", "tolerance", "worst step", ""):
         table.add_column(
@@ -504,3 +506,46 @@ def _accuracy_all(
     console.print(
         f"wrote {', '.join(str(f) for f in files.values())} and {out}/<case>/", highlight=False
     )
+
+
+@app.command("postprocess")
+def postprocess_command(
+    case_file: Annotated[Path, typer.Argument(help="the case file (TOML) the run ran")],
+    records: Annotated[
+        Path,
+        typer.Argument(help="its contact records, CSV (docs/harness.md, 'Post-processed wear')"),
+    ],
+    out: Annotated[
+        Path | None,
+        typer.Option(help="write the samples as CSV: step, id, attrition, attritionFlux ..."),
+    ] = None,
+) -> None:
+    """The wear of a run of a code without an attrition model: the reference's wear laws
+    and accounting on the run's contact records (one row a touching contact a step), at
+    the reference's sample steps. Exit status 2 for a case whose wear cannot be
+    post-processed or a malformed record file, with the reason."""
+    from .postprocess import (
+        NotPostProcessable,
+        RecordError,
+        post_process,
+        read_records,
+        write_samples,
+    )
+
+    case = load_or_exit(case_file)
+    try:
+        wear = post_process(case, read_records(records, case))
+    except (NotPostProcessable, RecordError) as err:
+        err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+        raise typer.Exit(2) from None
+    last = wear.outputs(len(wear.step) - 1)
+    table = Table(title=f"{case.name}: post-processed wear at step {wear.step[-1]}")
+    table.add_column("id", justify="right")
+    for name in last:
+        table.add_column(name, justify="right")
+    for k in range(wear.scene.particles.n):
+        table.add_row(str(k + 1), *(f"{values[k]:.6g}" for values in last.values()))
+    console.print(table)
+    if out is not None:
+        write_samples(out, wear)
+        console.print(f"samples in {out} ({len(wear.step)} steps)", highlight=False)

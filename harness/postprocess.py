@@ -29,6 +29,7 @@ import csv
 import math
 import os
 import tempfile
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -298,17 +299,27 @@ def _real(text: str, where: str, column: str) -> float:
 def write_records(path: str | Path, records: ContactRecords) -> None:
     """``records`` as a record file at ``path`` (1-based numbers, values that read back to
     the same doubles), written to a temporary name and renamed."""
-    path = Path(path)
+    r = records
+
+    def rows() -> Iterator[str]:
+        yield ",".join(RECORD_COLUMNS)
+        numbers = (r.i + 1, r.j + 1, r.wall + 1)
+        values = (r.fn, r.vn, *r.vt)  # Python floats: repr reads back to the same double
+        columns = [a.tolist() for a in (r.step, *numbers, *values)]
+        for step, *row in zip(*columns, strict=True):
+            yield f"{step}," + ",".join(map(repr, row))
+
+    _write_whole(Path(path), rows())
+
+
+def _write_whole(path: Path, lines: Iterable[str]) -> None:
+    """``lines`` as a text file at ``path``, written to a temporary name and renamed, so
+    that a failure leaves no half-written file."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:
         with os.fdopen(fd, "w", newline="", encoding="ascii") as out:
-            out.write(",".join(RECORD_COLUMNS) + "\n")
-            r = records
-            for k in range(len(r)):
-                out.write(
-                    f"{r.step[k]},{r.i[k] + 1},{r.j[k] + 1},{r.wall[k] + 1},{r.fn[k]!r},"
-                    f"{r.vn[k]!r},{r.vt[0, k]!r},{r.vt[1, k]!r},{r.vt[2, k]!r}\n"
-                )
+            for line in lines:
+                out.write(line + "\n")
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)
@@ -448,3 +459,21 @@ def _requests(
     # by step, then pairs before walls, then the part, then the record's order
     order = np.lexsort((which, part, ~pair[which], r.step[which]))
     return index[order], values[order], r.step[which][order]
+
+
+def write_samples(path: str | Path, wear: WearSamples) -> None:
+    """``wear`` as CSV at ``path``: a header, then one row a particle a sample (``step``,
+    the 1-based ``id``, then the outputs of :meth:`WearSamples.outputs`, values that read
+    back to the same doubles: the wear columns of harness/exec_engine.py's samples.csv),
+    written to a temporary name and renamed."""
+    names = list(wear.outputs(0))
+
+    def rows() -> Iterator[str]:
+        yield ",".join(["step", "id", *names])
+        for k, step in enumerate(wear.step):
+            values = wear.outputs(k)
+            columns = [values[c].tolist() for c in names]
+            for i in range(wear.scene.particles.n):
+                yield f"{step},{i + 1}," + ",".join(repr(column[i]) for column in columns)
+
+    _write_whole(Path(path), rows())

@@ -102,6 +102,8 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
             notes.append(f"shortened to its first {r.shortened_to} steps (an assembly)")
         if r.mechanics_only is not None:
             notes.append(f"mechanics only: {r.mechanics_only}")
+        if r.post_processed is not None:
+            notes.append(f"{r.post_processed}: {r.postprocess_s:.2f} s")
         lines += [f"- {n}" for n in notes] + [""]
         if r.error is not None:
             lines += [f"**{r.error}**", ""]

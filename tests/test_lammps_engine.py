@@ -13,9 +13,9 @@ from typer.testing import CliRunner
 
 from attrition.cli import app
 from harness.compare import check_case, mechanics_case, tolerance
-from harness.dumps import read_dump_custom
-from harness.lammps.engine import run_case_lammps
-from harness.lammps.script import LammpsOptions
+from harness.lammps.contacts import contact_records, read_binary_dump
+from harness.lammps.engine import post_processed_reason, run_case_lammps
+from harness.lammps.script import LammpsOptions, wall_fixes
 from refmodel.case import load_case, sphere_mass
 
 pytestmark = pytest.mark.lammps
@@ -36,8 +36,10 @@ def test_every_one_and_two_body_case_passes(lammps: str, tmp_path: Path, name: s
     r = check_case(case, "lammps", lammps, tmp_path)
     assert r.passed, r.failure_message()
     assert r.error is None  # every sample of the reference was dumped and compared
-    assert r.mechanics_only == "LAMMPS has no attrition model"
-    assert {q.name for q in r.quantities} == {"x", "v", "omega"}
+    # the wear post-processed where it does not feed back (tests/test_postprocess.py)
+    assert r.mechanics_only == post_processed_reason(case)
+    wear = {"attrition", "attritionFlux"} if r.mechanics_only is None else set()
+    assert {q.name for q in r.quantities} >= {"x", "v", "omega"} | wear
     assert all(q.tolerance == tolerance(case, q.name) == 1e-9 for q in r.quantities)
 
 
@@ -69,25 +71,25 @@ def test_variants_pass(lammps: str, tmp_path: Path, label: str) -> None:
 
 
 def test_the_contacts_dumps_carry_every_contact_at_every_step(lammps: str, tmp_path: Path) -> None:
-    """``LammpsOptions(contacts=True)``: every step, each pair (``dump local``) and each
-    wall fix's contacts per atom. Two spheres stacked on a plane under gravity, at rest:
-    the pair carries the upper sphere's weight m g, the wall both, 2 m g, and only the
-    lower sphere touches the wall (later the spin rocks them)."""
+    """``LammpsOptions(contacts=True)``: every atom at every step, and each wall fix's
+    contacts, as records (harness.lammps.contacts). Two spheres stacked on a plane under
+    gravity, at rest: the pair carries the upper sphere's weight m g, the wall both, 2 m g,
+    and only the lower sphere touches the wall (later the spin rocks them)."""
     case = mechanics_case(variant("pressed_sliding_pair"))
     run_case_lammps(lammps, case, tmp_path, LammpsOptions(contacts=True))
     steps = case.simulation.steps
-    pairs = read_dump_custom(tmp_path / "dump.pairs")
-    walls = read_dump_custom(tmp_path / "dump.walls")
-    assert [f.step for f in pairs] == [f.step for f in walls] == list(range(steps + 1))
+    dump = read_binary_dump(tmp_path / "dump.contacts.bin")
+    assert dump.step.tolist() == list(range(steps + 1))
+    records = contact_records(case, tmp_path / "dump.contacts.bin", list(wall_fixes(case)))
     top = case.bodies[1]
     weight = sphere_mass(top.diameter, top.density) * 9.81
     for k in (1, 10, 100):  # placed at the static overlaps, it starts at rest
-        pair, wall = pairs[k].columns, walls[k].columns
-        assert pair["c_contact_ids[1]"].tolist() == [1.0]
-        assert pair["c_contact_ids[2]"].tolist() == [2.0]
-        assert pair["c_contact_pairs[2]"][0] == approx(weight, rel=1e-3)  # force
-        assert wall["f_wall1_t1[1]"].tolist() == [1.0, 0.0]  # flag
-        assert wall["f_wall1_t1[4]"][0] == approx(2 * weight, rel=1e-3)  # fz on atom 1
+        at = records.step == k
+        pair, wall = at & (records.wall < 0), at & (records.wall >= 0)
+        assert records.i[pair].tolist() == [0] and records.j[pair].tolist() == [1]
+        assert records.fn[pair][0] == approx(weight, rel=1e-3)
+        assert records.i[wall].tolist() == [0]  # only the lower sphere
+        assert records.fn[wall][0] == approx(2 * weight, rel=1e-3)
 
 
 def test_an_assembly_passes_within_its_looser_bound(lammps: str, tmp_path: Path) -> None:

@@ -119,7 +119,7 @@ KEYWORDS = {
     "custom", "local", "format", "float", "%.17g", "sort", "id", "radius", "mass", "vx", "vy",
     "vz", "omegax", "omegay", "omegaz", "integr", "grav", "atoms", "last", "pairs", "walls",
     "property/local", "patom1", "patom2", "pair/local", "dist", "force", "p1", "p2", "p3",
-    "p10", "p11", "p12", "contact_ids", "contact_pairs",
+    "p10", "p11", "p12", "contact_ids", "contact_pairs", "fx", "fy", "fz", "tqx", "tqy", "tqz",
 }  # fmt: skip
 NUMBER = re.compile(r"-?(?:\d+|\d+\.\d+(?:e[+-]\d+)?|\d+e[+-]\d+)")
 #: the IDs the writer makes up: wall fixes, type groups, per-atom and local references
@@ -167,8 +167,7 @@ def test_every_token_of_every_script_is_a_keyword_a_number_or_a_checked_name() -
             options.data_file,
             options.dump_file,
             options.last_dump_file,
-            options.pair_contacts_file,
-            options.wall_contacts_file,
+            options.contacts_file,
         }
         lines = script.splitlines()
         assert re.fullmatch(r"# generated from case [A-Za-z][A-Za-z0-9_]*", lines[0]), label
@@ -367,9 +366,13 @@ def test_a_hooke_case_whose_types_mix_sizes_is_not_runnable() -> None:
         write_script(case)
 
 
-def test_lammps_runs_only_the_mechanics_and_every_bundled_case() -> None:
+def test_lammps_runs_every_bundled_case_and_post_processes_the_wear_without_feedback() -> None:
     engine = LammpsEngine()
     for name in BUNDLED:
         case = variant(name)
-        assert engine.mechanics_only_reason(case) == "LAMMPS has no attrition model"
+        reason = engine.mechanics_only_reason(case)
+        if name in ("species_mass_size", "heating_sliding"):  # tests/test_postprocess.py
+            assert reason is not None and reason.startswith("LAMMPS has no attrition model")
+        else:
+            assert reason is None, name
         assert engine.not_runnable(mechanics_case(case)) is None, name
