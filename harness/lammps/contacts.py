@@ -104,12 +104,17 @@ def read_binary_dump(path: str | Path) -> BinaryDump:
     ``write_binary``: per frame a header, then per rank its rows as doubles), every frame
     with the same atoms and columns; ContactDumpError naming what is wrong."""
     path = Path(path)
-    raw = np.fromfile(path, dtype=np.uint8)
     label = path.name
+    if path.stat().st_size == 0:
+        raise ContactDumpError(f"{label} is empty")
+    # mapped, not read: the frames are copied out once (as a plain array: cheaper slices)
+    raw = np.asarray(np.memmap(path, dtype=np.uint8, mode="r"))
     at = 0
     steps: list[int] = []
-    frames: list[Array] = []
-    columns: str | None = None
+    #: per frame, where its values are: (byte offset, count) of each rank's chunk
+    spans: list[list[tuple[int, int]]] = []
+    shape: tuple[int, int] | None = None
+    columns = ""
 
     def take(dtype: str, count: int = 1) -> NDArray:
         nonlocal at
@@ -139,24 +144,28 @@ def read_binary_dump(path: str | Path) -> BinaryDump:
         if take("u1")[0]:  # the time (with dump_modify time)
             take("<f8")
         names = take("u1", int(take("<i4")[0])).tobytes().decode("ascii")
-        if columns is None:
-            columns = names
-        elif names != columns:
-            raise ContactDumpError(f"{label}: the columns change at step {step}")
-        chunks = [take("<f8", int(take("<i4")[0])) for _ in range(int(take("<i4")[0]))]
-        rows = np.concatenate(chunks) if chunks else np.zeros(0)
-        if len(rows) != n * nfield:
-            raise ContactDumpError(
-                f"{label}: step {step} has {len(rows)} values, not {n} x {nfield}"
-            )
+        if shape is None:
+            shape, columns = (n, nfield), names
+        elif names != columns or (n, nfield) != shape:
+            raise ContactDumpError(f"{label}: the atoms or the columns change at step {step}")
+        chunks = []
+        for _ in range(int(take("<i4")[0])):
+            count = int(take("<i4")[0])
+            chunks.append((at, count))
+            take("<f8", count)
+        if sum(c for _, c in chunks) != n * nfield:
+            raise ContactDumpError(f"{label}: step {step} has not {n} x {nfield} values")
         steps.append(step)
-        frames.append(rows.reshape(n, nfield))
-    if columns is None:
-        raise ContactDumpError(f"{label} is empty")
-    sizes = {f.shape for f in frames}
-    if len(sizes) != 1:
-        raise ContactDumpError(f"{label}: the number of atoms changes")
-    return BinaryDump(np.array(steps, dtype=np.int64), tuple(columns.split()), np.stack(frames))
+        spans.append(chunks)
+    assert shape is not None
+    data = np.empty((len(steps), shape[0] * shape[1]))
+    for row, chunks in zip(data, spans, strict=True):
+        filled = 0
+        for offset, count in chunks:
+            row[filled : filled + count] = raw[offset : offset + 8 * count].view("<f8")
+            filled += count
+    step_array = np.array(steps, dtype=np.int64)
+    return BinaryDump(step_array, tuple(columns.split()), data.reshape(len(steps), *shape))
 
 
 def contact_records(
