@@ -14,8 +14,9 @@ of the contact model).
 - ``liggghts``: stock Debian LIGGGHTS 3.8; mechanics only (no ``history/attrition``).
 - ``liggghts-attrition``: the add-on (harness/liggghts_addon), LIGGGHTS 3.8 with
   ``history/attrition``: mechanics and wear.
-- ``lammps``: Debian's LAMMPS (harness/lammps), ``pair_style granular``: mechanics only,
-  in the reference's lammps dialect; ``check`` only.
+- ``lammps``: Debian's LAMMPS (harness/lammps), ``pair_style granular``, in the
+  reference's lammps dialect: the mechanics, and the wear post-processed from LAMMPS'
+  contacts (harness/postprocess.py); ``check`` only.
 - ``exec:PROGRAM``: any program speaking the protocol of harness/exec_engine.py.
 """
 

@@ -101,29 +101,27 @@ class ContactRecords:
         """``parts`` as one, ordered by step; within a step in the order of ``parts``."""
         if not parts:
             return cls.empty()
-        step = np.concatenate([p.step for p in parts])
-        order = np.argsort(step, kind="stable")
-        return cls(
-            step[order],
-            np.concatenate([p.i for p in parts])[order],
-            np.concatenate([p.j for p in parts])[order],
-            np.concatenate([p.wall for p in parts])[order],
-            np.concatenate([p.fn for p in parts])[order],
-            np.concatenate([p.vn for p in parts])[order],
-            np.concatenate([p.vt for p in parts], axis=1)[:, order],
+        whole = cls(
+            np.concatenate([p.step for p in parts]),
+            np.concatenate([p.i for p in parts]),
+            np.concatenate([p.j for p in parts]),
+            np.concatenate([p.wall for p in parts]),
+            np.concatenate([p.fn for p in parts]),
+            np.concatenate([p.vn for p in parts]),
+            np.concatenate([p.vt for p in parts], axis=1),
         )
+        return whole.take(np.argsort(whole.step, kind="stable"))
 
-    def of_steps(self, first: int) -> ContactRecords:
-        """The records of steps ``first`` and later."""
-        keep = self.step >= first
+    def take(self, which: NDArray[np.intp] | NDArray[np.bool_]) -> ContactRecords:
+        """The records ``which`` (indices or a mask), in that order."""
         return ContactRecords(
-            self.step[keep],
-            self.i[keep],
-            self.j[keep],
-            self.wall[keep],
-            self.fn[keep],
-            self.vn[keep],
-            self.vt[:, keep],
+            self.step[which],
+            self.i[which],
+            self.j[which],
+            self.wall[which],
+            self.fn[which],
+            self.vn[which],
+            self.vt[:, which],
         )
 
 
@@ -374,7 +372,7 @@ def post_process(case: Case, records: ContactRecords) -> WearSamples:
     check_records(records, case)
     scene, pipe = build_scene(case), compile_pipeline(case)
     ledger = Ledger(scene, pipe)
-    index, values, step_of = _requests(scene, pipe, records.of_steps(1))
+    index, values, step_of = _requests(scene, pipe, records.take(records.step >= 1))
     bounds = np.searchsorted(step_of, np.arange(scene.steps + 2))
     out = WearSamples(scene, pipe)
     _sample(out, ledger, 0)

@@ -5,6 +5,8 @@ dialect (docs/harness.md, "LAMMPS").
 - :mod:`.script`: the input writer (data file and input script of a validated case),
   and what LAMMPS cannot express (:func:`.script.unsupported`); the coefficients and
   those limits are the reference's lammps dialect's (refmodel.contact.lammps);
+- :mod:`.contacts`: LAMMPS' contacts of every step (a binary dump of every atom and the
+  wall fixes' contacts) as the records harness.postprocess turns into wear;
 - :mod:`.engine`: finding ``lmp``, running it, reading its dumps, and the engine object
-  that ``attrition check --engine lammps`` uses.
+  that ``attrition check --engine lammps`` uses (the wear post-processed where it can be).
 """

@@ -299,13 +299,4 @@ def _walls(
     if not parts:
         return ContactRecords.empty()
     joined = ContactRecords.joined(parts)
-    order = np.lexsort((joined.wall, joined.i, joined.step))
-    return ContactRecords(
-        joined.step[order],
-        joined.i[order],
-        joined.j[order],
-        joined.wall[order],
-        joined.fn[order],
-        joined.vn[order],
-        joined.vt[:, order],
-    )
+    return joined.take(np.lexsort((joined.wall, joined.i, joined.step)))
