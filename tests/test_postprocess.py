@@ -20,7 +20,8 @@ from conftest import BUNDLED, CASES, FEW_BODIES, approx, free_flight_contact, va
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness.compare import shortened, tolerance
+from harness.compare import check_case, shortened, tolerance
+from harness.lammps import contacts as lammps_contacts
 from harness.lammps.contacts import (
     ContactDumpError,
     contact_columns,
@@ -42,6 +43,7 @@ from harness.postprocess import (
 )
 from refmodel.case import Case, load_case, with_changes
 from refmodel.closed_forms import evaluate
+from refmodel.contact.kinematics import ParticleColumns
 from refmodel.integrate import Result, run_case
 
 runner = CliRunner()
@@ -175,6 +177,27 @@ def test_the_records_are_what_the_force_saw(lammps: str, tmp_path: Path) -> None
     assert np.max(np.abs(records.vn - vn)) <= 1e-9 * np.max(np.abs(vn))
     # at the first step in contact |vn| is the approach speed of free flight
     assert abs(records.vn[0]) == approx(free_flight_contact(case).u, rel=1e-12)
+
+
+@pytest.mark.lammps
+def test_the_end_of_step_velocities_fail_the_check_and_name_the_wear(
+    lammps: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The trap of docs/model.md: records with the velocities LAMMPS dumps (the end of the
+    step) instead of the half-step ones its force saw. The check catches it, naming the
+    abrasion (the slip of an oblique impact), while the mechanics still pass."""
+    case = load_case(CASES / "oblique_pw_45.toml")
+
+    def end_of_step(scene: Any, d: np.ndarray) -> ParticleColumns:
+        flat = len(d) * d.shape[1]
+        x, v, w = (d[:, :, k : k + 3].reshape(flat, 3) for k in (1, 4, 7))
+        return ParticleColumns.of(x, v, w, d[:, :, 16].ravel(), d[:, :, 17].ravel())
+
+    monkeypatch.setattr(lammps_contacts, "_half_step", end_of_step)
+    report = check_case(case, "lammps", lammps, tmp_path)
+    failed = {q.name for q in report.quantities if not q.passed}
+    assert "attrition_abrasive" in failed and not failed & {"x", "v", "omega"}
+    assert report.failure_message().startswith(("attrition", "attritionFlux"))
 
 
 def test_a_case_whose_wear_feeds_back_is_not_post_processed() -> None:
