@@ -27,6 +27,7 @@ COMMANDS = {
     "sweep": "refmodel",  # a group: sweep [run] and sweep merge
     "check": "harness",
     "accuracy": "harness",
+    "postprocess": "harness",
     "serve": "service",
 }
 
