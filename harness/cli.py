@@ -520,9 +520,9 @@ def postprocess_command(
         typer.Option(help="write the samples as CSV: step, id, attrition, attritionFlux ..."),
     ] = None,
 ) -> None:
-    """The wear of a run of a code without an attrition model: the reference's wear laws
-    and accounting on the run's contact records (one row a touching contact a step), at
-    the reference's sample steps. Exit status 2 for a case whose wear cannot be
+    """Wear from the contact records of a code without an attrition model (one row a
+    touching contact a step): the reference's wear laws and accounting on them, at the
+    reference's sample steps. Exit status 2 for a case whose wear cannot be
     post-processed or a malformed record file, with the reason."""
     from .postprocess import (
         NotPostProcessable,
