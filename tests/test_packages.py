@@ -158,9 +158,10 @@ def test_the_entry_point_has_every_command_once() -> None:
 
     res = CliRunner().invoke(app, ["--help"])
     assert res.exit_code == 0, res.output
+    # a command's row starts with its name; its help's wrapped lines with spaces
     listed = [
         line.split()[1]
         for line in res.output.splitlines()
-        if line.startswith("│ ") and len(line.split()) > 1
+        if line.startswith("│ ") and not line.startswith("│  ") and len(line.split()) > 1
     ]
     assert [c for c in listed if c in COMMANDS] == list(COMMANDS)
