@@ -226,6 +226,14 @@ def test_a_case_whose_wear_feeds_back_is_not_post_processed() -> None:
     assert "no wear to post-process" in str(not_post_processable(no_wear))
 
 
+def test_the_command_refuses_a_case_whose_wear_feeds_back(tmp_path: Path) -> None:
+    path = tmp_path / "contacts.csv"
+    path.write_text(",".join(RECORD_COLUMNS) + "\n")
+    result = runner.invoke(app, ["postprocess", str(CASES / "species_mass_size.toml"), str(path)])
+    assert result.exit_code == 2
+    assert "the wear feeds back into the mechanics" in _text(result.output)
+
+
 @pytest.mark.lammps
 def test_the_check_of_a_case_with_feedback_names_the_reason(lammps: str, tmp_path: Path) -> None:
     """`attrition check --engine lammps`: the wear of slide_to_roll post-processed and
