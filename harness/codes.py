@@ -15,10 +15,13 @@ attribution holds only if the reference's two dialects are the two codes: the
 comparison measures that too (:meth:`Comparison.dialect_errors`, expected within
 :data:`DIALECT_TOLERANCE`).
 
-LAMMPS has no wear model. Its attrition is the reference's lammps dialect's, the same
-wear laws on LAMMPS' mechanics (docs/model.md, "Wear in the lammps dialect"), and every
-result says so (:attr:`Comparison.attrition_from`); a post-processor of LAMMPS' own
-contacts will take its place.
+LAMMPS has no wear model. Its attrition is post-processed from its contacts of every
+step (harness.postprocess: the reference's wear laws on LAMMPS' own contact forces and
+slip), as ``attrition check --engine lammps`` has it, and so is checked against the
+lammps dialect's like everything else. Where a code's wear is neither its own nor
+post-processed (a case whose wear cannot be post-processed), it is the reference's in
+that code's dialect, not checked; every result says where each code's attrition came
+from (:attr:`Comparison.attrition_from`).
 
 Units: SI; the attrition outcomes are volume fractions of the initial volume.
 """
@@ -55,11 +58,10 @@ SWITCHES: tuple[str, ...] = tuple(LAMMPS.differences(LIGGGHTS))
 DIALECT_TOLERANCE = 1e-9
 #: differences up to this fraction of an outcome's scale are round-off
 ROUND_OFF = 1e-12
-#: where LAMMPS' attrition comes from until its contacts are post-processed
-LAMMPS_ATTRITION_FROM = (
-    "the reference's lammps dialect (the wear laws on LAMMPS' mechanics; "
-    "LAMMPS has no wear model and its contacts are not post-processed yet)"
-)
+#: a code's attrition as it computes it (LIGGGHTS with the add-on)
+OWN_WEAR = "the engine"
+#: LAMMPS' attrition: its contacts of every step through the reference's wear laws
+POST_PROCESSED = "post-processed from LAMMPS' contacts of every step (harness.postprocess)"
 
 
 @dataclass(frozen=True)
@@ -183,7 +185,7 @@ class Comparison:
     #: source -> outcome -> value: the codes (harness.engines names) and the reference
     #: runs (:func:`reference_source`)
     values: dict[str, dict[str, float]] = field(default_factory=dict)
-    #: code -> where its attrition comes from: "the engine" or the reference
+    #: code -> where its attrition comes from: OWN_WEAR, POST_PROCESSED or the reference
     attrition_from: dict[str, str] = field(default_factory=dict)
     #: code -> wall time (s) of its process
     wall_s: dict[str, float] = field(default_factory=dict)
@@ -290,11 +292,11 @@ class Comparison:
     def dialect_errors(self) -> dict[str, dict[str, float | None]]:
         """Code -> outcome -> abs(reference in the code's dialect - the code) over the
         outcome's :meth:`scale`; None where the code's value is the reference's own
-        (LAMMPS' attrition)."""
+        (a code's attrition that is neither its own nor post-processed)."""
         out: dict[str, dict[str, float | None]] = {}
         for code in CODES:
             ref = self.values[reference_source(CODE_DIALECT[code])]
-            borrowed = self.attrition_from.get(code) != "the engine"
+            borrowed = self.attrition_from.get(code) not in (OWN_WEAR, POST_PROCESSED)
             out[code] = {
                 q: None
                 if borrowed and q in WEAR_OUTCOMES
@@ -376,7 +378,8 @@ def not_runnable(case: Case) -> str | None:
 
 
 def _engine_attrition(engine: ProductionEngine, case: Case) -> bool:
-    """Whether ``engine``'s run of ``case`` computes the wear itself."""
+    """Whether ``engine``'s run of ``case`` gives the wear (its own, or post-processed
+    from its contacts: LAMMPS)."""
     return engine.mechanics_only_reason(addon_case(case)) is None
 
 
@@ -440,16 +443,15 @@ def compare(
             continue
         for code in CODES:
             if _engine_attrition(PRODUCTION_ENGINES[code], case):
-                r.attrition_from[code] = "the engine"
+                r.attrition_from[code] = POST_PROCESSED if code == LAMMPS_ENGINE else OWN_WEAR
                 continue
             # the wear laws on the code's own mechanics: the reference in its dialect
             dialect = CODE_DIALECT[code]
             for q in WEAR_OUTCOMES:
                 r.values[code][q] = r.values[reference_source(dialect)][q]
             r.attrition_from[code] = (
-                LAMMPS_ATTRITION_FROM
-                if code == LAMMPS_ENGINE
-                else f"the reference's {dialect} dialect ({code} runs the mechanics only)"
+                f"the reference's {dialect} dialect ({code} runs the mechanics only: "
+                f"{PRODUCTION_ENGINES[code].mechanics_only_reason(addon_case(case))})"
             )
     return results
 

@@ -30,6 +30,7 @@ from .codes import (
     LAMMPS_ENGINE,
     LIGGGHTS_ATTRITION,
     OUTCOMES,
+    OWN_WEAR,
     ROUND_OFF,
     SWITCHES,
     WEAR_OUTCOMES,
@@ -138,9 +139,7 @@ def difference_rows(c: Comparison) -> list[list[str]]:
     lig, lam = c.values[LIGGGHTS_ATTRITION], c.values[LAMMPS_ENGINE]
     rows = []
     for q, o in OUTCOMES.items():
-        mark = (
-            " *" if q in WEAR_OUTCOMES and c.attrition_from[LAMMPS_ENGINE] != "the engine" else ""
-        )
+        mark = " *" if q in WEAR_OUTCOMES and c.attrition_from[LAMMPS_ENGINE] != OWN_WEAR else ""
         rows.append(
             [
                 o.label + mark,
@@ -186,7 +185,7 @@ def attribution_rows(c: Comparison) -> list[list[str]]:
 
 
 def _attrition_note(c: Comparison) -> str | None:
-    borrowed = {code: why for code, why in c.attrition_from.items() if why != "the engine"}
+    borrowed = {code: why for code, why in c.attrition_from.items() if why != OWN_WEAR}
     if not borrowed:
         return None
     return "; ".join(f"*: {CODE_LABELS[code]}' attrition: {why}" for code, why in borrowed.items())

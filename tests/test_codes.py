@@ -51,7 +51,7 @@ def report(
     assert result.exit_code == 0, result.output
     text = _text(result.output)
     assert "heating_sliding: not runnable in lammps" in text
-    assert "LAMMPS' attrition: the reference's lammps dialect" in text
+    assert f"LAMMPS' attrition: {codes.POST_PROCESSED}" in text
     # an oblique case has a plot; a head-on one has nothing to plot, and says so
     assert (out / "oblique_pp_30.png").stat().st_size > 1000
     assert not (out / f"{HEAD_ON}.png").exists()
@@ -71,18 +71,16 @@ def _scale(case: dict[str, Any], q: str) -> float:
 @pytest.mark.lammps
 def test_the_reference_dialects_are_the_two_codes(report: dict[str, Any]) -> None:
     """LIGGGHTS equals the reference's liggghts dialect and LAMMPS its lammps dialect in
-    every outcome, to 1e-9 of its scale; LIGGGHTS' attrition is its own (checked),
-    LAMMPS' the lammps dialect's (not a check, and labelled so)."""
+    every outcome, to 1e-9 of its scale: the attrition too, LIGGGHTS' its own (the
+    add-on), LAMMPS' post-processed from its contacts (harness.postprocess)."""
     for name in ("oblique_pp_30", HEAD_ON):
         c = report[name]
         assert c["dialects_match"], c["dialect_errors"]
-        lig = c["dialect_errors"][codes.LIGGGHTS_ATTRITION]
-        lam = c["dialect_errors"][codes.LAMMPS_ENGINE]
-        assert all(e is not None and e <= 1e-9 for e in lig.values()), lig
-        assert all(lam[q] is None for q in codes.WEAR_OUTCOMES)
-        assert all(lam[q] <= 1e-9 for q in codes.OUTCOMES if q not in codes.WEAR_OUTCOMES)
-        assert c["attrition_from"][codes.LIGGGHTS_ATTRITION] == "the engine"
-        assert "lammps dialect" in c["attrition_from"][codes.LAMMPS_ENGINE]
+        for code in codes.CODES:
+            errors = c["dialect_errors"][code]
+            assert all(e is not None and e <= 1e-9 for e in errors.values()), (code, errors)
+        assert c["attrition_from"][codes.LIGGGHTS_ATTRITION] == codes.OWN_WEAR
+        assert c["attrition_from"][codes.LAMMPS_ENGINE] == codes.POST_PROCESSED
     assert "heating_tangential_history" in report["heating_sliding"]["not_runnable"]
 
 
