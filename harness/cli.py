@@ -31,6 +31,13 @@ from .engines import (
 )
 from .engines import engine as engine_called
 
+#: the options that make a sweep of a case (``check --sweep`` and ``codes --sweep``)
+VaryOption = Annotated[
+    list[str] | None, typer.Option(help="with --sweep CASE: an axis PATH=VALUES")
+]
+ZipOption = Annotated[bool, typer.Option("--zip", help="with --sweep: zip the axes")]
+SeedOption = Annotated[int | None, typer.Option(help="with --sweep: the random axes' seed")]
+
 if TYPE_CHECKING:
     from refmodel.accuracy import Point, Runner, Sweep
 
@@ -135,11 +142,9 @@ def check_command(
             "with --vary (docs/sweeps.md); members run as ensembles in both engines"
         ),
     ] = None,
-    vary: Annotated[
-        list[str] | None, typer.Option(help="with --sweep CASE: an axis PATH=VALUES")
-    ] = None,
-    zip_axes: Annotated[bool, typer.Option("--zip", help="with --sweep: zip the axes")] = False,
-    seed: Annotated[int | None, typer.Option(help="with --sweep: the random axes' seed")] = None,
+    vary: VaryOption = None,
+    zip_axes: ZipOption = False,
+    seed: SeedOption = None,
 ) -> None:
     """Run cases in a production engine and in the reference and compare them sample by
     sample;
@@ -529,11 +534,9 @@ def codes_command(
             "with --vary (docs/sweeps.md)"
         ),
     ] = None,
-    vary: Annotated[
-        list[str] | None, typer.Option(help="with --sweep CASE: an axis PATH=VALUES")
-    ] = None,
-    zip_axes: Annotated[bool, typer.Option("--zip", help="with --sweep: zip the axes")] = False,
-    seed: Annotated[int | None, typer.Option(help="with --sweep: the random axes' seed")] = None,
+    vary: VaryOption = None,
+    zip_axes: ZipOption = False,
+    seed: SeedOption = None,
     liggghts: Annotated[
         str | None, typer.Option(help="the LIGGGHTS add-on (liggghts-attrition) to run")
     ] = None,

@@ -39,6 +39,7 @@ from refmodel.contact import kinematics
 from refmodel.contact.kinematics import ParticleColumns
 from refmodel.integrate import ALL_PAIRS_MAX, INERTIA
 from refmodel.neighbors import NeighborList, all_pairs
+from refmodel.output import STATE_COLUMNS
 from refmodel.scene import Scene, build_scene
 
 from ..postprocess import ContactRecords, check_records
@@ -47,26 +48,8 @@ Array = NDArray[np.float64]
 Index = NDArray[np.intp]
 
 #: the per-atom columns of the contacts dump, before the wall fixes'
-ATOM_COLUMNS = (
-    "id",
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "omegax",
-    "omegay",
-    "omegaz",
-    "fx",
-    "fy",
-    "fz",
-    "tqx",
-    "tqy",
-    "tqz",
-    "radius",
-    "mass",
-)
+ATOM_COLUMNS = ("id", *STATE_COLUMNS[:9], "fx", "fy", "fz", "tqx", "tqy", "tqz", "radius", "mass")
+assert STATE_COLUMNS[:9] == ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
 _X, _V, _W, _F, _T, _R, _M = 1, 4, 7, 10, 13, 16, 17
 #: the binary dump's marker of its format (dump_custom.cpp format_magic_string_binary)
 MAGIC = b"DUMPCUSTOM"
