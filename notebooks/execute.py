@@ -1,0 +1,163 @@
+"""Execute the teaching notebooks (``notebooks/NN_*.py``, jupytext percent format).
+
+Each notebook runs in a fresh kernel of this interpreter, whose kernelspec is written
+into a temporary, isolated set of Jupyter and IPython directories (nothing of the
+user's own Jupyter set-up is read or written), with one thread for the numerical
+libraries and matplotlib's inline backend (headless: it renders with Agg and sends PNGs).
+
+``python -m notebooks.execute OUT`` writes each notebook executed as ``.ipynb`` and as
+HTML into OUT (``make notebooks``). The HTML loads nothing remote: nbconvert's URLs for
+MathJax, require.js, jQuery and mermaid are emptied, so math stays as its TeX source.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import jupytext
+import nbformat
+from nbclient import NotebookClient
+
+NOTEBOOKS = Path(__file__).resolve().parent
+ROOT = NOTEBOOKS.parent
+KERNEL = "attrition-kit"
+#: the time a notebook may take, s (issue 13: at most 60 s on 2 cores)
+TIME_LIMIT_S = 60.0
+#: the numerical libraries' thread pools, held to one thread
+THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+)
+#: nbconvert's HTML exporter settings that would load something from a CDN
+REMOTE_URLS = (
+    "mathjax_url",
+    "require_js_url",
+    "jquery_url",
+    "mermaid_js_url",
+    "mermaid_layout_elk_js_url",
+)
+
+
+def notebook_paths() -> list[Path]:
+    """The notebooks, in their order: ``NN_name.py``."""
+    return sorted(NOTEBOOKS.glob("[0-9][0-9]_*.py"))
+
+
+def kernel_env() -> dict[str, str]:
+    """The variables the kernel runs with."""
+    env = {name: "1" for name in THREAD_VARIABLES}
+    env["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
+    # the checkout's packages first, whichever interpreter runs the kernel
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    return env
+
+
+@contextmanager
+def isolated_jupyter() -> Iterator[None]:
+    """Point Jupyter and IPython at a fresh temporary directory holding one kernelspec
+    (``KERNEL``: this interpreter); the environment is restored after."""
+    names = (
+        "JUPYTER_PATH",
+        "JUPYTER_DATA_DIR",
+        "JUPYTER_CONFIG_DIR",
+        "JUPYTER_RUNTIME_DIR",
+        "IPYTHONDIR",
+        "JUPYTER_PLATFORM_DIRS",
+    )
+    saved = {name: os.environ.get(name) for name in names}
+    with tempfile.TemporaryDirectory(prefix="attrition-nb-") as tmp:
+        base = Path(tmp)
+        dirs = {
+            "JUPYTER_PATH": base / "path",
+            "JUPYTER_DATA_DIR": base / "data",
+            "JUPYTER_CONFIG_DIR": base / "config",
+            "JUPYTER_RUNTIME_DIR": base / "runtime",
+            "IPYTHONDIR": base / "ipython",
+        }
+        for d in dirs.values():
+            d.mkdir()
+        spec = dirs["JUPYTER_DATA_DIR"] / "kernels" / KERNEL
+        spec.mkdir(parents=True)
+        (spec / "kernel.json").write_text(
+            json.dumps(
+                {
+                    "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+                    "display_name": "attrition-kit",
+                    "language": "python",
+                    "env": kernel_env(),
+                }
+            )
+        )
+        try:
+            os.environ.update({name: str(d) for name, d in dirs.items()})
+            os.environ.pop("JUPYTER_PLATFORM_DIRS", None)
+            yield
+        finally:
+            for name, value in saved.items():
+                if value is None:
+                    os.environ.pop(name, None)
+                else:
+                    os.environ[name] = value
+
+
+@dataclass
+class Executed:
+    path: Path
+    notebook: nbformat.NotebookNode
+    seconds: float  # wall time of the execution, kernel start included
+
+
+def execute(path: Path, timeout: float = TIME_LIMIT_S) -> Executed:
+    """Read ``path`` with jupytext and run it in a fresh kernel, from the repository's
+    root; raises nbclient's CellExecutionError on the first cell that fails, and
+    nbclient's timeout error when a cell runs beyond ``timeout`` s."""
+    nb = jupytext.read(path)
+    with isolated_jupyter():
+        client = NotebookClient(
+            nb,
+            kernel_name=KERNEL,
+            timeout=int(timeout),
+            resources={"metadata": {"path": str(ROOT)}},
+        )
+        start = time.perf_counter()
+        client.execute()
+        seconds = time.perf_counter() - start
+    return Executed(path, nb, seconds)
+
+
+def to_html(nb: nbformat.NotebookNode) -> str:
+    """The executed notebook as one self-contained HTML page (images embedded, nothing
+    remote loaded)."""
+    from nbconvert import HTMLExporter
+
+    exporter = HTMLExporter(template_name="lab")
+    for name in REMOTE_URLS:
+        setattr(exporter, name, "")
+    body, _ = exporter.from_notebook_node(nb)
+    return body
+
+
+def main(argv: list[str]) -> int:
+    out = Path(argv[0]) if argv else ROOT / "out" / "notebooks"
+    out.mkdir(parents=True, exist_ok=True)
+    for path in notebook_paths():
+        done = execute(path)
+        nbformat.write(done.notebook, out / f"{path.stem}.ipynb")
+        (out / f"{path.stem}.html").write_text(to_html(done.notebook), encoding="utf-8")
+        print(f"{path.name}: {done.seconds:.1f} s -> {out / path.stem}.{{ipynb,html}}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
