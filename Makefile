@@ -19,14 +19,14 @@ PY            := $(VENV)/bin/python
 PIP           := $(VENV)/bin/pip
 
 # Only directories that exist are linted.
-LINT_DIRS := $(wildcard attrition refmodel service harness tests bench)
+LINT_DIRS := $(wildcard attrition refmodel service harness tests bench notebooks)
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 # REQUIRE_LIGGGHTS is deliberately not set here: it is inherited from the environment.
 
-.PHONY: setup apt addon lint test run serve bench clean distclean
+.PHONY: setup apt addon lint test run serve bench notebooks lab clean distclean
 
 setup: apt $(STAMP) addon
 
@@ -88,6 +88,28 @@ run: setup
 
 serve: setup
 	$(VENV)/bin/attrition serve
+
+# the teaching notebooks executed, as .ipynb and as HTML that loads nothing remote
+# (the venv only: the notebooks run no engine yet)
+notebooks: $(STAMP)
+	$(PY) -m notebooks.execute out/notebooks
+
+# JupyterLab (the optional extra `lab`, not in dev: some 35 packages more) on 127.0.0.1;
+# jupytext opens notebooks/*.py as notebooks (double-click), in this venv's kernel
+LAB_PORT     ?= 8888
+LAB_STAMP    := $(VENV)/.installed-lab
+LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings/overrides.json
+$(LAB_STAMP): $(STAMP)
+	$(PIP) install -c requirements.lock -e '.[dev,lab]'
+	$(PY) -m ipykernel install --sys-prefix --name attrition-kit --display-name attrition-kit
+	@mkdir -p $(dir $(LAB_SETTINGS))
+	echo '{"@jupyterlab/docmanager-extension:plugin": {"defaultViewers": {"python": "Jupytext Notebook"}}}' > $(LAB_SETTINGS)
+	touch $@
+
+lab: $(LAB_STAMP)
+	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --port=$(LAB_PORT) --no-browser --notebook-dir=notebooks \
+	  --ServerApp.contents_manager_class=jupytext.TextFileContentsManager \
+	  $(if $(filter 0,$(shell id -u)),--allow-root)
 
 bench: setup
 	@if [ -d bench ]; then $(PY) -m bench; else echo "no bench/ yet"; fi

@@ -25,6 +25,7 @@ from pathlib import Path
 import jupytext
 import nbformat
 from nbclient import NotebookClient
+from traitlets.config import Config
 
 NOTEBOOKS = Path(__file__).resolve().parent
 ROOT = NOTEBOOKS.parent
@@ -129,6 +130,8 @@ def execute(path: Path, timeout: float = TIME_LIMIT_S) -> Executed:
             kernel_name=KERNEL,
             timeout=int(timeout),
             resources={"metadata": {"path": str(ROOT)}},
+            # Unix sockets in the temporary runtime directory, not TCP on localhost
+            config=Config({"KernelManager": {"transport": "ipc"}}),
         )
         start = time.perf_counter()
         client.execute()
