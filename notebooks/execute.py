@@ -88,7 +88,9 @@ def isolated_jupyter() -> Iterator[None]:
         }
         for d in dirs.values():
             d.mkdir()
-        spec = dirs["JUPYTER_DATA_DIR"] / "kernels" / KERNEL
+        # JUPYTER_PATH is searched first; in a venv the venv's own share/jupyter comes
+        # before JUPYTER_DATA_DIR (`make lab` installs a kernelspec of this name there)
+        spec = dirs["JUPYTER_PATH"] / "kernels" / KERNEL
         spec.mkdir(parents=True)
         (spec / "kernel.json").write_text(
             json.dumps(
