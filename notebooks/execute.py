@@ -127,13 +127,15 @@ def execute(path: Path, timeout: float = TIME_LIMIT_S) -> Executed:
     nbclient's timeout error when a cell runs beyond ``timeout`` s."""
     nb = jupytext.read(path)
     with isolated_jupyter():
+        runtime = Path(os.environ["JUPYTER_RUNTIME_DIR"])
         client = NotebookClient(
             nb,
             kernel_name=KERNEL,
             timeout=int(timeout),
             resources={"metadata": {"path": str(ROOT)}},
-            # Unix sockets in the temporary runtime directory, not TCP on localhost
-            config=Config({"KernelManager": {"transport": "ipc"}}),
+            # Unix sockets in this run's own temporary directory, not TCP on localhost
+            # (and not the default ./kernel-ipc-N, which parallel runs would share)
+            config=Config({"KernelManager": {"transport": "ipc", "ip": str(runtime / "kernel")}}),
         )
         start = time.perf_counter()
         client.execute()

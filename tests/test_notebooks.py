@@ -20,14 +20,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import jupytext
 import nbformat
 import pytest
 
 from notebooks.execute import (
-    REMOTE_URLS,
     THREAD_VARIABLES,
     TIME_LIMIT_S,
-    Executed,
     execute,
     notebook_paths,
     to_html,
@@ -41,10 +40,10 @@ _EXERCISE = re.compile(r"^#{2,4}\s*Exercise\b", re.MULTILINE)
 _ASSERT = re.compile(r"^\s*assert\b", re.MULTILINE)
 
 
-@pytest.fixture(scope="module", params=NOTEBOOKS, ids=IDS)
-def executed(request: pytest.FixtureRequest) -> Executed:
-    """Each notebook, executed once for the tests of this module."""
-    return execute(request.param)
+@pytest.fixture(params=NOTEBOOKS, ids=IDS)
+def source(request: pytest.FixtureRequest) -> nbformat.NotebookNode:
+    """Each notebook as jupytext reads it (no outputs)."""
+    return jupytext.read(request.param)
 
 
 def test_there_are_notebooks() -> None:
@@ -58,9 +57,20 @@ def test_no_ipynb_tracked() -> None:
     assert tracked == [], f"notebooks are kept as jupytext .py only; tracked: {tracked}"
 
 
-def test_runs_within_time_limit(executed: Executed) -> None:
-    # execute() raised already on any cell's error; a cell's own timeout is the limit too
-    assert executed.seconds < TIME_LIMIT_S, f"{executed.path.name}: {executed.seconds:.1f} s"
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_runs_with_plots_within_time_limit(path: Path) -> None:
+    """Executed once (so in one worker): no cell fails (execute raises), within the
+    time limit, with at least two plots, and its HTML loads nothing remote."""
+    done = execute(path)
+    assert done.seconds < TIME_LIMIT_S, f"{path.name}: {done.seconds:.1f} s"
+    images = sum(
+        "image/png" in out.get("data", {}) for c in _code(done.notebook) for out in c.outputs
+    )
+    assert images >= 2, f"{path.name}: {images} plots"
+    html = to_html(done.notebook)
+    remote = re.findall(r"""(?:src|href)\s*=\s*["'](?:https?:)?//[^"']+""", html)
+    assert remote == [], remote
+    assert html.count("data:image/png;base64,") >= 2  # the plots are embedded
 
 
 def test_kernel_is_isolated_and_single_threaded(tmp_path: Path) -> None:
@@ -89,22 +99,15 @@ def _code(nb: nbformat.NotebookNode) -> list[nbformat.NotebookNode]:
     return [c for c in nb.cells if c.cell_type == "code"]
 
 
-def test_has_learning_goals(executed: Executed) -> None:
+def test_has_learning_goals(source: nbformat.NotebookNode) -> None:
     assert any(
         c.cell_type == "markdown" and re.search(r"^##\s*Learning goals", c.source, re.M)
-        for c in executed.notebook.cells
+        for c in source.cells
     )
 
 
-def test_has_two_plots(executed: Executed) -> None:
-    images = sum(
-        "image/png" in out.get("data", {}) for c in _code(executed.notebook) for out in c.outputs
-    )
-    assert images >= 2, f"{executed.path.name}: {images} plots"
-
-
-def test_has_exercises_with_checks(executed: Executed) -> None:
-    cells = executed.notebook.cells
+def test_has_exercises_with_checks(source: nbformat.NotebookNode) -> None:
+    cells = source.cells
     found = 0
     for k, cell in enumerate(cells):
         if cell.cell_type != "markdown" or not _EXERCISE.search(cell.source):
@@ -116,21 +119,13 @@ def test_has_exercises_with_checks(executed: Executed) -> None:
         assert check.source.startswith("# check"), f"exercise at cell {k}: no # check cell"
         assert _ASSERT.search(check.source), f"exercise at cell {k}: its check asserts nothing"
         found += 1
-    assert 1 <= found <= 3, f"{executed.path.name}: {found} exercises (one to three)"
+    assert 1 <= found <= 3, f"{found} exercises (one to three)"
 
 
-def test_closes_with_assertions(executed: Executed) -> None:
-    cells = executed.notebook.cells
-    last = _code(executed.notebook)[-1]
+def test_closes_with_assertions(source: nbformat.NotebookNode) -> None:
+    cells = source.cells
+    last = _code(source)[-1]
     assert len(_ASSERT.findall(last.source)) >= 2
     k = cells.index(last)
     heading = [c for c in cells[:k] if c.cell_type == "markdown"][-1]
     assert re.search(r"^##\s*Closing assertions", heading.source, re.M)
-
-
-def test_html_loads_nothing_remote(executed: Executed) -> None:
-    html = to_html(executed.notebook)
-    remote = re.findall(r"""(?:src|href)\s*=\s*["'](?:https?:)?//[^"']+""", html)
-    assert remote == [], remote
-    assert "data:image/png;base64," in html  # the plots are embedded
-    assert REMOTE_URLS  # the exporter's remote URLs are the ones emptied
