@@ -323,6 +323,37 @@ def required_engine(
     return binary
 
 
+def planted_engine(wrapper: Path, real: str, condition: str, new_line: str) -> Path:
+    """Writes ``wrapper``, an executable that edits the input script it is given (``-in
+    FILE``) and then runs ``real`` with the same arguments: every line for which the
+    Python expression ``condition`` (of ``line`` and ``words``, its words) holds becomes
+    the expression ``new_line`` (printed to stderr, "planted: ...")."""
+    wrapper.write_text(
+        f"""#!/bin/bash
+set -eu
+args=("$@")
+for ((i = 0; i < ${{#args[@]}} - 1; i++)); do
+  if [ "${{args[i]}}" = "-in" ]; then
+    python3 - "${{args[i + 1]}}" <<'PY'
+import sys
+path = sys.argv[1]
+lines = open(path).read().splitlines()
+for i, line in enumerate(lines):
+    words = line.split()
+    if {condition}:
+        lines[i] = {new_line}
+        print("planted:", lines[i], file=sys.stderr)
+open(path, "w").write("\\n".join(lines) + "\\n")
+PY
+  fi
+done
+exec "{real}" "$@"
+"""
+    )
+    wrapper.chmod(0o755)
+    return wrapper
+
+
 @pytest.fixture(scope="session")
 def liggghts() -> str:
     """The stock LIGGGHTS binary."""

@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
-from conftest import BUNDLED, CASES, variant
+from conftest import BUNDLED, CASES, planted_engine, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
@@ -185,32 +185,13 @@ def _planted_liggghts(tmp_path: Path, real: str, prop: str) -> Path:
     """A wrapper of the add-on that first doubles every ``prop`` (a wear severity) in
     the ``fix ... property/global PROP peratomtypepair N v1 v2 ...`` line of the input
     script it is given (``-in FILE``), then runs the real add-on with the same arguments."""
-    wrapper = tmp_path / f"planted-{prop}"
-    wrapper.write_text(
-        f"""#!/bin/bash
-set -eu
-args=("$@")
-for ((i = 0; i < ${{#args[@]}} - 1; i++)); do
-  if [ "${{args[i]}}" = "-in" ]; then
-    python3 - "${{args[i + 1]}}" <<'PY'
-import sys
-path = sys.argv[1]
-lines = open(path).read().splitlines()
-for i, line in enumerate(lines):
-    words = line.split()
-    if len(words) > 6 and words[0] == "fix" and words[3:6] == ["property/global", "{prop}",
-                                                             "peratomtypepair"]:
-        lines[i] = " ".join(words[:7] + [repr(2 * float(w)) for w in words[7:]])
-        print("planted:", lines[i], file=sys.stderr)
-open(path, "w").write("\\n".join(lines) + "\\n")
-PY
-  fi
-done
-exec "{real}" "$@"
-"""
+    return planted_engine(
+        tmp_path / f"planted-{prop}",
+        real,
+        f'len(words) > 6 and words[0] == "fix" '
+        f'and words[3:6] == ["property/global", "{prop}", "peratomtypepair"]',
+        '" ".join(words[:7] + [repr(2 * float(w)) for w in words[7:]])',
     )
-    wrapper.chmod(0o755)
-    return wrapper
 
 
 @pytest.mark.parametrize(

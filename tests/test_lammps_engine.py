@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import CASES, FEW_BODIES, approx, variant
+from conftest import CASES, FEW_BODIES, approx, planted_engine, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
@@ -142,32 +142,12 @@ def _planted_lammps(tmp_path: Path, real: str, command: str, word: int) -> Path:
     """A wrapper of ``real`` that first multiplies by 1.01 the ``word``-th word of every
     line of the input script (``-in FILE``) that starts with ``command`` (e.g. the KN of
     a wall fix), then runs ``real`` with the same arguments."""
-    wrapper = tmp_path / "planted-lmp"
-    wrapper.write_text(
-        f"""#!/bin/bash
-set -eu
-args=("$@")
-for ((i = 0; i < ${{#args[@]}} - 1; i++)); do
-  if [ "${{args[i]}}" = "-in" ]; then
-    python3 - "${{args[i + 1]}}" <<'PY'
-import sys
-path = sys.argv[1]
-lines = open(path).read().splitlines()
-for i, line in enumerate(lines):
-    words = line.split()
-    if line.startswith("{command}"):
-        words[{word}] = repr(1.01 * float(words[{word}]))
-        lines[i] = " ".join(words)
-        print("planted:", lines[i], file=sys.stderr)
-open(path, "w").write("\\n".join(lines) + "\\n")
-PY
-  fi
-done
-exec "{real}" "$@"
-"""
+    return planted_engine(
+        tmp_path / "planted-lmp",
+        real,
+        f"line.startswith({command!r})",
+        f'" ".join(words[:{word}] + [repr(1.01 * float(words[{word}]))] + words[{word + 1}:])',
     )
-    wrapper.chmod(0o755)
-    return wrapper
 
 
 @pytest.mark.parametrize(
