@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 from conftest import CASES, FEW_BODIES, approx, planted_engine, variant
-from typer.testing import CliRunner
+from typer.testing import CliRunner, Result
 
 from attrition.cli import app
 from harness.compare import check_case, mechanics_case, tolerance
@@ -26,6 +26,11 @@ runner = CliRunner()
 def _text(output: str) -> str:
     """The output with rich's line wrapping undone."""
     return " ".join(output.split())
+
+
+def _check_lammps(case: Path, binary: str, *more: str) -> Result:
+    """``attrition check CASE --engine lammps --binary BINARY MORE...``."""
+    return runner.invoke(app, ["check", str(case), "--engine", "lammps", "--binary", binary, *more])
 
 
 @pytest.mark.parametrize("name", FEW_BODIES)
@@ -94,19 +99,7 @@ def test_the_contacts_dumps_carry_every_contact_at_every_step(lammps: str, tmp_p
 
 def test_an_assembly_passes_within_its_looser_bound(lammps: str, tmp_path: Path) -> None:
     report = tmp_path / "report"
-    result = runner.invoke(
-        app,
-        [
-            "check",
-            str(CASES / "newtons_cradle.toml"),
-            "--engine",
-            "lammps",
-            "--binary",
-            lammps,
-            "--report",
-            str(report),
-        ],
-    )
+    result = _check_lammps(CASES / "newtons_cradle.toml", lammps, "--report", str(report))
     assert result.exit_code == 0, result.output
     (r,) = json.loads((report / "report.json").read_text())["reports"]
     assert r["passed"] and r["engine"] == "lammps" and r["bodies"] == 6
@@ -116,20 +109,8 @@ def test_an_assembly_passes_within_its_looser_bound(lammps: str, tmp_path: Path)
 
 def test_two_ranks_give_the_same_two_body_result(lammps: str, tmp_path: Path) -> None:
     report = tmp_path / "report"
-    result = runner.invoke(
-        app,
-        [
-            "check",
-            str(CASES / "oblique_pp_30.toml"),
-            "--engine",
-            "lammps",
-            "--binary",
-            lammps,
-            "--np",
-            "2",
-            "--report",
-            str(report),
-        ],
+    result = _check_lammps(
+        CASES / "oblique_pp_30.toml", lammps, "--np", "2", "--report", str(report)
     )
     assert result.exit_code == 0, result.output
     (r,) = json.loads((report / "report.json").read_text())["reports"]
@@ -173,19 +154,7 @@ def test_a_planted_disagreement_fails_and_names_the_quantity(
     assert unplanted.passed, unplanted.failure_message()
     wrapper = _planted_lammps(tmp_path, lammps, command, word)
     report = tmp_path / "report"
-    result = runner.invoke(
-        app,
-        [
-            "check",
-            str(CASES / f"{case}.toml"),
-            "--engine",
-            "lammps",
-            "--binary",
-            str(wrapper),
-            "--report",
-            str(report),
-        ],
-    )
+    result = _check_lammps(CASES / f"{case}.toml", str(wrapper), "--report", str(report))
     assert result.exit_code == 1, result.output
     # the wrapper really edited the script the harness wrote
     script = (report / "runs" / case / "in.lammps").read_text()
@@ -210,10 +179,7 @@ def test_a_case_lammps_cannot_express_is_reported_not_runnable(lammps: str, tmp_
     path = tmp_path / "hooke_two_sizes.toml"
     path.write_text(text)
     report = tmp_path / "report"
-    result = runner.invoke(
-        app,
-        ["check", str(path), "--engine", "lammps", "--binary", lammps, "--report", str(report)],
-    )
+    result = _check_lammps(path, lammps, "--report", str(report))
     assert result.exit_code == 0, result.output
     (r,) = json.loads((report / "report.json").read_text())["reports"]
     assert r["not_runnable"].startswith("contact.normal: hooke's stiffness")
@@ -234,19 +200,7 @@ exec "{lammps}" "$@"
     )
     wrapper.chmod(0o755)
     report = tmp_path / "report"
-    result = runner.invoke(
-        app,
-        [
-            "check",
-            str(CASES / "normal_pw.toml"),
-            "--engine",
-            "lammps",
-            "--binary",
-            str(wrapper),
-            "--report",
-            str(report),
-        ],
-    )
+    result = _check_lammps(CASES / "normal_pw.toml", str(wrapper), "--report", str(report))
     assert result.exit_code == 1, result.output
     assert "Traceback" not in _text(result.output)
     (r,) = json.loads((report / "report.json").read_text())["reports"]
@@ -258,17 +212,7 @@ exec "{lammps}" "$@"
 
 
 def test_a_missing_lammps_binary_is_a_bad_argument(tmp_path: Path) -> None:
-    result = runner.invoke(
-        app,
-        [
-            "check",
-            str(CASES / "normal_pw.toml"),
-            "--engine",
-            "lammps",
-            "--binary",
-            str(tmp_path / "no-lmp"),
-        ],
-    )
+    result = _check_lammps(CASES / "normal_pw.toml", str(tmp_path / "no-lmp"))
     assert result.exit_code == 2, result.output
     assert "not an executable file" in _text(result.output)
 
