@@ -128,9 +128,9 @@ def _text(driver: Any, id_: str) -> str:
     return str(driver.find_element("id", id_).text)
 
 
-def _post(server: LiveServer, body: dict[str, Any]) -> dict[str, Any]:
-    with httpx.Client(base_url=server.url, trust_env=False, timeout=10.0) as client:
-        r = client.post("/v1/wear", json=body)
+def _post(server: LiveServer, body: dict[str, Any], url: str = "/v1/wear") -> dict[str, Any]:
+    with httpx.Client(base_url=server.url, trust_env=False, timeout=30.0) as client:
+        r = client.post(url, json=body)
     assert r.status_code == 200, r.text
     out: dict[str, Any] = r.json()
     return out
@@ -277,14 +277,6 @@ def _console_errors(driver: Any) -> list[dict[str, Any]]:
     return [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
 
 
-def _service(server: LiveServer, url: str, body: dict[str, Any]) -> dict[str, Any]:
-    with httpx.Client(base_url=server.url, trust_env=False, timeout=30.0) as client:
-        r = client.post(url, json=body)
-    assert r.status_code == 200, r.text
-    out: dict[str, Any] = r.json()
-    return out
-
-
 def _table(driver: Any) -> list[list[float]]:
     rows = driver.find_elements("css selector", "#impact-table tbody tr")
     return [[float(td.get_attribute("textContent")) for td in r.find_elements("tag name", "td")]
@@ -305,8 +297,8 @@ def test_the_impact_view_plots_force_overlap_and_attrition(
     # what the page plotted is what the service answers for the case it sent
     sent = json.loads(page.find_element("id", "impact-case").get_attribute("textContent"))
     assert len(sent["particles"]) == (1 if scene == "sphere-wall" else 2)
-    direct = _service(
-        live_server, "/v1/simulate", {"case": sent, "timeseries": True, "contacts": True}
+    direct = _post(
+        live_server, {"case": sent, "timeseries": True, "contacts": True}, "/v1/simulate"
     )
     columns = direct["timeseries"]["columns"]
     want = [
@@ -352,7 +344,7 @@ def test_the_wear_map_draws_one_cell_a_member(page: Any, live_server: LiveServer
     assert len(cells) == 12
     assert all(c.get_attribute("fill").startswith("rgb(") for c in cells)  # all had contact
     sent = json.loads(page.find_element("id", "map-request").get_attribute("textContent"))
-    direct = _service(live_server, "/v1/sweep", sent)
+    direct = _post(live_server, sent, "/v1/sweep")
     assert direct["members"] == 12
     shown = {int(c.get_attribute("data-member")): float(c.get_attribute("data-attrition"))
              for c in cells}  # fmt: skip
