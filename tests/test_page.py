@@ -96,11 +96,12 @@ def page(browser: Any, live_server: LiveServer) -> Any:
     return browser
 
 
-def _wait_state(driver: Any, states: set[str]) -> str:
+def _wait_state(driver: Any, states: set[str], on: tuple[str, str] = ("tag name", "body")) -> str:
+    """Waits until the ``data-state`` of the element ``on`` locates is one of ``states``."""
     from selenium.webdriver.support.ui import WebDriverWait
 
     def state(d: Any) -> str | None:
-        s = d.find_element("tag name", "body").get_attribute("data-state")
+        s = d.find_element(*on).get_attribute("data-state")
         return s if s in states else None
 
     return str(WebDriverWait(driver, WAIT).until(state))
@@ -244,13 +245,7 @@ IMPACT = {
 
 
 def _wait_view(driver: Any, states: set[str]) -> str:
-    from selenium.webdriver.support.ui import WebDriverWait
-
-    def state(d: Any) -> str | None:
-        s = d.find_element("id", "impact-view").get_attribute("data-state")
-        return s if s in states else None
-
-    return str(WebDriverWait(driver, WAIT).until(state))
+    return _wait_state(driver, states, ("id", "impact-view"))
 
 
 def _run_view(driver: Any, button: str) -> str:
