@@ -65,6 +65,27 @@ def history(
     else:
         shrmag = np.sqrt(dot(shear, shear))
         p_diss = np.zeros(len(fn))
+    ft, ft_shear, ft_friction, sliding = _cap(
+        shear, shrmag, vtr, fn, kt, gammat, mu, update_history
+    )
+    if heating and np.count_nonzero(sliding):
+        excess = (ft_shear - ft_friction) * (ft_shear + ft_friction)
+        np.divide(excess, dt * kt, out=p_diss, where=sliding)
+    return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
+
+
+def _cap(
+    shear: Array,
+    shrmag: Array,
+    vtr: Array,
+    fn: Array,
+    kt: Array,
+    gammat: Array,
+    mu: Array,
+    update_history: bool,
+) -> tuple[Array, Array, Array, Array]:
+    """LIGGGHTS' Coulomb cap given |shear| (m): the tangential force, kt |shear| and
+    mu |Fn| (N), and the sliding contacts (kt |shear| > mu |Fn|); see :func:`elastic_cap`."""
     ft = -(kt * shear)
     ft_shear = kt * shrmag
     ft_friction = mu * np.abs(fn)
@@ -74,14 +95,11 @@ def history(
         # a sliding contact has kt |shear| > mu |Fn| >= 0, so |shear| > 0 there), 1 else
         ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
         ft *= ratio
-        if heating:
-            excess = (ft_shear - ft_friction) * (ft_shear + ft_friction)
-            np.divide(excess, dt * kt, out=p_diss, where=sliding)
         if update_history:
             np.divide(-ft, kt, out=shear, where=sliding)
     # damping only while sticking; adding 0 * vtr elsewhere leaves those forces exact
     ft -= np.where(sliding, 0.0, gammat) * vtr
-    return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
+    return ft, ft_shear, ft_friction, sliding
 
 
 def increment_project(
@@ -117,17 +135,8 @@ def elastic_cap(
     """LIGGGHTS' Coulomb cap (:func:`history` without the heating): the elastic force
     ``-kt shear`` is capped at mu |Fn| (and the shear reset to match it); the damping
     ``-gammat vtr`` is added only while sticking."""
-    ft = -(kt * shear)
-    ft_shear = kt * np.sqrt(dot(shear, shear))
-    ft_friction = mu * np.abs(fn)
-    sliding = ft_shear > ft_friction
-    if np.count_nonzero(sliding):
-        ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
-        ft *= ratio
-        if update_history:
-            np.divide(-ft, kt, out=shear, where=sliding)
-    ft -= np.where(sliding, 0.0, gammat) * vtr
-    return ft
+    shrmag = np.sqrt(dot(shear, shear))
+    return _cap(shear, shrmag, vtr, fn, kt, gammat, mu, update_history)[0]
 
 
 def total_cap(
