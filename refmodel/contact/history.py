@@ -167,28 +167,6 @@ def total_cap(
     return np.where(held, capped, np.where(sliding, 0.0, fs))
 
 
-def history_variant(
-    shear: Array,
-    vtr: Array,
-    en: Array,
-    fn: Array,
-    kt: Array,
-    gammat: Array,
-    mu: Array,
-    dt: float,
-    update_history: bool,
-    slip: Array,
-    update: HistoryUpdate,
-    cap: CoulombCap,
-) -> TangentialForce:
-    """The history law with a dialect's ``update`` and ``cap``: as :func:`history` (the
-    shear updated in place) but for the two steps; no dissipated power (zeros)."""
-    if update_history:
-        update(shear, slip, en, kt, mu * np.abs(fn), dt)
-    ft = cap.spring(shear, vtr, fn, kt, gammat, mu, update_history)
-    return TangentialForce(ft=ft, p_diss=np.zeros(len(fn)))
-
-
 class History(TangentialModel):
     """``tangential history``: a spring-slider with the shear displacement as history.
     ``update`` and ``cap``: a dialect's variants (LIGGGHTS' by default, :func:`history`)."""
@@ -224,20 +202,12 @@ class History(TangentialModel):
         slip: Array,
     ) -> TangentialForce:
         if self.update is not None and self.cap is not None:
-            return history_variant(
-                slots["shear"],
-                kin.vtr,
-                kin.en,
-                cn.fn,
-                cn.kt,
-                cn.gammat,
-                mu,
-                dt,
-                update_history,
-                slip,
-                self.update,
-                self.cap,
-            )
+            # a dialect's update and cap, the shear updated in place; no dissipated power
+            shear = slots["shear"]
+            if update_history:
+                self.update(shear, slip, kin.en, cn.kt, mu * np.abs(cn.fn), dt)
+            ft = self.cap.spring(shear, kin.vtr, cn.fn, cn.kt, cn.gammat, mu, update_history)
+            return TangentialForce(ft=ft, p_diss=np.zeros(len(cn.fn)))
         return history(
             slots["shear"],
             kin.vtr,
