@@ -83,7 +83,7 @@ def _cap(
     gammat: Array,
     mu: Array,
     update_history: bool,
-) -> tuple[Array, Array, Array, Array]:
+) -> tuple[Array, Array, Array, NDArray[np.bool_]]:
     """LIGGGHTS' Coulomb cap given |shear| (m): the tangential force, kt |shear| and
     mu |Fn| (N), and the sliding contacts (kt |shear| > mu |Fn|); see :func:`elastic_cap`."""
     ft = -(kt * shear)
