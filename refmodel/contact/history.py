@@ -65,6 +65,27 @@ def history(
     else:
         shrmag = np.sqrt(dot(shear, shear))
         p_diss = np.zeros(len(fn))
+    ft, ft_shear, ft_friction, sliding = _cap(
+        shear, shrmag, vtr, fn, kt, gammat, mu, update_history
+    )
+    if heating and np.count_nonzero(sliding):
+        excess = (ft_shear - ft_friction) * (ft_shear + ft_friction)
+        np.divide(excess, dt * kt, out=p_diss, where=sliding)
+    return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
+
+
+def _cap(
+    shear: Array,
+    shrmag: Array,
+    vtr: Array,
+    fn: Array,
+    kt: Array,
+    gammat: Array,
+    mu: Array,
+    update_history: bool,
+) -> tuple[Array, Array, Array, NDArray[np.bool_]]:
+    """LIGGGHTS' Coulomb cap given |shear| (m): the tangential force, kt |shear| and
+    mu |Fn| (N), and the sliding contacts (kt |shear| > mu |Fn|); see :func:`elastic_cap`."""
     ft = -(kt * shear)
     ft_shear = kt * shrmag
     ft_friction = mu * np.abs(fn)
@@ -74,14 +95,11 @@ def history(
         # a sliding contact has kt |shear| > mu |Fn| >= 0, so |shear| > 0 there), 1 else
         ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
         ft *= ratio
-        if heating:
-            excess = (ft_shear - ft_friction) * (ft_shear + ft_friction)
-            np.divide(excess, dt * kt, out=p_diss, where=sliding)
         if update_history:
             np.divide(-ft, kt, out=shear, where=sliding)
     # damping only while sticking; adding 0 * vtr elsewhere leaves those forces exact
     ft -= np.where(sliding, 0.0, gammat) * vtr
-    return TangentialForce(ft=ft, p_diss=p_diss, vtr_sq=vtr_sq)
+    return ft, ft_shear, ft_friction, sliding
 
 
 def increment_project(
@@ -117,17 +135,8 @@ def elastic_cap(
     """LIGGGHTS' Coulomb cap (:func:`history` without the heating): the elastic force
     ``-kt shear`` is capped at mu |Fn| (and the shear reset to match it); the damping
     ``-gammat vtr`` is added only while sticking."""
-    ft = -(kt * shear)
-    ft_shear = kt * np.sqrt(dot(shear, shear))
-    ft_friction = mu * np.abs(fn)
-    sliding = ft_shear > ft_friction
-    if np.count_nonzero(sliding):
-        ratio = np.divide(ft_friction, ft_shear, out=np.ones(len(fn)), where=sliding)
-        ft *= ratio
-        if update_history:
-            np.divide(-ft, kt, out=shear, where=sliding)
-    ft -= np.where(sliding, 0.0, gammat) * vtr
-    return ft
+    shrmag = np.sqrt(dot(shear, shear))
+    return _cap(shear, shrmag, vtr, fn, kt, gammat, mu, update_history)[0]
 
 
 def total_cap(
@@ -156,28 +165,6 @@ def total_cap(
             np.copyto(shear, reset, where=held)
         capped = fs * (fscrit / fsmag)
     return np.where(held, capped, np.where(sliding, 0.0, fs))
-
-
-def history_variant(
-    shear: Array,
-    vtr: Array,
-    en: Array,
-    fn: Array,
-    kt: Array,
-    gammat: Array,
-    mu: Array,
-    dt: float,
-    update_history: bool,
-    slip: Array,
-    update: HistoryUpdate,
-    cap: CoulombCap,
-) -> TangentialForce:
-    """The history law with a dialect's ``update`` and ``cap``: as :func:`history` (the
-    shear updated in place) but for the two steps; no dissipated power (zeros)."""
-    if update_history:
-        update(shear, slip, en, kt, mu * np.abs(fn), dt)
-    ft = cap.spring(shear, vtr, fn, kt, gammat, mu, update_history)
-    return TangentialForce(ft=ft, p_diss=np.zeros(len(fn)))
 
 
 class History(TangentialModel):
@@ -215,20 +202,12 @@ class History(TangentialModel):
         slip: Array,
     ) -> TangentialForce:
         if self.update is not None and self.cap is not None:
-            return history_variant(
-                slots["shear"],
-                kin.vtr,
-                kin.en,
-                cn.fn,
-                cn.kt,
-                cn.gammat,
-                mu,
-                dt,
-                update_history,
-                slip,
-                self.update,
-                self.cap,
-            )
+            # a dialect's update and cap, the shear updated in place; no dissipated power
+            shear = slots["shear"]
+            if update_history:
+                self.update(shear, slip, kin.en, cn.kt, mu * np.abs(cn.fn), dt)
+            ft = self.cap.spring(shear, kin.vtr, cn.fn, cn.kt, cn.gammat, mu, update_history)
+            return TangentialForce(ft=ft, p_diss=np.zeros(len(cn.fn)))
         return history(
             slots["shear"],
             kin.vtr,
