@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel.case import Case, with_changes
+from refmodel.case import Case
 from refmodel.contact import kinematics
 from refmodel.contact.kinematics import ParticleColumns
 from refmodel.integrate import ALL_PAIRS_MAX, INERTIA
@@ -42,6 +42,7 @@ from refmodel.neighbors import NeighborList, all_pairs
 from refmodel.output import STATE_COLUMNS
 from refmodel.scene import Scene, build_scene
 
+from ..engine import in_dialect
 from ..postprocess import ContactRecords, check_records
 
 Array = NDArray[np.float64]
@@ -173,7 +174,7 @@ def contact_records(
         d[:, :, 0], np.broadcast_to(np.arange(1, n + 1), d.shape[:2])
     ):
         raise ContactDumpError(f"{label}: not the atoms 1..{n} sorted by id at every step")
-    lammps = with_changes(case, contact={"dialect": "lammps"})  # LAMMPS' kinematics and law
+    lammps = in_dialect(case, "lammps")  # LAMMPS' kinematics and law
     scene = build_scene(lammps)
     state = _half_step(scene, d)
     records = ContactRecords.joined(
