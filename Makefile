@@ -89,9 +89,9 @@ run: setup
 serve: setup
 	$(VENV)/bin/attrition serve
 
-# the teaching notebooks executed, as .ipynb and as HTML that loads nothing remote
-# (the venv only: the notebooks run no engine yet)
-notebooks: $(STAMP)
+# the teaching notebooks executed, as .ipynb and as HTML that loads nothing remote;
+# some set LIGGGHTS (the add-on) and LAMMPS beside the reference, hence the whole setup
+notebooks: setup
 	$(PY) -m notebooks.execute out/notebooks
 
 # JupyterLab (the optional extra `lab`, not in dev: some 35 packages more) on 127.0.0.1;
