@@ -55,7 +55,7 @@ def run() -> dict[str, float]:
         started = time.perf_counter()
         checked = check_sweep(sweep, LIGGGHTS_ATTRITION, binary, Path(tmp) / "sweep")
         out["check_s"] = time.perf_counter() - started
-        out["liggghts_all_s"] = checked.liggghts_s
+        out["liggghts_all_s"] = checked.engine_s
         out["processes"] = float(checked.processes)
         out["passed"] = float(checked.passed)
         out["worst_error"] = max(

@@ -1,4 +1,4 @@
-"""Ensembles in LIGGGHTS: many one- and two-body members in one LIGGGHTS process,
+"""Ensembles in a production engine: many one- and two-body members in one process,
 compared member by member with the reference's ensemble (refmodel.ensemble).
 
 LIGGGHTS has no notion of members, so they are made apart in space: each member is
@@ -50,8 +50,8 @@ from .compare import (
     mechanics_case,
     tolerance,
 )
-from .engine import LiggghtsError
-from .engines import LiggghtsEngine, liggghts_engine
+from .engine import EngineError
+from .engines import ProductionEngine, production_engine
 
 Array = NDArray[np.float64]
 
@@ -268,7 +268,8 @@ class EnsembleCheck:
     engine: str
     members: list[MemberCheck]
     processes: int
-    liggghts_s: float
+    #: wall time (s) of the engine's runs
+    engine_s: float
     reference_s: float
     mechanics_only: str | None = None
     error: str | None = None
@@ -312,10 +313,11 @@ def check_ensemble(
     timeout_s: float = 600.0,
     progress: Callable[[int, int], None] | None = None,
 ) -> EnsembleCheck:
-    """Run ``cases`` as LIGGGHTS ensembles (one process a group) with the engine named
-    ``engine`` and as reference ensembles; compare every member at its last step.
-    ``progress(done, total)`` counts members."""
-    lig: LiggghtsEngine = liggghts_engine(engine)
+    """Run ``cases`` as ensembles (one process a group) in the production engine named
+    ``engine`` (LIGGGHTS, the add-on, LAMMPS) and as reference ensembles, each member in
+    the engine's dialect; compare every member at its last step. ``progress(done,
+    total)`` counts members."""
+    lig: ProductionEngine = production_engine(engine)
     reasons = {lig.mechanics_only_reason(c) for c in cases}
     mechanics_only = next((r for r in reasons if r is not None), None)
     run = list(cases)
@@ -326,11 +328,11 @@ def check_ensemble(
         if why is not None:
             return EnsembleCheck(engine, [], 0, 0.0, 0.0, mechanics_only, f"{c.name}: {why}")
     started = time.perf_counter()
-    ours = run_members(run)
+    ours = run_members([lig.reference_case(c) for c in run])
     reference_s = time.perf_counter() - started
     checks: list[MemberCheck | None] = [None] * len(run)
     launcher = ["mpirun", "--allow-run-as-root", "-np", str(np_ranks)] if np_ranks > 1 else None
-    liggghts_s, done = 0.0, 0
+    engine_s, done = 0.0, 0
     parts = groups(run)
     for g, indices in enumerate(parts):
         members = [run[n] for n in indices]
@@ -340,19 +342,19 @@ def check_ensemble(
             out = lig.run(binary, placed.case, workroot / f"ensemble_{g}", timeout_s, launcher)
             frame = out.frames()[-1]
             problem = None if frame.step == steps else f"the dump ends at step {frame.step}"
-        except (LiggghtsError, OSError, ValueError, IndexError) as err:
+        except (EngineError, OSError, ValueError, IndexError) as err:
             problem = str(err).splitlines()[0]
         if problem is not None:
             return EnsembleCheck(
                 engine,
                 [],
                 len(parts),
-                liggghts_s,
+                engine_s,
                 reference_s,
                 mechanics_only,
                 f"group {g}: {problem}",
             )
-        liggghts_s += out.wall_s
+        engine_s += out.wall_s
         for k, n in enumerate(indices):
             rows = slice(int(placed.first[k]), int(placed.first[k] + placed.count[k]))
             columns = {name: values[rows] for name, values in frame.columns.items()}
@@ -366,7 +368,7 @@ def check_ensemble(
         engine,
         [c for c in checks if c is not None],
         len(parts),
-        liggghts_s,
+        engine_s,
         reference_s,
         mechanics_only,
         reference=ours,

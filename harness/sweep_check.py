@@ -109,7 +109,7 @@ def check_sweep(
             cases, engine, binary, workroot / f"block_{start // ensemble.CHUNK}", np_ranks
         )
         result.processes += checked.processes
-        result.liggghts_s += checked.liggghts_s
+        result.liggghts_s += checked.engine_s
         result.reference_s += checked.reference_s
         result.mechanics_only = checked.mechanics_only
         if checked.error is not None:
