@@ -175,11 +175,12 @@ print(
 )
 
 # %% [markdown]
-# On the left the points sit on the diagonal; on the right the differences are a few
-# 1e-4, of both signs, with no trend in e, nor in the speed over a factor of twenty. So
-# Hertz with LIGGGHTS' damping gives the e that was set, as Hooke does, and does so at
-# every speed. What is left looks like the time step's error: irregular, because it
-# depends on where the contact's start and end fall between two steps.
+# On the left the points sit on the diagonal. On the right the differences are small:
+# a few 1e-4 for Hertz (305 steps a contact), up to 2e-3 for Hooke (200 steps), of both
+# signs, and with no trend in the speed over a factor of twenty for Hertz. So Hertz with
+# LIGGGHTS' damping gives the e that was set, as Hooke does, and does so at every speed.
+# What is left looks like the time step's error: irregular, because it depends on where
+# the contact's start and end fall between two steps.
 #
 # Two checks of that reading: the converged mode (`refmodel.converged`, the same model
 # without a time step, solved to a relative tolerance of 1e-12), and halving the step.
@@ -473,7 +474,7 @@ fig, ax = plt.subplots(figsize=(5.5, 4))
 ax.plot(e_fine, c_written, label="C the kit writes for e")
 ax.plot(e_fine, e_if_c_is_e, label="e got with C = e")
 ax.plot([0, 1], [0, 1], "k--", lw=0.8, label="diagonal")
-ax.set(xlabel="e wanted", ylabel="C, or e got")
+ax.set(xlabel="e wanted (orange: the C written)", ylabel="C, or e got")
 ax.legend()
 plt.show()
 print(
@@ -485,7 +486,7 @@ print(
 # %% [markdown]
 # LAMMPS' documentation (`doc/src/pair_granular.rst` of the version the kit models)
 # reads C as the restitution e. Read so, `damping tsuji 0.5` damps less than LIGGGHTS'
-# e = 0.5: α = p(0.5) = 0.341 against √5 |β| = 0.477, about √2 less at every e, and the
+# e = 0.5: α = p(0.5) = 0.341 against √5 |β| = 0.477, √2 less to 4 % at every e, and the
 # impact rebounds at 0.62. LAMMPS' maintainers have discussed a factor √2 in this fit
 # against Tsuji's own data (lammps/lammps pull request 5113). The kit never writes e as
 # C: it writes the C that makes LAMMPS' contact LIGGGHTS'.
@@ -627,13 +628,13 @@ for p in (hertz_damped, hooke_damped):
     assert abs(p["v_zero"] / p["v0"] - clipped_restitution(0.5)) < tol
     assert abs(p["v_end"] / p["v0"] - 0.5) < tol
 assert abs(hooke_damped["t_zero"] / hooke_damped["duration"] - 2 * math.acos(zeta) / math.pi) < tol
-# LAMMPS' tsuji fit read with C = e damps by about sqrt(2) less than LIGGGHTS
+# LAMMPS' tsuji fit read with C = e damps sqrt(2) less than LIGGGHTS (a fit: to 5 %)
 assert np.all(e_if_c_is_e > e_fine)
 alpha_ratio = [
     lammps_damping.tsuji_target(b) / lammps_damping.tsuji_alpha_wall(e)
     for b, e in zip(betas, e_fine, strict=True)
 ]
-assert np.all(np.abs(np.array(alpha_ratio) / math.sqrt(2.0) - 1.0) < 0.1), alpha_ratio
+assert np.all(np.abs(np.array(alpha_ratio) / math.sqrt(2.0) - 1.0) < 0.05), alpha_ratio
 # LIGGGHTS itself: every member equals the reference, and restitutes e within a step
 if liggghts is not None:
     assert check.passed, [m.worst_quantity for m in check.members]
