@@ -106,7 +106,8 @@ kn_hooke = float(
 )
 tc_hertz = analytic.hertz_contact_time(m_hz, r_hz, y_hz, v_hz)  # elastic, at 3.9 m/s
 tc_hooke = analytic.hooke_contact_time(m_hk, kn_hooke)  # undamped, any speed
-print(f"Hertz: elastic contact time {tc_hertz:.3e} s, time step t_c/{tc_hertz / 2e-8:.0f}")
+dt_hertz = 4e-8  # twice the bundled case's step: coarser shows more, and runs faster
+print(f"Hertz: elastic contact time {tc_hertz:.3e} s, time step t_c/{tc_hertz / dt_hertz:.0f}")
 print(f"Hooke: k_n = {kn_hooke:.4g} N/m, undamped contact time {tc_hooke:.3e} s")
 
 # %% [markdown]
@@ -150,7 +151,7 @@ def restitution_grid(case, speeds, timestep, duration, dialect=None):
 hertz_speeds = [0.5, 1.5, 3.9, 10.0]
 hooke_speeds = [float(v) for v in np.linspace(1.0, 3.0, 9)]
 dt_hooke = tc_hooke / 200  # the bundled case steps at t_c / 2000; coarser shows more
-e_set, e_hertz, t_hertz = restitution_grid(hertz_case, hertz_speeds, 2e-8, 2e-5)
+e_set, e_hertz, t_hertz = restitution_grid(hertz_case, hertz_speeds, dt_hertz, 2e-5)
 e_set_k, e_hooke, t_hooke = restitution_grid(hooke_case, hooke_speeds, dt_hooke, 1.8e-3)
 
 fig, (ax_e, ax_d) = plt.subplots(1, 2, figsize=(11, 4))
@@ -176,7 +177,7 @@ print(
 
 # %% [markdown]
 # On the left the points sit on the diagonal. On the right the differences are small:
-# a few 1e-4 for Hertz (305 steps a contact), up to 2e-3 for Hooke (200 steps), of both
+# about 1e-3 for Hertz (150 steps a contact), up to 2e-3 for Hooke (200 steps), of both
 # signs, and with no trend in the speed over a factor of twenty for Hertz. So Hertz with
 # LIGGGHTS' damping gives the e that was set, as Hooke does, and does so at every speed.
 # What is left looks like the time step's error: irregular, because it depends on where
@@ -242,14 +243,14 @@ print(
 levels = [1, 2, 4]
 hertz_errors, hooke_errors = [np.abs(e_hertz - e_set)], [np.abs(e_hooke - e_set_k)]
 for n in levels[1:]:
-    _, e_run, _ = restitution_grid(hertz_case, hertz_speeds, 2e-8 / n, 2e-5)
+    _, e_run, _ = restitution_grid(hertz_case, hertz_speeds, dt_hertz / n, 2e-5)
     hertz_errors.append(np.abs(e_run - e_set))
     _, e_run, _ = restitution_grid(hooke_case, hooke_speeds, dt_hooke / n, 1.8e-3)
     hooke_errors.append(np.abs(e_run - e_set_k))
 hertz_max = np.array([err.max() for err in hertz_errors])
 hooke_max = np.array([err.max() for err in hooke_errors])
 # dt over the contact time of each member, largest over the grid
-ratio_hertz = np.array([2e-8 / n / t_hertz.min() for n in levels])
+ratio_hertz = np.array([dt_hertz / n / t_hertz.min() for n in levels])
 ratio_hooke = np.array([dt_hooke / n / t_hooke.min() for n in levels])
 
 fig, ax = plt.subplots(figsize=(5.5, 3.8))
@@ -302,7 +303,8 @@ print("fitted order:", {name: round(float(v), 2) for name, v in slopes.items()})
 
 # %%
 pair_case = bundled("headon_pp_damped")
-sample_all = {"output_every": 1}
+# every step sampled, 500 steps a contact (the bundled case takes 2000)
+sample_all = {"output_every": 1, "timestep": 2e-6, "duration": 1.3e-3}
 pair_runs = {
     "Hertz, e = 1": with_changes(
         pair_case,
@@ -451,7 +453,7 @@ for e in (0.9, 0.5, 0.3, 0.1):
 # of p): e = 0.5 needs C = 0.367, not 0.5. Run on the Hertz grid, it gives the same e.
 
 # %%
-_, e_lammps, _ = restitution_grid(hertz_case, hertz_speeds, 2e-8, 2e-5, dialect="lammps")
+_, e_lammps, _ = restitution_grid(hertz_case, hertz_speeds, dt_hertz, 2e-5, dialect="lammps")
 print(
     f"lammps dialect against liggghts: largest |difference of e| "
     f"{np.abs(e_lammps - e_hertz).max():.1e}"
@@ -502,7 +504,8 @@ print(
 # %%
 _, liggghts = engine_binary("liggghts-attrition")
 pair_sweep = make_sweep(
-    with_changes(pair_case, simulation={"duration": 2e-3}),  # e = 0.1 lasts 1.6 ms
+    # e = 0.1 lasts 1.6 ms
+    with_changes(pair_case, simulation={"duration": 2e-3, "timestep": sample_all["timestep"]}),
     [parse_vary(f"interactions.1-1.coefficientRestitution={E_GRID}")],
 )
 pair_members = [case for _, case in pair_sweep.cases()]
@@ -548,7 +551,7 @@ print(f"set e = {e_for_clamped:.5f}")
 
 # %%
 # check: a run of the pair with that e: its closing speed where the force first pulls
-# (the clamped rebound) is 0.8 v, to the step's first-order error (2100 steps a contact)
+# (the clamped rebound) is 0.8 v, to the step's first-order error (500 steps a contact)
 check_pulse = pulse(
     with_changes(
         pair_case,
@@ -556,7 +559,7 @@ check_pulse = pulse(
         simulation=sample_all,
     )
 )
-dt_ratio = pair_case.simulation.timestep / check_pulse["duration"]
+dt_ratio = sample_all["timestep"] / check_pulse["duration"]
 clamped = check_pulse["v_zero"] / check_pulse["v0"]
 assert abs(clamped - 0.8) < 2.0 * dt_ratio, (clamped, dt_ratio)
 assert e_for_clamped < 0.8
@@ -617,12 +620,12 @@ y_pair = analytic.youngs_eff(
 )
 kn_pair = float(analytic.hooke_stiffness(m_pair, r_pair, y_pair, 2.5))
 gamma_pair = 2.0 * zeta * math.sqrt(m_pair * kn_pair)
-omega_dt = math.sqrt(kn_pair / m_pair) * pair_case.simulation.timestep
+omega_dt = math.sqrt(kn_pair / m_pair) * sample_all["timestep"]
 pull = -gamma_pair * 0.5 * hooke_damped["v0"]
 assert abs(hooke_damped["F_last"] / pull - 1.0) < omega_dt / (2 * zeta) + omega_dt
 # the force zero precedes the contact's end; the speed there is the clipped e of the
-# linear oscillator, in both models, to the first-order error (2100 steps a contact)
-tol = 2.0 * pair_case.simulation.timestep / elastic["duration"]
+# linear oscillator, in both models, to the first-order error (500 steps a contact)
+tol = 2.0 * sample_all["timestep"] / elastic["duration"]
 for p in (hertz_damped, hooke_damped):
     assert p["t_zero"] < p["duration"]
     assert abs(p["v_zero"] / p["v0"] - clipped_restitution(0.5)) < tol
@@ -638,5 +641,5 @@ assert np.all(np.abs(np.array(alpha_ratio) / math.sqrt(2.0) - 1.0) < 0.05), alph
 # LIGGGHTS itself: every member equals the reference, and restitutes e within a step
 if liggghts is not None:
     assert check.passed, [m.worst_quantity for m in check.members]
-    # (first order, as the reference: below dt / t_c, 2000 steps a contact)
-    assert np.all(np.abs(e_liggghts - pair_e) < pair_case.simulation.timestep / elastic["duration"])
+    # (first order, as the reference: below dt / t_c, 500 steps a contact)
+    assert np.all(np.abs(e_liggghts - pair_e) < sample_all["timestep"] / elastic["duration"])
