@@ -237,7 +237,7 @@ print(
 # ## The time step's error
 #
 # Halving the step twice, on the same grids: the largest error over each grid against
-# the step, in steps per contact.
+# the time step over the shortest contact time of the grid.
 
 # %%
 levels = [1, 2, 4]
@@ -429,9 +429,10 @@ print(
 # fraction of v, though the time (here in t) is not.
 #
 # What clamping does to the rebound: with `limitForce on`, LIGGGHTS sets F = 0 where
-# it would pull. From the force's zero on, the spring force k δ^(3/2) falls faster than
-# the damping force of the receding particle, so the force stays clamped, the
-# particles fly apart at the speed they had there, and the rebound is the clipped e
+# it would pull. From the force's zero on, nothing acts, so the particles recede at the
+# speed they had there; the spring force (k δ, or k δ^(3/2)) then falls faster than the
+# damping force (γ_n |v_n|, or c δ^(1/4) |v_n|), so the force stays clamped to the end,
+# and the rebound is the clipped e
 # above, larger than the e set: 0.902 for 0.9, 0.550 for 0.5, 0.397 for 0.3. The kit
 # follows LIGGGHTS' default and keeps the pull, so its e is the e set.
 
