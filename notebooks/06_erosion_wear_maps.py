@@ -108,9 +108,11 @@ print(f"xi_e = {k_e:.3e} u^2: at 2 m/s {analytic.erosion_normal_impact(alpha_e, 
 #
 # The bundled sweep `cases/sweeps/erosion_speed.toml` sends this sphere at the wall at
 # 18 speeds from 0.5 to 4 m/s, several just either side of u_0. `attrition sweep
-# erosion_speed` runs it from the command line; here the same sweep goes through
+# erosion_speed` runs it from the command line. Here its speeds go through
 # `refmodel.ensemble.run_members`: all members side by side in one vectorised run, each
-# giving bit for bit what it gives alone.
+# giving bit for bit what it gives alone. The file runs 4 ms so that the slowest
+# sphere has bounced off by the end, for its restitution; erosion is counted at the
+# first step in contact, so the case's own 1.5 ms is enough here.
 #
 # A second set rides along in the same call: the same case with `useAttritionLimit`
 # on and an `attritionLimit` of 4e-5, twice the erosion of a 2 m/s impact, so that
@@ -118,7 +120,8 @@ print(f"xi_e = {k_e:.3e} u^2: at 2 m/s {analytic.erosion_normal_impact(alpha_e, 
 # `run_members` runs it as an ensemble of its own.
 
 # %%
-speed_sweep = load_sweep_file(SWEEPS_DIR / "erosion_speed.toml")
+bundled_speeds = load_sweep_file(SWEEPS_DIR / "erosion_speed.toml").axes[0]
+speed_sweep = make_sweep(case, [AxisSpec("impact.speed", bundled_speeds.given, "speeds")])
 frame = speed_sweep.frame
 cap = 4e-5
 capped_case = with_changes(
@@ -219,11 +222,10 @@ print(f"cap {slide_cap} reached at sample {reached} of {len(slide_attrition)}")
 # ## A wear map over speed and angle
 #
 # The bundled sweep `cases/sweeps/oblique_pw_wear_map.toml` maps `oblique_pw_45`
-# (the same sphere and wall, no velocity limit) over the impact angle and speed. The
-# map below is a finer version of it: impact.angle θ from 0 (head-on) to 80° from the
-# wall's normal, four speeds, and a 3 ms run so that the slowest normal approach has
-# left the wall. Each member's normal speed is v cos θ and its tangential speed
-# v sin θ.
+# (the same sphere and wall, no velocity limit) over impact.angle θ, from 0 (head-on)
+# to 75° from the wall's normal, and two speeds, in a 2 ms run so that the slowest
+# normal approach has left the wall by its end. Below it has five speeds instead of
+# two. Each member's normal speed is v cos θ and its tangential speed v sin θ.
 #
 # The same ensemble holds a head-on twin of every member, fired at that member's
 # normal speed: the law says the twin erodes exactly as much.
@@ -231,10 +233,14 @@ print(f"cap {slide_cap} reached at sample {reached} of {len(slide_attrition)}")
 # %%
 map_sweep = load_sweep_file(SWEEPS_DIR / "oblique_pw_wear_map.toml")
 oblique = map_sweep.case
-angles = np.linspace(0.0, 80.0, 9)
-speeds = np.array([1.0, 2.0, 3.0, 4.0])
-duration = axis("simulation.duration", 3e-3)
-fine = make_sweep(oblique, [axis("impact.angle", *angles), axis("impact.speed", *speeds), duration])
+angle_axis, _, duration_axis = map_sweep.axes
+angles = angle_axis.values
+speeds = np.array([2.0, 2.5, 3.0, 3.5, 4.0])
+duration = AxisSpec(duration_axis.path, duration_axis.given, "duration")
+fine = make_sweep(
+    oblique,
+    [AxisSpec("impact.angle", angle_axis.given, "angles"), axis("impact.speed", *speeds), duration],
+)
 fine_cases = [c for _, c in fine.cases()]
 u_map = np.array([normal_speed(c, fine.frame) for c in fine_cases])
 twins = make_sweep(oblique, [axis("impact.angle", 0.0), axis("impact.speed", *u_map), duration])
@@ -266,13 +272,19 @@ plt.show()
 
 # %% [markdown]
 # Erosion falls with the angle and vanishes toward grazing; abrasion, which needs
-# sliding, is zero head-on (to round-off) and largest in between. Put every member's erosion on one
-# axis, its normal speed v cos θ, and the whole map falls on the head-on law.
+# sliding, is zero head-on (to round-off) and largest in between. Put every member's
+# erosion on one axis, its normal speed v cos θ, and the whole map falls on the head-on
+# law.
+#
+# A wall makes this test clean: its normal never turns. Between two spheres the kit
+# takes u along the normal of the first step in contact, which has turned a little
+# since the touch, so an oblique pair's erosion matches the law only to first order in
+# the time step (R1).
 
 # %%
 fig, ax = plt.subplots(figsize=(6, 3.8))
 for j, v in enumerate(speeds):
-    ax.plot(u_map[:, j], erosive[:, j], "o", label=f"v = {v:g} m/s, θ = 0..80°")
+    ax.plot(u_map[:, j], erosive[:, j], "o", label=f"v = {v:g} m/s, θ = 0..75°")
 un = np.linspace(0.0, speeds.max(), 100)
 ax.plot(un, k_map * un**2, "k--", lw=0.8, label="head-on law k_e (v cos θ)²")
 ax.set(xlabel="normal speed v cos θ (m/s)", ylabel="erosive volume fraction ξ_e")
@@ -374,22 +386,23 @@ for label in queries:
     print(f"{label}: service {answers[label]['attrition']!r}, run {float(runs_said[label])!r}")
 
 # %% [markdown]
-# The service calls the same kernel (`refmodel.wear.wear_contact`) the time stepper
-# uses, so its answer is refmodel's to the last bit, and the runs' erosion above is
-# that kernel at the speed the run saw.
+# The service calls `refmodel.wear.wear_contact`: the three laws (erosion, abrasion,
+# the cap) that the time stepper applies at every contact, on the same doubles. So its
+# answer is refmodel's to the last bit, and it equals the runs' totals because the runs
+# saw exactly this impact speed.
 #
 # ### Exercise 1
 #
 # An impact of `oblique_pw_45`'s sphere at 3 m/s, 40° from the wall's normal. Using
-# only the head-on erosion of the map at 2 m/s (`erosive[0, 1]`) and the law's
+# only the head-on erosion of the map at 2 m/s (`erosive[0, 0]`) and the law's
 # dependence on the normal speed, predict its erosion. Put it in `predicted`.
 
 # %%
-predicted = erosive[0, 1] * (3.0 * math.cos(math.radians(40.0)) / 2.0) ** 2
+predicted = erosive[0, 0] * (3.0 * math.cos(math.radians(40.0)) / 2.0) ** 2
 
 # %%
 # check: against a run of that impact (no gravity: the law holds to round-off)
-check_sweep = make_sweep(oblique, [axis("impact.angle", 40.0), axis("impact.speed", 3.0), duration])
+check_sweep = make_sweep(oblique, [axis("impact.angle", 40.0), axis("impact.speed", 3.0)])
 (measured,) = run_members([c for _, c in check_sweep.cases()])
 assert abs(predicted / measured.erosive[0] - 1.0) < 1e-12, (predicted, measured.erosive[0])
 print(f"predicted {predicted:.6e}, run {measured.erosive[0]:.6e}")
@@ -445,7 +458,7 @@ assert ended  # every contact of the map and its twins is over by the end of the
 # and its head-on twin's erosion
 assert np.all(np.abs(erosive / (k_map * u_map**2) - 1.0) < rel)
 assert np.all(np.abs(erosive / erosive_twin - 1.0) < rel)
-assert np.allclose(u_map, speeds[None, :] * np.cos(np.radians(angles))[:, None], rtol=rel)
+assert np.allclose(u_map, speeds[None, :] * np.cos(np.radians(angles))[:, None], rtol=rel, atol=0)
 # no angle of maximum erosion: at each speed it falls monotonically from head-on
 assert np.all(np.diff(erosive, axis=0) < 0.0)
 # the service answers refmodel's kernel to the bit, and the kernel is what the runs gave
