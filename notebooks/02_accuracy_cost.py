@@ -350,8 +350,10 @@ at = accuracy.with_timestep(head, dt_head[3])
 synchronised_head, _ = accuracy.run_reference(at, "synchronised")
 standard_head = vars(line_head[3].outcome)
 for name, value in vars(synchronised_head).items():
-    equal = np.array_equal(standard_head[name], value, equal_nan=True)
-    print(f"{name:24s} {'the same bits' if equal else 'differs'}: {value}")
+    if np.array_equal(standard_head[name], value, equal_nan=True):
+        print(f"{name:24s} the same bits")
+    else:
+        print(f"{name:24s} differs: standard {standard_head[name]}, synchronised {value}")
 mechanics = ("velocity", "omega", "restitution", "contact_duration", "max_overlap")
 same_bits = all(
     np.array_equal(standard_head[k], vars(synchronised_head)[k], equal_nan=True) for k in mechanics
