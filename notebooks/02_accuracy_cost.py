@@ -198,11 +198,13 @@ plt.show()
 # F ∝ δ^(3/2) starts at zero with zero slope, so nothing in it trips the integrator.
 #
 # **The rebound velocity** stays under a slope-2 envelope but hops about beneath it.
-# Velocity Verlet does not keep the energy exactly: it keeps a nearby "shadow"
-# energy, and the true energy wobbles by O(dt²) around it during the contact. When the
-# spheres part, the wobble is frozen at whatever phase the last step in contact caught
-# it in, so the rebound speed's error is bounded by C dt² but is not a smooth function
-# of dt. Its fitted order means little; its envelope is what to read.
+# Roughly why: where the force is smooth, velocity Verlet conserves a nearby "shadow"
+# energy, which in free flight (no force) is the true energy, so the smooth middle of
+# the contact leaves no lasting error in the speed. What does remain is made at the
+# two steps where the force switches on and off (δ^(3/2) is not smooth at δ = 0), and
+# how much depends on where within its step the touch and the parting fall. That phase
+# changes irregularly with dt, so the error is bounded by about C dt² without being a
+# smooth function of dt: its fitted order means little; its envelope is what to read.
 #
 # **Events read at whole steps.** The naive duration (steps in contact × dt) is off by
 # up to one step at each end, whatever the integrator: an error of order dt / t_c, a
