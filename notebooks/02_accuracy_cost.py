@@ -195,7 +195,8 @@ plt.show()
 # %% [markdown]
 # **The smooth quantities.** The duration and the largest overlap fall on slope-2
 # lines: each halving of the step divides their error by four. The elastic Hertz force
-# F ∝ δ^(3/2) starts at zero with zero slope, so nothing in it trips the integrator.
+# F ∝ δ^(3/2) starts at zero with zero slope: smooth enough for these to keep the
+# integrator's second order.
 #
 # **The rebound velocity** stays under a slope-2 envelope but hops about beneath it.
 # Roughly why: where the force is smooth, velocity Verlet conserves a nearby "shadow"
