@@ -156,8 +156,9 @@ plt.show()
 # tangential motion dwarfs what friction can take. Below it the rigid theory is wrong
 # in a telling way: the contact point does not leave at rest but going *backwards*
 # (e_t down to −0.32 near 20 degrees), and at the smallest angles forwards again
-# (+0.83 at 5 degrees). The spin overshoots the rolling line, and the sphere leaves at a
-# flatter angle than a rolling one would.
+# (+0.83 at 5 degrees). Between 10 and 30 degrees the spin overshoots the rolling line
+# and the sphere leaves closer to the normal than a rolling one would; at 5 degrees
+# both go the other way.
 
 # %% [markdown]
 # ### Exercise 1
@@ -241,10 +242,10 @@ plt.show()
 # last few per cent of the contact, then swings over to −1. At 21, 13 and 5 degrees the
 # contact slides forwards, sticks once the slip is used up (the earlier, the smaller the
 # angle), and the ratio passes through 0 as the spring relaxes and is stretched the
-# other way, until it slides backwards for the rest of the contact. The bump above 1 in
-# the first steps of the 5 degree impact is LIGGGHTS' Coulomb cap: it bounds the
-# spring's force, and while the spring is below μ |F_n| the contact counts as stuck and
-# the tangential damping force comes on top, which can exceed μ |F_n|.
+# other way, until it slides backwards for the rest of the contact. The excursions
+# above 1 in the first steps (clearest at 5 degrees) are LIGGGHTS' Coulomb cap: it
+# bounds the spring's force, and while the spring is below μ |F_n| the contact counts as
+# stuck and the tangential damping force comes on top, which can exceed μ |F_n|.
 #
 # ## Where gross sliding really ends
 #
@@ -306,9 +307,10 @@ ax.legend()
 plt.show()
 
 # %% [markdown]
-# The elastic contact slides throughout, to the last bit (10⁻¹⁵), from 29.82 degrees on,
-# where θ_c says 29.83: the small offset is LIGGGHTS' lever R − δ/2 for the spin, which
-# spins the sphere slower by about δ/R. Below θ_c the contact sticks in its last instants,
+# The elastic contact slides throughout, to the last bit (10⁻¹⁵), from between 29.8 and
+# 29.9 degrees on, where θ_c says 29.83 (a finer scan finds the onset 0.02 degrees
+# early: LIGGGHTS' lever R − δ/2 for the torque spins the sphere slower by about δ/R,
+# which the estimate leaves out). Below θ_c the contact sticks in its last instants,
 # and the impulse ratio falls away smoothly. The damped contact (e = 0.98) has a floor
 # of about 10⁻⁴: in its last steps the damping force (which fades as δ^(1/4), slower than
 # the elastic δ^(3/2)) makes the net normal force attractive, the normal impulse
@@ -407,8 +409,8 @@ print("switches that change nothing here:", idle)
 #
 # The attribution holds only if the dialects are the codes. The two programs run the
 # whole sweep too, each in one process: `harness.ensemble.place` sets the 21 spheres
-# side by side on one plane, far enough apart never to meet (what `attrition check`
-# does to run an ensemble in LIGGGHTS), and the final state of each is read back. The
+# side by side on one plane, far enough apart never to meet (as `attrition check
+# --sweep` runs a sweep in LIGGGHTS), and the final state of each is read back. The
 # add-on `liggghts-attrition` computes the wear itself; LAMMPS has none, and the kit
 # post-processes it from LAMMPS' own contacts of every step (harness/postprocess.py).
 
@@ -422,8 +424,9 @@ def run_code(name, cases=cases):
         return None
     placed = place(cases, name.replace("-", "_") + "_sweep")
     with tempfile.TemporaryDirectory(prefix="nb04-") as workdir:
-        last = engine.run(binary, placed.case, Path(workdir)).frames()[-1].columns
-    rows = placed.first
+        end = engine.run(binary, placed.case, Path(workdir)).frames()[-1]
+    assert end.step == placed.case.simulation.steps, f"{name} stopped at step {end.step}"
+    last, rows = end.columns, placed.first
     v, omega = dumped_column(last, "v")[rows], dumped_column(last, "omega")[rows]
     return {"v": v, "omega": omega, "abrasive": last["f_attrition_abrasive"][rows]}
 
@@ -443,7 +446,8 @@ def dialect_error(code):
 
 
 errors = {code: dialect_error(code) for code, run in in_code.items() if run is not None}
-print("largest difference of each code from its dialect, over the scale:", errors)
+for code, error in errors.items():
+    print(f"{code}: largest difference from the {code} dialect {error:.1e} of the scale")
 
 # %% [markdown]
 # ## Which switch makes which difference
@@ -513,13 +517,14 @@ plt.show()
 #   LAMMPS, R − δ/2 in LIGGGHTS. In gross sliding this is the whole difference: LAMMPS
 #   spins faster by (d/2)/(R − d/2), d = B(7/5, 1/2)/2 δ_max ≈ 0.82 δ_max the overlap
 #   weighted by the force (the dotted line: 0.11 % at 33 degrees, falling with v_n, and
-#   so δ_max, to 0.02 % at 85). The centre's tangential velocity does not change at all
-#   (the force is the same), the contact point's does.
+#   so δ_max, to 0.02 % at 85). The centre's tangential velocity does not change (the
+#   force is the same; but for 10⁻⁷ near the edge, from the last sticking steps), the
+#   contact point's does.
 # - **`coulomb_cap`**: LIGGGHTS caps the spring's force at μ |F_n| and adds the
 #   tangential damping while stuck; LAMMPS caps the sum of the two and shortens the
 #   spring to match. It matters where the contact sticks (+8 % of the small spin at
 #   5 degrees), and in gross sliding only in the first steps, whether they stick
-#   depending on where the touch falls within a step (a few 10⁻⁵, at some angles 0).
+#   depending on where the touch falls within a step (up to 10⁻⁴, at some angles 0).
 #
 # The single switches add up to the whole where they act on different parts of the
 # impact; what is left (the remainder) is where they act together: −2 % of the spin at
