@@ -234,7 +234,7 @@ for k, a in enumerate(traced_angles):
     ratio = -dv[steps, k, 0] / (mu * dv[steps, k, 2])
     ax.plot(phase, ratio, lw=1, label=f"{a:g}°")
 ax.set(xlabel="time in contact / contact time", ylabel="F_t / (μ F_n)", ylim=(-1.3, 1.3))
-ax.legend(ncol=5, fontsize=8)
+ax.legend(ncol=5, fontsize=8, loc="lower left")
 plt.show()
 
 # %% [markdown]
@@ -496,7 +496,8 @@ for ax in (ax_s, ax_e):
     ax.set_xlabel("incidence θ (deg)")
 ax_s.set_ylabel("spin, relative change")
 ax_e.set_ylabel("e_t, change")
-ax_e.legend(fontsize=8)
+ax_s.legend(fontsize=7)
+ax_e.legend(fontsize=7)
 plt.tight_layout()
 plt.show()
 
@@ -507,7 +508,7 @@ plt.show()
 #   turns the spring into the new tangent plane before adding to it; a plane's normal
 #   never turns. It clears a pair's spring as soon as the pair parts; there is no pair.
 # - **`damping`** changes only round-off (10⁻¹⁵): the kit gives LAMMPS the coefficient of
-#   its `tsuji` damping whose α is LIGGGHTS' damping to the last bit.
+#   its `tsuji` damping whose α is LIGGGHTS' damping to the last bits.
 # - **`slip_arm`**: LAMMPS takes the rotation's part of the slip with the lever R,
 #   LIGGGHTS with R − δ/2, the distance to the contact point. While the contact sticks
 #   the spring integrates that slip, so the lever matters (−0.8 % of the spin at
@@ -528,8 +529,8 @@ plt.show()
 #
 # The single switches add up to the whole where they act on different parts of the
 # impact; what is left (the remainder) is where they act together: −2 % of the spin at
-# 5 degrees, where the cap decides when the contact sticks and the arms how fast it
-# slips meanwhile; below 10⁻³ of the whole in gross sliding. The crosses, where the two
+# 5 degrees, where one switch moves the moment the contact sticks and the others change
+# what happens after it; below 10⁻³ of the whole in gross sliding. The crosses, where the two
 # codes ran, lie on the reference's line: the differences of the programs are those of
 # the dialects, and the attribution carries over to them.
 
@@ -555,8 +556,9 @@ assert np.all(np.abs(ref["spin"][sliding] / (closed.spin * arm) - 1.0) < 3e-4)
 # the rebound angle, tan θ' = v_t' / (e v_n): the centre's 1e-4 over it and e's 1e-4
 assert np.all(np.abs(ref["rebound_tan"][sliding] / closed.rebound_tan - 1.0) < 3e-4)
 # e_t = v_t'/v_t - ω'R/v_t: the centre's 1e-4 and the spin's 3e-4 of 5/2 μ(1+e)/tan θ
+# (at most 0.7): 3.1e-4
 e_t_closed = closed.tangential_restitution - closed.spin * arm / np.tan(theta[sliding])
-assert np.all(np.abs(ref["e_t"][sliding] - e_t_closed) < 3e-4)
+assert np.all(np.abs(ref["e_t"][sliding] - e_t_closed) < 4e-4)
 
 # the spring contact's edge of gross sliding, elastic: sliding to round-off from 0.05 deg
 # above θ_c, not from 0.15 deg below (the lever R - δ/2 moves it by 0.02 deg, above)
@@ -581,7 +583,9 @@ assert np.all(np.abs(change("slip_arm", "spin")[sliding] / spin_base[sliding]) <
 torque_arm = change("wall_torque_arm", "spin")[sliding] / spin_base[sliding]
 assert np.all(np.abs(torque_arm / arm_estimate[sliding] - 1.0) < 1e-3), torque_arm
 assert np.all(np.abs(change("wall_torque_arm", "centre")[sliding]) < 1e-6)  # the same
-# ... and the whole spin difference is the torque arm's and the cap's, to 1e-3 of it
+# ... and the whole spin difference is the torque arm's and the cap's, to 1e-3 of it:
+# the cap acts in the first steps, the arm over the whole slide, so they hardly meet
+# (the remainder, 2e-4 of the whole at most, measured, at the edge)
 whole = change("lammps", "spin")[sliding]
 parts = change("wall_torque_arm", "spin")[sliding] + change("coulomb_cap", "spin")[sliding]
 assert np.all(np.abs(whole - parts) <= 1e-3 * np.abs(whole))
