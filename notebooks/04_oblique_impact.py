@@ -410,7 +410,7 @@ print("switches that change nothing here:", idle)
 # The attribution holds only if the dialects are the codes. The two programs run the
 # whole sweep too, each in one process: `harness.ensemble.place` sets the 21 spheres
 # side by side on one plane, far enough apart never to meet (as `attrition check
-# --sweep` runs a sweep in LIGGGHTS), and the final state of each is read back. The
+# --sweep` runs a sweep in an engine), and the final state of each is read back. The
 # add-on `liggghts-attrition` computes the wear itself; LAMMPS has none, and the kit
 # post-processes it from LAMMPS' own contacts of every step (harness/postprocess.py).
 
