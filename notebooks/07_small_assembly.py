@@ -75,11 +75,12 @@ from refmodel.integrate import run_case
 # (the reference takes some 3 s for these steps), and it is the horizon over which the
 # kit compares an assembly with LIGGGHTS particle by particle (`ASSEMBLY_HORIZON` of
 # `harness/compare.py`). Beyond it the flow's chaos lets round-off part the two codes'
-# trajectories, and only statistics can be compared. The bed settles within the first
-# few milliseconds, so 0.04 s is mostly steady shearing.
+# trajectories, and only statistics can be compared. Within these 0.04 s the bed lands,
+# goes through a phase of rolling, and then shears steadily for its last 20 ms (below).
 
 # %%
-case = load_case(next(p for p in bundled_cases() if p.stem == "sheared_bed"))
+case_path = next(p for p in bundled_cases() if p.stem == "sheared_bed")
+case = load_case(case_path)
 print(case.description)
 dt = case.simulation.timestep
 bed = with_changes(
@@ -109,7 +110,7 @@ print(
 
 # %%
 explained = subprocess.run(
-    [sys.executable, "-m", "attrition", "run", "cases/sheared_bed.toml", "--explain"],
+    [sys.executable, "-m", "attrition", "run", str(case_path), "--explain"],
     capture_output=True,
     text=True,
     check=True,
@@ -166,6 +167,7 @@ for ax, values, title in ((axes[0], abrasive, "abrasive"), (axes[1], erosive, "e
     ax.add_collection(shown)
     ax.axhline(0.0, c="k", lw=2)
     ax.annotate("", xy=(30, -0.6), xytext=(20, -0.6), arrowprops={"arrowstyle": "->"})
+    ax.text(8, -1.3, f"floor, {V} m/s", fontsize=8)
     ax.set(
         xlim=(-1, 34), ylim=(-1.5, 13), aspect="equal", xlabel="x (mm)", title=f"{title} fraction"
     )
@@ -334,16 +336,17 @@ rebuilt += np.bincount(
 # %%
 # check: the ledger's erosive totals are the impacts' sum; 1e-12: the two add the same
 # terms in other orders (the ledger with Kahan's compensation), a few roundings apart
-assert np.allclose(rebuilt, erosive, rtol=1e-12, atol=0.0), np.max(np.abs(rebuilt / erosive - 1))
-print(f"largest relative difference {np.max(np.abs(rebuilt / erosive - 1)):.1e}")
+assert np.allclose(rebuilt, erosive, rtol=1e-12, atol=0.0)
+print(f"largest difference {np.max(np.abs(rebuilt - erosive)) / erosive.max():.1e} of the largest")
 
 # %% [markdown]
 # ## The same bed in LIGGGHTS
 #
 # The kit's LIGGGHTS add-on computes `history/attrition` in LIGGGHTS 3.8 itself. Over
 # these 4,000 steps the two codes should agree sphere by sphere, up to the round-off of
-# summing a sphere's contacts in another order, which the flow amplifies but not yet
-# beyond a few 1e-13.
+# summing a sphere's contacts in another order, which the flow amplifies: the kit's own
+# cross-check allows an assembly 1e-6 of each quantity's largest value over this horizon
+# (docs/harness.md, "Default tolerances"), far below any modelling error.
 
 # %%
 engine, binary = engine_binary("liggghts-attrition")
@@ -364,10 +367,11 @@ if binary is not None:
 #
 # To time the stages on a bed in steady shear rather than on a falling lattice, the
 # bed's state at 40 ms (positions, velocities, spins) is written out as a case of its
-# own, a snapshot (the shear springs start again from zero in it). Then the same 120
-# steps run with the stages switched on one at a time, in three interleaved rounds, the
-# best of each kept: the machine is shared, and a ratio measured side by side is what to
-# read, not the seconds. `simulation.effects` restricts the wear stages a case may run;
+# own, a snapshot (the shear springs start again from zero in it). Then the same 100
+# steps run with the stages switched on one at a time: once to warm up (those runs'
+# outputs are kept), then timed in three interleaved rounds, the best of each kept. The
+# machine is shared, so a ratio measured side by side is what to read, not the seconds.
+# `simulation.effects` restricts the wear stages a case may run;
 # `harness.compare.mechanics_case` gives the case with plain `history` (the mechanics
 # only).
 
@@ -379,7 +383,7 @@ snap_data["particles"] = [
     | {"position": x.tolist(), "velocity": u.tolist(), "omega": w.tolist()}
     for body, x, u, w in zip(bed.bodies, p.x, p.v, p.omega, strict=True)
 ]
-snap_data["simulation"].update(duration=120 * dt, output_every=120)
+snap_data["simulation"].update(duration=100 * dt, output_every=100)
 snap = parse_case(snap_data, "sheared_bed_at_40ms")
 
 variants = {
@@ -401,12 +405,12 @@ variants = {
         materials={"1": {"attritionLimit": 0.5}},
     ),
 }
+runs = {name: run_case(variant) for name, variant in variants.items()}  # warm-up, outputs
 best = dict.fromkeys(variants, np.inf)
-runs = {}
 for _ in range(3):
     for name, variant in variants.items():
         start = time.process_time()  # CPU time: the other jobs disturb it less
-        runs[name] = run_case(variant)
+        run_case(variant)
         best[name] = min(best[name], time.process_time() - start)
 ratio = {name: best[name] / best["history: mechanics only"] for name in variants}
 for name in variants:
@@ -462,12 +466,13 @@ print("positions bit for bit as the mechanics alone:", moved)
 # - abrasion, α_a Σ |F_n| Δs: F_n ∝ k², and Δs = |v_t| Δt summed over a contact k times
 #   longer at the same slip speeds ∝ k: ξ_a ∝ k³.
 #
-# In a bed of the same depth sheared from below, on the other hand, a sustained floor
-# contact carries the weight of a parcel's column, ∝ ρ g H (k d)², and slides V t under
-# it, whatever k: there ξ_a ∝ k². So a parcel overstates its particles' fractional wear
-# by k per impact, by k³ per sliding collision, by k² at the floor; no single rescaling
-# of α_a or α_e puts all three right, which is why the seed warns against combining this
-# model with coarse-graining.
+# In a bed of the same depth H sheared from below, on the other hand, a sustained floor
+# contact carries the weight of a parcel's column, P (k d)² with P the pressure at the
+# floor, and the floor slides V t under it whatever k is: there ξ_a ∝ k². So a parcel
+# loses k times the fraction a real particle loses in the same impact, k³ times in the
+# same sliding collision, k² times at the same place on the floor. No single rescaling
+# of α_a or α_e puts all three right, which is why the seed warns that this model and
+# coarse-graining do not mix well.
 #
 # The check: `oblique_pw_45` (a sphere hitting a wall at 45 degrees, sliding through the
 # contact, no gravity) scaled by k = 1, 2 and 4 in its lengths and its time step, the
@@ -561,8 +566,9 @@ assert runs["+ abrasion"].pipeline.effects == [*mechanics, "abrasion"]
 # wear without mass or size change does not act on the mechanics: the same bits as plain
 # history; with mass and size following the wear it does
 assert all(moved[n] for n in names[:-1]) and not moved[names[-1]], moved
-# the stages are independent: each part alone is the part with both, bit for bit, and the
-# total is their sum (no cap here) within the rounding of one addition a step
+# the stages are independent: each part alone is the part with both, bit for bit; the
+# total is their sum (no cap here) within a few roundings, each total being a compensated
+# sum within two roundings of its increments' exact sum (docs/model.md, "Running totals")
 full = runs["erosion + abrasion (the case)"]
 assert np.array_equal(runs["+ erosion"].erosive, full.erosive)
 assert np.array_equal(runs["+ abrasion"].abrasive, full.abrasive)
@@ -570,8 +576,9 @@ assert np.allclose(result.attrition, erosive + abrasive, rtol=1e-13, atol=0.0)
 # the ledger's erosion is the Ghadiri-Zhang law summed over the logged impacts (rounding)
 assert np.allclose(rebuilt, erosive, rtol=1e-12, atol=0.0)
 # coarse-graining: the scaled impact's erosion grows as k and its abrasion as k³, its
-# velocities stay and its spin goes as 1/k; k = 2, 4 are powers of two, so the scaled
-# run is the same arithmetic on scaled numbers: 1e-12 leaves room for any rounding
+# velocities stay and its spin goes as 1/k. The scaled run is the same arithmetic on
+# scaled numbers (by powers of two here, so even the roundings scale): 1e-12 leaves room
+# for any rounding
 for k in scales[1:]:
     e, a, vel, spin = parcels[k]
     assert abs(e / (k * parcels[1][0]) - 1.0) < 1e-12, (k, e)
