@@ -367,9 +367,9 @@ if binary is not None:
 #
 # To time the stages on a bed in steady shear rather than on a falling lattice, the
 # bed's state at 40 ms (positions, velocities, spins) is written out as a case of its
-# own, a snapshot (the shear springs start again from zero in it). Then the same 100
+# own, a snapshot (the shear springs start again from zero in it). Then the same 60
 # steps run with the stages switched on one at a time: once to warm up (those runs'
-# outputs are kept), then timed in three interleaved rounds, the best of each kept. The
+# outputs are kept), then timed in five interleaved rounds, the best of each kept. The
 # machine is shared, so a ratio measured side by side is what to read, not the seconds.
 # `simulation.effects` restricts the wear stages a case may run;
 # `harness.compare.mechanics_case` gives the case with plain `history` (the mechanics
@@ -383,7 +383,7 @@ snap_data["particles"] = [
     | {"position": x.tolist(), "velocity": u.tolist(), "omega": w.tolist()}
     for body, x, u, w in zip(bed.bodies, p.x, p.v, p.omega, strict=True)
 ]
-snap_data["simulation"].update(duration=100 * dt, output_every=100)
+snap_data["simulation"].update(duration=60 * dt, output_every=60)
 snap = parse_case(snap_data, "sheared_bed_at_40ms")
 
 variants = {
@@ -407,7 +407,7 @@ variants = {
 }
 runs = {name: run_case(variant) for name, variant in variants.items()}  # warm-up, outputs
 best = dict.fromkeys(variants, np.inf)
-for _ in range(3):
+for _ in range(5):
     for name, variant in variants.items():
         start = time.process_time()  # CPU time: the other jobs disturb it less
         run_case(variant)
@@ -419,7 +419,7 @@ for name in variants:
 # %%
 fig, ax = plt.subplots(figsize=(7, 3.6))
 names = list(variants)
-ax.barh(names, [ratio[n] for n in names], color="tab:blue", label="measured, best of 3")
+ax.barh(names, [ratio[n] for n in names], color="tab:blue", label="measured, best of 5")
 ax.axvline(1.0, c="k", lw=0.8, label="mechanics only")
 ax.invert_yaxis()
 ax.set(xlabel="run time / mechanics-only run time", ylabel="stages switched on")
@@ -427,14 +427,16 @@ ax.legend(loc="lower right", fontsize=8)
 plt.show()
 
 # %% [markdown]
-# Read the ratios with the machine's noise in mind (several per cent between rounds).
-# `history/attrition` with no stage costs what plain `history` costs: a stage that is
-# off is not run at all, not run and discarded. Erosion and abrasion each add some tens
-# of per cent on a bed this small, where each step is a chain of small NumPy operations
-# whose fixed cost counts more than the arithmetic; heating, which works out every
-# contact's dissipated power, adds about as much again. The optional stages that work
-# per particle (limit, mass, size) cost little. `python -m bench gating` measures the
-# same on a 2,000-particle bed (docs/performance.md, "Effect gating").
+# Read the ratios with the machine's noise in mind: on a shared machine they move by ten
+# per cent or more from one execution to the next, so only larger differences mean
+# something. A stage that is off is not run at all, rather than run and thrown away:
+# `history/attrition` with no stage costs what plain `history` costs. Each wear law adds
+# of the order of ten to thirty per cent on a bed this small, where a step is a chain of
+# small NumPy operations whose fixed cost counts for more than their arithmetic; heating,
+# which works out every contact's dissipated power, adds a little more on top of both.
+# The optional stages that work per particle (limit, mass, size) add little.
+# `python -m bench gating` measures the same on a 2,000-particle bed (docs/performance.md,
+# "Effect gating").
 #
 # The wear does not act back on the mechanics unless the mass or the size follows it:
 # every variant but the last moves the spheres to the very same bits, and each wear
