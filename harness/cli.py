@@ -26,10 +26,10 @@ from .engines import (
     LIGGGHTS_ENGINES,
     PRODUCTION_ENGINES,
     REFERENCE,
-    LiggghtsEngine,
     UnknownEngine,
 )
 from .engines import engine as engine_called
+from .fuzz import DEFAULT_SEED
 
 #: the options that make a sweep of a case (``check --sweep`` and ``codes --sweep``)
 VaryOption = Annotated[
@@ -166,8 +166,6 @@ def check_command(
             raise CheckSetupError("--sweep checks one sweep: no case files, no --shard")
         k, n = parse_shard(shard) if shard is not None else (1, 1)
         choice = choose_engine(engine, liggghts)
-        if sweep is not None and not isinstance(choice.engine, LiggghtsEngine):
-            raise CheckSetupError(f"--sweep runs LIGGGHTS engines only, not {engine}")
     except CheckSetupError as err:
         err_console.print(f"[red]error:[/red] {err}", highlight=False)
         raise typer.Exit(2) from None
@@ -261,8 +259,8 @@ def _check_sweep(
     worst = max((c.worst for _, c in result.members), default=0.0)
     console.print(
         f"{len(result.members) - len(failed)} of {len(result.members)} members pass in "
-        f"{engine} (worst {worst:.2g} of the tolerance; {result.processes} LIGGGHTS "
-        f"processes, {result.liggghts_s:.1f} s; reference {result.reference_s:.1f} s)"
+        f"{engine} (worst {worst:.2g} of the tolerance; {result.processes} {engine} "
+        f"processes, {result.engine_s:.1f} s; reference {result.reference_s:.1f} s)"
         + (f"; failing members {failed[:10]}" if failed else ""),
         highlight=False,
         soft_wrap=True,
@@ -645,6 +643,82 @@ def codes_command(
         console.print(f"LAMMPS' attrition: {source}", highlight=False, soft_wrap=True)
     console.print(f"wrote {', '.join(str(p) for p in written)}", highlight=False, soft_wrap=True)
     if mismatched or any(c.error is not None for c in results):
+        raise typer.Exit(1)
+
+
+@app.command("fuzz")
+def fuzz_command(
+    engine: Annotated[
+        str, typer.Option(help=" or ".join(PRODUCTION_ENGINES) + " or exec:PROGRAM")
+    ] = LIGGGHTS_ATTRITION,
+    liggghts: Annotated[
+        str | None,
+        typer.Option("--binary", "--liggghts", help="the engine's binary (LIGGGHTS, lmp ...)"),
+    ] = None,
+    n: Annotated[int, typer.Option("--n", help="random scenes to run")] = 1000,
+    seed: Annotated[
+        str, typer.Option(help="the scenes' seed (an integer), or 'clock' for one from the time")
+    ] = str(DEFAULT_SEED),
+    out: Annotated[
+        Path | None,
+        typer.Option(help="folder for the disagreeing scenes (case files) and fuzz.json"),
+    ] = None,
+    quiet: Annotated[bool, typer.Option(help="no progress bar")] = False,
+) -> None:
+    """Random valid two-body scenes across the keyword space, run as ensembles in a
+    production engine and in the reference and compared member by member; each
+    disagreeing scene is shrunk to a small case file in OUT (default out/fuzz/ENGINE)
+    that reproduces it with ``attrition check``. The seed is printed, so a run can be
+    repeated. Exit status 1 if a scene disagrees, 2 for bad arguments."""
+    import tempfile
+
+    from .batch import CheckSetupError, choose_engine
+    from .fuzz import run_fuzz
+
+    try:
+        if n < 1:
+            raise CheckSetupError("--n must be at least 1")
+        if seed == "clock":
+            seed_value = time.time_ns() % 2**32
+        elif seed.isdigit():
+            seed_value = int(seed)
+        else:
+            raise CheckSetupError(f"--seed: {seed!r} is neither a non-negative integer nor 'clock'")
+        choice = choose_engine(engine, liggghts)
+    except CheckSetupError as err:
+        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        raise typer.Exit(2) from None
+    folder = out if out is not None else Path("out") / "fuzz" / choice.engine.name
+    console.print(
+        f"attrition fuzz --engine {choice.engine.name} --n {n} --seed {seed_value}",
+        highlight=False,
+    )
+    with (
+        tempfile.TemporaryDirectory(prefix="fuzz-") as tmp,
+        progress_bar("fuzz", "scenes", quiet, TextColumn("")) as bar,
+    ):
+        task = bar.add_task("", total=n)
+        result = run_fuzz(
+            choice.engine.name,
+            choice.binary,
+            n,
+            seed_value,
+            Path(tmp),
+            folder,
+            progress=lambda message: console.print(message, highlight=False, soft_wrap=True),
+            tick=lambda members: bar.update(task, advance=members),
+        )
+    for d in result.disagreements:
+        where = f" -> {d.path}" if d.path is not None else ""
+        what = d.error or f"{d.quantity} at {d.ratio:.3g} x its tolerance"
+        console.print(f"[red]DISAGREE[/red] {d.case}: {what}{where}", highlight=False)
+    console.print(
+        f"{n - len(result.disagreements)} of {n} scenes agree ({choice.engine.name}, seed "
+        f"{seed_value}, {result.wall_s:.1f} s); summary in {folder / 'fuzz.json'}",
+        highlight=False,
+        soft_wrap=True,
+    )
+    if not result.passed:
         raise typer.Exit(1)
 
 

@@ -1,7 +1,7 @@
-"""``attrition check --sweep``: a whole sweep in a LIGGGHTS engine against the reference,
+"""``attrition check --sweep``: a whole sweep in a production engine against the reference,
 member by member, and the sweep's [[expect]] closed forms in both engines.
 
-The members run as LIGGGHTS ensembles (harness/ensemble.py) and as reference ensembles
+The members run as ensembles in the engine (harness/ensemble.py) and as reference ensembles
 (refmodel.ensemble), in blocks of at most ensemble.CHUNK members; each member's last
 step is compared at the single-case tolerances. The report (``--report DIR``):
 ``sweep_check.csv`` (one row a member: its axis values, pass, its worst error as a
@@ -31,7 +31,7 @@ from . import ensemble
 from .compare import VECTOR_COLUMNS, dump_columns
 from .ensemble import MemberCheck, check_ensemble
 
-#: what a LIGGGHTS dump gives of the [[expect]] vocabulary: state and wear columns
+#: what an engine's dump gives of the [[expect]] vocabulary: state and wear columns
 _ENGINE_COLUMNS = {
     **{c: c for vector in VECTOR_COLUMNS.values() for c in vector},
     **{q: dump_columns(q)[0] for q in ensemble.FINAL_QUANTITIES if q not in VECTOR_COLUMNS},
@@ -51,7 +51,7 @@ class SweepCheck:
     engine_expect: list[ExpectCheck] = field(default_factory=list)
     reference_expect: list[ExpectCheck] = field(default_factory=list)
     processes: int = 0
-    liggghts_s: float = 0.0
+    engine_s: float = 0.0
     reference_s: float = 0.0
     elapsed_s: float = 0.0
     mechanics_only: str | None = None
@@ -93,7 +93,7 @@ def check_sweep(
     np_ranks: int = 1,
     progress: Callable[[int], None] | None = None,
 ) -> SweepCheck:
-    """Run every member of ``sweep`` in the LIGGGHTS engine named ``engine`` and in the
+    """Run every member of ``sweep`` in the production engine named ``engine`` and in the
     reference; compare them and check the sweep's [[expect]] in both.
     ``progress(done)`` counts the members."""
     result = SweepCheck(sweep, engine, binary, np_ranks)
@@ -109,7 +109,7 @@ def check_sweep(
             cases, engine, binary, workroot / f"block_{start // ensemble.CHUNK}", np_ranks
         )
         result.processes += checked.processes
-        result.liggghts_s += checked.engine_s
+        result.engine_s += checked.engine_s
         result.reference_s += checked.reference_s
         result.mechanics_only = checked.mechanics_only
         if checked.error is not None:
@@ -164,7 +164,7 @@ def sweep_check_json(result: SweepCheck) -> dict[str, Any]:
         "failed_members": result.failed_members,
         "worst": worst,
         "processes": result.processes,
-        "liggghts_s": result.liggghts_s,
+        "engine_s": result.engine_s,
         "reference_s": result.reference_s,
         "elapsed_s": result.elapsed_s,
         "expect": {

@@ -520,7 +520,7 @@ if liggghts is not None:
     )
     e_reference = np.array([r.outcome.restitution for r in check.reference])
     print(
-        f"{check.processes} LIGGGHTS process, {check.liggghts_s:.1f} s; all members "
+        f"{check.processes} LIGGGHTS process, {check.engine_s:.1f} s; all members "
         f"within tolerance: {check.passed}"
     )
     for e, lig, ref in zip(pair_e, e_liggghts, e_reference, strict=True):

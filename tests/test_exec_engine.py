@@ -283,8 +283,6 @@ def test_engine_names_and_binaries(tmp_path: Path) -> None:
     engine = _engine(tmp_path, EXAMPLE)
     result = runner.invoke(app, ["check", case, "--engine", engine, "--binary", "/bin/sh"])
     assert result.exit_code == 2 and "names its program; no --binary" in _text(result.output)
-    result = runner.invoke(app, ["check", "--sweep", "erosion_speed", "--engine", engine])
-    assert result.exit_code == 2 and "--sweep runs LIGGGHTS engines only" in _text(result.output)
 
 
 def _alive(pid: int) -> bool:

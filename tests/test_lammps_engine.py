@@ -5,6 +5,7 @@ LAMMPS cannot express and a failing LAMMPS."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -217,10 +218,22 @@ def test_a_missing_lammps_binary_is_a_bad_argument(tmp_path: Path) -> None:
     assert "not an executable file" in _text(result.output)
 
 
-def test_a_sweep_is_refused_with_the_reason(lammps: str) -> None:
-    """Sweeps run as LIGGGHTS ensembles (harness/ensemble.py): not in LAMMPS."""
+def test_a_sweep_runs_as_lammps_ensembles(lammps: str) -> None:
+    """A sweep's members run as one LAMMPS ensemble (harness/ensemble.py), each within
+    the single-case tolerances of the reference's lammps dialect, and the sweep's
+    closed forms hold in LAMMPS too."""
     result = runner.invoke(
-        app, ["check", "--sweep", "normal_pw_speed", "--engine", "lammps", "--binary", lammps]
+        app,
+        [
+            "check",
+            "--sweep",
+            "normal_pw_speed",
+            "--engine",
+            "lammps",
+            "--binary",
+            lammps,
+            "--quiet",
+        ],
     )
-    assert result.exit_code == 2, result.output
-    assert "--sweep runs LIGGGHTS engines only, not lammps" in _text(result.output)
+    assert result.exit_code == 0, result.output
+    assert re.search(r"(\d+) of \1 members pass in lammps", _text(result.output)), result.output
