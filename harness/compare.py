@@ -52,8 +52,19 @@ DEFAULT_TOLERANCES: dict[str, tuple[float, float]] = {
 }
 assert tuple(DEFAULT_TOLERANCES) == CHECK_QUANTITIES
 #: absolute floor of a quantity's scale (its unit), so that a quantity that stays zero
-#: does not divide by zero; positions in m, speeds in m/s and rad/s
-SCALE_FLOORS: dict[str, float] = {"x": 1e-3, "v": 1e-6, "omega": 1e-6}
+#: does not divide by zero; positions in m, speeds in m/s and rad/s. Wear (a fraction
+#: of the volume) and heat (J) below 1e-15 are round-off of a contact's motion: a head-on
+#: contact abrades some 1e-25 through the last bits of its tangential velocity, and a
+#: run shifted in space (an ensemble member) rounds those bits differently.
+SCALE_FLOORS: dict[str, float] = {
+    "x": 1e-3,
+    "v": 1e-6,
+    "omega": 1e-6,
+    "attrition": 1e-15,
+    "attrition_erosive": 1e-15,
+    "attrition_abrasive": 1e-15,
+    "frictionalHeat": 1e-15,
+}
 TINY_SCALE = 1e-300
 #: dump columns of the vector quantities
 VECTOR_COLUMNS = {
@@ -292,7 +303,7 @@ def compare(
         # the reference keeps only the final cumulative heat: compared at the last step
         last = s.step[-1]
         if last in frames:
-            scale = max(float(np.max(np.abs(result.heat))), TINY_SCALE)
+            scale = _scale("frictionalHeat", [result.heat])
             err = float(np.max(np.abs(result.heat - frames[last]["f_frictionalHeat"])))
             tol = tolerance(case, "frictionalHeat")
             reports.append(
