@@ -1,0 +1,755 @@
+"""Random scenes in a production engine against the reference (``attrition fuzz``).
+
+Hand-chosen cases miss what nobody thought of; this module searches instead. It draws
+valid two-body scenes across the keyword space (:func:`random_scene`): Hertz or Hooke,
+sphere-sphere or sphere-wall, sizes, densities, speeds, impact angles and spins, every
+setting of ``tangential history/attrition`` on or off, and the limits placed at the
+edge of what the impact reaches (a velocityLimit within 1 % of the normal speed, a
+forceLimit near the peak force, an attritionLimit the run may or may not reach). A
+scene the engine cannot run (its limits: ``not_runnable``) is drawn again; the counts
+of those are reported.
+
+The scenes run as ensembles (harness.ensemble: one engine process for many members,
+and one reference ensemble), compared member by member at the last step with the
+single-case tolerances. Each disagreeing scene is then shrunk (:func:`shrink`): the
+simplifications of :data:`SIMPLIFICATIONS` are tried one after the other, and each is
+kept if the scene, checked alone as ``attrition check`` checks it (every sample, not
+only the last), still disagrees. What is left is written as a case file that
+reproduces the disagreement with ``attrition check FILE --engine ENGINE``.
+
+Everything is drawn from one NumPy generator seeded with the run's seed, in a fixed
+order: the same seed gives the same scenes on every machine.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from refmodel import advisor, analytic
+from refmodel.case import Case, CaseError, parse_case
+from refmodel.case_file import case_toml
+
+from .compare import check_case
+from .engines import ProductionEngine, production_engine
+from .ensemble import EnsembleCheck, check_ensemble
+
+#: the seed ``attrition fuzz`` uses when given none
+DEFAULT_SEED = 20261217
+#: simplification attempts a disagreement's shrinking makes at most
+SHRINK_BUDGET = 80
+#: disagreements shrunk at most in one run (the others are written as drawn)
+SHRINK_AT_MOST = 5
+#: scenes of one family (:func:`random_family`): one ensemble, in one engine process
+FAMILY = 16
+
+#: the on/off keywords of contact.settings a scene draws (each on with this chance)
+SWITCHES = {
+    "useVelocityLimit": 0.4,
+    "useForceLimit": 0.4,
+    "useAttritionLimit": 0.3,
+    "outputAttritionSeparate": 0.5,
+    "heating_tangential_history": 0.3,
+    "changeParticleMass": 0.25,
+    "changeParticleSize": 0.25,
+}
+G = 9.81  # m/s^2
+
+
+def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
+    return float(10.0 ** rng.uniform(math.log10(lo), math.log10(hi)))
+
+
+def _material(rng: np.random.Generator, youngs: float) -> dict[str, Any]:
+    """A material near Young's modulus ``youngs`` (Pa), never below LIGGGHTS' 5e6 Pa."""
+    return {
+        "youngsModulus": max(5e6, youngs * _log_uniform(rng, 0.5, 2.0)),
+        "poissonsRatio": float(rng.uniform(0.05, 0.49)),
+    }
+
+
+def _interaction(rng: np.random.Generator) -> dict[str, Any]:
+    """Restitution above LIGGGHTS' 0.05 (elastic at times), friction from none to 1,
+    each wear severity off at times."""
+    return {
+        "coefficientRestitution": 1.0 if rng.random() < 0.15 else float(rng.uniform(0.1, 1.0)),
+        "coefficientFriction": 0.0 if rng.random() < 0.1 else float(rng.uniform(0.05, 1.0)),
+        "abrasiveWearSeverity": 0.0 if rng.random() < 0.15 else _log_uniform(rng, 1e-5, 1e-2),
+        "erosiveWearSeverity": 0.0 if rng.random() < 0.15 else _log_uniform(rng, 1e-9, 1e-6),
+    }
+
+
+def _unit(rng: np.random.Generator) -> np.ndarray:
+    v = rng.normal(size=3)
+    return np.asarray(v / np.linalg.norm(v))
+
+
+@dataclass(frozen=True)
+class Family:
+    """What the members of one ensemble share (refmodel.ensemble.ensemble_key): the
+    normal model, the settings and globals, gravity, the kind of scene; a sphere-wall
+    family shares its materials too (LIGGGHTS runs the members of one process against
+    the same walls); and the scales the members' sizes, stiffnesses and speeds scatter
+    about (a factor 2, 2 and 3), so that one time step suits them all."""
+
+    kind: str  # "pp" or "pw"
+    contact: dict[str, Any]
+    globals: dict[str, Any]
+    gravity: list[float] | None
+    diameter: float  # m
+    youngs: float  # Pa
+    density: float  # kg/m^3
+    speed: float  # m/s
+    two_types: bool
+    materials: dict[str, Any] | None  # shared (pw) or None (pp: each member its own)
+
+
+def _family(rng: np.random.Generator) -> Family:
+    """Hertz or Hooke; every on/off keyword of history/attrition on or off; at times a
+    coating (coatingAttrition) or a species the wear consumes (coatingSpeciesName)."""
+    normal = "hooke" if rng.random() < 0.25 else "hertz"
+    settings = {k: "on" for k, p in SWITCHES.items() if rng.random() < p}
+    globals_: dict[str, Any] = {}
+    if normal == "hooke":
+        globals_["characteristicVelocity"] = _log_uniform(rng, 0.05, 3.0)
+    coating = rng.random()
+    if coating < 0.12:
+        settings["coatingAttrition"] = "on"
+        globals_["coatingInit"] = _log_uniform(rng, 1e-6, 1e-2)
+    elif coating < 0.24:
+        settings["coatingSpeciesName"] = "coat"
+    if any(settings.get(k) == "on" for k in ("changeParticleMass", "changeParticleSize")):
+        settings["useAttritionLimit"] = "on"  # a shrinking particle must stop somewhere
+    kind = "pw" if rng.random() < 0.4 else "pp"
+    hard = rng.random() < 0.1
+    family = Family(
+        kind=kind,
+        contact={"normal": normal, "tangential": "history/attrition", "settings": settings},
+        globals=globals_,
+        gravity=[0.0, 0.0, -G] if kind == "pw" and rng.random() < 0.4 else None,
+        diameter=_log_uniform(rng, 3e-3, 1.5e-2),
+        youngs=_log_uniform(rng, 2e9, 5e10) if hard else _log_uniform(rng, 1e7, 5e8),
+        density=_log_uniform(rng, 1200.0, 7000.0),
+        speed=_log_uniform(rng, 0.1, 3.0),
+        two_types=rng.random() < 0.4,
+        materials=None,
+    )
+    if kind == "pw":
+        return replace(family, materials=_materials(rng, family))
+    return family
+
+
+def _materials(rng: np.random.Generator, family: Family) -> dict[str, Any]:
+    """Materials and interactions of one or two types: maxMoisture with a coating,
+    attritionLimit where the settings read it."""
+    settings = family.contact["settings"]
+    types = 2 if family.two_types else 1
+    materials = {str(t): _material(rng, family.youngs) for t in range(1, types + 1)}
+    for m in materials.values():
+        if settings.get("coatingAttrition") == "on":
+            m["maxMoisture"] = 0.0 if rng.random() < 0.5 else 0.5
+        if settings.get("useAttritionLimit") == "on":
+            m["attritionLimit"] = _log_uniform(rng, 1e-7, 1e-3)
+    interactions = {
+        f"{i}-{j}": _interaction(rng) for i in range(1, types + 1) for j in range(i, types + 1)
+    }
+    return {"materials": materials, "interactions": interactions}
+
+
+def _bodies(rng: np.random.Generator, family: Family) -> tuple[dict[str, Any], float]:
+    """A member's bodies (touching; :func:`_place` sets them apart) and walls, and its
+    normal impact speed (m/s): angle 0 to 80 degrees from the normal (head-on at times),
+    the tangent in the plane of x and the normal or out of it, spins at times."""
+    d1 = family.diameter * _log_uniform(rng, 0.5, 2.0)
+    rho1 = family.density * _log_uniform(rng, 0.7, 1.4)
+    speed = family.speed * _log_uniform(rng, 1.0 / 3.0, 3.0)
+    angle = 0.0 if rng.random() < 0.2 else float(rng.uniform(0.0, 80.0))
+    u_n = speed * math.cos(math.radians(angle))
+    # n: the unit normal from the target (the wall, or sphere 2 at +x) to sphere 1
+    if family.kind == "pw":
+        normal = np.array([0.0, 0.0, 1.0])
+        tangent = np.array([1.0, 0.0, 0.0]) if rng.random() < 0.7 else _unit(rng) * [1, 1, 0]
+    else:
+        normal = np.array([-1.0, 0.0, 0.0])
+        tangent = np.array([0.0, 1.0, 0.0]) if rng.random() < 0.7 else _unit(rng) * [0, 1, 1]
+    tangent = tangent / np.linalg.norm(tangent)
+    velocity = -u_n * normal + speed * math.sin(math.radians(angle)) * tangent
+    # a surface speed like the impact's, about any axis
+    omega = np.zeros(3) if rng.random() < 0.5 else rng.uniform(-1.0, 1.0, 3) * 2.0 * speed / d1
+    t2 = 2 if family.two_types else 1
+    first: dict[str, Any] = {
+        "type": 1,
+        "diameter": d1,
+        "density": rho1,
+        "velocity": [float(v) for v in velocity],
+        "omega": [float(w) for w in omega],
+    }
+    data: dict[str, Any] = {}
+    if family.kind == "pw":
+        data["particles"] = [first]
+        wall: dict[str, Any] = {"type": t2, "plane": "zplane", "offset": 0.0}
+        data["walls"] = [wall]
+    else:
+        second: dict[str, Any] = {
+            "type": t2,
+            "diameter": d1 * _log_uniform(rng, 0.25, 4.0),
+            "density": rho1 * _log_uniform(rng, 1.0 / 3.0, 3.0),
+            "velocity": [0.0, 0.0, 0.0],
+        }
+        if rng.random() < 0.3:  # the target moves too, along the tangent
+            drift = 0.3 * speed * float(rng.uniform(-1.0, 1.0)) * tangent
+            second["velocity"] = [float(v) for v in drift]
+            first["velocity"] = [float(a + b) for a, b in zip(velocity, drift, strict=True)]
+        data["particles"] = [first, second]
+    if family.contact["settings"].get("coatingSpeciesName"):
+        for p in data["particles"]:
+            mass = math.pi * p["density"] * p["diameter"] ** 3 / 6.0
+            p["species_mass"] = {"coat": mass * _log_uniform(rng, 1e-6, 1e-2)}
+    _place(data, family.kind, 0.0)
+    return data, u_n
+
+
+def _limits(rng: np.random.Generator, data: dict[str, Any], u_n: float, f_peak: float) -> None:
+    """velocityLimit within 1 % of the normal speed ``u_n`` (m/s) at times, else
+    anywhere below twice it; forceLimit 0.2 to 1.2 of the peak force ``f_peak`` (N)."""
+    settings = data["contact"]["settings"]
+    for inter in data["interactions"].values():
+        if settings.get("useVelocityLimit") == "on":
+            edge = rng.random() < 0.5
+            inter["velocityLimit"] = u_n * (
+                1.0 + float(rng.uniform(-0.01, 0.01)) if edge else float(rng.uniform(0.0, 2.0))
+            )
+        if settings.get("useForceLimit") == "on":
+            inter["forceLimit"] = f_peak * float(rng.uniform(0.2, 1.2))
+
+
+def random_family(rng: np.random.Generator, names: list[str]) -> list[dict[str, Any]]:
+    """One ensemble's worth of valid two-body scenes (case files' dicts), one a name:
+    they share their family (:class:`Family`), time step and duration. The step resolves
+    the shortest contact with 40 to 150 steps; each member starts 5 to 200 steps of
+    flight from its touch; the run ends at least 1.2 contact times after the last touch."""
+    family = _family(rng)
+    members = []
+    for name in names:
+        data: dict[str, Any] = {
+            "name": name,
+            "description": "a random scene of attrition fuzz",
+            "simulation": {"timestep": 1e-6, "duration": 1e-6},
+            "contact": copy.deepcopy(family.contact),
+            **({"globals": dict(family.globals)} if family.globals else {}),
+            **copy.deepcopy(family.materials or _materials(rng, family)),
+        }
+        if family.gravity is not None:
+            data["simulation"]["gravity"] = family.gravity
+        bodies, u_n = _bodies(rng, family)
+        data.update(bodies)
+        touching = parse_case(_without_limits(data), name)
+        advice = advisor.advise(touching)
+        t_c = min(c.contact_time for c in advice.contacts if c.contact_time is not None)
+        speed = max(advice.speeds.pairs, advice.speeds.walls)
+        if family.contact["normal"] == "hertz":  # the advisor's is at the whole speed
+            t_c *= (speed / max(u_n, 1e-3 * speed)) ** 0.2
+        members.append((data, u_n, t_c, _peak_force(touching, u_n)))
+    if family.materials is not None:  # shared: limits at the edge of the first member
+        first = members[0]
+        _limits(rng, first[0], first[1], first[3])
+        for data, *_ in members[1:]:
+            data["interactions"] = copy.deepcopy(first[0]["interactions"])
+    else:
+        for data, u_n, _, f_peak in members:
+            _limits(rng, data, u_n, f_peak)
+    dt = min(m[2] for m in members) / float(rng.uniform(40.0, 150.0))
+    ends = []
+    for data, u_n, t_c, _ in members:
+        flight = float(rng.uniform(5.0, 200.0)) * dt
+        _place(data, family.kind, u_n * flight)
+        ends.append(flight + t_c * float(rng.uniform(1.2, 2.5)))
+    steps = max(1, math.ceil(max(ends) / dt))
+    for data, *_ in members:
+        data["simulation"].update(
+            timestep=dt, duration=steps * dt, output_every=int(rng.integers(1, steps + 1))
+        )
+    return [m[0] for m in members]
+
+
+def _without_limits(data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` without the limit switches (their values are drawn after the advice)."""
+    out = copy.deepcopy(data)
+    for k in ("useVelocityLimit", "useForceLimit"):
+        out["contact"]["settings"].pop(k, None)
+    return out
+
+
+def _peak_force(case: Case, u_n: float) -> float:
+    """The elastic Hertz peak normal force (N) of the scene's first contact at normal
+    speed ``u_n`` (m/s); for Hooke it serves as the scale the force limit is put near."""
+    bodies = case.bodies
+    m = [analytic.sphere_mass(p.diameter, p.density) for p in bodies]
+    r = [p.radius for p in bodies]
+    m_eff = m[0] if len(m) == 1 else analytic.effective(m[0], m[1])
+    r_eff = r[0] if len(r) == 1 else analytic.effective(r[0], r[1])
+    other = bodies[1].type if len(bodies) == 2 else case.walls[0].type
+    a, b = case.material(bodies[0].type), case.material(other)
+    y_eff = analytic.youngs_eff(
+        a.youngs_modulus, a.poissons_ratio, b.youngs_modulus, b.poissons_ratio
+    )
+    return float(analytic.hertz_max_force(m_eff, r_eff, y_eff, max(u_n, 1e-6)))
+
+
+def _place(data: dict[str, Any], kind: str, gap: float) -> None:
+    """Positions: pp, the pair on the x axis ``gap`` (m) apart around the origin; pw,
+    the sphere ``gap`` above the plane z = 0."""
+    parts = data["particles"]
+    if kind == "pw":
+        parts[0]["position"] = [0.0, 0.0, 0.5 * parts[0]["diameter"] + gap]
+        return
+    r1, r2 = 0.5 * parts[0]["diameter"], 0.5 * parts[1]["diameter"]
+    parts[0]["position"] = [-(r1 + 0.5 * gap), 0.0, 0.0]
+    parts[1]["position"] = [r2 + 0.5 * gap, 0.0, 0.0]
+
+
+@dataclass
+class Drawn:
+    """The scenes of one seed for one engine, and the draws the engine refused."""
+
+    cases: list[Case]
+    data: list[dict[str, Any]]
+    refused: dict[str, int] = field(default_factory=dict)
+
+
+def draw(
+    engine: ProductionEngine, n: int, seed: int, prefix: str = "fuzz", family_size: int = FAMILY
+) -> Drawn:
+    """``n`` scenes the engine can run, drawn with ``seed`` in families of
+    ``family_size``; a drawn scene the engine cannot run (``not_runnable``) is counted
+    by reason and drawn again. A draw the case validator refuses is a bug of this
+    module: CaseError propagates."""
+    rng = np.random.default_rng(seed)
+    out = Drawn([], [])
+    while len(out.cases) < n:
+        k = len(out.cases)
+        names = [f"{prefix}_{seed}_{k + j}" for j in range(min(family_size, n - k))]
+        for data in random_family(rng, names):
+            case = parse_case(data, data["name"])
+            why = engine.not_runnable(case)
+            if why is not None:
+                reason = why.split(":")[0]
+                out.refused[reason] = out.refused.get(reason, 0) + 1
+                if sum(out.refused.values()) > 20 * n + 100:
+                    raise RuntimeError(f"{engine.name} refuses almost every scene: {out.refused}")
+                continue
+            data["name"] = case_name = f"{prefix}_{seed}_{len(out.cases)}"
+            out.cases.append(case if case.name == case_name else parse_case(data, case_name))
+            out.data.append(data)
+    return out
+
+
+# -- shrinking --------------------------------------------------------------------------
+
+Simplification = Callable[[dict[str, Any]], Iterator[dict[str, Any]]]
+
+
+def _each_setting_off(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    for key in list(data["contact"].get("settings", {})):
+        out = copy.deepcopy(data)
+        del out["contact"]["settings"][key]
+        if key == "coatingSpeciesName":
+            for p in out["particles"]:
+                p.pop("species_mass", None)
+        if key == "coatingAttrition":
+            out.get("globals", {}).pop("coatingInit", None)
+            for m in out["materials"].values():
+                m.pop("maxMoisture", None)
+        yield out
+
+
+def _unused_values_out(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    """Values no setting reads any more (after a setting went off)."""
+    out = copy.deepcopy(data)
+    on = {k for k, v in out["contact"].get("settings", {}).items() if v == "on"}
+    for inter in out["interactions"].values():
+        if "useVelocityLimit" not in on:
+            inter.pop("velocityLimit", None)
+        if "useForceLimit" not in on:
+            inter.pop("forceLimit", None)
+    if "useAttritionLimit" not in on:
+        for m in out["materials"].values():
+            m.pop("attritionLimit", None)
+    if out != data:
+        yield out
+
+
+def _each_severity_zero(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    for pair, inter in data["interactions"].items():
+        for key in ("abrasiveWearSeverity", "erosiveWearSeverity"):
+            if inter.get(key):
+                out = copy.deepcopy(data)
+                out["interactions"][pair][key] = 0.0
+                yield out
+
+
+def _motion_simpler(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    """No spin, no gravity, no wall motion, a target at rest, no out-of-plane motion."""
+    for k, p in enumerate(data["particles"]):
+        if any(p.get("omega", [0.0] * 3)):
+            out = copy.deepcopy(data)
+            out["particles"][k].pop("omega")
+            yield out
+    if any(data["simulation"].get("gravity", [0.0] * 3)):
+        out = copy.deepcopy(data)
+        out["simulation"].pop("gravity")
+        yield out
+    for k, w in enumerate(data.get("walls", [])):
+        if any(w.get("velocity", [0.0] * 3)):
+            out = copy.deepcopy(data)
+            out["walls"][k].pop("velocity")
+            yield out
+    for k, p in enumerate(data["particles"]):
+        v = p.get("velocity", [0.0] * 3)
+        if k > 0 and any(v):
+            out = copy.deepcopy(data)
+            first = out["particles"][0]["velocity"]
+            out["particles"][0]["velocity"] = [a - b for a, b in zip(first, v, strict=True)]
+            out["particles"][k]["velocity"] = [0.0, 0.0, 0.0]
+            yield out
+        axis = 2 if not data.get("walls") else 1  # out of the plane of the impact
+        if v[axis] != 0.0:
+            out = copy.deepcopy(data)
+            out["particles"][k]["velocity"][axis] = 0.0
+            yield out
+
+
+def _bodies_alike(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    """One type for all; the second sphere as the first."""
+    if len(data["materials"]) > 1:
+        out = copy.deepcopy(data)
+        out["materials"] = {"1": out["materials"]["1"]}
+        out["interactions"] = {"1-1": out["interactions"]["1-1"]}
+        for p in out["particles"]:
+            p["type"] = 1
+        for w in out.get("walls", []):
+            w["type"] = 1
+        yield out
+    parts = data["particles"]
+    if len(parts) == 2:
+        gap = parts[1]["position"][0] - parts[0]["position"][0]
+        gap -= 0.5 * (parts[0]["diameter"] + parts[1]["diameter"])
+        for key in ("diameter", "density"):
+            if parts[1][key] != parts[0][key]:
+                out = copy.deepcopy(data)
+                out["particles"][1][key] = parts[0][key]
+                # the same gap between the surfaces
+                out["particles"][1]["position"][0] = (
+                    parts[0]["position"][0]
+                    + gap
+                    + 0.5 * (parts[0]["diameter"] + out["particles"][1]["diameter"])
+                )
+                yield out
+
+
+def _models_simpler(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    """Hertz for Hooke; elastic, frictionless."""
+    if data["contact"].get("normal") == "hooke":
+        out = copy.deepcopy(data)
+        out["contact"]["normal"] = "hertz"
+        out.get("globals", {}).pop("characteristicVelocity", None)
+        yield out
+    for pair, inter in data["interactions"].items():
+        for key, value in (("coefficientRestitution", 1.0), ("coefficientFriction", 0.0)):
+            if inter[key] != value:
+                out = copy.deepcopy(data)
+                out["interactions"][pair][key] = value
+                yield out
+
+
+def _shorter(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    """Half the run; every sample."""
+    sim = data["simulation"]
+    steps = round(sim["duration"] / sim["timestep"])
+    if steps > 1:
+        out = copy.deepcopy(data)
+        out["simulation"]["duration"] = (steps // 2) * sim["timestep"]
+        out["simulation"]["output_every"] = min(sim.get("output_every", 100), steps // 2)
+        yield out
+
+
+def _rounder(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    """Material and interaction numbers to two significant digits."""
+
+    def two(x: float) -> float:
+        return float(f"{x:.2g}")
+
+    out = copy.deepcopy(data)
+    for table in ("materials", "interactions"):
+        for props in out[table].values():
+            for key, value in props.items():
+                if isinstance(value, float):
+                    props[key] = two(value)
+    if out != data:
+        yield out
+
+
+#: the simplifications, tried in this order, each to every scene it applies to
+SIMPLIFICATIONS: tuple[Simplification, ...] = (
+    _each_setting_off,
+    _unused_values_out,
+    _each_severity_zero,
+    _motion_simpler,
+    _bodies_alike,
+    _models_simpler,
+    _rounder,
+    _shorter,
+)
+
+
+def shrink(
+    data: dict[str, Any],
+    disagrees: Callable[[Case], bool],
+    budget: int = SHRINK_BUDGET,
+) -> tuple[dict[str, Any], int]:
+    """The smallest scene found from ``data`` that still ``disagrees``, and the checks
+    made; simplifications that give an invalid case are passed over."""
+    current, tried = data, 0
+    changed = True
+    while changed and tried < budget:
+        changed = False
+        for simplify in SIMPLIFICATIONS:
+            for candidate in simplify(current):
+                if tried >= budget:
+                    break
+                try:
+                    case = parse_case(candidate, candidate["name"])
+                except CaseError:
+                    continue
+                tried += 1
+                if disagrees(case):
+                    current, changed = candidate, True
+                    break
+    return current, tried
+
+
+# -- the run ----------------------------------------------------------------------------
+
+
+@dataclass
+class Disagreement:
+    """A scene engine and reference disagree on."""
+
+    member: int
+    case: str
+    quantity: str
+    #: its error as a multiple of the tolerance, at the last step
+    ratio: float
+    error: str | None = None
+    #: the case file written (shrunk, or as drawn beyond SHRINK_AT_MOST)
+    path: Path | None = None
+    shrunk: bool = False
+    shrink_checks: int = 0
+    #: the settings and values the shrunk scene still has
+    uses: list[str] = field(default_factory=list)
+
+
+@dataclass
+class FuzzResult:
+    engine: str
+    binary: str
+    seed: int
+    scenes: int
+    refused: dict[str, int]
+    disagreements: list[Disagreement]
+    engine_s: float
+    reference_s: float
+    wall_s: float
+    kinds: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return not self.disagreements
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "engine": self.engine,
+            "binary": self.binary,
+            "seed": self.seed,
+            "scenes": self.scenes,
+            "kinds": self.kinds,
+            "refused_draws": self.refused,
+            "disagreements": [
+                {
+                    "case": d.case,
+                    "quantity": d.quantity,
+                    "ratio_to_tolerance": d.ratio,
+                    "error": d.error,
+                    "file": None if d.path is None else d.path.name,
+                    "shrunk": d.shrunk,
+                    "shrink_checks": d.shrink_checks,
+                    "uses": d.uses,
+                }
+                for d in self.disagreements
+            ],
+            "engine_s": self.engine_s,
+            "reference_s": self.reference_s,
+            "wall_s": self.wall_s,
+            "passed": self.passed,
+        }
+
+
+def uses(data: dict[str, Any]) -> list[str]:
+    """What a scene switches on: its on settings and its non-zero severities and limits."""
+    out = [f"{k}={v}" for k, v in data["contact"].get("settings", {}).items()]
+    out.append(f"normal={data['contact'].get('normal', 'hertz')}")
+    for inter in data["interactions"].values():
+        for key, value in inter.items():
+            if key not in ("coefficientRestitution", "coefficientFriction") and value:
+                out.append(key)
+    return sorted(set(out))
+
+
+Bad = tuple[int, str, float, str | None]
+
+
+@dataclass
+class Checked:
+    """The members that disagree, each (member, worst quantity, its error as a multiple
+    of its tolerance, the engine's error if it failed), and the wall times (s)."""
+
+    bad: list[Bad]
+    engine_s: float = 0.0
+    reference_s: float = 0.0
+    processes: int = 0
+
+
+def check_scenes(
+    cases: list[Case],
+    engine: str,
+    binary: str,
+    workroot: Path,
+    tick: Callable[[int], None] | None = None,
+) -> Checked:
+    """Run ``cases`` as ensembles in ``engine`` and in the reference, in groups of one
+    mechanics-only reason; a group whose engine run fails is run again member by
+    member, to name the members that fail. ``tick(members)`` after each group."""
+    eng = production_engine(engine)
+    by_reason: dict[str | None, list[int]] = {}
+    for k, c in enumerate(cases):
+        by_reason.setdefault(eng.mechanics_only_reason(c), []).append(k)
+    out = Checked([])
+
+    def run(indices: list[int], where: str) -> EnsembleCheck:
+        result = check_ensemble([cases[k] for k in indices], engine, binary, workroot / where)
+        out.engine_s += result.engine_s
+        out.reference_s += result.reference_s
+        out.processes += result.processes
+        return result
+
+    for g, indices in enumerate(by_reason.values()):
+        result = run(indices, f"g{g}")
+        if tick is not None:
+            tick(len(indices))
+        if result.error is None:
+            out.bad += _bad_members(result, indices)
+            continue
+        for k in indices:
+            out.bad += _bad_members(run([k], f"m{k}"), [k])
+    out.bad.sort()
+    return out
+
+
+def _bad_members(result: EnsembleCheck, indices: list[int]) -> list[Bad]:
+    if result.error is not None:
+        return [(indices[0], "", math.inf, result.error)]
+    out = []
+    for check in result.members:
+        if not check.passed:
+            ratio, quantity = check.worst_quantity
+            out.append((indices[check.member], quantity, ratio, None))
+    return out
+
+
+def disagrees_alone(engine: str, binary: str, workroot: Path) -> Callable[[Case], bool]:
+    """Whether a case, checked alone as ``attrition check`` checks it (every sample),
+    fails in ``engine``; each check in a folder of its own under ``workroot``."""
+    counter = iter(range(10**9))
+
+    def disagrees(case: Case) -> bool:
+        report = check_case(case, engine, binary, workroot / f"alone_{next(counter)}")
+        return report.not_runnable is None and not report.passed
+
+    return disagrees
+
+
+def run_fuzz(
+    engine: str,
+    binary: str,
+    n: int,
+    seed: int,
+    workroot: Path,
+    out: Path | None = None,
+    progress: Callable[[str], None] | None = None,
+    tick: Callable[[int], None] | None = None,
+) -> FuzzResult:
+    """Draw ``n`` scenes with ``seed``, run them in ``engine`` (``binary``) and in the
+    reference, shrink the disagreements and write them into ``out`` (a case file each,
+    and fuzz.json). ``progress(message)`` says what it does; ``tick(members)`` counts
+    the members checked."""
+    say = progress or (lambda _: None)
+    started = time.perf_counter()
+    eng = production_engine(engine)
+    drawn = draw(eng, n, seed)
+    kinds: dict[str, int] = {}
+    for c in drawn.cases:
+        kind = "sphere-wall" if c.walls else "sphere-sphere"
+        kinds[kind] = kinds.get(kind, 0) + 1
+    say(f"{n} scenes drawn with seed {seed} ({kinds}; {sum(drawn.refused.values())} refused)")
+    checked = check_scenes(drawn.cases, engine, binary, workroot, tick)
+    say(
+        f"checked: {len(checked.bad)} disagree ({checked.processes} {engine} processes, "
+        f"{checked.engine_s:.1f} s; reference {checked.reference_s:.1f} s)"
+    )
+    disagrees = disagrees_alone(engine, binary, workroot / "shrink")
+    disagreements = []
+    for rank, (k, quantity, ratio, error) in enumerate(checked.bad):
+        d = Disagreement(k, drawn.cases[k].name, quantity, ratio, error)
+        data = drawn.data[k]
+        if rank < SHRINK_AT_MOST:
+            say(f"shrinking {d.case} ({quantity or error})")
+            if disagrees(drawn.cases[k]):
+                data, d.shrink_checks = shrink(data, disagrees)
+                d.shrunk = True
+            else:
+                say(f"{d.case} agrees when checked alone: written as drawn")
+        d.uses = uses(data)
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            d.path = out / f"{d.case}.toml"
+            note = (
+                f"attrition fuzz --engine {engine} --seed {seed}: scene {k}"
+                f"{', shrunk' if d.shrunk else ''}; {quantity or error} disagrees.\n"
+                f"Reproduce: attrition check {d.path.name} --engine {engine}"
+            )
+            d.path.write_text(case_toml(data, note))
+        disagreements.append(d)
+    result = FuzzResult(
+        engine,
+        binary,
+        seed,
+        n,
+        drawn.refused,
+        disagreements,
+        checked.engine_s,
+        checked.reference_s,
+        time.perf_counter() - started,
+        kinds,
+    )
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "fuzz.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
+    return result
