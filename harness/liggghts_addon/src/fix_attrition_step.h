@@ -35,6 +35,7 @@
 
 #include "fix.h"
 #include "atom.h"
+#include "atom_vec.h"
 #include "update.h"
 #include "modify.h"
 #include "error.h"
@@ -95,6 +96,17 @@ class FixAttritionStep : public Fix {
     species0 = sh.acc.species ? per_atom("species_mass0") : NULL;
     mass0 = (sh.acc.species || sh.acc.changeMass) ? per_atom("attrition_mass0") : NULL;
     radius0 = sh.acc.changeSize ? per_atom("attrition_radius0") : NULL;
+    // R14 changes radius / rmass of local atoms; the next pair pass reads them of ghost
+    // atoms too, which forward communication (x, v, omega) does not refresh between
+    // reneighbourings: rad_mass_vary_flag (as fix adapt) makes atom_style sphere send
+    // radius, rmass and density with it. atom->init() ran before the fixes' init():
+    // redo the atom style's, so that comm->init() (after this) sizes the messages.
+    // (LIGGGHTS 3.8 unpacks them only with ghost velocities, which pair gran requires.)
+    const int vary = (sh.acc.changeMass || sh.acc.changeSize) ? 1 : 0;
+    if (vary != rad_mass_vary_flag) {
+      rad_mass_vary_flag = vary;
+      atom->avec->init();
+    }
     const int ntypes = atom->ntypes;
     limit.assign(ntypes + 1, 1.0);
     moisture.assign(ntypes + 1, 0.0);
