@@ -6,12 +6,15 @@ user's own Jupyter set-up is read or written), with one thread for the numerical
 libraries and matplotlib's inline backend (headless: it renders with Agg and sends PNGs).
 
 ``python -m notebooks.execute OUT`` writes each notebook executed as ``.ipynb`` and as
-HTML into OUT (``make notebooks``). The HTML loads nothing remote: nbconvert's URLs for
-MathJax, require.js, jQuery and mermaid are emptied, so math stays as its TeX source.
+HTML into OUT, and an ``index.html`` linking them (``make notebooks``). The HTML loads
+nothing remote and runs no script: plots are embedded PNGs, the markdown's TeX math is
+MathML (``notebooks/mathml.py``), which the browser renders itself, and nbconvert's
+script tags for MathJax, require.js and mermaid are left out.
 """
 
 from __future__ import annotations
 
+import html
 import json
 import os
 import sys
@@ -143,26 +146,73 @@ def execute(path: Path, timeout: float = TIME_LIMIT_S) -> Executed:
     return Executed(path, nb, seconds)
 
 
-def to_html(nb: nbformat.NotebookNode) -> str:
-    """The executed notebook as one self-contained HTML page (images embedded, nothing
-    remote loaded)."""
-    from nbconvert import HTMLExporter
+#: nbconvert's lab template without its script tags (MathJax, require.js, mermaid):
+#: with their URLs emptied they would still be written, as ``<script src="">``
+OFFLINE_TEMPLATE = """{%- extends 'lab/index.html.j2' -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+"""
 
-    exporter = HTMLExporter(template_name="lab")
+
+def to_html(nb: nbformat.NotebookNode) -> str:
+    """The executed notebook as one self-contained HTML page: images embedded, math as
+    MathML, nothing remote loaded."""
+    from notebooks.mathml import MathMLExporter
+
+    exporter = MathMLExporter(template_name="lab")
+    exporter.raw_template = OFFLINE_TEMPLATE
     for name in REMOTE_URLS:
         setattr(exporter, name, "")
     body, _ = exporter.from_notebook_node(nb)
     return body
 
 
+def index_html(done: list[Executed]) -> str:
+    """A page linking each executed notebook's HTML (``NN_name.html``, beside it), with
+    its title (its first heading) and its run time."""
+    rows = "\n".join(
+        f'<tr><td><a href="{html.escape(e.path.stem)}.html">{html.escape(e.path.stem)}</a></td>'
+        f"<td>{html.escape(_title(e.notebook))}</td><td>{e.seconds:.1f} s</td></tr>"
+        for e in done
+    )
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>attrition-kit notebooks</title>
+<style>body {{ font-family: sans-serif; margin: 2em; }} td, th {{ padding: 0.3em 1em;
+text-align: left; }} td:last-child {{ text-align: right; }}</style></head>
+<body><h1>attrition-kit teaching notebooks</h1>
+<table><thead><tr><th>notebook</th><th>title</th><th>run time</th></tr></thead>
+<tbody>
+{rows}
+</tbody></table>
+<p>Executed in a fresh kernel each; total {sum(e.seconds for e in done):.1f} s.</p>
+</body></html>
+"""
+
+
+def _title(nb: nbformat.NotebookNode) -> str:
+    for cell in nb.cells:
+        if cell.cell_type == "markdown":
+            for line in cell.source.splitlines():
+                if line.startswith("#"):
+                    return line.lstrip("#").strip()
+    return ""
+
+
 def main(argv: list[str]) -> int:
     out = Path(argv[0]) if argv else ROOT / "out" / "notebooks"
     out.mkdir(parents=True, exist_ok=True)
-    for path in notebook_paths():
-        done = execute(path)
-        nbformat.write(done.notebook, out / f"{path.stem}.ipynb")
-        (out / f"{path.stem}.html").write_text(to_html(done.notebook), encoding="utf-8")
-        print(f"{path.name}: {done.seconds:.1f} s -> {out / path.stem}.{{ipynb,html}}")
+    paths = notebook_paths()
+    done = []
+    for k, path in enumerate(paths, start=1):
+        print(f"[{k}/{len(paths)}] {path.name} ...", end=" ", flush=True)
+        run = execute(path)
+        nbformat.write(run.notebook, out / f"{path.stem}.ipynb")
+        (out / f"{path.stem}.html").write_text(to_html(run.notebook), encoding="utf-8")
+        print(f"{run.seconds:.1f} s -> {out / path.stem}.{{ipynb,html}}", flush=True)
+        done.append(run)
+    (out / "index.html").write_text(index_html(done), encoding="utf-8")
+    print(f"{out / 'index.html'}: {len(done)} notebooks, {sum(e.seconds for e in done):.1f} s")
     return 0
 
 

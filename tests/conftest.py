@@ -450,3 +450,64 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer
         yield server
     finally:
         server.stop()
+
+
+# --- Headless Chromium through Selenium (test_page.py, test_notebooks.py) -----------------
+from typing import NoReturn  # noqa: E402
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMEDRIVER = Path("/usr/bin/chromedriver")
+FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-proxy-server",
+    "--window-size=1280,1600",
+)
+BROWSER_WAIT = 15.0  # s, for a page to load
+
+
+def _missing(reason: str) -> NoReturn:
+    """Chromium is part of make setup: a failure in CI, else a skip."""
+    required_engine(None, reason, "installs chromium and chromium-driver", also_ci=True)
+    raise AssertionError("unreachable: required_engine(None, ...) fails or skips")
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
+    """Headless Chromium driven by chromedriver, one a module, offline (no Selenium
+    Manager, no proxy, no background networking); missing: see ``_missing``."""
+    absent = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not os.access(p, os.X_OK)]
+    if absent:
+        _missing(f"{' and '.join(absent)} missing")
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        _missing("selenium is not installed")
+    profile = tmp_path_factory.mktemp("chromium")
+    options = webdriver.ChromeOptions()
+    options.binary_location = str(CHROMIUM)
+    for flag in FLAGS:
+        options.add_argument(flag)
+    options.add_argument(f"--user-data-dir={profile / 'profile'}")
+    # the console, read by the impact view's tests (driver.get_log("browser"))
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    # the driver's path is given, so Selenium Manager is not run; SE_OFFLINE keeps it
+    # off the network should a later selenium run it anyway
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SE_OFFLINE", "true")
+        service = Service(
+            executable_path=str(CHROMEDRIVER), log_output=str(profile / "chromedriver.log")
+        )
+        driver = webdriver.Chrome(service=service, options=options)
+    driver.set_page_load_timeout(BROWSER_WAIT)
+    try:
+        yield driver
+    finally:
+        driver.quit()

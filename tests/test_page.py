@@ -10,30 +10,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
-from collections.abc import Iterator
-from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 import httpx
 import pytest
-from conftest import LiveServer, required_engine
+from conftest import BROWSER_WAIT, LiveServer
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMEDRIVER = Path("/usr/bin/chromedriver")
-FLAGS = (
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-proxy-server",
-    "--window-size=1280,1600",
-)
-WAIT = 15.0  # s, for any one thing the page does
+WAIT = BROWSER_WAIT  # s, for any one thing the page does
 
 #: the contact the test types in (none of them the page's defaults)
 CONTACT = {
@@ -48,45 +31,6 @@ CONTACT = {
     "attritionLimit": 5e-4,
 }
 IMPACTS = 40
-
-
-def _missing(reason: str) -> NoReturn:
-    """Chromium is part of make setup: a failure in CI, else a skip."""
-    required_engine(None, reason, "installs chromium and chromium-driver", also_ci=True)
-    raise AssertionError("unreachable: required_engine(None, ...) fails or skips")
-
-
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
-    absent = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not os.access(p, os.X_OK)]
-    if absent:
-        _missing(f"{' and '.join(absent)} missing")
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        _missing("selenium is not installed")
-    profile = tmp_path_factory.mktemp("chromium")
-    options = webdriver.ChromeOptions()
-    options.binary_location = str(CHROMIUM)
-    for flag in FLAGS:
-        options.add_argument(flag)
-    options.add_argument(f"--user-data-dir={profile / 'profile'}")
-    # the console, read by the impact view's tests (driver.get_log("browser"))
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    # the driver's path is given, so Selenium Manager is not run; SE_OFFLINE keeps it
-    # off the network should a later selenium run it anyway
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("SE_OFFLINE", "true")
-        service = Service(
-            executable_path=str(CHROMEDRIVER), log_output=str(profile / "chromedriver.log")
-        )
-        driver = webdriver.Chrome(service=service, options=options)
-    driver.set_page_load_timeout(WAIT)
-    try:
-        yield driver
-    finally:
-        driver.quit()
 
 
 @pytest.fixture(scope="module")
