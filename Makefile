@@ -89,7 +89,8 @@ run: setup
 serve: setup
 	$(VENV)/bin/attrition serve
 
-# the teaching notebooks executed, as .ipynb and as HTML that loads nothing remote;
+# the teaching notebooks executed, as .ipynb and as HTML that loads nothing remote (math
+# as MathML), and an index.html linking them with their run times;
 # some set LIGGGHTS (the add-on) and LAMMPS beside the reference, hence the whole setup
 notebooks: setup
 	$(PY) -m notebooks.execute out/notebooks

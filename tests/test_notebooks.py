@@ -15,19 +15,26 @@ The conventions the structure tests hold a notebook to (jupytext percent format)
 
 from __future__ import annotations
 
+import copy
+import functools
+import io
 import re
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import jupytext
 import nbformat
+import numpy as np
 import pytest
 
 from notebooks.execute import (
     THREAD_VARIABLES,
     TIME_LIMIT_S,
+    Executed,
     execute,
+    index_html,
     notebook_paths,
     to_html,
 )
@@ -61,7 +68,7 @@ def test_no_ipynb_tracked() -> None:
 def test_runs_with_plots_within_time_limit(path: Path) -> None:
     """Executed once (so in one worker): no cell fails (execute raises), within the
     time limit, with at least two plots, and its HTML loads nothing remote."""
-    done = execute(path)
+    done = _executed(path)
     assert done.seconds < TIME_LIMIT_S, f"{path.name}: {done.seconds:.1f} s"
     images = sum(
         "image/png" in out.get("data", {}) for c in _code(done.notebook) for out in c.outputs
@@ -93,6 +100,12 @@ def test_kernel_is_isolated_and_single_threaded(tmp_path: Path) -> None:
     assert lines[1] == str(["1"] * len(THREAD_VARIABLES))
     assert all("attrition-nb-" in d for d in lines[2].split())
     assert "inline" in lines[3]
+
+
+@functools.cache
+def _executed(path: Path) -> Executed:
+    """One execution a notebook a worker, shared by the tests that need it run."""
+    return execute(path)
 
 
 def _code(nb: nbformat.NotebookNode) -> list[nbformat.NotebookNode]:
@@ -129,3 +142,124 @@ def test_closes_with_assertions(source: nbformat.NotebookNode) -> None:
     k = cells.index(last)
     heading = [c for c in cells[:k] if c.cell_type == "markdown"][-1]
     assert re.search(r"^##\s*Closing assertions", heading.source, re.M)
+
+
+# -- make notebooks' HTML in headless Chromium ----------------------------------------
+
+#: a markdown cell of math put before the notebook's own cells; the notebooks write
+#: their formulas in Unicode, and this holds TeX to what MathML must look like
+PROBE = r"""## Math probe
+
+Inline, the contact time $t_c \propto v^{-1/5}$; displayed, the Hertz force
+
+$$F_n = \frac{4}{3} E^* \sqrt{R^*}\, \delta^{3/2}$$
+
+and no math in `$HOME` or in \$5.
+"""
+
+#: what the page shows, measured by the browser: each image decoded, with its size on
+#: screen; each <math> laid out by the MathML engine, with the boxes that show it is
+#: (a fraction's numerator above its denominator, a superscript raised above its base)
+MEASURE = """
+const done = arguments[arguments.length - 1];
+const box = (el) => { const r = el.getBoundingClientRect();
+  return {x: r.x + scrollX, y: r.y + scrollY, width: r.width, height: r.height}; };
+const imgs = [...document.images];
+Promise.allSettled(imgs.map((i) => i.decode())).then(() => done({
+  images: imgs.map((i) => ({complete: i.complete, natural: i.naturalWidth, box: box(i)})),
+  maths: [...document.querySelectorAll("math")].map((m) => ({
+    mathml: m instanceof MathMLElement, display: m.getAttribute("display"), box: box(m),
+    ink: box(m.firstElementChild)})),
+  fraction: [...document.querySelector("mfrac").children].map(box),
+  power: [...document.querySelector("math[display=inline] msup").children].map(box),
+  text: document.body.innerText,
+  resources: performance.getEntriesByType("resource").map((e) => e.name),
+  page: {width: document.documentElement.scrollWidth,
+         height: document.documentElement.scrollHeight},
+}));
+"""
+
+
+def _ink(image: Any, box: dict[str, float] | None = None, scale: float = 1.0) -> tuple[float, int]:
+    """The share of the pixels within ``box`` (CSS px; None: all) that are not the
+    page's white, and the number of colours there, in the screenshot ``image`` (a PIL
+    image) taken at ``scale`` device px a CSS px."""
+    if box is not None:
+        corners = (box["x"], box["y"], box["x"] + box["width"], box["y"] + box["height"])
+        image = image.crop(tuple(round(v * scale) for v in corners))
+    pixels = np.asarray(image.convert("RGB")).reshape(-1, 3)
+    inked = float(np.mean(pixels.min(axis=1) < 200)) if len(pixels) else 0.0
+    return inked, len(np.unique(pixels, axis=0))
+
+
+def test_html_shows_plots_and_math_in_chromium(browser: Any, tmp_path: Path) -> None:
+    """make notebooks' HTML of 01_hertz_impact, a math probe added, opened from a file in
+    headless Chromium: its plots decoded and on screen, its math rendered as MathML,
+    nothing fetched, no console error, and a screenshot that shows them."""
+    from PIL import Image
+
+    done = _executed(ROOT / "notebooks" / "01_hertz_impact.py")
+    nb = copy.deepcopy(done.notebook)
+    nb.cells.insert(0, nbformat.v4.new_markdown_cell(PROBE))
+    page = tmp_path / "01_hertz_impact.html"
+    page.write_text(to_html(nb), encoding="utf-8")
+    browser.get(page.as_uri())
+    seen = browser.execute_async_script(MEASURE)
+
+    plots = sum(
+        "image/png" in out.get("data", {}) for c in _code(done.notebook) for out in c.outputs
+    )
+    assert len(seen["images"]) == plots >= 2
+    for k, img in enumerate(seen["images"]):
+        assert img["complete"] and img["natural"] > 0, f"image {k} not decoded"
+        assert img["box"]["width"] > 100 and img["box"]["height"] > 100, (k, img["box"])
+
+    assert [m["display"] for m in seen["maths"]] == ["inline", "block"]
+    for m in seen["maths"]:
+        assert m["mathml"] and m["box"]["width"] > 0 and m["box"]["height"] > 0, m
+    numerator, denominator = seen["fraction"]
+    assert numerator["y"] + numerator["height"] <= denominator["y"] + 1  # stacked
+    base, exponent = seen["power"]
+    assert exponent["y"] < base["y"] and exponent["x"] >= base["x"] + base["width"] - 1
+    assert "$HOME" in seen["text"] and "$5" in seen["text"]
+    assert "\\frac" not in seen["text"] and "$$" not in seen["text"]  # no TeX left as text
+
+    assert all(url.startswith("data:") for url in seen["resources"]), seen["resources"]
+    errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+    assert errors == []
+
+    # a screenshot from the top to below the first plot (the window made that tall, as
+    # wide as before), with ink where the page put the math and the plot; then one of
+    # each further plot (Selenium scrolls to it)
+    first = seen["images"][0]["box"]
+    frame = browser.execute_script("return outerHeight - innerHeight")
+    browser.set_window_size(1280, round(first["y"] + first["height"]) + 40 + frame)
+    seen = browser.execute_async_script(MEASURE)  # the boxes again, should they have moved
+    png = browser.get_screenshot_as_png()
+    (tmp_path / "01_hertz_impact.png").write_bytes(png)
+    image = Image.open(io.BytesIO(png))
+    scale = image.width / browser.execute_script("return innerWidth")
+    assert image.height >= (first["y"] + first["height"]) * scale, image.size
+    inked, colours = _ink(image, seen["images"][0]["box"], scale)
+    assert inked > 0.01 and colours > 8, (inked, colours)  # a plot, not a blank
+    for m in seen["maths"]:
+        inked, _ = _ink(image, m["ink"], scale)  # its mrow: a display <math> is page-wide
+        assert inked > 0.05, (m["ink"], inked)  # glyphs painted
+    for k, element in enumerate(browser.find_elements("css selector", "img")[1:], start=1):
+        inked, colours = _ink(Image.open(io.BytesIO(element.screenshot_as_png)))
+        assert inked > 0.01 and colours > 8, (k, inked, colours)
+
+
+def test_index_links_each_notebook_with_its_time(tmp_path: Path) -> None:
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell("# A <title>\n\ntext")]
+    runs = [
+        Executed(Path("01_first.py"), nb, 1.24),
+        Executed(Path("02_second.py"), nbformat.v4.new_notebook(), 30.0),
+    ]
+    page = index_html(runs)
+    links = re.findall(r'<a href="([^"]+)">', page)
+    assert links == ["01_first.html", "02_second.html"]
+    assert "A &lt;title&gt;" in page and "1.2 s" in page and "30.0 s" in page
+    assert "total 31.2 s" in page
+    assert re.search(r"<script\b|(?:src|href)=\"(?:https?:)?//", page) is None
