@@ -170,13 +170,11 @@ Promise.allSettled(imgs.map((i) => i.decode())).then(() => done({
   maths: [...document.querySelectorAll("math")].map((m) => ({
     mathml: m instanceof MathMLElement, display: m.getAttribute("display"), box: box(m),
     ink: box(m.firstElementChild)})),
-  fraction: [...document.querySelector("mfrac").children].map(box),
-  power: [...document.querySelector("math[display=inline] msup").children].map(box),
+  fraction: [...(document.querySelector("mfrac")?.children ?? [])].map(box),
+  power: [...(document.querySelector("math[display=inline] msup")?.children ?? [])].map(box),
   text: document.body.innerText,
   resources: performance.getEntriesByType("resource").map((e) => e.name),
-  page: {width: document.documentElement.scrollWidth,
-         height: document.documentElement.scrollHeight},
-}));
+})).catch((e) => done({error: String(e)}));
 """
 
 
@@ -205,6 +203,7 @@ def test_html_shows_plots_and_math_in_chromium(browser: Any, tmp_path: Path) -> 
     page.write_text(to_html(nb), encoding="utf-8")
     browser.get(page.as_uri())
     seen = browser.execute_async_script(MEASURE)
+    assert "error" not in seen, seen.get("error")
 
     plots = sum(
         "image/png" in out.get("data", {}) for c in _code(done.notebook) for out in c.outputs
@@ -217,6 +216,7 @@ def test_html_shows_plots_and_math_in_chromium(browser: Any, tmp_path: Path) -> 
     assert [m["display"] for m in seen["maths"]] == ["inline", "block"]
     for m in seen["maths"]:
         assert m["mathml"] and m["box"]["width"] > 0 and m["box"]["height"] > 0, m
+    assert len(seen["fraction"]) == 2 and len(seen["power"]) == 2, (seen["fraction"], seen["power"])
     numerator, denominator = seen["fraction"]
     assert numerator["y"] + numerator["height"] <= denominator["y"] + 1  # stacked
     base, exponent = seen["power"]
