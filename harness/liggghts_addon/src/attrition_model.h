@@ -230,6 +230,14 @@ public:
     if (!speciesName.empty() && coatingAttrition)
       error->all(FLERR, "tangential history/attrition: coatingSpeciesName and coatingAttrition "
                  "are alternatives; use one");
+    // A wall's model would create the per-atom fixes below from inside fix wall/gran's
+    // constructor, where Modify::add_fix is not re-entrant (it crashed); the pair style
+    // creates them first. After read_restart the pair style exists but has parsed no
+    // settings (a restart file keeps only its contact model's hash code).
+    if (cmb->is_wall() && !sh.configured)
+      error->all(FLERR, "tangential history/attrition: fix wall/gran needs pair_style gran ... "
+                 "tangential history/attrition before it, with the same settings; after "
+                 "read_restart too (a restart file keeps the pair style but not its settings)");
     sh.configured = true;
     sh.acc = mine;
     Modify * const m = modify;
@@ -274,6 +282,13 @@ public:
 
   inline void connectToProperties(PropertyRegistry & registry)
   {
+    // postSettings never ran: the pair style came from a restart file, which keeps only
+    // the model's hash code; its settings and per-atom fixes would be missing
+    if (!fix_request_erosive)
+      error->all(FLERR, "tangential history/attrition: pair_style gran restored by read_restart "
+                 "has no settings (a restart file keeps only the contact model); give "
+                 "pair_style gran ... tangential history/attrition again after read_restart, "
+                 "with the settings of the run that wrote the file");
     Base::connectToProperties(registry);
     const char * caller = "tangential_model history/attrition";
     registry.registerProperty("abrasiveWearSeverity", &AttritionDetail::createAbrasive);

@@ -38,6 +38,7 @@
 #include "update.h"
 #include "modify.h"
 #include "error.h"
+#include "comm.h"
 #include "fix_property_atom.h"
 #include "fix_property_global.h"
 #include "attrition_model.h"
@@ -55,9 +56,10 @@ class FixAttritionStep : public Fix {
     attrition_c(NULL), erosive_c(NULL), abrasive_c(NULL), heat_c(NULL),
     req_e(NULL), req_a(NULL), req_p(NULL),
     coating(NULL), coating0(NULL), liquid(NULL), power(NULL), heat(NULL),
-    species(NULL), species0(NULL), mass0(NULL), radius0(NULL)
+    species(NULL), species0(NULL), mass0(NULL), radius0(NULL), restored(false)
   {
     if (narg != 3) error->all(FLERR, "Illegal fix attrition/step command: fix ID group attrition/step");
+    restart_global = 1;   // the accounting settings, checked against the next run's (restart)
     LIGGGHTS::ContactModels::AttritionDetail::shared().step_fixes++;
   }
 
@@ -75,6 +77,11 @@ class FixAttritionStep : public Fix {
     if (!sh.configured)
       error->all(FLERR, "fix attrition/step needs tangential history/attrition (pair_style gran "
                  "or fix wall/gran) before it");
+    if (restored && saved != sh.acc)
+      error->all(FLERR, "fix attrition/step: the restart file was written with other accounting "
+                 "settings (useAttritionLimit, coatingAttrition, outputAttritionSeparate, "
+                 "heating_tangential_history, coatingSpeciesName, changeParticleMass, "
+                 "changeParticleSize); its per-particle state holds only for those");
     attrition = per_atom("attrition");
     flux = per_atom("attritionFlux");
     req_e = per_atom("attrition_request_erosive");
@@ -100,6 +107,34 @@ class FixAttritionStep : public Fix {
     moisture.assign(ntypes + 1, 0.0);
     if (sh.acc.useAttritionLimit) per_type("attritionLimit", limit);
     if (sh.acc.coatingAttrition) per_type("maxMoisture", moisture);
+  }
+
+  // restart files: the per-particle state is in the fix property/atom instances
+  // (restart yes); this fix keeps the settings that state was accumulated under
+  void write_restart(FILE * fp)
+  {
+    if (comm->me != 0) return;
+    const LIGGGHTS::ContactModels::AttritionDetail::Accounting & a =
+        LIGGGHTS::ContactModels::AttritionDetail::shared().acc;
+    const double list[NSAVED] = {on(a.useAttritionLimit), on(a.coatingAttrition),
+                                 on(a.outputSeparate), on(a.heating), on(a.species),
+                                 on(a.changeMass), on(a.changeSize)};
+    const int size = NSAVED * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), NSAVED, fp);
+  }
+
+  void restart(char * buf)
+  {
+    const double * const list = reinterpret_cast<double *>(buf);
+    saved.useAttritionLimit = list[0] != 0.0;
+    saved.coatingAttrition = list[1] != 0.0;
+    saved.outputSeparate = list[2] != 0.0;
+    saved.heating = list[3] != 0.0;
+    saved.species = list[4] != 0.0;
+    saved.changeMass = list[5] != 0.0;
+    saved.changeSize = list[6] != 0.0;
+    restored = true;
   }
 
   void end_of_step()
@@ -177,6 +212,10 @@ class FixAttritionStep : public Fix {
   FixPropertyAtom * species, * species0, * mass0, * radius0;
   std::vector<double> limit;      // per type, index 1..ntypes
   std::vector<double> moisture;
+  static const int NSAVED = 7;
+  static double on(bool b) { return b ? 1.0 : 0.0; }
+  LIGGGHTS::ContactModels::AttritionDetail::Accounting saved;   // from a restart file
+  bool restored;
 
   // total += increment with Kahan's compensation carry (the lost low part, negated);
   // (exact as long as the build does not use -ffast-math, which would undo it)
