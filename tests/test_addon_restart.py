@@ -257,3 +257,5 @@ def test_a_restart_under_other_accounting_settings_is_refused(
     err = _restart_fails(liggghts_attrition, case, second, tmp_path)
     assert "(exit 0)" not in str(err).splitlines()[0]
     assert "restart file was written with other accounting settings" in str(err)
+    # the one that differs, named (LIGGGHTS appends "(file:line)")
+    assert "differs in outputAttritionSeparate (" in str(err)

@@ -77,6 +77,20 @@ struct Accounting {
   }
 };
 
+// the names of the settings in which a and b differ, each after a space
+inline std::string differing(const Accounting & a, const Accounting & b)
+{
+  std::string out;
+  if (a.useAttritionLimit != b.useAttritionLimit) out += " useAttritionLimit";
+  if (a.coatingAttrition != b.coatingAttrition) out += " coatingAttrition";
+  if (a.outputSeparate != b.outputSeparate) out += " outputAttritionSeparate";
+  if (a.heating != b.heating) out += " heating_tangential_history";
+  if (a.species != b.species) out += " coatingSpeciesName";
+  if (a.changeMass != b.changeMass) out += " changeParticleMass";
+  if (a.changeSize != b.changeSize) out += " changeParticleSize";
+  return out;
+}
+
 struct Shared {
   bool configured;          // a history/attrition model has parsed its settings
   Accounting acc;
@@ -222,11 +236,14 @@ public:
     mine.changeMass = changeMass;
     mine.changeSize = changeSize;
     AttritionDetail::Shared & sh = AttritionDetail::shared();
-    if (sh.configured && sh.acc != mine)
-      error->all(FLERR, "tangential history/attrition: pair_style gran and every fix wall/gran "
-                 "must use the same useAttritionLimit, coatingAttrition, outputAttritionSeparate, "
-                 "heating_tangential_history, coatingSpeciesName, changeParticleMass and "
-                 "changeParticleSize (one per-particle accounting per step)");
+    if (sh.configured && sh.acc != mine) {
+      const std::string msg = "tangential history/attrition: pair_style gran and every fix "
+          "wall/gran must use the same useAttritionLimit, coatingAttrition, "
+          "outputAttritionSeparate, heating_tangential_history, coatingSpeciesName, "
+          "changeParticleMass and changeParticleSize (one per-particle accounting per step); "
+          "this one differs in" + AttritionDetail::differing(sh.acc, mine);
+      error->all(FLERR, msg.c_str());
+    }
     if (!speciesName.empty() && coatingAttrition)
       error->all(FLERR, "tangential history/attrition: coatingSpeciesName and coatingAttrition "
                  "are alternatives; use one");

@@ -44,6 +44,7 @@
 #include "attrition_model.h"
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -77,11 +78,12 @@ class FixAttritionStep : public Fix {
     if (!sh.configured)
       error->all(FLERR, "fix attrition/step needs tangential history/attrition (pair_style gran "
                  "or fix wall/gran) before it");
-    if (restored && saved != sh.acc)
-      error->all(FLERR, "fix attrition/step: the restart file was written with other accounting "
-                 "settings (useAttritionLimit, coatingAttrition, outputAttritionSeparate, "
-                 "heating_tangential_history, coatingSpeciesName, changeParticleMass, "
-                 "changeParticleSize); its per-particle state holds only for those");
+    if (restored && saved != sh.acc) {
+      const std::string msg = "fix attrition/step: the restart file was written with other "
+          "accounting settings; its per-particle state holds only for those: differs in" +
+          LIGGGHTS::ContactModels::AttritionDetail::differing(saved, sh.acc);
+      error->all(FLERR, msg.c_str());
+    }
     attrition = per_atom("attrition");
     flux = per_atom("attritionFlux");
     req_e = per_atom("attrition_request_erosive");
