@@ -77,6 +77,20 @@ struct Accounting {
   }
 };
 
+// the names of the settings in which a and b differ, each after a space
+inline std::string differing(const Accounting & a, const Accounting & b)
+{
+  std::string out;
+  if (a.useAttritionLimit != b.useAttritionLimit) out += " useAttritionLimit";
+  if (a.coatingAttrition != b.coatingAttrition) out += " coatingAttrition";
+  if (a.outputSeparate != b.outputSeparate) out += " outputAttritionSeparate";
+  if (a.heating != b.heating) out += " heating_tangential_history";
+  if (a.species != b.species) out += " coatingSpeciesName";
+  if (a.changeMass != b.changeMass) out += " changeParticleMass";
+  if (a.changeSize != b.changeSize) out += " changeParticleSize";
+  return out;
+}
+
 struct Shared {
   bool configured;          // a history/attrition model has parsed its settings
   Accounting acc;
@@ -222,14 +236,25 @@ public:
     mine.changeMass = changeMass;
     mine.changeSize = changeSize;
     AttritionDetail::Shared & sh = AttritionDetail::shared();
-    if (sh.configured && sh.acc != mine)
-      error->all(FLERR, "tangential history/attrition: pair_style gran and every fix wall/gran "
-                 "must use the same useAttritionLimit, coatingAttrition, outputAttritionSeparate, "
-                 "heating_tangential_history, coatingSpeciesName, changeParticleMass and "
-                 "changeParticleSize (one per-particle accounting per step)");
+    if (sh.configured && sh.acc != mine) {
+      const std::string msg = "tangential history/attrition: pair_style gran and every fix "
+          "wall/gran must use the same useAttritionLimit, coatingAttrition, "
+          "outputAttritionSeparate, heating_tangential_history, coatingSpeciesName, "
+          "changeParticleMass and changeParticleSize (one per-particle accounting per step); "
+          "this one differs in" + AttritionDetail::differing(sh.acc, mine);
+      error->all(FLERR, msg.c_str());
+    }
     if (!speciesName.empty() && coatingAttrition)
       error->all(FLERR, "tangential history/attrition: coatingSpeciesName and coatingAttrition "
                  "are alternatives; use one");
+    // A wall's model would create the per-atom fixes below from inside fix wall/gran's
+    // constructor, where Modify::add_fix is not re-entrant (it crashed); the pair style
+    // creates them first. After read_restart the pair style exists but has parsed no
+    // settings (a restart file keeps only its contact model's hash code).
+    if (cmb->is_wall() && !sh.configured)
+      error->all(FLERR, "tangential history/attrition: fix wall/gran needs pair_style gran ... "
+                 "tangential history/attrition before it, with the same settings; after "
+                 "read_restart too (a restart file keeps the pair style but not its settings)");
     sh.configured = true;
     sh.acc = mine;
     Modify * const m = modify;
@@ -274,6 +299,13 @@ public:
 
   inline void connectToProperties(PropertyRegistry & registry)
   {
+    // postSettings never ran: the pair style came from a restart file, which keeps only
+    // the model's hash code; its settings and per-atom fixes would be missing
+    if (!fix_request_erosive)
+      error->all(FLERR, "tangential history/attrition: pair_style gran restored by read_restart "
+                 "has no settings (a restart file keeps only the contact model); give "
+                 "pair_style gran ... tangential history/attrition again after read_restart, "
+                 "with the settings of the run that wrote the file");
     Base::connectToProperties(registry);
     const char * caller = "tangential_model history/attrition";
     registry.registerProperty("abrasiveWearSeverity", &AttritionDetail::createAbrasive);
