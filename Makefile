@@ -26,7 +26,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 # REQUIRE_LIGGGHTS is deliberately not set here: it is inherited from the environment.
 
-.PHONY: setup apt addon lint test run serve bench notebooks lab clean distclean
+.PHONY: setup apt addon lint test run serve bench notebooks lab fuzz clean distclean
 
 setup: apt $(STAMP) addon
 
@@ -84,6 +84,15 @@ run: setup
 	@status=0; for sweep in cases/sweeps/*.toml; do \
 	  $(VENV)/bin/attrition check --sweep $$sweep --quiet \
 	    --report out/sweeps/$$(basename $$sweep .toml) || status=1; \
+	done; exit $$status
+
+# random scenes in every production engine: FUZZ_N each, one seed from the clock (printed,
+# so a run can be repeated with --seed); disagreements shrunk into out/fuzz/ENGINE/
+FUZZ_N ?= 10000
+fuzz: setup
+	@seed=$$(date +%s); status=0; for engine in liggghts-attrition liggghts lammps; do \
+	  $(VENV)/bin/attrition fuzz --engine $$engine --n $(FUZZ_N) --seed $$seed \
+	    --out out/fuzz/$$engine || status=1; \
 	done; exit $$status
 
 serve: setup

@@ -29,7 +29,7 @@ from .engines import (
     UnknownEngine,
 )
 from .engines import engine as engine_called
-from .fuzz import DEFAULT_SEED
+from .fuzz import DEFAULT_SEED, SHRINK_AT_MOST
 
 #: the options that make a sweep of a case (``check --sweep`` and ``codes --sweep``)
 VaryOption = Annotated[
@@ -663,6 +663,9 @@ def fuzz_command(
         Path | None,
         typer.Option(help="folder for the disagreeing scenes (case files) and fuzz.json"),
     ] = None,
+    shrink: Annotated[
+        int, typer.Option(help="disagreements shrunk (each some 80 engine runs); 0: none")
+    ] = SHRINK_AT_MOST,
     quiet: Annotated[bool, typer.Option(help="no progress bar")] = False,
 ) -> None:
     """Random valid two-body scenes across the keyword space, run as ensembles in a
@@ -676,8 +679,8 @@ def fuzz_command(
     from .fuzz import run_fuzz
 
     try:
-        if n < 1:
-            raise CheckSetupError("--n must be at least 1")
+        if n < 1 or shrink < 0:
+            raise CheckSetupError("--n must be at least 1, --shrink at least 0")
         if seed == "clock":
             seed_value = time.time_ns() % 2**32
         elif seed.isdigit():
@@ -707,6 +710,7 @@ def fuzz_command(
             folder,
             progress=lambda message: console.print(message, highlight=False, soft_wrap=True),
             tick=lambda members: bar.update(task, advance=members),
+            shrink_at_most=shrink,
         )
     for d in result.disagreements:
         where = f" -> {d.path}" if d.path is not None else ""

@@ -333,10 +333,18 @@ def check_ensemble(
     checks: list[MemberCheck | None] = [None] * len(run)
     launcher = ["mpirun", "--allow-run-as-root", "-np", str(np_ranks)] if np_ranks > 1 else None
     engine_s, done = 0.0, 0
-    parts = groups(run)
-    for g, indices in enumerate(parts):
-        members = [run[n] for n in indices]
-        placed = place(members, f"ensemble_{g}")
+    parts: list[tuple[list[int], Placement]] = []
+    for indices in groups(run):
+        placed = place([run[n] for n in indices], f"ensemble_{len(parts)}")
+        if len(indices) > 1 and lig.not_runnable(placed.case) is not None:
+            # members the engine runs one by one but not together (LAMMPS' Hooke takes
+            # one stiffness a pair of types): a process each
+            parts += [
+                ([n], place([run[n]], f"ensemble_{len(parts) + k}")) for k, n in enumerate(indices)
+            ]
+        else:
+            parts.append((indices, placed))
+    for g, (indices, placed) in enumerate(parts):
         steps = placed.case.simulation.steps
         try:
             out = lig.run(binary, placed.case, workroot / f"ensemble_{g}", timeout_s, launcher)

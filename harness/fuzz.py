@@ -46,10 +46,18 @@ from .ensemble import EnsembleCheck, check_ensemble
 DEFAULT_SEED = 20261217
 #: simplification attempts a disagreement's shrinking makes at most
 SHRINK_BUDGET = 80
-#: disagreements shrunk at most in one run (the others are written as drawn)
-SHRINK_AT_MOST = 5
+#: disagreements shrunk by default (each some SHRINK_BUDGET engine runs; the others
+#: are written as drawn)
+SHRINK_AT_MOST = 3
+#: disagreements confirmed by a check alone at most (the rest are reported unconfirmed)
+RECHECK_AT_MOST = 20
+#: the largest elastic peak overlap a scene reaches, over the smaller radius (the
+#: reference warns beyond 0.25: outside the small-strain contact law); and the draws of
+#: a member's bodies made at most to stay below it (the last is kept regardless)
+MAX_STRAIN = 0.1
+MAX_REDRAWS = 20
 #: scenes of one family (:func:`random_family`): one ensemble, in one engine process
-FAMILY = 16
+FAMILY = 8
 
 #: the on/off keywords of contact.settings a scene draws (each on with this chance)
 SWITCHES = {
@@ -121,10 +129,10 @@ def _family(rng: np.random.Generator) -> Family:
     if normal == "hooke":
         globals_["characteristicVelocity"] = _log_uniform(rng, 0.05, 3.0)
     coating = rng.random()
-    if coating < 0.12:
+    if coating < 0.15:
         settings["coatingAttrition"] = "on"
         globals_["coatingInit"] = _log_uniform(rng, 1e-6, 1e-2)
-    elif coating < 0.24:
+    elif coating < 0.3:
         settings["coatingSpeciesName"] = "coat"
     if any(settings.get(k) == "on" for k in ("changeParticleMass", "changeParticleSize")):
         settings["useAttritionLimit"] = "on"  # a shrinking particle must stop somewhere
@@ -249,9 +257,12 @@ def random_family(rng: np.random.Generator, names: list[str]) -> list[dict[str, 
         }
         if family.gravity is not None:
             data["simulation"]["gravity"] = family.gravity
-        bodies, u_n = _bodies(rng, family)
-        data.update(bodies)
-        touching = parse_case(_without_limits(data), name)
+        for _ in range(MAX_REDRAWS):  # within the small-strain contact law
+            bodies, u_n = _bodies(rng, family)
+            data.update(bodies)
+            touching = parse_case(_without_limits(data), name)
+            if _strain(touching, u_n) <= MAX_STRAIN:
+                break
         advice = advisor.advise(touching)
         t_c = min(c.contact_time for c in advice.contacts if c.contact_time is not None)
         speed = max(advice.speeds.pairs, advice.speeds.walls)
@@ -288,9 +299,8 @@ def _without_limits(data: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _peak_force(case: Case, u_n: float) -> float:
-    """The elastic Hertz peak normal force (N) of the scene's first contact at normal
-    speed ``u_n`` (m/s); for Hooke it serves as the scale the force limit is put near."""
+def _effective(case: Case) -> tuple[float, float, float]:
+    """m* (kg), R* (m) and Y* (Pa) of a scene's first contact."""
     bodies = case.bodies
     m = [analytic.sphere_mass(p.diameter, p.density) for p in bodies]
     r = [p.radius for p in bodies]
@@ -301,7 +311,26 @@ def _peak_force(case: Case, u_n: float) -> float:
     y_eff = analytic.youngs_eff(
         a.youngs_modulus, a.poissons_ratio, b.youngs_modulus, b.poissons_ratio
     )
-    return float(analytic.hertz_max_force(m_eff, r_eff, y_eff, max(u_n, 1e-6)))
+    return m_eff, r_eff, y_eff
+
+
+def _peak_force(case: Case, u_n: float) -> float:
+    """The elastic Hertz peak normal force (N) of the scene's first contact at normal
+    speed ``u_n`` (m/s); for Hooke it serves as the scale the force limit is put near."""
+    return float(analytic.hertz_max_force(*_effective(case), max(u_n, 1e-6)))
+
+
+def _strain(case: Case, u_n: float) -> float:
+    """The elastic peak overlap of the first contact at normal speed ``u_n`` (m/s) over
+    the smaller radius: Hertz's, or Hooke's (linear in the speed, Hertz's at
+    characteristicVelocity, as LIGGGHTS sets its spring)."""
+    m_eff, r_eff, y_eff = _effective(case)
+    v_c = case.globals.characteristic_velocity
+    if case.contact.normal == "hooke" and v_c is not None:
+        overlap = analytic.hertz_max_overlap(m_eff, r_eff, y_eff, v_c) * u_n / v_c
+    else:
+        overlap = analytic.hertz_max_overlap(m_eff, r_eff, y_eff, u_n)
+    return float(overlap / min(p.radius for p in case.bodies))
 
 
 def _place(data: dict[str, Any], kind: str, gap: float) -> None:
@@ -549,6 +578,8 @@ class Disagreement:
     #: its error as a multiple of the tolerance, at the last step
     ratio: float
     error: str | None = None
+    #: whether it disagrees checked alone too (beyond RECHECK_AT_MOST: not rechecked)
+    confirmed: bool = False
     #: the case file written (shrunk, or as drawn beyond SHRINK_AT_MOST)
     path: Path | None = None
     shrunk: bool = False
@@ -569,6 +600,8 @@ class FuzzResult:
     reference_s: float
     wall_s: float
     kinds: dict[str, int] = field(default_factory=dict)
+    #: scenes that differed in the ensemble but agree checked alone
+    agree_alone: list[str] = field(default_factory=list)
 
     @property
     def passed(self) -> bool:
@@ -582,6 +615,7 @@ class FuzzResult:
             "scenes": self.scenes,
             "kinds": self.kinds,
             "refused_draws": self.refused,
+            "differ_in_ensemble_only": self.agree_alone,
             "disagreements": [
                 {
                     "case": d.case,
@@ -589,6 +623,7 @@ class FuzzResult:
                     "ratio_to_tolerance": d.ratio,
                     "error": d.error,
                     "file": None if d.path is None else d.path.name,
+                    "confirmed_alone": d.confirmed,
                     "shrunk": d.shrunk,
                     "shrink_checks": d.shrink_checks,
                     "uses": d.uses,
@@ -666,7 +701,7 @@ def check_scenes(
 def _bad_members(result: EnsembleCheck, indices: list[int]) -> list[Bad]:
     if result.error is not None:
         return [(indices[0], "", math.inf, result.error)]
-    out = []
+    out: list[Bad] = []
     for check in result.members:
         if not check.passed:
             ratio, quantity = check.worst_quantity
@@ -695,11 +730,14 @@ def run_fuzz(
     out: Path | None = None,
     progress: Callable[[str], None] | None = None,
     tick: Callable[[int], None] | None = None,
+    shrink_at_most: int = SHRINK_AT_MOST,
 ) -> FuzzResult:
     """Draw ``n`` scenes with ``seed``, run them in ``engine`` (``binary``) and in the
-    reference, shrink the disagreements and write them into ``out`` (a case file each,
-    and fuzz.json). ``progress(message)`` says what it does; ``tick(members)`` counts
-    the members checked."""
+    reference, shrink the first ``shrink_at_most`` disagreements and write them all
+    into ``out`` (a case file each, and fuzz.json). ``progress(message)`` says what it
+    does; ``tick(members)`` counts the members checked. The members the ensemble flags
+    are checked alone until ``shrink_at_most`` (at least 1) disagree alone too, or
+    RECHECK_AT_MOST were checked; those after are reported as the ensemble found them."""
     say = progress or (lambda _: None)
     started = time.perf_counter()
     eng = production_engine(engine)
@@ -714,29 +752,43 @@ def run_fuzz(
         f"checked: {len(checked.bad)} disagree ({checked.processes} {engine} processes, "
         f"{checked.engine_s:.1f} s; reference {checked.reference_s:.1f} s)"
     )
-    disagrees = disagrees_alone(engine, binary, workroot / "shrink")
-    disagreements = []
-    for rank, (k, quantity, ratio, error) in enumerate(checked.bad):
+    # The ensemble is a fast screen: a member shifted in space rounds differently, and
+    # an ill-conditioned scene (a contact at the edge of sticking) can then differ at
+    # 1e-9. A member is a disagreement when it also disagrees checked alone, as
+    # ``attrition check`` checks it.
+    disagrees = disagrees_alone(engine, binary, workroot / "alone")
+    disagreements: list[Disagreement] = []
+    agree_alone: list[str] = []
+    for k, quantity, ratio, error in checked.bad:
         d = Disagreement(k, drawn.cases[k].name, quantity, ratio, error)
-        data = drawn.data[k]
-        if rank < SHRINK_AT_MOST:
-            say(f"shrinking {d.case} ({quantity or error})")
-            if disagrees(drawn.cases[k]):
-                data, d.shrink_checks = shrink(data, disagrees)
-                d.shrunk = True
-            else:
-                say(f"{d.case} agrees when checked alone: written as drawn")
+        confirmed = sum(x.confirmed for x in disagreements)
+        if len(disagreements) < RECHECK_AT_MOST and confirmed < max(shrink_at_most, 1):
+            if not disagrees(drawn.cases[k]):
+                agree_alone.append(d.case)
+                continue
+            d.confirmed = True
+        disagreements.append(d)
+    if agree_alone:
+        say(f"{len(agree_alone)} differ in the ensemble only and agree checked alone")
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        for stale in [*out.glob("fuzz_*.toml"), out / "fuzz.json"]:
+            stale.unlink(missing_ok=True)
+    for rank, d in enumerate(disagreements):
+        data = drawn.data[d.member]
+        if rank < shrink_at_most and d.confirmed:
+            say(f"shrinking {d.case} ({d.quantity or d.error})")
+            data, d.shrink_checks = shrink(data, disagrees)
+            d.shrunk = True
         d.uses = uses(data)
         if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
             d.path = out / f"{d.case}.toml"
             note = (
-                f"attrition fuzz --engine {engine} --seed {seed}: scene {k}"
-                f"{', shrunk' if d.shrunk else ''}; {quantity or error} disagrees.\n"
+                f"attrition fuzz --engine {engine} --seed {seed}: scene {d.member}"
+                f"{', shrunk' if d.shrunk else ''}; {d.quantity or d.error} disagrees.\n"
                 f"Reproduce: attrition check {d.path.name} --engine {engine}"
             )
             d.path.write_text(case_toml(data, note))
-        disagreements.append(d)
     result = FuzzResult(
         engine,
         binary,
@@ -748,6 +800,7 @@ def run_fuzz(
         checked.reference_s,
         time.perf_counter() - started,
         kinds,
+        agree_alone,
     )
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

@@ -65,9 +65,21 @@ class LammpsOptions:
         return sample_dumps(case, self.dump_file, self.last_dump_file)
 
 
+#: LAMMPS' largest number of groups (src/group.cpp: MAX_GROUP), ``all`` included
+MAX_GROUPS = 32
+
+
 def unsupported(case: Case) -> str | None:
     """What of ``case`` LAMMPS cannot express as the reference's lammps dialect computes
-    it (naming the case field), else None: refmodel.contact.lammps.lammps_unsupported."""
+    it (naming the case field), else None: refmodel.contact.lammps.lammps_unsupported;
+    and what this script cannot write: LAMMPS has at most 32 groups, ``all`` and one a
+    particle type where there are walls."""
+    types = len(particle_types(case))
+    if case.walls and types > MAX_GROUPS - 1:
+        return (
+            f"walls: LAMMPS takes at most {MAX_GROUPS} groups, and a case with walls needs one "
+            f"a particle type besides all ({types} types)"
+        )
     return lammps_unsupported(case)
 
 
@@ -129,8 +141,9 @@ def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
             words = coefficient_words(case, scene, i, j, wall=False)
             lines.append(f"pair_coeff {number(i)} {number(j)} {words}")
     lines.append(f"timestep {number(case.simulation.timestep)}")
-    for t in particle_types(case):
-        lines.append(f"group type{number(t)} type {number(t)}")
+    if case.walls:  # the wall fixes act on one type each (wall_fixes)
+        for t in particle_types(case):
+            lines.append(f"group type{number(t)} type {number(t)}")
     contacts = " contacts" if options.contacts else ""
     for fix_id, k, t in wall_fixes(case):
         w = case.walls[k - 1]
