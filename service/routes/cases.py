@@ -6,11 +6,12 @@ from __future__ import annotations
 import functools
 from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Path, Request
+from fastapi import APIRouter, Body, HTTPException, Path, Request
 
 from refmodel.case import NAME_PATTERN, Case, bundled_cases, load_case_data
 
 from ..errors import WORK_RESPONSES
+from ..examples import CASE_NAMES, RUN_NAMES, RUN_OPTIONS, path_examples
 from ..schemas import CaseDetail, CaseInfo, Problem, RunOptions, SimulateResponse
 from ..simulation import simulate
 
@@ -37,7 +38,13 @@ def list_cases() -> list[CaseInfo]:
 
 
 NOT_FOUND: dict[str, Any] = {"model": Problem, "description": "no bundled case of that name"}
-CaseName = Annotated[str, Path(pattern=NAME_PATTERN, max_length=80)]
+CaseName = Annotated[
+    str, Path(pattern=NAME_PATTERN, max_length=80, openapi_examples=path_examples(CASE_NAMES))
+]
+#: the same, its examples the cases cheapest to run
+RunName = Annotated[
+    str, Path(pattern=NAME_PATTERN, max_length=80, openapi_examples=path_examples(RUN_NAMES))
+]
 
 
 def _find(name: str) -> tuple[Case, dict[str, Any]]:
@@ -59,7 +66,9 @@ def get_case(name: CaseName) -> CaseDetail:
     responses={404: NOT_FOUND, **WORK_RESPONSES},
 )
 async def run_case(
-    name: CaseName, request: Request, options: RunOptions | None = None
+    name: RunName,
+    request: Request,
+    options: Annotated[RunOptions | None, Body(openapi_examples=RUN_OPTIONS)] = None,
 ) -> SimulateResponse:
     """Run a bundled case; the summary at its end, and the time series if asked for."""
     case, _ = _find(name)

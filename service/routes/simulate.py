@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Request
+from typing import Annotated
+
+from fastapi import APIRouter, Body, Request
 
 from ..errors import WORK_RESPONSES, invalid
+from ..examples import SIMULATE
 from ..schemas import SimulateRequest, SimulateResponse
 from ..simulation import simulate
 
@@ -12,7 +15,9 @@ router = APIRouter(prefix="/v1/simulate", tags=["simulate"])
 
 
 @router.post("", response_model_exclude_none=True, responses=WORK_RESPONSES)
-async def simulate_case(req: SimulateRequest, request: Request) -> SimulateResponse:
+async def simulate_case(
+    req: Annotated[SimulateRequest, Body(openapi_examples=SIMULATE)], request: Request
+) -> SimulateResponse:
     """Run the case; the summary at its end, and the time series if asked for (with
     ``contacts``, each particle's normal contact force and overlap in it)."""
     if req.contacts and not req.timeseries:

@@ -3,12 +3,13 @@ as JSON columns, or with ``Accept: text/csv`` the bytes of ``attrition sweep``'s
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Body, Request
 from fastapi.responses import Response
 
 from ..errors import WORK_RESPONSES
+from ..examples import SWEEP
 from ..schemas import SweepRequest, SweepResponse
 from ..sweep import CSV_MEDIA_TYPE, run_sweep, wants_csv
 
@@ -35,7 +36,9 @@ RESPONSES: dict[int | str, dict[str, Any]] = {
 
 
 @router.post("", response_model=SweepResponse, responses=RESPONSES)
-async def sweep(req: SweepRequest, request: Request) -> Response:
+async def sweep(
+    req: Annotated[SweepRequest, Body(openapi_examples=SWEEP)], request: Request
+) -> Response:
     """Run the case over the axes' values with the reference model: one row a member.
     Refused with 422 before any work when the axes or a limit (sweep_max_members,
     sweep_max_work, sweep_max_steps) is wrong; 504 past the wall-clock limit."""

@@ -22,6 +22,7 @@ from pydantic import BaseModel, ValidationError
 from refmodel.wear import BatchWear, wear_batch, wear_contact
 
 from ..errors import WORK_RESPONSES, invalid
+from ..examples import WEAR, WEAR_BATCH, Examples
 from ..jobs import Deadline
 from ..schemas import WearBatchRequest, WearBatchResponse, WearRequest, WearResponse
 
@@ -120,14 +121,15 @@ def _json_body(request: Request) -> None:
             raise invalid([((), f"the body must be JSON (Content-Type {kind!r})")])
 
 
-def _request_body(model: type[BaseModel]) -> dict[str, Any]:
+def _request_body(model: type[BaseModel], examples: Examples) -> dict[str, Any]:
     """OpenAPI's requestBody for a route that reads its body itself."""
     schema = model.model_json_schema()
     assert "$defs" not in schema  # inlined below: its references would not resolve
-    return {"requestBody": {"required": True, "content": {"application/json": {"schema": schema}}}}
+    content = {"application/json": {"schema": schema, "examples": examples}}
+    return {"requestBody": {"required": True, "content": content}}
 
 
-@router.post("", response_model=WearResponse, openapi_extra=_request_body(WearRequest))
+@router.post("", response_model=WearResponse, openapi_extra=_request_body(WearRequest, WEAR))
 async def wear(request: Request) -> Response:
     """One contact -> its erosive and abrasive increments and the clamped total."""
     _json_body(request)
@@ -161,7 +163,7 @@ def answer_batch(raw: bytes) -> Response:
     "/batch",
     response_model=WearBatchResponse,
     responses=WORK_RESPONSES,
-    openapi_extra=_request_body(WearBatchRequest),
+    openapi_extra=_request_body(WearBatchRequest, WEAR_BATCH),
 )
 async def wear_many(request: Request) -> Response:
     """Columns of up to 1,000,000 contacts, vectorised through the same kernel."""
