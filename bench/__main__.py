@@ -1,5 +1,5 @@
 """``python -m bench [NAME ...]`` (kernel, step, small_step, gating, memory, service,
-ensemble, sweep_memory): run the benchmarks (all by default), print Markdown tables,
+service_soak, ensemble, sweep_memory): run the benchmarks (all by default), print Markdown tables,
 write plots and figures to out/bench/."""
 
 from __future__ import annotations
@@ -10,7 +10,17 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ensemble, gating, kernel, memory, service, small_step, step, sweep_memory
+from . import (
+    ensemble,
+    gating,
+    kernel,
+    memory,
+    service,
+    service_soak,
+    small_step,
+    step,
+    sweep_memory,
+)
 
 ALL = [
     "kernel",
@@ -19,6 +29,7 @@ ALL = [
     "gating",
     "memory",
     "service",
+    "service_soak",
     "ensemble",
     "sweep_memory",
 ]
@@ -56,6 +67,11 @@ def main(argv: list[str]) -> None:
             service.write_json(figures, out / "service.json")
             print(service.report(figures))
             print(f"\nFigures: {out / 'service.json'}")
+        elif name == "service_soak":
+            figures = service_soak.run()
+            service_soak.write_json(figures, out / "service_soak.json")
+            print(service_soak.report(figures))
+            print(f"\nFigures: {out / 'service_soak.json'}")
         else:
             raise SystemExit(f"unknown benchmark {name!r}: {', '.join(ALL)}")
         print()
