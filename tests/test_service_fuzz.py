@@ -3,9 +3,10 @@ schema and the examples in it (service/examples.py: contacts, the cheapest bundl
 cases, sweeps of them), in three phases:
 
 1. **examples**: schemathesis' examples phase; every documented example is accepted.
-2. **fuzzing**: schemathesis' generation from the schema, valid and invalid requests
-   for every operation (schemathesis puts a schema example in about a fifth of its
-   valid bodies; the rest are mostly refused before they reach the model).
+2. **positive, negative**: schemathesis' generation from the schema, valid and
+   invalid requests for every operation (schemathesis means to put a schema example in
+   a fifth of its valid bodies, and does in far fewer in these derandomised runs; the
+   rest are mostly refused before they reach the model).
 3. **seeded**: the documented examples, a few of their values changed by Hypothesis (a
    number scaled or set, a switch flipped, a string swapped for one the same key has in
    another bundled case, an entry dropped), sent as schemathesis cases: requests near
@@ -69,7 +70,7 @@ SEEDED = {
 MIN_ACCEPTED = 0.30
 #: the phases of the generated requests
 GENERATED = {GenerationMode.POSITIVE.value, GenerationMode.NEGATIVE.value, "seeded"}
-#: CPU seconds the whole test may take (some 40 on the development machine)
+#: CPU seconds the whole test may take (20 to 30 on the development machine)
 MAX_CPU_S = 150.0
 
 HYPOTHESIS = settings(
@@ -79,7 +80,7 @@ HYPOTHESIS = settings(
     suppress_health_check=list(HealthCheck),
 )
 
-Path = tuple[str | int, ...]
+Where = tuple[str | int, ...]  # a leaf's path in a JSON value
 Tally = Counter[tuple[str, str, int]]  # (phase, operation, status) -> requests
 
 
@@ -149,7 +150,7 @@ FACTORS = [-1.0, 0.0, 1e-3, 0.1, 0.5, 0.9, 0.999, 1.001, 1.1, 2.0, 10.0]
 FROM_ZERO = [-1e-3, 1e-6, 1e-3, 1.0]
 
 
-def leaves(value: Any, path: Path = ()) -> Iterator[tuple[Path, Any]]:
+def leaves(value: Any, path: Where = ()) -> Iterator[tuple[Where, Any]]:
     """(path, value) of every number, boolean and string in a JSON value."""
     if isinstance(value, dict):
         for key, item in value.items():
@@ -173,7 +174,7 @@ def vocabulary(bodies: list[Any]) -> dict[str, set[str]]:
     return words
 
 
-def change(path: Path, value: Any, words: dict[str, set[str]]) -> st.SearchStrategy[Any]:
+def change(path: Where, value: Any, words: dict[str, set[str]]) -> st.SearchStrategy[Any]:
     """A new value for one leaf, or DROP."""
     if isinstance(value, bool):
         new: st.SearchStrategy[Any] = st.just(not value)
@@ -193,7 +194,7 @@ def change(path: Path, value: Any, words: dict[str, set[str]]) -> st.SearchStrat
     return st.integers(0, 9).flatmap(lambda k: st.just(DROP) if k == 0 else new)
 
 
-def apply(body: Any, changes: dict[Path, Any]) -> Any:
+def apply(body: Any, changes: dict[Where, Any]) -> Any:
     """A copy of ``body`` with the changes made (the last list entries first, so that a
     dropped entry does not move another's index)."""
     out = copy.deepcopy(body)
@@ -341,7 +342,7 @@ def test_generated_requests_reach_the_model_and_get_no_5xx() -> None:
         ({"a": {"b": 1, "c": "on"}}, {("a", "b"): 2, ("a", "c"): DROP}, {"a": {"b": 2}}),
     ],
 )
-def test_changes_apply_to_a_copy(body: Any, changes: dict[Path, Any], want: Any) -> None:
+def test_changes_apply_to_a_copy(body: Any, changes: dict[Where, Any], want: Any) -> None:
     before = json.dumps(body)
     assert apply(body, changes) == want
     assert json.dumps(body) == before
