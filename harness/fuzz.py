@@ -35,8 +35,10 @@ from typing import Any
 import numpy as np
 
 from refmodel import advisor, analytic
-from refmodel.case import Case, CaseError, parse_case
+from refmodel.case import Case, CaseError, Contact, Globals, parse_case
 from refmodel.case_file import case_toml
+from refmodel.contact import registry
+from refmodel.materials import build_tables
 
 from .compare import check_case
 from .engines import ProductionEngine, production_engine
@@ -51,6 +53,8 @@ SHRINK_BUDGET = 80
 SHRINK_AT_MOST = 3
 #: disagreements confirmed by a check alone at most (the rest are reported unconfirmed)
 RECHECK_AT_MOST = 20
+#: the range (log-uniform) each global a normal model needs is drawn from, SI
+GLOBAL_RANGES = {"characteristic_velocity": (0.05, 3.0)}
 #: the largest elastic peak overlap a scene reaches, over the smaller radius (the
 #: reference warns beyond 0.25: outside the small-strain contact law); and the draws of
 #: a member's bodies made at most to stay below it (the last is kept regardless)
@@ -121,13 +125,15 @@ class Family:
 
 
 def _family(rng: np.random.Generator) -> Family:
-    """Hertz or Hooke; every on/off keyword of history/attrition on or off; at times a
-    coating (coatingAttrition) or a species the wear consumes (coatingSpeciesName)."""
-    normal = "hooke" if rng.random() < 0.25 else "hertz"
+    """A normal model of the registry (with the globals it needs); every on/off keyword
+    of history/attrition on or off; at times a coating (coatingAttrition) or a species
+    the wear consumes (coatingSpeciesName)."""
+    names = sorted(registry.NORMAL)
+    normal = names[int(rng.integers(len(names)))]
     settings = {k: "on" for k, p in SWITCHES.items() if rng.random() < p}
     globals_: dict[str, Any] = {}
-    if normal == "hooke":
-        globals_["characteristicVelocity"] = _log_uniform(rng, 0.05, 3.0)
+    for name in registry.NORMAL[normal].global_coefficients:
+        globals_[Globals.model_fields[name].alias or name] = _log_uniform(rng, *GLOBAL_RANGES[name])
     coating = rng.random()
     if coating < 0.15:
         settings["coatingAttrition"] = "on"
@@ -261,14 +267,11 @@ def random_family(rng: np.random.Generator, names: list[str]) -> list[dict[str, 
             bodies, u_n = _bodies(rng, family)
             data.update(bodies)
             touching = parse_case(_without_limits(data), name)
-            if _strain(touching, u_n) <= MAX_STRAIN:
+            # a linear spring's peak overlap is u t_c / pi; Hertz's 2 % less
+            strain = u_n * _contact_time(touching, u_n) / math.pi
+            if strain <= MAX_STRAIN * min(p.radius for p in touching.bodies):
                 break
-        advice = advisor.advise(touching)
-        t_c = min(c.contact_time for c in advice.contacts if c.contact_time is not None)
-        speed = max(advice.speeds.pairs, advice.speeds.walls)
-        if family.contact["normal"] == "hertz":  # the advisor's is at the whole speed
-            t_c *= (speed / max(u_n, 1e-3 * speed)) ** 0.2
-        members.append((data, u_n, t_c, _peak_force(touching, u_n)))
+        members.append((data, u_n, _contact_time(touching, u_n), _peak_force(touching, u_n)))
     if family.materials is not None:  # shared: limits at the edge of the first member
         first = members[0]
         _limits(rng, first[0], first[1], first[3])
@@ -320,17 +323,17 @@ def _peak_force(case: Case, u_n: float) -> float:
     return float(analytic.hertz_max_force(*_effective(case), max(u_n, 1e-6)))
 
 
-def _strain(case: Case, u_n: float) -> float:
-    """The elastic peak overlap of the first contact at normal speed ``u_n`` (m/s) over
-    the smaller radius: Hertz's, or Hooke's (linear in the speed, Hertz's at
-    characteristicVelocity, as LIGGGHTS sets its spring)."""
-    m_eff, r_eff, y_eff = _effective(case)
-    v_c = case.globals.characteristic_velocity
-    if case.contact.normal == "hooke" and v_c is not None:
-        overlap = analytic.hertz_max_overlap(m_eff, r_eff, y_eff, v_c) * u_n / v_c
-    else:
-        overlap = analytic.hertz_max_overlap(m_eff, r_eff, y_eff, u_n)
-    return float(overlap / min(p.radius for p in case.bodies))
+def _contact_time(case: Case, u_n: float) -> float:
+    """The elastic contact time (s) of the scene's first contact at normal speed ``u_n``
+    (m/s), from its normal model (refmodel.advisor.contact_time)."""
+    m_eff, r_eff, _ = _effective(case)
+    bodies = case.bodies
+    other = bodies[1].type if len(bodies) == 2 else case.walls[0].type
+    tables = build_tables(case)
+    t_c = advisor.contact_time(case, tables, m_eff, r_eff, bodies[0].type - 1, other - 1, u_n)
+    if t_c is None:
+        raise ValueError(f"{case.name}: no contact at normal speed {u_n} m/s")
+    return t_c
 
 
 def _place(data: dict[str, Any], kind: str, gap: float) -> None:
@@ -485,11 +488,16 @@ def _bodies_alike(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
 
 
 def _models_simpler(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
-    """Hertz for Hooke; elastic, frictionless."""
-    if data["contact"].get("normal") == "hooke":
+    """The default normal model (without the globals only the other needs); elastic,
+    frictionless."""
+    default = Contact.model_fields["normal"].default
+    normal = data["contact"].get("normal", default)
+    if normal != default:
         out = copy.deepcopy(data)
-        out["contact"]["normal"] = "hertz"
-        out.get("globals", {}).pop("characteristicVelocity", None)
+        out["contact"]["normal"] = default
+        needed = set(registry.NORMAL[default].global_coefficients)
+        for name in set(registry.NORMAL[normal].global_coefficients) - needed:
+            out.get("globals", {}).pop(Globals.model_fields[name].alias or name, None)
         yield out
     for pair, inter in data["interactions"].items():
         for key, value in (("coefficientRestitution", 1.0), ("coefficientFriction", 0.0)):

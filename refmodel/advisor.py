@@ -147,10 +147,12 @@ def estimate_speeds(case: Case) -> SpeedEstimate:
     return SpeedEstimate(pairs=pairs, walls=walls, wall_shear=shear, gravity=gain)
 
 
-def _contact_time(
+def contact_time(
     case: Case, tables: PropertyTables, m_eff: float, r_eff: float, ti: int, tj: int, speed: float
 ) -> float | None:
-    """The normal model's elastic contact time (s) of 0-based types ti, tj."""
+    """The normal model's elastic contact time (s) of 0-based types ti, tj (a particle's
+    and a particle's or a wall's), effective mass m_eff (kg) and radius r_eff (m), at
+    approach ``speed`` (m/s); None if nothing approaches."""
     model = case.contact.normal_model
     coefficients = {k: float(v) for k, v in model.coefficients(tables, ti, tj).items()}
     return model.contact_time(m_eff, r_eff, speed, **coefficients)
@@ -181,7 +183,7 @@ def advise(case: Case) -> Advice:
     contacts: list[ContactAdvice] = []
 
     def add(label: str, m_eff: float, r_eff: float, ti: int, tj: int, speed: float) -> None:
-        tc = _contact_time(case, tables, m_eff, r_eff, ti - 1, tj - 1, speed)
+        tc = contact_time(case, tables, m_eff, r_eff, ti - 1, tj - 1, speed)
         contacts.append(ContactAdvice(label, speed, tc, None if tc is None else tc / dt))
 
     def mass(k: int) -> float:

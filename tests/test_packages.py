@@ -28,6 +28,7 @@ COMMANDS = {
     "check": "harness",
     "accuracy": "harness",
     "codes": "harness",
+    "fuzz": "harness",
     "postprocess": "harness",
     "serve": "service",
 }
