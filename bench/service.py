@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import orjson
 
+from service.examples import LIMITED
 from service.process import ServerProcess, start_server
 
 from . import kernel
@@ -47,22 +48,7 @@ BATCH_N, BATCH_RUNS = 100_000, 7
 MIN_RATIO, MAX_P99_MS, MAX_BATCH_MS = 0.70, 5.0, 300.0
 
 #: one contact with every limit on, so that every stage of the laws runs
-SINGLE = {
-    "normalForce": 2.0,
-    "slidingDistance": 1e-3,
-    "impactSpeed": 3.0,
-    "density": 2500.0,
-    "diameter": 1e-3,
-    "abrasiveWearSeverity": 1e-3,
-    "erosiveWearSeverity": 1e-6,
-    "attritionSoFar": 1e-4,
-    "useVelocityLimit": "on",
-    "velocityLimit": 0.5,
-    "useForceLimit": "on",
-    "forceLimit": 0.1,
-    "useAttritionLimit": "on",
-    "attritionLimit": 0.5,
-}
+SINGLE = LIMITED
 
 
 # ---------------------------------------------------------------- wrk and its output
@@ -374,10 +360,7 @@ def run() -> dict[str, Any]:
 def write_json(figures: dict[str, Any], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     meta = {
-        "nproc": os.cpu_count(),
-        "cpu": cpu_model(),
-        "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
-        "load_average_1min": os.getloadavg()[0],  # a shared machine: how busy it was
+        **machine(),
         "connections": CONNECTIONS,
         "wrk_threads": THREADS,
         "workers": WORKERS,
@@ -386,6 +369,16 @@ def write_json(figures: dict[str, Any], path: Path) -> None:
         "targets": {"min_ratio": MIN_RATIO, "max_p99_ms": MAX_P99_MS, "max_batch_ms": MAX_BATCH_MS},
     }
     path.write_text(json.dumps({"machine": meta, **figures}, indent=2) + "\n")
+
+
+def machine() -> dict[str, Any]:
+    """What a benchmark's JSON says of the machine and when it ran."""
+    return {
+        "nproc": os.cpu_count(),
+        "cpu": cpu_model(),
+        "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
+        "load_average_1min": os.getloadavg()[0],  # a shared machine: how busy it was
+    }
 
 
 def cpu_model() -> str:

@@ -21,7 +21,6 @@ from __future__ import annotations
 import http.client
 import json
 import multiprocessing
-import os
 import threading
 import time
 from collections import Counter
@@ -35,7 +34,7 @@ import numpy as np
 from service.examples import SIMULATE
 
 from . import kernel
-from .service import OURS, cpu_model, cpu_seconds, uvicorn_server
+from .service import OURS, cpu_seconds, machine, uvicorn_server
 
 SOAK, WARMUP, CLIENTS = 50_000, 5_000, 2
 SAMPLE_S = 0.5
@@ -269,10 +268,7 @@ def run(n: int = SOAK, warmup: int = WARMUP, clients: int = CLIENTS) -> dict[str
 def write_json(figures: dict[str, Any], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     meta = {
-        "nproc": os.cpu_count(),
-        "cpu": cpu_model(),
-        "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
-        "load_average_1min": os.getloadavg()[0],  # a shared machine: how busy it was
+        **machine(),
         "mix": MIX,
         "batch_contacts": BATCH,
         "targets": {"max_rss_growth": MAX_GROWTH, "errors": 0},
