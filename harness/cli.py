@@ -663,13 +663,17 @@ def fuzz_command(
         Path | None,
         typer.Option(help="folder for the disagreeing scenes (case files) and fuzz.json"),
     ] = None,
+    assemblies: Annotated[
+        bool, typer.Option(help="small random assemblies on a floor instead, each checked alone")
+    ] = False,
     shrink: Annotated[
         int, typer.Option(help="disagreements shrunk (each some 80 engine runs); 0: none")
     ] = SHRINK_AT_MOST,
     quiet: Annotated[bool, typer.Option(help="no progress bar")] = False,
 ) -> None:
-    """Random valid two-body scenes across the keyword space, run as ensembles in a
-    production engine and in the reference and compared member by member; each
+    """Random valid two-body scenes across the keyword space (or, with --assemblies,
+    small assemblies), run as ensembles in a production engine and in the reference and
+    compared member by member; each
     disagreeing scene is shrunk to a small case file in OUT (default out/fuzz/ENGINE)
     that reproduces it with ``attrition check``. The seed is printed, so a run can be
     repeated. Exit status 1 if a scene disagrees, 2 for bad arguments."""
@@ -711,6 +715,7 @@ def fuzz_command(
             progress=lambda message: console.print(message, highlight=False, soft_wrap=True),
             tick=lambda members: bar.update(task, advance=members),
             shrink_at_most=shrink,
+            assemblies=assemblies,
         )
     for d in result.disagreements:
         where = f" -> {d.path}" if d.path is not None else ""

@@ -348,6 +348,74 @@ def _place(data: dict[str, Any], kind: str, gap: float) -> None:
     parts[1]["position"] = [r2 + 0.5 * gap, 0.0, 0.0]
 
 
+def random_assembly(rng: np.random.Generator, name: str) -> dict[str, Any]:
+    """A small assembly (8 to 32 spheres of one family's sizes, a loose random packing
+    with random velocities) on a floor, with gravity at times and side walls at times;
+    the family's settings (no species: a block gives every sphere the same species
+    mass) and materials; 1,000 to 3,000 steps that resolve a contact at the largest
+    relative speed with 40 to 100 steps. Checked alone, not as an ensemble."""
+    family = _family(rng)
+    family.contact["settings"].pop("coatingSpeciesName", None)
+    materials = _materials(rng, family)
+    n = int(rng.integers(8, 33))
+    d = family.diameter
+    side = 1.5 * d * (math.ceil(n ** (1.0 / 3.0)) + 1)
+    spread = family.speed
+    block: dict[str, Any] = {
+        "kind": "random",
+        "lo": [0.0, 0.0, 0.0],
+        "hi": [side, side, side],
+        "count": n,
+        "diameter_range": [0.8 * d, 1.2 * d],
+        "density": family.density,
+        "seed": int(rng.integers(2**31)),
+        "velocity_spread": spread,
+    }
+    if family.two_types:
+        block["types"] = {"1": 0.5, "2": 0.5}
+    else:
+        block["type"] = 1
+    wall_type = 2 if family.two_types else 1
+    walls: list[dict[str, Any]] = [{"type": wall_type, "plane": "zplane", "offset": -0.01 * d}]
+    if rng.random() < 0.5:
+        walls += [
+            {"type": wall_type, "plane": "xplane", "offset": -0.01 * d},
+            {"type": wall_type, "plane": "xplane", "offset": side + 0.01 * d},
+        ]
+    if rng.random() < 0.3:
+        walls[0]["velocity"] = [float(rng.uniform(-1.0, 1.0)) * spread, 0.0, 0.0]
+    data: dict[str, Any] = {
+        "name": name,
+        "description": "a random assembly of attrition fuzz",
+        "simulation": {"timestep": 1e-6, "duration": 1e-6},
+        "contact": family.contact,
+        **({"globals": dict(family.globals)} if family.globals else {}),
+        **materials,
+        "particle_blocks": [block],
+        "walls": walls,
+    }
+    if rng.random() < 0.6:
+        data["simulation"]["gravity"] = [0.0, 0.0, -G]
+    case = parse_case(_without_limits(data), name)
+    advice = advisor.advise(case)
+    t_c = min(c.contact_time for c in advice.contacts if c.contact_time is not None)
+    # the limits at the edges of a typical sphere's impact on the floor
+    a, b = case.material(1), case.material(wall_type)
+    f_peak = analytic.hertz_max_force(
+        analytic.sphere_mass(d, family.density),
+        0.5 * d,
+        analytic.youngs_eff(a.youngs_modulus, a.poissons_ratio, b.youngs_modulus, b.poissons_ratio),
+        spread,
+    )
+    _limits(rng, data, spread, float(f_peak))
+    dt = t_c / float(rng.uniform(40.0, 100.0))
+    steps = int(rng.integers(1000, 3001))
+    data["simulation"].update(
+        timestep=dt, duration=steps * dt, output_every=int(rng.integers(1, steps + 1))
+    )
+    return data
+
+
 @dataclass
 class Drawn:
     """The scenes of one seed for one engine, and the draws the engine refused."""
@@ -358,18 +426,24 @@ class Drawn:
 
 
 def draw(
-    engine: ProductionEngine, n: int, seed: int, prefix: str = "fuzz", family_size: int = FAMILY
+    engine: ProductionEngine,
+    n: int,
+    seed: int,
+    prefix: str = "fuzz",
+    family_size: int = FAMILY,
+    assemblies: bool = False,
 ) -> Drawn:
     """``n`` scenes the engine can run, drawn with ``seed`` in families of
-    ``family_size``; a drawn scene the engine cannot run (``not_runnable``) is counted
-    by reason and drawn again. A draw the case validator refuses is a bug of this
-    module: CaseError propagates."""
+    ``family_size`` (or ``assemblies``: :func:`random_assembly`); a drawn scene the
+    engine cannot run (``not_runnable``) is counted by reason and drawn again. A draw
+    the case validator refuses is a bug of this module: CaseError propagates."""
     rng = np.random.default_rng(seed)
     out = Drawn([], [])
     while len(out.cases) < n:
         k = len(out.cases)
         names = [f"{prefix}_{seed}_{k + j}" for j in range(min(family_size, n - k))]
-        for data in random_family(rng, names):
+        batch = [random_assembly(rng, names[0])] if assemblies else random_family(rng, names)
+        for data in batch:
             case = parse_case(data, data["name"])
             why = engine.not_runnable(case)
             if why is not None:
@@ -394,7 +468,7 @@ def _each_setting_off(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
         out = copy.deepcopy(data)
         del out["contact"]["settings"][key]
         if key == "coatingSpeciesName":
-            for p in out["particles"]:
+            for p in out.get("particles", []):
                 p.pop("species_mass", None)
         if key == "coatingAttrition":
             out.get("globals", {}).pop("coatingInit", None)
@@ -430,7 +504,7 @@ def _each_severity_zero(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
 
 def _motion_simpler(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
     """No spin, no gravity, no wall motion, a target at rest, no out-of-plane motion."""
-    for k, p in enumerate(data["particles"]):
+    for k, p in enumerate(data.get("particles", [])):
         if any(p.get("omega", [0.0] * 3)):
             out = copy.deepcopy(data)
             out["particles"][k].pop("omega")
@@ -444,7 +518,7 @@ def _motion_simpler(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
             out = copy.deepcopy(data)
             out["walls"][k].pop("velocity")
             yield out
-    for k, p in enumerate(data["particles"]):
+    for k, p in enumerate(data.get("particles", [])):
         v = p.get("velocity", [0.0] * 3)
         if k > 0 and any(v):
             out = copy.deepcopy(data)
@@ -465,12 +539,15 @@ def _bodies_alike(data: dict[str, Any]) -> Iterator[dict[str, Any]]:
         out = copy.deepcopy(data)
         out["materials"] = {"1": out["materials"]["1"]}
         out["interactions"] = {"1-1": out["interactions"]["1-1"]}
-        for p in out["particles"]:
+        for p in out.get("particles", []):
             p["type"] = 1
+        for block in out.get("particle_blocks", []):
+            block.pop("types", None)
+            block["type"] = 1
         for w in out.get("walls", []):
             w["type"] = 1
         yield out
-    parts = data["particles"]
+    parts = data.get("particles", [])
     if len(parts) == 2:
         gap = parts[1]["position"][0] - parts[0]["position"][0]
         gap -= 0.5 * (parts[0]["diameter"] + parts[1]["diameter"])
@@ -717,6 +794,33 @@ def _bad_members(result: EnsembleCheck, indices: list[int]) -> list[Bad]:
     return out
 
 
+def check_alone(
+    cases: list[Case],
+    engine: str,
+    binary: str,
+    workroot: Path,
+    tick: Callable[[int], None] | None = None,
+) -> Checked:
+    """Each case checked alone as ``attrition check`` checks it (every sample)."""
+    out = Checked([])
+    for k, case in enumerate(cases):
+        report = check_case(case, engine, binary, workroot / f"a{k}")
+        out.engine_s += report.engine_s
+        out.reference_s += report.reference_s
+        out.processes += 1
+        if report.not_runnable is None and not report.passed:
+            ratios = {
+                q.name: q.max_rel / q.tolerance if q.tolerance > 0 else math.inf
+                for q in report.quantities
+                if not q.passed
+            }
+            name = max(ratios, key=lambda q: ratios[q], default="")
+            out.bad.append((k, name, ratios.get(name, math.inf), report.error))
+        if tick is not None:
+            tick(1)
+    return out
+
+
 def disagrees_alone(engine: str, binary: str, workroot: Path) -> Callable[[Case], bool]:
     """Whether a case, checked alone as ``attrition check`` checks it (every sample),
     fails in ``engine``; each check in a folder of its own under ``workroot``."""
@@ -739,23 +843,29 @@ def run_fuzz(
     progress: Callable[[str], None] | None = None,
     tick: Callable[[int], None] | None = None,
     shrink_at_most: int = SHRINK_AT_MOST,
+    assemblies: bool = False,
 ) -> FuzzResult:
     """Draw ``n`` scenes with ``seed``, run them in ``engine`` (``binary``) and in the
     reference, shrink the first ``shrink_at_most`` disagreements and write them all
     into ``out`` (a case file each, and fuzz.json). ``progress(message)`` says what it
     does; ``tick(members)`` counts the members checked. The members the ensemble flags
     are checked alone until ``shrink_at_most`` (at least 1) disagree alone too, or
-    RECHECK_AT_MOST were checked; those after are reported as the ensemble found them."""
+    RECHECK_AT_MOST were checked; those after are reported as the ensemble found them.
+    With ``assemblies``, small assemblies (:func:`random_assembly`), each checked alone
+    (``attrition check``'s comparison of every sample, the assemblies' tolerances)."""
     say = progress or (lambda _: None)
     started = time.perf_counter()
     eng = production_engine(engine)
-    drawn = draw(eng, n, seed)
+    drawn = draw(eng, n, seed, assemblies=assemblies)
     kinds: dict[str, int] = {}
     for c in drawn.cases:
-        kind = "sphere-wall" if c.walls else "sphere-sphere"
+        kind = "assembly" if len(c.bodies) > 2 else "sphere-wall" if c.walls else "sphere-sphere"
         kinds[kind] = kinds.get(kind, 0) + 1
     say(f"{n} scenes drawn with seed {seed} ({kinds}; {sum(drawn.refused.values())} refused)")
-    checked = check_scenes(drawn.cases, engine, binary, workroot, tick)
+    if assemblies:
+        checked = check_alone(drawn.cases, engine, binary, workroot / "assemblies", tick)
+    else:
+        checked = check_scenes(drawn.cases, engine, binary, workroot, tick)
     say(
         f"checked: {len(checked.bad)} disagree ({checked.processes} {engine} processes, "
         f"{checked.engine_s:.1f} s; reference {checked.reference_s:.1f} s)"

@@ -200,6 +200,27 @@ def test_random_scenes_agree_in_lammps(lammps: str, tmp_path: Path) -> None:
     assert summary["refused_draws"]  # heating, mass and size change: LAMMPS has none
 
 
+@pytest.mark.parametrize("engine", ["liggghts-attrition", "lammps"])
+def test_random_assemblies_agree(
+    engine: str, liggghts_attrition: str, lammps: str, tmp_path: Path
+) -> None:
+    """--assemblies: 8 to 32 spheres on a floor, each scene checked alone."""
+    binary = liggghts_attrition if engine == "liggghts-attrition" else lammps
+    summary = _fuzz(engine, binary, tmp_path, "--assemblies", "--n", "16")
+    assert summary["kinds"] == {"assembly": 16}
+    assert summary["disagreements"] == []
+
+
+def test_assemblies_collide_and_wear() -> None:
+    """Most drawn assemblies wear several of their spheres within their run."""
+    from refmodel.integrate import run_case
+
+    cases = draw(production_engine("liggghts-attrition"), 6, 1, assemblies=True).cases
+    worn = [int(np.count_nonzero(run_case(c).samples.attrition[-1])) for c in cases]
+    assert all(8 <= len(c.bodies) <= 32 for c in cases)
+    assert sum(w >= 2 for w in worn) >= 4, worn
+
+
 def _abrasion_off_by(wrapper: Path, real: str, factor: float) -> Path:
     """The add-on, but every abrasiveWearSeverity it is given times ``factor``."""
     return planted_engine(
