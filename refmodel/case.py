@@ -997,9 +997,11 @@ class Case(_Strict):
 
     def interaction(self, ti: int, tj: int) -> Interaction:
         """The properties of type pair (ti, tj), in either order."""
-        return self._pairs()[(min(ti, tj), max(ti, tj))]
+        return self._pairs[(min(ti, tj), max(ti, tj))]
 
+    @cached_property
     def _pairs(self) -> dict[tuple[int, int], Interaction]:
+        # once a case: an ensemble's case has hundreds of type pairs, each looked up often
         return {_pair_key(k): v for k, v in self.interactions.items()}
 
     @model_validator(mode="after")

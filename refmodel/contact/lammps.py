@@ -144,7 +144,7 @@ def coefficients(
     with ``wall``, ``tj`` is the wall's type), from the case and its scene (tables and
     particles, ``build_scene(case)``). ValueError where :func:`lammps_unsupported`
     says why LAMMPS cannot run the case."""
-    reason = lammps_unsupported(case)
+    reason = lammps_unsupported(case, scene)
     if reason is not None:
         raise ValueError(reason)
     contact = case.contact
@@ -152,11 +152,12 @@ def coefficients(
     return _NORMAL[contact.normal](scene, ti, tj, wall, tangential)
 
 
-def lammps_unsupported(case: Case) -> str | None:
+def lammps_unsupported(case: Case, scene: Scene | None = None) -> str | None:
     """Why LAMMPS cannot run ``case`` as the reference's lammps dialect computes it (the
     field and the reason), or None. Wear is no reason (LAMMPS has none: its contacts are
     post-processed) unless it changes the mechanics. A wall's coefficients are one fix's:
-    particles of several types on a wall need a fix each (one group a type)."""
+    particles of several types on a wall need a fix each (one group a type). ``scene``:
+    the case's, if built already (``build_scene(case)``)."""
     contact = case.contact
     if contact.normal not in _NORMAL:
         return (
@@ -173,7 +174,7 @@ def lammps_unsupported(case: Case) -> str | None:
     if _PER_CONTACT[contact.normal]:
         from ..scene import build_scene
 
-        p = build_scene(case).particles
+        p = (scene if scene is not None else build_scene(case)).particles
         for t in np.unique(p.type):
             of = p.type == t
             if len(np.unique(p.radius[of])) > 1 or len(np.unique(p.mass[of])) > 1:
