@@ -86,13 +86,17 @@ run: setup
 	    --report out/sweeps/$$(basename $$sweep .toml) || status=1; \
 	done; exit $$status
 
-# random scenes in every production engine: FUZZ_N each, one seed from the clock (printed,
-# so a run can be repeated with --seed); disagreements shrunk into out/fuzz/ENGINE/
+# random scenes in every production engine: FUZZ_N two-body scenes and FUZZ_ASSEMBLIES
+# small assemblies each, one seed from the clock (printed, so a run can be repeated with
+# --seed); disagreements shrunk into out/fuzz/ENGINE/ and out/fuzz/ENGINE-assemblies/
 FUZZ_N ?= 10000
+FUZZ_ASSEMBLIES ?= 200
 fuzz: setup
 	@seed=$$(date +%s); status=0; for engine in liggghts-attrition liggghts lammps; do \
 	  $(VENV)/bin/attrition fuzz --engine $$engine --n $(FUZZ_N) --seed $$seed \
 	    --out out/fuzz/$$engine || status=1; \
+	  $(VENV)/bin/attrition fuzz --engine $$engine --assemblies --n $(FUZZ_ASSEMBLIES) \
+	    --seed $$seed --out out/fuzz/$$engine-assemblies || status=1; \
 	done; exit $$status
 
 serve: setup
