@@ -260,8 +260,8 @@ def _check_sweep(
     console.print(
         f"{len(result.members) - len(failed)} of {len(result.members)} members pass in "
         f"{engine} (worst {worst:.2g} of the tolerance; {result.processes} {engine} "
-        f"processes, {result.engine_s:.1f} s; reference {result.reference_s:.1f} s)"
-        + (f"; failing members {failed[:10]}" if failed else ""),
+        f"process{'es' if result.processes != 1 else ''}, {result.engine_s:.1f} s; reference "
+        f"{result.reference_s:.1f} s)" + (f"; failing members {failed[:10]}" if failed else ""),
         highlight=False,
         soft_wrap=True,
     )

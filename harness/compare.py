@@ -23,7 +23,7 @@ import numpy as np
 from refmodel.case import CHECK_QUANTITIES, Case, ContactSettings, with_changes
 from refmodel.integrate import Result, run_case
 
-from .engine import EngineError, LiggghtsError, run_liggghts
+from .engine import EngineError, LiggghtsError, mpi_launcher, run_liggghts
 from .engines import production_engine
 from .limits import ADDON_TANGENTIAL
 from .script import ATTRITION_COLUMNS
@@ -350,7 +350,7 @@ def check_case(
     if report.not_runnable is not None:
         report.elapsed_s = time.perf_counter() - start
         return report
-    launcher = ["mpirun", "--allow-run-as-root", "-np", str(np)] if np > 1 else None
+    launcher = mpi_launcher(np)
     started = time.perf_counter()
     try:
         out = eng.run(binary, run, workdir, timeout_s, launcher)

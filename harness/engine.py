@@ -48,6 +48,16 @@ def which_first(*candidates: str | None) -> str | None:
     return None
 
 
+def mpi_launcher(ranks: int, mpirun: str = "mpirun") -> list[str] | None:
+    """The launcher of a run on ``ranks`` MPI ranks (None for one: no mpirun): as root
+    (CI's containers), and oversubscribed where there are more ranks than cores (Open
+    MPI refuses that otherwise)."""
+    if ranks <= 1:
+        return None
+    over = ["--oversubscribe"] if ranks > (os.cpu_count() or 1) else []
+    return [mpirun, "--allow-run-as-root", *over, "-np", str(ranks)]
+
+
 def find_addon(explicit: str | None = None) -> str | None:
     """The add-on launcher: ``explicit``, ``$LIGGGHTS_ATTRITION``, or the one
     ``make setup`` builds (build/addon/liggghts-attrition)."""

@@ -50,7 +50,7 @@ from .compare import (
     mechanics_case,
     tolerance,
 )
-from .engine import EngineError
+from .engine import EngineError, mpi_launcher
 from .engines import ProductionEngine, production_engine
 
 Array = NDArray[np.float64]
@@ -331,7 +331,7 @@ def check_ensemble(
     ours = run_members([lig.reference_case(c) for c in run])
     reference_s = time.perf_counter() - started
     checks: list[MemberCheck | None] = [None] * len(run)
-    launcher = ["mpirun", "--allow-run-as-root", "-np", str(np_ranks)] if np_ranks > 1 else None
+    launcher = mpi_launcher(np_ranks)
     engine_s, done = 0.0, 0
     parts: list[tuple[list[int], Placement]] = []
     for indices in groups(run):

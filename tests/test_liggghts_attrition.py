@@ -16,7 +16,7 @@ from conftest import BUNDLED, CASES, variant
 
 from harness.compare import check_case, shortened
 from harness.dumps import read_dump_custom
-from harness.engine import run_liggghts
+from harness.engine import mpi_launcher, run_liggghts
 from harness.script import ScriptOptions, addon_unsupported, write_data, write_script
 from refmodel.case import Case, load_case, sphere_mass
 from refmodel.integrate import run_case
@@ -91,7 +91,7 @@ def _dumps(
     binary: str, case: Case, work: Path, tangential: str | None = None, ranks: int = 1
 ) -> dict[int, dict[str, np.ndarray]]:
     options = ScriptOptions(tangential=tangential)
-    launcher = ["mpirun", "--allow-run-as-root", "-np", str(ranks)] if ranks > 1 else None
+    launcher = mpi_launcher(ranks)
     run_liggghts(
         binary,
         write_script(case, options),

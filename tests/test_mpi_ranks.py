@@ -25,7 +25,7 @@ from conftest import required_engine, variant
 
 from harness.compare import compare
 from harness.dumps import Frame
-from harness.engine import CaseRun
+from harness.engine import CaseRun, mpi_launcher
 from harness.engines import LIGGGHTS_ATTRITION, LIGGGHTS_ENGINES
 from harness.script import box
 from refmodel.case import Case
@@ -94,10 +94,8 @@ def mpirun() -> str:
 
 
 def launcher(mpirun: str, ranks: int) -> list[str] | None:
-    # 4 ranks on a 2-core machine: Open MPI refuses more ranks than cores without it
-    return (
-        [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] if ranks > 1 else None
-    )
+    # 4 ranks on a 2-core machine: oversubscribed (harness.engine.mpi_launcher)
+    return mpi_launcher(ranks, mpirun)
 
 
 def grid(run: CaseRun) -> tuple[int, int, int]:
