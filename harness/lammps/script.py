@@ -69,18 +69,18 @@ class LammpsOptions:
 MAX_GROUPS = 32
 
 
-def unsupported(case: Case) -> str | None:
+def unsupported(case: Case, scene: Scene | None = None) -> str | None:
     """What of ``case`` LAMMPS cannot express as the reference's lammps dialect computes
     it (naming the case field), else None: refmodel.contact.lammps.lammps_unsupported;
     and what this script cannot write: LAMMPS has at most 32 groups, ``all`` and one a
-    particle type where there are walls."""
+    particle type where there are walls. ``scene``: the case's, if built already."""
     types = len(particle_types(case))
     if case.walls and types > MAX_GROUPS - 1:
         return (
             f"walls: LAMMPS takes at most {MAX_GROUPS} groups, and a case with walls needs one "
             f"a particle type besides all ({types} types)"
         )
-    return lammps_unsupported(case)
+    return lammps_unsupported(case, scene)
 
 
 def _checked(word: str) -> str:
@@ -116,10 +116,10 @@ def wall_fixes(case: Case) -> Iterator[tuple[str, int, int]]:
 def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
     """The LAMMPS input script of ``case``'s mechanics; ValueError if LAMMPS cannot
     express them (:func:`unsupported`)."""
-    reason = unsupported(case)
+    scene = build_scene(case)
+    reason = unsupported(case, scene)
     if reason is not None:
         raise ValueError(reason)
-    scene = build_scene(case)
     n = case.n_types
     dumps = [(dump_id, every, file_name(f)) for dump_id, every, f in options.dumps(case)]
     lines = [

@@ -142,11 +142,8 @@ def coefficients(
 ) -> GranularCoefficients:
     """The coefficients for contacts of particle type ``ti`` with type ``tj`` (0-based;
     with ``wall``, ``tj`` is the wall's type), from the case and its scene (tables and
-    particles, ``build_scene(case)``). ValueError where :func:`lammps_unsupported`
-    says why LAMMPS cannot run the case."""
-    reason = lammps_unsupported(case, scene)
-    if reason is not None:
-        raise ValueError(reason)
+    particles, ``build_scene(case)``), for a case :func:`lammps_unsupported` accepts
+    (the caller checks it once, not a type pair at a time)."""
     contact = case.contact
     tangential = _TANGENTIAL[contact.tangential_model.mechanics][contact.normal]
     return _NORMAL[contact.normal](scene, ti, tj, wall, tangential)
