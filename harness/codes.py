@@ -36,21 +36,28 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from refmodel import closed_forms
-from refmodel.case import Case, parse_case, with_changes
-from refmodel.contact.dialect import LAMMPS, LIGGGHTS, register_dialect, unregister_dialect
+from refmodel.case import Case, parse_case
+from refmodel.contact.dialect import (
+    LAMMPS,
+    LAMMPS_NAME,
+    LIGGGHTS,
+    LIGGGHTS_NAME,
+    register_dialect,
+    unregister_dialect,
+)
 from refmodel.ensemble import run_members
 from refmodel.outcome import ContactOutcome
 from refmodel.sweep import ImpactFrame, Member, Sweep, impact_frame
 
 from .accuracy import addon_case, run_point
-from .engine import EngineError, run_folder
-from .engines import LIGGGHTS_ATTRITION, PRODUCTION_ENGINES, ProductionEngine
+from .engine import EngineError, in_dialect, run_folder
+from .engines import LIGGGHTS_ATTRITION, PRODUCTION_ENGINES
 from .lammps.engine import LAMMPS as LAMMPS_ENGINE
 
 #: the two codes, by their engine names (harness.engines)
 CODES = (LIGGGHTS_ATTRITION, LAMMPS_ENGINE)
 #: the dialect of the reference each code speaks
-CODE_DIALECT = {LIGGGHTS_ATTRITION: "liggghts", LAMMPS_ENGINE: "lammps"}
+CODE_DIALECT = {LIGGGHTS_ATTRITION: LIGGGHTS_NAME, LAMMPS_ENGINE: LAMMPS_NAME}
 #: the switches where LAMMPS' dialect differs from LIGGGHTS' (all of them), in order
 SWITCHES: tuple[str, ...] = tuple(LAMMPS.differences(LIGGGHTS))
 #: the reference's dialect must equal its code within this fraction of the outcome's
@@ -197,7 +204,7 @@ class Comparison:
     @property
     def complete(self) -> bool:
         """Whether both codes and every reference run gave their outcomes."""
-        wanted = [*CODES, *(reference_source(d) for d in ("liggghts", "lammps", *SWITCHES))]
+        wanted = [*CODES, *(reference_source(d) for d in (*CODE_DIALECT.values(), *SWITCHES))]
         return (
             self.error is None
             and self.not_runnable is None
@@ -377,12 +384,6 @@ def not_runnable(case: Case) -> str | None:
     return None
 
 
-def _engine_attrition(engine: ProductionEngine, case: Case) -> bool:
-    """Whether ``engine``'s run of ``case`` gives the wear (its own, or post-processed
-    from its contacts: LAMMPS)."""
-    return engine.mechanics_only_reason(addon_case(case)) is None
-
-
 def compare(
     targets: Sequence[Target],
     binaries: dict[str, str],
@@ -424,9 +425,9 @@ def compare(
             future.result()
 
     with one_switch_dialects() as switch_names:
-        dialect_names = {"liggghts": "liggghts", "lammps": "lammps", **switch_names}
+        dialect_names = {**{d: d for d in CODE_DIALECT.values()}, **switch_names}
         runs = [
-            (k, source, with_changes(targets[k].case, contact={"dialect": name}))
+            (k, source, in_dialect(targets[k].case, name))
             for k in runnable
             for source, name in dialect_names.items()
         ]
@@ -442,7 +443,9 @@ def compare(
         if r.error is not None:
             continue
         for code in CODES:
-            if _engine_attrition(PRODUCTION_ENGINES[code], case):
+            # the code's run gives the wear (its own, or post-processed from its contacts)
+            reason = PRODUCTION_ENGINES[code].mechanics_only_reason(addon_case(case))
+            if reason is None:
                 r.attrition_from[code] = POST_PROCESSED if code == LAMMPS_ENGINE else OWN_WEAR
                 continue
             # the wear laws on the code's own mechanics: the reference in its dialect
@@ -450,8 +453,7 @@ def compare(
             for q in WEAR_OUTCOMES:
                 r.values[code][q] = r.values[reference_source(dialect)][q]
             r.attrition_from[code] = (
-                f"the reference's {dialect} dialect ({code} runs the mechanics only: "
-                f"{PRODUCTION_ENGINES[code].mechanics_only_reason(addon_case(case))})"
+                f"the reference's {dialect} dialect ({code} runs the mechanics only: {reason})"
             )
     return results
 

@@ -29,6 +29,7 @@ from typing import Protocol
 
 from refmodel.accuracy import REFERENCE
 from refmodel.case import Case
+from refmodel.contact.dialect import LIGGGHTS_NAME
 
 from .dumps import Frame
 from .engine import CaseRun, find_addon, find_liggghts, in_dialect, run_case_liggghts
@@ -39,7 +40,7 @@ from .script import ScriptOptions, addon_unsupported
 LIGGGHTS = "liggghts"
 LIGGGHTS_ATTRITION = "liggghts-attrition"
 #: the contact.dialect of LIGGGHTS (refmodel.contact.dialect.DIALECTS)
-LIGGGHTS_DIALECT = "liggghts"
+LIGGGHTS_DIALECT = LIGGGHTS_NAME
 #: ``exec:PROGRAM``: a program as the engine (harness/exec_engine.py)
 EXEC_PREFIX = "exec:"
 

@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from refmodel.case import Case
 from refmodel.contact import kinematics
+from refmodel.contact.dialect import LAMMPS_NAME
 from refmodel.contact.kinematics import ParticleColumns
 from refmodel.integrate import ALL_PAIRS_MAX, INERTIA
 from refmodel.neighbors import NeighborList, all_pairs
@@ -174,7 +175,7 @@ def contact_records(
         d[:, :, 0], np.broadcast_to(np.arange(1, n + 1), d.shape[:2])
     ):
         raise ContactDumpError(f"{label}: not the atoms 1..{n} sorted by id at every step")
-    lammps = in_dialect(case, "lammps")  # LAMMPS' kinematics and law
+    lammps = in_dialect(case, LAMMPS_NAME)  # LAMMPS' kinematics and law
     scene = build_scene(lammps)
     state = _half_step(scene, d)
     records = ContactRecords.joined(

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from refmodel.case import Case
+from refmodel.contact.dialect import LAMMPS_NAME
 
 from ..dumps import Frame
 from ..engine import CaseRun, EngineError, Program, in_dialect, run_program, which_first
@@ -130,7 +131,7 @@ class LammpsEngine:
 
     def reference_case(self, case: Case) -> Case:
         """``case`` in the reference's lammps dialect of the contact model."""
-        return in_dialect(case, "lammps")
+        return in_dialect(case, LAMMPS_NAME)
 
     def run(
         self,

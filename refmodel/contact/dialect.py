@@ -87,8 +87,11 @@ LAMMPS = Dialect(
     damping="lammps",
     pair_history="apart",
 )
+#: the names of the two, as a case names them (``contact.dialect``)
+LIGGGHTS_NAME = "liggghts"
+LAMMPS_NAME = "lammps"
 #: the dialects a case may name (``contact.dialect``)
-DIALECTS: dict[str, Dialect] = {"liggghts": LIGGGHTS, "lammps": LAMMPS}
+DIALECTS: dict[str, Dialect] = {LIGGGHTS_NAME: LIGGGHTS, LAMMPS_NAME: LAMMPS}
 
 
 def dialect(name: str) -> Dialect:
