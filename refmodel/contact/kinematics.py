@@ -368,7 +368,6 @@ class Geometry:
     them (for LIGGGHTS' arms, the functions themselves)."""
 
     def __init__(self, slip: SlipArm, wall_torque_lever: Callable[[Any, Any], Any]) -> None:
-        self.slip, self.wall_torque_lever = slip, wall_torque_lever
         # None: the functions' own arms, LIGGGHTS'
         self._slip = None if slip is CONTACT_POINT else slip
         self._torque = None if wall_torque_lever is lever_arm else wall_torque_lever
