@@ -37,6 +37,11 @@ VaryOption = Annotated[
 ]
 ZipOption = Annotated[bool, typer.Option("--zip", help="with --sweep: zip the axes")]
 SeedOption = Annotated[int | None, typer.Option(help="with --sweep: the random axes' seed")]
+#: the production engine's binary (``check`` and ``fuzz``; ``--liggghts`` kept as an alias)
+BinaryOption = Annotated[
+    str | None,
+    typer.Option("--binary", "--liggghts", help="the engine's binary (LIGGGHTS, lmp ...)"),
+]
 
 if TYPE_CHECKING:
     from refmodel.accuracy import Point, Runner, Sweep
@@ -122,10 +127,7 @@ def check_command(
             + " or exec:PROGRAM (your own engine, docs/harness.md)"
         ),
     ] = LIGGGHTS_ATTRITION,
-    liggghts: Annotated[
-        str | None,
-        typer.Option("--binary", "--liggghts", help="the engine's binary (LIGGGHTS, lmp ...)"),
-    ] = None,
+    liggghts: BinaryOption = None,
     np: Annotated[int, typer.Option("--np", help="MPI ranks an engine's run (mpirun)")] = 1,
     jobs: Annotated[int, typer.Option(help="cases checked in parallel (processes)")] = 2,
     shard: Annotated[
@@ -651,10 +653,7 @@ def fuzz_command(
     engine: Annotated[
         str, typer.Option(help=" or ".join(PRODUCTION_ENGINES) + " or exec:PROGRAM")
     ] = LIGGGHTS_ATTRITION,
-    liggghts: Annotated[
-        str | None,
-        typer.Option("--binary", "--liggghts", help="the engine's binary (LIGGGHTS, lmp ...)"),
-    ] = None,
+    liggghts: BinaryOption = None,
     n: Annotated[int, typer.Option("--n", help="random scenes to run")] = 1000,
     seed: Annotated[
         str, typer.Option(help="the scenes' seed (an integer), or 'clock' for one from the time")

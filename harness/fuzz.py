@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from refmodel import advisor, analytic
+from refmodel import advisor, analytic, closed_forms
 from refmodel.case import Case, CaseError, Contact, Globals, parse_case
 from refmodel.case_file import case_toml
 from refmodel.contact import registry
@@ -267,11 +267,11 @@ def random_family(rng: np.random.Generator, names: list[str]) -> list[dict[str, 
             bodies, u_n = _bodies(rng, family)
             data.update(bodies)
             touching = parse_case(_without_limits(data), name)
+            t_c, f_peak = _first_contact(touching, u_n)
             # a linear spring's peak overlap is u t_c / pi; Hertz's 2 % less
-            strain = u_n * _contact_time(touching, u_n) / math.pi
-            if strain <= MAX_STRAIN * min(p.radius for p in touching.bodies):
+            if u_n * t_c / math.pi <= MAX_STRAIN * min(p.radius for p in touching.bodies):
                 break
-        members.append((data, u_n, _contact_time(touching, u_n), _peak_force(touching, u_n)))
+        members.append((data, u_n, t_c, f_peak))
     if family.materials is not None:  # shared: limits at the edge of the first member
         first = members[0]
         _limits(rng, first[0], first[1], first[3])
@@ -302,38 +302,19 @@ def _without_limits(data: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _effective(case: Case) -> tuple[float, float, float]:
-    """m* (kg), R* (m) and Y* (Pa) of a scene's first contact."""
-    bodies = case.bodies
-    m = [analytic.sphere_mass(p.diameter, p.density) for p in bodies]
-    r = [p.radius for p in bodies]
-    m_eff = m[0] if len(m) == 1 else analytic.effective(m[0], m[1])
-    r_eff = r[0] if len(r) == 1 else analytic.effective(r[0], r[1])
-    other = bodies[1].type if len(bodies) == 2 else case.walls[0].type
-    a, b = case.material(bodies[0].type), case.material(other)
-    y_eff = analytic.youngs_eff(
-        a.youngs_modulus, a.poissons_ratio, b.youngs_modulus, b.poissons_ratio
-    )
-    return m_eff, r_eff, y_eff
-
-
-def _peak_force(case: Case, u_n: float) -> float:
-    """The elastic Hertz peak normal force (N) of the scene's first contact at normal
-    speed ``u_n`` (m/s); for Hooke it serves as the scale the force limit is put near."""
-    return float(analytic.hertz_max_force(*_effective(case), max(u_n, 1e-6)))
-
-
-def _contact_time(case: Case, u_n: float) -> float:
-    """The elastic contact time (s) of the scene's first contact at normal speed ``u_n``
-    (m/s), from its normal model (refmodel.advisor.contact_time)."""
-    m_eff, r_eff, _ = _effective(case)
-    bodies = case.bodies
-    other = bodies[1].type if len(bodies) == 2 else case.walls[0].type
+def _first_contact(case: Case, u_n: float) -> tuple[float, float]:
+    """The elastic contact time (s) of sphere 1's first contact at normal speed ``u_n``
+    (m/s), from the normal model (refmodel.advisor.contact_time), and Hertz's elastic
+    peak normal force (N) there (for Hooke, the scale the force limit is put near)."""
+    touch = closed_forms.first_touch(case, 0)
+    other = case.bodies[touch.j].type if touch.j is not None else case.walls[touch.wall or 0].type
     tables = build_tables(case)
-    t_c = advisor.contact_time(case, tables, m_eff, r_eff, bodies[0].type - 1, other - 1, u_n)
+    ti = case.bodies[0].type - 1
+    t_c = advisor.contact_time(case, tables, touch.m_eff, touch.r_eff, ti, other - 1, u_n)
     if t_c is None:
         raise ValueError(f"{case.name}: no contact at normal speed {u_n} m/s")
-    return t_c
+    f_peak = analytic.hertz_max_force(touch.m_eff, touch.r_eff, touch.y_eff, max(u_n, 1e-6))
+    return t_c, float(f_peak)
 
 
 def _place(data: dict[str, Any], kind: str, gap: float) -> None:
@@ -452,8 +433,9 @@ def draw(
                 if sum(out.refused.values()) > 20 * n + 100:
                     raise RuntimeError(f"{engine.name} refuses almost every scene: {out.refused}")
                 continue
-            data["name"] = case_name = f"{prefix}_{seed}_{len(out.cases)}"
-            out.cases.append(case if case.name == case_name else parse_case(data, case_name))
+            # named in the order kept: the refused leave no gaps
+            data["name"] = f"{prefix}_{seed}_{len(out.cases)}"
+            out.cases.append(case.model_copy(update={"name": data["name"]}))
             out.data.append(data)
     return out
 
