@@ -49,9 +49,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from refmodel import advisor, analytic
-from refmodel.case import bundled_cases, load_case, parse_case
+from refmodel.case import load_case, parse_case
 from refmodel.integrate import run_case
 from refmodel.outcome import measure
+from refmodel.sweep import find_case
 
 # %% [markdown]
 # ## The case
@@ -60,7 +61,7 @@ from refmodel.outcome import measure
 # Y = 5 MPa) flying at each other at 1 m/s each, elastic (e = 1).
 
 # %%
-case = load_case(next(p for p in bundled_cases() if p.stem == "headon_pp_elastic"))
+case = load_case(find_case("headon_pp_elastic"))
 print(case.description)
 one, two = case.bodies
 material = case.material(one.type)

@@ -62,13 +62,14 @@ import numpy as np
 from harness.accuracy import liggghts_runner
 from notebooks.support import engine_binary
 from refmodel import accuracy, modes
-from refmodel.case import bundled_cases, load_case, with_changes
+from refmodel.case import load_case, with_changes
 from refmodel.integrate import run_case
 from refmodel.outcome import measure
+from refmodel.sweep import find_case
 
 
 def bundled(name):
-    return load_case(next(p for p in bundled_cases() if p.stem == name))
+    return load_case(find_case(name))
 
 
 def log_steps(tc, coarsest, finest, points):

@@ -61,18 +61,18 @@ import numpy as np
 
 from harness.ensemble import check_ensemble
 from notebooks.support import engine_binary
-from refmodel import analytic
-from refmodel.case import bundled_cases, load_case, with_changes
+from refmodel import analytic, closed_forms
+from refmodel.case import load_case, with_changes
 from refmodel.contact import lammps_damping
 from refmodel.converged import converged
 from refmodel.integrate import run_case
 from refmodel.materials import beta_from_restitution
-from refmodel.sweep import make_sweep, parse_vary, run_chunks
+from refmodel.sweep import find_case, make_sweep, parse_vary, run_chunks
 
 
 def bundled(name):
     """A bundled case by name."""
-    return load_case(next(p for p in bundled_cases() if p.stem == name))
+    return load_case(find_case(name))
 
 
 # %% [markdown]
@@ -89,14 +89,10 @@ hooke_case = bundled("hooke_pw")
 
 
 def wall_contact(case):
-    """m* (kg), R* (m), Y* (Pa) and the approach speed (m/s) of the sphere on the wall."""
-    (ball,) = case.bodies
-    sphere, wall = case.material(ball.type), case.material(case.walls[0].type)
-    y_eff = analytic.youngs_eff(
-        sphere.youngs_modulus, sphere.poissons_ratio, wall.youngs_modulus, wall.poissons_ratio
-    )
-    mass = analytic.sphere_mass(2.0 * ball.radius, ball.density)
-    return mass, ball.radius, y_eff, -ball.velocity[2]
+    """m* (kg), R* (m), Y* (Pa) and the approach speed (m/s) of the sphere on the wall:
+    the first contact its free flight reaches (refmodel.closed_forms.first_touch)."""
+    touch = closed_forms.first_touch(case)
+    return touch.m_eff, touch.r_eff, touch.y_eff, touch.speed
 
 
 m_hz, r_hz, y_hz, v_hz = wall_contact(hertz_case)

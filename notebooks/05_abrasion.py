@@ -45,8 +45,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from refmodel import analytic
-from refmodel.case import bundled_cases, load_case, parse_case, with_changes
+from refmodel.case import load_case, parse_case, with_changes
 from refmodel.integrate import run_case
+from refmodel.sweep import find_case
 
 # %% [markdown]
 # ## The case
@@ -55,7 +56,7 @@ from refmodel.integrate import run_case
 # given 0.5 m/s along x.
 
 # %%
-case = load_case(next(p for p in bundled_cases() if p.stem == "slide_to_roll"))
+case = load_case(find_case("slide_to_roll"))
 print(case.description)
 (ball,) = case.bodies
 inter = case.interaction(ball.type, case.walls[0].type)

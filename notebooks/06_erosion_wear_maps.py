@@ -57,10 +57,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from refmodel import analytic
-from refmodel.case import bundled_cases, load_case, with_changes
+from refmodel.case import load_case, with_changes
 from refmodel.ensemble import run_members
 from refmodel.integrate import run_case
-from refmodel.sweep import SWEEPS_DIR, AxisSpec, Values, load_sweep_file, make_sweep
+from refmodel.sweep import SWEEPS_DIR, AxisSpec, Values, find_case, load_sweep_file, make_sweep
 from refmodel.wear import wear_contact
 from service.app import create_app
 
@@ -72,7 +72,7 @@ with warnings.catch_warnings():
 
 def bundled(name):
     """The bundled case ``name``."""
-    return load_case(next(p for p in bundled_cases() if p.stem == name))
+    return load_case(find_case(name))
 
 
 def axis(path, *numbers):

@@ -60,8 +60,9 @@ from matplotlib.patches import Circle
 from harness.compare import ASSEMBLY_HORIZON, mechanics_case, tolerance
 from notebooks.support import engine_binary
 from refmodel import analytic
-from refmodel.case import bundled_cases, load_case, parse_case, with_changes
+from refmodel.case import load_case, parse_case, with_changes
 from refmodel.integrate import run_case
+from refmodel.sweep import find_case
 
 # %% [markdown]
 # ## The case
@@ -79,7 +80,7 @@ from refmodel.integrate import run_case
 # goes through a phase of rolling, and then shears steadily for its last 20 ms (below).
 
 # %%
-case_path = next(p for p in bundled_cases() if p.stem == "sheared_bed")
+case_path = find_case("sheared_bed")
 case = load_case(case_path)
 print(case.description)
 dt = case.simulation.timestep
@@ -481,7 +482,7 @@ print("positions bit for bit as the mechanics alone:", moved)
 # speeds kept.
 
 # %%
-oblique = load_case(next(p for p in bundled_cases() if p.stem == "oblique_pw_45"))
+oblique = load_case(find_case("oblique_pw_45"))
 
 
 def parcel(k):

@@ -43,14 +43,6 @@ THREAD_VARIABLES = (
     "NUMEXPR_NUM_THREADS",
     "VECLIB_MAXIMUM_THREADS",
 )
-#: nbconvert's HTML exporter settings that would load something from a CDN
-REMOTE_URLS = (
-    "mathjax_url",
-    "require_js_url",
-    "jquery_url",
-    "mermaid_js_url",
-    "mermaid_layout_elk_js_url",
-)
 
 
 def notebook_paths() -> list[Path]:
@@ -146,8 +138,8 @@ def execute(path: Path, timeout: float = TIME_LIMIT_S) -> Executed:
     return Executed(path, nb, seconds)
 
 
-#: nbconvert's lab template without its script tags (MathJax, require.js, mermaid):
-#: with their URLs emptied they would still be written, as ``<script src="">``
+#: nbconvert's lab template without its script tags (MathJax, require.js, mermaid), the
+#: only places it uses a CDN's URL
 OFFLINE_TEMPLATE = """{%- extends 'lab/index.html.j2' -%}
 {%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
 {%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
@@ -162,8 +154,6 @@ def to_html(nb: nbformat.NotebookNode) -> str:
 
     exporter = MathMLExporter(template_name="lab")
     exporter.raw_template = OFFLINE_TEMPLATE
-    for name in REMOTE_URLS:
-        setattr(exporter, name, "")
     body, _ = exporter.from_notebook_node(nb)
     return body
 

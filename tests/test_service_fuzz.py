@@ -102,8 +102,8 @@ def bounded_settings() -> Settings:
     """Limits that let every example run and refuse (422, before any work) a request
     that would cost more than twice the dearest one; one worker and a deep queue, so
     that no request gets a 503."""
+    # the cases /v1/cases/{name}/run offers (examples.RUN_NAMES) are among these
     runs = [_particle_steps(e["value"]) for e in examples.SIMULATE.values()]
-    runs += [len(c.bodies) * c.simulation.steps for c in _cases(examples.RUN_NAMES)]
     sweeps = [_sweep_size(e["value"]) for e in examples.SWEEP.values()]
     members = max(m for m, _ in sweeps)
     steps = max(s for _, s in sweeps)
@@ -115,12 +115,6 @@ def bounded_settings() -> Settings:
         sweep_max_work=2 * max(m * s for m, s in sweeps),
         queue=64,
     )
-
-
-def _cases(names: list[str]) -> Iterator[Any]:
-    for path in bundled_cases():
-        if path.stem in names:
-            yield load_case_data(path)[0]
 
 
 # -- the examples as documented ------------------------------------------------------
