@@ -1,5 +1,5 @@
 """``python -m attrition``: the same as the ``attrition`` console script."""
 
-from .cli import main
+from attrition.cli import main
 
 main()

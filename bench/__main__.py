@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import (
+from bench import (
     ensemble,
     gating,
     kernel,

@@ -6,10 +6,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from bench.scenes import dense_bed
+from bench.step import stepping_ns
 from refmodel.pipeline import compile_pipeline
-
-from .scenes import dense_bed
-from .step import stepping_ns
 
 N, STEPS, ROUNDS = 2000, 60, 3
 

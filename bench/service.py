@@ -32,10 +32,9 @@ from typing import Any
 import numpy as np
 import orjson
 
+from bench import kernel
 from service.examples import LIMITED
 from service.process import ServerProcess, start_server
-
-from . import kernel
 
 OURS = ["service.app:create_app", "--factory"]
 BARE = ["bench.bare_app:app"]

@@ -31,10 +31,9 @@ from typing import Any
 
 import numpy as np
 
+from bench import kernel
+from bench.service import OURS, cpu_seconds, machine, uvicorn_server
 from service.examples import SIMULATE
-
-from . import kernel
-from .service import OURS, cpu_seconds, machine, uvicorn_server
 
 SOAK, WARMUP, CLIENTS = 50_000, 5_000, 2
 SAMPLE_S = 0.5
@@ -92,7 +91,7 @@ def _contact(columns: dict[str, np.ndarray], k: int, limits: bool) -> dict[str, 
 
 
 def _batch(seed: int) -> dict[str, Any]:
-    from .service import batch_body  # the service benchmark's batch, BATCH contacts
+    from bench.service import batch_body  # the service benchmark's batch, BATCH contacts
 
     return {
         k: v.tolist() if isinstance(v, np.ndarray) else v

@@ -10,15 +10,14 @@ from typing import Any
 
 import numpy as np
 
+from harness.compare import dumped_column, mechanics_case
+from harness.engine import run_folder
+from harness.engines import LiggghtsEngine, ProductionEngine
+from harness.script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, addon_unsupported
 from refmodel.accuracy import Runner
 from refmodel.case import Case, with_changes
 from refmodel.outcome import ContactOutcome, Walls, measure_states
 from refmodel.pipeline import compile_pipeline
-
-from .compare import dumped_column, mechanics_case
-from .engine import run_folder
-from .engines import LiggghtsEngine, ProductionEngine
-from .script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, addon_unsupported
 
 
 def sweep_not_runnable(engine: LiggghtsEngine, case: Case) -> str | None:

@@ -8,11 +8,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from refmodel.case import Case
-
-from .compare import CaseReport, check_case, has_attrition
-from .engine import run_folder
-from .engines import (
+from harness.compare import CaseReport, check_case, has_attrition
+from harness.engine import run_folder
+from harness.engines import (
     EXEC_PREFIX,
     LIGGGHTS,
     LIGGGHTS_ENGINES,
@@ -21,6 +19,7 @@ from .engines import (
     UnknownEngine,
     production_engine,
 )
+from refmodel.case import Case
 
 
 class CheckSetupError(ValueError):

@@ -16,11 +16,7 @@ import typer
 from rich.progress import TextColumn
 from rich.table import Table
 
-from refmodel.case import Case, bundled_cases
-from refmodel.cli import console, err_console, load_or_exit, progress_bar
-from refmodel.modes import fixed_step_names
-
-from .engines import (
+from harness.engines import (
     ENGINES,
     LIGGGHTS_ATTRITION,
     LIGGGHTS_ENGINES,
@@ -28,8 +24,11 @@ from .engines import (
     REFERENCE,
     UnknownEngine,
 )
-from .engines import engine as engine_called
-from .fuzz import DEFAULT_SEED, SHRINK_AT_MOST
+from harness.engines import engine as engine_called
+from harness.fuzz import DEFAULT_SEED, SHRINK_AT_MOST
+from refmodel.case import Case, bundled_cases
+from refmodel.cli import console, err_console, load_or_exit, progress_bar
+from refmodel.modes import fixed_step_names
 
 #: the options that make a sweep of a case (``check --sweep`` and ``codes --sweep``)
 VaryOption = Annotated[
@@ -44,9 +43,8 @@ BinaryOption = Annotated[
 ]
 
 if TYPE_CHECKING:
+    from harness.compare import CaseReport
     from refmodel.accuracy import Point, Runner, Sweep
-
-    from .compare import CaseReport
 
 app = typer.Typer()
 
@@ -95,7 +93,7 @@ def _check_table(report: CaseReport) -> Table:
 
 def _timing_table(reports: list[CaseReport]) -> Table:
     """Wall time of each case's engine run and reference run, with totals."""
-    from .report import ratio, timing_totals
+    from harness.report import ratio, timing_totals
 
     table = Table(title="wall time (s)")
     for col in ("case", "bodies", "steps", "engine s", "reference s", "ratio"):
@@ -153,9 +151,9 @@ def check_command(
     a case outside the engine's limits is listed as not runnable, with the reason.
     With --sweep, every member of a sweep at its last step, and the sweep's [[expect]]
     in both engines. Exit status 1 if a case fails, 2 for bad arguments."""
-    from .batch import CheckSetupError, choose_engine, parse_shard, run_checks
-    from .batch import shard as take_shard
-    from .report import write_report
+    from harness.batch import CheckSetupError, choose_engine, parse_shard, run_checks
+    from harness.batch import shard as take_shard
+    from harness.report import write_report
 
     try:
         if np < 1 or jobs < 1:
@@ -232,11 +230,10 @@ def _check_sweep(
     """``attrition check --sweep``: see check_command."""
     import tempfile
 
+    from harness.sweep_check import check_sweep, write_sweep_check
     from refmodel.case import CaseError
     from refmodel.cli import _print_expectations
     from refmodel.sweep import SweepError, sweep_from_arguments
-
-    from .sweep_check import check_sweep, write_sweep_check
 
     try:
         swept = sweep_from_arguments(target, vary, zip_axes, seed)
@@ -316,7 +313,7 @@ def parse_engines(text: str) -> list[str]:
 
 def _runners(engines: list[str], liggghts: str | None) -> dict[str, Runner]:
     """A sweep runner for every LIGGGHTS engine of ``engines`` (``liggghts``: its binary)."""
-    from .accuracy import liggghts_runner
+    from harness.accuracy import liggghts_runner
 
     wanted = [LIGGGHTS_ENGINES[e] for e in engines if e in LIGGGHTS_ENGINES]
     if liggghts is not None and len(wanted) != 1:
@@ -334,7 +331,7 @@ def _runners(engines: list[str], liggghts: str | None) -> dict[str, Runner]:
 
 def runnable_engines(case: Case, engines: list[str]) -> tuple[list[str], dict[str, str]]:
     """The engines of ``engines`` that can run ``case``'s sweep, and for the others why not."""
-    from .accuracy import sweep_not_runnable
+    from harness.accuracy import sweep_not_runnable
 
     reasons = {}
     for e in engines:
@@ -550,11 +547,10 @@ def codes_command(
     largest overlap, attrition) and attribute each to the dialect switches, turning one
     at a time in the reference (docs/codes.md). Exit status 1 if a run fails or the
     reference's dialects do not equal the codes, 2 for bad arguments."""
+    from harness import codes as cmp
+    from harness import codes_report as rep
     from refmodel.case import CaseError, load_case
     from refmodel.sweep import SweepError, find_case, sweep_from_arguments
-
-    from . import codes as cmp
-    from . import codes_report as rep
 
     def fail(message: str) -> typer.Exit:
         err_console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)
@@ -678,8 +674,8 @@ def fuzz_command(
     repeated. Exit status 1 if a scene disagrees, 2 for bad arguments."""
     import tempfile
 
-    from .batch import CheckSetupError, choose_engine
-    from .fuzz import run_fuzz
+    from harness.batch import CheckSetupError, choose_engine
+    from harness.fuzz import run_fuzz
 
     try:
         if n < 1 or shrink < 0:
@@ -746,7 +742,7 @@ def postprocess_command(
     touching contact a step): the reference's wear laws and accounting on them, at the
     reference's sample steps. Exit status 2 for a case whose wear cannot be
     post-processed or a malformed record file, with the reason."""
-    from .postprocess import (
+    from harness.postprocess import (
         NotPostProcessable,
         RecordError,
         post_process,

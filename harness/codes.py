@@ -35,6 +35,10 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from harness.accuracy import addon_case, run_point
+from harness.engine import EngineError, in_dialect, run_folder
+from harness.engines import LIGGGHTS_ATTRITION, PRODUCTION_ENGINES
+from harness.lammps.engine import LAMMPS as LAMMPS_ENGINE
 from refmodel import closed_forms
 from refmodel.case import Case, parse_case
 from refmodel.contact.dialect import (
@@ -48,11 +52,6 @@ from refmodel.contact.dialect import (
 from refmodel.ensemble import run_members
 from refmodel.outcome import ContactOutcome
 from refmodel.sweep import ImpactFrame, Member, Sweep, impact_frame
-
-from .accuracy import addon_case, run_point
-from .engine import EngineError, in_dialect, run_folder
-from .engines import LIGGGHTS_ATTRITION, PRODUCTION_ENGINES
-from .lammps.engine import LAMMPS as LAMMPS_ENGINE
 
 #: the two codes, by their engine names (harness.engines)
 CODES = (LIGGGHTS_ATTRITION, LAMMPS_ENGINE)

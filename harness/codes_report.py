@@ -22,10 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from refmodel.output import atomic_write
-from refmodel.sweep import Sweep
-
-from .codes import (
+from harness.codes import (
     DIALECT_TOLERANCE,
     LAMMPS_ENGINE,
     LIGGGHTS_ATTRITION,
@@ -39,6 +36,8 @@ from .codes import (
     dominant_switch,
     one_switch,
 )
+from refmodel.sweep import Sweep
+from refmodel.write import atomic_write
 
 #: the codes' names in tables
 CODE_LABELS = {LIGGGHTS_ATTRITION: "LIGGGHTS", LAMMPS_ENGINE: "LAMMPS"}

@@ -20,13 +20,12 @@ from typing import Any
 
 import numpy as np
 
+from harness.engine import EngineError, LiggghtsError, mpi_launcher, run_liggghts
+from harness.engines import production_engine
+from harness.limits import ADDON_TANGENTIAL
+from harness.script import ATTRITION_COLUMNS
 from refmodel.case import CHECK_QUANTITIES, Case, ContactSettings, with_changes
 from refmodel.integrate import Result, run_case
-
-from .engine import EngineError, LiggghtsError, mpi_launcher, run_liggghts
-from .engines import production_engine
-from .limits import ADDON_TANGENTIAL
-from .script import ATTRITION_COLUMNS
 
 #: assemblies (more than 2 bodies) are compared over their first steps only: granular
 #: chaos amplifies the round-off of a differently ordered contact sum (docs/harness.md)

@@ -12,10 +12,9 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+from harness.dumps import Frame, read_dump_custom
+from harness.script import ScriptOptions, write_data, write_script
 from refmodel.case import Case, with_changes
-
-from .dumps import Frame, read_dump_custom
-from .script import ScriptOptions, write_data, write_script
 
 
 class EngineError(RuntimeError):

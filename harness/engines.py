@@ -27,15 +27,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
+from harness.dumps import Frame
+from harness.engine import CaseRun, find_addon, find_liggghts, in_dialect, run_case_liggghts
+from harness.lammps.engine import LAMMPS, LammpsEngine
+from harness.limits import LIGGGHTS_3_8, LiggghtsLimits
+from harness.script import ScriptOptions, addon_unsupported
 from refmodel.accuracy import REFERENCE
 from refmodel.case import Case
 from refmodel.contact.dialect import LIGGGHTS_NAME
-
-from .dumps import Frame
-from .engine import CaseRun, find_addon, find_liggghts, in_dialect, run_case_liggghts
-from .lammps.engine import LAMMPS, LammpsEngine
-from .limits import LIGGGHTS_3_8, LiggghtsLimits
-from .script import ScriptOptions, addon_unsupported
 
 LIGGGHTS = "liggghts"
 LIGGGHTS_ATTRITION = "liggghts-attrition"
@@ -214,7 +213,7 @@ def production_engine(name: str) -> ProductionEngine:
     also for the reference. ``exec:PROGRAM`` is PROGRAM, described by its ``--describe``
     (harness.exec_engine.ExecEngineError, an UnknownEngine, if that fails)."""
     if name.startswith(EXEC_PREFIX):
-        from .exec_engine import exec_engine  # it imports this module
+        from harness.exec_engine import exec_engine  # it imports this module
 
         return exec_engine(name)
     found = PRODUCTION_ENGINES.get(name)

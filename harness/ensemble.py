@@ -37,11 +37,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel.case import Case, parse_case, sphere_mass
-from refmodel.ensemble import MemberResult, ensemble_key, group_members, material_key, run_members
-from refmodel.expect import RESULT_ARRAYS
-
-from .compare import (
+from harness.compare import (
     SCALE_FLOORS,
     TINY_SCALE,
     VECTOR_COLUMNS,
@@ -50,8 +46,11 @@ from .compare import (
     mechanics_case,
     tolerance,
 )
-from .engine import EngineError, mpi_launcher
-from .engines import ProductionEngine, production_engine
+from harness.engine import EngineError, mpi_launcher
+from harness.engines import ProductionEngine, production_engine
+from refmodel.case import Case, parse_case, sphere_mass
+from refmodel.ensemble import MemberResult, ensemble_key, group_members, material_key, run_members
+from refmodel.expect import RESULT_ARRAYS
 
 Array = NDArray[np.float64]
 

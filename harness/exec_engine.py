@@ -31,15 +31,14 @@ from typing import cast
 
 import numpy as np
 
+from harness.compare import DEFAULT_TOLERANCES, VECTOR_COLUMNS, dump_columns, expected_series
+from harness.dumps import Frame
+from harness.engine import EngineError, in_dialect
+from harness.engines import EXEC_PREFIX, UnknownEngine
 from refmodel.case import Case
 from refmodel.contact.dialect import DIALECTS as DIALECT_NAMES
 from refmodel.integrate import Result, Samples
 from refmodel.pipeline import compile_pipeline
-
-from .compare import DEFAULT_TOLERANCES, VECTOR_COLUMNS, dump_columns, expected_series
-from .dumps import Frame
-from .engine import EngineError, in_dialect
-from .engines import EXEC_PREFIX, UnknownEngine
 
 CASE_FILE = "case.json"
 SAMPLES_FILE = "samples.csv"

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from harness.compare import dumped_column, mechanics_case
+from harness.engines import LIGGGHTS, liggghts_engine
 from refmodel.case import EXPECT_QUANTITIES, Case
 from refmodel.expect import STATE_SCENE_QUANTITIES, scene_value
 from refmodel.output import STATE_COLUMNS
-
-from .compare import dumped_column, mechanics_case
-from .engines import LIGGGHTS, liggghts_engine
 
 #: What stock LIGGGHTS gives of the expect vocabulary: the state at the end.
 LIGGGHTS_QUANTITIES = (*STATE_COLUMNS, *STATE_SCENE_QUANTITIES)

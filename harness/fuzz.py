@@ -34,15 +34,14 @@ from typing import Any
 
 import numpy as np
 
+from harness.compare import check_case
+from harness.engines import ProductionEngine, production_engine
+from harness.ensemble import EnsembleCheck, check_ensemble
 from refmodel import advisor, analytic, closed_forms
 from refmodel.case import Case, CaseError, Contact, Globals, parse_case
 from refmodel.case_file import case_toml
 from refmodel.contact import registry
 from refmodel.materials import build_tables
-
-from .compare import check_case
-from .engines import ProductionEngine, production_engine
-from .ensemble import EnsembleCheck, check_ensemble
 
 #: the seed ``attrition fuzz`` uses when given none
 DEFAULT_SEED = 20261217

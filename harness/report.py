@@ -12,7 +12,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
 
-from .compare import CaseReport
+from harness.compare import CaseReport
 
 
 def ratio(num: float, den: float) -> str:

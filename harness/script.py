@@ -12,12 +12,11 @@ import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from harness.limits import LIGGGHTS_3_8
 from refmodel.case import Case, ContactSettings, Globals, Interaction
 from refmodel.contact import tangential_model
 from refmodel.output import STATE_COLUMNS
 from refmodel.pipeline import compile_pipeline
-
-from .limits import LIGGGHTS_3_8
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)

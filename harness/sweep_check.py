@@ -23,13 +23,12 @@ from typing import Any
 
 import numpy as np
 
-from refmodel.output import atomic_write
+from harness import ensemble
+from harness.compare import VECTOR_COLUMNS, dump_columns
+from harness.ensemble import MemberCheck, check_ensemble
 from refmodel.sweep import Member, Sweep
 from refmodel.sweep_expect import ExpectCheck, check_expectations, reference_values
-
-from . import ensemble
-from .compare import VECTOR_COLUMNS, dump_columns
-from .ensemble import MemberCheck, check_ensemble
+from refmodel.write import atomic_write
 
 #: what an engine's dump gives of the [[expect]] vocabulary: state and wear columns
 _ENGINE_COLUMNS = {

@@ -26,9 +26,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .pipeline import Pipeline
-from .scene import Particles, Scene
-from .wear import clamp
+from refmodel.pipeline import Pipeline
+from refmodel.scene import Particles, Scene
+from refmodel.wear import clamp
 
 Array = NDArray[np.float64]
 

@@ -13,17 +13,18 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from . import analytic
-from . import modes as _modes
-from .case import Case, with_changes
-from .closed_forms import touches
-from .outcome import ContactOutcome
+from refmodel import analytic
+from refmodel import modes as _modes
+from refmodel.case import Case, with_changes
+from refmodel.closed_forms import touches
+from refmodel.outcome import ContactOutcome
+from refmodel.write import md_table
 
 #: the engine this module runs itself; any other comes with its runner (harness/)
 REFERENCE = "reference"
@@ -244,12 +245,6 @@ def sweep(
 # -- outputs ------------------------------------------------------------------------------
 
 COLUMNS = ("engine", "mode", "dt", "steps", "wall_s", *NAMES)
-
-
-def md_table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> list[str]:
-    """The lines of a markdown table."""
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
 
 def _fmt(value: float) -> str:

@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import accuracy
-from .accuracy import Point, Sweep, two_body
-from .advisor import Advice, advise
-from .case import Case
-from .converged import UnsupportedCase, converged
+from refmodel import accuracy
+from refmodel.accuracy import Point, Sweep, two_body
+from refmodel.advisor import Advice, advise
+from refmodel.case import Case
+from refmodel.converged import UnsupportedCase, converged
 
 #: the quantities whose orders the summary reports
 SUMMARY_ORDERS = ("velocity", "restitution", "contact_duration", "max_overlap", "attrition")

@@ -40,9 +40,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.distance import pdist
 
-from . import analytic
-from .case import Case, sphere_mass
-from .materials import PropertyTables, build_tables
+from refmodel import analytic
+from refmodel.case import Case, sphere_mass
+from refmodel.materials import PropertyTables, build_tables
 
 Array = NDArray[np.float64]
 

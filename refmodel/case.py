@@ -33,11 +33,11 @@ from pydantic import (
 from pydantic_core import InitErrorDetails
 from scipy.spatial import cKDTree
 
-from .contact import dialect as dialects
-from .contact import kinematics, registry
-from .contact.base import NormalModel, TangentialModel
-from .generate import generate_block
-from .schema import like, meta
+from refmodel.contact import dialect as dialects
+from refmodel.contact import kinematics, registry
+from refmodel.contact.base import NormalModel, TangentialModel
+from refmodel.generate import generate_block
+from refmodel.schema import like, meta
 
 OnOff = Literal["on", "off"]
 Vector3 = tuple[float, float, float]
@@ -847,7 +847,7 @@ class Expectation(_Strict):
             )
         name = self.closed_form
         if name is not None:
-            from .closed_forms import CLOSED_FORMS  # the registry reads Case: imported late
+            from refmodel.closed_forms import CLOSED_FORMS  # the registry reads Case: imported late
 
             form = CLOSED_FORMS.get(name)
             if form is None:

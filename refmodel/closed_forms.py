@@ -20,11 +20,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from . import analytic
-from .contact import hertz, hooke
+from refmodel import analytic
+from refmodel.contact import hertz, hooke
 
 if TYPE_CHECKING:
-    from .case import Case, Interaction
+    from refmodel.case import Case, Interaction
 
 Vector = NDArray[np.float64]
 

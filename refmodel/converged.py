@@ -124,16 +124,16 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from .accounting import WearState, follow_attrition, mass_after, radius_change
-from .case import Case, CaseError
-from .contact import kinematics, registry
-from .contact.dialect import LIGGGHTS
-from .contact.kinematics import contact_velocity_floats, lever_arm
-from .integrate import INERTIA
-from .outcome import ContactOutcome
-from .pipeline import compile_pipeline
-from .scene import Scene, build_scene
-from .wear import abrasion_float, erosion
+from refmodel.accounting import WearState, follow_attrition, mass_after, radius_change
+from refmodel.case import Case, CaseError
+from refmodel.contact import kinematics, registry
+from refmodel.contact.dialect import LIGGGHTS
+from refmodel.contact.kinematics import contact_velocity_floats, lever_arm
+from refmodel.integrate import INERTIA
+from refmodel.outcome import ContactOutcome
+from refmodel.pipeline import compile_pipeline
+from refmodel.scene import Scene, build_scene
+from refmodel.wear import abrasion_float, erosion
 
 Array = NDArray[np.float64]
 #: What ContactODE.eval returns.

@@ -34,14 +34,14 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from . import modes
-from .case import Case
-from .integrate import Members, Result, Samples, Stepper, run_case
-from .materials import PropertyTables, build_tables
-from .outcome import ContactOutcome, FirstContactMeter, Walls, measure
-from .pipeline import compile_pipeline
-from .scene import Particles, Scene, build_scene
-from .scene import Walls as SceneWalls
+from refmodel import modes
+from refmodel.case import Case
+from refmodel.integrate import Members, Result, Samples, Stepper, run_case
+from refmodel.materials import PropertyTables, build_tables
+from refmodel.outcome import ContactOutcome, FirstContactMeter, Walls, measure
+from refmodel.pipeline import compile_pipeline
+from refmodel.scene import Particles, Scene, build_scene
+from refmodel.scene import Walls as SceneWalls
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

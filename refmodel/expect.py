@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import (
+from refmodel.case import (
     EXPECT_QUANTITIES,
     Case,
     CaseError,
@@ -40,10 +40,10 @@ from .case import (
     load_case_data,
     parse_case,
 )
-from .closed_forms import CLOSED_FORMS, NotApplicable, evaluate
-from .integrate import Result, run_case
-from .outcome import ContactOutcome, measure
-from .output import atomic_write
+from refmodel.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
+from refmodel.integrate import Result, run_case
+from refmodel.outcome import ContactOutcome, measure
+from refmodel.write import atomic_write
 
 #: How closely a stored closed-form or converged value must equal the recomputed one,
 #: relative (or within the entry's floor): the stored number is written to 10 digits
@@ -216,7 +216,7 @@ class Converged:
 
 def solve_converged(case: Case) -> Converged:
     """The converged mode on ``case`` (refmodel.converged; UnsupportedCase if refused)."""
-    from .converged import converged_bodies
+    from refmodel.converged import converged_bodies
 
     out, radius, mass = converged_bodies(case)
     return Converged(out, radius, mass)

@@ -33,14 +33,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import modes
-from .accounting import HeatingState, Ledger, WearState, follow_attrition
-from .case import Case
-from .contact import kinematics
-from .contact.base import NormalForce
-from .contact.kinematics import Kinematics, ParticleColumns
-from .modes import FixedStepMode
-from .neighbors import (
+from refmodel import modes
+from refmodel.accounting import HeatingState, Ledger, WearState, follow_attrition
+from refmodel.case import Case
+from refmodel.contact import kinematics
+from refmodel.contact.base import NormalForce
+from refmodel.contact.kinematics import Kinematics, ParticleColumns
+from refmodel.modes import FixedStepMode
+from refmodel.neighbors import (
     Candidates,
     MemberRebuilds,
     NeighborList,
@@ -49,10 +49,10 @@ from .neighbors import (
     member_pairs,
     member_walls,
 )
-from .pipeline import Pipeline, compile_pipeline
-from .resolution import ResolutionCheck
-from .scene import Scene, build_scene
-from .wear import abrasion, erosion
+from refmodel.pipeline import Pipeline, compile_pipeline
+from refmodel.resolution import ResolutionCheck
+from refmodel.scene import Scene, build_scene
+from refmodel.wear import abrasion, erosion
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

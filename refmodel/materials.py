@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .case import Case
+from refmodel.case import Case
 
 Array = NDArray[np.float64]
 

@@ -24,13 +24,13 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from .contact.kinematics import Kinematics, ParticleColumns, dot
+from refmodel.contact.kinematics import Kinematics, ParticleColumns, dot
 
 if TYPE_CHECKING:
-    from .case import Case
-    from .integrate import Group
-    from .outcome import ContactOutcome
-    from .scene import Particles
+    from refmodel.case import Case
+    from refmodel.integrate import Group
+    from refmodel.outcome import ContactOutcome
+    from refmodel.scene import Particles
 
 Array = NDArray[np.float64]
 
@@ -97,8 +97,8 @@ class FixedStepMode(IntegrationMode):
     def timed_outcome(self, case: Case) -> tuple[ContactOutcome, float]:
         """The outcome, and the wall time (s) of the run itself (not of measuring it):
         measuring a contact's start and end needs every step's state (``trace``)."""
-        from .integrate import run_case
-        from .outcome import measure
+        from refmodel.integrate import run_case
+        from refmodel.outcome import measure
 
         start = time.perf_counter()
         result = run_case(case, mode=self.name, trace=True)
@@ -145,12 +145,12 @@ class Converged(IntegrationMode):
         self.rtol, self.atol, self.method = rtol, atol, method
 
     def refusal(self, case: Case) -> str | None:
-        from .converged import refusal
+        from refmodel.converged import refusal
 
         return refusal(case)
 
     def outcome(self, case: Case) -> ContactOutcome:
-        from .converged import converged
+        from refmodel.converged import converged
 
         return converged(case, rtol=self.rtol, atol=self.atol, method=self.method)
 

@@ -14,11 +14,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from .contact import kinematics
-from .neighbors import blocks
+from refmodel.contact import kinematics
+from refmodel.neighbors import blocks
 
 if TYPE_CHECKING:
-    from .integrate import Result
+    from refmodel.integrate import Result
 
 Array = NDArray[np.float64]
 

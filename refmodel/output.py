@@ -4,23 +4,21 @@ Per-particle output names are the seed's (``attrition``, ``attritionFlux``,
 ``attrition_erosive``, ``attrition_abrasive``, ``coating``,
 ``surfaceLiquidContent``); an output appears only when its setting is on.
 Every file is written to a temporary name first and renamed, so a failed run
-never leaves a half-written file behind.
-"""
+never leaves a half-written file behind."""
 
 from __future__ import annotations
 
 import csv
 import io
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .integrate import Result
+from refmodel.integrate import Result
+from refmodel.write import atomic_write
 
 MAX_PLOTTED_PARTICLES = 12
 
@@ -82,6 +80,8 @@ PARTICLE_OUTPUTS: dict[str, Output] = {
         "heating_tangential_history on",
     ),
 }
+
+
 #: The time series' contact columns, written only for a run with ``contact_series``
 #: (refmodel.integrate.run): the contact force's normal part and the overlap, as the
 #: force evaluation of the sampled step computed them.
@@ -98,6 +98,8 @@ CONTACT_SERIES: dict[str, Output] = {
         "the sampled step saw it; 0 without contact.",
     ),
 }
+
+
 #: Per-particle state columns, named as LIGGGHTS' ``dump custom`` names them.
 STATE_COLUMNS = (
     "x",
@@ -215,25 +217,6 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
                 row += [s.normal_force[n][k], s.overlap[n][k]]
             rows.append([v if isinstance(v, int) else float(v) for v in row])
     return header, rows
-
-
-def atomic_write(path: Path, data: bytes, in_place: bool = False) -> None:
-    """Replace ``path`` by ``data`` at once (a temporary file beside it, renamed).
-    ``in_place``: a file rewritten where it is (refmodel.expect.update_file) keeps its
-    mode, and the data reach the disk before the rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            if in_place:
-                fh.flush()
-                os.fsync(fh.fileno())
-        if in_place:
-            os.chmod(tmp, path.stat().st_mode & 0o7777)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def plot_attrition(result: Result) -> bytes:

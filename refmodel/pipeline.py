@@ -12,7 +12,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .case import Case, ContactSettings
+from refmodel.case import Case, ContactSettings
 
 #: the wear stages, each fed by a wear severity: (stage, keyword, Interaction field)
 SEVERITY_STAGES = (

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .case import Case, sphere_mass
-from .materials import PropertyTables, build_tables
+from refmodel.case import Case, sphere_mass
+from refmodel.materials import PropertyTables, build_tables
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

@@ -24,9 +24,8 @@ from typing import Any, Literal, get_args, get_origin
 import annotated_types as at
 from pydantic import BaseModel
 
-from .accuracy import md_table
-from .case import Case
-from .schema import (
+from refmodel.case import Case
+from refmodel.schema import (
     FieldDoc,
     Table,
     bounds_of,
@@ -36,6 +35,7 @@ from .schema import (
     split_annotated,
     tables,
 )
+from refmodel.write import md_table
 
 README = Path(__file__).resolve().parent.parent / "cases" / "README.md"
 COMMAND = "python -m refmodel.schema_doc --write"

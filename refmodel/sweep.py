@@ -34,11 +34,11 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel
 
-from . import modes
-from .case import CASES_DIR, Case, CaseError, load_case, parse_case
-from .ensemble import MemberResult, run_members
-from .schema import bare_type
-from .sweep_expect import SweepExpectation, SweepExpectError, parse_expect
+from refmodel import modes
+from refmodel.case import CASES_DIR, Case, CaseError, load_case, parse_case
+from refmodel.ensemble import MemberResult, run_members
+from refmodel.schema import bare_type
+from refmodel.sweep_expect import SweepExpectation, SweepExpectError, parse_expect
 
 Array = NDArray[np.float64]
 

@@ -18,10 +18,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from .case import EXPECT_QUANTITIES, Case
-from .closed_forms import CLOSED_FORMS, NotApplicable, evaluate
-from .ensemble import MemberResult
-from .expect import AXIS, RESULT_ARRAYS
+from refmodel.case import EXPECT_QUANTITIES, Case
+from refmodel.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
+from refmodel.ensemble import MemberResult
+from refmodel.expect import AXIS, RESULT_ARRAYS
 
 #: keys of an ``[[expect]]`` table of a sweep file
 KEYS = ("quantity", "particle", "closed_form", "tolerance", "floor", "at_least", "note")

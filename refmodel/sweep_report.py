@@ -29,11 +29,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import modes
-from .ensemble import MemberResult
-from .output import atomic_write
-from .sweep import Member, Sweep, Values, run_built_chunks
-from .sweep_expect import ExpectCheck, check_expectations, merged_records, reference_values
+from refmodel import modes
+from refmodel.ensemble import MemberResult
+from refmodel.sweep import Member, Sweep, Values, run_built_chunks
+from refmodel.sweep_expect import ExpectCheck, check_expectations, merged_records, reference_values
+from refmodel.write import atomic_write
 
 Array = NDArray[np.float64]
 

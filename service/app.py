@@ -8,10 +8,10 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 from fastapi.exceptions import RequestValidationError
 
-from .errors import COMMON_RESPONSES, BodySizeLimit, validation_handler
-from .jobs import WorkQueue
-from .routes import cases, health, model, page, simulate, sweep, wear
-from .settings import Settings
+from service.errors import COMMON_RESPONSES, BodySizeLimit, validation_handler
+from service.jobs import WorkQueue
+from service.routes import cases, health, model, page, simulate, sweep, wear
+from service.settings import Settings
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

@@ -26,8 +26,8 @@ def serve_command(
 
     import uvicorn
 
-    from .app import create_app
-    from .settings import Settings
+    from service.app import create_app
+    from service.settings import Settings
 
     try:
         settings = Settings.from_env()

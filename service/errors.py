@@ -12,8 +12,7 @@ from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from refmodel.case import field_path
-
-from .schemas import Problem, ValidationProblem
+from service.schemas import Problem, ValidationProblem
 
 #: documented on every operation (the 413 and 400 come before any route runs)
 COMMON_RESPONSES: dict[int | str, dict[str, Any]] = {

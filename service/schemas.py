@@ -36,9 +36,8 @@ from refmodel.case import (
 from refmodel.output import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.schema import like, meta
 from refmodel.sweep import GENERATORS, Values
-
-from .fields import finite
-from .settings import MAX_BATCH
+from service.fields import finite
+from service.settings import MAX_BATCH
 
 AbrasiveSeverity = Annotated[float, finite(Interaction, "abrasive_wear_severity")]
 ErosiveSeverity = Annotated[float, finite(Interaction, "erosive_wear_severity")]

@@ -12,11 +12,10 @@ from typing import Any
 from refmodel.case import Case
 from refmodel.integrate import run_case
 from refmodel.output import summary, timeseries_rows
-
-from .errors import Problems, invalid
-from .jobs import Deadline, WorkQueue
-from .schemas import SimulateResponse
-from .settings import Settings
+from service.errors import Problems, invalid
+from service.jobs import Deadline, WorkQueue
+from service.schemas import SimulateResponse
+from service.settings import Settings
 
 
 def check_limits(case: Case, timeseries: bool, settings: Settings, field: str) -> None:

@@ -37,11 +37,10 @@ from refmodel.sweep import (
     run_chunks,
 )
 from refmodel.sweep_report import columns, rows
-
-from .errors import Problems, invalid
-from .jobs import Deadline, WorkQueue
-from .schemas import SweepRequest
-from .settings import Settings
+from service.errors import Problems, invalid
+from service.jobs import Deadline, WorkQueue
+from service.schemas import SweepRequest
+from service.settings import Settings
 
 CSV_MEDIA_TYPE = "text/csv; charset=utf-8"
 #: an axis's label in refmodel.sweep's messages: ``axes[k]: reason``

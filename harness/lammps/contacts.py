@@ -34,6 +34,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from harness.engine import in_dialect
+from harness.postprocess import ContactRecords, check_records
 from refmodel.case import Case
 from refmodel.contact import kinematics
 from refmodel.contact.dialect import LAMMPS_NAME
@@ -42,9 +44,6 @@ from refmodel.integrate import ALL_PAIRS_MAX, INERTIA
 from refmodel.neighbors import NeighborList, all_pairs
 from refmodel.output import STATE_COLUMNS
 from refmodel.scene import Scene, build_scene
-
-from ..engine import in_dialect
-from ..postprocess import ContactRecords, check_records
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

@@ -12,15 +12,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from harness.dumps import Frame
+from harness.engine import CaseRun, EngineError, Program, in_dialect, run_program, which_first
+from harness.lammps.contacts import contact_records
+from harness.lammps.script import LammpsOptions, unsupported, wall_fixes, write_script
+from harness.postprocess import NOTE, WearSamples, not_post_processable, post_process
+from harness.script import write_data
 from refmodel.case import Case
 from refmodel.contact.dialect import LAMMPS_NAME
-
-from ..dumps import Frame
-from ..engine import CaseRun, EngineError, Program, in_dialect, run_program, which_first
-from ..postprocess import NOTE, WearSamples, not_post_processable, post_process
-from ..script import write_data
-from .contacts import contact_records
-from .script import LammpsOptions, unsupported, wall_fixes, write_script
 
 LAMMPS = "lammps"
 

@@ -22,13 +22,12 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
+from harness.lammps.contacts import contact_columns
+from harness.script import DUMP_COLUMNS, file_name, name, number, numbers, sample_dumps, wall_shear
 from refmodel.case import Case
 from refmodel.contact import lammps
 from refmodel.contact.lammps import lammps_unsupported
 from refmodel.scene import Scene, build_scene
-
-from ..script import DUMP_COLUMNS, file_name, name, number, numbers, sample_dumps, wall_shear
-from .contacts import contact_columns
 
 #: the words of refmodel.contact.lammps' coefficients that are not numbers
 COEFFICIENT_KEYWORDS = frozenset(

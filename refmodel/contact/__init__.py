@@ -1,8 +1,8 @@
 """Contact mechanics as LIGGGHTS 3.8 computes it: kinematics, and the normal and tangential
 sub-models, looked up by name in :mod:`refmodel.contact.registry`."""
 
-from .base import NormalForce, NormalModel, TangentialForce, TangentialModel
-from .registry import normal_model, register, tangential_model, unregister
+from refmodel.contact.base import NormalForce, NormalModel, TangentialForce, TangentialModel
+from refmodel.contact.registry import normal_model, register, tangential_model, unregister
 
 __all__ = [
     "NormalForce",

@@ -20,10 +20,10 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from .kinematics import Kinematics
+from refmodel.contact.kinematics import Kinematics
 
 if TYPE_CHECKING:
-    from ..materials import PropertyTables
+    from refmodel.materials import PropertyTables
 
 Array = NDArray[np.float64]
 

@@ -30,9 +30,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 
-from . import registry
-from .base import NormalModel, TangentialModel
-from .kinematics import Geometry
+from refmodel.contact import registry
+from refmodel.contact.base import NormalModel, TangentialModel
+from refmodel.contact.kinematics import Geometry
 
 
 @dataclass(frozen=True)

@@ -20,11 +20,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import analytic
-from .base import NormalForce, NormalModel, Scaling
+from refmodel import analytic
+from refmodel.contact.base import NormalForce, NormalModel, Scaling
 
 if TYPE_CHECKING:
-    from ..materials import PropertyTables
+    from refmodel.materials import PropertyTables
 
 Array = NDArray[np.float64]
 

@@ -21,12 +21,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import NormalForce
-from .hertz import Hertz
-from .lammps_damping import tsuji_alpha
+from refmodel.contact.base import NormalForce
+from refmodel.contact.hertz import Hertz
+from refmodel.contact.lammps_damping import tsuji_alpha
 
 if TYPE_CHECKING:
-    from ..materials import PropertyTables
+    from refmodel.materials import PropertyTables
 
 Array = NDArray[np.float64]
 

@@ -19,8 +19,14 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import CoulombCap, HistoryUpdate, NormalForce, TangentialForce, TangentialModel
-from .kinematics import Kinematics, dot
+from refmodel.contact.base import (
+    CoulombCap,
+    HistoryUpdate,
+    NormalForce,
+    TangentialForce,
+    TangentialModel,
+)
+from refmodel.contact.kinematics import Kinematics, dot
 
 Array = NDArray[np.float64]
 

@@ -9,7 +9,7 @@ what follows the attrition (refmodel.accounting). It accepts all the seed's sett
 
 from __future__ import annotations
 
-from .history import History
+from refmodel.contact.history import History
 
 
 class HistoryAttrition(History):

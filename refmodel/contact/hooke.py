@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .base import NormalForce, NormalModel, Scaling
+from refmodel.contact.base import NormalForce, NormalModel, Scaling
 
 Array = NDArray[np.float64]
 

@@ -14,8 +14,16 @@ from __future__ import annotations
 
 from typing import Any, TypeVar
 
-from . import hertz, hertz_lammps, history, history_attrition, hooke, kinematics, no_history
-from .base import CoulombCap, NormalModel, TangentialModel
+from refmodel.contact import (
+    hertz,
+    hertz_lammps,
+    history,
+    history_attrition,
+    hooke,
+    kinematics,
+    no_history,
+)
+from refmodel.contact.base import CoulombCap, NormalModel, TangentialModel
 
 NORMAL: dict[str, NormalModel] = {m.name: m for m in (hertz.MODEL, hooke.MODEL)}
 TANGENTIAL: dict[str, TangentialModel] = {

@@ -9,11 +9,10 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, HTTPException, Path, Request
 
 from refmodel.case import NAME_PATTERN, Case, bundled_cases, load_case_data
-
-from ..errors import WORK_RESPONSES
-from ..examples import CASE_NAMES, RUN_NAMES, RUN_OPTIONS, path_examples
-from ..schemas import CaseDetail, CaseInfo, Problem, RunOptions, SimulateResponse
-from ..simulation import simulate
+from service.errors import WORK_RESPONSES
+from service.examples import CASE_NAMES, RUN_NAMES, RUN_OPTIONS, path_examples
+from service.schemas import CaseDetail, CaseInfo, Problem, RunOptions, SimulateResponse
+from service.simulation import simulate
 
 router = APIRouter(prefix="/v1/cases", tags=["cases"])
 

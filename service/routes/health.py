@@ -4,7 +4,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from fastapi import APIRouter
 
-from ..schemas import Health
+from service.schemas import Health
 
 router = APIRouter(tags=["health"])
 

@@ -6,10 +6,10 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Request
 
-from ..errors import WORK_RESPONSES, invalid
-from ..examples import SIMULATE
-from ..schemas import SimulateRequest, SimulateResponse
-from ..simulation import simulate
+from service.errors import WORK_RESPONSES, invalid
+from service.examples import SIMULATE
+from service.schemas import SimulateRequest, SimulateResponse
+from service.simulation import simulate
 
 router = APIRouter(prefix="/v1/simulate", tags=["simulate"])
 

@@ -8,10 +8,10 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Request
 from fastapi.responses import Response
 
-from ..errors import WORK_RESPONSES
-from ..examples import SWEEP
-from ..schemas import SweepRequest, SweepResponse
-from ..sweep import CSV_MEDIA_TYPE, run_sweep, wants_csv
+from service.errors import WORK_RESPONSES
+from service.examples import SWEEP
+from service.schemas import SweepRequest, SweepResponse
+from service.sweep import CSV_MEDIA_TYPE, run_sweep, wants_csv
 
 router = APIRouter(prefix="/v1/sweep", tags=["sweep"])
 

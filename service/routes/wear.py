@@ -20,11 +20,10 @@ from fastapi.responses import Response
 from pydantic import BaseModel, ValidationError
 
 from refmodel.wear import BatchWear, wear_batch, wear_contact
-
-from ..errors import WORK_RESPONSES, invalid
-from ..examples import WEAR, WEAR_BATCH, Examples
-from ..jobs import Deadline
-from ..schemas import WearBatchRequest, WearBatchResponse, WearRequest, WearResponse
+from service.errors import WORK_RESPONSES, invalid
+from service.examples import WEAR, WEAR_BATCH, Examples
+from service.jobs import Deadline
+from service.schemas import WearBatchRequest, WearBatchResponse, WearRequest, WearResponse
 
 router = APIRouter(prefix="/v1/wear", tags=["wear"])
 
