@@ -13,9 +13,9 @@ from pathlib import Path
 from harness.engine import find_addon
 from harness.engines import LIGGGHTS_ATTRITION, liggghts_engine
 from harness.sweep_check import check_sweep
-from refmodel.case import CASES_DIR, load_case
-from refmodel.ensemble import run_alone, run_members
-from refmodel.sweep import AxisSpec, Sweep, Values, make_sweep
+from refmodel.case.files import CASES_DIR, load_case
+from refmodel.integrate.ensemble import run_alone, run_members
+from refmodel.study.sweep import AxisSpec, Sweep, Values, make_sweep
 
 #: the sweep: 40 angles x 25 speeds
 ANGLES, SPEEDS = 40, 25

@@ -8,7 +8,7 @@ from typing import Any
 
 from bench.scenes import dense_bed
 from bench.step import stepping_ns
-from refmodel.pipeline import compile_pipeline
+from refmodel.case.pipeline import compile_pipeline
 
 N, STEPS, ROUNDS = 2000, 60, 3
 

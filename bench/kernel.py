@@ -8,7 +8,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from refmodel.wear import wear_batch
+from refmodel.wear.laws import wear_batch
 
 N = 1_000_000
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from refmodel.case import Case, Interaction, parse_case
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
+from refmodel.case.tables import Interaction
 from refmodel.contact import tangential_model
 
 DIAMETER = 0.004  # m

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from refmodel.case import Case
+    from refmodel.case.model import Case
 
 #: the commit whose step the lean step (docs/performance.md, 2026-12-17) replaced
 OLD_COMMIT = "301be9e"
@@ -56,7 +56,7 @@ SETTINGS = {
 
 def every_stage_on(case: Case) -> Case:
     """``case`` with every wear stage on (see the module docstring)."""
-    from refmodel.case import with_changes
+    from refmodel.case.files import with_changes
 
     data = case.model_dump(by_alias=True, exclude_unset=True, mode="json")
     interactions = {}
@@ -82,7 +82,7 @@ def every_stage_on(case: Case) -> Case:
 
 def small_cases() -> list[Case]:
     """Every bundled case of one or two bodies, with every wear stage on."""
-    from refmodel.case import bundled_cases, load_case
+    from refmodel.case.files import bundled_cases, load_case
 
     cases = [load_case(path) for path in bundled_cases()]
     return [every_stage_on(c) for c in cases if len(c.bodies) <= 2]
@@ -93,9 +93,9 @@ def step_us(case: Case) -> float:
     excluded): free flight and contact in the case's own proportions."""
     import warnings
 
-    from refmodel.integrate import Stepper
-    from refmodel.pipeline import compile_pipeline
-    from refmodel.scene import build_scene
+    from refmodel.case.pipeline import compile_pipeline
+    from refmodel.case.scene import build_scene
+    from refmodel.integrate.stepper import Stepper
 
     scene = build_scene(case)
     stepper = Stepper(scene, compile_pipeline(case))

@@ -11,10 +11,10 @@ from pathlib import Path
 from bench.scenes import dense_bed
 from harness.engine import find_liggghts, run_case_liggghts
 from harness.script import ScriptOptions
-from refmodel.case import Case
-from refmodel.integrate import Stepper
-from refmodel.pipeline import compile_pipeline
-from refmodel.scene import build_scene
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.case.scene import build_scene
+from refmodel.integrate.stepper import Stepper
 
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
 #: steps timed per bed size: enough for a second or so on this machine

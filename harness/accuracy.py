@@ -14,10 +14,11 @@ from harness.compare import dumped_column, mechanics_case
 from harness.engine import run_folder
 from harness.engines import LiggghtsEngine, ProductionEngine
 from harness.script import ATTRITION_COLUMNS, SEPARATE_COLUMNS, addon_unsupported
-from refmodel.accuracy import Runner
-from refmodel.case import Case, with_changes
-from refmodel.outcome import ContactOutcome, Walls, measure_states
-from refmodel.pipeline import compile_pipeline
+from refmodel.case.files import with_changes
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.integrate.outcome import ContactOutcome, Walls, measure_states
+from refmodel.study.accuracy import Runner
 
 
 def sweep_not_runnable(engine: LiggghtsEngine, case: Case) -> str | None:

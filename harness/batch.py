@@ -19,7 +19,7 @@ from harness.engines import (
     UnknownEngine,
     production_engine,
 )
-from refmodel.case import Case
+from refmodel.case.model import Case
 
 
 class CheckSetupError(ValueError):

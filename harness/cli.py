@@ -26,9 +26,10 @@ from harness.engines import (
 )
 from harness.engines import engine as engine_called
 from harness.fuzz import DEFAULT_SEED, SHRINK_AT_MOST
-from refmodel.case import Case, bundled_cases
+from refmodel.case.files import bundled_cases
+from refmodel.case.model import Case
 from refmodel.cli import console, err_console, load_or_exit, progress_bar
-from refmodel.modes import fixed_step_names
+from refmodel.integrate.modes import fixed_step_names
 
 #: the options that make a sweep of a case (``check --sweep`` and ``codes --sweep``)
 VaryOption = Annotated[
@@ -44,7 +45,7 @@ BinaryOption = Annotated[
 
 if TYPE_CHECKING:
     from harness.compare import CaseReport
-    from refmodel.accuracy import Point, Runner, Sweep
+    from refmodel.study.accuracy import Point, Runner, Sweep
 
 app = typer.Typer()
 
@@ -231,9 +232,9 @@ def _check_sweep(
     import tempfile
 
     from harness.sweep_check import check_sweep, write_sweep_check
-    from refmodel.case import CaseError
+    from refmodel.case.errors import CaseError
     from refmodel.cli import _print_expectations
-    from refmodel.sweep import SweepError, sweep_from_arguments
+    from refmodel.study.sweep import SweepError, sweep_from_arguments
 
     try:
         swept = sweep_from_arguments(target, vary, zip_axes, seed)
@@ -278,7 +279,7 @@ def _check_sweep(
 
 
 def _accuracy_table(result: Sweep) -> Table:
-    from refmodel.accuracy import NAMES
+    from refmodel.study.accuracy import NAMES
 
     table = Table(title=f"{result.case}: observed order of convergence")
     table.add_column("engine / mode")
@@ -383,8 +384,8 @@ def accuracy_command(
     With --all: every bundled two-body case into OUT/<case>/, and summary.md,
     summary.csv and frontier.png into OUT. An engine that cannot run a case (its
     limits) is left out of that case's sweep, with the reason."""
-    from refmodel import accuracy
-    from refmodel.accuracy_report import case_timesteps
+    from refmodel.study import accuracy
+    from refmodel.study.accuracy_report import case_timesteps
 
     def fail(message: str) -> typer.Exit:
         err_console.print(f"[red]error:[/red] {message}", highlight=False)
@@ -464,7 +465,7 @@ def _accuracy_all(
 ) -> None:
     """``accuracy --all``: sweep every bundled case that is a two-body scene; a line of
     progress a run (readable in a log file too)."""
-    from refmodel import accuracy_report as rep
+    from refmodel.study import accuracy_report as rep
 
     loaded = [load_or_exit(p) for p in bundled_cases()]
     cases = [c for c in loaded if rep.two_body(c)]
@@ -549,8 +550,9 @@ def codes_command(
     reference's dialects do not equal the codes, 2 for bad arguments."""
     from harness import codes as cmp
     from harness import codes_report as rep
-    from refmodel.case import CaseError, load_case
-    from refmodel.sweep import SweepError, find_case, sweep_from_arguments
+    from refmodel.case.errors import CaseError
+    from refmodel.case.files import load_case
+    from refmodel.study.sweep import SweepError, find_case, sweep_from_arguments
 
     def fail(message: str) -> typer.Exit:
         err_console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)

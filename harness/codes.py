@@ -39,8 +39,8 @@ from harness.accuracy import addon_case, run_point
 from harness.engine import EngineError, in_dialect, run_folder
 from harness.engines import LIGGGHTS_ATTRITION, PRODUCTION_ENGINES
 from harness.lammps.engine import LAMMPS as LAMMPS_ENGINE
-from refmodel import closed_forms
-from refmodel.case import Case, parse_case
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
 from refmodel.contact.dialect import (
     LAMMPS,
     LAMMPS_NAME,
@@ -49,9 +49,10 @@ from refmodel.contact.dialect import (
     register_dialect,
     unregister_dialect,
 )
-from refmodel.ensemble import run_members
-from refmodel.outcome import ContactOutcome
-from refmodel.sweep import ImpactFrame, Member, Sweep, impact_frame
+from refmodel.integrate.ensemble import run_members
+from refmodel.integrate.outcome import ContactOutcome
+from refmodel.study import closed_forms
+from refmodel.study.sweep import ImpactFrame, Member, Sweep, impact_frame
 
 #: the two codes, by their engine names (harness.engines)
 CODES = (LIGGGHTS_ATTRITION, LAMMPS_ENGINE)

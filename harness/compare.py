@@ -24,8 +24,10 @@ from harness.engine import EngineError, LiggghtsError, mpi_launcher, run_liggght
 from harness.engines import production_engine
 from harness.limits import ADDON_TANGENTIAL
 from harness.script import ATTRITION_COLUMNS
-from refmodel.case import CHECK_QUANTITIES, Case, ContactSettings, with_changes
-from refmodel.integrate import Result, run_case
+from refmodel.case.files import with_changes
+from refmodel.case.model import CHECK_QUANTITIES, Case
+from refmodel.case.tables import ContactSettings
+from refmodel.integrate.stepper import Result, run_case
 
 #: assemblies (more than 2 bodies) are compared over their first steps only: granular
 #: chaos amplifies the round-off of a differently ordered contact sum (docs/harness.md)

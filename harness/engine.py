@@ -14,7 +14,8 @@ from pathlib import Path
 
 from harness.dumps import Frame, read_dump_custom
 from harness.script import ScriptOptions, write_data, write_script
-from refmodel.case import Case, with_changes
+from refmodel.case.files import with_changes
+from refmodel.case.model import Case
 
 
 class EngineError(RuntimeError):

@@ -32,9 +32,9 @@ from harness.engine import CaseRun, find_addon, find_liggghts, in_dialect, run_c
 from harness.lammps.engine import LAMMPS, LammpsEngine
 from harness.limits import LIGGGHTS_3_8, LiggghtsLimits
 from harness.script import ScriptOptions, addon_unsupported
-from refmodel.accuracy import REFERENCE
-from refmodel.case import Case
+from refmodel.case.model import Case
 from refmodel.contact.dialect import LIGGGHTS_NAME
+from refmodel.study.accuracy import REFERENCE
 
 LIGGGHTS = "liggghts"
 LIGGGHTS_ATTRITION = "liggghts-attrition"

@@ -48,9 +48,17 @@ from harness.compare import (
 )
 from harness.engine import EngineError, mpi_launcher
 from harness.engines import ProductionEngine, production_engine
-from refmodel.case import Case, parse_case, sphere_mass
-from refmodel.ensemble import MemberResult, ensemble_key, group_members, material_key, run_members
-from refmodel.expect import RESULT_ARRAYS
+from refmodel.case.fields import sphere_mass
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
+from refmodel.integrate.ensemble import (
+    MemberResult,
+    ensemble_key,
+    group_members,
+    material_key,
+    run_members,
+)
+from refmodel.study.expect import RESULT_ARRAYS
 
 Array = NDArray[np.float64]
 

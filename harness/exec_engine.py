@@ -35,10 +35,10 @@ from harness.compare import DEFAULT_TOLERANCES, VECTOR_COLUMNS, dump_columns, ex
 from harness.dumps import Frame
 from harness.engine import EngineError, in_dialect
 from harness.engines import EXEC_PREFIX, UnknownEngine
-from refmodel.case import Case
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
 from refmodel.contact.dialect import DIALECTS as DIALECT_NAMES
-from refmodel.integrate import Result, Samples
-from refmodel.pipeline import compile_pipeline
+from refmodel.integrate.stepper import Result, Samples
 
 CASE_FILE = "case.json"
 SAMPLES_FILE = "samples.csv"

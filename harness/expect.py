@@ -13,9 +13,10 @@ from pathlib import Path
 
 from harness.compare import dumped_column, mechanics_case
 from harness.engines import LIGGGHTS, liggghts_engine
-from refmodel.case import EXPECT_QUANTITIES, Case
-from refmodel.expect import STATE_SCENE_QUANTITIES, scene_value
-from refmodel.output import STATE_COLUMNS
+from refmodel.case.expectations import EXPECT_QUANTITIES
+from refmodel.case.model import Case
+from refmodel.integrate.output import STATE_COLUMNS
+from refmodel.study.expect import STATE_SCENE_QUANTITIES, scene_value
 
 #: What stock LIGGGHTS gives of the expect vocabulary: the state at the end.
 LIGGGHTS_QUANTITIES = (*STATE_COLUMNS, *STATE_SCENE_QUANTITIES)

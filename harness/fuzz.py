@@ -37,11 +37,15 @@ import numpy as np
 from harness.compare import check_case
 from harness.engines import ProductionEngine, production_engine
 from harness.ensemble import EnsembleCheck, check_ensemble
-from refmodel import advisor, analytic, closed_forms
-from refmodel.case import Case, CaseError, Contact, Globals, parse_case
-from refmodel.case_file import case_toml
+from refmodel import analytic
+from refmodel.case.errors import CaseError
+from refmodel.case.files import parse_case
+from refmodel.case.materials import build_tables
+from refmodel.case.model import Case
+from refmodel.case.tables import Contact, Globals
+from refmodel.case.writer import case_toml
 from refmodel.contact import registry
-from refmodel.materials import build_tables
+from refmodel.study import advisor, closed_forms
 
 #: the seed ``attrition fuzz`` uses when given none
 DEFAULT_SEED = 20261217

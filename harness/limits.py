@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from refmodel.case import Case
+from refmodel.case.model import Case
 
 #: the tangential model the add-on (harness/liggghts_addon) adds to LIGGGHTS 3.8,
 #: registered at run time

@@ -37,12 +37,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel.accounting import Ledger
-from refmodel.case import Case
+from refmodel.case.model import Case
+from refmodel.case.pipeline import Pipeline, compile_pipeline
+from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics
-from refmodel.pipeline import Pipeline, compile_pipeline
-from refmodel.scene import Scene, build_scene
-from refmodel.wear import abrasion, erosion
+from refmodel.wear.accounting import Ledger
+from refmodel.wear.laws import abrasion, erosion
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

@@ -13,10 +13,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from harness.limits import LIGGGHTS_3_8
-from refmodel.case import Case, ContactSettings, Globals, Interaction
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.case.tables import ContactSettings, Globals, Interaction
 from refmodel.contact import tangential_model
-from refmodel.output import STATE_COLUMNS
-from refmodel.pipeline import compile_pipeline
+from refmodel.integrate.output import STATE_COLUMNS
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)

@@ -26,8 +26,8 @@ import numpy as np
 from harness import ensemble
 from harness.compare import VECTOR_COLUMNS, dump_columns
 from harness.ensemble import MemberCheck, check_ensemble
-from refmodel.sweep import Member, Sweep
-from refmodel.sweep_expect import ExpectCheck, check_expectations, reference_values
+from refmodel.study.sweep import Member, Sweep
+from refmodel.study.sweep_expect import ExpectCheck, check_expectations, reference_values
 from refmodel.write import atomic_write
 
 #: what an engine's dump gives of the [[expect]] vocabulary: state and wear columns

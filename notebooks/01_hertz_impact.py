@@ -48,11 +48,12 @@ import copy
 import matplotlib.pyplot as plt
 import numpy as np
 
-from refmodel import advisor, analytic
-from refmodel.case import load_case, parse_case
-from refmodel.integrate import run_case
-from refmodel.outcome import measure
-from refmodel.sweep import find_case
+from refmodel import analytic
+from refmodel.case.files import load_case, parse_case
+from refmodel.integrate.outcome import measure
+from refmodel.integrate.stepper import run_case
+from refmodel.study import advisor
+from refmodel.study.sweep import find_case
 
 # %% [markdown]
 # ## The case

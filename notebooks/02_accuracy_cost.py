@@ -61,11 +61,12 @@ import numpy as np
 
 from harness.accuracy import liggghts_runner
 from notebooks.support import engine_binary
-from refmodel import accuracy, modes
-from refmodel.case import load_case, with_changes
-from refmodel.integrate import run_case
-from refmodel.outcome import measure
-from refmodel.sweep import find_case
+from refmodel.case.files import load_case, with_changes
+from refmodel.integrate import modes
+from refmodel.integrate.outcome import measure
+from refmodel.integrate.stepper import run_case
+from refmodel.study import accuracy
+from refmodel.study.sweep import find_case
 
 
 def bundled(name):

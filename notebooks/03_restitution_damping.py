@@ -61,13 +61,14 @@ import numpy as np
 
 from harness.ensemble import check_ensemble
 from notebooks.support import engine_binary
-from refmodel import analytic, closed_forms
-from refmodel.case import load_case, with_changes
+from refmodel import analytic
+from refmodel.case.files import load_case, with_changes
 from refmodel.contact import lammps_damping
-from refmodel.converged import converged
-from refmodel.integrate import run_case
-from refmodel.materials import beta_from_restitution
-from refmodel.sweep import find_case, make_sweep, parse_vary, run_chunks
+from refmodel.contact.properties import beta_from_restitution
+from refmodel.integrate.converged import converged
+from refmodel.integrate.stepper import run_case
+from refmodel.study import closed_forms
+from refmodel.study.sweep import find_case, make_sweep, parse_vary, run_chunks
 
 
 def bundled(name):

@@ -61,12 +61,13 @@ from harness import codes
 from harness.compare import dumped_column
 from harness.ensemble import place
 from notebooks.support import engine_binary
-from refmodel import analytic, closed_forms
-from refmodel.case import parse_case, with_changes
+from refmodel import analytic
+from refmodel.case.files import parse_case, with_changes
 from refmodel.contact.dialect import LAMMPS, LIGGGHTS
-from refmodel.ensemble import run_members
-from refmodel.integrate import run_case
-from refmodel.sweep import SWEEPS_DIR, load_sweep_file, make_sweep, parse_vary
+from refmodel.integrate.ensemble import run_members
+from refmodel.integrate.stepper import run_case
+from refmodel.study import closed_forms
+from refmodel.study.sweep import SWEEPS_DIR, load_sweep_file, make_sweep, parse_vary
 
 # %% [markdown]
 # ## The sweep

@@ -45,9 +45,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from refmodel import analytic
-from refmodel.case import load_case, parse_case, with_changes
-from refmodel.integrate import run_case
-from refmodel.sweep import find_case
+from refmodel.case.files import load_case, parse_case, with_changes
+from refmodel.integrate.stepper import run_case
+from refmodel.study.sweep import find_case
 
 # %% [markdown]
 # ## The case

@@ -57,11 +57,18 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from refmodel import analytic
-from refmodel.case import load_case, with_changes
-from refmodel.ensemble import run_members
-from refmodel.integrate import run_case
-from refmodel.sweep import SWEEPS_DIR, AxisSpec, Values, find_case, load_sweep_file, make_sweep
-from refmodel.wear import wear_contact
+from refmodel.case.files import load_case, with_changes
+from refmodel.integrate.ensemble import run_members
+from refmodel.integrate.stepper import run_case
+from refmodel.study.sweep import (
+    SWEEPS_DIR,
+    AxisSpec,
+    Values,
+    find_case,
+    load_sweep_file,
+    make_sweep,
+)
+from refmodel.wear.laws import wear_contact
 from service.app import create_app
 
 with warnings.catch_warnings():

@@ -60,9 +60,9 @@ from matplotlib.patches import Circle
 from harness.compare import ASSEMBLY_HORIZON, mechanics_case, tolerance
 from notebooks.support import engine_binary
 from refmodel import analytic
-from refmodel.case import load_case, parse_case, with_changes
-from refmodel.integrate import run_case
-from refmodel.sweep import find_case
+from refmodel.case.files import load_case, parse_case, with_changes
+from refmodel.integrate.stepper import run_case
+from refmodel.study.sweep import find_case
 
 # %% [markdown]
 # ## The case

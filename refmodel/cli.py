@@ -15,15 +15,17 @@ from rich.progress import BarColumn, Progress, ProgressColumn, TextColumn, TimeR
 from rich.table import Table
 from typer.core import TyperGroup
 
-from refmodel.advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
-from refmodel.case import Case, CaseError, bundled_cases, load_case
-from refmodel.integrate import Result, run_case
-from refmodel.modes import DEFAULT, fixed_step_mode
-from refmodel.output import summary, write_outputs
-from refmodel.pipeline import compile_pipeline
+from refmodel.case.errors import CaseError
+from refmodel.case.files import bundled_cases, load_case
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.integrate.modes import DEFAULT, fixed_step_mode
+from refmodel.integrate.output import summary, write_outputs
+from refmodel.integrate.stepper import Result, run_case
+from refmodel.study.advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 
 if TYPE_CHECKING:
-    from refmodel.expect import CaseChecks
+    from refmodel.study.expect import CaseChecks
 
 T = TypeVar("T")
 
@@ -249,7 +251,7 @@ def expect_command(
     """Check the expected values ([[expect]]) of cases against their runs; exit status 1
     if one misses, 2 for a bad case. With --update: rewrite the regression values of
     the cases named, in place (no other value and no other byte of the file changes)."""
-    from refmodel.expect import UpdateError, check_case, run_for, update_file
+    from refmodel.study.expect import UpdateError, check_case, run_for, update_file
 
     if update:
         if not cases:
@@ -350,8 +352,8 @@ def sweep_run_command(
     """Run a sweep with the reference engine; write sweep.csv, sweep.json and plots
     into OUT. Every member is built and validated before any runs. Exit status 2 for
     bad arguments, an invalid axis or member."""
-    from refmodel.sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
-    from refmodel.sweep_report import run_sweep
+    from refmodel.study.sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
+    from refmodel.study.sweep_report import run_sweep
 
     try:
         fixed_step_mode(mode)
@@ -432,7 +434,7 @@ def sweep_merge_command(
     """Join the shards of one sweep (attrition sweep --shard K/N) into OUT: checks that
     they are the same sweep and hold every member once; writes the merged sweep.csv,
     sweep.json and plots. Exit status 2 naming the folder and the reason otherwise."""
-    from refmodel.sweep_report import SweepOutputError, merge
+    from refmodel.study.sweep_report import SweepOutputError, merge
 
     try:
         where, meta = merge(folders, out)

@@ -11,7 +11,7 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from refmodel.case import field_path
+from refmodel.case.errors import field_path
 from service.schemas import Problem, ValidationProblem
 
 #: documented on every operation (the 413 and 400 come before any route runs)

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from refmodel.case import Case, bundled_cases, load_case_data
-from refmodel.sweep import impact_frame
+from refmodel.case.files import bundled_cases, load_case_data
+from refmodel.case.model import Case
+from refmodel.study.sweep import impact_frame
 
 Examples = dict[str, dict[str, Any]]
 

@@ -8,7 +8,7 @@ from typing import Any
 
 from pydantic import BaseModel, Field
 
-from refmodel.schema import bounds
+from refmodel.case.schema import bounds
 
 
 def finite(model: type[BaseModel] | None = None, field: str = "", **extra: float) -> Any:

@@ -24,18 +24,12 @@ from pydantic import (
 )
 from pydantic_core import PydanticUndefined
 
-from refmodel.case import (
-    Case,
-    ContactSettings,
-    Interaction,
-    Material,
-    OnOff,
-    Particle,
-    Simulation,
-)
-from refmodel.output import CONTACT_SERIES, PARTICLE_OUTPUTS
-from refmodel.schema import like, meta
-from refmodel.sweep import GENERATORS, Values
+from refmodel.case.fields import OnOff
+from refmodel.case.model import Case
+from refmodel.case.schema import like, meta
+from refmodel.case.tables import ContactSettings, Interaction, Material, Particle, Simulation
+from refmodel.integrate.output import CONTACT_SERIES, PARTICLE_OUTPUTS
+from refmodel.study.sweep import GENERATORS, Values
 from service.fields import finite
 from service.settings import MAX_BATCH
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from refmodel.case import Case
-from refmodel.integrate import run_case
-from refmodel.output import summary, timeseries_rows
+from refmodel.case.model import Case
+from refmodel.integrate.output import summary, timeseries_rows
+from refmodel.integrate.stepper import run_case
 from service.errors import Problems, invalid
 from service.jobs import Deadline, WorkQueue
 from service.schemas import SimulateResponse

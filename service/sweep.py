@@ -26,8 +26,8 @@ import orjson
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
 
-from refmodel.case import Case
-from refmodel.sweep import (
+from refmodel.case.model import Case
+from refmodel.study.sweep import (
     AxisSpec,
     Sweep,
     SweepError,
@@ -36,7 +36,7 @@ from refmodel.sweep import (
     resolve_path,
     run_chunks,
 )
-from refmodel.sweep_report import columns, rows
+from refmodel.study.sweep_report import columns, rows
 from service.errors import Problems, invalid
 from service.jobs import Deadline, WorkQueue
 from service.schemas import SweepRequest

@@ -16,9 +16,11 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from refmodel import analytic
-from refmodel.case import Case, parse_case, sphere_mass
-from refmodel.expect import needs_trace
-from refmodel.integrate import Result, run_case
+from refmodel.case.fields import sphere_mass
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
+from refmodel.integrate.stepper import Result, run_case
+from refmodel.study.expect import needs_trace
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = ROOT / "cases"
@@ -279,7 +281,7 @@ def limits_hit(ref: Any) -> dict[str, bool]:
 
 def kernel_answer(c: dict[str, Any]) -> dict[str, object]:
     """What POST /v1/wear must answer for contact ``c``: the kernel's own numbers."""
-    from refmodel.wear import wear_batch
+    from refmodel.wear.laws import wear_batch
 
     def on(key: str) -> bool:
         return c.get(key) == "on"

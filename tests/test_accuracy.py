@@ -16,13 +16,14 @@ from conftest import CASES, approx, hertz_inputs, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from refmodel import accuracy, analytic
-from refmodel.case import Case
-from refmodel.converged import converged
-from refmodel.integrate import Stepper, run_case
-from refmodel.outcome import ContactOutcome, measure
-from refmodel.pipeline import compile_pipeline
-from refmodel.scene import build_scene
+from refmodel import analytic
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.case.scene import build_scene
+from refmodel.integrate.converged import converged
+from refmodel.integrate.outcome import ContactOutcome, measure
+from refmodel.integrate.stepper import Stepper, run_case
+from refmodel.study import accuracy
 
 #: the oblique case made elastic (e = 1: no damping at all), so that the only
 #: first-order error left in LIGGGHTS' ordering is the tangential one
@@ -275,8 +276,8 @@ def _pt(dt: float, wall: float, **errs: float) -> accuracy.Point:
 
 
 def test_resting_cases_take_their_steps_from_the_advisor() -> None:
-    from refmodel import accuracy_report as rep
-    from refmodel.advisor import advise
+    from refmodel.study import accuracy_report as rep
+    from refmodel.study.advisor import advise
 
     resting = variant("slide_to_roll")
     dts, tc, source = rep.case_timesteps(resting)
@@ -291,7 +292,7 @@ def test_resting_cases_take_their_steps_from_the_advisor() -> None:
 
 
 def test_wall_to_reach_interpolates_the_frontier_in_log_log() -> None:
-    from refmodel import accuracy_report as rep
+    from refmodel.study import accuracy_report as rep
 
     # errors 1e-4 at 1 s and 1e-8 at 100 s: the straight log-log line passes 1e-6 at 10 s
     line = [_pt(1e-3, 1.0, velocity=1e-4), _pt(1e-4, 100.0, velocity=1e-8)]
@@ -305,7 +306,7 @@ def test_wall_to_reach_interpolates_the_frontier_in_log_log() -> None:
 
 
 def test_largest_step_within_the_budget_needs_every_finer_step_within_too() -> None:
-    from refmodel import accuracy_report as rep
+    from refmodel.study import accuracy_report as rep
 
     line = [
         _pt(8e-4, 1.0, attrition=0.005),
@@ -320,7 +321,7 @@ def test_largest_step_within_the_budget_needs_every_finer_step_within_too() -> N
 
 
 def test_the_converged_cost_meets_its_own_target() -> None:
-    from refmodel import accuracy_report as rep
+    from refmodel.study import accuracy_report as rep
 
     cost = rep.converged_cost(_elastic_oblique(), rtols=(1e-7, 1e-10), repeats=1)
     assert cost.chosen is not None and all(w > 0.0 for w in cost.wall_s)
@@ -331,7 +332,7 @@ def test_the_converged_cost_meets_its_own_target() -> None:
 
 
 def test_the_target_verdict_per_quantity() -> None:
-    from refmodel import accuracy_report as rep
+    from refmodel.study import accuracy_report as rep
 
     def line(
         engine: str, walls: tuple[float, float], vel: tuple[float, float], att: tuple[float, float]
@@ -370,8 +371,8 @@ def test_the_target_verdict_per_quantity() -> None:
 def test_a_case_the_converged_mode_refuses_is_reported_with_its_reason(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from refmodel import accuracy_report as rep
-    from refmodel.converged import UnsupportedCase
+    from refmodel.integrate.converged import UnsupportedCase
+    from refmodel.study import accuracy_report as rep
 
     def refuse(case: Case) -> ContactOutcome:
         raise UnsupportedCase(f"{case.name}: contact.settings.x: not solved here")
@@ -429,7 +430,7 @@ def test_cli_wants_a_case_or_all(tmp_path: Path) -> None:
 
 
 def test_engine_agreement_compares_outcomes_at_the_same_step() -> None:
-    from refmodel import accuracy_report as rep
+    from refmodel.study import accuracy_report as rep
 
     case = _elastic_normal()
     dts = _sweep_dts(case, points=3)

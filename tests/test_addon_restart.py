@@ -30,7 +30,7 @@ from harness.script import (
     write_data,
     write_script,
 )
-from refmodel.case import Case
+from refmodel.case.model import Case
 
 pytestmark = pytest.mark.liggghts
 

@@ -11,8 +11,8 @@ from conftest import BUNDLED, CASES, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from refmodel import advisor
-from refmodel.advisor import advise, estimate_speeds
+from refmodel.study import advisor
+from refmodel.study.advisor import advise, estimate_speeds
 
 runner = CliRunner()
 

@@ -22,8 +22,9 @@ from conftest import (
 from numpy.typing import NDArray
 
 from refmodel import analytic
-from refmodel.case import parse_case, sphere_mass
-from refmodel.integrate import Result, run_case
+from refmodel.case.fields import sphere_mass
+from refmodel.case.files import parse_case
+from refmodel.integrate.stepper import Result, run_case
 
 SETTINGS = "contact.settings."
 

@@ -15,7 +15,10 @@ from typing import Any
 import pytest
 from conftest import BUNDLED, CASES, ROOT, Mutation, drop, put
 
-from refmodel.case import Case, CaseError, ContactSettings, load_case, parse_case
+from refmodel.case.errors import CaseError
+from refmodel.case.files import load_case, parse_case
+from refmodel.case.model import Case
+from refmodel.case.tables import ContactSettings
 
 # A valid two-type scene: two spheres of type 1 side by side above a wall of type 2.
 BASE: dict[str, Any] = {

@@ -23,10 +23,11 @@ from typer.testing import CliRunner
 from attrition.cli import app
 from harness import codes
 from refmodel import analytic
-from refmodel.case import Case, with_changes
+from refmodel.case.files import with_changes
+from refmodel.case.model import Case
 from refmodel.contact.dialect import DIALECTS
-from refmodel.ensemble import run_members
-from refmodel.sweep import impact_frame
+from refmodel.integrate.ensemble import run_members
+from refmodel.study.sweep import impact_frame
 
 runner = CliRunner()
 

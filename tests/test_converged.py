@@ -10,10 +10,12 @@ import pytest
 from conftest import FEW_BODIES, approx, initial_momentum, run_named, variant
 
 from refmodel import analytic
-from refmodel.case import Case, parse_case
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
+from refmodel.case.scene import build_scene
 from refmodel.contact.hertz import hertz
 from refmodel.contact.hooke import hooke
-from refmodel.converged import (
+from refmodel.integrate.converged import (
     Candidate,
     ContactODE,
     Flight,
@@ -21,9 +23,8 @@ from refmodel.converged import (
     converged,
     converged_bodies,
 )
-from refmodel.integrate import Result, run_case
-from refmodel.outcome import ContactOutcome
-from refmodel.scene import build_scene
+from refmodel.integrate.outcome import ContactOutcome
+from refmodel.integrate.stepper import Result, run_case
 
 Y, NU, RHO, D = 5.0e6, 0.45, 2500.0, 0.01
 

@@ -18,18 +18,20 @@ import numpy as np
 import pytest
 from conftest import required_engine
 
-from refmodel.case import Case, CaseError, parse_case, with_changes
+from refmodel.case.errors import CaseError
+from refmodel.case.files import parse_case, with_changes
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.case.scene import build_scene
 from refmodel.contact import dialect as dialects
 from refmodel.contact import hertz, hertz_lammps, history, kinematics, lammps_damping, registry
 from refmodel.contact.dialect import LAMMPS, LIGGGHTS, Dialect
 from refmodel.contact.kinematics import ParticleColumns
 from refmodel.contact.lammps import coefficients, lammps_unsupported
-from refmodel.converged import UnsupportedCase, converged
-from refmodel.ensemble import ensemble_key, run_alone, run_members
-from refmodel.integrate import Stepper, run_case
-from refmodel.materials import beta_from_restitution
-from refmodel.pipeline import compile_pipeline
-from refmodel.scene import build_scene
+from refmodel.contact.properties import beta_from_restitution
+from refmodel.integrate.converged import UnsupportedCase, converged
+from refmodel.integrate.ensemble import ensemble_key, run_alone, run_members
+from refmodel.integrate.stepper import Stepper, run_case
 
 Array = np.ndarray
 

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 from conftest import variant
 
-from refmodel.case import Case, CaseError
-from refmodel.ensemble import MemberResult, combine, ensemble_key, run_alone, run_members
+from refmodel.case.errors import CaseError
+from refmodel.case.model import Case
+from refmodel.integrate.ensemble import MemberResult, combine, ensemble_key, run_alone, run_members
 
 #: the bases of the random members: sphere-wall and two-sphere, with and without
 #: every wear stage, size and mass change, heating and a coating species

@@ -29,7 +29,8 @@ from harness.exec_engine import (
     read_samples,
     sample_steps,
 )
-from refmodel.case import Case, load_case, with_changes
+from refmodel.case.files import load_case, with_changes
+from refmodel.case.model import Case
 from service.schemas import SimulateRequest
 
 ENGINES = Path(__file__).resolve().parent / "engines"
@@ -95,7 +96,7 @@ def test_case_json_is_a_simulate_request_that_gives_the_case_back(name: str) -> 
 
 
 def test_sample_steps_are_those_the_reference_records() -> None:
-    from refmodel.integrate import run_case
+    from refmodel.integrate.stepper import run_case
 
     for case in (_case(WALL), _case(WALL, 505)):  # 505: no multiple of output_every 10
         assert sample_steps(case) == run_case(case).samples.step

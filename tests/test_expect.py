@@ -20,10 +20,18 @@ from scipy.integrate import solve_ivp
 from typer.testing import CliRunner
 
 from refmodel import analytic
-from refmodel.case import EXPECT_QUANTITIES, CaseError, load_case, parse_case
+from refmodel.case.errors import CaseError
+from refmodel.case.expectations import EXPECT_QUANTITIES
+from refmodel.case.files import load_case, parse_case
 from refmodel.cli import app
-from refmodel.closed_forms import CLOSED_FORMS, NotApplicable, evaluate, first_touch
-from refmodel.expect import README_COMMAND, UpdateError, check_case, render_readme, update_file
+from refmodel.study.closed_forms import CLOSED_FORMS, NotApplicable, evaluate, first_touch
+from refmodel.study.expect import (
+    README_COMMAND,
+    UpdateError,
+    check_case,
+    render_readme,
+    update_file,
+)
 
 WITH_ENTRIES = [n for n in BUNDLED if variant(n).expect]
 

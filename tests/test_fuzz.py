@@ -23,8 +23,9 @@ from typer.testing import CliRunner
 from attrition.cli import app
 from harness.engines import production_engine
 from harness.fuzz import DEFAULT_SEED, SWITCHES, draw, random_family, shrink
-from refmodel.case import Case, bundled_cases, parse_case
-from refmodel.case_file import case_toml
+from refmodel.case.files import bundled_cases, parse_case
+from refmodel.case.model import Case
+from refmodel.case.writer import case_toml
 
 runner = CliRunner()
 N_ENGINE = 200
@@ -82,7 +83,7 @@ def test_scenes_cover_the_keyword_space() -> None:
 def test_scenes_touch_within_the_run_and_resolve_their_contact() -> None:
     """Each scene's bodies start apart and close at their normal speed, so that they
     touch within the run; the step resolves the contact (the advisor's count)."""
-    from refmodel import advisor
+    from refmodel.study import advisor
 
     for c in _drawn(n=64):
         p = c.bodies[0]
@@ -213,7 +214,7 @@ def test_random_assemblies_agree(
 
 def test_assemblies_collide_and_wear() -> None:
     """Most drawn assemblies wear several of their spheres within their run."""
-    from refmodel.integrate import run_case
+    from refmodel.integrate.stepper import run_case
 
     cases = draw(production_engine("liggghts-attrition"), 6, 1, assemblies=True).cases
     worn = [int(np.count_nonzero(run_case(c).samples.attrition[-1])) for c in cases]

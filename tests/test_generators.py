@@ -13,7 +13,9 @@ import pytest
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from refmodel.case import CaseError, Particle, ParticleBlock, parse_case
+from refmodel.case.errors import CaseError
+from refmodel.case.files import parse_case
+from refmodel.case.tables import Particle, ParticleBlock
 
 Array = NDArray[np.float64]
 

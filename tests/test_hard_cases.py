@@ -32,14 +32,11 @@ from hypothesis import strategies as st
 
 from harness.limits import LIGGGHTS_3_8
 from refmodel import analytic
-from refmodel.case import (
-    MAX_INITIAL_OVERLAP,
-    Case,
-    CaseError,
-    parse_case,
-    sphere_mass,
-)
-from refmodel.integrate import Result, run_case
+from refmodel.case.errors import CaseError
+from refmodel.case.fields import MAX_INITIAL_OVERLAP, sphere_mass
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
+from refmodel.integrate.stepper import Result, run_case
 
 #: LIGGGHTS' own bounds (not the model's): the scenes below go past them on purpose
 MIN_YOUNGS_MODULUS = LIGGGHTS_3_8.min_youngs_modulus
@@ -796,9 +793,9 @@ def test_a_million_steps_at_rest_on_a_wall() -> None:
     # deterministic, checked below), so step 10^6 is that state. At it: the sphere sits at Hertz'
     # static overlap, has not moved sideways, and its wear is the one impact of its first step plus
     # nothing; the totals are the compensated sums of the per-step increments.
-    from refmodel.integrate import Stepper
-    from refmodel.pipeline import compile_pipeline
-    from refmodel.scene import build_scene
+    from refmodel.case.pipeline import compile_pipeline
+    from refmodel.case.scene import build_scene
+    from refmodel.integrate.stepper import Stepper
 
     check_invariants(_resting_case(5000))  # through the fixed point, below
     case = parse_case(_resting_case(MILLION))
@@ -848,7 +845,7 @@ def test_a_million_steps_of_heat_sum_to_the_compensated_sum() -> None:
     # Guards against the running heat total drifting from the sum of its increments over a million
     # steps (a plain running sum is off by about 1e-11 there): the accumulator's total is within two
     # roundings of math.fsum of the increments.
-    from refmodel.accounting import HeatingState
+    from refmodel.wear.accounting import HeatingState
 
     power = np.array([1.234567e-3, 0.1, 7.77e-9])  # W, steady sliding contacts
     dt = 1e-5
@@ -865,7 +862,7 @@ def test_wear_totals_sum_to_the_compensated_sum_up_to_the_cap() -> None:
     # Guards against the running attrition total drifting from its increments over 5e4 steps (a
     # plain running sum is off by about 1e-12 there), and against the compensation carrying past a
     # cap: totals within two roundings of math.fsum, a capped particle exactly on its cap.
-    from refmodel.accounting import WearState
+    from refmodel.wear.accounting import WearState
 
     n_steps = 50_000
     e, a = np.array([3e-9, 1e-8, 1e-13]), np.array([1e-10, 2e-9, 3e-16])
@@ -894,9 +891,9 @@ def test_sliding_totals_in_the_stepper_are_the_compensated_sums() -> None:
     # Guards against the stepper's totals parting from the per-step increments: a sphere sliding
     # into rolling (abrasion and heating every step) ends with attrition and heat within a few
     # roundings of math.fsum of each step's flux dt and power dt.
-    from refmodel.integrate import Stepper
-    from refmodel.pipeline import compile_pipeline
-    from refmodel.scene import build_scene
+    from refmodel.case.pipeline import compile_pipeline
+    from refmodel.case.scene import build_scene
+    from refmodel.integrate.stepper import Stepper
 
     data = _resting_case(6000)
     data["particles"][0]["velocity"] = [0.5, 0.0, 0.0]
@@ -962,7 +959,7 @@ def test_time_step_too_large_for_the_contact_warns(
     # Guards against silent garbage when dt is one to twenty contact times (energy gain, tunnelling
     # through the wall or the partner): the run stays finite and says so with an
     # UnresolvedContactWarning naming the particle and the time step.
-    from refmodel.resolution import UnresolvedContactWarning
+    from refmodel.integrate.resolution import UnresolvedContactWarning
 
     imp = Impact(d2=d2, steps_per_contact=1, contacts=5.0)
     data = imp.case()
@@ -1129,7 +1126,7 @@ def test_soft_sphere_at_100_m_per_s_warns_of_the_deep_overlap() -> None:
     # Guards against silent garbage when the material is too soft for the speed (5e6 Pa at 100 m/s:
     # the Hertz overlap would exceed the radius, and the sphere would cross the wall with a well-
     # resolved step): an UnresolvedContactWarning names the overlap, and the run stays finite.
-    from refmodel.resolution import UnresolvedContactWarning
+    from refmodel.integrate.resolution import UnresolvedContactWarning
 
     imp = Impact(speed=100.0, youngs=MIN_YOUNGS_MODULUS)
     r = 0.5 * imp.d

@@ -16,9 +16,9 @@ import pytest
 from conftest import approx, free_flight_contact, hertz_inputs, run_named, variant
 
 from refmodel import analytic
-from refmodel.integrate import Result, run_case
-from refmodel.output import summary, timeseries_rows
-from refmodel.wear import abrasion, erosion
+from refmodel.integrate.output import summary, timeseries_rows
+from refmodel.integrate.stepper import Result, run_case
+from refmodel.wear.laws import abrasion, erosion
 
 SETTINGS = "contact.settings."
 EPS = float(np.finfo(float).eps)

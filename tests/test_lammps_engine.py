@@ -17,7 +17,8 @@ from harness.compare import check_case, mechanics_case, tolerance
 from harness.lammps.contacts import contact_records, read_binary_dump
 from harness.lammps.engine import post_processed_reason, run_case_lammps
 from harness.lammps.script import LammpsOptions, wall_fixes
-from refmodel.case import load_case, sphere_mass
+from refmodel.case.fields import sphere_mass
+from refmodel.case.files import load_case
 
 pytestmark = pytest.mark.lammps
 

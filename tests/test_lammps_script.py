@@ -23,13 +23,15 @@ from harness.compare import mechanics_case
 from harness.lammps.engine import LammpsEngine
 from harness.lammps.script import LammpsOptions, unsupported, write_script
 from harness.script import write_data
-from refmodel.case import Case, parse_case, sphere_mass
+from refmodel.case.fields import sphere_mass
+from refmodel.case.files import parse_case
+from refmodel.case.materials import build_tables
+from refmodel.case.model import Case
 from refmodel.contact import registry
 from refmodel.contact.base import NormalForce, TangentialForce, TangentialModel
 from refmodel.contact.hertz import hertz
 from refmodel.contact.hooke import hooke
 from refmodel.contact.kinematics import Kinematics
-from refmodel.materials import build_tables
 
 #: p(C) of LAMMPS' tsuji damping, constant term first (pair_granular.cpp, coeff())
 TSUJI = np.polynomial.Polynomial([1.2728, -4.2783, 11.087, -22.348, 27.467, -18.022, 4.8218])

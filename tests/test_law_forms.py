@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 from conftest import approx, variant
 
-from refmodel.accounting import follow_attrition, radius_change
+from refmodel.case.scene import build_scene
 from refmodel.contact import kinematics, registry
 from refmodel.contact.kinematics import ParticleColumns
-from refmodel.scene import build_scene
-from refmodel.wear import abrasion, abrasion_float
+from refmodel.wear.accounting import follow_attrition, radius_change
+from refmodel.wear.laws import abrasion, abrasion_float
 
 RNG_SEED = 20261217
 STATES = 200
@@ -191,7 +191,7 @@ def test_converged_right_hand_side_is_the_stepper_contact(case_name: str) -> Non
     """The converged mode's contact at a random state: its overlap, normal speed, F_n and
     contact-point velocity equal the stepper's kinematics and normal law (1e-12; the
     overlap is formed from displacements there, without cancellation)."""
-    from refmodel.converged import Candidate, ContactODE, Flight
+    from refmodel.integrate.converged import Candidate, ContactODE, Flight
 
     case = variant(case_name)
     rng = np.random.default_rng(RNG_SEED + 5)

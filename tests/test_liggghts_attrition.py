@@ -18,8 +18,10 @@ from harness.compare import check_case, shortened
 from harness.dumps import read_dump_custom
 from harness.engine import mpi_launcher, run_liggghts
 from harness.script import ScriptOptions, addon_unsupported, write_data, write_script
-from refmodel.case import Case, load_case, sphere_mass
-from refmodel.integrate import run_case
+from refmodel.case.fields import sphere_mass
+from refmodel.case.files import load_case
+from refmodel.case.model import Case
+from refmodel.integrate.stepper import run_case
 
 pytestmark = pytest.mark.liggghts
 

@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 from attrition.cli import app
 from harness.engines import LIGGGHTS, LIGGGHTS_ATTRITION, liggghts_engine
 from harness.ensemble import check_ensemble, groups, place, reach, still_axes
-from refmodel.case import Case
+from refmodel.case.model import Case
 
 
 def _members(base: str, n: int, seed: int, stiffness: bool = True) -> list[Case]:

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from conftest import run_named, variant
 
-from refmodel import modes
-from refmodel.converged import UnsupportedCase
-from refmodel.integrate import run_case
+from refmodel.integrate import modes
+from refmodel.integrate.converged import UnsupportedCase
+from refmodel.integrate.stepper import run_case
 
 
 @pytest.mark.parametrize("name", sorted(modes.MODES))

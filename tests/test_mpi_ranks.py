@@ -28,8 +28,8 @@ from harness.dumps import Frame
 from harness.engine import CaseRun, mpi_launcher
 from harness.engines import LIGGGHTS_ATTRITION, LIGGGHTS_ENGINES
 from harness.script import box
-from refmodel.case import Case
-from refmodel.integrate import run_case
+from refmodel.case.model import Case
+from refmodel.integrate.stepper import run_case
 
 pytestmark = pytest.mark.liggghts
 

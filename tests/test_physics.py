@@ -19,9 +19,10 @@ from conftest import (
 )
 
 from refmodel import analytic
-from refmodel.case import Case, parse_case
-from refmodel.converged import converged
-from refmodel.integrate import Result, run_case
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
+from refmodel.integrate.converged import converged
+from refmodel.integrate.stepper import Result, run_case
 
 Y, NU, RHO, D = 5.0e6, 0.45, 2500.0, 0.01
 EPS = float(np.finfo(float).eps)

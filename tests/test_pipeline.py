@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from conftest import variant
 
-from refmodel.case import Case
-from refmodel.integrate import Stepper, run_case
-from refmodel.pipeline import Pipeline, compile_pipeline
-from refmodel.scene import build_scene
+from refmodel.case.model import Case
+from refmodel.case.pipeline import Pipeline, compile_pipeline
+from refmodel.case.scene import build_scene
+from refmodel.integrate.stepper import Stepper, run_case
 
 SETTINGS = "contact.settings."
 MECHANICS = ("contact_detection", "normal_force", "tangential_force")

@@ -41,10 +41,11 @@ from harness.postprocess import (
     read_records,
     write_records,
 )
-from refmodel.case import Case, load_case, with_changes
-from refmodel.closed_forms import evaluate
+from refmodel.case.files import load_case, with_changes
+from refmodel.case.model import Case
 from refmodel.contact.kinematics import ParticleColumns
-from refmodel.integrate import Result, run_case
+from refmodel.integrate.stepper import Result, run_case
+from refmodel.study.closed_forms import evaluate
 
 runner = CliRunner()
 #: the outputs compared, per sample (R16: those the case's settings switch on)

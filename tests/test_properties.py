@@ -23,9 +23,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from refmodel.case import CaseError, parse_case, sphere_mass
-from refmodel.integrate import Result, run_case
-from refmodel.wear import abrasion, clamp, erosion, wear_batch
+from refmodel.case.errors import CaseError
+from refmodel.case.fields import sphere_mass
+from refmodel.case.files import parse_case
+from refmodel.integrate.stepper import Result, run_case
+from refmodel.wear.laws import abrasion, clamp, erosion, wear_batch
 
 REL = 1e-12
 

@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 from conftest import ROOT, variant
 
-from refmodel.case import CaseError
+from refmodel.case.errors import CaseError
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.case.scene import build_scene
 from refmodel.contact import registry
 from refmodel.contact.base import NormalForce, TangentialForce, TangentialModel
 from refmodel.contact.kinematics import Kinematics
-from refmodel.converged import UnsupportedCase, converged
-from refmodel.integrate import Stepper, run_case
-from refmodel.pipeline import compile_pipeline
-from refmodel.scene import build_scene
+from refmodel.integrate.converged import UnsupportedCase, converged
+from refmodel.integrate.stepper import Stepper, run_case
 
 Array = np.ndarray
 

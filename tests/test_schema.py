@@ -14,20 +14,14 @@ import pydantic
 import pytest
 from conftest import ROOT, case_dict, drop, put, variant
 
-from refmodel import schema_doc
-from refmodel.case import (
-    Case,
-    CaseError,
-    Globals,
-    Interaction,
-    Material,
-    Particle,
-    field_path,
-    parse_case,
-)
-from refmodel.integrate import run_case
-from refmodel.output import PARTICLE_OUTPUTS, summary
-from refmodel.schema import field_doc, field_docs, tables, undocumented
+from refmodel.case import schema_doc
+from refmodel.case.errors import CaseError, field_path
+from refmodel.case.files import parse_case
+from refmodel.case.model import Case
+from refmodel.case.schema import field_doc, field_docs, tables, undocumented
+from refmodel.case.tables import Globals, Interaction, Material, Particle
+from refmodel.integrate.output import PARTICLE_OUTPUTS, summary
+from refmodel.integrate.stepper import run_case
 from service import schemas
 
 README = ROOT / "cases" / "README.md"

@@ -12,7 +12,8 @@ import pytest
 from conftest import case_dict, variant
 
 from harness.script import ScriptOptions, file_name, name, number, write_data, write_script
-from refmodel.case import CaseError, parse_case
+from refmodel.case.errors import CaseError
+from refmodel.case.files import parse_case
 
 ATTACKS = [
     "x\nshell rm -rf /",

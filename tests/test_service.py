@@ -9,7 +9,7 @@ import pytest
 from conftest import kernel_answer, random_contact
 from fastapi.testclient import TestClient
 
-from refmodel.wear import wear_batch
+from refmodel.wear.laws import wear_batch
 from service.app import create_app
 from service.settings import Settings
 
@@ -194,7 +194,7 @@ def test_cases(client: TestClient) -> None:
 
 
 def test_model_lists_every_keyword_property_and_output(client: TestClient) -> None:
-    from refmodel.case import ContactSettings, Interaction
+    from refmodel.case.tables import ContactSettings, Interaction
 
     m = client.get("/v1/model").json()
     keywords = {k["name"] for k in m["keywords"]}
@@ -216,8 +216,8 @@ def test_model_lists_every_keyword_property_and_output(client: TestClient) -> No
 def test_model_documents_every_field_of_the_case_format(client: TestClient) -> None:
     """No null description: every keyword, property, case field and output has one,
     and every row says its unit (null: not a quantity)."""
-    from refmodel.case import Case
-    from refmodel.schema import tables
+    from refmodel.case.model import Case
+    from refmodel.case.schema import tables
 
     m = client.get("/v1/model").json()
     rows = [row for group in m.values() for row in group]

@@ -43,7 +43,7 @@ from schemathesis.checks import (
     status_code_conformance,
 )
 
-from refmodel.case import bundled_cases, load_case_data, parse_case
+from refmodel.case.files import bundled_cases, load_case_data, parse_case
 from service import examples
 from service.app import create_app
 from service.schemas import SweepRequest

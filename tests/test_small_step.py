@@ -4,8 +4,8 @@ two-body case, with every wear stage on."""
 from __future__ import annotations
 
 from bench.small_step import small_cases
-from refmodel.case import bundled_cases, load_case
-from refmodel.pipeline import compile_pipeline
+from refmodel.case.files import bundled_cases, load_case
+from refmodel.case.pipeline import compile_pipeline
 
 EVERY = ("erosion", "abrasion", "attrition_limit", "mass_change", "size_change", "heating")
 

@@ -20,10 +20,10 @@ import pytest
 from conftest import CASES, approx, variant
 from typer.testing import CliRunner
 
-import refmodel.sweep as sweep_module
+import refmodel.study.sweep as sweep_module
 from attrition.cli import app
-from refmodel.case import Case
-from refmodel.sweep import (
+from refmodel.case.model import Case
+from refmodel.study.sweep import (
     CHUNK_MEMBERS,
     AxisSpec,
     Sweep,
@@ -34,7 +34,7 @@ from refmodel.sweep import (
     parse_vary,
     shard_range,
 )
-from refmodel.sweep_report import SweepOutputError, merge, run_sweep
+from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
 
 runner = CliRunner()
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from refmodel.sweep import SWEEPS_DIR, SweepError, load_sweep_file
-from refmodel.sweep_expect import SweepExpectation, merged_records, parse_expect
-from refmodel.sweep_report import run_sweep
+from refmodel.study.sweep import SWEEPS_DIR, SweepError, load_sweep_file
+from refmodel.study.sweep_expect import SweepExpectation, merged_records, parse_expect
+from refmodel.study.sweep_report import run_sweep
 
 #: the bundled sweeps whose expectations are closed forms (cases/sweeps/)
 EXPECTING = ("chung_ooi_4_angles", "erosion_speed", "abrasion_friction")

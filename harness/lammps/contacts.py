@@ -36,14 +36,14 @@ from numpy.typing import NDArray
 
 from harness.engine import in_dialect
 from harness.postprocess import ContactRecords, check_records
-from refmodel.case import Case
+from refmodel.case.model import Case
+from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics
 from refmodel.contact.dialect import LAMMPS_NAME
 from refmodel.contact.kinematics import ParticleColumns
-from refmodel.integrate import ALL_PAIRS_MAX, INERTIA
-from refmodel.neighbors import NeighborList, all_pairs
-from refmodel.output import STATE_COLUMNS
-from refmodel.scene import Scene, build_scene
+from refmodel.integrate.neighbors import NeighborList, all_pairs
+from refmodel.integrate.output import STATE_COLUMNS
+from refmodel.integrate.stepper import ALL_PAIRS_MAX, INERTIA
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

@@ -18,7 +18,7 @@ from harness.lammps.contacts import contact_records
 from harness.lammps.script import LammpsOptions, unsupported, wall_fixes, write_script
 from harness.postprocess import NOTE, WearSamples, not_post_processable, post_process
 from harness.script import write_data
-from refmodel.case import Case
+from refmodel.case.model import Case
 from refmodel.contact.dialect import LAMMPS_NAME
 
 LAMMPS = "lammps"

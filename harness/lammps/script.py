@@ -24,10 +24,10 @@ from dataclasses import dataclass
 
 from harness.lammps.contacts import contact_columns
 from harness.script import DUMP_COLUMNS, file_name, name, number, numbers, sample_dumps, wall_shear
-from refmodel.case import Case
+from refmodel.case.model import Case
+from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import lammps
 from refmodel.contact.lammps import lammps_unsupported
-from refmodel.scene import Scene, build_scene
 
 #: the words of refmodel.contact.lammps' coefficients that are not numbers
 COEFFICIENT_KEYWORDS = frozenset(

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from refmodel.contact.kinematics import Kinematics
 
 if TYPE_CHECKING:
-    from refmodel.materials import PropertyTables
+    from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 

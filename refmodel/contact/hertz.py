@@ -24,7 +24,7 @@ from refmodel import analytic
 from refmodel.contact.base import NormalForce, NormalModel, Scaling
 
 if TYPE_CHECKING:
-    from refmodel.materials import PropertyTables
+    from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 

@@ -26,7 +26,7 @@ from refmodel.contact.hertz import Hertz
 from refmodel.contact.lammps_damping import tsuji_alpha
 
 if TYPE_CHECKING:
-    from refmodel.materials import PropertyTables
+    from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 

@@ -30,8 +30,8 @@ import numpy as np
 from refmodel.contact import hertz_lammps, hooke, lammps_damping
 
 if TYPE_CHECKING:
-    from refmodel.case import Case
-    from refmodel.scene import Scene
+    from refmodel.case.model import Case
+    from refmodel.case.scene import Scene
 
 
 @dataclass(frozen=True)
@@ -169,7 +169,7 @@ def lammps_unsupported(case: Case, scene: Scene | None = None) -> str | None:
         if contact.settings.on(field):
             return f"contact.settings.{alias}: {why}, and LAMMPS cannot follow it"
     if _PER_CONTACT[contact.normal]:
-        from refmodel.scene import build_scene
+        from refmodel.case.scene import build_scene
 
         p = (scene if scene is not None else build_scene(case)).particles
         for t in np.unique(p.type):

@@ -8,7 +8,9 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, HTTPException, Path, Request
 
-from refmodel.case import NAME_PATTERN, Case, bundled_cases, load_case_data
+from refmodel.case.fields import NAME_PATTERN
+from refmodel.case.files import bundled_cases, load_case_data
+from refmodel.case.model import Case
 from service.errors import WORK_RESPONSES
 from service.examples import CASE_NAMES, RUN_NAMES, RUN_OPTIONS, path_examples
 from service.schemas import CaseDetail, CaseInfo, Problem, RunOptions, SimulateResponse

@@ -14,9 +14,10 @@ from fastapi import APIRouter
 from pydantic import BaseModel
 from pydantic_core import to_jsonable_python
 
-from refmodel.case import Case, Contact, ContactSettings, Globals, Interaction, Material, Particle
-from refmodel.output import PARTICLE_OUTPUTS
-from refmodel.schema import FieldDoc, field_docs, tables
+from refmodel.case.model import Case
+from refmodel.case.schema import FieldDoc, field_docs, tables
+from refmodel.case.tables import Contact, ContactSettings, Globals, Interaction, Material, Particle
+from refmodel.integrate.output import PARTICLE_OUTPUTS
 
 router = APIRouter(prefix="/v1", tags=["model"])
 

@@ -19,7 +19,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
 from pydantic import BaseModel, ValidationError
 
-from refmodel.wear import BatchWear, wear_batch, wear_contact
+from refmodel.wear.laws import BatchWear, wear_batch, wear_contact
 from service.errors import WORK_RESPONSES, invalid
 from service.examples import WEAR, WEAR_BATCH, Examples
 from service.jobs import Deadline

@@ -89,9 +89,9 @@ def _csv_without_timing(text: str) -> str:
 
 
 def runs() -> Iterator[tuple[str, str]]:
-    from refmodel.case import bundled_cases, load_case
-    from refmodel.integrate import run_case
-    from refmodel.output import write_outputs
+    from refmodel.case.files import bundled_cases, load_case
+    from refmodel.integrate.output import write_outputs
+    from refmodel.integrate.stepper import run_case
 
     for path in bundled_cases():
         case = load_case(path)
@@ -108,8 +108,9 @@ def runs() -> Iterator[tuple[str, str]]:
 
 
 def converged() -> Iterator[tuple[str, str]]:
-    from refmodel.case import CaseError, bundled_cases, load_case
-    from refmodel.modes import MODES
+    from refmodel.case.errors import CaseError
+    from refmodel.case.files import bundled_cases, load_case
+    from refmodel.integrate.modes import MODES
 
     mode = MODES["converged"]
     for path in bundled_cases():

@@ -32,7 +32,7 @@ def test_a_changed_number_changes_a_digest(monkeypatch: pytest.MonkeyPatch) -> N
     import dataclasses
     import math
 
-    from refmodel.modes import Converged
+    from refmodel.integrate.modes import Converged
 
     real = Converged.outcome
 

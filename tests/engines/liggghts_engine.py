@@ -27,7 +27,7 @@ def main(argv: list[str]) -> int:
         )
         return 0
     from harness.engine import EngineError, find_liggghts, run_case_liggghts
-    from refmodel.case import parse_case
+    from refmodel.case.files import parse_case
 
     case_json, run_dir = Path(argv[0]), Path(argv[1])
     case = parse_case(json.loads(case_json.read_text(encoding="utf-8"))["case"], str(case_json))

@@ -47,10 +47,10 @@ def write_samples(run_dir: Path, header: Sequence[str], rows: Iterable[Sequence[
 
 def run(case_json: Path, run_dir: Path, wear: bool) -> None:
     """Run the case of ``case_json`` with the reference; write its samples."""
-    from refmodel.case import parse_case
-    from refmodel.integrate import Samples, Stepper, record
-    from refmodel.pipeline import compile_pipeline
-    from refmodel.scene import build_scene
+    from refmodel.case.files import parse_case
+    from refmodel.case.pipeline import compile_pipeline
+    from refmodel.case.scene import build_scene
+    from refmodel.integrate.stepper import Samples, Stepper, record
 
     case = parse_case(json.loads(case_json.read_text(encoding="utf-8"))["case"], str(case_json))
     scene, pipeline = build_scene(case), compile_pipeline(case)

@@ -29,10 +29,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel import modes
-from refmodel.ensemble import MemberResult
-from refmodel.sweep import Member, Sweep, Values, run_built_chunks
-from refmodel.sweep_expect import ExpectCheck, check_expectations, merged_records, reference_values
+from refmodel.integrate import modes
+from refmodel.integrate.ensemble import MemberResult
+from refmodel.study.sweep import Member, Sweep, Values, run_built_chunks
+from refmodel.study.sweep_expect import (
+    ExpectCheck,
+    check_expectations,
+    merged_records,
+    reference_values,
+)
 from refmodel.write import atomic_write
 
 Array = NDArray[np.float64]

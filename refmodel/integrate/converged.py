@@ -124,16 +124,17 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from refmodel.accounting import WearState, follow_attrition, mass_after, radius_change
-from refmodel.case import Case, CaseError
+from refmodel.case.errors import CaseError
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics, registry
 from refmodel.contact.dialect import LIGGGHTS
 from refmodel.contact.kinematics import contact_velocity_floats, lever_arm
-from refmodel.integrate import INERTIA
-from refmodel.outcome import ContactOutcome
-from refmodel.pipeline import compile_pipeline
-from refmodel.scene import Scene, build_scene
-from refmodel.wear import abrasion_float, erosion
+from refmodel.integrate.outcome import ContactOutcome
+from refmodel.integrate.stepper import INERTIA
+from refmodel.wear.accounting import WearState, follow_attrition, mass_after, radius_change
+from refmodel.wear.laws import abrasion_float, erosion
 
 Array = NDArray[np.float64]
 #: What ContactODE.eval returns.

@@ -12,7 +12,8 @@ from functools import cached_property
 
 import numpy as np
 
-from refmodel.case import Case, ContactSettings
+from refmodel.case.model import Case
+from refmodel.case.tables import ContactSettings
 
 #: the wear stages, each fed by a wear severity: (stage, keyword, Interaction field)
 SEVERITY_STAGES = (

@@ -34,14 +34,15 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel import modes
-from refmodel.case import Case
-from refmodel.integrate import Members, Result, Samples, Stepper, run_case
-from refmodel.materials import PropertyTables, build_tables
-from refmodel.outcome import ContactOutcome, FirstContactMeter, Walls, measure
-from refmodel.pipeline import compile_pipeline
-from refmodel.scene import Particles, Scene, build_scene
-from refmodel.scene import Walls as SceneWalls
+from refmodel.case.materials import build_tables
+from refmodel.case.model import Case
+from refmodel.case.pipeline import compile_pipeline
+from refmodel.case.scene import Particles, Scene, build_scene
+from refmodel.case.scene import Walls as SceneWalls
+from refmodel.contact.properties import PropertyTables
+from refmodel.integrate import modes
+from refmodel.integrate.outcome import ContactOutcome, FirstContactMeter, Walls, measure
+from refmodel.integrate.stepper import Members, Result, Samples, Stepper, run_case
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

@@ -27,10 +27,10 @@ from numpy.typing import NDArray
 from refmodel.contact.kinematics import Kinematics, ParticleColumns, dot
 
 if TYPE_CHECKING:
-    from refmodel.case import Case
-    from refmodel.integrate import Group
-    from refmodel.outcome import ContactOutcome
-    from refmodel.scene import Particles
+    from refmodel.case.model import Case
+    from refmodel.case.scene import Particles
+    from refmodel.integrate.outcome import ContactOutcome
+    from refmodel.integrate.stepper import Group
 
 Array = NDArray[np.float64]
 
@@ -97,8 +97,8 @@ class FixedStepMode(IntegrationMode):
     def timed_outcome(self, case: Case) -> tuple[ContactOutcome, float]:
         """The outcome, and the wall time (s) of the run itself (not of measuring it):
         measuring a contact's start and end needs every step's state (``trace``)."""
-        from refmodel.integrate import run_case
-        from refmodel.outcome import measure
+        from refmodel.integrate.outcome import measure
+        from refmodel.integrate.stepper import run_case
 
         start = time.perf_counter()
         result = run_case(case, mode=self.name, trace=True)
@@ -145,12 +145,12 @@ class Converged(IntegrationMode):
         self.rtol, self.atol, self.method = rtol, atol, method
 
     def refusal(self, case: Case) -> str | None:
-        from refmodel.converged import refusal
+        from refmodel.integrate.converged import refusal
 
         return refusal(case)
 
     def outcome(self, case: Case) -> ContactOutcome:
-        from refmodel.converged import converged
+        from refmodel.integrate.converged import converged
 
         return converged(case, rtol=self.rtol, atol=self.atol, method=self.method)
 

@@ -18,10 +18,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from refmodel.case import EXPECT_QUANTITIES, Case
-from refmodel.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
-from refmodel.ensemble import MemberResult
-from refmodel.expect import AXIS, RESULT_ARRAYS
+from refmodel.case.expectations import EXPECT_QUANTITIES
+from refmodel.case.model import Case
+from refmodel.integrate.ensemble import MemberResult
+from refmodel.study.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
+from refmodel.study.expect import AXIS, RESULT_ARRAYS
 
 #: keys of an ``[[expect]]`` table of a sweep file
 KEYS = ("quantity", "particle", "closed_form", "tolerance", "floor", "at_least", "note")

@@ -41,8 +41,10 @@ from numpy.typing import NDArray
 from scipy.spatial.distance import pdist
 
 from refmodel import analytic
-from refmodel.case import Case, sphere_mass
-from refmodel.materials import PropertyTables, build_tables
+from refmodel.case.fields import sphere_mass
+from refmodel.case.materials import build_tables
+from refmodel.case.model import Case
+from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 

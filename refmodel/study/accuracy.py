@@ -20,10 +20,11 @@ from pathlib import Path
 import numpy as np
 
 from refmodel import analytic
-from refmodel import modes as _modes
-from refmodel.case import Case, with_changes
-from refmodel.closed_forms import touches
-from refmodel.outcome import ContactOutcome
+from refmodel.case.files import with_changes
+from refmodel.case.model import Case
+from refmodel.integrate import modes as _modes
+from refmodel.integrate.outcome import ContactOutcome
+from refmodel.study.closed_forms import touches
 from refmodel.write import md_table
 
 #: the engine this module runs itself; any other comes with its runner (harness/)

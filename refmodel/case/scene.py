@@ -11,8 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel.case import Case, sphere_mass
-from refmodel.materials import PropertyTables, build_tables
+from refmodel.case.fields import sphere_mass
+from refmodel.case.materials import build_tables
+from refmodel.case.model import Case
+from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

@@ -15,10 +15,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from refmodel.contact import kinematics
-from refmodel.neighbors import blocks
+from refmodel.integrate.neighbors import blocks
 
 if TYPE_CHECKING:
-    from refmodel.integrate import Result
+    from refmodel.integrate.stepper import Result
 
 Array = NDArray[np.float64]
 

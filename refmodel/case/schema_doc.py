@@ -24,8 +24,8 @@ from typing import Any, Literal, get_args, get_origin
 import annotated_types as at
 from pydantic import BaseModel
 
-from refmodel.case import Case
-from refmodel.schema import (
+from refmodel.case.model import Case
+from refmodel.case.schema import (
     FieldDoc,
     Table,
     bounds_of,

@@ -6,8 +6,7 @@
 - G*  = 1 / (2 (2 - nu_i)(1 + nu_i) / Y_i + 2 (2 - nu_j)(1 + nu_j) / Y_j)    [Pa]
 - beta = ln(e) / sqrt(ln(e)^2 + pi^2)                                        [-]
 
-Tables are indexed with 0-based types (LIGGGHTS type 1 is row 0).
-"""
+Tables are indexed with 0-based types (LIGGGHTS type 1 is row 0)."""
 
 from __future__ import annotations
 
@@ -17,8 +16,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-
-from refmodel.case import Case
 
 Array = NDArray[np.float64]
 
@@ -61,40 +58,3 @@ def beta_from_restitution(e: Array) -> Array:
     """Damping ratio beta (negative for e < 1), as LIGGGHTS' createBetaEff."""
     log_e = np.log(e)
     return log_e / np.sqrt(log_e**2.0 + np.pi**2.0)
-
-
-def build_tables(case: Case) -> PropertyTables:
-    """Combine the case's materials and interactions into LIGGGHTS' tables."""
-    n = case.n_types
-    y = np.array([case.material(t).youngs_modulus for t in range(1, n + 1)])
-    nu = np.array([case.material(t).poissons_ratio for t in range(1, n + 1)])
-    yi, yj = np.meshgrid(y, y, indexing="ij")
-    nui, nuj = np.meshgrid(nu, nu, indexing="ij")
-
-    def pair_table(field: str, missing: float) -> Array:
-        out = np.full((n, n), missing)
-        for i in range(n):
-            for j in range(n):
-                value = getattr(case.interaction(i + 1, j + 1), field)
-                if value is not None:
-                    out[i, j] = value
-        return out
-
-    restitution = pair_table("coefficient_restitution", 1.0)
-    limits = [case.material(t).attrition_limit for t in range(1, n + 1)]
-    moisture = [case.material(t).max_moisture for t in range(1, n + 1)]
-    char_vel = case.globals.characteristic_velocity
-    return PropertyTables(
-        youngs_eff=np.asarray(youngs_eff(yi, nui, yj, nuj)),
-        shear_eff=np.asarray(shear_eff(yi, nui, yj, nuj)),
-        restitution_log=np.log(restitution),
-        beta_eff=np.asarray(beta_from_restitution(restitution)),
-        friction=pair_table("coefficient_friction", 0.0),
-        abrasive_severity=pair_table("abrasive_wear_severity", 0.0),
-        erosive_severity=pair_table("erosive_wear_severity", 0.0),
-        velocity_limit=pair_table("velocity_limit", 0.0),
-        force_limit=pair_table("force_limit", 0.0),
-        attrition_limit=np.array([np.inf if v is None else v for v in limits]),
-        max_moisture=np.array([0.0 if v is None else v for v in moisture]),
-        characteristic_velocity=float("nan") if char_vel is None else char_vel,
-    )

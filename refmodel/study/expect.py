@@ -31,18 +31,13 @@ from pathlib import Path
 
 import numpy as np
 
-from refmodel.case import (
-    EXPECT_QUANTITIES,
-    Case,
-    CaseError,
-    Expectation,
-    ExpectQuantity,
-    load_case_data,
-    parse_case,
-)
-from refmodel.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
-from refmodel.integrate import Result, run_case
-from refmodel.outcome import ContactOutcome, measure
+from refmodel.case.errors import CaseError
+from refmodel.case.expectations import EXPECT_QUANTITIES, Expectation, ExpectQuantity
+from refmodel.case.files import load_case_data, parse_case
+from refmodel.case.model import Case
+from refmodel.integrate.outcome import ContactOutcome, measure
+from refmodel.integrate.stepper import Result, run_case
+from refmodel.study.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
 from refmodel.write import atomic_write
 
 #: How closely a stored closed-form or converged value must equal the recomputed one,
@@ -216,7 +211,7 @@ class Converged:
 
 def solve_converged(case: Case) -> Converged:
     """The converged mode on ``case`` (refmodel.converged; UnsupportedCase if refused)."""
-    from refmodel.converged import converged_bodies
+    from refmodel.integrate.converged import converged_bodies
 
     out, radius, mass = converged_bodies(case)
     return Converged(out, radius, mass)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from refmodel.integrate import Result
+from refmodel.integrate.stepper import Result
 from refmodel.write import atomic_write
 
 MAX_PLOTTED_PARTICLES = 12

@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from refmodel import accuracy
-from refmodel.accuracy import Point, Sweep, two_body
-from refmodel.advisor import Advice, advise
-from refmodel.case import Case
-from refmodel.converged import UnsupportedCase, converged
+from refmodel.case.model import Case
+from refmodel.integrate.converged import UnsupportedCase, converged
+from refmodel.study import accuracy
+from refmodel.study.accuracy import Point, Sweep, two_body
+from refmodel.study.advisor import Advice, advise
 
 #: the quantities whose orders the summary reports
 SUMMARY_ORDERS = ("velocity", "restitution", "contact_duration", "max_overlap", "attrition")

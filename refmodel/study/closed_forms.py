@@ -24,7 +24,8 @@ from refmodel import analytic
 from refmodel.contact import hertz, hooke
 
 if TYPE_CHECKING:
-    from refmodel.case import Case, Interaction
+    from refmodel.case.model import Case
+    from refmodel.case.tables import Interaction
 
 Vector = NDArray[np.float64]
 

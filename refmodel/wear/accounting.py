@@ -26,9 +26,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel.pipeline import Pipeline
-from refmodel.scene import Particles, Scene
-from refmodel.wear import clamp
+from refmodel.case.pipeline import Pipeline
+from refmodel.case.scene import Particles, Scene
+from refmodel.wear.laws import clamp
 
 Array = NDArray[np.float64]
 

@@ -34,11 +34,13 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel
 
-from refmodel import modes
-from refmodel.case import CASES_DIR, Case, CaseError, load_case, parse_case
-from refmodel.ensemble import MemberResult, run_members
-from refmodel.schema import bare_type
-from refmodel.sweep_expect import SweepExpectation, SweepExpectError, parse_expect
+from refmodel.case.errors import CaseError
+from refmodel.case.files import CASES_DIR, load_case, parse_case
+from refmodel.case.model import Case
+from refmodel.case.schema import bare_type
+from refmodel.integrate import modes
+from refmodel.integrate.ensemble import MemberResult, run_members
+from refmodel.study.sweep_expect import SweepExpectation, SweepExpectError, parse_expect
 
 Array = NDArray[np.float64]
 

@@ -33,14 +33,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel import modes
-from refmodel.accounting import HeatingState, Ledger, WearState, follow_attrition
-from refmodel.case import Case
+from refmodel.case.model import Case
+from refmodel.case.pipeline import Pipeline, compile_pipeline
+from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics
 from refmodel.contact.base import NormalForce
 from refmodel.contact.kinematics import Kinematics, ParticleColumns
-from refmodel.modes import FixedStepMode
-from refmodel.neighbors import (
+from refmodel.integrate import modes
+from refmodel.integrate.modes import FixedStepMode
+from refmodel.integrate.neighbors import (
     Candidates,
     MemberRebuilds,
     NeighborList,
@@ -49,10 +50,9 @@ from refmodel.neighbors import (
     member_pairs,
     member_walls,
 )
-from refmodel.pipeline import Pipeline, compile_pipeline
-from refmodel.resolution import ResolutionCheck
-from refmodel.scene import Scene, build_scene
-from refmodel.wear import abrasion, erosion
+from refmodel.integrate.resolution import ResolutionCheck
+from refmodel.wear.accounting import HeatingState, Ledger, WearState, follow_attrition
+from refmodel.wear.laws import abrasion, erosion
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
