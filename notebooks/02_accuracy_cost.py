@@ -144,7 +144,7 @@ def counting_runner(case, mode):
     """The reference at the case's step in ``mode``: its outcome and the wall time (s)
     of the run; also notes the duration as (steps with overlap) x dt."""
     start = time.perf_counter()
-    result = run_case(case, mode=mode, trace=True)
+    result = run_case(case, mode=modes.fixed_step_mode(mode), trace=True)
     wall = time.perf_counter() - start
     x, radius = result.trajectory.x, result.trajectory.radius
     overlap = radius.sum(axis=1) - np.linalg.norm(x[:, 0] - x[:, 1], axis=1)

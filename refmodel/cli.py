@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, TypeVar
+from typing import Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
@@ -19,13 +19,14 @@ from refmodel.case.errors import CaseError
 from refmodel.case.files import bundled_cases, load_case
 from refmodel.case.model import Case
 from refmodel.case.pipeline import compile_pipeline
-from refmodel.integrate.modes import DEFAULT, fixed_step_mode
+from refmodel.integrate.contract import FixedStepMode
+from refmodel.integrate.modes import DEFAULT, STANDARD, fixed_step_mode
 from refmodel.integrate.output import summary, write_outputs
 from refmodel.integrate.stepper import Result, run_case
 from refmodel.study.advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
-
-if TYPE_CHECKING:
-    from refmodel.study.expect import CaseChecks
+from refmodel.study.expect import CaseChecks, UpdateError, check_case, run_for, update_file
+from refmodel.study.sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
+from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
 
 T = TypeVar("T")
 
@@ -56,7 +57,7 @@ def load_or_exit(path: Path) -> Case:
         raise typer.Exit(2) from None
 
 
-def _run_with_progress(case: Case, quiet: bool, mode: str = DEFAULT) -> Result:
+def _run_with_progress(case: Case, quiet: bool, mode: FixedStepMode = STANDARD) -> Result:
     return _with_steps(case.name, quiet, lambda tick: run_case(case, progress=tick, mode=mode))
 
 
@@ -99,7 +100,7 @@ def run_command(
 ) -> None:
     """Run one case; write summary.json, timeseries.csv and attrition.png into OUT."""
     try:
-        fixed_step_mode(integrator)
+        mode = fixed_step_mode(integrator)
     except ValueError as err:
         err_console.print(f"[red]error:[/red] --integrator: {err}", highlight=False)
         raise typer.Exit(2) from None
@@ -108,7 +109,7 @@ def run_command(
         console.print(compile_pipeline(case).explain(), highlight=False)
         return
     _warn_timestep(advise(case))
-    result = _run_with_progress(case, quiet, integrator)
+    result = _run_with_progress(case, quiet, mode)
     files = write_outputs(result, out)
     console.print(_summary_table(result))
     console.print(f"wrote {', '.join(str(f) for f in files.values())}", highlight=False)
@@ -251,7 +252,6 @@ def expect_command(
     """Check the expected values ([[expect]]) of cases against their runs; exit status 1
     if one misses, 2 for a bad case. With --update: rewrite the regression values of
     the cases named, in place (no other value and no other byte of the file changes)."""
-    from refmodel.study.expect import UpdateError, check_case, run_for, update_file
 
     if update:
         if not cases:
@@ -352,11 +352,9 @@ def sweep_run_command(
     """Run a sweep with the reference engine; write sweep.csv, sweep.json and plots
     into OUT. Every member is built and validated before any runs. Exit status 2 for
     bad arguments, an invalid axis or member."""
-    from refmodel.study.sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
-    from refmodel.study.sweep_report import run_sweep
 
     try:
-        fixed_step_mode(mode)
+        stepping = fixed_step_mode(mode)
         sweep = sweep_from_arguments(target, vary or [], zip_axes, seed)
         k, n = parse_shard(shard) if shard is not None else (1, 1)
         if shard is not None and sweep.seed_drawn:
@@ -389,7 +387,7 @@ def sweep_run_command(
     with progress_bar(sweep.name, "members", quiet, TimeRemainingColumn()) as bar:
         task = bar.add_task("run", total=stop - start)
         meta = run_sweep(
-            sweep, out, mode, start, stop, shard, lambda done: bar.update(task, completed=done)
+            sweep, out, stepping, start, stop, shard, lambda done: bar.update(task, completed=done)
         )
     console.print(
         f"{stop - start} members in {meta['elapsed_s']:.2f} s; wrote {out}/sweep.csv, "
@@ -434,7 +432,6 @@ def sweep_merge_command(
     """Join the shards of one sweep (attrition sweep --shard K/N) into OUT: checks that
     they are the same sweep and hold every member once; writes the merged sweep.csv,
     sweep.json and plots. Exit status 2 naming the folder and the reason otherwise."""
-    from refmodel.study.sweep_report import SweepOutputError, merge
 
     try:
         where, meta = merge(folders, out)

@@ -27,6 +27,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
 
 from refmodel.case.model import Case
+from refmodel.integrate.modes import fixed_step_mode
 from refmodel.study.sweep import (
     AxisSpec,
     Sweep,
@@ -216,7 +217,8 @@ def run_table(sweep: Sweep, mode: str, deadline: Deadline) -> tuple[list[list[st
         raise invalid([("axes", str(err))]) from None
     began = time.perf_counter()
     table: list[list[str]] = []
-    for members, results in run_chunks(sweep, mode=mode, progress=deadline.check):
+    stepping = fixed_step_mode(mode)
+    for members, results in run_chunks(sweep, mode=stepping, progress=deadline.check):
         table.extend(rows(sweep, members, results))
     return table, time.perf_counter() - began
 

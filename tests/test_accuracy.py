@@ -18,11 +18,10 @@ from typer.testing import CliRunner
 from attrition.cli import app
 from refmodel import analytic
 from refmodel.case.model import Case
-from refmodel.case.pipeline import compile_pipeline
-from refmodel.case.scene import build_scene
 from refmodel.integrate.converged import converged
+from refmodel.integrate.modes import fixed_step_mode
 from refmodel.integrate.outcome import ContactOutcome, measure
-from refmodel.integrate.stepper import Stepper, run_case
+from refmodel.integrate.stepper import run_case
 from refmodel.study import accuracy
 
 #: the oblique case made elastic (e = 1: no damping at all), so that the only
@@ -217,9 +216,8 @@ def test_run_takes_the_integrator(tmp_path: Path) -> None:
 
 
 def test_an_unknown_mode_is_refused() -> None:
-    case = variant("normal_pw")
-    with pytest.raises(ValueError, match="mode"):
-        Stepper(build_scene(case), compile_pipeline(case), mode="leapfrog")
+    with pytest.raises(ValueError, match="mode must be one of standard, synchronised, not"):
+        fixed_step_mode("leapfrog")
 
 
 def test_default_timesteps_span_the_contact_time() -> None:

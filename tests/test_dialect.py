@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from conftest import required_engine
 
+from harness.lammps.coefficients import coefficients, lammps_unsupported
 from refmodel.case.errors import CaseError
 from refmodel.case.files import parse_case, with_changes
 from refmodel.case.model import Case
@@ -27,7 +28,6 @@ from refmodel.contact import dialect as dialects
 from refmodel.contact import hertz, hertz_lammps, history, kinematics, lammps_damping, registry
 from refmodel.contact.dialect import LAMMPS, LIGGGHTS, Dialect
 from refmodel.contact.kinematics import ParticleColumns
-from refmodel.contact.lammps import coefficients, lammps_unsupported
 from refmodel.contact.properties import beta_from_restitution
 from refmodel.integrate.converged import UnsupportedCase, converged
 from refmodel.integrate.ensemble import ensemble_key, run_alone, run_members

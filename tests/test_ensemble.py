@@ -15,6 +15,7 @@ from conftest import variant
 from refmodel.case.errors import CaseError
 from refmodel.case.model import Case
 from refmodel.integrate.ensemble import MemberResult, combine, ensemble_key, run_alone, run_members
+from refmodel.integrate.modes import SYNCHRONISED
 
 #: the bases of the random members: sphere-wall and two-sphere, with and without
 #: every wear stage, size and mass change, heating and a coating species
@@ -122,7 +123,7 @@ def test_members_equal_their_runs_alone_in_the_synchronised_mode() -> None:
     members = [_random_member(rng, n) for n in (0, 1, 3, 4)]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        together = run_members(members, mode="synchronised")
-        alone = [run_alone(c, mode="synchronised") for c in members]
+        together = run_members(members, mode=SYNCHRONISED)
+        alone = [run_alone(c, mode=SYNCHRONISED) for c in members]
     for got, expected in zip(together, alone, strict=True):
         assert_same(got, expected)

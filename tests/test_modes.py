@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from conftest import run_named, variant
 
+from refmodel.case.scene import Particles
+from refmodel.contact.kinematics import ParticleColumns
 from refmodel.integrate import modes
 from refmodel.integrate.converged import UnsupportedCase
 from refmodel.integrate.stepper import run_case
@@ -35,7 +37,7 @@ def test_the_registry_answers_by_name_and_kind() -> None:
     with pytest.raises(
         ValueError, match="mode must be one of standard, synchronised, not 'converged'"
     ):
-        run_case(variant("normal_pw"), mode="converged")
+        modes.fixed_step_mode("converged")
 
 
 def test_the_converged_mode_refuses_what_it_cannot_solve() -> None:
@@ -52,17 +54,27 @@ def test_the_converged_mode_refuses_what_it_cannot_solve() -> None:
 
 
 class Relabelled(modes.Standard):
-    """A user's mode: the standard step under another name."""
+    """A user's mode: the standard step under another name, counting the stepper's calls."""
 
     name = "relabelled"
+
+    def __init__(self) -> None:
+        self.half_steps = 0
+
+    def half_step(self, particles: Particles, dt: float) -> ParticleColumns | None:
+        self.half_steps += 1
+        return super().half_step(particles, dt)
 
 
 def test_a_registered_mode_runs_in_the_stepper() -> None:
     modes.register(Relabelled())
     try:
-        mine = run_case(variant("oblique_pw_45"), mode="relabelled")
+        mode = modes.fixed_step_mode("relabelled")
+        assert isinstance(mode, Relabelled)
+        mine = run_case(variant("oblique_pw_45"), mode=mode)
         standard = run_named("oblique_pw_45")  # the bundled case, run once for the session
-        assert mine.mode == "relabelled"
+        # the stepper asked the object it was handed, once every step
+        assert mode.half_steps == mine.scene.steps
         assert np.array_equal(mine.samples.v, standard.samples.v)
         assert np.array_equal(mine.attrition, standard.attrition)
     finally:

@@ -40,10 +40,10 @@ from refmodel.case.model import Case
 from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics
 from refmodel.contact.dialect import LAMMPS_NAME
-from refmodel.contact.kinematics import ParticleColumns
+from refmodel.contact.kinematics import INERTIA, ParticleColumns
 from refmodel.integrate.neighbors import NeighborList, all_pairs
 from refmodel.integrate.output import STATE_COLUMNS
-from refmodel.integrate.stepper import ALL_PAIRS_MAX, INERTIA
+from refmodel.integrate.stepper import ALL_PAIRS_MAX
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

@@ -22,12 +22,12 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
+from harness.lammps import coefficients as lammps
+from harness.lammps.coefficients import lammps_unsupported
 from harness.lammps.contacts import contact_columns
 from harness.script import DUMP_COLUMNS, file_name, name, number, numbers, sample_dumps, wall_shear
 from refmodel.case.model import Case
 from refmodel.case.scene import Scene, build_scene
-from refmodel.contact import lammps
-from refmodel.contact.lammps import lammps_unsupported
 
 #: the words of refmodel.contact.lammps' coefficients that are not numbers
 COEFFICIENT_KEYWORDS = frozenset(

@@ -71,7 +71,28 @@ EXPECT_QUANTITIES: dict[str, ExpectQuantity] = {
 }
 
 
-#: Where an expected value comes from: a named closed form (refmodel/closed_forms.py),
+#: The closed forms an entry may name as its source (``closed_form:NAME``) and the
+#: quantities each gives; refmodel.study.closed_forms computes exactly these.
+_V = ("vx", "vy", "vz")
+_OMEGA = ("omegax", "omegay", "omegaz")
+CLOSED_FORM_QUANTITIES: dict[str, frozenset[str]] = {
+    "hertz_contact_time": frozenset({"contact_duration"}),
+    "hertz_max_overlap": frozenset({"max_overlap"}),
+    "hertz_max_force": frozenset({"peak_force"}),
+    "hooke_contact_time": frozenset({"contact_duration"}),
+    "hooke_max_overlap": frozenset({"max_overlap"}),
+    "coefficient_restitution": frozenset({"restitution"}),
+    "central_rebound": frozenset(_V),
+    "slide_to_roll_speed": frozenset({*_V, *_OMEGA}),
+    "slide_to_roll_abrasion": frozenset({"attrition_abrasive"}),
+    "slide_to_roll_heat": frozenset({"frictionalHeat"}),
+    "erosion_normal_impact": frozenset({"attrition_erosive"}),
+    "oblique_gross_sliding": frozenset({*_V, *_OMEGA, "tangential_restitution"}),
+    "attrition_cap": frozenset({"attrition", "coating", "species_mass", "mass", "radius"}),
+    "initial_momentum": frozenset({"momentum_x", "momentum_y", "momentum_z"}),
+    "initial_kinetic_energy": frozenset({"kinetic_energy"}),
+}
+#: Where an expected value comes from: a named closed form (refmodel/study/closed_forms.py),
 #: the converged mode, a LIGGGHTS 3.8 run, or our own output.
 EXPECT_SOURCE_PATTERN = r"^(closed_form:[a-z0-9_]+|converged|liggghts-3\.8|regression)$"
 
@@ -163,18 +184,12 @@ class Expectation(StrictModel):
             )
         name = self.closed_form
         if name is not None:
-            from refmodel.study.closed_forms import (
-                CLOSED_FORMS,  # the registry reads Case: imported late
-            )
-
-            form = CLOSED_FORMS.get(name)
-            if form is None:
-                raise located(
-                    ("source",),
-                    f"unknown closed form '{name}'; known: {', '.join(sorted(CLOSED_FORMS))}",
-                )
-            if self.quantity not in form.quantities:
-                gives = ", ".join(sorted(form.quantities))
+            gives_quantities = CLOSED_FORM_QUANTITIES.get(name)
+            if gives_quantities is None:
+                known = ", ".join(sorted(CLOSED_FORM_QUANTITIES))
+                raise located(("source",), f"unknown closed form '{name}'; known: {known}")
+            if self.quantity not in gives_quantities:
+                gives = ", ".join(sorted(gives_quantities))
                 raise located(
                     ("source",), f"closed form '{name}' gives {gives}, not {self.quantity}"
                 )

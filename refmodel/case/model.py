@@ -17,7 +17,13 @@ from scipy.spatial import cKDTree
 
 from refmodel.case.errors import field_path, located
 from refmodel.case.expectations import EXPECT_QUANTITIES, Expectation
-from refmodel.case.fields import MAX_INITIAL_OVERLAP, NAME_PATTERN, Positive, StrictModel, sphere_mass
+from refmodel.case.fields import (
+    MAX_INITIAL_OVERLAP,
+    NAME_PATTERN,
+    Positive,
+    StrictModel,
+    sphere_mass,
+)
 from refmodel.case.schema import meta
 from refmodel.case.tables import (
     Contact,

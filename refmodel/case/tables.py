@@ -33,8 +33,8 @@ from refmodel.case.fields import (
     NonNegative,
     OnOff,
     Positive,
-    finite_number,
     StrictModel,
+    finite_number,
 )
 from refmodel.case.generate import generate_block
 from refmodel.case.schema import like, meta

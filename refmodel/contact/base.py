@@ -15,15 +15,13 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from refmodel.contact.kinematics import Kinematics
-
-if TYPE_CHECKING:
-    from refmodel.contact.properties import PropertyTables
+from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 

@@ -15,16 +15,14 @@ R*^(1/4) m*^(1/2).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from refmodel import analytic
 from refmodel.contact.base import NormalForce, NormalModel, Scaling
-
-if TYPE_CHECKING:
-    from refmodel.contact.properties import PropertyTables
+from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 

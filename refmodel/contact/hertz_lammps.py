@@ -16,7 +16,7 @@ two agree to a few ulps. The force is signed (no ``limit_damping``), as LIGGGHTS
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,9 +24,7 @@ from numpy.typing import NDArray
 from refmodel.contact.base import NormalForce
 from refmodel.contact.hertz import Hertz
 from refmodel.contact.lammps_damping import tsuji_alpha
-
-if TYPE_CHECKING:
-    from refmodel.contact.properties import PropertyTables
+from refmodel.contact.properties import PropertyTables
 
 Array = NDArray[np.float64]
 

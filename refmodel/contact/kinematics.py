@@ -41,6 +41,8 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
+#: a solid sphere's moment of inertia, in units of m r^2
+INERTIA = 0.4
 
 
 @dataclass

@@ -130,9 +130,8 @@ from refmodel.case.pipeline import compile_pipeline
 from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics, registry
 from refmodel.contact.dialect import LIGGGHTS
-from refmodel.contact.kinematics import contact_velocity_floats, lever_arm
+from refmodel.contact.kinematics import INERTIA, contact_velocity_floats, lever_arm
 from refmodel.integrate.outcome import ContactOutcome
-from refmodel.integrate.stepper import INERTIA
 from refmodel.wear.accounting import WearState, follow_attrition, mass_after, radius_change
 from refmodel.wear.laws import abrasion_float, erosion
 

@@ -40,7 +40,8 @@ from refmodel.case.pipeline import compile_pipeline
 from refmodel.case.scene import Particles, Scene, build_scene
 from refmodel.case.scene import Walls as SceneWalls
 from refmodel.contact.properties import PropertyTables
-from refmodel.integrate import modes
+from refmodel.integrate.contract import FixedStepMode
+from refmodel.integrate.modes import STANDARD
 from refmodel.integrate.outcome import ContactOutcome, FirstContactMeter, Walls, measure
 from refmodel.integrate.stepper import Members, Result, Samples, Stepper, run_case
 
@@ -110,7 +111,7 @@ def member_result(result: Result, outcome: ContactOutcome | None, why: str | Non
     return _member_result(result.scene.particles, _wear_of(result), slice(None), outcome, why)
 
 
-def run_alone(case: Case, mode: str = modes.DEFAULT) -> MemberResult:
+def run_alone(case: Case, mode: FixedStepMode = STANDARD) -> MemberResult:
     """The member run by itself, the definition an ensemble run must equal."""
     result = run_case(case, mode=mode, trace=True)
     try:
@@ -228,7 +229,7 @@ def combine(cases: Sequence[Case]) -> Ensemble:
 
 def run_ensemble(
     cases: Sequence[Case],
-    mode: str = modes.DEFAULT,
+    mode: FixedStepMode = STANDARD,
     progress: Callable[[int], None] | None = None,
 ) -> list[MemberResult]:
     """Run members that share their :func:`ensemble_key` as one vectorised run;
@@ -257,7 +258,6 @@ def run_ensemble(
         diagnostics=None,
         neighbor_builds=0,
         elapsed_s=0.0,
-        mode=mode,
     )
     wear = _wear_of(result)
     out = []
@@ -301,7 +301,7 @@ def group_members(
 
 def run_members(
     cases: Sequence[Case],
-    mode: str = modes.DEFAULT,
+    mode: FixedStepMode = STANDARD,
     progress: Callable[[int, int], None] | None = None,
 ) -> list[MemberResult]:
     """Run every member, vectorised (module docstring), in the order given;

@@ -9,16 +9,13 @@ time step of a sweep). Units: SI.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from refmodel.contact import kinematics
 from refmodel.integrate.neighbors import blocks
-
-if TYPE_CHECKING:
-    from refmodel.integrate.stepper import Result
+from refmodel.integrate.results import Result
 
 Array = NDArray[np.float64]
 

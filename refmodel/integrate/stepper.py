@@ -20,15 +20,13 @@ dialect (``contact.dialect``, refmodel.contact.dialect), resolved once when the 
 is built: the stepper asks them which history slots and coefficients they need. The
 fixed-step integration modes of refmodel.modes (``standard``, LIGGGHTS' step, and
 ``synchronised``) differ in the velocity that moves the tangential spring; the stepper
-asks its mode for it.
-"""
+asks its mode for it."""
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,9 +36,9 @@ from refmodel.case.pipeline import Pipeline, compile_pipeline
 from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics
 from refmodel.contact.base import NormalForce
-from refmodel.contact.kinematics import Kinematics, ParticleColumns
-from refmodel.integrate import modes
-from refmodel.integrate.modes import FixedStepMode
+from refmodel.contact.kinematics import INERTIA, Kinematics, ParticleColumns
+from refmodel.integrate.contract import FixedStepMode
+from refmodel.integrate.groups import Group, WallSet
 from refmodel.integrate.neighbors import (
     Candidates,
     MemberRebuilds,
@@ -51,121 +49,31 @@ from refmodel.integrate.neighbors import (
     member_walls,
 )
 from refmodel.integrate.resolution import ResolutionCheck
-from refmodel.wear.accounting import HeatingState, Ledger, WearState, follow_attrition
+from refmodel.integrate.results import Diagnostics, ImpactLog, Result, Samples, Trajectory
+from refmodel.wear.accounting import Ledger, follow_attrition
 from refmodel.wear.laws import abrasion, erosion
 
 Array = NDArray[np.float64]
+
+
 Index = NDArray[np.intp]
-INERTIA = 0.4  # moment of inertia of a solid sphere, in units of m r^2
-#: Scenes with at most this many particles test every pair instead of a neighbour list.
-ALL_PAIRS_MAX = 16
-#: Contacts per chunk of the per-contact stages: small enough to stay in cache.
-CHUNK = 65536
-#: the force on i and on j of a pair: df and -df
-SIGNS = np.array([[1.0], [-1.0]])
+
+
 #: The wear's history slot: whether a contact has eroded (R1). It is cleared as soon as
 #: the contact is not touching; the tangential model's own slots are cleared at once for
 #: a wall contact but for a particle pair only at the next neighbour rebuild, as
 #: LIGGGHTS 3.8 does (docs/model.md, "Contact history").
 ERODED = "eroded"
+#: Scenes with at most this many particles test every pair instead of a neighbour list.
+ALL_PAIRS_MAX = 16
 
 
-@dataclass
-class Impact:
-    """One erosion event: a contact's first step in contact."""
-
-    step: int
-    i: int
-    j: int  # partner particle, -1 for a wall
-    wall: int  # wall index, -1 for a particle pair
-    u: float  # m/s, normal relative speed the model saw
-    xi_i: float  # erosive fraction requested for particle i
-    xi_j: float  # and for j (0 for a wall)
+#: Contacts per chunk of the per-contact stages: small enough to stay in cache.
+CHUNK = 65536
 
 
-@dataclass
-class Impacts:
-    """All erosion events of a run, as arrays (one entry an impact)."""
-
-    step: NDArray[np.int64]
-    i: Index
-    j: Index
-    wall: Index
-    u: Array
-    xi_i: Array
-    xi_j: Array
-
-    def __len__(self) -> int:
-        return len(self.step)
-
-    def __getitem__(self, k: int) -> Impact:
-        return Impact(
-            int(self.step[k]),
-            int(self.i[k]),
-            int(self.j[k]),
-            int(self.wall[k]),
-            float(self.u[k]),
-            float(self.xi_i[k]),
-            float(self.xi_j[k]),
-        )
-
-    def __iter__(self) -> Iterator[Impact]:
-        return (self[k] for k in range(len(self)))
-
-
-class ImpactLog:
-    """Collects impacts step by step without a Python loop over contacts."""
-
-    FIELDS = ("step", "i", "j", "wall", "u", "xi_i", "xi_j")
-
-    def __init__(self) -> None:
-        self.parts: list[tuple[NDArray, ...]] = []
-
-    def add(
-        self, step: int, i: Index, j: Index, wall: Index, u: Array, xi_i: Array, xi_j: Array
-    ) -> None:
-        self.parts.append((np.full(len(i), step, dtype=np.int64), i, j, wall, u, xi_i, xi_j))
-
-    def impacts(self) -> Impacts:
-        if not self.parts:
-            none = np.zeros(0, dtype=np.intp)
-            return Impacts(none.astype(np.int64), none, none, none, *[np.zeros(0)] * 3)
-        step, i, j, wall, u, xi_i, xi_j = (np.concatenate(c) for c in zip(*self.parts, strict=True))
-        return Impacts(step, i, j, wall, u, xi_i, xi_j)
-
-
-@dataclass
-class Samples:
-    """Time series, one row a sample: ``step`` (S,), per-particle arrays (S, N[, 3])."""
-
-    step: list[int] = field(default_factory=list)
-    x: list[Array] = field(default_factory=list)
-    v: list[Array] = field(default_factory=list)
-    omega: list[Array] = field(default_factory=list)
-    radius: list[Array] = field(default_factory=list)
-    mass: list[Array] = field(default_factory=list)
-    attrition: list[Array] = field(default_factory=list)
-    flux: list[Array] = field(default_factory=list)
-    erosive: list[Array] = field(default_factory=list)
-    abrasive: list[Array] = field(default_factory=list)
-    heating_power: list[Array] = field(default_factory=list)
-    #: with ``contact_series`` only (else empty): per particle, the sum of its contacts'
-    #: normal forces (N, signed, positive repulsive) and their largest overlap (m)
-    normal_force: list[Array] = field(default_factory=list)
-    overlap: list[Array] = field(default_factory=list)
-
-
-@dataclass
-class Trajectory:
-    """Every step's state, for measuring a few-body run (:func:`refmodel.outcome.measure`):
-    ``step`` (S,), ``x`` m, ``v`` m/s, ``omega`` rad/s, ``radius`` m, each (S, N[, 3]),
-    from the set-up (step 0) to the last step; velocities at full steps."""
-
-    step: NDArray[np.int64]
-    x: Array
-    v: Array
-    omega: Array
-    radius: Array
+#: the force on i and on j of a pair: df and -df
+SIGNS = np.array([[1.0], [-1.0]])
 
 
 class TrajectoryRecorder:
@@ -187,182 +95,6 @@ class TrajectoryRecorder:
             np.stack(omega),
             np.stack(radius),
         )
-
-
-@dataclass
-class Diagnostics:
-    """Per candidate contact (pairs, then walls): steps in contact and largest overlap (m).
-
-    With a neighbour list they follow a candidate across rebuilds while it stays a
-    candidate."""
-
-    contact_steps: NDArray[np.int64]
-    max_overlap: Array
-
-
-@dataclass
-class Result:
-    """What one run produced. Per-particle outputs of stages that did not run are zeros."""
-
-    scene: Scene
-    pipeline: Pipeline
-    wear_state: WearState | None
-    heating_state: HeatingState | None
-    samples: Samples
-    impacts: Impacts
-    diagnostics: Diagnostics | None
-    neighbor_builds: int
-    elapsed_s: float
-    #: every step's state (``run(..., trace=True)``), else None
-    trajectory: Trajectory | None = None
-    #: the fixed-step integration mode (refmodel.modes)
-    mode: str = modes.DEFAULT
-
-    def _or_zeros(self, state: WearState | HeatingState | None, name: str) -> Array:
-        """``state.name``, or zeros per particle where that stage did not run."""
-        value = None if state is None else getattr(state, name)
-        return np.zeros(self.scene.particles.n) if value is None else value
-
-    @property
-    def attrition(self) -> Array:
-        """Volume fraction lost, per particle."""
-        return self._or_zeros(self.wear_state, "attrition")
-
-    @property
-    def flux(self) -> Array:
-        """attritionFlux of the last step, 1/s."""
-        return self._or_zeros(self.wear_state, "flux")
-
-    @property
-    def erosive(self) -> Array:
-        return self._or_zeros(self.wear_state, "erosive")
-
-    @property
-    def abrasive(self) -> Array:
-        return self._or_zeros(self.wear_state, "abrasive")
-
-    @property
-    def heating_power(self) -> Array:
-        """W, the last step's frictional heating power."""
-        return self._or_zeros(self.heating_state, "power")
-
-    @property
-    def heat(self) -> Array:
-        """J, cumulative frictional heat."""
-        return self._or_zeros(self.heating_state, "heat")
-
-    @property
-    def coating(self) -> Array:
-        """Coating left, as a fraction of the particle volume (coatingAttrition)."""
-        p = self.scene.particles
-        return np.maximum(p.coating0 - self.attrition, 0.0)
-
-    @property
-    def species_mass(self) -> Array:
-        """kg of the coating species left (coatingSpeciesName)."""
-        p = self.scene.particles
-        return np.maximum(p.species0 - self.attrition * p.mass0, 0.0)
-
-    @property
-    def contact_steps(self) -> NDArray[np.int64]:
-        assert self.diagnostics is not None, "run with diagnostics=True"
-        return self.diagnostics.contact_steps
-
-    @property
-    def max_overlap(self) -> Array:
-        assert self.diagnostics is not None, "run with diagnostics=True"
-        return self.diagnostics.max_overlap
-
-
-@dataclass
-class Group:
-    """The touching contacts of one kind in one force evaluation: particle pairs
-    (``wall`` None) or particle-wall contacts (``wall``: the wall of each).
-    Kinematics are computed a chunk at a time (:meth:`kinematics`)."""
-
-    candidates: Candidates
-    touching: Index  # their indices among the candidates
-    i: Index
-    j: Index  # partner particle (pairs)
-    #: the contacts' constants (rows as :meth:`Stepper._contact_settings` lays them out), (K, C)
-    constants: Array
-    wall: Index | None = None
-    ij: Index | None = None  # pairs: (2, C), i and j as rows (``i``, ``j`` view them)
-    delta: Array | None = None  # pairs: x_i - x_j, (3, C)
-    rsq: Array | None = None  # pairs: |delta|^2
-    axis: Index | None = None  # walls
-    offset: Array | None = None  # walls
-    along: Array | None = None  # walls: x_i - offset along the axis
-    distance: Array | None = None  # walls: |along|
-    on_axis: NDArray[np.bool_] | None = None  # walls: (3, C), the axis' row
-    velocity: Array | None = None  # walls, (3, C)
-    #: the dialect's kinematics (refmodel.contact.dialect)
-    geometry: kinematics.Geometry = kinematics.LIGGGHTS
-
-    def __len__(self) -> int:
-        return len(self.touching)
-
-    def part(self, sl: slice) -> Group:
-        """Contacts ``sl`` of the group, as a group (a chunk)."""
-
-        def cut(a: Any) -> Any:
-            return None if a is None else a[..., sl]
-
-        return Group(
-            self.candidates,
-            self.touching[sl],
-            self.i[sl],
-            self.j[sl],
-            self.constants[:, sl],
-            wall=cut(self.wall),
-            ij=cut(self.ij),
-            delta=cut(self.delta),
-            rsq=cut(self.rsq),
-            axis=cut(self.axis),
-            offset=cut(self.offset),
-            along=cut(self.along),
-            distance=cut(self.distance),
-            on_axis=cut(self.on_axis),
-            velocity=cut(self.velocity),
-            geometry=self.geometry,
-        )
-
-    def kinematics(self, vw: Array, rm: Array) -> Kinematics:
-        """Kinematics of the contacts at the particles' state: ``vw`` (2, 3, N) their v
-        and omega, ``rm`` (2, N) their radii and masses."""
-        if self.wall is None:
-            assert self.ij is not None and self.delta is not None and self.rsq is not None
-            return self.geometry.pair(self.ij, self.delta, self.rsq, vw, rm)
-        assert self.along is not None and self.distance is not None
-        assert self.on_axis is not None and self.velocity is not None
-        return self.geometry.wall(
-            self.i, self.j, self.on_axis, self.along, self.distance, self.velocity, vw, rm
-        )
-
-    def kinematics_at(self, cols: ParticleColumns) -> Kinematics:
-        """Kinematics of the contacts with the particles at ``cols`` (another time
-        level than the one the group was found at; the overlap may be negative)."""
-        if self.wall is None:
-            return self.geometry.pair_contacts(self.i, self.j, cols)
-        assert self.axis is not None and self.offset is not None and self.velocity is not None
-        return self.geometry.wall_contacts(self.i, self.axis, self.offset, self.velocity, cols)
-
-
-@dataclass
-class WallSet:
-    """What the wall candidates keep while they are the candidates: their constants
-    (rows of :attr:`Group.constants`), the walls' axes, offsets and velocities (3, C),
-    the flat index of the particle's coordinate along the axis in ``x`` (N, 3), the
-    axis' row of each as a (3, C) mask, and -1 for every partner."""
-
-    candidates: Candidates
-    constants: Array
-    axis: Index
-    offset: Array
-    velocity: Array
-    flat: Index
-    on_axis: NDArray[np.bool_]
-    none: Index
 
 
 class Requests:
@@ -408,9 +140,10 @@ class Stepper:
 
     ``neighbors``: "all" tests every pair, "list" keeps a neighbour list with a skin,
     "auto" picks "all" for at most ALL_PAIRS_MAX particles. ``mode``: a fixed-step mode
-    of refmodel.modes, "standard" (as fix nve/sphere and LIGGGHTS' history model) or
-    "synchronised". ``members``: the scene is an ensemble of independent members
-    (``neighbors`` is then ignored). ``contact_series``: keep, per particle, the
+    (refmodel.integrate.modes, ``synchronised`` ...), or None for LIGGGHTS' own step, as
+    fix nve/sphere and LIGGGHTS' history model take it (what the ``standard`` mode is).
+    ``members``: the scene is an ensemble of independent members (``neighbors`` is then
+    ignored). ``contact_series``: keep, per particle, the
     normal force (N) and the largest overlap (m) of its contacts in the last force
     evaluation (``contact_normal_force``, ``contact_overlap``), for the time series."""
 
@@ -420,11 +153,11 @@ class Stepper:
         pipeline: Pipeline,
         neighbors: str = "auto",
         diagnostics: bool = False,
-        mode: str = modes.DEFAULT,
+        mode: FixedStepMode | None = None,
         members: Members | None = None,
         contact_series: bool = False,
     ) -> None:
-        self.mode: FixedStepMode = modes.fixed_step_mode(mode)
+        self.mode = mode
         self.members = members
         self.scene = scene
         self.pipe = pipeline
@@ -719,7 +452,8 @@ class Stepper:
         s, p = self.scene, self.scene.particles
         n = p.n
         requests = Requests(n)
-        half_step = self.mode.half_step(p, s.dt) if update_history else None
+        mode = self.mode
+        half_step = mode.half_step(p, s.dt) if update_history and mode is not None else None
         if self.contact_series:  # this evaluation's, refilled by _chunk
             self.contact_normal_force = np.zeros(n)
             self.contact_overlap = np.zeros(n)
@@ -770,7 +504,7 @@ class Stepper:
         """The stages for the contacts of group ``g`` (a chunk): their force on i, the
         cross product en x Ft, and the lever arms (cri, crj; cri alone for walls). With
         ``half_step`` the spring and the abrasion move with the velocity the mode takes
-        there (refmodel.modes)."""
+        there (refmodel.integrate.contract)."""
         kin = g.kinematics(self.motion.transpose(0, 2, 1), self._radii_masses())
         hist, const, touching = g.candidates.history, g.constants, g.touching
         gathered = len(g) != len(g.candidates)  # else the slots are the history itself
@@ -781,7 +515,11 @@ class Stepper:
         cn = self.normal.force_from(
             const[: self.k_mu], self.scene.tables, kin.deltan, kin.vn, kin.reff, kin.meff
         )
-        slip = kin.vtr if half_step is None else self.mode.slip_velocity(g, half_step, kin)
+        if half_step is None:
+            slip = kin.vtr
+        else:
+            assert self.mode is not None  # a half step is the mode's
+            slip = self.mode.slip_velocity(g, half_step, kin)
         tan = self.tangential.force(
             kin,
             cn,
@@ -938,7 +676,7 @@ def run(
     progress: Callable[[int, int], None] | None = None,
     neighbors: str = "auto",
     diagnostics: bool = False,
-    mode: str = modes.DEFAULT,
+    mode: FixedStepMode | None = None,
     trace: bool = False,
     contact_series: bool = False,
 ) -> Result:
@@ -988,7 +726,6 @@ def run(
         neighbor_builds=stepper.neighbor_list.builds,
         elapsed_s=elapsed,
         trajectory=None if recorder is None else recorder.trajectory(),
-        mode=mode,
     )
 
 
@@ -997,7 +734,7 @@ def run_case(
     progress: Callable[[int, int], None] | None = None,
     neighbors: str = "auto",
     diagnostics: bool = False,
-    mode: str = modes.DEFAULT,
+    mode: FixedStepMode | None = None,
     trace: bool = False,
     contact_series: bool = False,
 ) -> Result:

@@ -15,19 +15,18 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from refmodel import analytic
+from refmodel.case.expectations import CLOSED_FORM_QUANTITIES
+from refmodel.case.model import Case
+from refmodel.case.tables import Interaction
 from refmodel.contact import hertz, hooke
 
-if TYPE_CHECKING:
-    from refmodel.case.model import Case
-    from refmodel.case.tables import Interaction
-
 Vector = NDArray[np.float64]
+_V = ("vx", "vy", "vz")
 
 
 class NotApplicable(ValueError):
@@ -446,113 +445,109 @@ def _initial_kinetic_energy(case: Case, _q: str, _p: int | None) -> float:
     return math.fsum(terms)
 
 
+def _form(name: str, summary: str, compute: Callable[[Case, str, int | None], float]) -> ClosedForm:
+    """The closed form ``name`` of the case format's vocabulary, with the quantities the
+    vocabulary says it gives (refmodel.case.expectations.CLOSED_FORM_QUANTITIES)."""
+    return ClosedForm(name, CLOSED_FORM_QUANTITIES[name], summary, compute)
+
+
 def _registry(*forms: ClosedForm) -> dict[str, ClosedForm]:
-    return {f.name: f for f in forms}
+    found = {f.name: f for f in forms}
+    if set(found) != set(CLOSED_FORM_QUANTITIES):  # every name of the vocabulary, once
+        raise RuntimeError(
+            f"closed forms {sorted(found)} are not those the case format names, "
+            f"{sorted(CLOSED_FORM_QUANTITIES)}"
+        )
+    return found
 
 
-_V = ("vx", "vy", "vz")
 #: Every closed form an ``[[expect]]`` entry may name, by name.
 CLOSED_FORMS: dict[str, ClosedForm] = _registry(
-    ClosedForm(
+    _form(
         "hertz_contact_time",
-        frozenset({"contact_duration"}),
         "elastic Hertz impact: 2 I δ_max / v, I = (2/5) B(2/5, 1/2), at the first contact's "
         "approach speed v",
         _hertz_contact_time,
     ),
-    ClosedForm(
+    _form(
         "hertz_max_overlap",
-        frozenset({"max_overlap"}),
         "(15 m* v² / (16 Y* √R*))^(2/5)",
         _hertz_max_overlap,
     ),
-    ClosedForm(
+    _form(
         "hertz_max_force",
-        frozenset({"peak_force"}),
         "4/3 Y* √R* δ_max^(3/2) (no gravity)",
         _hertz_max_force,
     ),
-    ClosedForm(
+    _form(
         "hooke_contact_time",
-        frozenset({"contact_duration"}),
         "LIGGGHTS' damped Hooke: √(m*/k_n) √(π² + ln² e)",
         _hooke_contact_time,
     ),
-    ClosedForm(
+    _form(
         "hooke_max_overlap",
-        frozenset({"max_overlap"}),
         "its largest overlap, (v/ω₀) exp(−ζ/√(1−ζ²) atan2(√(1−ζ²), ζ))",
         _hooke_max_overlap,
     ),
-    ClosedForm(
+    _form(
         "coefficient_restitution",
-        frozenset({"restitution"}),
         "the contact's `coefficientRestitution`: LIGGGHTS' damping restitutes e exactly "
         "(Hertz and Hooke)",
         _coefficient_restitution,
     ),
-    ClosedForm(
+    _form(
         "central_rebound",
-        frozenset(_V),
         "a rigid central impact with restitution e: momentum kept, the normal relative "
         "velocity reversed and scaled by e (no gravity, no tangential relative velocity)",
         _central_rebound,
     ),
-    ClosedForm(
+    _form(
         "slide_to_roll_speed",
-        frozenset({*_V, "omegax", "omegay", "omegaz"}),
         "a sphere put down sliding on a plane wall without spin, under gravity normal to it, "
         "ends rolling at 5/7 v0 with ω = n × v / r",
         _slide_to_roll_speed,
     ),
-    ClosedForm(
+    _form(
         "slide_to_roll_abrasion",
-        frozenset({"attrition_abrasive"}),
         "Archard over that slip, α_a m v0² / (7 μ); 0 if `useForceLimit` and the weight is "
         "below `forceLimit`",
         _slide_to_roll_abrasion,
     ),
-    ClosedForm(
+    _form(
         "slide_to_roll_heat",
-        frozenset({"frictionalHeat"}),
         "the heat LIGGGHTS reports over that slip, m v0² / 7 + k_t Δt v0² t_s / 6 "
         "(docs/model.md, R15)",
         _slide_to_roll_heat,
     ),
-    ClosedForm(
+    _form(
         "erosion_normal_impact",
-        frozenset({"attrition_erosive"}),
         "Ghadiri & Zhang α_e u² ρ d with the particle's own ρ and d, u the normal approach "
         "speed of its first contact; 0 at or below `velocityLimit`",
         _erosion_normal_impact,
     ),
-    ClosedForm(
+    _form(
         "oblique_gross_sliding",
-        frozenset({*_V, "omegax", "omegay", "omegaz", "tangential_restitution"}),
         "a sphere without spin hits a resting wall at angle θ from the normal and slides "
         "throughout (tan θ ≥ 7/2 μ (1 + e)): v_t' = v_t − μ (1 + e) v_n, v_n' = e v_n, "
         "ω' = 5 μ (1 + e) v_n / (2 R) about n × t, contact-point e_t = 1 − 7 μ (1 + e) / "
         "(2 tan θ) (no gravity)",
         _oblique_gross_sliding,
     ),
-    ClosedForm(
+    _form(
         "attrition_cap",
-        frozenset({"attrition", "coating", "species_mass", "mass", "radius"}),
         "the bound the particle's attrition reaches (the least of `attritionLimit`, times the "
         "coating with `coatingAttrition`; the coating; the species over m0; 0 for a coating "
         "held by `maxMoisture`), and the coating, species, mass m0 (1 − a) and radius "
         "r0 (1 − a)^(1/3) left there",
         _attrition_cap,
     ),
-    ClosedForm(
+    _form(
         "initial_momentum",
-        frozenset({"momentum_x", "momentum_y", "momentum_z"}),
         "the momentum at the start: kept without walls and gravity",
         _initial_momentum,
     ),
-    ClosedForm(
+    _form(
         "initial_kinetic_energy",
-        frozenset({"kinetic_energy"}),
         "the energy at the start: kept by elastic contacts without friction work, without gravity",
         _initial_kinetic_energy,
     ),

@@ -35,6 +35,7 @@ from refmodel.case.errors import CaseError
 from refmodel.case.expectations import EXPECT_QUANTITIES, Expectation, ExpectQuantity
 from refmodel.case.files import load_case_data, parse_case
 from refmodel.case.model import Case
+from refmodel.integrate.converged import converged_bodies
 from refmodel.integrate.outcome import ContactOutcome, measure
 from refmodel.integrate.stepper import Result, run_case
 from refmodel.study.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
@@ -211,7 +212,6 @@ class Converged:
 
 def solve_converged(case: Case) -> Converged:
     """The converged mode on ``case`` (refmodel.converged; UnsupportedCase if refused)."""
-    from refmodel.integrate.converged import converged_bodies
 
     out, radius, mass = converged_bodies(case)
     return Converged(out, radius, mass)

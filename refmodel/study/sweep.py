@@ -38,8 +38,9 @@ from refmodel.case.errors import CaseError
 from refmodel.case.files import CASES_DIR, load_case, parse_case
 from refmodel.case.model import Case
 from refmodel.case.schema import bare_type
-from refmodel.integrate import modes
+from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.ensemble import MemberResult, run_members
+from refmodel.integrate.modes import STANDARD
 from refmodel.study.sweep_expect import SweepExpectation, SweepExpectError, parse_expect
 
 Array = NDArray[np.float64]
@@ -672,7 +673,7 @@ def run_chunks(
     sweep: Sweep,
     start: int = 0,
     stop: int | None = None,
-    mode: str = modes.DEFAULT,
+    mode: FixedStepMode = STANDARD,
     progress: Callable[[int], None] | None = None,
     chunk: int = CHUNK_MEMBERS,
 ) -> Iterator[tuple[list[Member], list[MemberResult]]]:
@@ -687,7 +688,7 @@ def run_built_chunks(
     sweep: Sweep,
     start: int = 0,
     stop: int | None = None,
-    mode: str = modes.DEFAULT,
+    mode: FixedStepMode = STANDARD,
     progress: Callable[[int], None] | None = None,
     chunk: int = CHUNK_MEMBERS,
 ) -> Iterator[tuple[list[Member], list[Case], list[MemberResult]]]:

@@ -29,8 +29,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel.integrate import modes
+from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.ensemble import MemberResult
+from refmodel.integrate.modes import STANDARD
 from refmodel.study.sweep import Member, Sweep, Values, run_built_chunks
 from refmodel.study.sweep_expect import (
     ExpectCheck,
@@ -222,7 +223,7 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 def run_sweep(
     sweep: Sweep,
     out: Path,
-    mode: str = modes.DEFAULT,
+    mode: FixedStepMode = STANDARD,
     start: int = 0,
     stop: int | None = None,
     shard: str | None = None,
@@ -247,8 +248,8 @@ def run_sweep(
         meta = {
             "name": sweep.name,
             "engine": ENGINE,
-            "mode": mode,
-            "sweep_hash": sweep.sweep_hash(mode),
+            "mode": mode.name,
+            "sweep_hash": sweep.sweep_hash(mode.name),
             "spec": sweep.spec(),
             "members": {"total": sweep.total, "start": start, "stop": stop, "shard": shard},
             "elapsed_s": elapsed,

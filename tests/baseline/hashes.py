@@ -90,6 +90,7 @@ def _csv_without_timing(text: str) -> str:
 
 def runs() -> Iterator[tuple[str, str]]:
     from refmodel.case.files import bundled_cases, load_case
+    from refmodel.integrate.modes import MODES
     from refmodel.integrate.output import write_outputs
     from refmodel.integrate.stepper import run_case
 
@@ -97,7 +98,7 @@ def runs() -> Iterator[tuple[str, str]]:
         case = load_case(path)
         for mode in ("standard", "synchronised"):
             with tempfile.TemporaryDirectory() as tmp:
-                write_outputs(run_case(case, mode=mode), tmp)
+                write_outputs(run_case(case, mode=MODES[mode]), tmp)
                 summary = json.loads(Path(tmp, "summary.json").read_text())
                 summary.pop("elapsed_s")
                 yield f"{case.name}/{mode}/summary", digest(canonical(summary))

@@ -23,15 +23,12 @@ LAMMPS itself against it).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from refmodel.case.model import Case
+from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import hertz_lammps, hooke, lammps_damping
-
-if TYPE_CHECKING:
-    from refmodel.case.model import Case
-    from refmodel.case.scene import Scene
 
 
 @dataclass(frozen=True)
@@ -169,8 +166,6 @@ def lammps_unsupported(case: Case, scene: Scene | None = None) -> str | None:
         if contact.settings.on(field):
             return f"contact.settings.{alias}: {why}, and LAMMPS cannot follow it"
     if _PER_CONTACT[contact.normal]:
-        from refmodel.case.scene import build_scene
-
         p = (scene if scene is not None else build_scene(case)).particles
         for t in np.unique(p.type):
             of = p.type == t
