@@ -18,10 +18,15 @@ of the contact model).
   reference's lammps dialect: the mechanics, and the wear post-processed from LAMMPS'
   contacts (harness/postprocess.py); ``check`` only.
 - ``exec:PROGRAM``: any program speaking the protocol of harness/exec_engine.py.
+
+:func:`engine_binary` is the lookup for a reader who sets a production code beside the
+reference where it is installed (the teaching notebooks): it says plainly when it is
+not, and fails then with ``REQUIRE_LIGGGHTS=1``.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -237,3 +242,18 @@ def liggghts_engine(name: str) -> LiggghtsEngine:
         what = f"unknown engine {name!r}" if found is None else f"engine {name!r} runs no LIGGGHTS"
         raise UnknownEngine(f"{what}; one of {', '.join(LIGGGHTS_ENGINES)}")
     return found
+
+
+def engine_binary(name: str) -> tuple[ProductionEngine, str | None]:
+    """The production engine ``name`` (``liggghts-attrition``, ``lammps``, ...) and its
+    program, or None (after printing why) when it is not installed here; raises
+    RuntimeError instead when ``REQUIRE_LIGGGHTS=1``, so that CI never skips the
+    comparison unnoticed. UnknownEngine for a name that is no production engine."""
+    engine = production_engine(name)
+    binary = engine.find()
+    if binary is None:
+        message = f"{name} is not installed here (looked for {engine.where})"
+        if os.environ.get("REQUIRE_LIGGGHTS") == "1":
+            raise RuntimeError(f"REQUIRE_LIGGGHTS=1 but {message}")
+        print(f"{message}; `make setup` installs it. Cells that need it show the reference alone.")
+    return engine, binary

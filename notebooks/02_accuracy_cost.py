@@ -59,8 +59,8 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
+from harness import engine_binary
 from harness.accuracy import liggghts_runner
-from notebooks.support import engine_binary
 from refmodel import accuracy, modes
 from refmodel.case import load_case, with_changes
 from refmodel.integrate import run_case

@@ -59,8 +59,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from harness import engine_binary
 from harness.ensemble import check_ensemble
-from notebooks.support import engine_binary
 from refmodel import analytic, closed_forms
 from refmodel.case import load_case, with_changes
 from refmodel.contact import lammps_damping

@@ -57,10 +57,9 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness import codes
+from harness import codes, engine_binary
 from harness.compare import dumped_column
 from harness.ensemble import place
-from notebooks.support import engine_binary
 from refmodel import analytic, closed_forms
 from refmodel.case import parse_case, with_changes
 from refmodel.contact.dialect import LAMMPS, LIGGGHTS

@@ -57,8 +57,8 @@ from matplotlib.collections import PatchCollection
 from matplotlib.colors import LogNorm
 from matplotlib.patches import Circle
 
+from harness import engine_binary
 from harness.compare import ASSEMBLY_HORIZON, mechanics_case, tolerance
-from notebooks.support import engine_binary
 from refmodel import analytic
 from refmodel.case import load_case, parse_case, with_changes
 from refmodel.integrate import run_case
