@@ -4,6 +4,8 @@ Each notebook runs in a fresh kernel of this interpreter, whose kernelspec is wr
 into a temporary, isolated set of Jupyter and IPython directories (nothing of the
 user's own Jupyter set-up is read or written), with one thread for the numerical
 libraries and matplotlib's inline backend (headless: it renders with Agg and sends PNGs).
+It runs as under ``make lab``: in ``notebooks/`` and without ``PYTHONPATH``, so a
+notebook imports only what is installed in the venv (refmodel, harness, numpy, ...).
 
 ``python -m notebooks.execute OUT`` writes each notebook executed as ``.ipynb`` and as
 HTML into OUT, and an ``index.html`` linking them (``make notebooks``). The HTML loads
@@ -20,7 +22,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,6 +34,8 @@ from traitlets.config import Config
 
 NOTEBOOKS = Path(__file__).resolve().parent
 ROOT = NOTEBOOKS.parent
+#: the kernel's working directory: JupyterLab's (``make lab``, --notebook-dir=notebooks)
+KERNEL_CWD = NOTEBOOKS
 KERNEL = "attrition-kit"
 #: the time a notebook may take, s (issue 13: at most 60 s on 2 cores)
 TIME_LIMIT_S = 60.0
@@ -51,12 +55,19 @@ def notebook_paths() -> list[Path]:
 
 
 def kernel_env() -> dict[str, str]:
-    """The variables the kernel runs with."""
+    """The variables the kernelspec sets for the kernel, over those it inherits."""
     env = {name: "1" for name in THREAD_VARIABLES}
     env["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
-    # the checkout's packages first, whichever interpreter runs the kernel
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
     return env
+
+
+def launch_env(parent: Mapping[str, str]) -> dict[str, str]:
+    """The environment the kernel is started with: ``parent``'s without ``PYTHONPATH``.
+
+    ``make lab`` sets none, so a notebook there imports only the venv's packages; one
+    inherited here (the caller's shell, a test runner) could put the checkout's root on
+    the kernel's path and let ``import notebooks...`` pass here and fail there."""
+    return {name: value for name, value in parent.items() if name != "PYTHONPATH"}
 
 
 @contextmanager
@@ -117,9 +128,10 @@ class Executed:
 
 
 def execute(path: Path, timeout: float = TIME_LIMIT_S) -> Executed:
-    """Read ``path`` with jupytext and run it in a fresh kernel, from the repository's
-    root; raises nbclient's CellExecutionError on the first cell that fails, and
-    nbclient's timeout error when a cell runs beyond ``timeout`` s."""
+    """Read ``path`` with jupytext and run it in a fresh kernel, as ``make lab`` does
+    (in KERNEL_CWD, no PYTHONPATH: :func:`launch_env`); raises nbclient's
+    CellExecutionError on the first cell that fails, and nbclient's timeout error when a
+    cell runs beyond ``timeout`` s."""
     nb = jupytext.read(path)
     with isolated_jupyter():
         runtime = Path(os.environ["JUPYTER_RUNTIME_DIR"])
@@ -127,13 +139,14 @@ def execute(path: Path, timeout: float = TIME_LIMIT_S) -> Executed:
             nb,
             kernel_name=KERNEL,
             timeout=int(timeout),
-            resources={"metadata": {"path": str(ROOT)}},
+            resources={"metadata": {"path": str(KERNEL_CWD)}},
             # Unix sockets in this run's own temporary directory, not TCP on localhost
             # (and not the default ./kernel-ipc-N, which parallel runs would share)
             config=Config({"KernelManager": {"transport": "ipc", "ip": str(runtime / "kernel")}}),
         )
         start = time.perf_counter()
-        client.execute()
+        # within isolated_jupyter: the kernel inherits its Jupyter and IPython directories
+        client.execute(env=launch_env(os.environ))
         seconds = time.perf_counter() - start
     return Executed(path, nb, seconds)
 

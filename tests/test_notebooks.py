@@ -18,6 +18,7 @@ from __future__ import annotations
 import copy
 import functools
 import io
+import json
 import re
 import subprocess
 import sys
@@ -30,16 +31,20 @@ import numpy as np
 import pytest
 
 from notebooks.execute import (
+    KERNEL_CWD,
     THREAD_VARIABLES,
     TIME_LIMIT_S,
     Executed,
     execute,
     index_html,
+    kernel_env,
+    launch_env,
     notebook_paths,
     to_html,
 )
 
 ROOT = Path(__file__).resolve().parent.parent
+FOLDER = ROOT / "notebooks"
 NOTEBOOKS = notebook_paths()
 IDS = [p.stem for p in NOTEBOOKS]
 
@@ -100,6 +105,40 @@ def test_kernel_is_isolated_and_single_threaded(tmp_path: Path) -> None:
     assert lines[1] == str(["1"] * len(THREAD_VARIABLES))
     assert all("attrition-nb-" in d for d in lines[2].split())
     assert "inline" in lines[3]
+
+
+def test_kernel_runs_as_make_lab_does(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The kernel runs in notebooks/ (JupyterLab's --notebook-dir) with no PYTHONPATH,
+    even when the caller has one holding the checkout's root: the package ``notebooks``
+    cannot be imported there, the installed ones can."""
+    assert KERNEL_CWD == FOLDER
+    assert "PYTHONPATH" not in kernel_env()
+    assert launch_env({"PYTHONPATH": str(ROOT), "HOME": "/h"}) == {"HOME": "/h"}
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))  # as a shell or a test runner might
+    probe = nbformat.v4.new_notebook()
+    probe.cells = [
+        nbformat.v4.new_code_cell(
+            "import importlib.util, json, os, sys\n"
+            "found = lambda name: importlib.util.find_spec(name) is not None\n"
+            "print(json.dumps({\n"
+            "    'cwd': os.getcwd(),\n"
+            "    'pythonpath': os.environ.get('PYTHONPATH'),\n"
+            "    'path': sys.path,\n"
+            "    'notebooks': found('notebooks'),\n"
+            "    'installed': [found(n) for n in ('refmodel', 'harness', 'service', 'numpy')],\n"
+            "}))"
+        )
+    ]
+    path = tmp_path / "probe.ipynb"
+    nbformat.write(probe, path)
+    seen = json.loads(execute(path).notebook.cells[0].outputs[0]["text"])
+    cwd = Path(seen["cwd"])
+    assert cwd == FOLDER
+    assert seen["pythonpath"] is None
+    # relative entries ('' is the working directory) are relative to the kernel's
+    assert ROOT not in {(cwd / entry).resolve() for entry in seen["path"]}, seen["path"]
+    assert seen["notebooks"] is False
+    assert seen["installed"] == [True] * 4
 
 
 @functools.cache
