@@ -10,11 +10,16 @@ The conventions the structure tests hold a notebook to (jupytext percent format)
   with ``# check``, holding ``assert`` statements;
 - closing assertions: the last code cell holds ``assert`` statements, under a markdown
   heading ``## Closing assertions``. They hold the runs against closed forms or the
-  converged mode; the notebooks are kept without outputs, so nothing saved is compared.
+  converged mode; the notebooks are kept without outputs, so nothing saved is compared;
+- imports of installed packages only (refmodel, harness, numpy, ...), nothing of the
+  ``notebooks/`` folder: ``make lab`` runs the kernel in ``notebooks/`` with no
+  ``PYTHONPATH``, where there is no package ``notebooks``. The notebooks are executed
+  the same way (notebooks/execute.py), so such an import fails here too.
 """
 
 from __future__ import annotations
 
+import ast
 import copy
 import functools
 import io
@@ -139,6 +144,54 @@ def test_kernel_runs_as_make_lab_does(tmp_path: Path, monkeypatch: pytest.Monkey
     assert ROOT not in {(cwd / entry).resolve() for entry in seen["path"]}, seen["path"]
     assert seen["notebooks"] is False
     assert seen["installed"] == [True] * 4
+
+
+def _local_modules() -> set[str]:
+    """The names under which something of notebooks/ could be imported: ``notebooks``
+    itself and each module and package in the folder (the kernel's working directory,
+    so on its sys.path under make lab)."""
+    names = {"notebooks"}
+    for entry in FOLDER.iterdir():
+        if entry.suffix == ".py":
+            names.add(entry.stem)
+        elif entry.is_dir() and not entry.name.startswith((".", "__")):
+            names.add(entry.name)
+    return names
+
+
+def _local_imports(source: str, local: set[str]) -> list[str]:
+    """The imports in ``source`` (a notebook's jupytext .py, anywhere in it) of a name
+    in ``local`` or relative ones (a notebook is in no package), as ``line: module``."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            modules = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            modules = ["." * node.level + (node.module or "")]
+        else:
+            continue
+        found += [
+            f"{node.lineno}: {m}" for m in modules if m.startswith(".") or m.split(".")[0] in local
+        ]
+    return found
+
+
+def test_local_imports_are_found() -> None:
+    source = (
+        "import numpy as np\nfrom harness import engine_binary\n"
+        "from notebooks.support import engine_binary\nimport mathml, refmodel\n"
+        "def f():\n    from . import execute\n    import notebooks.execute as e\n"
+    )
+    found = _local_imports(source, {"notebooks", "mathml", "execute"})
+    assert found == ["3: notebooks.support", "4: mathml", "6: .", "7: notebooks.execute"]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_imports_only_installed_packages(path: Path) -> None:
+    """Nothing of notebooks/ as a package or a module: under make lab there is no
+    package ``notebooks``, and the folder's tools are not the kit's API."""
+    found = _local_imports(path.read_text(encoding="utf-8"), _local_modules())
+    assert found == [], f"{path.name} imports from the notebooks folder: {found}"
 
 
 @functools.cache
