@@ -10,14 +10,20 @@ The conventions the structure tests hold a notebook to (jupytext percent format)
   with ``# check``, holding ``assert`` statements;
 - closing assertions: the last code cell holds ``assert`` statements, under a markdown
   heading ``## Closing assertions``. They hold the runs against closed forms or the
-  converged mode; the notebooks are kept without outputs, so nothing saved is compared.
+  converged mode; the notebooks are kept without outputs, so nothing saved is compared;
+- imports of installed packages only (refmodel, harness, numpy, ...), nothing of the
+  ``notebooks/`` folder: ``make lab`` runs the kernel in ``notebooks/`` with no
+  ``PYTHONPATH``, where there is no package ``notebooks``. The notebooks are executed
+  the same way (notebooks/execute.py), so such an import fails here too.
 """
 
 from __future__ import annotations
 
+import ast
 import copy
 import functools
 import io
+import json
 import re
 import subprocess
 import sys
@@ -30,16 +36,20 @@ import numpy as np
 import pytest
 
 from notebooks.execute import (
+    KERNEL_CWD,
     THREAD_VARIABLES,
     TIME_LIMIT_S,
     Executed,
     execute,
     index_html,
+    kernel_env,
+    launch_env,
     notebook_paths,
     to_html,
 )
 
 ROOT = Path(__file__).resolve().parent.parent
+FOLDER = ROOT / "notebooks"
 NOTEBOOKS = notebook_paths()
 IDS = [p.stem for p in NOTEBOOKS]
 
@@ -100,6 +110,88 @@ def test_kernel_is_isolated_and_single_threaded(tmp_path: Path) -> None:
     assert lines[1] == str(["1"] * len(THREAD_VARIABLES))
     assert all("attrition-nb-" in d for d in lines[2].split())
     assert "inline" in lines[3]
+
+
+def test_kernel_runs_as_make_lab_does(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The kernel runs in notebooks/ (JupyterLab's --notebook-dir) with no PYTHONPATH,
+    even when the caller has one holding the checkout's root: the package ``notebooks``
+    cannot be imported there, the installed ones can."""
+    assert KERNEL_CWD == FOLDER
+    assert "PYTHONPATH" not in kernel_env()
+    assert launch_env({"PYTHONPATH": str(ROOT), "HOME": "/h"}) == {"HOME": "/h"}
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))  # as a shell or a test runner might
+    probe = nbformat.v4.new_notebook()
+    probe.cells = [
+        nbformat.v4.new_code_cell(
+            "import importlib.util, json, os, sys\n"
+            "found = lambda name: importlib.util.find_spec(name) is not None\n"
+            "print(json.dumps({\n"
+            "    'cwd': os.getcwd(),\n"
+            "    'pythonpath': os.environ.get('PYTHONPATH'),\n"
+            "    'path': sys.path,\n"
+            "    'notebooks': found('notebooks'),\n"
+            "    'installed': [found(n) for n in ('refmodel', 'harness', 'service', 'numpy')],\n"
+            "}))"
+        )
+    ]
+    path = tmp_path / "probe.ipynb"
+    nbformat.write(probe, path)
+    seen = json.loads(execute(path).notebook.cells[0].outputs[0]["text"])
+    cwd = Path(seen["cwd"])
+    assert cwd == FOLDER
+    assert seen["pythonpath"] is None
+    # relative entries ('' is the working directory) are relative to the kernel's
+    assert ROOT not in {(cwd / entry).resolve() for entry in seen["path"]}, seen["path"]
+    assert seen["notebooks"] is False
+    assert seen["installed"] == [True] * 4
+
+
+def _local_modules() -> set[str]:
+    """The names under which something of notebooks/ could be imported: ``notebooks``
+    itself and each module and package in the folder (the kernel's working directory,
+    so on its sys.path under make lab)."""
+    names = {"notebooks"}
+    for entry in FOLDER.iterdir():
+        if entry.suffix == ".py":
+            names.add(entry.stem)
+        elif entry.is_dir() and not entry.name.startswith((".", "__")):
+            names.add(entry.name)
+    return names
+
+
+def _local_imports(source: str, local: set[str]) -> list[str]:
+    """The imports in ``source`` (a notebook's jupytext .py, anywhere in it) of a name
+    in ``local`` or relative ones (a notebook is in no package), as ``line: module``."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            modules = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            modules = ["." * node.level + (node.module or "")]
+        else:
+            continue
+        found += [
+            f"{node.lineno}: {m}" for m in modules if m.startswith(".") or m.split(".")[0] in local
+        ]
+    return found
+
+
+def test_local_imports_are_found() -> None:
+    source = (
+        "import numpy as np\nfrom harness import engine_binary\n"
+        "from notebooks.support import engine_binary\nimport mathml, refmodel\n"
+        "def f():\n    from . import execute\n    import notebooks.execute as e\n"
+    )
+    found = _local_imports(source, {"notebooks", "mathml", "execute"})
+    assert found == ["3: notebooks.support", "4: mathml", "6: .", "7: notebooks.execute"]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_imports_only_installed_packages(path: Path) -> None:
+    """Nothing of notebooks/ as a package or a module: under make lab there is no
+    package ``notebooks``, and the folder's tools are not the kit's API."""
+    found = _local_imports(path.read_text(encoding="utf-8"), _local_modules())
+    assert found == [], f"{path.name} imports from the notebooks folder: {found}"
 
 
 @functools.cache
