@@ -51,7 +51,7 @@ $(STAMP): pyproject.toml requirements.lock $(VENV_CFG)
 	touch $@
 
 # The C++ add-on: liggghts-attrition = Debian's LIGGGHTS + tangential history/attrition.
-ADDON_DIR     := harness/liggghts_addon
+ADDON_DIR     := harness/engines/liggghts/addon
 ADDON_BUILD   := build/addon
 ADDON         := $(ADDON_BUILD)/liggghts-attrition
 ADDON_SOURCES := $(wildcard $(ADDON_DIR)/CMakeLists.txt $(ADDON_DIR)/src/*.cpp \

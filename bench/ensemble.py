@@ -10,9 +10,9 @@ import time
 import warnings
 from pathlib import Path
 
-from harness.engine import find_addon
-from harness.engines import LIGGGHTS_ATTRITION, liggghts_engine
-from harness.sweep_check import check_sweep
+from harness.check.sweeps import check_sweep
+from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION, find_addon
+from harness.engines.registry import liggghts_engine
 from refmodel.case.files import CASES_DIR, load_case
 from refmodel.integrate.ensemble import run_alone, run_members
 from refmodel.study.sweep import AxisSpec, Sweep, Values, make_sweep

@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 
 from bench.scenes import dense_bed
-from harness.engine import find_liggghts, run_case_liggghts
-from harness.script import ScriptOptions
+from harness.engines.liggghts.engine import find_liggghts, run_case_liggghts
+from harness.engines.liggghts.script import ScriptOptions
 from refmodel.case.model import Case
 from refmodel.case.pipeline import compile_pipeline
 from refmodel.case.scene import build_scene

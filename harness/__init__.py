@@ -14,6 +14,6 @@ At the top level only what a reader outside the kit needs:
   plainly) where it is not installed; an error with ``REQUIRE_LIGGGHTS=1``.
 """
 
-from .engines import engine_binary
+from harness.engines.registry import engine_binary
 
 __all__ = ["engine_binary"]

@@ -16,19 +16,15 @@ import typer
 from rich.progress import TextColumn
 from rich.table import Table
 
-from harness.engines import (
-    ENGINES,
-    LIGGGHTS_ATTRITION,
-    LIGGGHTS_ENGINES,
-    PRODUCTION_ENGINES,
-    REFERENCE,
-    UnknownEngine,
-)
-from harness.engines import engine as engine_called
-from harness.fuzz import DEFAULT_SEED, SHRINK_AT_MOST
+from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION
+from harness.engines.protocol import UnknownEngine
+from harness.engines.registry import ENGINES, LIGGGHTS_ENGINES, PRODUCTION_ENGINES
+from harness.engines.registry import engine as engine_called
+from harness.fuzz.run import DEFAULT_SEED, SHRINK_AT_MOST
 from refmodel.case.files import bundled_cases
 from refmodel.case.model import Case
 from refmodel.cli import console, err_console, load_or_exit, progress_bar
+from refmodel.identity import REFERENCE
 from refmodel.integrate.modes import fixed_step_names
 
 #: the options that make a sweep of a case (``check --sweep`` and ``codes --sweep``)
@@ -44,7 +40,7 @@ BinaryOption = Annotated[
 ]
 
 if TYPE_CHECKING:
-    from harness.compare import CaseReport
+    from harness.check.compare import CaseReport
     from refmodel.study.accuracy import Point, Runner, Sweep
 
 app = typer.Typer()
@@ -94,7 +90,7 @@ def _check_table(report: CaseReport) -> Table:
 
 def _timing_table(reports: list[CaseReport]) -> Table:
     """Wall time of each case's engine run and reference run, with totals."""
-    from harness.report import ratio, timing_totals
+    from harness.check.report import ratio, timing_totals
 
     table = Table(title="wall time (s)")
     for col in ("case", "bodies", "steps", "engine s", "reference s", "ratio"):
@@ -152,9 +148,9 @@ def check_command(
     a case outside the engine's limits is listed as not runnable, with the reason.
     With --sweep, every member of a sweep at its last step, and the sweep's [[expect]]
     in both engines. Exit status 1 if a case fails, 2 for bad arguments."""
-    from harness.batch import CheckSetupError, choose_engine, parse_shard, run_checks
-    from harness.batch import shard as take_shard
-    from harness.report import write_report
+    from harness.check.batch import CheckSetupError, choose_engine, parse_shard, run_checks
+    from harness.check.batch import shard as take_shard
+    from harness.check.report import write_report
 
     try:
         if np < 1 or jobs < 1:
@@ -231,7 +227,7 @@ def _check_sweep(
     """``attrition check --sweep``: see check_command."""
     import tempfile
 
-    from harness.sweep_check import check_sweep, write_sweep_check
+    from harness.check.sweeps import check_sweep, write_sweep_check
     from refmodel.case.errors import CaseError
     from refmodel.cli import _print_expectations
     from refmodel.study.sweep import SweepError, sweep_from_arguments
@@ -314,7 +310,7 @@ def parse_engines(text: str) -> list[str]:
 
 def _runners(engines: list[str], liggghts: str | None) -> dict[str, Runner]:
     """A sweep runner for every LIGGGHTS engine of ``engines`` (``liggghts``: its binary)."""
-    from harness.accuracy import liggghts_runner
+    from harness.check.accuracy import liggghts_runner
 
     wanted = [LIGGGHTS_ENGINES[e] for e in engines if e in LIGGGHTS_ENGINES]
     if liggghts is not None and len(wanted) != 1:
@@ -332,7 +328,7 @@ def _runners(engines: list[str], liggghts: str | None) -> dict[str, Runner]:
 
 def runnable_engines(case: Case, engines: list[str]) -> tuple[list[str], dict[str, str]]:
     """The engines of ``engines`` that can run ``case``'s sweep, and for the others why not."""
-    from harness.accuracy import sweep_not_runnable
+    from harness.check.accuracy import sweep_not_runnable
 
     reasons = {}
     for e in engines:
@@ -548,8 +544,8 @@ def codes_command(
     largest overlap, attrition) and attribute each to the dialect switches, turning one
     at a time in the reference (docs/codes.md). Exit status 1 if a run fails or the
     reference's dialects do not equal the codes, 2 for bad arguments."""
-    from harness import codes as cmp
-    from harness import codes_report as rep
+    from harness.codes import report as rep
+    from harness.codes import runs as cmp
     from refmodel.case.errors import CaseError
     from refmodel.case.files import load_case
     from refmodel.study.sweep import SweepError, find_case, sweep_from_arguments
@@ -676,8 +672,8 @@ def fuzz_command(
     repeated. Exit status 1 if a scene disagrees, 2 for bad arguments."""
     import tempfile
 
-    from harness.batch import CheckSetupError, choose_engine
-    from harness.fuzz import run_fuzz
+    from harness.check.batch import CheckSetupError, choose_engine
+    from harness.fuzz.run import run_fuzz
 
     try:
         if n < 1 or shrink < 0:
@@ -744,7 +740,7 @@ def postprocess_command(
     touching contact a step): the reference's wear laws and accounting on them, at the
     reference's sample steps. Exit status 2 for a case whose wear cannot be
     post-processed or a malformed record file, with the reason."""
-    from harness.postprocess import (
+    from harness.engines.postprocess import (
         NotPostProcessable,
         RecordError,
         post_process,

@@ -60,7 +60,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from harness import engine_binary
-from harness.accuracy import liggghts_runner
+from harness.check.accuracy import liggghts_runner
 from refmodel.case.files import load_case, with_changes
 from refmodel.integrate import modes
 from refmodel.integrate.outcome import measure

@@ -60,7 +60,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from harness import engine_binary
-from harness.ensemble import check_ensemble
+from harness.check.ensemble import check_ensemble
 from refmodel import analytic
 from refmodel.case.files import load_case, with_changes
 from refmodel.contact import lammps_damping

@@ -57,9 +57,10 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness import codes, engine_binary
-from harness.compare import dumped_column
-from harness.ensemble import place
+from harness import engine_binary
+from harness.check.ensemble import place
+from harness.codes import runs as codes
+from harness.engines.dumps import dumped_column
 from refmodel import analytic
 from refmodel.case.files import parse_case, with_changes
 from refmodel.contact.dialect import LAMMPS, LIGGGHTS

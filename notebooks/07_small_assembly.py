@@ -58,7 +58,7 @@ from matplotlib.colors import LogNorm
 from matplotlib.patches import Circle
 
 from harness import engine_binary
-from harness.compare import ASSEMBLY_HORIZON, mechanics_case, tolerance
+from harness.check.compare import ASSEMBLY_HORIZON, mechanics_case, tolerance
 from refmodel import analytic
 from refmodel.case.files import load_case, parse_case, with_changes
 from refmodel.integrate.stepper import run_case

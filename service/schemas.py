@@ -26,9 +26,9 @@ from pydantic_core import PydanticUndefined
 
 from refmodel.case.fields import OnOff
 from refmodel.case.model import Case
+from refmodel.case.outputs import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.case.schema import like, meta
 from refmodel.case.tables import ContactSettings, Interaction, Material, Particle, Simulation
-from refmodel.integrate.output import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.study.sweep import GENERATORS, Values
 from service.fields import finite
 from service.settings import MAX_BATCH

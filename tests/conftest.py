@@ -359,7 +359,7 @@ exec "{real}" "$@"
 @pytest.fixture(scope="session")
 def liggghts() -> str:
     """The stock LIGGGHTS binary."""
-    from harness.engine import find_liggghts
+    from harness.engines.liggghts.engine import find_liggghts
 
     return required_engine(find_liggghts(), "no LIGGGHTS binary was found")
 
@@ -367,7 +367,7 @@ def liggghts() -> str:
 @pytest.fixture(scope="session")
 def liggghts_attrition() -> str:
     """The add-on launcher built by make setup (build/addon/liggghts-attrition)."""
-    from harness.engine import find_addon
+    from harness.engines.liggghts.engine import find_addon
 
     return required_engine(find_addon(), "build/addon/liggghts-attrition is missing")
 
@@ -375,7 +375,7 @@ def liggghts_attrition() -> str:
 @pytest.fixture(scope="session")
 def lammps() -> str:
     """The LAMMPS binary (``lmp``, Debian's lammps; or ``$LAMMPS``)."""
-    from harness.lammps.engine import find_lammps
+    from harness.engines.lammps.engine import find_lammps
 
     return required_engine(
         find_lammps(), "no LAMMPS binary (lmp) was found", "installs Debian's lammps"

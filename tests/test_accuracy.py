@@ -112,8 +112,8 @@ def test_synchronised_mode_is_at_least_as_accurate_tangentially() -> None:
 
 
 def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attrition: str) -> None:
-    from harness.accuracy import liggghts_runner
-    from harness.engines import LIGGGHTS_ENGINES
+    from harness.check.accuracy import liggghts_runner
+    from harness.engines.registry import LIGGGHTS_ENGINES
 
     case = _elastic_oblique()
     dts = _sweep_dts(case, points=6)[::2]
@@ -489,8 +489,8 @@ def test_an_engine_that_cannot_run_the_case_is_left_out_with_the_reason(
         rows = list(csv.reader(fh))[1:]
     assert [(r[0], r[1]) for r in rows] == [("reference", "standard")] * 2
     # at LIGGGHTS' floor the modulus is fine, but stock LIGGGHTS has no wear
-    from harness.accuracy import sweep_not_runnable
-    from harness.engines import LIGGGHTS_ENGINES
+    from harness.check.accuracy import sweep_not_runnable
+    from harness.engines.registry import LIGGGHTS_ENGINES
 
     reason = sweep_not_runnable(LIGGGHTS_ENGINES["liggghts"], variant("normal_pw"))
     assert reason is not None and "no history/attrition" in reason

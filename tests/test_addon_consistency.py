@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from harness.dumps import read_dump_custom
-from harness.engine import LiggghtsError, run_liggghts
+from harness.engines.dumps import read_dump_custom
+from harness.engines.liggghts.engine import LiggghtsError, run_liggghts
 
 pytestmark = pytest.mark.liggghts
 

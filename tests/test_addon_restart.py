@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 from conftest import variant
 
-from harness.dumps import read_dump_custom
-from harness.engine import LiggghtsError, run_liggghts
-from harness.script import (
+from harness.engines.dumps import read_dump_custom
+from harness.engines.liggghts.engine import LiggghtsError, run_liggghts
+from harness.engines.liggghts.script import (
     DUMP_COLUMNS,
     ScriptOptions,
     addon_settings,

@@ -343,8 +343,8 @@ def test_liggghts_is_compared_in_its_own_dialect(liggghts_attrition: str, tmp_pa
     """A case that names the lammps dialect still runs LIGGGHTS' physics in LIGGGHTS; the
     reference it is compared with computes LIGGGHTS' dialect (the lammps one differs by
     percents on this oblique impact), so the check passes."""
-    from harness.compare import check_case
-    from harness.engines import LIGGGHTS_ATTRITION
+    from harness.check.compare import check_case
+    from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION
 
     case = variant("oblique_pp_30", **{"contact.dialect": "lammps"})
     report = check_case(case, LIGGGHTS_ATTRITION, liggghts_attrition, tmp_path)

@@ -21,7 +21,7 @@ from scipy.special import beta
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness import codes
+from harness.codes import runs as codes
 from refmodel import analytic
 from refmodel.case.files import with_changes
 from refmodel.case.model import Case

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from conftest import required_engine
 
-from harness.lammps.coefficients import coefficients, lammps_unsupported
+from harness.engines.lammps.coefficients import coefficients, lammps_unsupported
 from refmodel.case.errors import CaseError
 from refmodel.case.files import parse_case, with_changes
 from refmodel.case.model import Case

@@ -15,11 +15,9 @@ from conftest import BUNDLED, CASES, ROOT
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness.compare import CaseReport, check_case, mechanics_case, tolerance
-from harness.dumps import Frame
-from harness.engine import EngineError
-from harness.engines import production_engine
-from harness.exec_engine import (
+from harness.check.compare import CaseReport, check_case, mechanics_case, tolerance
+from harness.engines.dumps import Frame
+from harness.engines.exec_engine import (
     CASE_FILE,
     SAMPLES_FILE,
     case_json,
@@ -29,6 +27,8 @@ from harness.exec_engine import (
     read_samples,
     sample_steps,
 )
+from harness.engines.process import EngineError
+from harness.engines.registry import production_engine
 from refmodel.case.files import load_case, with_changes
 from refmodel.case.model import Case
 from service.schemas import SimulateRequest

@@ -70,7 +70,7 @@ def test_most_bundled_cases_carry_expectations_with_a_physical_source() -> None:
 def test_liggghts_values_are_what_stock_liggghts_gives(liggghts: str, tmp_path: Path) -> None:
     """Every bundled liggghts-3.8 value is measured again, as its note says
     (harness.expect.liggghts_values): the same binary gives the same number."""
-    from harness.expect import liggghts_values
+    from harness.check.expect import liggghts_values
 
     measured = 0
     for name in WITH_ENTRIES:

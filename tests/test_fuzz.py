@@ -21,8 +21,10 @@ from conftest import planted_engine
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness.engines import production_engine
-from harness.fuzz import DEFAULT_SEED, SWITCHES, draw, random_family, shrink
+from harness.engines.registry import production_engine
+from harness.fuzz.draw import SWITCHES, draw, random_family
+from harness.fuzz.run import DEFAULT_SEED
+from harness.fuzz.shrink import shrink
 from refmodel.case.files import bundled_cases, parse_case
 from refmodel.case.model import Case
 from refmodel.case.writer import case_toml

@@ -30,7 +30,7 @@ from conftest import approx, initial_momentum, mechanical_energy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from harness.limits import LIGGGHTS_3_8
+from harness.engines.liggghts.limits import LIGGGHTS_3_8
 from refmodel import analytic
 from refmodel.case.errors import CaseError
 from refmodel.case.fields import MAX_INITIAL_OVERLAP, sphere_mass

@@ -67,7 +67,7 @@ def _run(site: Path, cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
 
 def test_the_installed_copy_is_what_runs(installed: Path, tmp_path: Path) -> None:
     code = (
-        "import json, attrition, harness, refmodel, service; from refmodel.case import "
+        "import json, attrition, harness, refmodel, service; from refmodel.case.files import "
         "CASES_DIR; print(json.dumps([m.__file__ for m in (attrition, harness, refmodel, "
         "service)] + [str(CASES_DIR)]))"
     )

@@ -13,10 +13,10 @@ from conftest import CASES, FEW_BODIES, approx, planted_engine, variant
 from typer.testing import CliRunner, Result
 
 from attrition.cli import app
-from harness.compare import check_case, mechanics_case, tolerance
-from harness.lammps.contacts import contact_records, read_binary_dump
-from harness.lammps.engine import post_processed_reason, run_case_lammps
-from harness.lammps.script import LammpsOptions, wall_fixes
+from harness.check.compare import check_case, mechanics_case, tolerance
+from harness.engines.lammps.contacts import contact_records, read_binary_dump
+from harness.engines.lammps.engine import post_processed_reason, run_case_lammps
+from harness.engines.lammps.script import LammpsOptions, wall_fixes
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import load_case
 

@@ -19,10 +19,10 @@ import pytest
 from conftest import BUNDLED, approx, case_dict, variant
 from test_script_safety import ATTACKS
 
-from harness.compare import mechanics_case
-from harness.lammps.engine import LammpsEngine
-from harness.lammps.script import LammpsOptions, unsupported, write_script
-from harness.script import write_data
+from harness.check.compare import mechanics_case
+from harness.engines.lammps.engine import LammpsEngine
+from harness.engines.lammps.script import LammpsOptions, unsupported, write_script
+from harness.engines.liggghts.script import write_data
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import parse_case
 from refmodel.case.materials import build_tables

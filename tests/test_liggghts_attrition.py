@@ -14,10 +14,16 @@ import numpy as np
 import pytest
 from conftest import BUNDLED, CASES, variant
 
-from harness.compare import check_case, shortened
-from harness.dumps import read_dump_custom
-from harness.engine import mpi_launcher, run_liggghts
-from harness.script import ScriptOptions, addon_unsupported, write_data, write_script
+from harness.check.compare import check_case, shortened
+from harness.engines.dumps import read_dump_custom
+from harness.engines.liggghts.engine import run_liggghts
+from harness.engines.liggghts.script import (
+    ScriptOptions,
+    addon_unsupported,
+    write_data,
+    write_script,
+)
+from harness.engines.process import mpi_launcher
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import load_case
 from refmodel.case.model import Case

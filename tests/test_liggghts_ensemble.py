@@ -15,8 +15,9 @@ from conftest import variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness.engines import LIGGGHTS, LIGGGHTS_ATTRITION, liggghts_engine
-from harness.ensemble import check_ensemble, groups, place, reach, still_axes
+from harness.check.ensemble import check_ensemble, groups, place, reach, still_axes
+from harness.engines.liggghts.engine import LIGGGHTS, LIGGGHTS_ATTRITION
+from harness.engines.registry import liggghts_engine
 from refmodel.case.model import Case
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 from conftest import BUNDLED, variant
 
-from harness.compare import check_case
+from harness.check.compare import check_case
 
 pytestmark = pytest.mark.liggghts
 

@@ -23,11 +23,12 @@ import numpy as np
 import pytest
 from conftest import required_engine, variant
 
-from harness.compare import compare
-from harness.dumps import Frame
-from harness.engine import CaseRun, mpi_launcher
-from harness.engines import LIGGGHTS_ATTRITION, LIGGGHTS_ENGINES
-from harness.script import box
+from harness.check.compare import compare
+from harness.engines.dumps import Frame
+from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION, CaseRun
+from harness.engines.liggghts.script import box
+from harness.engines.process import mpi_launcher
+from harness.engines.registry import LIGGGHTS_ENGINES
 from refmodel.case.model import Case
 from refmodel.integrate.stepper import run_case
 

@@ -20,17 +20,17 @@ from conftest import BUNDLED, CASES, FEW_BODIES, approx, free_flight_contact, va
 from typer.testing import CliRunner
 
 from attrition.cli import app
-from harness.compare import check_case, shortened, tolerance
-from harness.lammps import contacts as lammps_contacts
-from harness.lammps.contacts import (
+from harness.check.compare import check_case, shortened, tolerance
+from harness.engines.lammps import contacts as lammps_contacts
+from harness.engines.lammps.contacts import (
     ContactDumpError,
     contact_columns,
     contact_records,
     read_binary_dump,
 )
-from harness.lammps.engine import LammpsEngine, run_case_lammps
-from harness.lammps.script import LammpsOptions, wall_fixes
-from harness.postprocess import (
+from harness.engines.lammps.engine import LammpsEngine, run_case_lammps
+from harness.engines.lammps.script import LammpsOptions, wall_fixes
+from harness.engines.postprocess import (
     RECORD_COLUMNS,
     ContactRecords,
     NotPostProcessable,

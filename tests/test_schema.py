@@ -18,9 +18,10 @@ from refmodel.case import schema_doc
 from refmodel.case.errors import CaseError, field_path
 from refmodel.case.files import parse_case
 from refmodel.case.model import Case
+from refmodel.case.outputs import PARTICLE_OUTPUTS
 from refmodel.case.schema import field_doc, field_docs, tables, undocumented
 from refmodel.case.tables import Globals, Interaction, Material, Particle
-from refmodel.integrate.output import PARTICLE_OUTPUTS, summary
+from refmodel.integrate.output import summary
 from refmodel.integrate.stepper import run_case
 from service import schemas
 

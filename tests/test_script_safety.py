@@ -11,7 +11,14 @@ from typing import Any
 import pytest
 from conftest import case_dict, variant
 
-from harness.script import ScriptOptions, file_name, name, number, write_data, write_script
+from harness.engines.liggghts.script import (
+    ScriptOptions,
+    file_name,
+    name,
+    number,
+    write_data,
+    write_script,
+)
 from refmodel.case.errors import CaseError
 from refmodel.case.files import parse_case
 

@@ -11,133 +11,53 @@ from __future__ import annotations
 import csv
 import io
 import json
-from dataclasses import dataclass
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from refmodel.integrate.stepper import Result
+from refmodel.case.outputs import CONTACT_SERIES, STATE_COLUMNS, wear_outputs
+from refmodel.case.scene import Particles
+from refmodel.integrate.results import Result, Samples
+from refmodel.wear.accounting import coating_left
 from refmodel.write import atomic_write
 
 MAX_PLOTTED_PARTICLES = 12
+Array = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class Output:
-    """One per-particle output: ``unit`` (SI, "1" dimensionless, None for a label),
-    what it is, and ``required_by``, the setting that adds it (None: always written)."""
-
-    unit: str | None
-    description: str
-    required_by: str | None = None
+def _outputs(result: Result) -> tuple[str, ...]:
+    """The wear outputs of the run: those its settings, as its stages run them, enable."""
+    told = result.pipeline.staged_settings(result.scene.case).settings
+    return wear_outputs(told)
 
 
-#: Every entry of a particle in summary.json, documented once: ``GET /v1/model`` and the
-#: service's response schema (service/schemas.py ParticleSummary) read it from here.
-PARTICLE_OUTPUTS: dict[str, Output] = {
-    "id": Output(None, "LIGGGHTS atom id."),
-    "type": Output(None, "Atom type."),
-    "radius": Output("m", "Radius at the end of the run."),
-    "mass": Output("kg", "Mass at the end of the run."),
-    "position": Output("m", "Position of the centre at the end of the run."),
-    "velocity": Output("m/s", "Velocity at the end of the run."),
-    "omega": Output("rad/s", "Angular velocity at the end of the run."),
-    "attrition": Output(
-        "1",
-        "Volume lost to erosion and abrasion over the run, as a fraction of the particle's "
-        "initial volume.",
-    ),
-    "attritionFlux": Output(
-        "1/s", "The last step's increase of attrition divided by the time step."
-    ),
-    "attrition_erosive": Output(
-        "1", "The part of attrition lost to erosion (impacts).", "outputAttritionSeparate on"
-    ),
-    "attrition_abrasive": Output(
-        "1", "The part of attrition lost to abrasion (sliding).", "outputAttritionSeparate on"
-    ),
-    "coating": Output(
-        "1", "Coating left, as a fraction of the particle's volume.", "coatingAttrition on"
-    ),
-    "surfaceLiquidContent": Output(
-        "1",
-        "The particle's surface liquid content, which gates coating wear.",
-        "coatingAttrition on",
-    ),
-    "species_mass": Output(
-        "kg", "Mass of the coatingSpeciesName species left on the particle.", "coatingSpeciesName"
-    ),
-    "frictionalHeatingPower": Output(
-        "W",
-        "Frictional power heating the particle's surface in the last step (half of each "
-        "contact's dissipated power).",
-        "heating_tangential_history on",
-    ),
-    "frictionalHeat": Output(
-        "J",
-        "Frictional heat the particle's surface took over the run.",
-        "heating_tangential_history on",
-    ),
+#: the wear outputs the time series carries, each a sample's per-particle values
+SAMPLED: dict[str, Callable[[Samples, Particles, int], Array]] = {
+    "attrition": lambda s, p, n: s.attrition[n],
+    "attritionFlux": lambda s, p, n: s.flux[n],
+    "attrition_erosive": lambda s, p, n: s.erosive[n],
+    "attrition_abrasive": lambda s, p, n: s.abrasive[n],
+    "coating": lambda s, p, n: coating_left(p.coating0, s.attrition[n]),
+    "frictionalHeatingPower": lambda s, p, n: s.heating_power[n],
 }
-
-
-#: The time series' contact columns, written only for a run with ``contact_series``
-#: (refmodel.integrate.run): the contact force's normal part and the overlap, as the
-#: force evaluation of the sampled step computed them.
-CONTACT_SERIES: dict[str, Output] = {
-    "normalForce": Output(
-        "N",
-        "Normal contact force on the particle: the sum over its contacts (pairs and walls) "
-        "of the normal model's F_n (elastic plus damping, signed, positive repulsive), "
-        "as the sampled step applied it; 0 without contact.",
-    ),
-    "overlap": Output(
-        "m",
-        "Overlap delta_n of the particle's contacts (the largest if it has several), as "
-        "the sampled step saw it; 0 without contact.",
-    ),
-}
-
-
-#: Per-particle state columns, named as LIGGGHTS' ``dump custom`` names them.
-STATE_COLUMNS = (
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "omegax",
-    "omegay",
-    "omegaz",
-    "radius",
-    "mass",
-)
-
-
-def _columns(result: Result) -> dict[str, bool]:
-    s = result.scene.case.contact.settings
-    pipe = result.pipeline
-    return {
-        "separate": s.on("output_attrition_separate"),
-        "coating": pipe.active("coating"),
-        "species": pipe.active("species"),
-        "heating": pipe.active("heating"),
-    }
 
 
 def summary(result: Result) -> dict[str, Any]:
     """The run's summary as a JSON-ready mapping (units: SI)."""
     scene, p = result.scene, result.scene.particles
-    cols = _columns(result)
+    outputs = _outputs(result)
     species = scene.case.contact.settings.coating_species_name
     # each Result property builds a whole array: read them once, not per particle
     attrition, flux = result.attrition, result.flux
-    erosive, abrasive = (result.erosive, result.abrasive) if cols["separate"] else (None, None)
-    coating = result.coating if cols["coating"] else None
-    species_mass = result.species_mass if cols["species"] and species is not None else None
-    power, heat = (result.heating_power, result.heat) if cols["heating"] else (None, None)
+    separate = "attrition_erosive" in outputs
+    erosive, abrasive = (result.erosive, result.abrasive) if separate else (None, None)
+    coating = result.coating if "coating" in outputs else None
+    species_mass = result.species_mass if "species_mass" in outputs else None
+    heating = "frictionalHeatingPower" in outputs
+    power, heat = (result.heating_power, result.heat) if heating else (None, None)
     particles = []
     for k in range(p.n):
         row: dict[str, Any] = {
@@ -157,7 +77,7 @@ def summary(result: Result) -> dict[str, Any]:
         if coating is not None:
             row["coating"] = float(coating[k])
             row["surfaceLiquidContent"] = float(p.surface_liquid[k])
-        if species_mass is not None:
+        if species_mass is not None and species is not None:
             row["species_mass"] = {species: float(species_mass[k])}
         if power is not None and heat is not None:
             row["frictionalHeatingPower"] = float(power[k])
@@ -178,14 +98,8 @@ def summary(result: Result) -> dict[str, Any]:
 def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]:
     """Header and rows of the time series: one row per sample and particle; a run
     with ``contact_series`` adds the :data:`CONTACT_SERIES` columns at the end."""
-    cols = _columns(result)
-    header = ["step", "time", "id", *STATE_COLUMNS, "attrition", "attritionFlux"]
-    if cols["separate"]:
-        header += ["attrition_erosive", "attrition_abrasive"]
-    if cols["coating"]:
-        header += ["coating"]
-    if cols["heating"]:
-        header += ["frictionalHeatingPower"]
+    sampled = [name for name in _outputs(result) if name in SAMPLED]
+    header = ["step", "time", "id", *STATE_COLUMNS, *sampled]
     s, p = result.samples, result.scene.particles
     contacts = bool(s.normal_force)  # only a run with contact_series samples them
     if contacts:
@@ -193,7 +107,7 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
     dt = result.scene.dt
     rows: list[list[float | int]] = []
     for n, step in enumerate(s.step):
-        coating = np.maximum(p.coating0 - s.attrition[n], 0.0) if cols["coating"] else None
+        values = [SAMPLED[name](s, p, n) for name in sampled]
         for k in range(p.n):
             row: list[float | int] = [
                 step,
@@ -204,15 +118,8 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
                 *s.omega[n][k],
                 s.radius[n][k],
                 s.mass[n][k],
-                s.attrition[n][k],
-                s.flux[n][k],
+                *(v[k] for v in values),
             ]
-            if cols["separate"]:
-                row += [s.erosive[n][k], s.abrasive[n][k]]
-            if coating is not None:
-                row += [coating[k]]
-            if cols["heating"]:
-                row += [s.heating_power[n][k]]
             if contacts:
                 row += [s.normal_force[n][k], s.overlap[n][k]]
             rows.append([v if isinstance(v, int) else float(v) for v in row])

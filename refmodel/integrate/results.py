@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from refmodel.case.pipeline import Pipeline
 from refmodel.case.scene import Scene
-from refmodel.wear.accounting import HeatingState, WearState
+from refmodel.wear.accounting import HeatingState, WearState, coating_left, species_left
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
@@ -179,13 +179,13 @@ class Result:
     def coating(self) -> Array:
         """Coating left, as a fraction of the particle volume (coatingAttrition)."""
         p = self.scene.particles
-        return np.maximum(p.coating0 - self.attrition, 0.0)
+        return coating_left(p.coating0, self.attrition)
 
     @property
     def species_mass(self) -> Array:
         """kg of the coating species left (coatingSpeciesName)."""
         p = self.scene.particles
-        return np.maximum(p.species0 - self.attrition * p.mass0, 0.0)
+        return species_left(p.species0, self.attrition, p.mass0)
 
     @property
     def contact_steps(self) -> NDArray[np.int64]:

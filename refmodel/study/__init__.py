@@ -1,1 +1,4 @@
-"""TODO"""
+"""Studies of the model: closed forms of a case (``closed_forms``), expected values
+(``expect``), time-step advice (``advisor``), sweeps over a case's parameters
+(``sweep``, ``sweep_expect``, ``sweep_report``) and the accuracy study against the
+converged mode (``accuracy``, ``accuracy_report``)."""

@@ -22,13 +22,12 @@ import numpy as np
 from refmodel import analytic
 from refmodel.case.files import with_changes
 from refmodel.case.model import Case
+from refmodel.identity import REFERENCE
 from refmodel.integrate import modes as _modes
 from refmodel.integrate.outcome import ContactOutcome
 from refmodel.study.closed_forms import touches
 from refmodel.write import md_table
 
-#: the engine this module runs itself; any other comes with its runner (harness/)
-REFERENCE = "reference"
 #: the measured quantities: (column, what it is)
 QUANTITIES = (
     ("velocity", "rebound velocity, |v - v_ref| / |v_ref| over the particles"),

@@ -33,7 +33,7 @@ import numpy as np
 
 from refmodel.case.errors import CaseError
 from refmodel.case.expectations import EXPECT_QUANTITIES, Expectation, ExpectQuantity
-from refmodel.case.files import load_case_data, parse_case
+from refmodel.case.files import CASES_DIR, load_case_data, parse_case
 from refmodel.case.model import Case
 from refmodel.integrate.converged import converged_bodies
 from refmodel.integrate.outcome import ContactOutcome, measure
@@ -405,7 +405,7 @@ def _verify(case: Case, text: str, updates: list[Update], path: Path) -> None:
 
 # -- the vocabulary's tables in cases/README.md ------------------------------------------
 
-README = Path(__file__).resolve().parent.parent / "cases" / "README.md"
+README = CASES_DIR / "README.md"
 README_COMMAND = "python -m refmodel.expect --write"
 
 

@@ -38,6 +38,7 @@ from refmodel.case.errors import CaseError
 from refmodel.case.files import CASES_DIR, load_case, parse_case
 from refmodel.case.model import Case
 from refmodel.case.schema import bare_type
+from refmodel.identity import REFERENCE
 from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.ensemble import MemberResult, run_members
 from refmodel.integrate.modes import STANDARD
@@ -523,7 +524,7 @@ class Sweep:
         folders with the same hash hold parts of the same sweep."""
         spec = self.spec()
         spec["case"] = {k: v for k, v in spec["case"].items() if k != "source"}
-        return _sha256({"spec": spec, "mode": mode, "engine": "reference"})
+        return _sha256({"spec": spec, "mode": mode, "engine": REFERENCE})
 
 
 def _sha256(data: Any) -> str:

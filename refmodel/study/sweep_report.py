@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from refmodel.identity import REFERENCE
 from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.ensemble import MemberResult
 from refmodel.integrate.modes import STANDARD
@@ -49,7 +50,7 @@ JSON_NAME = "sweep.json"
 PLOT_NAMES = ("outcomes.png", "wear_map.png", "restitution_map.png")
 #: small multiples: at most this many panels (values of the axes after the first two)
 MAX_PANELS = 12
-ENGINE = "reference"
+ENGINE = REFERENCE
 
 
 class SweepOutputError(ValueError):

@@ -164,6 +164,18 @@ def follow_attrition(
         p.mass = p.mass0 * left  # mass_after
 
 
+def coating_left(coating0: Any, attrition: Any) -> Any:
+    """The coating left (a fraction of the particle's volume) once ``attrition`` is
+    lost: the starting coating less the attrition, never below 0 (coatingAttrition)."""
+    return np.maximum(coating0 - attrition, 0.0)
+
+
+def species_left(species0: Any, attrition: Any, mass0: Any) -> Any:
+    """kg of the coatingSpeciesName species left once ``attrition`` (a fraction of the
+    starting mass ``mass0``, kg) is lost, never below 0."""
+    return np.maximum(species0 - attrition * mass0, 0.0)
+
+
 def mass_after(mass0: Any, attrition: Any) -> Any:
     """kg: changeParticleMass's mass ``m0 (1 - a)`` of initial mass ``mass0`` (kg) after
     attrition ``a``, on arrays or floats."""

@@ -15,9 +15,9 @@ from pydantic import BaseModel
 from pydantic_core import to_jsonable_python
 
 from refmodel.case.model import Case
+from refmodel.case.outputs import PARTICLE_OUTPUTS
 from refmodel.case.schema import FieldDoc, field_docs, tables
 from refmodel.case.tables import Contact, ContactSettings, Globals, Interaction, Material, Particle
-from refmodel.integrate.output import PARTICLE_OUTPUTS
 
 router = APIRouter(prefix="/v1", tags=["model"])
 

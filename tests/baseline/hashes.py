@@ -172,8 +172,8 @@ def report() -> Iterator[tuple[str, str]]:
 
 
 def fuzz() -> Iterator[tuple[str, str]]:
-    from harness.engines import production_engine
-    from harness.fuzz import draw
+    from harness.engines.registry import production_engine
+    from harness.fuzz.draw import draw
 
     for name in FUZZ_ENGINES:
         engine = production_engine(name)

@@ -17,8 +17,8 @@ ENGINE_GROUPS = {"report"}
 @pytest.mark.parametrize("group", list(hashes.GROUPS))
 def test_behaviour_is_the_stored_behaviour(group: str) -> None:
     if group in ENGINE_GROUPS:
-        from harness.engine import find_addon
-        from harness.lammps.engine import find_lammps
+        from harness.engines.lammps.engine import find_lammps
+        from harness.engines.liggghts.engine import find_addon
 
         required_engine(find_addon(), "build/addon/liggghts-attrition is missing")
         required_engine(find_lammps(), "no LAMMPS binary (lmp) was found", "installs lammps")

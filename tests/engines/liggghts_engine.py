@@ -26,7 +26,8 @@ def main(argv: list[str]) -> int:
             json.dumps({"name": "liggghts", "version": "3.8", "dialect": "liggghts", "wear": False})
         )
         return 0
-    from harness.engine import EngineError, find_liggghts, run_case_liggghts
+    from harness.engines.liggghts.engine import find_liggghts, run_case_liggghts
+    from harness.engines.process import EngineError
     from refmodel.case.files import parse_case
 
     case_json, run_dir = Path(argv[0]), Path(argv[1])

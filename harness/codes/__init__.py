@@ -1,0 +1,3 @@
+"""``attrition codes``: how two production codes differ on the same scene, attributed
+switch by switch to the dialect of the contact model (``runs``), and its report
+(``report``)."""

@@ -1,0 +1,96 @@
+"""What a production engine's run gives: its frames (one a sampled step, read from
+LIGGGHTS' ``dump custom`` files or an exec program's samples.csv), the columns each
+quantity is read from, and the quantities a run with given settings is compared on."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from refmodel.case.outputs import wear_outputs
+from refmodel.case.tables import ContactSettings
+
+#: dump columns of the vector quantities
+VECTOR_COLUMNS = {
+    "x": ("x", "y", "z"),
+    "v": ("vx", "vy", "vz"),
+    "omega": ("omegax", "omegay", "omegaz"),
+}
+#: the wear outputs compared at every sample, in the order of the comparison's report
+#: (frictionalHeat, a sum over the run, is compared at the last step only)
+SAMPLED_WEAR = (
+    "attrition",
+    "attritionFlux",
+    "attrition_erosive",
+    "attrition_abrasive",
+    "coating",
+    "surfaceLiquidContent",
+    "frictionalHeatingPower",
+    "species_mass",
+)
+
+
+@dataclass
+class Frame:
+    """One dumped time step: per-atom columns, rows sorted by atom id."""
+
+    step: int
+    columns: dict[str, NDArray[np.float64]]
+
+
+def read_dump_custom(path: str | Path) -> list[Frame]:
+    """All frames of a ``dump custom`` file, in file order."""
+    frames: list[Frame] = []
+    lines = Path(path).read_text(encoding="ascii").splitlines()
+    k = 0
+    while k < len(lines):
+        if lines[k].startswith("ITEM: TIMESTEP"):
+            step = int(lines[k + 1])
+            n = int(lines[k + 3])
+            header = lines[k + 8].split()[2:]
+            rows = np.array([[float(v) for v in lines[k + 9 + r].split()] for r in range(n)])
+            rows = rows.reshape(n, len(header))
+            order = np.argsort(rows[:, header.index("id")]) if "id" in header else slice(None)
+            frames.append(Frame(step, {h: rows[order, c] for c, h in enumerate(header)}))
+            k += 9 + n
+        else:
+            k += 1
+    return frames
+
+
+def quantity_columns(name: str) -> tuple[str, ...]:
+    """The dump columns quantity ``name`` is read from: a vector's three, ``radius`` and
+    ``mass`` by their names, a wear output from the add-on's fix (``f_attrition``)."""
+    if name in VECTOR_COLUMNS:
+        return VECTOR_COLUMNS[name]
+    if name in ("radius", "mass"):
+        return (name,)
+    return (f"f_{name}",)
+
+
+def dumped_column(frame: dict[str, NDArray[np.float64]], name: str) -> NDArray[np.float64]:
+    """Quantity ``name`` (a CHECK_QUANTITIES name, ``x``, ``v``, ``omega``, ``radius`` or
+    ``mass``) of one dump frame: an (n, 3) array for a vector, else (n,)."""
+    if name in VECTOR_COLUMNS:
+        return np.column_stack([frame[c] for c in VECTOR_COLUMNS[name]])
+    return frame[quantity_columns(name)[0]]
+
+
+def compared_quantities(settings: ContactSettings | None) -> tuple[str, ...]:
+    """The quantities compared at every sample: the state, and with wear (``settings``,
+    those the engine is told; None: the mechanics alone) the wear outputs they enable
+    (refmodel.case.outputs.wear_outputs) and the mass and radius where attrition changes
+    them."""
+    state = tuple(VECTOR_COLUMNS)
+    if settings is None:
+        return state
+    wear = wear_outputs(settings)
+    changed = [
+        name
+        for name, setting in (("mass", "change_particle_mass"), ("radius", "change_particle_size"))
+        if settings.on(setting)
+    ]
+    return (*state, *(q for q in SAMPLED_WEAR if q in wear), *changed)

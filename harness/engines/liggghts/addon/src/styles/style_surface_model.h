@@ -1,0 +1,3 @@
+// SPDX-License-Identifier: GPL-2.0-or-later (see COPYING in harness/engines/liggghts/addon)
+// Replacement for the generated LIGGGHTS header (not shipped by Debian).
+#include "surface_model_default.h"

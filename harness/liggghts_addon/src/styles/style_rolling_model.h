@@ -1,2 +1,0 @@
-// SPDX-License-Identifier: GPL-2.0-or-later (see COPYING in harness/liggghts_addon)
-// Replacement for the generated LIGGGHTS header (not shipped by Debian): no rolling model used.

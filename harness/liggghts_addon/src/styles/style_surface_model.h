@@ -1,3 +1,0 @@
-// SPDX-License-Identifier: GPL-2.0-or-later (see COPYING in harness/liggghts_addon)
-// Replacement for the generated LIGGGHTS header (not shipped by Debian).
-#include "surface_model_default.h"
