@@ -119,8 +119,9 @@ def test_an_unregistered_model_is_refused_by_name() -> None:
         _oblique("frictionless")
 
 
-#: where model names may be compared: the registry and the sub-models themselves
-ALLOWED = ("refmodel/contact/",)
+#: where model names may be compared: the registry and the sub-models themselves, and
+#: the LAMMPS writer's table of LAMMPS' keywords for each of them
+ALLOWED = ("refmodel/contact/", "harness/engines/lammps/coefficients.py")
 
 
 def _model_name_comparisons(path: Path) -> Iterator[tuple[int, str]]:
