@@ -1,14 +1,20 @@
-"""Packages name only what they use: refmodel imports neither harness nor service, and
-its model modules no CLI or plotting library; harness imports no service; each package
-owns its commands, joined by attrition/cli.py. Every check imports the modules in a
-fresh interpreter, so that what other tests imported does not count."""
+"""Packages name only what they use. The layering of the wings is a contract that
+``lint-imports`` checks (pyproject.toml [tool.importlinter], ``make lint``): here, that
+each contract breaks on the import it forbids, and that the import graph has no cycle.
+Beside it, what a fresh interpreter loads: refmodel neither harness nor service, its
+model modules no CLI or plotting library, harness no service; and each package owns its
+commands, joined by attrition/cli.py. Every import check runs in a fresh interpreter,
+so that what other tests imported does not count."""
 
 from __future__ import annotations
 
-import ast
 import json
+import os
+import shutil
 import subprocess
 import sys
+import tomllib
+from pathlib import Path
 
 import pytest
 from conftest import ROOT
@@ -63,50 +69,109 @@ def imported_by(names: list[str]) -> set[str]:
     return set(json.loads(proc.stdout))
 
 
-def imports_in_source(package: str, skip: tuple[str, ...] = ()) -> dict[str, set[str]]:
-    """Per module of ``package`` (but ``skip``), the top-level packages its source
-    imports anywhere, in a function too (a lazy import is still a dependency), and,
-    under the key ``MODULE:top``, those it imports at module level."""
-    out: dict[str, set[str]] = {}
-    for name in modules(package):
-        if name in skip:
-            continue
-        path = ROOT / (name.replace(".", "/") + ".py")
-        if not path.exists():
-            path = ROOT / name.replace(".", "/") / "__init__.py"
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        anywhere, top = set(), set()
-        for node in ast.walk(tree):
-            if isinstance(node, ast.Import):
-                names = {a.name.split(".")[0] for a in node.names}
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                names = {node.module.split(".")[0]}
-            else:
-                continue
-            anywhere |= names
-            if node in tree.body:
-                top |= names
-        out[name], out[f"{name}:top"] = anywhere, top
-    return out
+#: the packages of the import graph (the wings' contracts: pyproject.toml [tool.importlinter])
+PACKAGES = ("refmodel", "harness", "service", "attrition", "bench")
 
 
-def test_no_module_names_a_consumer_even_lazily() -> None:
-    for package, consumers in (
-        ("refmodel", {"harness", "service", "attrition"}),
-        ("harness", {"service", "attrition"}),
-        ("service", {"harness", "attrition"}),
-    ):
-        for name, used in imports_in_source(package).items():
-            assert not used & consumers, (name, used & consumers)
+def import_cycles() -> list[list[str]]:
+    """The cycles of the import graph of PACKAGES, as grimp builds it (every import,
+    in a function too), each as its modules (strongly connected components)."""
+    import grimp
+
+    graph = grimp.build_graph(*PACKAGES)
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles: list[list[str]] = []
+
+    def visit(module: str) -> None:  # Tarjan's algorithm
+        index[module] = low[module] = len(index)
+        stack.append(module)
+        on_stack.add(module)
+        for other in graph.find_modules_directly_imported_by(module):
+            if other not in index:
+                visit(other)
+                low[module] = min(low[module], low[other])
+            elif other in on_stack:
+                low[module] = min(low[module], index[other])
+        if low[module] == index[module]:
+            component = []
+            while True:
+                top = stack.pop()
+                on_stack.discard(top)
+                component.append(top)
+                if top == module:
+                    break
+            if len(component) > 1:
+                cycles.append(sorted(component))
+
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 10_000))
+    for module in sorted(graph.modules):
+        if module not in index:
+            visit(module)
+    return cycles
 
 
-def test_model_modules_name_no_cli_library_and_plot_only_in_functions() -> None:
-    for package in ("refmodel", "harness"):
-        for name, used in imports_in_source(package, skip=(f"{package}.cli",)).items():
-            if name.endswith(":top"):
-                assert not used & set(PLOT_LIBRARIES), name
-            else:
-                assert not used & set(CLI_LIBRARIES), (name, used & set(CLI_LIBRARIES))
+def test_the_import_graph_has_no_cycles() -> None:
+    assert import_cycles() == []
+
+
+def _lint_imports(tree: Path) -> subprocess.CompletedProcess[str]:
+    """``lint-imports`` of the copy of the checkout in ``tree``, with its contracts."""
+    command = [str(Path(sys.executable).with_name("lint-imports")), "--no-logo", "--no-cache"]
+    env = {**os.environ, "COLUMNS": "300"}  # a contract's name on one line
+    return subprocess.run(
+        command, cwd=tree, env=env, capture_output=True, text=True, timeout=300, check=False
+    )
+
+
+def _contract_names() -> dict[str, str]:
+    with open(ROOT / "pyproject.toml", "rb") as fh:
+        contracts = tomllib.load(fh)["tool"]["importlinter"]["contracts"]
+    return {c["id"]: c["name"] for c in contracts}
+
+
+def _copy_of_the_code(tmp_path: Path) -> Path:
+    tree = tmp_path / "tree"
+    for name in PACKAGES:
+        shutil.copytree(ROOT / name, tree / name, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy2(ROOT / "pyproject.toml", tree / "pyproject.toml")
+    return tree
+
+
+@pytest.mark.parametrize(
+    ("module", "planted", "contract"),
+    [
+        # a wing importing one above it, even inside a function
+        ("refmodel/contact/base.py", "from refmodel.study import sweep", "refmodel-wings"),
+        ("refmodel/case/scene.py", "from refmodel.integrate import stepper", "refmodel-wings"),
+        ("harness/engines/dumps.py", "from harness.check import compare", "harness-wings"),
+        ("refmodel/wear/laws.py", "import harness.engines.registry", "refmodel-alone"),
+        ("refmodel/case/files.py", "import notebooks.execute", "refmodel-alone"),
+        ("service/app.py", "import harness", "harness-service"),
+        ("refmodel/integrate/output.py", "import rich", "model-no-cli"),
+    ],
+)
+def test_lint_imports_fails_on_an_import_against_the_layers(
+    tmp_path: Path, module: str, planted: str, contract: str
+) -> None:
+    """The contracts hold the code as it is, and each breaks on the import it forbids,
+    planted in a copy of the code: at module level, and inside a function."""
+    tree = _copy_of_the_code(tmp_path)
+    assert _lint_imports(tree).returncode == 0
+    path = tree / module
+    original = path.read_text()
+    for where in ("top", "function"):
+        if where == "top":
+            path.write_text(f"{planted}  # noqa\n{original}")
+        else:
+            path.write_text(f"{original}\n\ndef _planted() -> None:\n    {planted}  # noqa\n")
+        done = _lint_imports(tree)
+        assert done.returncode == 1, (where, done.stdout)
+        broken = [line for line in done.stdout.splitlines() if line.endswith(" BROKEN")]
+        assert f"{_contract_names()[contract]} BROKEN" in broken, (where, done.stdout)
+        assert module.removesuffix(".py").replace("/", ".") in done.stdout
 
 
 def test_the_packages_are_found() -> None:
