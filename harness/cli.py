@@ -17,7 +17,7 @@ from rich.progress import TextColumn
 from rich.table import Table
 
 from refmodel.case import Case, bundled_cases
-from refmodel.cli import console, err_console, load_or_exit, progress_bar
+from refmodel.cli import Commands, console, err_console, load_or_exit, progress_bar
 from refmodel.modes import fixed_step_names
 
 from .engines import (
@@ -48,7 +48,7 @@ if TYPE_CHECKING:
 
     from .compare import CaseReport
 
-app = typer.Typer()
+app = Commands()
 
 #: ``accuracy --engine`` names of earlier versions, refused with what to write now
 OLD_ENGINE_NAMES = {

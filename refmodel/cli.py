@@ -1,9 +1,11 @@
 """The reference model's commands of ``attrition`` (run, advise, run-all, cases, expect,
-sweep), and the console helpers the other packages' commands share (attrition/cli.py
-joins them)."""
+sweep), and what the other packages' commands share: the typer app that renders help as
+written (Commands) and the console helpers (attrition/cli.py joins the commands)."""
 
 from __future__ import annotations
 
+import inspect
+import re
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
@@ -11,9 +13,11 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
 from rich.table import Table
-from typer.core import TyperGroup
+from typer.core import HAS_RICH, TyperArgument, TyperCommand, TyperGroup, TyperOption
+from typer.models import CommandFunctionType
 
 from .advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from .case import Case, CaseError, bundled_cases, load_case
@@ -27,7 +31,104 @@ if TYPE_CHECKING:
 
 T = TypeVar("T")
 
-app = typer.Typer()
+# -- help text: paragraphs, shown as written ----------------------------------------------
+
+#: what rich reads as an emoji code (rich/_emoji_replace.py): ``:name:``, no space inside
+_EMOJI_CODE = re.compile(r":\S*?:")
+
+
+def _as_written(text: str) -> str:
+    """Rich markup that renders as ``text`` itself: brackets escaped (``[[expect]]``,
+    ``[a-z0-9_]``, ``[default: ...]``), and every ``:name:`` split by an empty tag after
+    its first colon, because rich turns an emoji's name between colons into the emoji
+    (the ``:A:`` of ``loguniform:A:B:N`` into a letter A in a red square) and has no
+    escape for that."""
+    cuts, pos = [0], 0
+    while (code := _EMOJI_CODE.search(text, pos)) is not None:
+        cuts.append(code.start() + 1)
+        pos = code.end() - 1  # a code's closing colon may open the next one
+    cuts.append(len(text))
+    return "[none][/none]".join(escape(text[a:b]) for a, b in zip(cuts, cuts[1:], strict=False))
+
+
+def help_text(text: str | None, markup: bool, option: bool = False) -> str | None:
+    """``text`` (a docstring, or an ``option``'s help) as typer should get it: one line a
+    paragraph, since a docstring's line breaks are where its source wraps, not where the
+    reader's terminal does (typer keeps them in the commands list and in every paragraph
+    but the first). A paragraph that starts with click's ``\\b`` keeps its lines (a list,
+    an example). With ``markup`` (typer renders rich markup): every line as written
+    (_as_written), never read as markup."""
+    if not text:
+        return text
+    paragraphs = []
+    for k, paragraph in enumerate(re.split(r"\n[ \t]*\n", inspect.cleandoc(text))):
+        if paragraph.startswith("\b"):
+            lines = [line.rstrip() for line in paragraph[1:].lstrip("\n").splitlines()]
+            # typer keeps the lines behind the marker in an option's help and in a
+            # command's first paragraph; the other paragraphs it prints as they are (and
+            # the marker as an empty line); click (no markup) reads it everywhere
+            marker = not markup or option or k == 0
+        else:
+            lines = [" ".join(line.strip() for line in paragraph.splitlines())]
+            marker = False
+        body = "\n".join(map(_as_written, lines) if markup else lines)
+        paragraphs.append("\b\n" + body if marker else body)
+    return "\n\n".join(paragraphs)
+
+
+class _HelpAsWritten:
+    """Rewrites a typer command's help, short help, epilog and parameters' help with
+    help_text when it is built; typer then renders paragraphs, and brackets as written."""
+
+    help: str | None
+    short_help: str | None
+    epilog: str | None
+    params: list[Any]
+    rich_markup_mode: Any
+
+    def _rewrite_help(self) -> None:
+        # as typer decides at render time: rich markup unless rich is off or the mode is not
+        markup = HAS_RICH and self.rich_markup_mode == "rich"
+        self.help = help_text(self.help, markup)
+        self.short_help = help_text(self.short_help, markup)
+        self.epilog = help_text(self.epilog, markup)
+        for param in self.params:
+            if isinstance(param, TyperOption | TyperArgument):
+                param.help = help_text(param.help, markup, option=True)
+
+
+class HelpCommand(_HelpAsWritten, TyperCommand):
+    """A command whose help typer renders as written (_HelpAsWritten)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._rewrite_help()
+
+
+class HelpGroup(_HelpAsWritten, TyperGroup):
+    """A group of commands whose own help typer renders as written (_HelpAsWritten);
+    its commands are HelpCommand or HelpGroup (Commands builds them so)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._rewrite_help()
+
+
+class Commands(typer.Typer):
+    """The typer app of every package's commands (and of ``attrition`` itself): groups
+    are HelpGroup and commands HelpCommand (a ``cls`` given must derive from them), so
+    that every help is rendered the same way, as written."""
+
+    def __init__(self, *, cls: type[HelpGroup] = HelpGroup, **kwargs: Any) -> None:
+        super().__init__(cls=cls, **kwargs)
+
+    def command(
+        self, name: str | None = None, *, cls: type[TyperCommand] | None = None, **kwargs: Any
+    ) -> Callable[[CommandFunctionType], CommandFunctionType]:
+        return super().command(name, cls=cls or HelpCommand, **kwargs)
+
+
+app = Commands()
 console = Console()
 err_console = Console(stderr=True)
 
@@ -290,7 +391,7 @@ def expect_command(
 # -- sweeps (docs/sweeps.md) -----------------------------------------------------------
 
 
-class _RunByDefault(TyperGroup):
+class _RunByDefault(HelpGroup):
     """``attrition sweep TARGET ...`` is ``attrition sweep run TARGET ...``: an
     argument that names no subcommand (merge, run) starts a run."""
 
@@ -300,7 +401,7 @@ class _RunByDefault(TyperGroup):
         return super().parse_args(ctx, args)
 
 
-sweep_app = typer.Typer(
+sweep_app = Commands(
     cls=_RunByDefault,
     no_args_is_help=True,
     help="Sweep a case over axes (docs/sweeps.md). `attrition sweep CASE|SWEEPFILE ...` "

@@ -6,9 +6,9 @@ from typing import Annotated
 
 import typer
 
-from refmodel.cli import err_console
+from refmodel.cli import Commands, err_console
 
-app = typer.Typer()
+app = Commands()
 
 
 @app.command("serve")
