@@ -15,9 +15,20 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.progress import TextColumn
 from rich.table import Table
+from rich.text import Text
 
 from refmodel.case import Case, bundled_cases
-from refmodel.cli import Commands, console, err_console, load_or_exit, progress_bar
+from refmodel.cli import (
+    Commands,
+    console,
+    description_column,
+    err_console,
+    error,
+    load_or_exit,
+    progress_bar,
+    table_title,
+    verdict,
+)
 from refmodel.modes import fixed_step_names
 
 from .engines import (
@@ -59,7 +70,6 @@ OLD_ENGINE_NAMES = {
 
 def _check_table(report: CaseReport) -> Table:
     """One row a compared quantity of one case."""
-    status = "[green]pass[/green]" if report.passed else "[red]FAIL[/red]"
     notes = [
         f"{report.engine}",
         f"{report.bodies} bodies",
@@ -72,7 +82,9 @@ def _check_table(report: CaseReport) -> Table:
         notes.append(f"mechanics only ({report.mechanics_only})")
     if report.post_processed is not None:
         notes.append(f"{report.post_processed}, {report.postprocess_s:.2f} s")
-    table = Table(title=f"{report.case}: {status}", caption=", ".join(notes))
+    table = Table(
+        title=table_title(f"{report.case}: ", verdict(report.passed)), caption=", ".join(notes)
+    )
     for col in ("quantity", "max abs error", "max rel error", "tolerance", "worst step", ""):
         table.add_column(
             col, justify="left" if col in ("quantity", "") else "right", no_wrap=col == "quantity"
@@ -84,10 +96,10 @@ def _check_table(report: CaseReport) -> Table:
             f"{q.max_rel:.3g}",
             f"{q.tolerance:.3g}",
             str(q.worst_step),
-            "pass" if q.passed else "[red]FAIL[/red]",
+            "pass" if q.passed else verdict(False),
         )
     if report.error is not None:
-        table.add_row("[red]error[/red]", report.error, "", "", "", "[red]FAIL[/red]")
+        table.add_row(Text("error", style="red"), report.error, "", "", "", verdict(False))
         for line in report.log_lines:
             table.add_row("", line, "", "", "", "")
     return table
@@ -169,10 +181,10 @@ def check_command(
         k, n = parse_shard(shard) if shard is not None else (1, 1)
         choice = choose_engine(engine, liggghts)
     except CheckSetupError as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        error(err)
         raise typer.Exit(2) from None
     if choice.note is not None:
-        err_console.print(f"[yellow]note:[/yellow] {choice.note}", highlight=False)
+        err_console.print(Text.assemble(("note:", "yellow"), f" {choice.note}"))
     if sweep is not None:
         _check_sweep(
             sweep, vary or [], zip_axes, seed, choice.engine.name, choice.binary, np, report, quiet
@@ -182,7 +194,7 @@ def check_command(
     unique = list({c.name: c for c in loaded}.values())
     selected = take_shard(unique, k, n)
     workroot = report / "runs" if report is not None else None
-    with progress_bar("check", "cases", quiet, TextColumn("{task.description}")) as bar:
+    with progress_bar("check", "cases", quiet, description_column()) as bar:
         task = bar.add_task("", total=len(selected))
 
         def done(r: CaseReport) -> None:
@@ -198,11 +210,9 @@ def check_command(
     if not quiet and ran:
         console.print(_timing_table(ran))
     for r in skipped:
-        console.print(
-            f"{r.case}: [yellow]{r.failure_message()}[/yellow]", highlight=False, soft_wrap=True
-        )
+        console.print(Text.assemble(f"{r.case}: ", (r.failure_message(), "yellow")), soft_wrap=True)
     for r in failed:
-        console.print(f"[red]FAIL[/red] {r.case}: {r.failure_message()}", highlight=False)
+        console.print(Text.assemble(verdict(False), f" {r.case}: {r.failure_message()}"))
     not_run = f", {len(skipped)} not runnable in {choice.engine.name}" if skipped else ""
     console.print(
         f"{len(ran) - len(failed)} of {len(ran)} cases pass{not_run} ({choice.engine.name}, "
@@ -242,7 +252,7 @@ def _check_sweep(
         swept = sweep_from_arguments(target, vary, zip_axes, seed)
         swept.validate()
     except (SweepError, CaseError) as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+        error(err, soft_wrap=True)
         raise typer.Exit(2) from None
     console.print(
         f"sweep {swept.name}: {swept.total} members, {engine} against the reference",
@@ -256,7 +266,7 @@ def _check_sweep(
                 swept, engine, binary, workroot, np, lambda d: bar.update(task, completed=d)
             )
     if result.error is not None:
-        console.print(f"[red]FAIL[/red] {swept.name}: {result.error}", highlight=False)
+        console.print(Text.assemble(verdict(False), f" {swept.name}: {result.error}"))
     failed = result.failed_members
     worst = max((c.worst for _, c in result.members), default=0.0)
     console.print(
@@ -268,10 +278,10 @@ def _check_sweep(
         soft_wrap=True,
     )
     if result.mechanics_only:
-        console.print(f"[yellow]mechanics only:[/yellow] {result.mechanics_only}", highlight=False)
+        console.print(Text.assemble(("mechanics only:", "yellow"), f" {result.mechanics_only}"))
     for name, checks in (("reference", result.reference_expect), (engine, result.engine_expect)):
         if checks:
-            console.print(f"[bold]expectations in {name}[/bold]", highlight=False)
+            console.print(Text(f"expectations in {name}", style="bold"))
             _print_expectations([c.record() for c in checks])
     if report is not None:
         written = write_sweep_check(result, report)
@@ -390,7 +400,7 @@ def accuracy_command(
     from refmodel.accuracy_report import case_timesteps
 
     def fail(message: str) -> typer.Exit:
-        err_console.print(f"[red]error:[/red] {message}", highlight=False)
+        error(message)
         return typer.Exit(2)
 
     try:
@@ -427,18 +437,14 @@ def accuracy_command(
         raise fail(f"the sweep needs a case of one or two particles, not {len(case.bodies)}")
     usable, reasons = runnable_engines(case, engines)
     for e, why in reasons.items():
-        console.print(
-            f"[yellow]not runnable[/yellow] in {e}: {why}", highlight=False, soft_wrap=True
-        )
+        console.print(Text.assemble(("not runnable", "yellow"), f" in {e}: {why}"), soft_wrap=True)
     if not usable:
         console.print(
             f"{case.name}: no engine asked for can run it; nothing written", highlight=False
         )
         return
     total = len(steps) * _lines(usable, mode_list)
-    with progress_bar(
-        f"accuracy {case.name}", "runs", quiet, TextColumn("{task.description}")
-    ) as bar:
+    with progress_bar(f"accuracy {case.name}", "runs", quiet, description_column()) as bar:
         task = bar.add_task("converged solution", total=total)
 
         def done(p: accuracy.Point) -> None:
@@ -449,7 +455,7 @@ def accuracy_command(
         except ValueError as err:
             raise fail(str(err)) from None
         except RuntimeError as err:  # harness.engine.LiggghtsError: a failed LIGGGHTS run
-            err_console.print(f"[red]LIGGGHTS failed:[/red] {err}", highlight=False)
+            error(err, label="LIGGGHTS failed:")
             raise typer.Exit(1) from None
     files = accuracy.write_outputs(result, out)
     if not quiet:
@@ -557,7 +563,7 @@ def codes_command(
     from . import codes_report as rep
 
     def fail(message: str) -> typer.Exit:
-        err_console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)
+        error(message, soft_wrap=True)
         return typer.Exit(2)
 
     if jobs < 1:
@@ -595,7 +601,7 @@ def codes_command(
         words += ["--zip"] if zip_axes else []
         words += [f"--seed {seed}"] if seed is not None else []
     info = rep.RunInfo(" ".join([*words, f"--out {out}"]), binaries)
-    with progress_bar("codes", "runs", quiet, TextColumn("{task.description}")) as bar:
+    with progress_bar("codes", "runs", quiet, description_column()) as bar:
         engines_task = bar.add_task("engine runs", total=len(targets) * len(cmp.CODES))
         reference_task = bar.add_task("reference runs", total=None)
 
@@ -624,21 +630,19 @@ def codes_command(
             console.print(table)
     for c in results:
         if c.not_runnable is not None:
-            console.print(f"{c.name}: [yellow]{c.not_runnable}[/yellow]", highlight=False)
+            console.print(Text.assemble(f"{c.name}: ", (c.not_runnable, "yellow")))
         elif c.error is not None:
-            console.print(f"[red]FAIL[/red] {c.name}: {c.error}", highlight=False, soft_wrap=True)
+            console.print(Text.assemble(verdict(False), f" {c.name}: {c.error}"), soft_wrap=True)
     done = [c for c in results if c.complete]
     mismatched = [c.name for c in done if not c.dialects_match]
     worst = max((c.worst_dialect_error() for c in done), default=0.0)
+    above = f" above {cmp.DIALECT_TOLERANCE:g} in {', '.join(mismatched)}" if mismatched else ""
     console.print(
-        f"{len(done)} compared, {len(results) - len(done)} not; the reference's dialects "
-        f"against the codes: largest difference {worst:.2g} of an outcome's scale"
-        + (
-            f" [red]above {cmp.DIALECT_TOLERANCE:g} in {', '.join(mismatched)}[/red]"
-            if mismatched
-            else ""
+        Text.assemble(
+            f"{len(done)} compared, {len(results) - len(done)} not; the reference's dialects "
+            f"against the codes: largest difference {worst:.2g} of an outcome's scale",
+            (above, "red"),
         ),
-        highlight=False,
         soft_wrap=True,
     )
     for source in sorted({c.attrition_from[cmp.LAMMPS_ENGINE] for c in done}):
@@ -692,7 +696,7 @@ def fuzz_command(
             raise CheckSetupError(f"--seed: {seed!r} is neither a non-negative integer nor 'clock'")
         choice = choose_engine(engine, liggghts)
     except CheckSetupError as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        error(err)
         raise typer.Exit(2) from None
     folder = out if out is not None else Path("out") / "fuzz" / choice.engine.name
     console.print(
@@ -719,7 +723,7 @@ def fuzz_command(
     for d in result.disagreements:
         where = f" -> {d.path}" if d.path is not None else ""
         what = d.error or f"{d.quantity} at {d.ratio:.3g} x its tolerance"
-        console.print(f"[red]DISAGREE[/red] {d.case}: {what}{where}", highlight=False)
+        console.print(Text.assemble(("DISAGREE", "red"), f" {d.case}: {what}{where}"))
     console.print(
         f"{n - len(result.disagreements)} of {n} scenes agree ({choice.engine.name}, seed "
         f"{seed_value}, {result.wall_s:.1f} s); summary in {folder / 'fuzz.json'}",
@@ -758,7 +762,7 @@ def postprocess_command(
     try:
         wear = post_process(case, read_records(records, case))
     except (NotPostProcessable, RecordError) as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+        error(err, soft_wrap=True)
         raise typer.Exit(2) from None
     last = wear.outputs(len(wear.step) - 1)
     table = Table(title=f"{case.name}: post-processed wear at step {wear.step[-1]}")

@@ -1,6 +1,7 @@
 """The reference model's commands of ``attrition`` (run, advise, run-all, cases, expect,
 sweep), and what the other packages' commands share: the typer app that renders help as
-written (Commands) and the console helpers (attrition/cli.py joins the commands)."""
+written (Commands) and the consoles that print messages as they are, with their helpers
+(attrition/cli.py joins the commands)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
 from rich.table import Table
+from rich.text import Text
 from typer.core import HAS_RICH, TyperArgument, TyperCommand, TyperGroup, TyperOption
 from typer.models import CommandFunctionType
 
@@ -128,15 +130,47 @@ class Commands(typer.Typer):
         return super().command(name, cls=cls or HelpCommand, **kwargs)
 
 
+# -- the consoles: what a message carries is shown as it is -----------------------------
+
 app = Commands()
-console = Console()
-err_console = Console(stderr=True)
+#: stdout and stderr of every command; no markup and no emoji codes, so that an error's
+#: text, a case's name, a path or a value prints as it is (a case name's pattern
+#: ``^[a-z0-9_]+$``, ``[materials]``); our own styling is Text (error, warning, verdict)
+console = Console(markup=False, emoji=False)
+err_console = Console(stderr=True, markup=False, emoji=False)
+
+
+def error(message: object, label: str = "error:", soft_wrap: bool = False) -> None:
+    """``label message`` on stderr, the label in red."""
+    err_console.print(Text.assemble((label, "red"), " ", str(message)), soft_wrap=soft_wrap)
+
+
+def warning(message: object, to: Console = err_console) -> None:
+    """``warning: message`` on ``to`` (stderr), the label in yellow."""
+    to.print(Text.assemble(("warning:", "yellow"), " ", str(message)), soft_wrap=True)
+
+
+def verdict(passed: bool) -> Text:
+    """pass in green or FAIL in red."""
+    return Text("pass", style="green") if passed else Text("FAIL", style="red")
+
+
+def table_title(*parts: str | Text) -> Text:
+    """A table's title from plain and styled parts, in the style rich gives a str title."""
+    return Text.assemble(*parts, style="table.title")
+
+
+def description_column() -> TextColumn:
+    """A progress bar's column of its task's description (case names, statuses), as it is."""
+    return TextColumn("{task.description}", markup=False)
 
 
 def progress_bar(title: str, unit: str, quiet: bool, last: ProgressColumn) -> Progress:
     """A progress bar on stderr, gone when done: ``title``, the bar, done/total ``unit``."""
+    # a column's text is a format string: a title's braces (a file's name) stay braces
+    literal = title.replace("{", "{{").replace("}", "}}")
     return Progress(
-        TextColumn(f"[bold]{title}"),
+        TextColumn(literal, style="bold", markup=False),
         BarColumn(),
         TextColumn(f"{{task.completed}}/{{task.total}} {unit}"),
         last,
@@ -151,7 +185,7 @@ def load_or_exit(path: Path) -> Case:
     try:
         return load_case(path)
     except CaseError as err:
-        err_console.print(f"[red]invalid case[/red]\n{err}", highlight=False)
+        err_console.print(Text.assemble(("invalid case", "red"), "\n", str(err)))
         raise typer.Exit(2) from None
 
 
@@ -200,7 +234,7 @@ def run_command(
     try:
         fixed_step_mode(integrator)
     except ValueError as err:
-        err_console.print(f"[red]error:[/red] --integrator: {err}", highlight=False)
+        error(f"--integrator: {err}")
         raise typer.Exit(2) from None
     case = load_or_exit(case_file)
     if explain:
@@ -216,13 +250,11 @@ def run_command(
 def _warn_timestep(advice: Advice) -> None:
     """The advisor's warnings on stderr; a warning, never an error."""
     for line in advice.warnings:
-        err_console.print(f"[yellow]warning:[/yellow] {line}", highlight=False, soft_wrap=True)
+        warning(line)
     if advice.suggested_timestep is not None:
-        err_console.print(
-            f"[yellow]warning:[/yellow] suggested simulation.timestep = "
-            f"{advice.suggested_timestep:.3g} s (attrition advise shows why)",
-            highlight=False,
-            soft_wrap=True,
+        warning(
+            f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s "
+            "(attrition advise shows why)"
         )
 
 
@@ -261,7 +293,7 @@ def advise_command(
     advice = advise(load_or_exit(case_file))
     console.print(_advice_table(advice))
     for line in advice.warnings:
-        console.print(f"[yellow]warning:[/yellow] {line}", highlight=False, soft_wrap=True)
+        warning(line, to=console)
     if advice.suggested_timestep is not None:
         console.print(
             f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s", highlight=False
@@ -316,8 +348,7 @@ def _with_steps(title: str, quiet: bool, work: Callable[[Callable[[int, int], No
 def _expect_table(checks: CaseChecks) -> Table:
     """One row an entry of one case's ``[[expect]]`` (and one more where the converged
     mode is held to it too)."""
-    status = "[green]pass[/green]" if checks.passed else "[red]FAIL[/red]"
-    table = Table(title=f"{checks.case}: {status}")
+    table = Table(title=table_title(f"{checks.case}: ", verdict(checks.passed)))
     for col in ("quantity", "p", "source", "expected", "got", "error", "allowed", ""):
         left = col in ("quantity", "source", "")
         table.add_column(col, justify="left" if left else "right", no_wrap=col != "")
@@ -332,7 +363,7 @@ def _expect_table(checks: CaseChecks) -> Table:
             f"{c.got:.7g}",
             f"{c.error:.2g}",
             f"{c.allowed:.2g}",
-            "pass" if c.passed else f"[red]FAIL[/red] {c.problem or ''}",
+            "pass" if c.passed else Text.assemble(verdict(False), f" {c.problem or ''}"),
         )
     return table
 
@@ -354,16 +385,14 @@ def expect_command(
 
     if update:
         if not cases:
-            err_console.print(
-                "[red]error:[/red] --update needs the case files to rewrite", highlight=False
-            )
+            error("--update needs the case files to rewrite")
             raise typer.Exit(2)
         for path in cases:
             load_or_exit(path)
             try:
                 done = _with_steps(path.stem, quiet, partial(update_file, path))
             except UpdateError as err:
-                err_console.print(f"[red]error:[/red] {err}", highlight=False)
+                error(err)
                 raise typer.Exit(2) from None
             for u in done:
                 console.print(
@@ -412,7 +441,7 @@ app.add_typer(sweep_app, name="sweep")
 
 
 def _fail(err: Exception) -> typer.Exit:
-    err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+    error(err, soft_wrap=True)
     return typer.Exit(2)
 
 
@@ -505,7 +534,6 @@ def _print_expectations(records: list[dict[str, Any]]) -> int:
     """One line a sweep [[expect]] entry (refmodel.sweep_expect); how many fail."""
     for r in records:
         of = f" of particle {r['particle']}" if "particle" in r else ""
-        status = "[green]pass[/green]" if r["passed"] else "[red]FAIL[/red]"
         worst = (
             f", worst {r['worst']:.2g} of the allowed error (member {r['worst_member']})"
             if r["applied"]
@@ -515,9 +543,11 @@ def _print_expectations(records: list[dict[str, Any]]) -> int:
         mute = f", {r['unavailable']} not given by the engine" if r["unavailable"] else ""
         first = f"; first failure {r['first_failure']}" if r["first_failure"] else ""
         console.print(
-            f"{status} {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
-            f"{mute}{few}{worst}{first}",
-            highlight=False,
+            Text.assemble(
+                verdict(r["passed"]),
+                f" {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
+                f"{mute}{few}{worst}{first}",
+            ),
             soft_wrap=True,
         )
     return sum(not r["passed"] for r in records)

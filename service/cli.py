@@ -6,7 +6,7 @@ from typing import Annotated
 
 import typer
 
-from refmodel.cli import Commands, err_console
+from refmodel.cli import Commands, error
 
 app = Commands()
 
@@ -32,7 +32,7 @@ def serve_command(
     try:
         settings = Settings.from_env()
     except ValueError as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        error(err)
         raise typer.Exit(2) from None
 
     def stop(_signum: int, _frame: object) -> None:
