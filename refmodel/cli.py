@@ -1,9 +1,12 @@
 """The reference model's commands of ``attrition`` (run, advise, run-all, cases, expect,
-sweep), and the console helpers the other packages' commands share (attrition/cli.py
-joins them)."""
+sweep), and what the other packages' commands share: the typer app that renders help as
+written (Commands) and the consoles that print messages as they are, with their helpers
+(attrition/cli.py joins the commands)."""
 
 from __future__ import annotations
 
+import inspect
+import re
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
@@ -11,9 +14,12 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
 from rich.table import Table
-from typer.core import TyperGroup
+from rich.text import Text
+from typer.core import HAS_RICH, TyperArgument, TyperCommand, TyperGroup, TyperOption
+from typer.models import CommandFunctionType
 
 from .advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from .case import Case, CaseError, bundled_cases, load_case
@@ -27,15 +33,144 @@ if TYPE_CHECKING:
 
 T = TypeVar("T")
 
-app = typer.Typer()
-console = Console()
-err_console = Console(stderr=True)
+# -- help text: paragraphs, shown as written ----------------------------------------------
+
+#: what rich reads as an emoji code (rich/_emoji_replace.py): ``:name:``, no space inside
+_EMOJI_CODE = re.compile(r":\S*?:")
+
+
+def _as_written(text: str) -> str:
+    """Rich markup that renders as ``text`` itself: brackets escaped (``[[expect]]``,
+    ``[a-z0-9_]``, ``[default: ...]``), and every ``:name:`` split by an empty tag after
+    its first colon, because rich turns an emoji's name between colons into the emoji
+    (the ``:A:`` of ``loguniform:A:B:N`` into a letter A in a red square) and has no
+    escape for that."""
+    cuts, pos = [0], 0
+    while (code := _EMOJI_CODE.search(text, pos)) is not None:
+        cuts.append(code.start() + 1)
+        pos = code.end() - 1  # a code's closing colon may open the next one
+    cuts.append(len(text))
+    return "[none][/none]".join(escape(text[a:b]) for a, b in zip(cuts, cuts[1:], strict=False))
+
+
+def help_text(text: str | None, markup: bool, option: bool = False) -> str | None:
+    """``text`` (a docstring, or an ``option``'s help) as typer should get it: one line a
+    paragraph, since a docstring's line breaks are where its source wraps, not where the
+    reader's terminal does (typer keeps them in the commands list and in every paragraph
+    but the first). A paragraph that starts with click's ``\\b`` keeps its lines (a list,
+    an example). With ``markup`` (typer renders rich markup): every line as written
+    (_as_written), never read as markup."""
+    if not text:
+        return text
+    paragraphs = []
+    for k, paragraph in enumerate(re.split(r"\n[ \t]*\n", inspect.cleandoc(text))):
+        if paragraph.startswith("\b"):
+            lines = [line.rstrip() for line in paragraph[1:].lstrip("\n").splitlines()]
+            # typer keeps the lines behind the marker in an option's help and in a
+            # command's first paragraph; the other paragraphs it prints as they are (and
+            # the marker as an empty line); click (no markup) reads it everywhere
+            marker = not markup or option or k == 0
+        else:
+            lines = [" ".join(line.strip() for line in paragraph.splitlines())]
+            marker = False
+        body = "\n".join(map(_as_written, lines) if markup else lines)
+        paragraphs.append("\b\n" + body if marker else body)
+    return "\n\n".join(paragraphs)
+
+
+class _HelpAsWritten:
+    """Rewrites a typer command's help, short help, epilog and parameters' help with
+    help_text when it is built; typer then renders paragraphs, and brackets as written."""
+
+    help: str | None
+    short_help: str | None
+    epilog: str | None
+    params: list[Any]
+    rich_markup_mode: Any
+
+    def _rewrite_help(self) -> None:
+        # as typer decides at render time: rich markup unless rich is off or the mode is not
+        markup = HAS_RICH and self.rich_markup_mode == "rich"
+        self.help = help_text(self.help, markup)
+        self.short_help = help_text(self.short_help, markup)
+        self.epilog = help_text(self.epilog, markup)
+        for param in self.params:
+            if isinstance(param, TyperOption | TyperArgument):
+                param.help = help_text(param.help, markup, option=True)
+
+
+class HelpCommand(_HelpAsWritten, TyperCommand):
+    """A command whose help typer renders as written (_HelpAsWritten)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._rewrite_help()
+
+
+class HelpGroup(_HelpAsWritten, TyperGroup):
+    """A group of commands whose own help typer renders as written (_HelpAsWritten);
+    its commands are HelpCommand or HelpGroup (Commands builds them so)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._rewrite_help()
+
+
+class Commands(typer.Typer):
+    """The typer app of every package's commands (and of ``attrition`` itself): groups
+    are HelpGroup and commands HelpCommand (a ``cls`` given must derive from them), so
+    that every help is rendered the same way, as written."""
+
+    def __init__(self, *, cls: type[HelpGroup] = HelpGroup, **kwargs: Any) -> None:
+        super().__init__(cls=cls, **kwargs)
+
+    def command(
+        self, name: str | None = None, *, cls: type[TyperCommand] | None = None, **kwargs: Any
+    ) -> Callable[[CommandFunctionType], CommandFunctionType]:
+        return super().command(name, cls=cls or HelpCommand, **kwargs)
+
+
+# -- the consoles: what a message carries is shown as it is -----------------------------
+
+app = Commands()
+#: stdout and stderr of every command; no markup and no emoji codes, so that an error's
+#: text, a case's name, a path or a value prints as it is (a case name's pattern
+#: ``^[a-z0-9_]+$``, ``[materials]``); our own styling is Text (error, warning, verdict)
+console = Console(markup=False, emoji=False)
+err_console = Console(stderr=True, markup=False, emoji=False)
+
+
+def error(message: object, label: str = "error:", soft_wrap: bool = False) -> None:
+    """``label message`` on stderr, the label in red."""
+    err_console.print(Text.assemble((label, "red"), " ", str(message)), soft_wrap=soft_wrap)
+
+
+def warning(message: object, to: Console = err_console) -> None:
+    """``warning: message`` on ``to`` (stderr), the label in yellow."""
+    to.print(Text.assemble(("warning:", "yellow"), " ", str(message)), soft_wrap=True)
+
+
+def verdict(passed: bool) -> Text:
+    """pass in green or FAIL in red."""
+    return Text("pass", style="green") if passed else Text("FAIL", style="red")
+
+
+def table_title(*parts: str | Text) -> Text:
+    """A table's title from plain and styled parts, in the style rich gives a str title."""
+    return Text.assemble(*parts, style="table.title")
+
+
+def description_column() -> TextColumn:
+    """A progress bar's column of its task's description (case names, statuses), as it is."""
+    return TextColumn("{task.description}", markup=False)
 
 
 def progress_bar(title: str, unit: str, quiet: bool, last: ProgressColumn) -> Progress:
     """A progress bar on stderr, gone when done: ``title``, the bar, done/total ``unit``."""
+    # a column's text is a format string: a title's braces (a file's name) stay braces
+    literal = title.replace("{", "{{").replace("}", "}}")
     return Progress(
-        TextColumn(f"[bold]{title}"),
+        TextColumn(literal, style="bold", markup=False),
         BarColumn(),
         TextColumn(f"{{task.completed}}/{{task.total}} {unit}"),
         last,
@@ -50,7 +185,7 @@ def load_or_exit(path: Path) -> Case:
     try:
         return load_case(path)
     except CaseError as err:
-        err_console.print(f"[red]invalid case[/red]\n{err}", highlight=False)
+        err_console.print(Text.assemble(("invalid case", "red"), "\n", str(err)))
         raise typer.Exit(2) from None
 
 
@@ -99,7 +234,7 @@ def run_command(
     try:
         fixed_step_mode(integrator)
     except ValueError as err:
-        err_console.print(f"[red]error:[/red] --integrator: {err}", highlight=False)
+        error(f"--integrator: {err}")
         raise typer.Exit(2) from None
     case = load_or_exit(case_file)
     if explain:
@@ -115,13 +250,11 @@ def run_command(
 def _warn_timestep(advice: Advice) -> None:
     """The advisor's warnings on stderr; a warning, never an error."""
     for line in advice.warnings:
-        err_console.print(f"[yellow]warning:[/yellow] {line}", highlight=False, soft_wrap=True)
+        warning(line)
     if advice.suggested_timestep is not None:
-        err_console.print(
-            f"[yellow]warning:[/yellow] suggested simulation.timestep = "
-            f"{advice.suggested_timestep:.3g} s (attrition advise shows why)",
-            highlight=False,
-            soft_wrap=True,
+        warning(
+            f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s "
+            "(attrition advise shows why)"
         )
 
 
@@ -160,7 +293,7 @@ def advise_command(
     advice = advise(load_or_exit(case_file))
     console.print(_advice_table(advice))
     for line in advice.warnings:
-        console.print(f"[yellow]warning:[/yellow] {line}", highlight=False, soft_wrap=True)
+        warning(line, to=console)
     if advice.suggested_timestep is not None:
         console.print(
             f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s", highlight=False
@@ -215,8 +348,7 @@ def _with_steps(title: str, quiet: bool, work: Callable[[Callable[[int, int], No
 def _expect_table(checks: CaseChecks) -> Table:
     """One row an entry of one case's ``[[expect]]`` (and one more where the converged
     mode is held to it too)."""
-    status = "[green]pass[/green]" if checks.passed else "[red]FAIL[/red]"
-    table = Table(title=f"{checks.case}: {status}")
+    table = Table(title=table_title(f"{checks.case}: ", verdict(checks.passed)))
     for col in ("quantity", "p", "source", "expected", "got", "error", "allowed", ""):
         left = col in ("quantity", "source", "")
         table.add_column(col, justify="left" if left else "right", no_wrap=col != "")
@@ -231,7 +363,7 @@ def _expect_table(checks: CaseChecks) -> Table:
             f"{c.got:.7g}",
             f"{c.error:.2g}",
             f"{c.allowed:.2g}",
-            "pass" if c.passed else f"[red]FAIL[/red] {c.problem or ''}",
+            "pass" if c.passed else Text.assemble(verdict(False), f" {c.problem or ''}"),
         )
     return table
 
@@ -253,16 +385,14 @@ def expect_command(
 
     if update:
         if not cases:
-            err_console.print(
-                "[red]error:[/red] --update needs the case files to rewrite", highlight=False
-            )
+            error("--update needs the case files to rewrite")
             raise typer.Exit(2)
         for path in cases:
             load_or_exit(path)
             try:
                 done = _with_steps(path.stem, quiet, partial(update_file, path))
             except UpdateError as err:
-                err_console.print(f"[red]error:[/red] {err}", highlight=False)
+                error(err)
                 raise typer.Exit(2) from None
             for u in done:
                 console.print(
@@ -290,7 +420,7 @@ def expect_command(
 # -- sweeps (docs/sweeps.md) -----------------------------------------------------------
 
 
-class _RunByDefault(TyperGroup):
+class _RunByDefault(HelpGroup):
     """``attrition sweep TARGET ...`` is ``attrition sweep run TARGET ...``: an
     argument that names no subcommand (merge, run) starts a run."""
 
@@ -300,7 +430,7 @@ class _RunByDefault(TyperGroup):
         return super().parse_args(ctx, args)
 
 
-sweep_app = typer.Typer(
+sweep_app = Commands(
     cls=_RunByDefault,
     no_args_is_help=True,
     help="Sweep a case over axes (docs/sweeps.md). `attrition sweep CASE|SWEEPFILE ...` "
@@ -311,7 +441,7 @@ app.add_typer(sweep_app, name="sweep")
 
 
 def _fail(err: Exception) -> typer.Exit:
-    err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+    error(err, soft_wrap=True)
     return typer.Exit(2)
 
 
@@ -404,7 +534,6 @@ def _print_expectations(records: list[dict[str, Any]]) -> int:
     """One line a sweep [[expect]] entry (refmodel.sweep_expect); how many fail."""
     for r in records:
         of = f" of particle {r['particle']}" if "particle" in r else ""
-        status = "[green]pass[/green]" if r["passed"] else "[red]FAIL[/red]"
         worst = (
             f", worst {r['worst']:.2g} of the allowed error (member {r['worst_member']})"
             if r["applied"]
@@ -414,9 +543,11 @@ def _print_expectations(records: list[dict[str, Any]]) -> int:
         mute = f", {r['unavailable']} not given by the engine" if r["unavailable"] else ""
         first = f"; first failure {r['first_failure']}" if r["first_failure"] else ""
         console.print(
-            f"{status} {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
-            f"{mute}{few}{worst}{first}",
-            highlight=False,
+            Text.assemble(
+                verdict(r["passed"]),
+                f" {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
+                f"{mute}{few}{worst}{first}",
+            ),
             soft_wrap=True,
         )
     return sum(not r["passed"] for r in records)
