@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.progress import TextColumn
 from rich.table import Table
+from rich.text import Text
 
 from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION
 from harness.engines.protocol import UnknownEngine
@@ -23,7 +24,17 @@ from harness.engines.registry import engine as engine_called
 from harness.fuzz.run import DEFAULT_SEED, SHRINK_AT_MOST
 from refmodel.case.files import bundled_cases
 from refmodel.case.model import Case
-from refmodel.cli import console, err_console, load_or_exit, progress_bar
+from refmodel.cli import (
+    Commands,
+    console,
+    description_column,
+    err_console,
+    error,
+    load_or_exit,
+    progress_bar,
+    table_title,
+    verdict,
+)
 from refmodel.identity import REFERENCE
 from refmodel.integrate.modes import fixed_step_names
 
@@ -43,7 +54,7 @@ if TYPE_CHECKING:
     from harness.check.compare import CaseReport
     from refmodel.study.accuracy import Point, Runner, Sweep
 
-app = typer.Typer()
+app = Commands()
 
 #: ``accuracy --engine`` names of earlier versions, refused with what to write now
 OLD_ENGINE_NAMES = {
@@ -54,7 +65,6 @@ OLD_ENGINE_NAMES = {
 
 def _check_table(report: CaseReport) -> Table:
     """One row a compared quantity of one case."""
-    status = "[green]pass[/green]" if report.passed else "[red]FAIL[/red]"
     notes = [
         f"{report.engine}",
         f"{report.bodies} bodies",
@@ -67,7 +77,9 @@ def _check_table(report: CaseReport) -> Table:
         notes.append(f"mechanics only ({report.mechanics_only})")
     if report.post_processed is not None:
         notes.append(f"{report.post_processed}, {report.postprocess_s:.2f} s")
-    table = Table(title=f"{report.case}: {status}", caption=", ".join(notes))
+    table = Table(
+        title=table_title(f"{report.case}: ", verdict(report.passed)), caption=", ".join(notes)
+    )
     for col in ("quantity", "max abs error", "max rel error", "tolerance", "worst step", ""):
         table.add_column(
             col, justify="left" if col in ("quantity", "") else "right", no_wrap=col == "quantity"
@@ -79,10 +91,10 @@ def _check_table(report: CaseReport) -> Table:
             f"{q.max_rel:.3g}",
             f"{q.tolerance:.3g}",
             str(q.worst_step),
-            "pass" if q.passed else "[red]FAIL[/red]",
+            "pass" if q.passed else verdict(False),
         )
     if report.error is not None:
-        table.add_row("[red]error[/red]", report.error, "", "", "", "[red]FAIL[/red]")
+        table.add_row(Text("error", style="red"), report.error, "", "", "", verdict(False))
         for line in report.log_lines:
             table.add_row("", line, "", "", "", "")
     return table
@@ -164,10 +176,10 @@ def check_command(
         k, n = parse_shard(shard) if shard is not None else (1, 1)
         choice = choose_engine(engine, liggghts)
     except CheckSetupError as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        error(err)
         raise typer.Exit(2) from None
     if choice.note is not None:
-        err_console.print(f"[yellow]note:[/yellow] {choice.note}", highlight=False)
+        err_console.print(Text.assemble(("note:", "yellow"), f" {choice.note}"))
     if sweep is not None:
         _check_sweep(
             sweep, vary or [], zip_axes, seed, choice.engine.name, choice.binary, np, report, quiet
@@ -177,7 +189,7 @@ def check_command(
     unique = list({c.name: c for c in loaded}.values())
     selected = take_shard(unique, k, n)
     workroot = report / "runs" if report is not None else None
-    with progress_bar("check", "cases", quiet, TextColumn("{task.description}")) as bar:
+    with progress_bar("check", "cases", quiet, description_column()) as bar:
         task = bar.add_task("", total=len(selected))
 
         def done(r: CaseReport) -> None:
@@ -193,11 +205,9 @@ def check_command(
     if not quiet and ran:
         console.print(_timing_table(ran))
     for r in skipped:
-        console.print(
-            f"{r.case}: [yellow]{r.failure_message()}[/yellow]", highlight=False, soft_wrap=True
-        )
+        console.print(Text.assemble(f"{r.case}: ", (r.failure_message(), "yellow")), soft_wrap=True)
     for r in failed:
-        console.print(f"[red]FAIL[/red] {r.case}: {r.failure_message()}", highlight=False)
+        console.print(Text.assemble(verdict(False), f" {r.case}: {r.failure_message()}"))
     not_run = f", {len(skipped)} not runnable in {choice.engine.name}" if skipped else ""
     console.print(
         f"{len(ran) - len(failed)} of {len(ran)} cases pass{not_run} ({choice.engine.name}, "
@@ -236,7 +246,7 @@ def _check_sweep(
         swept = sweep_from_arguments(target, vary, zip_axes, seed)
         swept.validate()
     except (SweepError, CaseError) as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+        error(err, soft_wrap=True)
         raise typer.Exit(2) from None
     console.print(
         f"sweep {swept.name}: {swept.total} members, {engine} against the reference",
@@ -250,7 +260,7 @@ def _check_sweep(
                 swept, engine, binary, workroot, np, lambda d: bar.update(task, completed=d)
             )
     if result.error is not None:
-        console.print(f"[red]FAIL[/red] {swept.name}: {result.error}", highlight=False)
+        console.print(Text.assemble(verdict(False), f" {swept.name}: {result.error}"))
     failed = result.failed_members
     worst = max((c.worst for _, c in result.members), default=0.0)
     console.print(
@@ -262,10 +272,10 @@ def _check_sweep(
         soft_wrap=True,
     )
     if result.mechanics_only:
-        console.print(f"[yellow]mechanics only:[/yellow] {result.mechanics_only}", highlight=False)
+        console.print(Text.assemble(("mechanics only:", "yellow"), f" {result.mechanics_only}"))
     for name, checks in (("reference", result.reference_expect), (engine, result.engine_expect)):
         if checks:
-            console.print(f"[bold]expectations in {name}[/bold]", highlight=False)
+            console.print(Text(f"expectations in {name}", style="bold"))
             _print_expectations([c.record() for c in checks])
     if report is not None:
         written = write_sweep_check(result, report)
@@ -384,7 +394,7 @@ def accuracy_command(
     from refmodel.study.accuracy_report import case_timesteps
 
     def fail(message: str) -> typer.Exit:
-        err_console.print(f"[red]error:[/red] {message}", highlight=False)
+        error(message)
         return typer.Exit(2)
 
     try:
@@ -421,18 +431,14 @@ def accuracy_command(
         raise fail(f"the sweep needs a case of one or two particles, not {len(case.bodies)}")
     usable, reasons = runnable_engines(case, engines)
     for e, why in reasons.items():
-        console.print(
-            f"[yellow]not runnable[/yellow] in {e}: {why}", highlight=False, soft_wrap=True
-        )
+        console.print(Text.assemble(("not runnable", "yellow"), f" in {e}: {why}"), soft_wrap=True)
     if not usable:
         console.print(
             f"{case.name}: no engine asked for can run it; nothing written", highlight=False
         )
         return
     total = len(steps) * _lines(usable, mode_list)
-    with progress_bar(
-        f"accuracy {case.name}", "runs", quiet, TextColumn("{task.description}")
-    ) as bar:
+    with progress_bar(f"accuracy {case.name}", "runs", quiet, description_column()) as bar:
         task = bar.add_task("converged solution", total=total)
 
         def done(p: accuracy.Point) -> None:
@@ -443,7 +449,7 @@ def accuracy_command(
         except ValueError as err:
             raise fail(str(err)) from None
         except RuntimeError as err:  # harness.engine.LiggghtsError: a failed LIGGGHTS run
-            err_console.print(f"[red]LIGGGHTS failed:[/red] {err}", highlight=False)
+            error(err, label="LIGGGHTS failed:")
             raise typer.Exit(1) from None
     files = accuracy.write_outputs(result, out)
     if not quiet:
@@ -551,7 +557,7 @@ def codes_command(
     from refmodel.study.sweep import SweepError, find_case, sweep_from_arguments
 
     def fail(message: str) -> typer.Exit:
-        err_console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)
+        error(message, soft_wrap=True)
         return typer.Exit(2)
 
     if jobs < 1:
@@ -589,7 +595,7 @@ def codes_command(
         words += ["--zip"] if zip_axes else []
         words += [f"--seed {seed}"] if seed is not None else []
     info = rep.RunInfo(" ".join([*words, f"--out {out}"]), binaries)
-    with progress_bar("codes", "runs", quiet, TextColumn("{task.description}")) as bar:
+    with progress_bar("codes", "runs", quiet, description_column()) as bar:
         engines_task = bar.add_task("engine runs", total=len(targets) * len(cmp.CODES))
         reference_task = bar.add_task("reference runs", total=None)
 
@@ -618,21 +624,19 @@ def codes_command(
             console.print(table)
     for c in results:
         if c.not_runnable is not None:
-            console.print(f"{c.name}: [yellow]{c.not_runnable}[/yellow]", highlight=False)
+            console.print(Text.assemble(f"{c.name}: ", (c.not_runnable, "yellow")))
         elif c.error is not None:
-            console.print(f"[red]FAIL[/red] {c.name}: {c.error}", highlight=False, soft_wrap=True)
+            console.print(Text.assemble(verdict(False), f" {c.name}: {c.error}"), soft_wrap=True)
     done = [c for c in results if c.complete]
     mismatched = [c.name for c in done if not c.dialects_match]
     worst = max((c.worst_dialect_error() for c in done), default=0.0)
+    above = f" above {cmp.DIALECT_TOLERANCE:g} in {', '.join(mismatched)}" if mismatched else ""
     console.print(
-        f"{len(done)} compared, {len(results) - len(done)} not; the reference's dialects "
-        f"against the codes: largest difference {worst:.2g} of an outcome's scale"
-        + (
-            f" [red]above {cmp.DIALECT_TOLERANCE:g} in {', '.join(mismatched)}[/red]"
-            if mismatched
-            else ""
+        Text.assemble(
+            f"{len(done)} compared, {len(results) - len(done)} not; the reference's dialects "
+            f"against the codes: largest difference {worst:.2g} of an outcome's scale",
+            (above, "red"),
         ),
-        highlight=False,
         soft_wrap=True,
     )
     for source in sorted({c.attrition_from[cmp.LAMMPS_ENGINE] for c in done}):
@@ -686,7 +690,7 @@ def fuzz_command(
             raise CheckSetupError(f"--seed: {seed!r} is neither a non-negative integer nor 'clock'")
         choice = choose_engine(engine, liggghts)
     except CheckSetupError as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False)
+        error(err)
         raise typer.Exit(2) from None
     folder = out if out is not None else Path("out") / "fuzz" / choice.engine.name
     console.print(
@@ -713,7 +717,7 @@ def fuzz_command(
     for d in result.disagreements:
         where = f" -> {d.path}" if d.path is not None else ""
         what = d.error or f"{d.quantity} at {d.ratio:.3g} x its tolerance"
-        console.print(f"[red]DISAGREE[/red] {d.case}: {what}{where}", highlight=False)
+        console.print(Text.assemble(("DISAGREE", "red"), f" {d.case}: {what}{where}"))
     console.print(
         f"{n - len(result.disagreements)} of {n} scenes agree ({choice.engine.name}, seed "
         f"{seed_value}, {result.wall_s:.1f} s); summary in {folder / 'fuzz.json'}",
@@ -752,7 +756,7 @@ def postprocess_command(
     try:
         wear = post_process(case, read_records(records, case))
     except (NotPostProcessable, RecordError) as err:
-        err_console.print(f"[red]error:[/red] {err}", highlight=False, soft_wrap=True)
+        error(err, soft_wrap=True)
         raise typer.Exit(2) from None
     last = wear.outputs(len(wear.step) - 1)
     table = Table(title=f"{case.name}: post-processed wear at step {wear.step[-1]}")
