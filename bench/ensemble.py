@@ -15,7 +15,8 @@ from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION, find_addon
 from harness.engines.registry import liggghts_engine
 from refmodel.case.files import CASES_DIR, load_case
 from refmodel.integrate.ensemble import run_alone, run_members
-from refmodel.study.sweep import AxisSpec, Sweep, Values, make_sweep
+from refmodel.study.sweep.spec import AxisSpec, Sweep, make_sweep
+from refmodel.study.sweep.values import Values
 
 #: the sweep: 40 angles x 25 speeds
 ANGLES, SPEEDS = 40, 25

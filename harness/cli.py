@@ -230,7 +230,8 @@ def _check_sweep(
     from harness.check.sweeps import check_sweep, write_sweep_check
     from refmodel.case.errors import CaseError
     from refmodel.cli import _print_expectations
-    from refmodel.study.sweep import SweepError, sweep_from_arguments
+    from refmodel.study.sweep.errors import SweepError
+    from refmodel.study.sweep.files import sweep_from_arguments
 
     try:
         swept = sweep_from_arguments(target, vary, zip_axes, seed)
@@ -548,7 +549,8 @@ def codes_command(
     from harness.codes import runs as cmp
     from refmodel.case.errors import CaseError
     from refmodel.case.files import load_case
-    from refmodel.study.sweep import SweepError, find_case, sweep_from_arguments
+    from refmodel.study.sweep.errors import SweepError
+    from refmodel.study.sweep.files import find_case, sweep_from_arguments
 
     def fail(message: str) -> typer.Exit:
         err_console.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)

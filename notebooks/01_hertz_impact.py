@@ -53,7 +53,7 @@ from refmodel.case.files import load_case, parse_case
 from refmodel.integrate.outcome import measure
 from refmodel.integrate.stepper import run_case
 from refmodel.study import advisor
-from refmodel.study.sweep import find_case
+from refmodel.study.sweep.files import find_case
 
 # %% [markdown]
 # ## The case

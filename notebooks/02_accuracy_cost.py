@@ -66,7 +66,7 @@ from refmodel.integrate import modes
 from refmodel.integrate.outcome import measure
 from refmodel.integrate.stepper import run_case
 from refmodel.study import accuracy
-from refmodel.study.sweep import find_case
+from refmodel.study.sweep.files import find_case
 
 
 def bundled(name):

@@ -68,7 +68,9 @@ from refmodel.contact.properties import beta_from_restitution
 from refmodel.integrate.converged import converged
 from refmodel.integrate.stepper import run_case
 from refmodel.study import closed_forms
-from refmodel.study.sweep import find_case, make_sweep, parse_vary, run_chunks
+from refmodel.study.sweep.chunks import run_chunks
+from refmodel.study.sweep.files import find_case, parse_vary
+from refmodel.study.sweep.spec import make_sweep
 
 
 def bundled(name):

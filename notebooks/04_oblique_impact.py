@@ -67,7 +67,8 @@ from refmodel.contact.dialect import LAMMPS, LIGGGHTS
 from refmodel.integrate.ensemble import run_members
 from refmodel.integrate.stepper import run_case
 from refmodel.study import closed_forms
-from refmodel.study.sweep import SWEEPS_DIR, load_sweep_file, make_sweep, parse_vary
+from refmodel.study.sweep.files import SWEEPS_DIR, load_sweep_file, parse_vary
+from refmodel.study.sweep.spec import make_sweep
 
 # %% [markdown]
 # ## The sweep

@@ -47,7 +47,7 @@ import numpy as np
 from refmodel import analytic
 from refmodel.case.files import load_case, parse_case, with_changes
 from refmodel.integrate.stepper import run_case
-from refmodel.study.sweep import find_case
+from refmodel.study.sweep.files import find_case
 
 # %% [markdown]
 # ## The case

@@ -60,14 +60,9 @@ from refmodel import analytic
 from refmodel.case.files import load_case, with_changes
 from refmodel.integrate.ensemble import run_members
 from refmodel.integrate.stepper import run_case
-from refmodel.study.sweep import (
-    SWEEPS_DIR,
-    AxisSpec,
-    Values,
-    find_case,
-    load_sweep_file,
-    make_sweep,
-)
+from refmodel.study.sweep.files import SWEEPS_DIR, find_case, load_sweep_file
+from refmodel.study.sweep.spec import AxisSpec, make_sweep
+from refmodel.study.sweep.values import Values
 from refmodel.wear.laws import wear_contact
 from service.app import create_app
 

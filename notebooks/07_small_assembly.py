@@ -62,7 +62,7 @@ from harness.check.compare import ASSEMBLY_HORIZON, mechanics_case, tolerance
 from refmodel import analytic
 from refmodel.case.files import load_case, parse_case, with_changes
 from refmodel.integrate.stepper import run_case
-from refmodel.study.sweep import find_case
+from refmodel.study.sweep.files import find_case
 
 # %% [markdown]
 # ## The case

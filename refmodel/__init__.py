@@ -40,16 +40,10 @@ from refmodel.integrate.output import summary, write_outputs
 from refmodel.integrate.results import Result
 from refmodel.integrate.stepper import run_case
 from refmodel.study import accuracy, advisor, closed_forms
-from refmodel.study.sweep import (
-    SWEEPS_DIR,
-    Sweep,
-    SweepError,
-    find_case,
-    load_sweep_file,
-    make_sweep,
-    parse_vary,
-    run_chunks,
-)
+from refmodel.study.sweep.chunks import run_chunks
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.files import SWEEPS_DIR, find_case, load_sweep_file, parse_vary
+from refmodel.study.sweep.spec import Sweep, make_sweep
 from refmodel.wear.laws import abrasion, erosion, wear_contact
 
 __all__ = [

@@ -25,7 +25,9 @@ from refmodel.integrate.output import summary, write_outputs
 from refmodel.integrate.stepper import Result, run_case
 from refmodel.study.advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from refmodel.study.expect import CaseChecks, UpdateError, check_case, run_for, update_file
-from refmodel.study.sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
+from refmodel.study.sweep.chunks import parse_shard, shard_range
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.files import sweep_from_arguments
 from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
 
 T = TypeVar("T")

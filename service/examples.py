@@ -14,7 +14,7 @@ from typing import Any
 
 from refmodel.case.files import bundled_cases, load_case_data
 from refmodel.case.model import Case
-from refmodel.study.sweep import impact_frame
+from refmodel.study.sweep.frame import impact_frame
 
 Examples = dict[str, dict[str, Any]]
 

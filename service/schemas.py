@@ -29,7 +29,7 @@ from refmodel.case.model import Case
 from refmodel.case.outputs import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.case.schema import like, meta
 from refmodel.case.tables import ContactSettings, Interaction, Material, Particle, Simulation
-from refmodel.study.sweep import GENERATORS, Values
+from refmodel.study.sweep.values import GENERATORS, Values
 from service.fields import finite
 from service.settings import MAX_BATCH
 

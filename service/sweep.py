@@ -28,15 +28,11 @@ from fastapi.responses import Response
 
 from refmodel.case.model import Case
 from refmodel.integrate.modes import fixed_step_mode
-from refmodel.study.sweep import (
-    AxisSpec,
-    Sweep,
-    SweepError,
-    Values,
-    make_sweep,
-    resolve_path,
-    run_chunks,
-)
+from refmodel.study.sweep.chunks import run_chunks
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.paths import resolve_path
+from refmodel.study.sweep.spec import AxisSpec, Sweep, make_sweep
+from refmodel.study.sweep.values import Values
 from refmodel.study.sweep_report import columns, rows
 from service.errors import Problems, invalid
 from service.jobs import Deadline, WorkQueue

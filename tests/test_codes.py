@@ -27,7 +27,7 @@ from refmodel.case.files import with_changes
 from refmodel.case.model import Case
 from refmodel.contact.dialect import DIALECTS
 from refmodel.integrate.ensemble import run_members
-from refmodel.study.sweep import impact_frame
+from refmodel.study.sweep.frame import impact_frame
 
 runner = CliRunner()
 

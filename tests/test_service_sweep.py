@@ -19,7 +19,9 @@ from typer.testing import CliRunner
 
 from attrition.cli import app as cli
 from refmodel import analytic
-from refmodel.study.sweep import SweepError, make_sweep, parse_vary
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.files import parse_vary
+from refmodel.study.sweep.spec import make_sweep
 from refmodel.study.sweep_report import CSV_NAME
 from service.app import create_app
 from service.settings import Settings
@@ -244,7 +246,7 @@ def test_over_the_limits_is_a_422_before_any_work(monkeypatch: pytest.MonkeyPatc
 
     # neither the members' validation nor the run may start
     monkeypatch.setattr("service.sweep.run_chunks", no_work)
-    monkeypatch.setattr("refmodel.study.sweep.Sweep.validate", no_work)
+    monkeypatch.setattr("refmodel.study.sweep.spec.Sweep.validate", no_work)
     speed = {"path": "impact.speed", "linspace": [1.0, 4.0, 10]}
     angle = {"path": "impact.angle", "linspace": [0.0, 60.0, 6]}
     (err,) = _detail(_sweep(client, [speed, angle]))  # 60 members

@@ -20,20 +20,15 @@ import pytest
 from conftest import CASES, approx, variant
 from typer.testing import CliRunner
 
-import refmodel.study.sweep as sweep_module
+import refmodel.study.sweep.chunks as chunks_module
+import refmodel.study.sweep.spec as spec_module
 from attrition.cli import app
 from refmodel.case.model import Case
-from refmodel.study.sweep import (
-    CHUNK_MEMBERS,
-    AxisSpec,
-    Sweep,
-    SweepError,
-    Values,
-    load_sweep_file,
-    make_sweep,
-    parse_vary,
-    shard_range,
-)
+from refmodel.study.sweep.chunks import CHUNK_MEMBERS, shard_range
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.files import load_sweep_file, parse_vary
+from refmodel.study.sweep.spec import AxisSpec, Sweep, make_sweep
+from refmodel.study.sweep.values import Values
 from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
 
 runner = CliRunner()
@@ -261,8 +256,8 @@ def test_a_sweep_file_error_names_the_file_and_the_table(tmp_path: Path) -> None
 
 def test_a_hundred_thousand_members_are_generated_lazily(monkeypatch: pytest.MonkeyPatch) -> None:
     built = []
-    real = sweep_module.parse_case
-    monkeypatch.setattr(sweep_module, "parse_case", lambda *a: built.append(1) or real(*a))
+    real = spec_module.parse_case
+    monkeypatch.setattr(spec_module, "parse_case", lambda *a: built.append(1) or real(*a))
     sweep = sweep_of(
         variant("oblique_pw_45"),
         "materials.1.youngsModulus=logspace:1e6:1e9:100",
@@ -293,9 +288,9 @@ def test_members_run_in_chunks_in_member_order(monkeypatch: pytest.MonkeyPatch) 
         calls.append([c.particles[0].velocity[2] for c in cases])
         return [None] * len(cases)
 
-    monkeypatch.setattr(sweep_module, "run_members", fake_run)
+    monkeypatch.setattr(chunks_module, "run_members", fake_run)
     sweep = sweep_of(variant("normal_pw"), "impact.speed=linspace:1:10:10")
-    chunks = list(sweep_module.run_chunks(sweep, 1, 10, chunk=4))
+    chunks = list(chunks_module.run_chunks(sweep, 1, 10, chunk=4))
     assert [len(c) for c in calls] == [4, 4, 1]
     assert [-v for c in calls for v in c] == approx(list(range(2, 11)), rel=1e-15)
     assert [m.index for members, _ in chunks for m in members] == list(range(1, 10))
@@ -308,7 +303,7 @@ def test_a_failed_run_leaves_nothing_half_written(
     def failing(cases: list[Case], mode: str, progress: Any) -> list[None]:
         raise RuntimeError("engine failure")
 
-    monkeypatch.setattr(sweep_module, "run_members", failing)
+    monkeypatch.setattr(chunks_module, "run_members", failing)
     with pytest.raises(RuntimeError):
         run_sweep(sweep_of(variant("normal_pw"), "impact.speed=1,2"), tmp_path)
     assert list(tmp_path.iterdir()) == []

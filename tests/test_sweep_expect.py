@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from refmodel.study.sweep import SWEEPS_DIR, SweepError, load_sweep_file
-from refmodel.study.sweep_expect import SweepExpectation, merged_records, parse_expect
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.expect import SweepExpectation, merged_records, parse_expect
+from refmodel.study.sweep.files import SWEEPS_DIR, load_sweep_file
 from refmodel.study.sweep_report import run_sweep
 
 #: the bundled sweeps whose expectations are closed forms (cases/sweeps/)

@@ -26,8 +26,8 @@ import numpy as np
 from harness.check import ensemble
 from harness.check.ensemble import MemberCheck, check_ensemble
 from harness.engines.dumps import VECTOR_COLUMNS, quantity_columns
-from refmodel.study.sweep import Member, Sweep
-from refmodel.study.sweep_expect import ExpectCheck, check_expectations, reference_values
+from refmodel.study.sweep.expect import ExpectCheck, check_expectations, reference_values
+from refmodel.study.sweep.spec import Member, Sweep
 from refmodel.write import atomic_write
 
 #: what an engine's dump gives of the [[expect]] vocabulary: state and wear columns

@@ -36,7 +36,7 @@ from harness.codes.runs import (
     dominant_switch,
     one_switch,
 )
-from refmodel.study.sweep import Sweep
+from refmodel.study.sweep.spec import Sweep
 from refmodel.write import atomic_write
 
 #: the codes' names in tables

@@ -54,7 +54,8 @@ from refmodel.contact.dialect import (
 from refmodel.integrate.ensemble import run_members
 from refmodel.integrate.outcome import ContactOutcome
 from refmodel.study import closed_forms
-from refmodel.study.sweep import ImpactFrame, Member, Sweep, impact_frame
+from refmodel.study.sweep.frame import ImpactFrame, impact_frame
+from refmodel.study.sweep.spec import Member, Sweep
 
 #: the two codes, by their engine names (harness.engines)
 CODES = (LIGGGHTS_ATTRITION, LAMMPS_ENGINE)

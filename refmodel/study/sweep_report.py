@@ -33,13 +33,15 @@ from refmodel.identity import REFERENCE
 from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.ensemble import MemberResult
 from refmodel.integrate.modes import STANDARD
-from refmodel.study.sweep import Member, Sweep, Values, run_built_chunks
-from refmodel.study.sweep_expect import (
+from refmodel.study.sweep.chunks import run_built_chunks
+from refmodel.study.sweep.expect import (
     ExpectCheck,
     check_expectations,
     merged_records,
     reference_values,
 )
+from refmodel.study.sweep.spec import Member, Sweep
+from refmodel.study.sweep.values import Values
 from refmodel.write import atomic_write
 
 Array = NDArray[np.float64]
