@@ -28,7 +28,9 @@ from refmodel.study.expect import CaseChecks, UpdateError, check_case, run_for, 
 from refmodel.study.sweep.chunks import parse_shard, shard_range
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.files import sweep_from_arguments
-from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
+from refmodel.study.sweep.folder import SweepOutputError
+from refmodel.study.sweep.merge import merge
+from refmodel.study.sweep.run import run_sweep
 
 T = TypeVar("T")
 

@@ -32,8 +32,8 @@ from refmodel.study.sweep.chunks import run_chunks
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.paths import resolve_path
 from refmodel.study.sweep.spec import AxisSpec, Sweep, make_sweep
+from refmodel.study.sweep.table import columns, rows
 from refmodel.study.sweep.values import Values
-from refmodel.study.sweep_report import columns, rows
 from service.errors import Problems, invalid
 from service.jobs import Deadline, WorkQueue
 from service.schemas import SweepRequest

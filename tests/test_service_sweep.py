@@ -21,8 +21,8 @@ from attrition.cli import app as cli
 from refmodel import analytic
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.files import parse_vary
+from refmodel.study.sweep.folder import CSV_NAME
 from refmodel.study.sweep.spec import make_sweep
-from refmodel.study.sweep_report import CSV_NAME
 from service.app import create_app
 from service.settings import Settings
 

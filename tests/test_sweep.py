@@ -27,9 +27,11 @@ from refmodel.case.model import Case
 from refmodel.study.sweep.chunks import CHUNK_MEMBERS, shard_range
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.files import load_sweep_file, parse_vary
+from refmodel.study.sweep.folder import SweepOutputError
+from refmodel.study.sweep.merge import merge
+from refmodel.study.sweep.run import run_sweep
 from refmodel.study.sweep.spec import AxisSpec, Sweep, make_sweep
 from refmodel.study.sweep.values import Values
-from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
 
 runner = CliRunner()
 

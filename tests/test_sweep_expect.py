@@ -10,7 +10,7 @@ import pytest
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.expect import SweepExpectation, merged_records, parse_expect
 from refmodel.study.sweep.files import SWEEPS_DIR, load_sweep_file
-from refmodel.study.sweep_report import run_sweep
+from refmodel.study.sweep.run import run_sweep
 
 #: the bundled sweeps whose expectations are closed forms (cases/sweeps/)
 EXPECTING = ("chung_ooi_4_angles", "erosion_speed", "abrasion_friction")

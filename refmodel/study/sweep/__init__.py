@@ -6,5 +6,7 @@ Bottom to top: ``errors`` (SweepError), ``values`` (how an axis's values are giv
 ``impact.speed``, ``impact.angle``, ``impact.spin``) and ``expect`` (a sweep file's
 ``[[expect]]``); ``spec`` (:class:`Sweep`, its axes and members); ``chunks`` (shards and
 running members in chunks) and ``files`` (sweep files, ``--vary``, finding a case or a
-sweep by name).
+sweep by name). What a sweep writes into its folder: ``table`` (sweep.csv's columns and
+rows) and ``folder`` (its files' names, reading them back), ``plots`` (the PNGs),
+``run`` (a sweep run into its folder, with sweep.json) and ``merge`` (shards joined).
 """
