@@ -1,6 +1,7 @@
 """The report of ``attrition codes`` (harness.codes): tables for the terminal and in
-markdown, JSON, and PNGs: a case's differences and their attribution by switch, a
-sweep's outcomes and differences against its axis.
+markdown, and JSON, of a case's differences and their attribution by switch and of a
+sweep's differences over its members; and the files written, with the PNGs that
+harness.codes.plots draws.
 
 Files in the output folder: ``codes.md``, ``codes.json`` and ``<case>.png`` for cases;
 ``<sweep>.md``, ``<sweep>.json``, ``<sweep>_values.png`` and ``<sweep>_attribution.png``
@@ -10,7 +11,6 @@ for a sweep. Relative differences are of LIGGGHTS' value, in per cent.
 from __future__ import annotations
 
 import datetime as _dt
-import io
 import json
 import math
 import os
@@ -20,8 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from harness.codes.plots import case_plot, sweep_plots
 from harness.codes.runs import (
     DIALECT_TOLERANCE,
     LAMMPS_ENGINE,
@@ -36,11 +35,9 @@ from harness.codes.runs import (
     dominant_switch,
     one_switch,
 )
+from harness.codes.text import CODE_LABELS, diff_text, percent_text, relative_cells, value_text
 from refmodel.study.sweep.spec import Sweep
 from refmodel.write import atomic_write
-
-#: the codes' names in tables
-CODE_LABELS = {LIGGGHTS_ATTRITION: "LIGGGHTS", LAMMPS_ENGINE: "LAMMPS"}
 
 
 def _cpu() -> str:
@@ -80,42 +77,6 @@ class RunInfo:
         }
 
 
-# -- numbers as text ---------------------------------------------------------------------
-
-
-def value_text(v: float) -> str:
-    """A measured value: 6 significant digits; "–" where there is none."""
-    return "–" if not math.isfinite(v) else f"{v:.6g}"
-
-
-def diff_text(v: float) -> str:
-    """An absolute difference: 3 significant digits, signed; 0 as "0"."""
-    if not math.isfinite(v):
-        return "–"
-    return "0" if v == 0.0 else f"{v:+.3g}"
-
-
-def percent_text(v: float) -> str:
-    """A relative difference in per cent, signed; "–" where it has no meaning (the
-    LIGGGHTS value is 0 and the difference is not, or neither run has the outcome)."""
-    if not math.isfinite(v):
-        return "–"
-    return "0" if v == 0.0 else f"{100.0 * v:+.3g} %"
-
-
-#: a difference at round-off level (Comparison.negligible), in tables
-ROUND_OFF_TEXT = "≈0"
-
-
-def _relative_cells(c: Comparison, differences: dict[str, float]) -> dict[str, str]:
-    """Each outcome's difference relative to LIGGGHTS as text; round-off as ≈0."""
-    rel = c.relative(differences)
-    return {
-        q: ROUND_OFF_TEXT if c.negligible(q, d) else percent_text(rel[q])
-        for q, d in differences.items()
-    }
-
-
 # -- one case --------------------------------------------------------------------------
 
 
@@ -134,7 +95,7 @@ def _headline(c: Comparison) -> str:
 def difference_rows(c: Comparison) -> list[list[str]]:
     """outcome, unit, LIGGGHTS, LAMMPS, LAMMPS - LIGGGHTS, relative."""
     diff = c.difference()
-    rel = _relative_cells(c, diff)
+    rel = relative_cells(c, diff)
     lig, lam = c.values[LIGGGHTS_ATTRITION], c.values[LAMMPS_ENGINE]
     rows = []
     for q, o in OUTCOMES.items():
@@ -166,10 +127,10 @@ ATTRIBUTION_HEADER = [
 def attribution_rows(c: Comparison) -> list[list[str]]:
     """outcome, each switch's relative difference alone, their sum, the remainder, the
     whole difference in the reference and between the codes (all relative)."""
-    singles = {s: _relative_cells(c, d) for s, d in c.switch_differences().items()}
-    total, rest = _relative_cells(c, c.switch_sum()), _relative_cells(c, c.remainder())
-    whole = _relative_cells(c, c.reference_difference())
-    codes = _relative_cells(c, c.difference())
+    singles = {s: relative_cells(c, d) for s, d in c.switch_differences().items()}
+    total, rest = relative_cells(c, c.switch_sum()), relative_cells(c, c.remainder())
+    whole = relative_cells(c, c.reference_difference())
+    codes = relative_cells(c, c.difference())
     return [
         [
             o.label,
@@ -285,7 +246,7 @@ def overview_rows(comparisons: Sequence[Comparison]) -> list[list[str]]:
             why = c.not_runnable or c.error or "incomplete"
             rows.append([c.name, why, *[""] * (len(OUTCOMES) - 1)])
             continue
-        rel = _relative_cells(c, c.difference())
+        rel = relative_cells(c, c.difference())
         cells = []
         for q in OUTCOMES:
             top = dominant_switch(c, q) if c.largest_difference(q) > ROUND_OFF else None
@@ -327,186 +288,6 @@ def report_json(
     else:
         data["cases"] = [as_record(c) for c in comparisons]
     return json.dumps(data, indent=1, allow_nan=False) + "\n"
-
-
-# -- plots -----------------------------------------------------------------------------
-
-SWITCH_COLOURS = dict(zip(SWITCHES, ("C0", "C1", "C2", "C3", "C4", "C5"), strict=True))
-#: line styles that tell apart switches whose curves lie on one another
-SWITCH_STYLES = dict(zip(SWITCHES, ("-o", "--s", "-.^", "-v", ":x", "--+"), strict=True))
-
-
-def _png(fig: Any) -> bytes:
-    """The figure as a PNG of at most 128 colours: a third of the size of matplotlib's
-    own for line and bar plots, so that docs/codes/ stays small in the repository."""
-    import matplotlib.pyplot as plt
-    from PIL import Image
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    buf.seek(0)
-    image = Image.open(buf).convert("RGB").quantize(colors=128, method=Image.Quantize.MEDIANCUT)
-    out = io.BytesIO()
-    image.save(out, format="PNG", optimize=True)
-    return out.getvalue()
-
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _short(q: str) -> str:
-    """An outcome's label over two lines, for an axis."""
-    return OUTCOMES[q].label.replace(", ", ",\n")
-
-
-def case_plot(c: Comparison) -> bytes:
-    """PNG: above, the relative difference LAMMPS - LIGGGHTS of each outcome (symmetric
-    log scale, per cent of LIGGGHTS' value); below, the share of that difference (in the
-    reference) each switch makes alone, stacked, and the remainder: the parts add up to
-    100 %."""
-    plt = _pyplot()
-    names = list(OUTCOMES)
-    x = np.arange(len(names))
-    fig, (top, bottom) = plt.subplots(
-        2, 1, figsize=(9, 6.4), dpi=80, sharex=True, layout="constrained"
-    )
-    codes = c.significant(c.difference())
-    text = _relative_cells(c, c.difference())
-    heights = np.array([100.0 * codes[q] if math.isfinite(codes[q]) else 0.0 for q in names])
-    top.bar(x, heights, color="0.35")
-    for k, q in enumerate(names):
-        top.annotate(
-            text[q],
-            (k, heights[k]),
-            xytext=(0, 3 if heights[k] >= 0 else -10),
-            textcoords="offset points",
-            ha="center",
-            fontsize="x-small",
-        )
-    small = np.abs(heights[heights != 0.0])
-    top.set_yscale("symlog", linthresh=max(float(small.min()) if len(small) else 1e-3, 1e-6))
-    top.margins(y=0.2)
-    top.axhline(0.0, color="k", lw=0.6)
-    top.set_ylabel("LAMMPS − LIGGGHTS (%)")
-    top.set_title(f"{c.name}: LAMMPS against LIGGGHTS, and each switch's share")
-    top.grid(True, axis="y", alpha=0.3)
-    whole = c.reference_difference()
-    parts = {**c.switch_differences(), "remainder": c.remainder()}
-    up, down = np.zeros(len(names)), np.zeros(len(names))
-    for label, diff in parts.items():
-        h = np.array(
-            [
-                100.0 * diff[q] / whole[q]
-                if math.isfinite(whole[q]) and whole[q] != 0.0 and not c.negligible(q, whole[q])
-                else 0.0
-                for q in names
-            ]
-        )
-        base = np.where(h >= 0.0, up, down)
-        bottom.bar(
-            x,
-            h,
-            bottom=base,
-            color=SWITCH_COLOURS.get(label, "0.8"),
-            label=label,
-            hatch="//" if label == "remainder" else None,
-        )
-        up, down = up + np.maximum(h, 0.0), down + np.minimum(h, 0.0)
-    if not up.any() and not down.any():
-        bottom.text(0.5, 0.5, "no difference", ha="center", va="center", transform=bottom.transAxes)
-    span = max(float(up.max()), 100.0) - min(float(down.min()), 0.0)
-    bottom.set_ylim(
-        min(float(down.min()), 0.0) - 0.05 * span, max(float(up.max()), 100.0) + 0.05 * span
-    )
-    bottom.axhline(0.0, color="k", lw=0.6)
-    bottom.axhline(100.0, color="k", lw=0.6, ls="--")
-    bottom.set_ylabel("share of the difference (%)")
-    bottom.grid(True, axis="y", alpha=0.3)
-    bottom.legend(fontsize="x-small", loc="center left", bbox_to_anchor=(1.0, 0.5))
-    bottom.set_xticks(x, [_short(q) for q in names], fontsize="small", rotation=35, ha="right")
-    return _png(fig)
-
-
-def _axis(sweep: Sweep, comparisons: Sequence[Comparison]) -> tuple[np.ndarray, str]:
-    """The x values of a sweep's plots: the one axis with more than one value, else
-    the member's position."""
-    varying = [k for k, a in enumerate(sweep.axes) if len(a) > 1]
-    if len(varying) == 1:
-        k = varying[0]
-        a = sweep.axes[k]
-        label = a.path + (f" ({a.unit})" if a.unit else "")
-        return np.array([c.axis_values[k] for c in comparisons], dtype=float), label
-    return np.arange(len(comparisons), dtype=float), "member"
-
-
-def sweep_plots(sweep: Sweep, comparisons: Sequence[Comparison]) -> tuple[bytes, bytes]:
-    """PNGs: each outcome against the sweep's axis for both codes; and its difference
-    LAMMPS - LIGGGHTS with each switch's part alone and the remainder."""
-    plt = _pyplot()
-    done = [c for c in comparisons if c.complete]
-    x, label = _axis(sweep, done)
-    order = np.argsort(x, kind="stable")
-    x = x[order]
-    done = [done[k] for k in order]
-    names = list(OUTCOMES)
-
-    def grid(title: str) -> tuple[Any, Any]:
-        fig, axes = plt.subplots(3, 3, figsize=(11, 8.5), dpi=72, sharex=True, layout="constrained")
-        fig.suptitle(title)
-        for ax in axes[-1]:
-            ax.set_xlabel(label)
-        return fig, axes.ravel()
-
-    fig, axes = grid(f"{sweep.name}: LIGGGHTS and LAMMPS")
-    for ax, q in zip(axes, names, strict=True):
-        for code, style in ((LIGGGHTS_ATTRITION, "-o"), (LAMMPS_ENGINE, "--s")):
-            ax.plot(x, [c.values[code][q] for c in done], style, ms=3, label=CODE_LABELS[code])
-        ax.set_title(f"{OUTCOMES[q].label} ({OUTCOMES[q].unit})", fontsize="small")
-        ax.ticklabel_format(axis="y", useOffset=False)
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize="small")
-    values_png = _png(fig)
-
-    fig, axes = grid(f"{sweep.name}: LAMMPS − LIGGGHTS, and each switch alone")
-    for ax, q in zip(axes, names, strict=True):
-        ax.set_title(f"{OUTCOMES[q].label} ({OUTCOMES[q].unit})", fontsize="small")
-        ax.grid(True, alpha=0.3)
-        biggest = max((c.largest_difference(q) for c in done), default=0.0)
-        if biggest <= ROUND_OFF:
-            ax.text(
-                0.5,
-                0.5,
-                f"no difference above round-off\n(at most {biggest:.1g} of its scale)",
-                ha="center",
-                va="center",
-                fontsize="small",
-                transform=ax.transAxes,
-            )
-            ax.set_yticks([])
-            continue
-        ax.plot(x, [c.difference()[q] for c in done], "k-", lw=2.5, label="LAMMPS − LIGGGHTS")
-        for s in SWITCHES:
-            ax.plot(
-                x,
-                [c.switch_differences()[s][q] for c in done],
-                SWITCH_STYLES[s],
-                color=SWITCH_COLOURS[s],
-                lw=1.2,
-                ms=3,
-                label=s,
-            )
-        ax.plot(x, [c.remainder()[q] for c in done], ":", color="0.4", label="remainder")
-        ax.axhline(0.0, color="k", lw=0.5)
-    handles, labels = axes[2].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=8, fontsize="small")
-    return values_png, _png(fig)
 
 
 # -- a sweep ---------------------------------------------------------------------------
@@ -567,7 +348,7 @@ def member_rows(comparisons: Sequence[Comparison]) -> list[list[str]]:
         if not c.complete:
             rows.append([c.name, c.not_runnable or c.error or "incomplete"])
             continue
-        rel = _relative_cells(c, c.difference())
+        rel = relative_cells(c, c.difference())
         rows.append([c.name, *(rel[q] for q in OUTCOMES)])
     return rows
 
