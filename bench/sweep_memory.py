@@ -17,9 +17,10 @@ SCRIPT = """
 import resource, sys, warnings
 from pathlib import Path
 warnings.simplefilter("ignore")
-from refmodel.case import CASES_DIR, load_case
-from refmodel.sweep import AxisSpec, Values, make_sweep
-from refmodel.sweep_report import run_sweep
+from refmodel.case.files import CASES_DIR, load_case
+from refmodel.study.sweep.run import run_sweep
+from refmodel.study.sweep.spec import AxisSpec, make_sweep
+from refmodel.study.sweep.values import Values
 n, out = int(sys.argv[1]), Path(sys.argv[2])
 case = load_case(CASES_DIR / "normal_pw.toml")
 axes = [
