@@ -405,7 +405,7 @@ def sweep_run_command(
 
 
 def _print_expectations(records: list[dict[str, Any]]) -> int:
-    """One line a sweep [[expect]] entry (refmodel.sweep_expect); how many fail."""
+    """One line a sweep [[expect]] entry (refmodel.study.sweep.expect); how many fail."""
     for r in records:
         of = f" of particle {r['particle']}" if "particle" in r else ""
         status = "[green]pass[/green]" if r["passed"] else "[red]FAIL[/red]"

@@ -414,7 +414,8 @@ class ValidationProblem(BaseModel):
 SweepNumber = Annotated[float, Field(allow_inf_nan=False)]
 #: a generator's start, stop and count
 Generator = Annotated[list[SweepNumber], Field(min_length=3, max_length=3)]
-#: the generators of refmodel.sweep.GENERATORS but ``values`` (a list of its own)
+#: the generators of refmodel.study.sweep.values.GENERATORS but ``values`` (a list of its
+#: own)
 GENERATOR_HELP = {
     "linspace": "count values evenly spaced from start to stop (numpy.linspace)",
     "logspace": "count values spaced geometrically from start to stop, both > 0 "

@@ -3,12 +3,13 @@
 
 Everything a request can get wrong is found before any work starts, on the event loop
 and in microseconds: the axes' structure and values (service.schemas.SweepAxis, with
-refmodel.sweep's own reasons), the members count and members x steps (from the axes'
-counts alone, before any value is generated), the paths, then refmodel.sweep.make_sweep.
+refmodel.study.sweep's own reasons), the members count and members x steps (from the
+axes' counts alone, before any value is generated), the paths, then
+refmodel.study.sweep.spec.make_sweep.
 Building and validating every member (some 0.15 ms each) and the run happen on the
 worker, within the wall-clock limit; an invalid member is a 422 from there.
 
-Units: those of refmodel.sweep_report's columns (SI, attrition as a volume fraction,
+Units: those of refmodel.study.sweep.table's columns (SI, attrition as a volume fraction,
 impact.angle in degrees).
 """
 
@@ -40,7 +41,7 @@ from service.schemas import SweepRequest
 from service.settings import Settings
 
 CSV_MEDIA_TYPE = "text/csv; charset=utf-8"
-#: an axis's label in refmodel.sweep's messages: ``axes[k]: reason``
+#: an axis's label in refmodel.study.sweep's messages: ``axes[k]: reason``
 _LABELED = re.compile(r"axes\[(\d+)\]: (.*)", re.DOTALL)
 
 #: the case fields a member's number of steps follows
@@ -48,7 +49,7 @@ STEP_FIELDS = (("simulation", "duration"), ("simulation", "timestep"))
 
 
 def axis_specs(req: SweepRequest) -> list[AxisSpec]:
-    """The request's axes as refmodel.sweep's; each labelled ``axes[k]``, the field's
+    """The request's axes as refmodel.study.sweep's; each labelled ``axes[k]``, the field's
     path in the request, which the sweep module's messages then begin with."""
     specs = []
     for k, axis in enumerate(req.axes):
@@ -96,7 +97,7 @@ def check_members(specs: list[AxisSpec], combine: str, settings: Settings) -> in
 
 def check_paths(case: Case, specs: list[AxisSpec]) -> None:
     """422 naming ``axes[k].path`` for each path that is not a numeric field of the
-    case (refmodel.sweep.resolve_path's reason, the one make_sweep would give)."""
+    case (refmodel.study.sweep.paths.resolve_path's reason, the one make_sweep would give)."""
     problems: Problems = []
     for k, s in enumerate(specs):
         if s.path.startswith("impact."):
@@ -220,7 +221,7 @@ def run_table(sweep: Sweep, mode: str, deadline: Deadline) -> tuple[list[list[st
 
 
 def csv_bytes(sweep: Sweep, table: list[list[str]]) -> bytes:
-    """sweep.csv as ``attrition sweep`` writes it (refmodel.sweep_report.StreamedCsv:
+    """sweep.csv as ``attrition sweep`` writes it (refmodel.study.sweep.table.StreamedCsv:
     the csv module's quoting, "\\n" line ends, UTF-8)."""
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")

@@ -1,5 +1,5 @@
 """``attrition codes``: LAMMPS against LIGGGHTS, each difference attributed to a dialect
-switch by turning one switch at a time in the reference (harness/codes.py).
+switch by turning one switch at a time in the reference (harness/codes/).
 
 The physics checked: the reference's dialects are the two codes; a head-on impact has
 no difference at all; a switch that cannot act (a pair's history after a single impact,

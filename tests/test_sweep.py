@@ -1,4 +1,4 @@
-"""Sweeps (refmodel/sweep.py, refmodel/sweep_report.py, ``attrition sweep``): the impact
+"""Sweeps (refmodel/study/sweep/, ``attrition sweep``): the impact
 helpers against their definitions, member order, seeded values, errors, laziness,
 shards and their merge, and the erosion column against Ghadiri and Zhang's closed form.
 

@@ -1,4 +1,4 @@
-"""A sweep file's [[expect]] (refmodel.sweep_expect): closed forms every member is held
+"""A sweep file's [[expect]] (refmodel.study.sweep.expect): closed forms every member is held
 to, checked on the bundled sweeps and on planted failures."""
 
 from __future__ import annotations

@@ -87,8 +87,9 @@ class Outcome:
     kind: str
 
 
-#: what is compared, in the impact frame of the case (refmodel.sweep.impact_frame: n
-#: from the wall or body 2 to body 1, t along the tangential approach, spin axis n x t)
+#: what is compared, in the impact frame of the case
+#: (refmodel.study.sweep.frame.impact_frame: n from the wall or body 2 to body 1, t along
+#: the tangential approach, spin axis n x t)
 OUTCOMES: dict[str, Outcome] = {
     "rebound_normal_velocity": Outcome("rebound velocity, normal", "vn", "m/s", "speed"),
     "rebound_tangential_velocity": Outcome("rebound velocity, tangential", "vt", "m/s", "speed"),
@@ -361,9 +362,9 @@ def target(
 
 
 def case_frame(case: Case) -> ImpactFrame:
-    """The impact frame of a two-body ``case`` (refmodel.sweep.impact_frame); where two
-    spheres have walls too and body 1's first contact in free flight is a wall (two
-    spheres rolling side by side on a plane), the frame of body 1 and that wall."""
+    """The impact frame of a two-body ``case`` (refmodel.study.sweep.frame.impact_frame);
+    where two spheres have walls too and body 1's first contact in free flight is a wall
+    (two spheres rolling side by side on a plane), the frame of body 1 and that wall."""
     if len(case.bodies) == 2 and case.walls and not case.particle_blocks:
         try:
             first = closed_forms.first_touch(case, 0)

@@ -1,5 +1,6 @@
-"""``POST /v1/sweep``: a case swept over axes by refmodel.sweep, within limits; the table
-as JSON columns, or with ``Accept: text/csv`` the bytes of ``attrition sweep``'s sweep.csv."""
+"""``POST /v1/sweep``: a case swept over axes by refmodel.study.sweep, within limits; the
+table as JSON columns, or with ``Accept: text/csv`` the bytes of ``attrition sweep``'s
+sweep.csv."""
 
 from __future__ import annotations
 
