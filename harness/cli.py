@@ -240,7 +240,8 @@ def _check_sweep(
     from harness.check.sweeps import check_sweep, write_sweep_check
     from refmodel.case.errors import CaseError
     from refmodel.cli import _print_expectations
-    from refmodel.study.sweep import SweepError, sweep_from_arguments
+    from refmodel.study.sweep.errors import SweepError
+    from refmodel.study.sweep.files import sweep_from_arguments
 
     try:
         swept = sweep_from_arguments(target, vary, zip_axes, seed)
@@ -554,7 +555,8 @@ def codes_command(
     from harness.codes import runs as cmp
     from refmodel.case.errors import CaseError
     from refmodel.case.files import load_case
-    from refmodel.study.sweep import SweepError, find_case, sweep_from_arguments
+    from refmodel.study.sweep.errors import SweepError
+    from refmodel.study.sweep.files import find_case, sweep_from_arguments
 
     def fail(message: str) -> typer.Exit:
         error(message, soft_wrap=True)

@@ -31,8 +31,12 @@ from refmodel.integrate.output import summary, write_outputs
 from refmodel.integrate.stepper import Result, run_case
 from refmodel.study.advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from refmodel.study.expect import CaseChecks, UpdateError, check_case, run_for, update_file
-from refmodel.study.sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
-from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
+from refmodel.study.sweep.chunks import parse_shard, shard_range
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.files import sweep_from_arguments
+from refmodel.study.sweep.folder import SweepOutputError
+from refmodel.study.sweep.merge import merge
+from refmodel.study.sweep.run import run_sweep
 
 T = TypeVar("T")
 
@@ -531,7 +535,7 @@ def sweep_run_command(
 
 
 def _print_expectations(records: list[dict[str, Any]]) -> int:
-    """One line a sweep [[expect]] entry (refmodel.sweep_expect); how many fail."""
+    """One line a sweep [[expect]] entry (refmodel.study.sweep.expect); how many fail."""
     for r in records:
         of = f" of particle {r['particle']}" if "particle" in r else ""
         worst = (
