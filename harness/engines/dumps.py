@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from refmodel.case.outputs import wear_outputs
-from refmodel.case.tables import ContactSettings
+from refmodel.case.tables import ContactSettings, OnOffField
 
 #: dump columns of the vector quantities
 VECTOR_COLUMNS = {
@@ -30,6 +30,11 @@ SAMPLED_WEAR = (
     "surfaceLiquidContent",
     "frictionalHeatingPower",
     "species_mass",
+)
+#: the state that attrition changes, each with its setting: (quantity, ContactSettings attribute)
+CHANGED_BY: tuple[tuple[str, OnOffField], ...] = (
+    ("mass", "change_particle_mass"),
+    ("radius", "change_particle_size"),
 )
 
 
@@ -88,9 +93,5 @@ def compared_quantities(settings: ContactSettings | None) -> tuple[str, ...]:
     if settings is None:
         return state
     wear = wear_outputs(settings)
-    changed = [
-        name
-        for name, setting in (("mass", "change_particle_mass"), ("radius", "change_particle_size"))
-        if settings.on(setting)
-    ]
+    changed = [name for name, setting in CHANGED_BY if settings.on(setting)]
     return (*state, *(q for q in SAMPLED_WEAR if q in wear), *changed)

@@ -13,7 +13,7 @@ from functools import cached_property
 import numpy as np
 
 from refmodel.case.model import Case
-from refmodel.case.tables import ContactSettings
+from refmodel.case.tables import ContactSettings, OnOffField
 
 #: the wear stages, each fed by a wear severity: (stage, keyword, Interaction field)
 SEVERITY_STAGES = (
@@ -30,7 +30,11 @@ SETTING_STAGES = (
     ("size_change", "changeParticleSize", "change_particle_size"),
 )
 #: the stage heating_tangential_history switches on, with or without wear
-HEATING_STAGE = ("heating", "heating_tangential_history", "heating_tangential_history")
+HEATING_STAGE: tuple[str, str, OnOffField] = (
+    "heating",
+    "heating_tangential_history",
+    "heating_tangential_history",
+)
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ are read from them (``python -m refmodel.case.schema_doc``)."""
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import (
     BeforeValidator,
@@ -96,6 +96,21 @@ class Simulation(StrictModel):
         return self
 
 
+#: the on/off keywords of ContactSettings, by attribute
+OnOffField = Literal[
+    "use_velocity_limit",
+    "use_force_limit",
+    "use_attrition_limit",
+    "output_attrition_separate",
+    "heating_tangential_history",
+    "change_particle_mass",
+    "change_particle_size",
+    "coating_attrition",
+]
+#: every attribute of ContactSettings: the on/off keywords and the species
+SettingField = Literal[OnOffField, "coating_species_name"]
+
+
 class ContactSettings(StrictModel):
     """The seed's keywords of ``tangential history/attrition``, with the seed's defaults."""
 
@@ -173,9 +188,21 @@ class ContactSettings(StrictModel):
             )
         return self
 
-    def on(self, field: str) -> bool:
+    def on(self, field: OnOffField) -> bool:
         """Whether the on/off keyword stored in attribute ``field`` is on."""
         return bool(getattr(self, field) == "on")
+
+
+def _check_setting_fields() -> None:
+    """OnOffField names the on/off fields of ContactSettings, SettingField all of them: a
+    field added to the model and not to them (or the other way round) fails the import."""
+    fields = ContactSettings.model_fields
+    on_off = {name for name, info in fields.items() if info.annotation == OnOff}
+    if on_off != set(get_args(OnOffField)) or set(fields) != set(get_args(SettingField)):
+        raise TypeError("OnOffField and SettingField must name the fields of ContactSettings")
+
+
+_check_setting_fields()
 
 
 class Contact(StrictModel):

@@ -28,6 +28,7 @@ import numpy as np
 
 from refmodel.case.model import Case
 from refmodel.case.scene import Scene, build_scene
+from refmodel.case.tables import OnOffField
 from refmodel.contact import hertz_lammps, hooke, lammps_damping
 
 
@@ -76,7 +77,7 @@ _TANGENTIAL = {
 }
 
 #: the settings LAMMPS cannot follow, and why
-_SETTINGS = (
+_SETTINGS: tuple[tuple[OnOffField, str, str], ...] = (
     (
         "heating_tangential_history",
         "heating_tangential_history",

@@ -17,14 +17,14 @@ from harness.engines.liggghts.limits import LIGGGHTS_3_8
 from refmodel.case.model import Case
 from refmodel.case.outputs import STATE_COLUMNS, wear_outputs
 from refmodel.case.pipeline import compile_pipeline
-from refmodel.case.tables import ContactSettings, Globals, Interaction
+from refmodel.case.tables import ContactSettings, Globals, Interaction, OnOffField
 from refmodel.contact import tangential_model
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 DUMP_COLUMNS = ("id", "type", *STATE_COLUMNS)
 #: settings the add-on implements without a per-type-pair property of their own
 #: (useAttritionLimit and coatingAttrition have per-type ones, written separately)
-ADDON_OUTPUTS = (
+ADDON_OUTPUTS: tuple[tuple[str, OnOffField], ...] = (
     ("useAttritionLimit", "use_attrition_limit"),
     ("coatingAttrition", "coating_attrition"),
     ("outputAttritionSeparate", "output_attrition_separate"),
@@ -33,7 +33,7 @@ ADDON_OUTPUTS = (
     ("changeParticleSize", "change_particle_size"),
 )
 #: the settings the add-on implements so far: (keyword, attribute, its pair property)
-ADDON_SWITCHES = (
+ADDON_SWITCHES: tuple[tuple[str, OnOffField, str], ...] = (
     ("useVelocityLimit", "use_velocity_limit", "velocity_limit"),
     ("useForceLimit", "use_force_limit", "force_limit"),
 )
@@ -63,7 +63,7 @@ def _addon_switches(case: Case) -> list[tuple[str, str, str]]:
 def addon_unsupported(case: Case) -> str | None:
     """What of ``case`` the add-on does not implement, else None (it runs the case)."""
     s = case.contact.settings
-    implemented = {attr for _, attr, _ in ADDON_SWITCHES} | {a for _, a in ADDON_OUTPUTS}
+    implemented: set[str] = {attr for _, attr, _ in ADDON_SWITCHES} | {a for _, a in ADDON_OUTPUTS}
     implemented.add("coating_species_name")
     defaults = ContactSettings()
     for attr, info in ContactSettings.model_fields.items():
