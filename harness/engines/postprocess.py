@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from refmodel.case.model import Case
 from refmodel.case.outputs import wear_outputs
-from refmodel.case.pipeline import Pipeline, compile_pipeline
+from refmodel.case.pipeline import Pipeline, StageName, compile_pipeline
 from refmodel.case.scene import Scene, build_scene
 from refmodel.contact import kinematics
 from refmodel.wear.accounting import Ledger, coating_left, species_left
@@ -56,7 +56,10 @@ RECORD_FILE = "contacts.csv"
 RECORD_COLUMNS = ("step", "i", "j", "wall", "fn", "vn", "vtx", "vty", "vtz")
 INTEGER_COLUMNS = frozenset(("step", "i", "j", "wall"))
 #: the settings whose wear would feed back into the mechanics: (stage, keyword)
-FEEDBACK_STAGES = (("mass_change", "changeParticleMass"), ("size_change", "changeParticleSize"))
+FEEDBACK_STAGES: tuple[tuple[StageName, str], ...] = (
+    ("mass_change", "changeParticleMass"),
+    ("size_change", "changeParticleSize"),
+)
 #: what the post-processed wear is called in reports
 NOTE = "wear post-processed from the contacts of every step (harness.postprocess)"
 

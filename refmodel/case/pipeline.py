@@ -2,27 +2,37 @@
 
 The validated case decides: a stage runs only if the contact model and settings ask
 for it and its coefficients can make it non-zero; ``simulation.effects``, when
-given, restricts further. The integrator runs exactly the stages marked active.
+given, restricts further. The integrator runs exactly the stages marked active. A stage
+is named by a :data:`StageName`: a force stage or an effect (refmodel.case.fields.Effect),
+so that mypy refuses a misspelt ``pipeline.active("erosoin")``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Literal, get_args
 
 import numpy as np
 
+from refmodel.case.fields import Effect
 from refmodel.case.model import Case
-from refmodel.case.tables import ContactSettings, OnOffField
+from refmodel.case.tables import ContactSettings, OnOffField, SettingField
+
+#: the stages every scene runs: contact detection and the forces
+ForceStage = Literal["contact_detection", "normal_force", "tangential_force"]
+#: the name of a stage of the time step: a force stage or an effect (the stages that
+#: ``simulation.effects`` may restrict)
+StageName = Literal[ForceStage, Effect]
 
 #: the wear stages, each fed by a wear severity: (stage, keyword, Interaction field)
-SEVERITY_STAGES = (
+SEVERITY_STAGES: tuple[tuple[Effect, str, str], ...] = (
     ("erosion", "erosiveWearSeverity", "erosive_wear_severity"),
     ("abrasion", "abrasiveWearSeverity", "abrasive_wear_severity"),
 )
 #: the stages a setting switches on that run only with erosion or abrasion: (stage,
 #: keyword, ContactSettings attribute)
-SETTING_STAGES = (
+SETTING_STAGES: tuple[tuple[Effect, str, SettingField], ...] = (
     ("attrition_limit", "useAttritionLimit", "use_attrition_limit"),
     ("coating", "coatingAttrition", "coating_attrition"),
     ("species", "coatingSpeciesName", "coating_species_name"),
@@ -30,18 +40,31 @@ SETTING_STAGES = (
     ("size_change", "changeParticleSize", "change_particle_size"),
 )
 #: the stage heating_tangential_history switches on, with or without wear
-HEATING_STAGE: tuple[str, str, OnOffField] = (
+HEATING_STAGE: tuple[Effect, str, OnOffField] = (
     "heating",
     "heating_tangential_history",
     "heating_tangential_history",
 )
 
 
+def _check_stage_tables() -> None:
+    """The tables above name every effect once (mypy checks that each name is one): an
+    effect added to Effect and not to them fails the import."""
+    named = sorted(stage for stage, _, _ in (*SEVERITY_STAGES, *SETTING_STAGES, HEATING_STAGE))
+    if named != sorted(get_args(Effect)):
+        raise TypeError(
+            "SEVERITY_STAGES, SETTING_STAGES and HEATING_STAGE must name each Effect once"
+        )
+
+
+_check_stage_tables()
+
+
 @dataclass(frozen=True)
 class Stage:
     """One stage of the time step: its name, whether it runs, and the reason."""
 
-    name: str
+    name: StageName
     active: bool
     reason: str
 
@@ -53,10 +76,10 @@ class Pipeline:
     stages: tuple[Stage, ...]
 
     @cached_property
-    def _active(self) -> frozenset[str]:
+    def _active(self) -> frozenset[StageName]:
         return frozenset(s.name for s in self.stages if s.active)
 
-    def active(self, name: str) -> bool:
+    def active(self, name: StageName) -> bool:
         """Whether stage ``name`` runs."""
         return name in self._active
 
@@ -74,7 +97,7 @@ class Pipeline:
         and no others: its settings with the setting of every stage left out off, and
         the wear severities of the wear stages left out (``simulation.effects``, or
         nothing to wear), which count as zero. The LIGGGHTS add-on is told these."""
-        off = {
+        off: dict[str, str | None] = {
             attr: None if attr == "coating_species_name" else "off"
             for stage, _, attr in (*SETTING_STAGES, HEATING_STAGE)
             if not self.active(stage)
@@ -117,7 +140,7 @@ def compile_pipeline(case: Case) -> Pipeline:
         Stage("tangential_force", True, f"tangential model {c.tangential}"),
     ]
 
-    def wear_stage(name: str, wanted: bool, why_not: str, why: str) -> None:
+    def wear_stage(name: Effect, wanted: bool, why_not: str, why: str) -> None:
         if not attrition:
             stages.append(Stage(name, False, f"tangential {c.tangential} has no wear"))
         elif not wanted:
