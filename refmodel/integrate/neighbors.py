@@ -18,6 +18,7 @@ floating-point sums, the same on every machine.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +26,10 @@ from scipy.spatial import cKDTree
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
+
+#: how a run finds candidate contacts: "all" every pair, "list" a neighbour list with a
+#: skin, "auto" every pair for a few bodies, else the list (refmodel.integrate.stepper)
+Neighbors = Literal["auto", "list", "all"]
 
 
 @dataclass
