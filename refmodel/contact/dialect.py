@@ -47,8 +47,9 @@ class Dialect:
     pair_history: str = "rebuild"
 
     def __post_init__(self) -> None:
-        for switch, value in self.switches().items():
-            registry.variant(switch, value)  # UnknownModel naming the values there are
+        for switch in registry.SWITCHES:
+            # UnknownModel naming the values there are
+            registry.variant(switch, getattr(self, switch))
 
     def switches(self) -> dict[str, str]:
         """Switch -> value, in the order of the fields."""
@@ -58,7 +59,7 @@ class Dialect:
         """This dialect with ``switches`` changed (``LIGGGHTS.but(coulomb_cap="total")``)."""
         unknown = set(switches) - set(self.switches())
         if unknown:
-            registry.variant(sorted(unknown)[0], "")  # UnknownModel naming the switches
+            raise registry.unknown_switch(sorted(unknown)[0])
         return replace(self, **switches)
 
     def differences(self, other: Dialect) -> dict[str, str]:

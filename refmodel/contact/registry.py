@@ -12,7 +12,8 @@ variants are looked up here too, in :data:`SWITCHES` (switch -> value -> variant
 
 from __future__ import annotations
 
-from typing import Any, TypeVar
+from collections.abc import Callable, Mapping
+from typing import Any, Literal, TypeVar, overload
 
 from refmodel.contact import (
     hertz,
@@ -23,7 +24,7 @@ from refmodel.contact import (
     kinematics,
     no_history,
 )
-from refmodel.contact.base import CoulombCap, NormalModel, TangentialModel
+from refmodel.contact.base import CoulombCap, HistoryUpdate, NormalModel, TangentialModel
 
 NORMAL: dict[str, NormalModel] = {m.name: m for m in (hertz.MODEL, hooke.MODEL)}
 TANGENTIAL: dict[str, TangentialModel] = {
@@ -57,7 +58,12 @@ DAMPING: dict[str, dict[str, NormalModel]] = {
 #: not touch (LAMMPS, pair_granular.cpp:282-287) or at the next neighbour rebuild (LIGGGHTS)
 PAIR_HISTORY = {"rebuild": False, "apart": True}
 
-SWITCHES: dict[str, dict[str, Any]] = {
+#: the switches of a dialect (the fields of refmodel.contact.dialect.Dialect)
+Switch = Literal[
+    "slip_arm", "wall_torque_arm", "history_update", "coulomb_cap", "damping", "pair_history"
+]
+
+SWITCHES: dict[Switch, Mapping[str, object]] = {
     "slip_arm": SLIP_ARM,
     "wall_torque_arm": WALL_TORQUE_ARM,
     "history_update": HISTORY_UPDATE,
@@ -93,14 +99,31 @@ def normal_model(name: str, damping: str = "liggghts") -> NormalModel:
     return models[name]
 
 
-def variant(switch: str, value: str) -> Any:
+def unknown_switch(name: str) -> UnknownModel:
+    """The error of a dialect switch ``name`` that :data:`SWITCHES` has not."""
+    return UnknownModel(
+        f"no dialect switch '{name}'; the switches are {', '.join(map(repr, SWITCHES))}"
+    )
+
+
+# each switch's variants have their own type: a misspelt switch matches no overload
+@overload
+def variant(switch: Literal["slip_arm"], value: str) -> kinematics.SlipArm: ...
+@overload
+def variant(switch: Literal["wall_torque_arm"], value: str) -> Callable[[Any, Any], Any]: ...
+@overload
+def variant(switch: Literal["history_update"], value: str) -> HistoryUpdate: ...
+@overload
+def variant(switch: Literal["coulomb_cap"], value: str) -> CoulombCap: ...
+@overload
+def variant(switch: Literal["damping"], value: str) -> dict[str, NormalModel]: ...
+@overload
+def variant(switch: Literal["pair_history"], value: str) -> bool: ...
+def variant(switch: Switch, value: str) -> object:
     """The variant ``value`` of the dialect switch ``switch`` (:data:`SWITCHES`)."""
-    try:
-        table = SWITCHES[switch]
-    except KeyError:
-        raise UnknownModel(
-            f"no dialect switch '{switch}'; the switches are {', '.join(map(repr, SWITCHES))}"
-        ) from None
+    table = SWITCHES.get(switch)
+    if table is None:
+        raise unknown_switch(switch)
     try:
         return table[value]
     except KeyError:
