@@ -9,11 +9,15 @@ velocities). Lengths in m.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
+
+#: how a block places its spheres: a simple cubic lattice or a loose random packing
+BlockKind = Literal["lattice", "random"]
 
 
 @dataclass(frozen=True)
@@ -72,7 +76,7 @@ def random_packing(
 
 def generate_block(
     *,
-    kind: str,
+    kind: BlockKind,
     lo: tuple[float, float, float],
     hi: tuple[float, float, float],
     seed: int,

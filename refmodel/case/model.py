@@ -20,6 +20,7 @@ from refmodel.case.expectations import EXPECT_QUANTITIES, Expectation
 from refmodel.case.fields import (
     MAX_INITIAL_OVERLAP,
     NAME_PATTERN,
+    Effect,
     Positive,
     StrictModel,
     sphere_mass,
@@ -30,6 +31,7 @@ from refmodel.case.tables import (
     Globals,
     Interaction,
     Material,
+    OnOffField,
     Particle,
     ParticleBlock,
     Simulation,
@@ -361,7 +363,7 @@ class Case(StrictModel):
                 if p.species_mass[name] > mass:
                     raise self._body_error(n, where, f"exceeds the particle's mass ({mass:.6g} kg)")
 
-    def effect_allowed(self, effect: str) -> bool:
+    def effect_allowed(self, effect: Effect) -> bool:
         """Whether ``simulation.effects`` (if given) lets ``effect`` run."""
         effects = self.simulation.effects
         return effects is None or effect in effects
@@ -390,14 +392,12 @@ class Case(StrictModel):
         """With changeParticleMass or changeParticleSize on, every particle's attrition
         must stay below 1: a particle that wore away whole would get zero mass or size."""
         s = self.contact.settings
+        changes: tuple[tuple[str, OnOffField, Effect], ...] = (
+            ("changeParticleMass", "change_particle_mass", "mass_change"),
+            ("changeParticleSize", "change_particle_size", "size_change"),
+        )
         shrinking = [
-            k
-            for k, effect in (
-                ("changeParticleMass", "mass_change"),
-                ("changeParticleSize", "size_change"),
-            )
-            if s.on("change_particle_mass" if effect == "mass_change" else "change_particle_size")
-            and self.effect_allowed(effect)
+            k for k, field, effect in changes if s.on(field) and self.effect_allowed(effect)
         ]
         if not shrinking or not self.contact.tangential_model.wears:
             return

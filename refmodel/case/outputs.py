@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from refmodel.case.tables import ContactSettings
+from refmodel.case.tables import ContactSettings, SettingField
 
 
 @dataclass(frozen=True)
@@ -20,7 +20,7 @@ class Output:
 
     unit: str | None
     description: str
-    setting: str | None = None
+    setting: SettingField | None = None
 
     @property
     def required_by(self) -> str | None:

@@ -36,7 +36,7 @@ from refmodel.case.fields import (
     StrictModel,
     finite_number,
 )
-from refmodel.case.generate import generate_block
+from refmodel.case.generate import BlockKind, generate_block
 from refmodel.case.schema import like, meta
 from refmodel.contact import dialect as dialects
 from refmodel.contact import registry
@@ -480,7 +480,7 @@ class ParticleBlock(StrictModel):
     the box [lo, hi]. One of ``diameter`` / ``diameter_range``, one of ``type`` /
     ``types``. Same block, same particles, everywhere."""
 
-    kind: Literal["lattice", "random"] = Field(
+    kind: BlockKind = Field(
         description="lattice: a simple cubic lattice; random: a loose random packing, each "
         "sphere jittered inside its own randomly chosen cell of 1.05 times the largest "
         "diameter, so that no two overlap.",

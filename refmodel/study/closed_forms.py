@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from refmodel import analytic
 from refmodel.case.expectations import CLOSED_FORM_QUANTITIES
+from refmodel.case.fields import Effect
 from refmodel.case.model import Case
 from refmodel.case.tables import Interaction
 from refmodel.contact import hertz, hooke
@@ -200,7 +201,7 @@ def _no_gravity(case: Case, name: str) -> None:
         )
 
 
-def _wears(case: Case, effect: str) -> bool:
+def _wears(case: Case, effect: Effect) -> bool:
     return case.contact.tangential_model.wears and case.effect_allowed(effect)
 
 
