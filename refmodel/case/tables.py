@@ -197,7 +197,7 @@ def _check_setting_fields() -> None:
     """OnOffField names the on/off fields of ContactSettings, SettingField all of them: a
     field added to the model and not to them (or the other way round) fails the import."""
     fields = ContactSettings.model_fields
-    on_off = {name for name, info in fields.items() if info.annotation == OnOff}
+    on_off = {name for name, info in fields.items() if get_args(info.annotation) == get_args(OnOff)}
     if on_off != set(get_args(OnOffField)) or set(fields) != set(get_args(SettingField)):
         raise TypeError("OnOffField and SettingField must name the fields of ContactSettings")
 
