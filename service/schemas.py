@@ -24,11 +24,12 @@ from pydantic import (
 )
 from pydantic_core import PydanticUndefined
 
+from refmodel.case.bodies import Particle
 from refmodel.case.fields import OnOff
 from refmodel.case.model import Case
 from refmodel.case.outputs import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.case.schema import like, meta
-from refmodel.case.tables import ContactSettings, Interaction, Material, Particle, Simulation
+from refmodel.case.tables import ContactSettings, Interaction, Material, Simulation
 from refmodel.study.sweep import GENERATORS, Values
 from service.fields import finite
 from service.settings import MAX_BATCH

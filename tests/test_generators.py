@@ -13,9 +13,9 @@ import pytest
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from refmodel.case.bodies import Particle, ParticleBlock
 from refmodel.case.errors import CaseError
 from refmodel.case.files import parse_case
-from refmodel.case.tables import Particle, ParticleBlock
 
 Array = NDArray[np.float64]
 

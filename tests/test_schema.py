@@ -15,12 +15,13 @@ import pytest
 from conftest import ROOT, case_dict, drop, put, variant
 
 from refmodel.case import schema_doc
+from refmodel.case.bodies import Particle
 from refmodel.case.errors import CaseError, field_path
 from refmodel.case.files import parse_case
 from refmodel.case.model import Case
 from refmodel.case.outputs import PARTICLE_OUTPUTS
 from refmodel.case.schema import field_doc, field_docs, tables, undocumented
-from refmodel.case.tables import Globals, Interaction, Material, Particle
+from refmodel.case.tables import Globals, Interaction, Material
 from refmodel.integrate.output import summary
 from refmodel.integrate.stepper import run_case
 from service import schemas

@@ -15,6 +15,7 @@ from pydantic import (
 )
 from scipy.spatial import cKDTree
 
+from refmodel.case.bodies import Particle, ParticleBlock, Wall
 from refmodel.case.errors import field_path, located
 from refmodel.case.expectations import EXPECT_QUANTITIES, Expectation
 from refmodel.case.fields import (
@@ -32,10 +33,7 @@ from refmodel.case.tables import (
     Interaction,
     Material,
     OnOffField,
-    Particle,
-    ParticleBlock,
     Simulation,
-    Wall,
 )
 from refmodel.contact import kinematics
 

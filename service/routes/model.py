@@ -14,10 +14,11 @@ from fastapi import APIRouter
 from pydantic import BaseModel
 from pydantic_core import to_jsonable_python
 
+from refmodel.case.bodies import Particle
 from refmodel.case.model import Case
 from refmodel.case.outputs import PARTICLE_OUTPUTS
 from refmodel.case.schema import FieldDoc, field_docs, tables
-from refmodel.case.tables import Contact, ContactSettings, Globals, Interaction, Material, Particle
+from refmodel.case.tables import Contact, ContactSettings, Globals, Interaction, Material
 
 router = APIRouter(prefix="/v1", tags=["model"])
 
