@@ -1,6 +1,12 @@
 """Velocity Verlet in the order of LIGGGHTS 3.8 (``fix nve/sphere``), with the
 contact forces and the wear of the active stages.
 
+One concept, one module past 600 lines: the :class:`Stepper` (a scene's state advanced
+one step at a time: candidates, forces, wear, the kicks and drift) and its run
+(:func:`run`, :func:`run_case`, and :func:`record`, which samples the stepper's arrays).
+Its parts share the stepper's per-contact and per-particle arrays on the hot path; the
+jobs that stand alone are modules of their own (neighbors, groups, results, modes).
+
 One run:
 
 - set-up: forces at t = 0 without updating contact history or wear
