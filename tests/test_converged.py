@@ -521,7 +521,16 @@ def test_changed_overlap_and_force_follow_refmodel_normal(law: str) -> None:
     scene = build_scene(case)
     t = scene.tables
     for room in ((0.3, 0.3), (0.005, 0.3)):
-        ode = ContactODE(scene, Candidate(0, 1), True, False, True, True, (0.0, 0.0), room)
+        ode = ContactODE(
+            scene,
+            Candidate(0, 1),
+            abrasion=True,
+            use_force_limit=False,
+            mass_change=True,
+            size_change=True,
+            attrition=(0.0, 0.0),
+            room=room,
+        )
         y = ode.state(Flight(scene), Candidate(0, 1))
         y[-1] = 0.01
         _, delta, vn, fn, _, _, _ = ode.eval(y)

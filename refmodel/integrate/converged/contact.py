@@ -28,14 +28,15 @@ the cap stops the jumps; the first contact reported is the one that goes on.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from refmodel.case.scene import Scene
-from refmodel.integrate.converged.events import Event, SigmaEvent, gap_fun, in_sigma
+from refmodel.integrate.converged.events import Event, SigmaEvent, Watch, in_sigma, watch
 from refmodel.integrate.converged.flight import Candidate, Flight
 from refmodel.integrate.converged.ode import SLIP, STICK, ContactODE
 from refmodel.integrate.converged.record import FirstContact, RunWear
@@ -45,6 +46,45 @@ from refmodel.wear.laws import erosion
 Array = NDArray[np.float64]
 #: A guard against a scene that switches mode without end.
 MAX_SEGMENTS = 200_000
+
+
+@dataclass(frozen=True)
+class Stages:
+    """The stages of the case's pipeline and the contact settings that the converged
+    mode reads, each on (True) or off, read once a solve."""
+
+    #: the abrasion stage runs
+    abrasion: bool
+    #: the erosion stage runs
+    erosion: bool
+    #: useVelocityLimit: no erosion unless |v_n| > u_0
+    use_velocity_limit: bool
+    #: useForceLimit: no abrasion while |F_n| < F_n,min
+    use_force_limit: bool
+    #: the mass_change stage runs (changeParticleMass)
+    mass_change: bool
+    #: the size_change stage runs (changeParticleSize)
+    size_change: bool
+
+
+@dataclass(frozen=True)
+class ContactRun:
+    """What every contact of one converged solve shares."""
+
+    #: the scene solved; its particles' masses (kg) and radii (m) follow the attrition
+    scene: Scene
+    #: every pair of bodies that may touch (refmodel.integrate.converged.flight.candidates)
+    candidates: tuple[Candidate, ...]
+    stages: Stages
+    #: the end time of the run (s)
+    t_end: float
+    #: solve_ivp's relative tolerance (1)
+    rtol: float
+    #: solve_ivp's absolute tolerance in each state component's unit (m, m/s, rad/s; the
+    #: abrasion request 1); None: rtol times a scale of each (:func:`tolerances`)
+    atol: float | None
+    #: the solve_ivp method ("DOP853", "Radau", ...)
+    method: str
 
 
 def tolerances(scene: Scene, ode: ContactODE, rtol: float, atol: float | None) -> Array:
@@ -62,67 +102,37 @@ def tolerances(scene: Scene, ode: ContactODE, rtol: float, atol: float | None) -
 
 
 def contact(
-    scene: Scene,
+    run: ContactRun,
     flight: Flight,
+    wear: RunWear,
     cand: Candidate,
-    cands: list[Candidate],
+    *,
     from_flight: bool,
     first: FirstContact | None,
-    wear: RunWear,
-    abrasion: bool,
-    erosive: bool,
-    use_velocity_limit: bool,
-    use_force_limit: bool,
-    t_end: float,
-    rtol: float,
-    atol: float | None,
-    method: str,
     segments: int,
-    changes: tuple[bool, bool] = (False, False),
 ) -> tuple[FirstContact | None, int, bool]:
     """Integrate one contact of ``cand`` from ``flight.t`` until it ends or the run
-    does; ``flight`` then holds every particle's state at that time. ``changes``:
-    changeParticleMass, changeParticleSize. Returns the first contact's record, the
-    segment count and False where the contact's erosion shrank a particle out of
-    touch (the contact then has not started)."""
-    case = scene.case
+    does; ``flight`` then holds every particle's state at that time. ``from_flight``:
+    the contact starts from free flight (not touching at t = 0); ``first``: the first
+    contact's record so far (None before it); ``segments``: the segments integrated so
+    far. Returns the first contact's record, the segment count and False where the
+    contact's erosion shrank a particle out of touch (the contact then has not
+    started)."""
+    scene, stages = run.scene, run.stages
     involved = [cand.i] if cand.is_wall else [cand.i, cand.j]
-    mass_change, size_change = changes
-
-    def make() -> ContactODE:
-        pick = involved * 2
-        att = (wear.attrition(pick[0]), wear.attrition(pick[1]))
-        return ContactODE(
-            scene,
-            cand,
-            abrasion,
-            use_force_limit,
-            mass_change,
-            size_change,
-            att,
-            (wear.room(pick[0]), wear.room(pick[1])),
-        )
-
-    ode = make()
+    ode = _ode(run, wear, cand, involved)
     y = ode.state(flight, cand)
     others = [k for k in range(scene.particles.n) if k not in involved]
     t0_contact = flight.t
     _, _, vn0, _, _, _, _ = ode.eval(y)
-    # erosion, once, at the start with the exact approach speed
-    if erosive:
-        p = scene.particles
-        u0 = ode.u0 if use_velocity_limit else None
-        before = [wear.attrition(k) for k in involved]
-        xi = erosion(abs(vn0), p.density[involved], 2.0 * p.radius[involved], ode.a_e, u0)
-        wear.grant(involved, erosive=xi)
-        if (mass_change or size_change) and before != [wear.attrition(k) for k in involved]:
-            # the jump of mass and size at the start; the radius may leave the touch
-            wear.follow(scene, mass_change, size_change)
-            ode = make()
-            y = ode.state(flight, cand)
-            if size_change and not flight.touching(scene, cand):
-                return first, segments + 1, False
-    tol = tolerances(scene, ode, rtol, atol)
+    if stages.erosion and _erode(run, wear, ode, involved, vn0):
+        # the jump of mass and size at the start; the radius may leave the touch
+        wear.follow(scene, mass_change=stages.mass_change, size_change=stages.size_change)
+        ode = _ode(run, wear, cand, involved)
+        y = ode.state(flight, cand)
+        if stages.size_change and not flight.touching(scene, cand):
+            return first, segments + 1, False
+    tol = tolerances(scene, ode, run.rtol, run.atol)
     vtr0 = ode.vtr(y)
     record = first is None
     if record:
@@ -130,37 +140,12 @@ def contact(
             t_start=flight.t, vn_start=vn0, vtr_start=vtr0, max_overlap=max(ode.eval(y)[1], 0.0)
         )
     assert first is not None
-    ode.mode = ode.start_mode(y, from_flight)
-
-    def q(k: int) -> Callable[[float, Array], float]:
-        return lambda tt, yy: ode.quantity(yy, k)
-
-    ev_end = Event("end", q(1), -1.0)
-    ev_stick_to_slip = Event("slide", q(4), 1.0)
-    ev_slip_to_stick = Event("stick", q(5), -1.0)
-    ev_vn = Event("turn", q(2), 1.0, terminal=False)
-    common = [ev_end, ev_vn]
-    if ode.gn1 != 0.0:
-        common += [Event("fn_down", q(3), -1.0), Event("fn_up", q(3), 1.0)]
-    fmin = ode.force_limit
-    if fmin is not None and ode.a_a > 0.0:
-
-        def fgap(tt: float, yy: Array) -> float:
-            return abs(ode.quantity(yy, 3)) - fmin
-
-        common += [Event("fmin_down", fgap, -1.0), Event("fmin_up", fgap, 1.0)]
-    if ode.changes:  # mass and size stop changing at a cap: a kink in the motion
-        common.append(Event("cap", lambda tt, yy: ode.cap_gap(yy), 1.0))
-    for c in cands:
-        if c != cand:
-            common.append(Event("other", gap_fun(scene, flight, ode, c, cand), -1.0))
-    events = common + [ev_stick_to_slip, ev_slip_to_stick]
-    for ev in events:  # the contact just began: these quantities start at their zero
-        ev.t0, ev.past = 0.0, ev is not ev_vn and ev.name != "other"
+    ode.mode = ode.start_mode(y, from_flight=from_flight)
+    events = watch(scene, flight, ode, cand, [c for c in run.candidates if c != cand])
     # the segments run in the time since the contact start, tau, so that the early
     # window keeps its digits
     t = 0.0
-    horizon = t_end - t0_contact
+    horizon = run.t_end - t0_contact
     # Near the start the force grows as a fractional power of the overlap (delta^(1/4)
     # with damping, delta^(3/2) without): its derivatives are unbounded at t0 and the
     # error estimate of a step from t0 fails. In the early window the segments run in
@@ -171,63 +156,19 @@ def contact(
     while True:
         segments += 1
         if segments > MAX_SEGMENTS:
-            raise RuntimeError(f"{case.name}: more than {MAX_SEGMENTS} contact segments")
-        active = common + [ev_stick_to_slip if ode.mode == STICK else ev_slip_to_stick]
+            raise RuntimeError(f"{scene.case.name}: more than {MAX_SEGMENTS} contact segments")
         early = t < window_end
-        if early:
-            span = (t**0.25, min(window_end, horizon) ** 0.25)
-            # a first step whose overlap is well above the positions' round-off; the
-            # contact cannot end within the window, so its end is not watched there
-            step = min((1e-10 * window_end) ** 0.25, 0.5 * (span[1] - span[0]))
-            sol = solve_ivp(
-                in_sigma(ode),
-                span,
-                y,
-                method=method,
-                rtol=rtol,
-                atol=tol,
-                events=[SigmaEvent(ev, span[0], t) for ev in active if ev is not ev_end],
-                first_step=step if t == 0.0 else None,
-            )
-            active = [ev for ev in active if ev is not ev_end]
-            sol.t = sol.t**4
-            sol.t_events = [te**4 for te in sol.t_events]
-        else:
-            sol = solve_ivp(
-                ode.rhs, (t, horizon), y, method=method, rtol=rtol, atol=tol, events=active
-            )
-        if sol.status < 0:
-            raise RuntimeError(f"{case.name}: solve_ivp failed: {sol.message}")
+        sol, active = _segment(
+            run, ode, events, y, tol, t=t, horizon=horizon, window_end=window_end
+        )
         if record:
-            turns = active.index(ev_vn)
-            for yv in sol.y_events[turns]:
+            for yv in sol.y_events[active.index(events.turn)]:
                 first.max_overlap = max(first.max_overlap, ode.eval(yv)[1])
-        fired: Event | None = None
-        if sol.status == 1:
-            # the earliest terminal event
-            t_fire = math.inf
-            for k, ev in enumerate(active):
-                if ev.terminal and len(sol.t_events[k]) and sol.t_events[k][0] < t_fire:
-                    t_fire, fired, y_new = sol.t_events[k][0], ev, sol.y_events[k][0]
-            t_new = t_fire
-        else:
-            t_new, y_new = float(sol.t[-1]), sol.y[:, -1]
-        y_new = np.array(y_new, dtype=float)
+        fired, t_new, y_new = _segment_end(sol, active)
         if record:
             first.max_overlap = max(first.max_overlap, ode.eval(y_new)[1])
-        # grant this segment's abrasion request, then restart the request from 0
-        request = float(y_new[-1])
-        if request > 0.0:
-            wear.grant(involved, abrasive=request)
-            if ode.changes:
-                pick = involved * 2
-                ode.rebase(
-                    (wear.attrition(pick[0]), wear.attrition(pick[1])),
-                    (wear.room(pick[0]), wear.room(pick[1])),
-                )
-                wear.follow(scene, mass_change, size_change)
-        y_new[-1] = 0.0
-        for ev in events:
+        _grant_abrasion(run, wear, ode, involved, y_new)
+        for ev in events.all:
             ev.past = False
         if fired is None and early and t_new < horizon:
             t, y = min(t_new, window_end), y_new  # on from the early window, in t
@@ -237,35 +178,14 @@ def contact(
             break
         if fired.name == "other":
             raise UnsupportedCase(
-                f"{case.name}: bodies: a third body is touched while {cand.name()} touch; "
-                "the converged mode solves one contact of two bodies"
+                f"{scene.case.name}: bodies: a third body is touched while {cand.name()} "
+                "touch; the converged mode solves one contact of two bodies"
             )
-        fired.t0, fired.past = t_new, True
-        if fired.name == "cap":
-            pass  # the motion goes on in its mode; only the rates of m and r stop
-        elif fired is ev_stick_to_slip:
-            ode.mode = SLIP
-        elif fired is ev_slip_to_stick:
-            ode.mode = STICK
-            s = y_new[ode.s_at : ode.s_at + 3]
-            length = ode.quantity(y_new, 6)
-            norm = float(np.linalg.norm(s))
-            if norm > 0.0:
-                y_new[ode.s_at : ode.s_at + 3] = s * (length / norm)  # exactly on the cap
-            ev_stick_to_slip.t0, ev_stick_to_slip.past = t_new, True
-        else:
-            zero_cap = fired.name.startswith("fn_")
-            if zero_cap:
-                ode.fn_side = -1.0 if fired.name == "fn_down" else 1.0
-                y_new[ode.s_at : ode.s_at + 3] = 0.0  # the cap is 0 here
-            ode.mode = ode.decide(y_new, zero_cap)
-            if zero_cap and ode.mode == STICK:
-                # k_t|s| - mu|F_n| starts at 0 heading down: not a switch to slip
-                ev_stick_to_slip.t0, ev_stick_to_slip.past = t_new, True
+        _switch(ode, events, fired, t_new, y_new)
         t, y = t_new, y_new
     ode.store(y_new, flight, cand)
     flight.advance(t_new, others)
-    flight.t = t0_contact + t_new if t_new < horizon else t_end
+    flight.t = t0_contact + t_new if t_new < horizon else run.t_end
     if record and fired is not None and fired.name == "end":
         first.t_end = flight.t
         first.vn_end = ode.eval(y_new)[2]
@@ -273,3 +193,137 @@ def contact(
     elif record:
         first.t_end = flight.t  # still touching at the end of the run
     return first, segments, True
+
+
+def _ode(run: ContactRun, wear: RunWear, cand: Candidate, involved: list[int]) -> ContactODE:
+    """The contact's ODE at the attrition and the room of its bodies now."""
+    pick = involved * 2
+    stages = run.stages
+    return ContactODE(
+        run.scene,
+        cand,
+        abrasion=stages.abrasion,
+        use_force_limit=stages.use_force_limit,
+        mass_change=stages.mass_change,
+        size_change=stages.size_change,
+        attrition=(wear.attrition(pick[0]), wear.attrition(pick[1])),
+        room=(wear.room(pick[0]), wear.room(pick[1])),
+    )
+
+
+def _erode(
+    run: ContactRun, wear: RunWear, ode: ContactODE, involved: list[int], vn0: float
+) -> bool:
+    """Erosion, once, at the start with the exact approach speed ``vn0`` (m/s); whether it
+    changed the attrition of bodies whose mass or size follows it."""
+    stages, p = run.stages, run.scene.particles
+    u0 = ode.u0 if stages.use_velocity_limit else None
+    before = [wear.attrition(k) for k in involved]
+    xi = erosion(abs(vn0), p.density[involved], 2.0 * p.radius[involved], ode.a_e, u0)
+    wear.grant(involved, erosive=xi)
+    follows = stages.mass_change or stages.size_change
+    return follows and before != [wear.attrition(k) for k in involved]
+
+
+def _segment(
+    run: ContactRun,
+    ode: ContactODE,
+    events: Watch,
+    y: Array,
+    tol: Array,
+    *,
+    t: float,
+    horizon: float,
+    window_end: float,
+) -> tuple[Any, list[Event]]:
+    """solve_ivp's solution (scipy's OdeResult, its times in tau) of one segment from
+    state ``y`` at tau ``t`` (s) to the next terminal event, the early window's end
+    ``window_end`` or ``horizon``, and the events it watched, in its order."""
+    active = events.active(ode.mode)
+    if t < window_end:
+        span = (t**0.25, min(window_end, horizon) ** 0.25)
+        # a first step whose overlap is well above the positions' round-off; the
+        # contact cannot end within the window, so its end is not watched there
+        step = min((1e-10 * window_end) ** 0.25, 0.5 * (span[1] - span[0]))
+        active = [ev for ev in active if ev is not events.end]
+        sol = solve_ivp(
+            in_sigma(ode),
+            span,
+            y,
+            method=run.method,
+            rtol=run.rtol,
+            atol=tol,
+            events=[SigmaEvent(ev, span[0], t) for ev in active],
+            first_step=step if t == 0.0 else None,
+        )
+        sol.t = sol.t**4
+        sol.t_events = [te**4 for te in sol.t_events]
+    else:
+        sol = solve_ivp(
+            ode.rhs, (t, horizon), y, method=run.method, rtol=run.rtol, atol=tol, events=active
+        )
+    if sol.status < 0:
+        raise RuntimeError(f"{run.scene.case.name}: solve_ivp failed: {sol.message}")
+    return sol, active
+
+
+def _segment_end(sol: Any, active: list[Event]) -> tuple[Event | None, float, Array]:
+    """Where a segment ended: the earliest terminal event (None at the span's end), its
+    tau (s) and the state there (a copy)."""
+    fired: Event | None = None
+    if sol.status == 1:
+        t_new = math.inf
+        for k, ev in enumerate(active):
+            if ev.terminal and len(sol.t_events[k]) and sol.t_events[k][0] < t_new:
+                t_new, fired, y_new = sol.t_events[k][0], ev, sol.y_events[k][0]
+    else:
+        t_new, y_new = float(sol.t[-1]), sol.y[:, -1]
+    return fired, t_new, np.array(y_new, dtype=float)
+
+
+def _grant_abrasion(
+    run: ContactRun, wear: RunWear, ode: ContactODE, involved: list[int], y: Array
+) -> None:
+    """Grant the segment's abrasion request (the last state of ``y``), then restart the
+    request from 0; the mass and size follow the attrition."""
+    request = float(y[-1])
+    if request > 0.0:
+        wear.grant(involved, abrasive=request)
+        if ode.changes:
+            pick = involved * 2
+            ode.rebase(
+                (wear.attrition(pick[0]), wear.attrition(pick[1])),
+                (wear.room(pick[0]), wear.room(pick[1])),
+            )
+            stages = run.stages
+            wear.follow(run.scene, mass_change=stages.mass_change, size_change=stages.size_change)
+    y[-1] = 0.0
+
+
+def _switch(ode: ContactODE, events: Watch, fired: Event, t: float, y: Array) -> None:
+    """Stick or slip, and the shear ``y`` holds, after terminal event ``fired`` at tau
+    ``t`` (s); ``fired`` (and a slide that starts at its zero) will not fire again
+    there."""
+    fired.t0, fired.past = t, True
+    s_at = ode.s_at
+    if fired.name == "cap":
+        pass  # the motion goes on in its mode; only the rates of m and r stop
+    elif fired is events.slide:
+        ode.mode = SLIP
+    elif fired is events.stick:
+        ode.mode = STICK
+        s = y[s_at : s_at + 3]
+        length = ode.quantity(y, 6)
+        norm = float(np.linalg.norm(s))
+        if norm > 0.0:
+            y[s_at : s_at + 3] = s * (length / norm)  # exactly on the cap
+        events.slide.t0, events.slide.past = t, True
+    else:
+        zero_cap = fired.name.startswith("fn_")
+        if zero_cap:
+            ode.fn_side = -1.0 if fired.name == "fn_down" else 1.0
+            y[s_at : s_at + 3] = 0.0  # the cap is 0 here
+        ode.mode = ode.decide(y, zero_cap=zero_cap)
+        if zero_cap and ode.mode == STICK:
+            # k_t|s| - mu|F_n| starts at 0 heading down: not a switch to slip
+            events.slide.t0, events.slide.past = t, True

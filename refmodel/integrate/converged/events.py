@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,7 +20,7 @@ from numpy.typing import NDArray
 from refmodel.case.scene import Scene
 from refmodel.contact import kinematics
 from refmodel.integrate.converged.flight import Candidate, Flight
-from refmodel.integrate.converged.ode import ContactODE
+from refmodel.integrate.converged.ode import STICK, ContactODE
 
 Array = NDArray[np.float64]
 
@@ -34,6 +35,7 @@ class Event:
         name: str,
         fun: Callable[[float, Array], float],
         direction: float,
+        *,
         terminal: bool = True,
     ) -> None:
         self.name = name
@@ -94,3 +96,61 @@ def gap_fun(
         return float(np.sqrt(d @ d) - (p.radius[c.i] + p.radius[c.j]))
 
     return gap
+
+
+@dataclass(frozen=True)
+class Watch:
+    """The events of one contact. solve_ivp is given them in the order of
+    :meth:`active`, and where two terminal events fire at one time the first wins."""
+
+    #: the overlap back to 0 (terminal)
+    end: Event
+    #: v_n = 0, where the overlap is largest (not terminal)
+    turn: Event
+    #: k_t|s| - mu|F_n| rising through 0: stick to slip
+    slide: Event
+    #: vtr.e - dc/dt falling through 0: slip to stick
+    stick: Event
+    #: watched in either mode: end, turn, then F_n's sign, F_n,min, the cap, the others
+    common: list[Event]
+
+    @property
+    def all(self) -> list[Event]:
+        return self.common + [self.slide, self.stick]
+
+    def active(self, mode: int) -> list[Event]:
+        """The events watched in ``mode`` (STICK or SLIP)."""
+        return self.common + [self.slide if mode == STICK else self.stick]
+
+
+def watch(
+    scene: Scene, flight: Flight, ode: ContactODE, cand: Candidate, others: list[Candidate]
+) -> Watch:
+    """The events of the contact of ``cand`` that just began in state ``flight``;
+    ``others``: the other candidates, whose touch is refused."""
+
+    def q(k: int) -> Callable[[float, Array], float]:
+        return lambda tt, yy: ode.quantity(yy, k)
+
+    end = Event("end", q(1), -1.0)
+    slide = Event("slide", q(4), 1.0)
+    stick = Event("stick", q(5), -1.0)
+    turn = Event("turn", q(2), 1.0, terminal=False)
+    common = [end, turn]
+    if ode.gn1 != 0.0:
+        common += [Event("fn_down", q(3), -1.0), Event("fn_up", q(3), 1.0)]
+    fmin = ode.force_limit
+    if fmin is not None and ode.a_a > 0.0:
+
+        def fgap(tt: float, yy: Array) -> float:
+            return abs(ode.quantity(yy, 3)) - fmin
+
+        common += [Event("fmin_down", fgap, -1.0), Event("fmin_up", fgap, 1.0)]
+    if ode.changes:  # mass and size stop changing at a cap: a kink in the motion
+        common.append(Event("cap", lambda tt, yy: ode.cap_gap(yy), 1.0))
+    for c in others:
+        common.append(Event("other", gap_fun(scene, flight, ode, c, cand), -1.0))
+    out = Watch(end=end, turn=turn, slide=slide, stick=stick, common=common)
+    for ev in out.all:  # the contact just began: these quantities start at their zero
+        ev.t0, ev.past = 0.0, ev is not turn and ev.name != "other"
+    return out

@@ -50,7 +50,7 @@ def candidates(scene: Scene) -> list[Candidate]:
     return out
 
 
-def first_root(a: float, b: float, c: float, ended: bool) -> float:
+def first_root(a: float, b: float, c: float, *, ended: bool) -> float:
     """First t > 0 where a t^2 + b t + c falls to 0 from c > 0, or, with ``ended``
     (c ~ 0 at a contact that just ended, moving apart), the later root; inf if none."""
     if ended:
@@ -95,7 +95,7 @@ class Flight:
     def position(self, k: int, dt: float) -> Array:
         return np.asarray(self.x[k] + self.v[k] * dt + 0.5 * self.g * dt * dt)
 
-    def time_to_touch(self, scene: Scene, cand: Candidate, ended: bool) -> float:
+    def time_to_touch(self, scene: Scene, cand: Candidate, *, ended: bool) -> float:
         """s until ``cand`` touches in free flight from now (inf if never)."""
         p, w = scene.particles, scene.walls
         i = cand.i
@@ -107,7 +107,7 @@ class Flight:
                 0.5 * side * float(self.g[axis]),
                 side * float(self.v[i, axis]),
                 kinematics.wall_gap(x, off, float(p.radius[i])),
-                ended,
+                ended=ended,
             )
         dx = self.x[i] - self.x[cand.j]
         dv = self.v[i] - self.v[cand.j]
@@ -116,7 +116,7 @@ class Flight:
         if ended:
             return math.inf  # the relative motion is a straight line: no return
         return first_root(
-            float(dv @ dv), 2.0 * float(dx @ dv), (dist - radsum) * (dist + radsum), False
+            float(dv @ dv), 2.0 * float(dx @ dv), (dist - radsum) * (dist + radsum), ended=False
         )
 
     def touching(self, scene: Scene, cand: Candidate) -> bool:

@@ -111,6 +111,7 @@ class ContactODE:
         self,
         scene: Scene,
         cand: Candidate,
+        *,
         abrasion: bool,
         use_force_limit: bool,
         mass_change: bool = False,
@@ -422,7 +423,7 @@ class ContactODE:
             lever = lever_arm(self.radii(y)[0], delta) * y[6:9]
         return kinematics.contact_point_velocity(en, u, lever)[1]
 
-    def start_mode(self, y: Array, from_flight: bool) -> int:
+    def start_mode(self, y: Array, *, from_flight: bool) -> int:
         """Stick or slip at the start of a contact (s = 0)."""
         _, delta, vn, fn, _, _, _ = self.eval(y)
         if not from_flight and delta > 0.0 and fn != 0.0:
@@ -433,7 +434,7 @@ class ContactODE:
         cdot0 = self.mu * self.kn1 / self.kt1 * max(-vn, 0.0)
         return SLIP if float(np.linalg.norm(self.vtr(y))) > cdot0 else STICK
 
-    def decide(self, y: Array, zero_cap: bool) -> int:
+    def decide(self, y: Array, *, zero_cap: bool) -> int:
         """Stick or slip where the state itself decides: under the cap, stick; at it,
         slide while vtr.e > dc/dt. With ``zero_cap`` (F_n = 0 and s = 0: both sides of
         the stick test vanish) only the second test decides."""

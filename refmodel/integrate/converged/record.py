@@ -69,10 +69,15 @@ class RunWear:
         value = None if self.state is None else getattr(self.state, name)
         return np.zeros(self.n) if value is None else value.copy()
 
-    def follow(self, scene: Scene, mass_change: bool, size_change: bool) -> None:
+    def follow(self, scene: Scene, *, mass_change: bool, size_change: bool) -> None:
         """Mass and radius from the attrition, as the stepper at the end of a step."""
         if self.state is not None:
-            follow_attrition(scene.particles, self.state.attrition, mass_change, size_change)
+            follow_attrition(
+                scene.particles,
+                self.state.attrition,
+                mass_change=mass_change,
+                size_change=size_change,
+            )
 
 
 def outcome(flight: Flight, first: FirstContact | None, wear: RunWear, n: int) -> ContactOutcome:

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from refmodel.case.model import Case
 from refmodel.case.pipeline import compile_pipeline
 from refmodel.case.scene import Scene, build_scene
-from refmodel.integrate.converged.contact import contact
+from refmodel.integrate.converged.contact import ContactRun, Stages, contact
 from refmodel.integrate.converged.flight import Candidate, Flight, candidates
 from refmodel.integrate.converged.record import FirstContact, RunWear, outcome
 from refmodel.integrate.converged.refusal import UnsupportedCase, check_supported
@@ -53,11 +53,20 @@ def _solve(
     check_supported(case)
     pipe = compile_pipeline(case)
     settings = case.contact.settings
+    stages = Stages(
+        abrasion=pipe.active("abrasion"),
+        erosion=pipe.active("erosion"),
+        use_velocity_limit=settings.on("use_velocity_limit"),
+        use_force_limit=settings.on("use_force_limit"),
+        mass_change=pipe.active("mass_change"),
+        size_change=pipe.active("size_change"),
+    )
     t_end = scene.steps * scene.dt
     n = scene.particles.n
     wear = RunWear(WearState.for_scene(scene, pipe), n)
     flight = Flight(scene)
     cands = candidates(scene)
+    run = ContactRun(scene, tuple(cands), stages, t_end, rtol, atol, method)
     touching = [c for c in cands if flight.touching(scene, c)]
     if len(touching) > 1:
         raise UnsupportedCase(
@@ -68,11 +77,10 @@ def _solve(
     first: FirstContact | None = None
     ended: Candidate | None = None
     segments = retouches = 0
-    changes = (pipe.active("mass_change"), pipe.active("size_change"))
     while flight.t < t_end:
         if primary is None or not touching:
             # free flight to the next contact of any candidate
-            times = [(flight.time_to_touch(scene, c, c == ended), c) for c in cands]
+            times = [(flight.time_to_touch(scene, c, ended=(c == ended)), c) for c in cands]
             dt, cand = min(times, key=lambda tc: tc[0])
             if flight.t + dt >= t_end:
                 flight.advance(t_end - flight.t)
@@ -91,23 +99,7 @@ def _solve(
             from_flight = False  # touching at t = 0
         assert primary is not None
         first, segments, started = contact(
-            scene,
-            flight,
-            primary,
-            cands,
-            from_flight,
-            first,
-            wear,
-            pipe.active("abrasion"),
-            pipe.active("erosion"),
-            settings.on("use_velocity_limit"),
-            settings.on("use_force_limit"),
-            t_end,
-            rtol,
-            atol,
-            method,
-            segments,
-            changes,
+            run, flight, wear, primary, from_flight=from_flight, first=first, segments=segments
         )
         # a contact whose erosion shrank the particle out of touch has not started: the
         # bodies still approach, and touch (and erode) again
