@@ -197,8 +197,8 @@ def contact(
 
 def _ode(run: ContactRun, wear: RunWear, cand: Candidate, involved: list[int]) -> ContactODE:
     """The contact's ODE at the attrition and the room of its bodies now."""
-    pick = involved * 2
     stages = run.stages
+    attrition, room = wear.of_contact(involved)
     return ContactODE(
         run.scene,
         cand,
@@ -206,8 +206,8 @@ def _ode(run: ContactRun, wear: RunWear, cand: Candidate, involved: list[int]) -
         use_force_limit=stages.use_force_limit,
         mass_change=stages.mass_change,
         size_change=stages.size_change,
-        attrition=(wear.attrition(pick[0]), wear.attrition(pick[1])),
-        room=(wear.room(pick[0]), wear.room(pick[1])),
+        attrition=attrition,
+        room=room,
     )
 
 
@@ -290,11 +290,7 @@ def _grant_abrasion(
     if request > 0.0:
         wear.grant(involved, abrasive=request)
         if ode.changes:
-            pick = involved * 2
-            ode.rebase(
-                (wear.attrition(pick[0]), wear.attrition(pick[1])),
-                (wear.room(pick[0]), wear.room(pick[1])),
-            )
+            ode.rebase(*wear.of_contact(involved))
             stages = run.stages
             wear.follow(run.scene, mass_change=stages.mass_change, size_change=stages.size_change)
     y[-1] = 0.0

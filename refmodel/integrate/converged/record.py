@@ -63,6 +63,12 @@ class RunWear:
         """What particle ``k`` may still lose (WearState.room)."""
         return 0.0 if self.state is None else float(self.state.room()[k])
 
+    def of_contact(self, involved: list[int]) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The attrition and the room of a contact's bodies ``involved`` (i, j; a wall's
+        contact: i for both)."""
+        i, j = involved[0], involved[-1]
+        return (self.attrition(i), self.attrition(j)), (self.room(i), self.room(j))
+
     def totals(self, name: str) -> Array:
         """Per-particle ``attrition``, ``erosive`` or ``abrasive`` (zeros where that
         stage did not run)."""
