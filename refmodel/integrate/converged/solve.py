@@ -47,6 +47,7 @@ def converged_bodies(
 def _solve(
     case: Case, rtol: float, atol: float | None, method: str
 ) -> tuple[ContactOutcome, Scene]:
+    """The outcome, and the scene at the end (its particles' radii and masses)."""
     if method not in METHODS:
         raise ValueError(f"method: '{method}' is not one of {', '.join(METHODS)}")
     scene = build_scene(case)
@@ -66,7 +67,15 @@ def _solve(
     wear = RunWear(WearState.for_scene(scene, pipe), n)
     flight = Flight(scene)
     cands = candidates(scene)
-    run = ContactRun(scene, tuple(cands), stages, t_end, rtol, atol, method)
+    run = ContactRun(
+        scene=scene,
+        candidates=tuple(cands),
+        stages=stages,
+        t_end=t_end,
+        rtol=rtol,
+        atol=atol,
+        method=method,
+    )
     touching = [c for c in cands if flight.touching(scene, c)]
     if len(touching) > 1:
         raise UnsupportedCase(
