@@ -11,7 +11,7 @@ SCRIPT = """
 import resource, tracemalloc
 from bench.scenes import dense_bed
 from refmodel.integrate import run
-from refmodel.scene import build_scene
+from refmodel.case.scene import build_scene
 case = dense_bed(20000, 20)
 scene = build_scene(case)
 built = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

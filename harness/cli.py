@@ -449,7 +449,8 @@ def accuracy_command(
             result = accuracy.sweep(case, steps, mode_list, usable, runners, done=done)
         except ValueError as err:
             raise fail(str(err)) from None
-        except RuntimeError as err:  # harness.engine.LiggghtsError: a failed LIGGGHTS run
+        # harness.engines.liggghts.engine.LiggghtsError: a failed LIGGGHTS run
+        except RuntimeError as err:
             error(err, label="LIGGGHTS failed:")
             raise typer.Exit(1) from None
     files = accuracy.write_outputs(result, out)
@@ -496,7 +497,7 @@ def _accuracy_all(
                 s = rep.report_case(case, usable, modes, runners, dts, done=done)
             except ValueError as err:
                 s = rep.CaseSummary(case.name, f"sweep failed: {err}")
-            except RuntimeError as err:  # harness.engine.LiggghtsError
+            except RuntimeError as err:  # harness.engines.liggghts.engine.LiggghtsError
                 s = rep.CaseSummary(case.name, f"LIGGGHTS failed: {err}")
             s.not_runnable = reasons
         if not quiet:

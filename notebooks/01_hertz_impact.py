@@ -78,7 +78,7 @@ print(f"m* = {m_eff:.4g} kg, R* = {r_eff:.4g} m, Y* = {y_eff:.4g} Pa, v = {v_rel
 # A small helper builds variants: the same pair at another speed, with the time step
 # chosen as a number of steps per (closed-form) contact time, and every step sampled.
 # `contact_series=True` keeps each particle's normal contact force and overlap with the
-# samples; `trace=True` keeps every step's state, from which `refmodel.outcome.measure`
+# samples; `trace=True` keeps every step's state, from which `refmodel.integrate.outcome.measure`
 # finds the contact's start and end between steps.
 
 # %%

@@ -213,7 +213,7 @@ plt.show()
 # up to one step at each end, whatever the integrator: an error of order dt / t_c, a
 # slope of 1, and it scatters between 0 and that bound as the contact's ends slide
 # across the step grid. The kit does not measure that way
-# (`refmodel.outcome.measure_states`): it takes the contact's start and end where the
+# (`refmodel.integrate.outcome.measure_states`): it takes the contact's start and end where the
 # overlap, drawn as a straight line between the two steps either side, crosses zero,
 # which is off by O(dt²) only; the velocities before and after are the free-flight
 # states of the nearest step outside the contact, carried exactly (a parabola under

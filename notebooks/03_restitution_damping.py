@@ -115,7 +115,7 @@ print(f"Hooke: k_n = {kn_hooke:.4g} N/m, undamped contact time {tc_hooke:.3e} s"
 # A sweep makes the members: e from 0.1 to 1 (ten values) times a few impact speeds
 # (`impact.speed`, the sphere's speed towards the wall). The reference runs them as one
 # ensemble a time step, side by side in one vectorised run, and measures each member's
-# first contact (`refmodel.outcome`: the restitution is -v_n(after) / v_n(before) of the
+# first contact (`refmodel.integrate.outcome`: the restitution is -v_n(after) / v_n(before) of the
 # free flight on either side). Members of an ensemble share their time step and
 # duration, so the duration must cover the slowest, most damped member; e = 0.1 lasts
 # about 1.5 times the elastic contact.
@@ -496,7 +496,7 @@ print(
 # %% [markdown]
 # ## LIGGGHTS beside the reference
 #
-# The same grid of e, for the head-on pair, in one LIGGGHTS process (`harness.ensemble`
+# The same grid of e, for the head-on pair, in one LIGGGHTS process (`harness.check.ensemble`
 # places the members apart in space) and in the reference: each member's final state is
 # compared (to 1e-9 of its scale), and LIGGGHTS' restitution is read from its final
 # velocities.

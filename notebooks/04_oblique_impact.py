@@ -119,7 +119,7 @@ def rebound(v, omega, theta=theta, mu=mu):
 
 
 def final(results, body=0):
-    """The final velocities and spins of one body of each member (refmodel.ensemble)."""
+    """The final velocities and spins of one body of each member (refmodel.integrate.ensemble)."""
     return np.array([r.v[body] for r in results]), np.array([r.omega[body] for r in results])
 
 
@@ -366,7 +366,7 @@ for switch, value in LAMMPS.differences(LIGGGHTS).items():
 # %% [markdown]
 # To see which switch makes which part of the difference, run the liggghts dialect with
 # one switch at a time turned to LAMMPS' value (`LIGGGHTS.but(slip_arm="radius")` ...).
-# `harness.codes.one_switch_dialects` registers those six dialects for a block and
+# `harness.codes.runs.one_switch_dialects` registers those six dialects for a block and
 # removes them after it. Each dialect is an ensemble of its own (members share their
 # contact model), so the whole sweep in the lammps dialect and in the six is seven more
 # vectorised runs.
@@ -410,11 +410,11 @@ print("switches that change nothing here:", idle)
 # ## LIGGGHTS and LAMMPS themselves
 #
 # The attribution holds only if the dialects are the codes. The two programs run the
-# whole sweep too, each in one process: `harness.ensemble.place` sets the 21 spheres
+# whole sweep too, each in one process: `harness.check.ensemble.place` sets the 21 spheres
 # side by side on one plane, far enough apart never to meet (as `attrition check
 # --sweep` runs a sweep in an engine), and the final state of each is read back. The
 # add-on `liggghts-attrition` computes the wear itself; LAMMPS has none, and the kit
-# post-processes it from LAMMPS' own contacts of every step (harness/postprocess.py).
+# post-processes it from LAMMPS' own contacts of every step (harness/engines/postprocess.py).
 
 
 # %%

@@ -111,7 +111,7 @@ print(f"xi_e = {k_e:.3e} u^2: at 2 m/s {analytic.erosion_normal_impact(alpha_e, 
 # The bundled sweep `cases/sweeps/erosion_speed.toml` sends this sphere at the wall at
 # 18 speeds from 0.5 to 4 m/s, several just either side of u_0. `attrition sweep
 # erosion_speed` runs it from the command line. Here its speeds go through
-# `refmodel.ensemble.run_members`: all members side by side in one vectorised run, each
+# `refmodel.integrate.ensemble.run_members`: all members side by side in one vectorised run, each
 # giving bit for bit what it gives alone. The file runs 4 ms so that the slowest
 # sphere has bounced off by the end, for its restitution; erosion is counted at the
 # first step in contact, so the case's own 1.5 ms is enough here.
@@ -388,7 +388,7 @@ for label in queries:
     print(f"{label}: service {answers[label]['attrition']!r}, run {float(runs_said[label])!r}")
 
 # %% [markdown]
-# The service calls `refmodel.wear.wear_contact`: the three laws (erosion, abrasion,
+# The service calls `refmodel.wear.laws.wear_contact`: the three laws (erosion, abrasion,
 # the cap) that the time stepper applies at every contact, on the same doubles. So its
 # answer is refmodel's to the last bit, and it equals the runs' totals because the runs
 # saw exactly this impact speed.

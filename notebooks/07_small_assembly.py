@@ -75,7 +75,7 @@ from refmodel.study.sweep.files import find_case
 # 4,000 steps, 0.04 s, for two reasons: it keeps the notebook within its time budget
 # (the reference takes some 3 s for these steps), and it is the horizon over which the
 # kit compares an assembly with LIGGGHTS particle by particle (`ASSEMBLY_HORIZON` of
-# `harness/compare.py`). Beyond it the flow's chaos lets round-off part the two codes'
+# `harness/check/compare.py`). Beyond it the flow's chaos lets round-off part the two codes'
 # trajectories, and only statistics can be compared. Within these 0.04 s the bed lands,
 # goes through a phase of rolling, and then shears steadily for its last 20 ms (below).
 
@@ -373,7 +373,7 @@ if binary is not None:
 # outputs are kept), then timed in five interleaved rounds, the best of each kept. The
 # machine is shared, so a ratio measured side by side is what to read, not the seconds.
 # `simulation.effects` restricts the wear stages a case may run;
-# `harness.compare.mechanics_case` gives the case with plain `history` (the mechanics
+# `harness.check.compare.mechanics_case` gives the case with plain `history` (the mechanics
 # only).
 
 # %%
@@ -589,7 +589,7 @@ for k in scales[1:]:
     assert np.allclose(vel, parcels[1][2], rtol=1e-12, atol=1e-15), (k, vel)
     assert np.allclose(k * spin, parcels[1][3], rtol=1e-12, atol=1e-12), (k, spin)
 # LIGGGHTS with the add-on gives every sphere the same wear, within the kit's assembly
-# tolerance (harness/compare.py: round-off of the contact sums' order, grown by the flow
+# tolerance (harness/check/compare.py: round-off of the contact sums' order, grown by the flow
 # over the first 4,000 steps; measured 1e-15 to 1e-13)
 if binary is not None:
     for name, (ours, theirs) in engine_wear.items():

@@ -11,7 +11,7 @@ from pathlib import Path
 
 def atomic_write(path: Path, data: bytes, in_place: bool = False) -> None:
     """Replace ``path`` by ``data`` at once (a temporary file beside it, renamed).
-    ``in_place``: a file rewritten where it is (refmodel.expect.update_file) keeps its
+    ``in_place``: a file rewritten where it is (refmodel.study.expect.update_file) keeps its
     mode, and the data reach the disk before the rename."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:

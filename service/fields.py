@@ -1,5 +1,5 @@
 """Number types of the HTTP edge: strict, finite, and bounded as the case schema's field
-of the same quantity (refmodel/case.py, read through refmodel.schema.bounds), so that
+of the same quantity (refmodel/case/, read through refmodel.case.schema.bounds), so that
 the case files and the HTTP edge cannot disagree."""
 
 from __future__ import annotations

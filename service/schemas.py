@@ -1,12 +1,12 @@
 """Request and response schemas of the HTTP API, kept apart.
 
 Field names at the edge are the seed's (``abrasiveWearSeverity``, ``useVelocityLimit``
-...); bounds come from the case schema (refmodel/case.py) through service/fields.py.
+...); bounds come from the case schema (refmodel/case/) through service/fields.py.
 Every number must be finite: JSON ``NaN`` and ``Infinity`` are refused with 422.
 
-Every field has its description and unit (refmodel/schema.py ``meta``); a field that is
+Every field has its description and unit (refmodel/case/schema.py ``meta``); a field that is
 a case quantity takes them from the case's field (``like``), a particle's output from
-refmodel.output.PARTICLE_OUTPUTS."""
+refmodel.case.outputs.PARTICLE_OUTPUTS."""
 
 from __future__ import annotations
 
@@ -119,7 +119,7 @@ class _Request(BaseModel):
         ("useAttritionLimit", "attritionLimit"),
     )
 
-    #: the kernel's (refmodel.wear.wear_batch) argument of each input field
+    #: the kernel's (refmodel.wear.laws.wear_batch) argument of each input field
     KERNEL_ARGS: ClassVar[tuple[tuple[str, str], ...]] = (
         ("normalForce", "normal_force"),
         ("slidingDistance", "sliding_distance"),
@@ -500,7 +500,7 @@ class SweepAxis(BaseModel):
 class SweepRequest(BaseModel):
     """A case and the axes to sweep it over (docs/sweeps.md): the members are the case
     with the axes' values applied, run by the reference model as one vectorised
-    ensemble (refmodel.ensemble)."""
+    ensemble (refmodel.integrate.ensemble)."""
 
     model_config = ConfigDict(extra="forbid")
 

@@ -61,7 +61,7 @@ def _run(
 ) -> SimulateResponse:
     """The run and its answer, all on the worker: a long time series is checked and
     validated there, not on the event loop. ``contacts``: the time series has the
-    contact columns (refmodel.output.CONTACT_SERIES)."""
+    contact columns (refmodel.case.outputs.CONTACT_SERIES)."""
     result = run_case(case, progress=deadline.check, contact_series=contacts)
     out = summary(result)
     if timeseries:

@@ -98,7 +98,7 @@ def drop(path: str) -> Mutation:
 def run_named(name: str) -> Result:
     """A bundled case, run once per test process (tests only read the result), with
     the diagnostics, and every step's state where an ``[[expect]]`` entry of the case
-    needs it (refmodel.expect.needs_trace: the run ``attrition expect`` checks)."""
+    needs it (refmodel.study.expect.needs_trace: the run ``attrition expect`` checks)."""
     case = variant(name)
     return run_case(case, diagnostics=True, trace=needs_trace(case))
 

@@ -208,7 +208,8 @@ BAD = [
     ),
     Bad("wall_plane_unknown", put("walls.0.plane", "wplane"), "walls.0.plane", "'zplane'"),
     # materials
-    # the model's bounds; LIGGGHTS' own are the harness's (harness/limits.py, test_check.py)
+    # the model's bounds; LIGGGHTS' own are the harness's (harness/engines/liggghts/limits.py,
+    # test_check.py)
     Bad(
         "poissons_ratio_above_half",
         put("materials.1.poissonsRatio", 0.6),

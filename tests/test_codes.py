@@ -63,7 +63,7 @@ def report(
 
 
 def _scale(case: dict[str, Any], q: str) -> float:
-    """An outcome's scale (harness.codes.Comparison.scale): the impact speed for
+    """An outcome's scale (harness.codes.runs.Comparison.scale): the impact speed for
     velocities, that over R for the spin, 1 for ratios, the value itself otherwise."""
     return float(case["scale"][q])
 
@@ -73,7 +73,7 @@ def _scale(case: dict[str, Any], q: str) -> float:
 def test_the_reference_dialects_are_the_two_codes(report: dict[str, Any]) -> None:
     """LIGGGHTS equals the reference's liggghts dialect and LAMMPS its lammps dialect in
     every outcome, to 1e-9 of its scale: the attrition too, LIGGGHTS' its own (the
-    add-on), LAMMPS' post-processed from its contacts (harness.postprocess)."""
+    add-on), LAMMPS' post-processed from its contacts (harness.engines.postprocess)."""
     for name in ("oblique_pp_30", HEAD_ON):
         c = report[name]
         assert c["dialects_match"], c["dialect_errors"]

@@ -1,4 +1,4 @@
-"""Ensembles (refmodel.ensemble): each member of a vectorised run equals the same case
+"""Ensembles (refmodel.integrate.ensemble): each member of a vectorised run equals the same case
 run alone, to the last bit, whatever the other members are."""
 
 from __future__ import annotations

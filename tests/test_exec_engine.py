@@ -1,4 +1,4 @@
-"""``attrition check --engine exec:PROGRAM`` (harness/exec_engine.py; docs/harness.md,
+"""``attrition check --engine exec:PROGRAM`` (harness/engines/exec_engine.py; docs/harness.md,
 "Bring your own engine"): the example engines of tests/engines through the protocol,
 and each defect of a program's output reported as what it is."""
 

@@ -1,4 +1,4 @@
-"""``attrition fuzz`` (harness/fuzz.py): random scenes across the keyword space in every
+"""``attrition fuzz`` (harness/fuzz/): random scenes across the keyword space in every
 production engine, and the shrinking of a disagreement to a small case file.
 
 The engines' runs: 200 random two-body scenes each with the default seed (issue 14:
@@ -115,7 +115,7 @@ def test_engine_refusals_are_drawn_again() -> None:
 
 @pytest.mark.parametrize("path", bundled_cases(), ids=lambda p: p.stem)
 def test_case_files_read_back_to_the_same_data(path: Path) -> None:
-    """refmodel.case_file writes TOML that tomllib reads back to the same dict."""
+    """refmodel.case.writer writes TOML that tomllib reads back to the same dict."""
     data = tomllib.loads(path.read_text())
     assert tomllib.loads(case_toml(data, "a comment\nof two lines")) == data
 

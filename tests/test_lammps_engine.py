@@ -79,7 +79,7 @@ def test_variants_pass(lammps: str, tmp_path: Path, label: str) -> None:
 
 def test_the_contacts_dumps_carry_every_contact_at_every_step(lammps: str, tmp_path: Path) -> None:
     """``LammpsOptions(contacts=True)``: every atom at every step, and each wall fix's
-    contacts, as records (harness.lammps.contacts). Two spheres stacked on a plane under
+    contacts, as records (harness.engines.lammps.contacts). Two spheres stacked on a plane under
     gravity, at rest: the pair carries the upper sphere's weight m g, the wall both, 2 m g,
     and only the lower sphere touches the wall (later the spin rocks them)."""
     case = mechanics_case(variant("pressed_sliding_pair"))
@@ -220,7 +220,7 @@ def test_a_missing_lammps_binary_is_a_bad_argument(tmp_path: Path) -> None:
 
 
 def test_a_sweep_runs_as_lammps_ensembles(lammps: str) -> None:
-    """A sweep's members run as one LAMMPS ensemble (harness/ensemble.py), each within
+    """A sweep's members run as one LAMMPS ensemble (harness/check/ensemble.py), each within
     the single-case tolerances of the reference's lammps dialect, and the sweep's
     closed forms hold in LAMMPS too."""
     result = runner.invoke(

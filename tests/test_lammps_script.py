@@ -1,4 +1,4 @@
-"""The LAMMPS input writer (harness/lammps/script.py): nothing of a case reaches a LAMMPS
+"""The LAMMPS input writer (harness/engines/lammps/script.py): nothing of a case reaches a LAMMPS
 script but validated numbers and names checked against a strict pattern (LAMMPS scripts
 run shell commands: ``shell``, ``python``, ``print ... file``, ``${}``/``$()``/``v_``
 variables), and the coefficients it writes are LIGGGHTS' contact law in LAMMPS' terms.

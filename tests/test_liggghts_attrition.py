@@ -2,7 +2,7 @@
 
 Each bundled case whose settings the add-on implements is run by
 ``liggghts-attrition`` and by refmodel at the same time step, through the harness's
-cross-check (harness/compare.py): positions, velocities, spins and every per-atom
+cross-check (harness/check/compare.py): positions, velocities, spins and every per-atom
 output the case enables must agree to the default tolerances (docs/harness.md);
 where a cap acts, the add-on must land on it exactly, as the reference does."""
 
@@ -52,7 +52,7 @@ OUTPUTS = {
 def test_attrition_matches_the_reference(
     name: str, liggghts_attrition: str, tmp_path: Path
 ) -> None:
-    """Every per-atom output, through the harness's cross-check (harness/compare.py)."""
+    """Every per-atom output, through the harness's cross-check (harness/check/compare.py)."""
     case = variant(name)
     report = check_case(case, "liggghts-attrition", liggghts_attrition, tmp_path)
     assert report.passed, report.failure_message()
@@ -164,7 +164,7 @@ def test_one_and_two_ranks_give_the_same_attrition(
 
 
 #: (case, simulation.effects, the stage it leaves out): the add-on must run the stages
-#: the reference runs (harness.script.addon_settings), wear included
+#: the reference runs (harness.engines.liggghts.script.addon_settings), wear included
 EFFECTS = [
     ("oblique_pw_45", ["abrasion"], "erosion"),
     ("oblique_pw_45", ["erosion"], "abrasion"),

@@ -1,4 +1,4 @@
-"""LIGGGHTS ensembles (harness/ensemble.py): many members in one LIGGGHTS process,
+"""LIGGGHTS ensembles (harness/check/ensemble.py): many members in one LIGGGHTS process,
 each within the single-case tolerances of the reference's ensemble, and each equal
 bit for bit to itself run alone by LIGGGHTS; and ``attrition check --sweep``."""
 

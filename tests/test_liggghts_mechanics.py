@@ -2,7 +2,7 @@
 
 Every bundled case is run with its wear switched off (tangential ``history``, which
 stock LIGGGHTS has; a few also with ``no_history``) by LIGGGHTS and by refmodel at
-the same time step, through the harness's own cross-check (harness/compare.py):
+the same time step, through the harness's own cross-check (harness/check/compare.py):
 every dumped sample of positions, velocities and spins must agree to the default
 tolerances, 1e-9 of the quantity's scale for two bodies (on this machine they agree
 bit for bit) and 1e-6 for assemblies over their first 4,000 steps (docs/harness.md:

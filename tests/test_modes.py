@@ -1,4 +1,4 @@
-"""Integration modes behind one interface (refmodel.modes)."""
+"""Integration modes behind one interface (refmodel.integrate.modes)."""
 
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ shrunk. The tolerance between ranks is none: MPI moves doubles unchanged, so wit
 current ghosts every rank computes each contact from the numbers the serial run uses,
 and only the order of a particle's contact sum could differ; on these scenes it does
 not (measured: every dumped column of every sample has the same bits). Each rank count
-is also checked against the reference at the assembly tolerances (harness/compare.py,
+is also checked against the reference at the assembly tolerances (harness/check/compare.py,
 docs/harness.md). Without the ghosts' update (fix attrition/step before it set
 rad_mass_vary_flag) 2 and 4 ranks parted from 1 rank by 1e-2 of the attrition's scale
 in the cloud, and 4 ranks by 7e-4 in the bed, within 2,000 steps."""
@@ -95,7 +95,7 @@ def mpirun() -> str:
 
 
 def launcher(mpirun: str, ranks: int) -> list[str] | None:
-    # 4 ranks on a 2-core machine: oversubscribed (harness.engine.mpi_launcher)
+    # 4 ranks on a 2-core machine: oversubscribed (harness.engines.process.mpi_launcher)
     return mpi_launcher(ranks, mpirun)
 
 
@@ -109,7 +109,7 @@ def grid(run: CaseRun) -> tuple[int, int, int]:
 
 def owners(case: Case, cells: tuple[int, int, int], x: np.ndarray) -> np.ndarray:
     """The rank cell (flat index) owning each position: LIGGGHTS' uniform split of the
-    data file's box (harness.script.box; boundary f f f keeps it)."""
+    data file's box (harness.engines.liggghts.script.box; boundary f f f keeps it)."""
     lo, hi = (np.asarray(b) for b in box(case))
     p = np.asarray(cells)
     cell = np.clip(np.floor((x - lo) / (hi - lo) * p).astype(int), 0, p - 1)

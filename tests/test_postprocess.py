@@ -1,4 +1,4 @@
-"""Post-processed wear (harness/postprocess.py, harness/lammps/contacts.py): the
+"""Post-processed wear (harness/engines/postprocess.py, harness/engines/lammps/contacts.py): the
 reference's wear laws and accounting fed with a run's per-contact records.
 
 Held against independent things: LAMMPS' own run, post-processed, against the
@@ -72,7 +72,7 @@ def _reference(case: Case) -> Result:
 
 
 def _reference_outputs(result: Result, k: int) -> dict[str, np.ndarray]:
-    """The reference's outputs of sample ``k``, by name (refmodel.integrate.Result)."""
+    """The reference's outputs of sample ``k``, by name (refmodel.integrate.results.Result)."""
     s, p = result.samples, result.scene.particles
     return {
         "attrition": s.attrition[k],
@@ -204,7 +204,7 @@ def test_the_end_of_step_velocities_fail_the_check_and_name_the_wear(
 def test_a_case_whose_wear_feeds_back_is_not_post_processed() -> None:
     """changeParticleMass and changeParticleSize make the mechanics follow the wear, which
     a code without wear did not do; heating has no counterpart. Coating and species alone
-    only bound the wear (refmodel.accounting): those are post-processed, and so is a
+    only bound the wear (refmodel.wear.accounting): those are post-processed, and so is a
     feedback setting whose stage simulation.effects leaves out."""
     for name, why in NOT_POST_PROCESSED.items():
         case = load_case(CASES / f"{name}.toml")

@@ -5,7 +5,7 @@ Two levels:
 - the batch kernel ``refmodel.wear`` (erosion, abrasion, clamp, wear_batch), many
   examples of arbitrary finite non-negative inputs;
 - the time stepper, on small random two-body scenes built as case dicts and run
-  with ``refmodel.integrate.run_case``.
+  with ``refmodel.integrate.stepper.run_case``.
 
 Every assertion is an invariant of the model (docs of ``refmodel.wear`` and the
 seed ``tangential-history-attrition``), never a number copied from the code's output.

@@ -63,7 +63,7 @@ def test_readme_field_tables_match_the_schema() -> None:
     text = README.read_text(encoding="utf-8")
     generated = schema_doc.render(text)
     assert generated == text, (
-        "cases/README.md's field tables differ from refmodel/case.py; regenerate them with\n"
+        "cases/README.md's field tables differ from refmodel/case/; regenerate them with\n"
         f"    .venv/bin/{schema_doc.COMMAND}\n" + schema_doc.diff(text, generated)
     )
 

@@ -204,7 +204,8 @@ def test_model_lists_every_keyword_property_and_output(client: TestClient) -> No
     assert props["velocityLimit"]["required_by"] == "useVelocityLimit on"
     assert props["velocityLimit"]["unit"] == "m/s"
     assert props["attritionLimit"]["range"] == {"ge": 0.0, "le": 1.0}
-    # the model's bound; LIGGGHTS' own floor (5e6 Pa) is the harness's (harness/limits.py)
+    # the model's bound; LIGGGHTS' own floor (5e6 Pa) is the harness's
+    # (harness/engines/liggghts/limits.py)
     assert props["youngsModulus"]["range"] == {"gt": 0.0}
     assert props["erosiveWearSeverity"]["unit"] == "1/(Pa m)"
     assert props["coatingInit"]["required_by"].startswith("coatingAttrition on")

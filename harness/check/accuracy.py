@@ -1,7 +1,7 @@
 """The LIGGGHTS engines of ``attrition accuracy``: one point of the sweep run by
 ``liggghts-attrition`` (the add-on) or ``liggghts`` (stock, for a case without wear),
 dumped every step and measured as the reference is
-(:func:`refmodel.outcome.measure_states`)."""
+(:func:`refmodel.integrate.outcome.measure_states`)."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ script and runs it), runs refmodel on the same case (in the engine's dialect) an
 compares every dumped sample quantity by quantity against a tolerance relative to the
 quantity's scale over the run (see docs/harness.md). A failed run becomes a failed
 :class:`CaseReport` carrying the relevant log lines; a case outside the engine's limits
-(harness/limits.py) a report that is neither passed nor failed, with the reason.
+(harness/engines/liggghts/limits.py) a report that is neither passed nor failed, with the reason.
 """
 
 from __future__ import annotations
@@ -117,7 +117,7 @@ class CaseReport:
     #: why only the mechanics were compared, else None
     mechanics_only: str | None = None
     #: how the engine's wear was had, where the engine computes none (LAMMPS: from its
-    #: contacts, harness.postprocess), else None
+    #: contacts, harness.engines.postprocess), else None
     post_processed: str | None = None
     #: wall time of that post-processing (reading the contacts included), s
     postprocess_s: float = 0.0

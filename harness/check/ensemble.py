@@ -1,5 +1,5 @@
 """Ensembles in a production engine: many one- and two-body members in one process,
-compared member by member with the reference's ensemble (refmodel.ensemble).
+compared member by member with the reference's ensemble (refmodel.integrate.ensemble).
 
 LIGGGHTS has no notion of members, so they are made apart in space: each member is
 shifted onto a grid point far enough from the others that no two ever come within a

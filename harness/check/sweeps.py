@@ -1,8 +1,8 @@
 """``attrition check --sweep``: a whole sweep in a production engine against the reference,
 member by member, and the sweep's [[expect]] closed forms in both engines.
 
-The members run as ensembles in the engine (harness/ensemble.py) and as reference ensembles
-(refmodel.ensemble), in blocks of at most ensemble.CHUNK members; each member's last
+The members run as ensembles in the engine (harness/check/ensemble.py) and as reference ensembles
+(refmodel.integrate.ensemble), in blocks of at most ensemble.CHUNK members; each member's last
 step is compared at the single-case tolerances. The report (``--report DIR``):
 ``sweep_check.csv`` (one row a member: its axis values, pass, its worst error as a
 fraction of its tolerance and that quantity, every quantity's error),

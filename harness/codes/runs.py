@@ -3,7 +3,7 @@
 A two-body case (two spheres, or a sphere and a wall) runs in LIGGGHTS (the add-on
 ``liggghts-attrition``, with its wear) and in LAMMPS (``pair_style granular``), each in
 its own dialect of the contact model, dumped every step; both runs are measured as the
-reference is (harness.accuracy.run_point, refmodel.outcome.measure_states), and the
+reference is (harness.check.accuracy.run_point, refmodel.integrate.outcome.measure_states), and the
 differences LAMMPS - LIGGGHTS of the physical outcomes (:data:`OUTCOMES`) are reported.
 
 Each difference is attributed to the dialect switches (refmodel.contact.dialect) by
@@ -16,7 +16,7 @@ comparison measures that too (:meth:`Comparison.dialect_errors`, expected within
 :data:`DIALECT_TOLERANCE`).
 
 LAMMPS has no wear model. Its attrition is post-processed from its contacts of every
-step (harness.postprocess: the reference's wear laws on LAMMPS' own contact forces and
+step (harness.engines.postprocess: the reference's wear laws on LAMMPS' own contact forces and
 slip), as ``attrition check --engine lammps`` has it, and so is checked against the
 lammps dialect's like everything else. Where a code's wear is neither its own nor
 post-processed (a case whose wear cannot be post-processed), it is the reference's in
@@ -71,6 +71,8 @@ ROUND_OFF = 1e-12
 #: a code's attrition as it computes it (LIGGGHTS with the add-on)
 OWN_WEAR = "the engine"
 #: LAMMPS' attrition: its contacts of every step through the reference's wear laws
+# the words reports have always carried (report.json's post_processed): the module is
+# harness.engines.postprocess now, the text is kept so that reports stay the same
 POST_PROCESSED = "post-processed from LAMMPS' contacts of every step (harness.postprocess)"
 
 
@@ -140,7 +142,7 @@ def outcome_values(outcome: ContactOutcome, frame: ImpactFrame) -> dict[str, flo
     relative to body 2's (to the wall's, in a sphere-wall frame) at the end of the run,
     along the frame's normal n and tangent t (m/s); the rebound spin is body 1's about
     n x t (rad/s); the attrition is body 1's. The first contact gives the rest
-    (refmodel.outcome)."""
+    (refmodel.integrate.outcome)."""
     v1, omega1 = outcome.velocity[0], outcome.omega[0]
     partner = outcome.velocity[1] if frame.kind == "two-body" else frame.reference_velocity
     relative = v1 - partner
@@ -399,7 +401,7 @@ def compare(
     """Run every target in both codes (``binaries``: code -> program, run ``jobs`` at a
     time, each dumped every step, in folders under ``workroot``, kept, or thrown away)
     and in the reference in both dialects and one switch at a time (vectorised,
-    refmodel.ensemble.run_members); the comparisons in the targets' order.
+    refmodel.integrate.ensemble.run_members); the comparisons in the targets' order.
     ``engines_done(target, code)`` after each code's run, ``reference_progress(done,
     total)`` during the reference's."""
     results = [

@@ -2,14 +2,14 @@
 accounting fed with the per-contact records of a run (docs/harness.md, "Post-processed
 wear").
 
-A code that computes only the mechanics (LAMMPS: harness/lammps/contacts.py) dumps, at
+A code that computes only the mechanics (LAMMPS: harness/engines/lammps/contacts.py) dumps, at
 every step, one record per touching contact: the particles (or the particle and the
 wall), the normal force it applied, and the normal and tangential relative velocities
 its force saw. From them this module computes what ``tangential history/attrition``
-would have: erosion (refmodel.wear.erosion) at a contact's first step in contact,
-abrasion (refmodel.wear.abrasion) ``alpha_a |Fn| |vtr| dt`` every step in contact, the
+would have: erosion (refmodel.wear.laws.erosion) at a contact's first step in contact,
+abrasion (refmodel.wear.laws.abrasion) ``alpha_a |Fn| |vtr| dt`` every step in contact, the
 limits (useVelocityLimit, useForceLimit), and the per-particle accounting of
-refmodel.accounting (the cap, attritionLimit, coating and its moisture gate, the
+refmodel.wear.accounting (the cap, attritionLimit, coating and its moisture gate, the
 species, the erosive and abrasive parts), sampled as the reference samples its outputs.
 Nothing of the laws is written here: every number comes from refmodel's functions, in
 the order the reference's stepper calls them.
@@ -61,6 +61,8 @@ FEEDBACK_STAGES: tuple[tuple[StageName, str], ...] = (
     ("size_change", "changeParticleSize"),
 )
 #: what the post-processed wear is called in reports
+# the words reports have always carried (report.json's post_processed): the module is
+# harness.engines.postprocess now, the text is kept so that reports stay the same
 NOTE = "wear post-processed from the contacts of every step (harness.postprocess)"
 
 
@@ -335,7 +337,7 @@ def _write_whole(path: Path, lines: Iterable[str]) -> None:
 class WearSamples:
     """The post-processed wear at the reference's sample steps: per sample, per particle
     (N,), attrition, attritionFlux (1/s) and the erosive and abrasive parts (volume
-    fractions of the initial volume), as refmodel.integrate.Samples holds them; the
+    fractions of the initial volume), as refmodel.integrate.results.Samples holds them; the
     outputs named as the reference names them (:meth:`outputs`)."""
 
     scene: Scene
@@ -350,7 +352,7 @@ class WearSamples:
         """Sample ``k``'s outputs by their names (``attrition``, ``attritionFlux``, and
         with their settings ``attrition_erosive``, ``attrition_abrasive``, ``coating``,
         ``surfaceLiquidContent``, ``species_mass``: R16), derived as the reference's
-        outputs are (refmodel.integrate.Result)."""
+        outputs are (refmodel.integrate.results.Result)."""
         p, told = self.scene.particles, self.pipeline.staged_settings(self.scene.case).settings
         a = self.attrition[k]
         values = {
@@ -391,7 +393,7 @@ def post_process(case: Case, records: ContactRecords) -> WearSamples:
 
 
 def _sample(out: WearSamples, ledger: Ledger, step: int) -> None:
-    """Sample the totals as refmodel.integrate.record does."""
+    """Sample the totals as refmodel.integrate.stepper.record does."""
     w, n = ledger.wear, out.scene.particles.n
 
     def kept(values: Array | None) -> Array:
@@ -419,8 +421,8 @@ def first_steps(records: ContactRecords, n: int, n_walls: int) -> NDArray[np.boo
 def _requests(
     scene: Scene, pipe: Pipeline, r: ContactRecords
 ) -> tuple[Index, Array, NDArray[np.int64]]:
-    """Every step's wear requests as refmodel.integrate.Stepper makes them: flat indices
-    ``row * N + particle`` (rows of refmodel.accounting.Ledger), values and their steps,
+    """Every step's wear requests as refmodel.integrate.stepper.Stepper makes them: flat indices
+    ``row * N + particle`` (rows of refmodel.wear.accounting.Ledger), values and their steps,
     ordered by step and within a step as the stepper orders them (particle pairs, then
     walls; in each, erosion of i, of j, abrasion of i, of j), so that the per-particle
     sums add in the same order."""
@@ -467,7 +469,7 @@ def _requests(
 def write_samples(path: str | Path, wear: WearSamples) -> None:
     """``wear`` as CSV at ``path``: a header, then one row a particle a sample (``step``,
     the 1-based ``id``, then the outputs of :meth:`WearSamples.outputs`, values that read
-    back to the same doubles: the wear columns of harness/exec_engine.py's samples.csv),
+    back to the same doubles: the wear columns of harness/engines/exec_engine.py's samples.csv),
     written to a temporary name and renamed."""
     names = list(wear.outputs(0))
 

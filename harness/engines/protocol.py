@@ -12,7 +12,7 @@ from harness.engines.dumps import Frame
 from refmodel.case.files import with_changes
 from refmodel.case.model import Case
 
-#: ``exec:PROGRAM``: a program as the engine (harness/exec_engine.py)
+#: ``exec:PROGRAM``: a program as the engine (harness/engines/exec_engine.py)
 EXEC_PREFIX = "exec:"
 
 
@@ -25,8 +25,8 @@ class EngineRun(Protocol):
 
     def frames(self) -> list[Frame]:
         """Its samples, one frame a step in step order, with the dump columns of
-        harness.compare.dump_columns (raises OSError, ValueError or IndexError on bad
-        output)."""
+        harness.engines.liggghts.script.dump_columns (raises OSError, ValueError or
+        IndexError on bad output)."""
         ...
 
 
@@ -54,7 +54,7 @@ class ProductionEngine(Protocol):
 
     def mechanics_only_reason(self, case: Case) -> str | None:
         """Why the engine runs and is compared on only the mechanics of ``case``
-        (harness.compare.mechanics_case), else None."""
+        (harness.check.compare.mechanics_case), else None."""
         ...
 
     def reference_case(self, case: Case) -> Case:
@@ -70,7 +70,7 @@ class ProductionEngine(Protocol):
         launcher: Sequence[str] | None = None,
     ) -> EngineRun:
         """Run ``case`` with ``binary`` in ``workdir`` (``launcher``: e.g. mpirun -np 2);
-        raises harness.engine.EngineError if the run fails."""
+        raises harness.engines.process.EngineError if the run fails."""
         ...
 
 

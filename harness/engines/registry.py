@@ -12,12 +12,12 @@ of the contact model).
 
 - ``reference``: refmodel, the model itself; it runs every valid case.
 - ``liggghts``: stock Debian LIGGGHTS 3.8; mechanics only (no ``history/attrition``).
-- ``liggghts-attrition``: the add-on (harness/liggghts_addon), LIGGGHTS 3.8 with
+- ``liggghts-attrition``: the add-on (harness/engines/liggghts/addon/), LIGGGHTS 3.8 with
   ``history/attrition``: mechanics and wear.
-- ``lammps``: Debian's LAMMPS (harness/lammps), ``pair_style granular``, in the
+- ``lammps``: Debian's LAMMPS (harness/engines/lammps/), ``pair_style granular``, in the
   reference's lammps dialect: the mechanics, and the wear post-processed from LAMMPS'
-  contacts (harness/postprocess.py); ``check`` only.
-- ``exec:PROGRAM``: any program speaking the protocol of harness/exec_engine.py.
+  contacts (harness/engines/postprocess.py); ``check`` only.
+- ``exec:PROGRAM``: any program speaking the protocol of harness/engines/exec_engine.py.
 
 :func:`engine_binary` is the lookup for a reader who sets a production code beside the
 reference where it is installed (the teaching notebooks): it says plainly when it is
@@ -83,7 +83,7 @@ def engine(name: str) -> Engine:
 def production_engine(name: str) -> ProductionEngine:
     """The production engine called ``name``; UnknownEngine (naming them) otherwise,
     also for the reference. ``exec:PROGRAM`` is PROGRAM, described by its ``--describe``
-    (harness.exec_engine.ExecEngineError, an UnknownEngine, if that fails)."""
+    (harness.engines.exec_engine.ExecEngineError, an UnknownEngine, if that fails)."""
     if name.startswith(EXEC_PREFIX):
         return exec_engine(name)
     found = PRODUCTION_ENGINES.get(name)

@@ -82,7 +82,7 @@ def _unit(rng: np.random.Generator) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Family:
-    """What the members of one ensemble share (refmodel.ensemble.ensemble_key): the
+    """What the members of one ensemble share (refmodel.integrate.ensemble.ensemble_key): the
     normal model, the settings and globals, gravity, the kind of scene; a sphere-wall
     family shares its materials too (LIGGGHTS runs the members of one process against
     the same walls); and the scales the members' sizes, stiffnesses and speeds scatter

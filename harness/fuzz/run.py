@@ -9,7 +9,7 @@ forceLimit near the peak force, an attritionLimit the run may or may not reach).
 scene the engine cannot run (its limits: ``not_runnable``) is drawn again; the counts
 of those are reported.
 
-The scenes run as ensembles (harness.ensemble: one engine process for many members,
+The scenes run as ensembles (harness.check.ensemble: one engine process for many members,
 and one reference ensemble), compared member by member at the last step with the
 single-case tolerances. Each disagreeing scene is then shrunk (:func:`shrink`): the
 simplifications of :data:`SIMPLIFICATIONS` are tried one after the other, and each is

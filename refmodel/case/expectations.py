@@ -19,9 +19,9 @@ from refmodel.case.schema import meta
 class ExpectQuantity(NamedTuple):
     """A quantity an ``[[expect]]`` entry may name: its unit ("1": dimensionless), what
     it is taken of ("particle": one particle at the end of the run; "contact": the
-    scene's first contact, as refmodel.outcome.measure measures it; "scene": the whole
+    scene's first contact, as refmodel.integrate.outcome.measure measures it; "scene": the whole
     scene at the end of the run), whether the converged mode gives it too, and what it
-    is (cases/README.md's vocabulary table, refmodel.expect.quantity_table)."""
+    is (cases/README.md's vocabulary table, refmodel.study.expect_tables.quantity_table)."""
 
     unit: str
     of: Literal["particle", "contact", "scene"]
@@ -29,7 +29,7 @@ class ExpectQuantity(NamedTuple):
     meaning: str
 
 
-#: The vocabulary of ``[[expect]]`` (refmodel/expect.py measures each one; cases/README.md).
+#: The vocabulary of ``[[expect]]`` (refmodel/study/expect.py measures each one; cases/README.md).
 EXPECT_QUANTITIES: dict[str, ExpectQuantity] = {
     **{f"{c}": ExpectQuantity("m", "particle", False, "position") for c in "xyz"},
     **{f"v{c}": ExpectQuantity("m/s", "particle", True, "velocity") for c in "xyz"},
@@ -98,7 +98,7 @@ EXPECT_SOURCE_PATTERN = r"^(closed_form:[a-z0-9_]+|converged|liggghts-3\.8|regre
 
 
 class Expectation(StrictModel):
-    """One expected value of the case's run (``[[expect]]``; refmodel/expect.py checks
+    """One expected value of the case's run (``[[expect]]``; refmodel/study/expect.py checks
     it, cases/README.md documents it). ``quantity`` of ``particle`` (its atom id; only
     for per-particle quantities), in the quantity's unit, must come within
     max(``tolerance`` |value|, ``floor``) of ``value``: ``tolerance`` is relative,

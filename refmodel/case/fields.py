@@ -43,7 +43,7 @@ MAX_INITIAL_OVERLAP = 0.05
 
 #: Poisson's ratio of an isotropic elastic solid: -1 < nu <= 0.5 (a positive shear and
 #: bulk modulus); Y* and G* need only |nu| < 1. The bounds here are the model's; an
-#: engine's own (LIGGGHTS': harness/limits.py) are that engine's.
+#: engine's own (LIGGGHTS': harness/engines/liggghts/limits.py) are that engine's.
 POISSON_RANGE = (-1.0, 0.5)
 
 

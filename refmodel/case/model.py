@@ -123,7 +123,7 @@ class Case(StrictModel):
     expect: list[Expectation] = Field(
         default_factory=list,
         description="Expected values of the case's run, each with its tolerance and source "
-        "(refmodel/expect.py, `attrition expect`).",
+        "(refmodel/study/expect.py, `attrition expect`).",
         json_schema_extra=meta(unit=None, if_absent="none"),
     )
 

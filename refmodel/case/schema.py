@@ -1,12 +1,12 @@
 """The documentation of a schema field, kept on the pydantic field itself and read back.
 
-Every field of the case format (refmodel/case.py) and of the HTTP API (service/schemas.py)
+Every field of the case format (refmodel/case/) and of the HTTP API (service/schemas.py)
 carries its ``description`` and, in ``json_schema_extra`` (made by :func:`meta`), its
 ``unit`` (SI; "1" for a dimensionless number, None for what is not a quantity: names,
 switches, tables), what makes it required (``required_by``) and, where absence means
 more than its default value, what an absent value means (``if_absent``). ``GET
 /v1/model``, the OpenAPI schema and the field tables of cases/README.md
-(refmodel/schema_doc.py) are all read from there; bounds come from the types' own
+(refmodel/case/schema_doc.py) are all read from there; bounds come from the types' own
 constraints (:func:`bounds`)."""
 
 from __future__ import annotations

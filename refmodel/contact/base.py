@@ -69,11 +69,11 @@ class NormalModel(ABC):
 
     1. ``name``: the keyword of ``contact.normal`` in a case and in LIGGGHTS.
     2. ``pair_coefficients``: the per-type-pair tables of
-       :class:`refmodel.materials.PropertyTables` the law takes, by attribute name;
+       :class:`refmodel.contact.properties.PropertyTables` the law takes, by attribute name;
        :meth:`coefficients` gathers them (per contact, for the stepper) and they reach
        :meth:`force` by name.
     3. ``global_coefficients``: the fields of ``[globals]`` (attribute names of
-       :class:`refmodel.case.Globals`) the law needs; the case validator requires them.
+       :class:`refmodel.case.tables.Globals`) the law needs; the case validator requires them.
        They reach :meth:`force` as floats, by name.
     4. :meth:`force`: the vectorised law, in LIGGGHTS' arithmetic (bit for bit).
     5. ``tangent_factor``: dF/d(delta) of the elastic part over kn (the time-step checks).
@@ -183,11 +183,11 @@ class TangentialModel(ABC):
        stepper allocates the slots, carries them across neighbour rebuilds and passes them
        to :meth:`force` by name.
     3. ``pair_properties``: the fields of ``[interactions."I-J"]`` it requires of every
-       type pair (attribute names of :class:`refmodel.case.Interaction`).
+       type pair (attribute names of :class:`refmodel.case.tables.Interaction`).
     4. ``wears``: whether the wear stages (erosion, abrasion and what follows them) can
        run with it (``history/attrition``).
     5. ``settings``: the ``contact.settings`` it accepts (attribute names of
-       :class:`refmodel.case.ContactSettings`); any other setting must keep its default.
+       :class:`refmodel.case.tables.ContactSettings`); any other setting must keep its default.
     6. ``mechanics``: the name of the model with the same forces and no wear, the one a
        code without wear runs for the mechanics-only cross-check.
     7. ``continuous``: whether the converged mode implements its continuous limit.

@@ -2,9 +2,9 @@
 the particles in contact (the seed document; docs/model.md R1-R17).
 
 The mechanics are :mod:`refmodel.contact.history`'s. What this model adds is declared
-here and computed by the wear stages of the pipeline (refmodel.pipeline): erosion once
+here and computed by the wear stages of the pipeline (refmodel.case.pipeline): erosion once
 per contact and abrasion every step (laws in refmodel.wear), the per-particle caps and
-what follows the attrition (refmodel.accounting). It accepts all the seed's settings.
+what follows the attrition (refmodel.wear.accounting). It accepts all the seed's settings.
 """
 
 from __future__ import annotations

@@ -49,7 +49,7 @@ COULOMB_CAP = {
 }
 #: damping: the normal models' damping and arithmetic, by normal model name. LAMMPS'
 #: hooke with ``damping velocity`` is LIGGGHTS' hooke bit for bit where it can express it
-#: (one R* and m* a type pair: refmodel.contact.lammps), so its variant is hooke itself.
+#: (one R* and m* a type pair: harness.engines.lammps.coefficients), so its variant is hooke itself.
 DAMPING: dict[str, dict[str, NormalModel]] = {
     "liggghts": NORMAL,
     "lammps": {"hertz": hertz_lammps.MODEL, "hooke": hooke.MODEL},

@@ -3,11 +3,11 @@
 A member is a valid case of one or two particles (a sphere and its walls, or two
 spheres). :func:`run_members` runs a list of them and gives, for each, what the same
 case run alone gives (:func:`run_alone`): its final state and wear, and the outcome of
-its first contact (refmodel.outcome), bit for bit.
+its first contact (refmodel.integrate.outcome), bit for bit.
 
 How: the members' particles and walls are put side by side into one scene, every
 array operation of the step then serving all of them. Only a member's own pairs and
-walls are candidate contacts (refmodel.neighbors.member_pairs), so members never touch
+walls are candidate contacts (refmodel.integrate.neighbors.member_pairs), so members never touch
 each other wherever they are, and each member rebuilds its neighbours as it would
 alone (the rebuild clears pair history). Every per-contact and per-particle operation
 of the step is elementwise, and the per-particle sums add a particle's contacts in the

@@ -104,9 +104,10 @@ class Samples:
 
 @dataclass
 class Trajectory:
-    """Every step's state, for measuring a few-body run (:func:`refmodel.outcome.measure`):
-    ``step`` (S,), ``x`` m, ``v`` m/s, ``omega`` rad/s, ``radius`` m, each (S, N[, 3]),
-    from the set-up (step 0) to the last step; velocities at full steps."""
+    """Every step's state, for measuring a few-body run
+    (:func:`refmodel.integrate.outcome.measure`): ``step`` (S,), ``x`` m, ``v`` m/s,
+    ``omega`` rad/s, ``radius`` m, each (S, N[, 3]), from the set-up (step 0) to the last
+    step; velocities at full steps."""
 
     step: NDArray[np.int64]
     x: Array

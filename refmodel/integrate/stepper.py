@@ -16,7 +16,7 @@ One run:
   ``v += dt/2 f/m``, ``w += dt/2 T/(0.4 m r^2)``; then, at the end of the step, the
   particles' size and mass follow their attrition when those stages are on.
 
-Candidate contacts come from :mod:`refmodel.neighbors`: every pair for a few
+Candidate contacts come from :mod:`refmodel.integrate.neighbors`: every pair for a few
 bodies, else a neighbour list with a skin, checked after the position update as
 LIGGGHTS does. Every per-contact quantity is a NumPy array over the touching
 contacts; per-particle sums are ``np.bincount``.
@@ -24,7 +24,7 @@ contacts; per-particle sums are ``np.bincount``.
 The contact laws are the case's sub-models (refmodel.contact.registry) in the case's
 dialect (``contact.dialect``, refmodel.contact.dialect), resolved once when the stepper
 is built: the stepper asks them which history slots and coefficients they need. The
-fixed-step integration modes of refmodel.modes (``standard``, LIGGGHTS' step, and
+fixed-step integration modes of refmodel.integrate.modes (``standard``, LIGGGHTS' step, and
 ``synchronised``) differ in the velocity that moves the tangential spring; the stepper
 asks its mode for it."""
 
@@ -107,7 +107,7 @@ class TrajectoryRecorder:
 class Requests:
     """One step's wear requests and heating power, per contact, in the order the
     contacts make them: flat indices ``row * N + particle`` (rows of
-    :class:`refmodel.accounting.Ledger`) and values, summed once at the end."""
+    :class:`refmodel.wear.accounting.Ledger`) and values, summed once at the end."""
 
     def __init__(self, n: int) -> None:
         self.n = n
@@ -126,7 +126,7 @@ class Requests:
 
 @dataclass(frozen=True)
 class Members:
-    """An ensemble's layout (refmodel.ensemble): the independent member each particle
+    """An ensemble's layout (refmodel.integrate.ensemble): the independent member each particle
     and each wall belongs to (non-decreasing), and each member's neighbour skin (m).
     Only a member's own pairs and walls are candidates, and each member rebuilds its
     neighbours as it would alone."""

@@ -3,8 +3,8 @@ two-body case are from its converged solution, and at what cost.
 
 For each engine, integration mode and time step the case is run to its own end
 time (the step is ``T / round(T / dt)``, so every point ends at the same T) and
-measured (:mod:`refmodel.outcome`); the errors are relative to
-:func:`refmodel.converged.converged`. The observed order of convergence of a
+measured (:mod:`refmodel.integrate.outcome`); the errors are relative to
+:func:`refmodel.integrate.converged.solve.converged`. The observed order of convergence of a
 quantity is the least-squares slope of log(error) against log(dt) over the points
 whose error lies above ORDER_FLOOR. Units: SI; wall times in s.
 """

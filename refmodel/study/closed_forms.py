@@ -37,7 +37,7 @@ class NotApplicable(ValueError):
 @dataclass(frozen=True)
 class ClosedForm:
     """A named closed form: the quantities it gives, what its value is (the closed-form
-    table of cases/README.md, refmodel.expect.closed_form_table) and how it is computed
+    table of cases/README.md, refmodel.study.expect_tables.closed_form_table) and how it is computed
     (``compute(case, quantity, particle)``, particle None for quantities of the contact
     or the scene)."""
 

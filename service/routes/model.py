@@ -2,8 +2,8 @@
 case format, each with its unit, description, default, range and what requires it.
 
 All of it is read from where it is kept once: the case schema's pydantic fields
-(refmodel/case.py, through refmodel.schema) and, for the outputs,
-refmodel.output.PARTICLE_OUTPUTS. Nothing here repeats a unit or a requirement."""
+(refmodel/case/, through refmodel.case.schema) and, for the outputs,
+refmodel.case.outputs.PARTICLE_OUTPUTS. Nothing here repeats a unit or a requirement."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ router = APIRouter(prefix="/v1", tags=["model"])
 Group = tuple[tuple[type[BaseModel], tuple[str, ...] | None], ...]
 
 #: which case fields are the seed's keywords and its properties: (model, attributes or
-#: None for all of them); the section of each is its table's path (refmodel.schema.tables)
+#: None for all of them); the section of each is its table's path (refmodel.case.schema.tables)
 KEYWORDS: Group = (
     (Contact, ("normal", "tangential")),
     (ContactSettings, None),

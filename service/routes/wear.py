@@ -1,4 +1,4 @@
-"""``POST /v1/wear`` and ``/v1/wear/batch``: the wear laws of refmodel/wear.py, the
+"""``POST /v1/wear`` and ``/v1/wear/batch``: the wear laws of refmodel/wear/laws.py, the
 kernel the time stepper uses.
 
 Speed (bench/service.py, docs/performance.md): the one-contact route runs on the event

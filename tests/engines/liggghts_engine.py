@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Stock LIGGGHTS 3.8 as an ``exec:PROGRAM`` engine (docs/harness.md, "Bring your own
 engine"): the protocol's case.json in, the harness' own script and data writer
-(harness/script.py) and dump reader (harness/dumps.py) in between, samples.csv out.
+(harness/engines/liggghts/script.py) and dump reader (harness/engines/dumps.py) in between,
+samples.csv out.
 It shows that the protocol does not lean on the reference: what the harness compares
 comes from LIGGGHTS. Stock LIGGGHTS has no wear: it describes ``"wear": false``, and
 the harness sends it the case's mechanics. The binary: ``$LIGGGHTS``, else ``liggghts``

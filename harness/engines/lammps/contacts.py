@@ -1,4 +1,4 @@
-"""LAMMPS' contacts of every step as the post-processor's records (harness.postprocess).
+"""LAMMPS' contacts of every step as the post-processor's records (harness.engines.postprocess).
 
 LAMMPS has no attrition model; its wear is post-processed. What a record needs is what
 the step's force saw (docs/model.md, "Wear in the lammps dialect"), and LAMMPS dumps
@@ -63,7 +63,7 @@ class ContactDumpError(ValueError):
 
 def contact_columns(case: Case, fixes: list[tuple[str, int, int]]) -> tuple[str, ...]:
     """The columns of the contacts dump of ``case`` with the wall fixes ``fixes`` (fix ID,
-    wall number from 1, particle type; harness.lammps.script.wall_fixes): the atoms', then
+    wall number from 1, particle type; harness.engines.lammps.script.wall_fixes): the atoms', then
     each fix's contact flag (``f_ID[1]``) and the force it applied along its wall's axis
     (``f_ID[2+axis]``)."""
     columns = list(ATOM_COLUMNS)

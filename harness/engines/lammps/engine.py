@@ -1,7 +1,7 @@
 """Finding and running LAMMPS (``lmp``), and the engine ``attrition check --engine
 lammps`` compares with the reference in its lammps dialect: the mechanics as LAMMPS
 computes them, the wear post-processed from its contacts of every step
-(harness.lammps.contacts, harness.postprocess)."""
+(harness.engines.lammps.contacts, harness.engines.postprocess)."""
 
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ def run_case_lammps(
     launcher: Sequence[str] | None = None,
 ) -> CaseRun:
     """Write ``case``'s data and script (``options``) into ``workdir``, run them with
-    ``binary`` behind ``launcher`` (harness.engine.run_program) and time it; raise
+    ``binary`` behind ``launcher`` (harness.engines.process.run_program) and time it; raise
     LammpsError on failure."""
     options = options or LammpsOptions()
     started = time.perf_counter()
@@ -77,7 +77,7 @@ class LammpsRun(CaseRun):
     """A LAMMPS run of a case, with its wear post-processed (None: only the mechanics)."""
 
     wear: WearSamples | None = None
-    #: what the report says of the wear (harness.postprocess.NOTE), None without it
+    #: what the report says of the wear (harness.engines.postprocess.NOTE), None without it
     post_processed: str | None = None
     #: wall time (s) of reading the contacts and post-processing the wear
     postprocess_s: float = 0.0
@@ -101,7 +101,7 @@ class LammpsRun(CaseRun):
 
 def post_processed_reason(case: Case) -> str | None:
     """Why LAMMPS' run of ``case`` is compared on its mechanics only (the wear cannot be
-    post-processed: harness.postprocess.not_post_processable), else None."""
+    post-processed: harness.engines.postprocess.not_post_processable), else None."""
     reason = not_post_processable(case)
     if reason is None:
         return None
@@ -122,7 +122,7 @@ class LammpsEngine:
         return find_lammps(explicit)
 
     def not_runnable(self, case: Case) -> str | None:
-        """What of ``case``'s mechanics LAMMPS cannot express (harness.lammps.script)."""
+        """What of ``case``'s mechanics LAMMPS cannot express (harness.engines.lammps.script)."""
         return unsupported(case)
 
     def mechanics_only_reason(self, case: Case) -> str | None:
@@ -145,8 +145,8 @@ class LammpsEngine:
         """Run ``case`` with ``binary`` in ``workdir``; where its wear can be
         post-processed, with the contacts dump, whose records are post-processed and
         which is then deleted (an assembly's is some 100 MB). Raises LammpsError if
-        LAMMPS fails, ValueError (harness.lammps.contacts.ContactDumpError,
-        harness.postprocess.RecordError) if its contacts dump is not the run's."""
+        LAMMPS fails, ValueError (harness.engines.lammps.contacts.ContactDumpError,
+        harness.engines.postprocess.RecordError) if its contacts dump is not the run's."""
         wear = post_processed_reason(case) is None
         options = LammpsOptions(contacts=wear)
         out = run_case_lammps(binary, case, workdir, options, timeout_s, launcher)

@@ -3,7 +3,7 @@ Debian's LAMMPS 20220106 (``pair_style granular``, ``fix wall/gran granular``).
 
 LAMMPS scripts can run shell commands (``shell``, ``python``, ``print ... file``,
 variables expanded from ``${}``, ``$()`` and ``v_``), so the rules of the LIGGGHTS
-writer hold, with its validators (harness/script.py: ``number``, ``name``,
+writer hold, with its validators (harness/engines/liggghts/script.py: ``number``, ``name``,
 ``file_name``): nothing of a case reaches the script but numbers formatted here from
 validated floats and ints, and names checked against a strict pattern. Text fields such
 as ``description`` never appear.
@@ -12,7 +12,7 @@ The setup, and why each choice (docs/harness.md, "LAMMPS"): per type pair
 ``hertz KN C damping tsuji tangential mindlin KT XGT MU`` with KN = 4/3 Y*, KT = 8 G*,
 XGT = 2 sqrt(G*/Y*) and C solved from the restitution (Hooke: ``hooke KN GAMMA damping
 velocity tangential linear_history KN 1 MU``), the coefficients the reference's lammps
-dialect computes with (refmodel.contact.lammps); the same for each plane wall and
+dialect computes with (harness.engines.lammps.coefficients); the same for each plane wall and
 particle type, in a ``fix wall/gran granular`` of its own.
 """
 
@@ -37,7 +37,7 @@ from harness.engines.liggghts.script import (
 from refmodel.case.model import Case
 from refmodel.case.scene import Scene, build_scene
 
-#: the words of refmodel.contact.lammps' coefficients that are not numbers
+#: the words of harness.engines.lammps.coefficients' coefficients that are not numbers
 COEFFICIENT_KEYWORDS = frozenset(
     {
         "hertz",
@@ -63,12 +63,12 @@ class LammpsOptions:
     data_file: str = "data.atoms"
     #: also dump, at every step, what post-processing the wear needs: every atom's state,
     #: force and torque and each wall fix's ``contacts`` flag and axial force, in binary
-    #: (harness.lammps.contacts)
+    #: (harness.engines.lammps.contacts)
     contacts: bool = False
     contacts_file: str = "dump.contacts.bin"
 
     def dumps(self, case: Case) -> tuple[tuple[str, int, str], ...]:
-        """The dumps of the samples (harness.script.sample_dumps)."""
+        """The dumps of the samples (harness.engines.liggghts.script.sample_dumps)."""
         return sample_dumps(case, self.dump_file, self.last_dump_file)
 
 
@@ -78,7 +78,7 @@ MAX_GROUPS = 32
 
 def unsupported(case: Case, scene: Scene | None = None) -> str | None:
     """What of ``case`` LAMMPS cannot express as the reference's lammps dialect computes
-    it (naming the case field), else None: refmodel.contact.lammps.lammps_unsupported;
+    it (naming the case field), else None: harness.engines.lammps.coefficients.lammps_unsupported;
     and what this script cannot write: LAMMPS has at most 32 groups, ``all`` and one a
     particle type where there are walls. ``scene``: the case's, if built already."""
     types = len(particle_types(case))
@@ -92,7 +92,8 @@ def unsupported(case: Case, scene: Scene | None = None) -> str | None:
 
 def _checked(word: str) -> str:
     """A coefficient word as it may reach the script: one of COEFFICIENT_KEYWORDS, or a
-    number, written anew by harness.script.number (ValueError for anything else)."""
+    number, written anew by harness.engines.liggghts.script.number (ValueError for
+    anything else)."""
     if word in COEFFICIENT_KEYWORDS:
         return word
     return number(float(word))
@@ -101,7 +102,7 @@ def _checked(word: str) -> str:
 def coefficient_words(case: Case, scene: Scene, ti: int, tj: int, wall: bool) -> str:
     """The model of contacts between types ``ti`` (a particle's) and ``tj`` (a particle's,
     or with ``wall`` a wall's), 1-based, in LAMMPS' words (``hertz KN C damping tsuji
-    tangential mindlin KT XGT MU`` ...): refmodel.contact.lammps.coefficients, each word
+    tangential mindlin KT XGT MU`` ...): harness.engines.lammps.coefficients.coefficients, each word
     checked."""
     words = lammps.coefficients(case, scene, ti - 1, tj - 1, wall).words()
     return " ".join(_checked(w) for w in words)
@@ -179,7 +180,7 @@ def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
 
 
 def _contact_dumps(case: Case, options: LammpsOptions) -> list[str]:
-    """Every step, every atom: the columns harness.lammps.contacts reads
+    """Every step, every atom: the columns harness.engines.lammps.contacts reads
     (``contact_columns``), in binary (the file name ends in ``.bin``): the text of %.17g
     costs LAMMPS 3-7 s on an assembly's 4000 steps, the binary 0.2 s."""
     fixes = [(name(fix_id), k, t) for fix_id, k, t in wall_fixes(case)]

@@ -35,7 +35,7 @@ LIGGGHTS_DIALECT = LIGGGHTS_NAME
 
 @dataclass(frozen=True)
 class LiggghtsEngine:
-    """A LIGGGHTS binary driven through an input script (harness/script.py)."""
+    """A LIGGGHTS binary driven through an input script (harness/engines/liggghts/script.py)."""
 
     name: str
     summary: str
@@ -81,8 +81,8 @@ class LiggghtsEngine:
         timeout_s: float = 300.0,
         launcher: Sequence[str] | None = None,
     ) -> CaseRun:
-        """Run ``case`` with ``binary`` in ``workdir`` (harness.engine.run_case_liggghts);
-        raises LiggghtsError if LIGGGHTS fails."""
+        """Run ``case`` with ``binary`` in ``workdir`` (:func:`run_case_liggghts`); raises
+        LiggghtsError if LIGGGHTS fails."""
         return run_case_liggghts(binary, case, workdir, ScriptOptions(), timeout_s, launcher)
 
 

@@ -1,9 +1,9 @@
 """LIGGGHTS 3.8's own bounds on a scene: properties of the LIGGGHTS engines, not of the
-model (the reference computes any scene its equations can; refmodel/case.py).
+model (the reference computes any scene its equations can; refmodel/case/).
 
 LIGGGHTS checks these while it reads the properties (``global_properties.cpp``,
 ``sanity_checks``; units si) and stops with an ERROR; a case outside them is "not
-runnable" in a LIGGGHTS engine (harness/engines.py), which ``attrition check`` reports
+runnable" in a LIGGGHTS engine (harness/engines/registry.py), which ``attrition check`` reports
 with the reason instead of running it.
 """
 
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from refmodel.case.model import Case
 
-#: the tangential model the add-on (harness/liggghts_addon) adds to LIGGGHTS 3.8,
+#: the tangential model the add-on (harness/engines/liggghts/addon/) adds to LIGGGHTS 3.8,
 #: registered at run time
 ADDON_TANGENTIAL = ("history/attrition",)
 

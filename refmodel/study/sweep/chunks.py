@@ -44,7 +44,7 @@ def run_chunks(
     chunk: int = CHUNK_MEMBERS,
 ) -> Iterator[tuple[list[Member], list[MemberResult]]]:
     """Members ``start`` to ``stop`` run in chunks of ``chunk`` through
-    refmodel.ensemble.run_members, in member order: each chunk's members and results.
+    refmodel.integrate.ensemble.run_members, in member order: each chunk's members and results.
     ``progress(done)`` counts the members done."""
     for block, _cases, results in run_built_chunks(sweep, start, stop, mode, progress, chunk):
         yield block, results

@@ -27,7 +27,7 @@ from refmodel.study.expect import AXIS, RESULT_ARRAYS
 #: keys of an ``[[expect]]`` table of a sweep file
 KEYS = ("quantity", "particle", "closed_form", "tolerance", "floor", "at_least", "note")
 #: the per-particle quantities a MemberResult holds an array of (its field named by
-#: refmodel.expect.RESULT_ARRAYS where the name differs)
+#: refmodel.study.expect.RESULT_ARRAYS where the name differs)
 _ARRAYS = (
     "attrition",
     "attrition_erosive",

@@ -29,7 +29,7 @@ class Column:
     unit: str
 
 
-#: the first contact's outcome (refmodel.outcome.ContactOutcome), empty without contact
+#: the first contact's outcome (refmodel.integrate.outcome.ContactOutcome), empty without contact
 CONTACT_COLUMNS = (
     Column("restitution", "1"),
     Column("tangential_restitution", "1"),
