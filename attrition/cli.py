@@ -7,9 +7,10 @@ from __future__ import annotations
 import harness.cli
 import refmodel.cli
 import service.cli
+from refmodel.console import Commands
 
 # Commands: every help rendered as written (paragraphs, brackets), as in the packages' apps
-app = refmodel.cli.Commands(add_completion=False, no_args_is_help=True, help=__doc__)
+app = Commands(add_completion=False, no_args_is_help=True, help=__doc__)
 # each package owns its commands; added without a name, they stay top-level commands
 # (attrition run, attrition check, attrition serve ...), in this order in the help
 for commands in (refmodel.cli.app, harness.cli.app, service.cli.app):

@@ -24,7 +24,7 @@ from harness.engines.registry import engine as engine_called
 from harness.fuzz.run import DEFAULT_SEED, SHRINK_AT_MOST
 from refmodel.case.files import bundled_cases
 from refmodel.case.model import Case
-from refmodel.cli import (
+from refmodel.console import (
     Commands,
     console,
     description_column,
@@ -239,7 +239,7 @@ def _check_sweep(
 
     from harness.check.sweeps import check_sweep, write_sweep_check
     from refmodel.case.errors import CaseError
-    from refmodel.cli import _print_expectations
+    from refmodel.console import print_expectations
     from refmodel.study.sweep import SweepError, sweep_from_arguments
 
     try:
@@ -276,7 +276,7 @@ def _check_sweep(
     for name, checks in (("reference", result.reference_expect), (engine, result.engine_expect)):
         if checks:
             console.print(Text(f"expectations in {name}", style="bold"))
-            _print_expectations([c.record() for c in checks])
+            print_expectations([c.record() for c in checks])
     if report is not None:
         written = write_sweep_check(result, report)
         console.print(f"report in {report}/ ({', '.join(p.name for p in written)})")

@@ -1,30 +1,35 @@
-"""The reference model's commands of ``attrition`` (run, advise, run-all, cases, expect,
-sweep), and what the other packages' commands share: the typer app that renders help as
-written (Commands) and the consoles that print messages as they are, with their helpers
-(attrition/cli.py joins the commands)."""
+"""The reference model's commands of ``attrition``: run, advise, run-all, cases, expect
+and sweep (attrition/cli.py joins them with the other packages' commands; what they
+share is refmodel/console.py)."""
 
 from __future__ import annotations
 
-import inspect
-import re
-from collections.abc import Callable
 from functools import partial
 from pathlib import Path
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.markup import escape
-from rich.progress import BarColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
+from rich.progress import TimeRemainingColumn
 from rich.table import Table
 from rich.text import Text
-from typer.core import HAS_RICH, TyperArgument, TyperCommand, TyperGroup, TyperOption
-from typer.models import CommandFunctionType
 
 from refmodel.case.errors import CaseError
-from refmodel.case.files import bundled_cases, load_case
+from refmodel.case.files import bundled_cases
 from refmodel.case.model import Case
 from refmodel.case.pipeline import compile_pipeline
+from refmodel.console import (
+    Commands,
+    HelpGroup,
+    console,
+    fail,
+    load_or_exit,
+    print_expectations,
+    progress_bar,
+    table_title,
+    verdict,
+    warning,
+    with_steps,
+)
 from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.modes import DEFAULT, STANDARD, fixed_step_mode
 from refmodel.integrate.output import summary, write_outputs
@@ -34,166 +39,11 @@ from refmodel.study.expect import CaseChecks, UpdateError, check_case, run_for, 
 from refmodel.study.sweep import SweepError, parse_shard, shard_range, sweep_from_arguments
 from refmodel.study.sweep_report import SweepOutputError, merge, run_sweep
 
-T = TypeVar("T")
-
-# -- help text: paragraphs, shown as written ----------------------------------------------
-
-#: what rich reads as an emoji code (rich/_emoji_replace.py): ``:name:``, no space inside
-_EMOJI_CODE = re.compile(r":\S*?:")
-
-
-def _as_written(text: str) -> str:
-    """Rich markup that renders as ``text`` itself: brackets escaped (``[[expect]]``,
-    ``[a-z0-9_]``, ``[default: ...]``), and every ``:name:`` split by an empty tag after
-    its first colon, because rich turns an emoji's name between colons into the emoji
-    (the ``:A:`` of ``loguniform:A:B:N`` into a letter A in a red square) and has no
-    escape for that."""
-    cuts, pos = [0], 0
-    while (code := _EMOJI_CODE.search(text, pos)) is not None:
-        cuts.append(code.start() + 1)
-        pos = code.end() - 1  # a code's closing colon may open the next one
-    cuts.append(len(text))
-    return "[none][/none]".join(escape(text[a:b]) for a, b in zip(cuts, cuts[1:], strict=False))
-
-
-def help_text(text: str | None, markup: bool, option: bool = False) -> str | None:
-    """``text`` (a docstring, or an ``option``'s help) as typer should get it: one line a
-    paragraph, since a docstring's line breaks are where its source wraps, not where the
-    reader's terminal does (typer keeps them in the commands list and in every paragraph
-    but the first). A paragraph that starts with click's ``\\b`` keeps its lines (a list,
-    an example). With ``markup`` (typer renders rich markup): every line as written
-    (_as_written), never read as markup."""
-    if not text:
-        return text
-    paragraphs = []
-    for k, paragraph in enumerate(re.split(r"\n[ \t]*\n", inspect.cleandoc(text))):
-        if paragraph.startswith("\b"):
-            lines = [line.rstrip() for line in paragraph[1:].lstrip("\n").splitlines()]
-            # typer keeps the lines behind the marker in an option's help and in a
-            # command's first paragraph; the other paragraphs it prints as they are (and
-            # the marker as an empty line); click (no markup) reads it everywhere
-            marker = not markup or option or k == 0
-        else:
-            lines = [" ".join(line.strip() for line in paragraph.splitlines())]
-            marker = False
-        body = "\n".join(map(_as_written, lines) if markup else lines)
-        paragraphs.append("\b\n" + body if marker else body)
-    return "\n\n".join(paragraphs)
-
-
-class _HelpAsWritten:
-    """Rewrites a typer command's help, short help, epilog and parameters' help with
-    help_text when it is built; typer then renders paragraphs, and brackets as written."""
-
-    help: str | None
-    short_help: str | None
-    epilog: str | None
-    params: list[Any]
-    rich_markup_mode: Any
-
-    def _rewrite_help(self) -> None:
-        # as typer decides at render time: rich markup unless rich is off or the mode is not
-        markup = HAS_RICH and self.rich_markup_mode == "rich"
-        self.help = help_text(self.help, markup)
-        self.short_help = help_text(self.short_help, markup)
-        self.epilog = help_text(self.epilog, markup)
-        for param in self.params:
-            if isinstance(param, TyperOption | TyperArgument):
-                param.help = help_text(param.help, markup, option=True)
-
-
-class HelpCommand(_HelpAsWritten, TyperCommand):
-    """A command whose help typer renders as written (_HelpAsWritten)."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self._rewrite_help()
-
-
-class HelpGroup(_HelpAsWritten, TyperGroup):
-    """A group of commands whose own help typer renders as written (_HelpAsWritten);
-    its commands are HelpCommand or HelpGroup (Commands builds them so)."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self._rewrite_help()
-
-
-class Commands(typer.Typer):
-    """The typer app of every package's commands (and of ``attrition`` itself): groups
-    are HelpGroup and commands HelpCommand (a ``cls`` given must derive from them), so
-    that every help is rendered the same way, as written."""
-
-    def __init__(self, *, cls: type[HelpGroup] = HelpGroup, **kwargs: Any) -> None:
-        super().__init__(cls=cls, **kwargs)
-
-    def command(
-        self, name: str | None = None, *, cls: type[TyperCommand] | None = None, **kwargs: Any
-    ) -> Callable[[CommandFunctionType], CommandFunctionType]:
-        return super().command(name, cls=cls or HelpCommand, **kwargs)
-
-
-# -- the consoles: what a message carries is shown as it is -----------------------------
-
 app = Commands()
-#: stdout and stderr of every command; no markup and no emoji codes, so that an error's
-#: text, a case's name, a path or a value prints as it is (a case name's pattern
-#: ``^[a-z0-9_]+$``, ``[materials]``); our own styling is Text (error, warning, verdict)
-console = Console(markup=False, emoji=False)
-err_console = Console(stderr=True, markup=False, emoji=False)
-
-
-def error(message: object, label: str = "error:", soft_wrap: bool = False) -> None:
-    """``label message`` on stderr, the label in red."""
-    err_console.print(Text.assemble((label, "red"), " ", str(message)), soft_wrap=soft_wrap)
-
-
-def warning(message: object, to: Console = err_console) -> None:
-    """``warning: message`` on ``to`` (stderr), the label in yellow."""
-    to.print(Text.assemble(("warning:", "yellow"), " ", str(message)), soft_wrap=True)
-
-
-def verdict(passed: bool) -> Text:
-    """pass in green or FAIL in red."""
-    return Text("pass", style="green") if passed else Text("FAIL", style="red")
-
-
-def table_title(*parts: str | Text) -> Text:
-    """A table's title from plain and styled parts, in the style rich gives a str title."""
-    return Text.assemble(*parts, style="table.title")
-
-
-def description_column() -> TextColumn:
-    """A progress bar's column of its task's description (case names, statuses), as it is."""
-    return TextColumn("{task.description}", markup=False)
-
-
-def progress_bar(title: str, unit: str, quiet: bool, last: ProgressColumn) -> Progress:
-    """A progress bar on stderr, gone when done: ``title``, the bar, done/total ``unit``."""
-    # a column's text is a format string: a title's braces (a file's name) stay braces
-    literal = title.replace("{", "{{").replace("}", "}}")
-    return Progress(
-        TextColumn(literal, style="bold", markup=False),
-        BarColumn(),
-        TextColumn(f"{{task.completed}}/{{task.total}} {unit}"),
-        last,
-        console=err_console,
-        disable=quiet,
-        transient=True,
-    )
-
-
-def load_or_exit(path: Path) -> Case:
-    """The case in ``path``; if it is invalid, its errors on stderr and exit status 2."""
-    try:
-        return load_case(path)
-    except CaseError as err:
-        err_console.print(Text.assemble(("invalid case", "red"), "\n", str(err)))
-        raise typer.Exit(2) from None
 
 
 def _run_with_progress(case: Case, quiet: bool, mode: FixedStepMode = STANDARD) -> Result:
-    return _with_steps(case.name, quiet, lambda tick: run_case(case, progress=tick, mode=mode))
+    return with_steps(case.name, quiet, lambda tick: run_case(case, progress=tick, mode=mode))
 
 
 def _summary_table(result: Result) -> Table:
@@ -237,8 +87,7 @@ def run_command(
     try:
         mode = fixed_step_mode(integrator)
     except ValueError as err:
-        error(f"--integrator: {err}")
-        raise typer.Exit(2) from None
+        raise fail(f"--integrator: {err}") from None
     case = load_or_exit(case_file)
     if explain:
         console.print(compile_pipeline(case).explain(), highlight=False)
@@ -341,13 +190,6 @@ def cases_command() -> None:
     console.print(table)
 
 
-def _with_steps(title: str, quiet: bool, work: Callable[[Callable[[int, int], None]], T]) -> T:
-    """``work(tick)`` under a progress bar of steps that ``tick(step, steps)`` moves."""
-    with progress_bar(title, "steps", quiet, TimeRemainingColumn()) as bar:
-        task = bar.add_task("run")
-        return work(lambda step, steps: bar.update(task, completed=step, total=steps))
-
-
 def _expect_table(checks: CaseChecks) -> Table:
     """One row an entry of one case's ``[[expect]]`` (and one more where the converged
     mode is held to it too)."""
@@ -387,15 +229,13 @@ def expect_command(
 
     if update:
         if not cases:
-            error("--update needs the case files to rewrite")
-            raise typer.Exit(2)
+            raise fail("--update needs the case files to rewrite")
         for path in cases:
             load_or_exit(path)
             try:
-                done = _with_steps(path.stem, quiet, partial(update_file, path))
+                done = with_steps(path.stem, quiet, partial(update_file, path))
             except UpdateError as err:
-                error(err)
-                raise typer.Exit(2) from None
+                raise fail(err) from None
             for u in done:
                 console.print(
                     f"{path}: expect[{u.index}] {u.entry.quantity}: {u.old!r} -> {u.new!r}",
@@ -406,7 +246,7 @@ def expect_command(
     loaded = [load_or_exit(p) for p in (cases or bundled_cases())]
     missed = entries = 0
     for case in loaded:
-        result = _with_steps(case.name, quiet, partial(run_for, case))
+        result = with_steps(case.name, quiet, partial(run_for, case))
         checks = check_case(case, result)
         if checks.checks and not quiet:
             console.print(_expect_table(checks))
@@ -440,11 +280,6 @@ sweep_app = Commands(
     "joins the shards of one.",
 )
 app.add_typer(sweep_app, name="sweep")
-
-
-def _fail(err: Exception) -> typer.Exit:
-    error(err, soft_wrap=True)
-    return typer.Exit(2)
 
 
 @sweep_app.command("run")
@@ -493,7 +328,7 @@ def sweep_run_command(
                 "shard must draw the same values"
             )
     except (SweepError, CaseError, ValueError) as err:
-        raise _fail(err) from None
+        raise fail(err, soft_wrap=True) from None
     start, stop = shard_range(sweep.total, k, n)
     if out is None:
         out = Path("out") / "sweeps" / sweep.name
@@ -513,7 +348,7 @@ def sweep_run_command(
         try:
             sweep.validate(start, stop, lambda done: bar.update(task, completed=done))
         except SweepError as err:
-            raise _fail(err) from None
+            raise fail(err, soft_wrap=True) from None
     with progress_bar(sweep.name, "members", quiet, TimeRemainingColumn()) as bar:
         task = bar.add_task("run", total=stop - start)
         meta = run_sweep(
@@ -525,32 +360,9 @@ def sweep_run_command(
         highlight=False,
         soft_wrap=True,
     )
-    failed = _print_expectations(meta["expect"])
+    failed = print_expectations(meta["expect"])
     if failed:
         raise typer.Exit(1)
-
-
-def _print_expectations(records: list[dict[str, Any]]) -> int:
-    """One line a sweep [[expect]] entry (refmodel.sweep_expect); how many fail."""
-    for r in records:
-        of = f" of particle {r['particle']}" if "particle" in r else ""
-        worst = (
-            f", worst {r['worst']:.2g} of the allowed error (member {r['worst_member']})"
-            if r["applied"]
-            else ""
-        )
-        few = f", needs {r['at_least']}" if r["applied"] + r["unavailable"] < r["at_least"] else ""
-        mute = f", {r['unavailable']} not given by the engine" if r["unavailable"] else ""
-        first = f"; first failure {r['first_failure']}" if r["first_failure"] else ""
-        console.print(
-            Text.assemble(
-                verdict(r["passed"]),
-                f" {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
-                f"{mute}{few}{worst}{first}",
-            ),
-            soft_wrap=True,
-        )
-    return sum(not r["passed"] for r in records)
 
 
 @sweep_app.command("merge")
@@ -567,7 +379,7 @@ def sweep_merge_command(
     try:
         where, meta = merge(folders, out)
     except SweepOutputError as err:
-        raise _fail(err) from None
+        raise fail(err, soft_wrap=True) from None
     console.print(
         f"merged {len(folders)} shard(s), {meta['members']['total']} members, into {where}",
         highlight=False,

@@ -6,7 +6,7 @@ from typing import Annotated
 
 import typer
 
-from refmodel.cli import Commands, error
+from refmodel.console import Commands, fail
 
 app = Commands()
 
@@ -32,8 +32,7 @@ def serve_command(
     try:
         settings = Settings.from_env()
     except ValueError as err:
-        error(err)
-        raise typer.Exit(2) from None
+        raise fail(err) from None
 
     def stop(_signum: int, _frame: object) -> None:
         raise SystemExit(0)

@@ -274,7 +274,7 @@ def test_a_path_and_a_message_that_look_like_markup_print_as_they_are(tmp_path: 
     want = f"{case}: particles[0].type: type 3 has no [materials] entry"
     proc = attrition("run", case, cwd=tmp_path)
     assert proc.returncode == 2 and want in proc.stderr, proc.stderr
-    # the same refusal from sweep (refmodel.cli._fail)
+    # the same refusal from sweep (refmodel.console.fail)
     proc = attrition("sweep", case, "--vary", "impact.speed=1,2", cwd=tmp_path)
     assert proc.returncode == 2 and f"error: {want}" in proc.stderr, proc.stderr
     # a value the user typed, quoted back

@@ -186,8 +186,9 @@ def test_refmodel_imports_neither_harness_nor_service() -> None:
 
 
 def test_refmodel_model_modules_import_no_cli_or_plotting_library() -> None:
-    # plots import matplotlib inside the function that draws them
-    model = [m for m in modules("refmodel") if m != "refmodel.cli"]
+    # plots import matplotlib inside the function that draws them; the commands and
+    # the console helpers they share are the modules that use the CLI libraries
+    model = [m for m in modules("refmodel") if m not in ("refmodel.cli", "refmodel.console")]
     loaded = imported_by(model)
     assert not loaded & {*CLI_LIBRARIES, *PLOT_LIBRARIES}, loaded & {
         *CLI_LIBRARIES,
