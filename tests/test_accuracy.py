@@ -385,10 +385,12 @@ def test_a_case_the_converged_mode_refuses_is_reported_with_its_reason(
 def test_cli_all_writes_every_case_and_the_summary(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import harness.cli
+    import harness.cli.accuracy
 
     names = ("normal_pw", "slide_to_roll", "coating_moisture", "newtons_cradle")
-    monkeypatch.setattr(harness.cli, "bundled_cases", lambda: [CASES / f"{n}.toml" for n in names])
+    monkeypatch.setattr(
+        harness.cli.accuracy, "bundled_cases", lambda: [CASES / f"{n}.toml" for n in names]
+    )
     out = tmp_path / "all"
     res = CliRunner().invoke(
         app,

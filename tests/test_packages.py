@@ -203,7 +203,8 @@ def test_harness_imports_no_service() -> None:
 
 
 def test_harness_modules_but_its_commands_import_no_cli_or_plotting_library() -> None:
-    loaded = imported_by([m for m in modules("harness") if m != "harness.cli"])
+    commands = [m for m in modules("harness") if m == "harness.cli" or m.startswith("harness.cli.")]
+    loaded = imported_by([m for m in modules("harness") if m not in commands])
     assert not loaded & {*CLI_LIBRARIES, *PLOT_LIBRARIES}
 
 
