@@ -53,7 +53,7 @@ def run() -> dict[str, float]:
             engine.run(binary, cases[k * 97], Path(tmp) / f"alone{k}")
         out["liggghts_one_s"] = (time.perf_counter() - started) / ALONE
         started = time.perf_counter()
-        checked = check_sweep(sweep, LIGGGHTS_ATTRITION, binary, Path(tmp) / "sweep")
+        checked = check_sweep(sweep, engine, binary, Path(tmp) / "sweep")
         out["check_s"] = time.perf_counter() - started
         out["liggghts_all_s"] = checked.engine_s
         out["processes"] = float(checked.processes)

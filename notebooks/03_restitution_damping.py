@@ -500,7 +500,7 @@ print(
 # velocities.
 
 # %%
-_, liggghts = engine_binary("liggghts-attrition")
+addon, liggghts = engine_binary("liggghts-attrition")
 pair_sweep = make_sweep(
     # e = 0.1 lasts 1.6 ms
     with_changes(pair_case, simulation={"duration": 2e-3, "timestep": sample_all["timestep"]}),
@@ -511,7 +511,7 @@ pair_e = np.array([c.interactions["1-1"].coefficient_restitution for c in pair_m
 approach = pair_case.bodies[0].velocity[0] - pair_case.bodies[1].velocity[0]
 if liggghts is not None:
     with tempfile.TemporaryDirectory() as work:
-        check = check_ensemble(pair_members, "liggghts-attrition", liggghts, Path(work))
+        check = check_ensemble(pair_members, addon, liggghts, Path(work))
     e_liggghts = np.array(
         [-(m.values["vx"][0] - m.values["vx"][1]) / approach for m in check.members]
     )

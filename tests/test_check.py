@@ -345,7 +345,8 @@ def test_liggghts_is_compared_in_its_own_dialect(liggghts_attrition: str, tmp_pa
     percents on this oblique impact), so the check passes."""
     from harness.check.compare import check_case
     from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION
+    from harness.engines.registry import production_engine
 
     case = variant("oblique_pp_30", **{"contact.dialect": "lammps"})
-    report = check_case(case, LIGGGHTS_ATTRITION, liggghts_attrition, tmp_path)
+    report = check_case(case, production_engine(LIGGGHTS_ATTRITION), liggghts_attrition, tmp_path)
     assert report.passed, report.failure_message()

@@ -63,7 +63,8 @@ def _engine(tmp_path: Path, script: Path, *args: str, env: str = "") -> str:
 
 
 def _check(engine: str, case: Case, tmp_path: Path) -> CaseReport:
-    return check_case(case, engine, production_engine(engine).find() or "", tmp_path / "run")
+    chosen = production_engine(engine)
+    return check_case(case, chosen, chosen.find() or "", tmp_path / "run")
 
 
 def _case(name: str, steps: int | None = None) -> Case:
@@ -303,7 +304,9 @@ def test_a_program_that_hangs_times_out_with_what_it_started(tmp_path: Path) -> 
     )
     program.chmod(0o755)
     engine = f"exec:{program}"
-    report = check_case(_case(WALL), engine, str(program), tmp_path / "run", timeout_s=1.0)
+    report = check_case(
+        _case(WALL), production_engine(engine), str(program), tmp_path / "run", timeout_s=1.0
+    )
     assert report.failed and report.error == f"{engine} timed out after 1 s"
     assert not _alive(int((tmp_path / "run" / "sleep.pid").read_text()))
 

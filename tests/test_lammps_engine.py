@@ -17,6 +17,7 @@ from harness.check.compare import check_case, mechanics_case, tolerance
 from harness.engines.lammps.contacts import contact_records, read_binary_dump
 from harness.engines.lammps.engine import post_processed_reason, run_case_lammps
 from harness.engines.lammps.script import LammpsOptions, wall_fixes
+from harness.engines.registry import production_engine
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import load_case
 
@@ -40,7 +41,7 @@ def test_every_one_and_two_body_case_passes(lammps: str, tmp_path: Path, name: s
     """Positions, velocities and spins at every sample within 1e-9 of their scale, in
     the lammps dialect (normal and oblique impacts, walls, gravity, sliding, rolling)."""
     case = load_case(CASES / f"{name}.toml")
-    r = check_case(case, "lammps", lammps, tmp_path)
+    r = check_case(case, production_engine("lammps"), lammps, tmp_path)
     assert r.passed, r.failure_message()
     assert r.error is None  # every sample of the reference was dumped and compared
     # the wear post-processed where it does not feed back (tests/test_postprocess.py)
@@ -72,7 +73,7 @@ def test_variants_pass(lammps: str, tmp_path: Path, label: str) -> None:
     name, changes = VARIANTS[label]
     if "contact.tangential" in changes:
         changes = {**changes, "contact.settings": {}}
-    r = check_case(variant(name, **changes), "lammps", lammps, tmp_path)
+    r = check_case(variant(name, **changes), production_engine("lammps"), lammps, tmp_path)
     assert r.passed, r.failure_message()
     assert r.error is None
 
@@ -152,7 +153,9 @@ def test_a_planted_disagreement_fails_and_names_the_quantity(
     word: int,
     planted: str,
 ) -> None:
-    unplanted = check_case(load_case(CASES / f"{case}.toml"), "lammps", lammps, tmp_path / "as is")
+    unplanted = check_case(
+        load_case(CASES / f"{case}.toml"), production_engine("lammps"), lammps, tmp_path / "as is"
+    )
     assert unplanted.passed, unplanted.failure_message()
     wrapper = _planted_lammps(tmp_path, lammps, command, word)
     report = tmp_path / "report"

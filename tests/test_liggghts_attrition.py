@@ -24,6 +24,7 @@ from harness.engines.liggghts.script import (
     write_script,
 )
 from harness.engines.process import mpi_launcher
+from harness.engines.registry import production_engine
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import load_case
 from refmodel.case.model import Case
@@ -54,7 +55,7 @@ def test_attrition_matches_the_reference(
 ) -> None:
     """Every per-atom output, through the harness's cross-check (harness/compare.py)."""
     case = variant(name)
-    report = check_case(case, "liggghts-attrition", liggghts_attrition, tmp_path)
+    report = check_case(case, production_engine("liggghts-attrition"), liggghts_attrition, tmp_path)
     assert report.passed, report.failure_message()
     assert report.mechanics_only is None
     compared = {q.name for q in report.quantities}
@@ -184,7 +185,7 @@ def test_effects_are_checked_with_wear(
     """A case with simulation.effects is checked with its wear: the add-on, told only
     the stages the reference runs, agrees with it on every output those stages give."""
     case = report_case(variant(name, **{"simulation.effects": effects}))
-    report = check_case(case, "liggghts-attrition", liggghts_attrition, tmp_path)
+    report = check_case(case, production_engine("liggghts-attrition"), liggghts_attrition, tmp_path)
     assert report.passed, report.failure_message()
     assert report.mechanics_only is None
     compared = {q.name for q in report.quantities}

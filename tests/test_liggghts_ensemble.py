@@ -81,7 +81,7 @@ def test_every_member_is_within_the_single_case_tolerances(
     members = _members(base, 8, 4)
     if base == "chung_ooi_4_alumina_oblique":  # one material: one process
         members = _members(base, 8, 4, stiffness=False)
-    check = check_ensemble(members, engine, binary, tmp_path)
+    check = check_ensemble(members, liggghts_engine(engine), binary, tmp_path)
     assert check.error is None
     assert len(check.members) == len(members)
     assert check.passed, [m.errors for m in check.members if not m.passed]
@@ -97,7 +97,9 @@ def test_two_ranks_run_an_ensemble(liggghts_attrition: str, tmp_path: Path) -> N
     if shutil.which("mpirun") is None:
         pytest.fail("mpirun is missing; make setup installs openmpi-bin")
     members = _members("oblique_pp_30", 8, 5)
-    check = check_ensemble(members, LIGGGHTS_ATTRITION, liggghts_attrition, tmp_path, np_ranks=2)
+    check = check_ensemble(
+        members, liggghts_engine(LIGGGHTS_ATTRITION), liggghts_attrition, tmp_path, np_ranks=2
+    )
     assert check.passed, check.error or [m.errors for m in check.members if not m.passed]
 
 

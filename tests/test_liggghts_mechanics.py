@@ -17,6 +17,7 @@ import pytest
 from conftest import BUNDLED, variant
 
 from harness.check.compare import check_case
+from harness.engines.registry import production_engine
 
 pytestmark = pytest.mark.liggghts
 
@@ -30,7 +31,7 @@ def test_mechanics_match_stock_liggghts(
     name: str, tangential: str, liggghts: str, tmp_path: Path
 ) -> None:
     case = variant(name, **{"contact.tangential": tangential, "contact.settings": {}})
-    report = check_case(case, "liggghts", liggghts, tmp_path)
+    report = check_case(case, production_engine("liggghts"), liggghts, tmp_path)
     assert report.passed, report.failure_message()
     assert {q.name for q in report.quantities} >= {"x", "v", "omega"}
     assert report.samples >= 2

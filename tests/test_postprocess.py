@@ -41,6 +41,7 @@ from harness.engines.postprocess import (
     read_records,
     write_records,
 )
+from harness.engines.registry import production_engine
 from refmodel.case.files import load_case, with_changes
 from refmodel.case.model import Case
 from refmodel.contact.kinematics import ParticleColumns
@@ -195,7 +196,7 @@ def test_the_end_of_step_velocities_fail_the_check_and_name_the_wear(
         return ParticleColumns.of(x, v, w, d[:, :, 16].ravel(), d[:, :, 17].ravel())
 
     monkeypatch.setattr(lammps_contacts, "_half_step", end_of_step)
-    report = check_case(case, "lammps", lammps, tmp_path)
+    report = check_case(case, production_engine("lammps"), lammps, tmp_path)
     failed = {q.name for q in report.quantities if not q.passed}
     assert "attrition_abrasive" in failed and not failed & {"x", "v", "omega"}
     assert report.failure_message().startswith(("attrition", "attritionFlux"))

@@ -92,7 +92,9 @@ def shard(items: Sequence[Case], k: int, n: int) -> list[Case]:
     return list(items[k - 1 :: n])
 
 
-def _check_one(case: Case, engine: str, binary: str, workroot: str | None, np: int) -> CaseReport:
+def _check_one(
+    case: Case, engine: ProductionEngine, binary: str, workroot: str | None, np: int
+) -> CaseReport:
     root = Path(workroot) if workroot is not None else None
     with run_folder(root, case.name, "check") as workdir:
         return check_case(case, engine, binary, workdir, np)
@@ -112,13 +114,13 @@ def run_checks(
     reports: dict[str, CaseReport] = {}
     if jobs <= 1 or len(cases) <= 1:
         for case in cases:
-            reports[case.name] = _check_one(case, choice.engine.name, choice.binary, root, np)
+            reports[case.name] = _check_one(case, choice.engine, choice.binary, root, np)
             if done is not None:
                 done(reports[case.name])
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = [
-                pool.submit(_check_one, case, choice.engine.name, choice.binary, root, np)
+                pool.submit(_check_one, case, choice.engine, choice.binary, root, np)
                 for case in cases
             ]
             for future in as_completed(futures):

@@ -25,7 +25,7 @@ from harness.engines.dumps import compared_quantities, dumped_column
 from harness.engines.liggghts.engine import LiggghtsError, run_liggghts
 from harness.engines.liggghts.limits import ADDON_TANGENTIAL
 from harness.engines.process import EngineError, mpi_launcher
-from harness.engines.registry import production_engine
+from harness.engines.protocol import ProductionEngine
 from refmodel.case.files import with_changes
 from refmodel.case.model import CHECK_QUANTITIES, Case
 from refmodel.case.scene import Particles
@@ -298,34 +298,33 @@ def compare(
 
 def check_case(
     case: Case,
-    engine: str,
+    engine: ProductionEngine,
     binary: str,
     workdir: Path,
     np: int = 1,
     timeout_s: float = 600.0,
 ) -> CaseReport:
-    """Run ``case`` with ``binary`` as the production engine named ``engine`` and with
-    the reference (in the engine's dialect: ``reference_case``); compare them.
+    """Run ``case`` with ``binary`` as the production ``engine`` and with the reference
+    (in the engine's dialect: ``reference_case``); compare them.
 
     Where the engine runs only the mechanics of a case (``mechanics_only_reason``:
     stock LIGGGHTS, a setting the add-on lacks), both run the case without its wear
     (:func:`mechanics_case`). A case outside the engine's limits is not run: its report
     says why (``not_runnable``)."""
-    eng = production_engine(engine)
     start = time.perf_counter()
     run, shortened_to = shortened(case)
-    mechanics_only = eng.mechanics_only_reason(run)
+    mechanics_only = engine.mechanics_only_reason(run)
     if mechanics_only is not None:
         run = mechanics_case(run)
     report = CaseReport(
         case=case.name,
-        engine=engine,
+        engine=engine.name,
         binary=binary,
         np=np,
         bodies=len(case.bodies),
         steps=run.simulation.steps,
         passed=False,
-        not_runnable=eng.not_runnable(run),
+        not_runnable=engine.not_runnable(run),
         shortened_to=shortened_to,
         mechanics_only=mechanics_only,
     )
@@ -335,7 +334,7 @@ def check_case(
     launcher = mpi_launcher(np)
     started = time.perf_counter()
     try:
-        out = eng.run(binary, run, workdir, timeout_s, launcher)
+        out = engine.run(binary, run, workdir, timeout_s, launcher)
         report.engine_s = out.wall_s
         report.post_processed = getattr(out, "post_processed", None)
         report.postprocess_s = getattr(out, "postprocess_s", 0.0)
@@ -347,11 +346,11 @@ def check_case(
         report.elapsed_s = time.perf_counter() - start
         return report
     except (OSError, ValueError, IndexError) as err:
-        report.error = f"cannot read the output of {engine}: {err}"
+        report.error = f"cannot read the output of {engine.name}: {err}"
         report.elapsed_s = time.perf_counter() - start
         return report
     started = time.perf_counter()
-    run = eng.reference_case(run)
+    run = engine.reference_case(run)
     result = run_case(run)
     report.reference_s = time.perf_counter() - started
     wear = mechanics_only is None
@@ -359,7 +358,7 @@ def check_case(
     missing = [step for step in result.samples.step if step not in frames]
     if missing:
         report.error = (
-            f"{engine} dumped {report.samples} of the reference's "
+            f"{engine.name} dumped {report.samples} of the reference's "
             f"{len(result.samples.step)} samples (missing: step "
             f"{', '.join(str(m) for m in missing[:5])}"
             f"{' ...' if len(missing) > 5 else ''})"

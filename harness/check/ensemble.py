@@ -41,7 +41,6 @@ from harness.check.compare import SCALE_FLOORS, TINY_SCALE, mechanics_case, tole
 from harness.engines.dumps import VECTOR_COLUMNS, dumped_column, quantity_columns
 from harness.engines.process import EngineError, mpi_launcher
 from harness.engines.protocol import ProductionEngine
-from harness.engines.registry import production_engine
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import parse_case
 from refmodel.case.model import Case
@@ -307,29 +306,28 @@ def _compare(
 
 def check_ensemble(
     cases: Sequence[Case],
-    engine: str,
+    engine: ProductionEngine,
     binary: str,
     workroot: Path,
     np_ranks: int = 1,
     timeout_s: float = 600.0,
     progress: Callable[[int, int], None] | None = None,
 ) -> EnsembleCheck:
-    """Run ``cases`` as ensembles (one process a group) in the production engine named
-    ``engine`` (LIGGGHTS, the add-on, LAMMPS) and as reference ensembles, each member in
-    the engine's dialect; compare every member at its last step. ``progress(done,
-    total)`` counts members."""
-    lig: ProductionEngine = production_engine(engine)
-    reasons = {lig.mechanics_only_reason(c) for c in cases}
+    """Run ``cases`` as ensembles (one process a group) in the production ``engine``
+    (LIGGGHTS, the add-on, LAMMPS) and as reference ensembles, each member in the
+    engine's dialect; compare every member at its last step. ``progress(done, total)``
+    counts members."""
+    reasons = {engine.mechanics_only_reason(c) for c in cases}
     mechanics_only = next((r for r in reasons if r is not None), None)
     run = list(cases)
     if mechanics_only is not None:
         run = [mechanics_case(c) for c in cases]
     for c in run:
-        why = lig.not_runnable(c)
+        why = engine.not_runnable(c)
         if why is not None:
-            return EnsembleCheck(engine, [], 0, 0.0, 0.0, mechanics_only, f"{c.name}: {why}")
+            return EnsembleCheck(engine.name, [], 0, 0.0, 0.0, mechanics_only, f"{c.name}: {why}")
     started = time.perf_counter()
-    ours = run_members([lig.reference_case(c) for c in run])
+    ours = run_members([engine.reference_case(c) for c in run])
     reference_s = time.perf_counter() - started
     checks: list[MemberCheck | None] = [None] * len(run)
     launcher = mpi_launcher(np_ranks)
@@ -337,7 +335,7 @@ def check_ensemble(
     parts: list[tuple[list[int], Placement]] = []
     for indices in groups(run):
         placed = place([run[n] for n in indices], f"ensemble_{len(parts)}")
-        if len(indices) > 1 and lig.not_runnable(placed.case) is not None:
+        if len(indices) > 1 and engine.not_runnable(placed.case) is not None:
             # members the engine runs one by one but not together (LAMMPS' Hooke takes
             # one stiffness a pair of types): a process each
             parts += [
@@ -348,14 +346,14 @@ def check_ensemble(
     for g, (indices, placed) in enumerate(parts):
         steps = placed.case.simulation.steps
         try:
-            out = lig.run(binary, placed.case, workroot / f"ensemble_{g}", timeout_s, launcher)
+            out = engine.run(binary, placed.case, workroot / f"ensemble_{g}", timeout_s, launcher)
             frame = out.frames()[-1]
             problem = None if frame.step == steps else f"the dump ends at step {frame.step}"
         except (EngineError, OSError, ValueError, IndexError) as err:
             problem = str(err).splitlines()[0]
         if problem is not None:
             return EnsembleCheck(
-                engine,
+                engine.name,
                 [],
                 len(parts),
                 engine_s,
@@ -374,7 +372,7 @@ def check_ensemble(
         if progress is not None:
             progress(done, len(run))
     return EnsembleCheck(
-        engine,
+        engine.name,
         [c for c in checks if c is not None],
         len(parts),
         engine_s,

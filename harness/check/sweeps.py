@@ -26,6 +26,7 @@ import numpy as np
 from harness.check import ensemble
 from harness.check.ensemble import MemberCheck, check_ensemble
 from harness.engines.dumps import VECTOR_COLUMNS, quantity_columns
+from harness.engines.protocol import ProductionEngine
 from refmodel.study.sweep import Member, Sweep
 from refmodel.study.sweep_expect import ExpectCheck, check_expectations, reference_values
 from refmodel.write import atomic_write
@@ -86,16 +87,16 @@ def _engine_values(
 
 def check_sweep(
     sweep: Sweep,
-    engine: str,
+    engine: ProductionEngine,
     binary: str,
     workroot: Path,
     np_ranks: int = 1,
     progress: Callable[[int], None] | None = None,
 ) -> SweepCheck:
-    """Run every member of ``sweep`` in the production engine named ``engine`` and in the
-    reference; compare them and check the sweep's [[expect]] in both.
-    ``progress(done)`` counts the members."""
-    result = SweepCheck(sweep, engine, binary, np_ranks)
+    """Run every member of ``sweep`` in the production ``engine`` and in the reference;
+    compare them and check the sweep's [[expect]] in both. ``progress(done)`` counts the
+    members."""
+    result = SweepCheck(sweep, engine.name, binary, np_ranks)
     result.engine_expect = [ExpectCheck(e) for e in sweep.expect]
     result.reference_expect = [ExpectCheck(e) for e in sweep.expect]
     began = time.perf_counter()

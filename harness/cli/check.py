@@ -20,6 +20,7 @@ from harness.check.report import ratio, timing_totals, write_report
 from harness.check.sweeps import check_sweep, write_sweep_check
 from harness.cli.options import BinaryOption, SeedOption, VaryOption, ZipOption
 from harness.engines.liggghts.engine import LIGGGHTS_ATTRITION
+from harness.engines.protocol import ProductionEngine
 from harness.engines.registry import PRODUCTION_ENGINES
 from refmodel.case.errors import CaseError
 from refmodel.case.files import bundled_cases
@@ -148,7 +149,7 @@ def check_command(
         err_console.print(Text.assemble(("note:", "yellow"), f" {choice.note}"))
     if sweep is not None:
         _check_sweep(
-            sweep, vary or [], zip_axes, seed, choice.engine.name, choice.binary, np, report, quiet
+            sweep, vary or [], zip_axes, seed, choice.engine, choice.binary, np, report, quiet
         )
         return
     loaded = [load_or_exit(p) for p in (cases or bundled_cases())]
@@ -194,7 +195,7 @@ def _check_sweep(
     vary: list[str],
     zip_axes: bool,
     seed: int | None,
-    engine: str,
+    engine: ProductionEngine,
     binary: str,
     np: int,
     report: Path | None,
@@ -207,7 +208,7 @@ def _check_sweep(
     except (SweepError, CaseError) as err:
         raise fail(err, soft_wrap=True) from None
     console.print(
-        f"sweep {swept.name}: {swept.total} members, {engine} against the reference",
+        f"sweep {swept.name}: {swept.total} members, {engine.name} against the reference",
         highlight=False,
     )
     with tempfile.TemporaryDirectory(prefix="check-sweep-") as tmp:
@@ -223,7 +224,7 @@ def _check_sweep(
     worst = max((c.worst for _, c in result.members), default=0.0)
     console.print(
         f"{len(result.members) - len(failed)} of {len(result.members)} members pass in "
-        f"{engine} (worst {worst:.2g} of the tolerance; {result.processes} {engine} "
+        f"{engine.name} (worst {worst:.2g} of the tolerance; {result.processes} {engine.name} "
         f"process{'es' if result.processes != 1 else ''}, {result.engine_s:.1f} s; reference "
         f"{result.reference_s:.1f} s)" + (f"; failing members {failed[:10]}" if failed else ""),
         highlight=False,
@@ -231,7 +232,8 @@ def _check_sweep(
     )
     if result.mechanics_only:
         console.print(Text.assemble(("mechanics only:", "yellow"), f" {result.mechanics_only}"))
-    for name, checks in (("reference", result.reference_expect), (engine, result.engine_expect)):
+    expectations = (("reference", result.reference_expect), (engine.name, result.engine_expect))
+    for name, checks in expectations:
         if checks:
             console.print(Text(f"expectations in {name}", style="bold"))
             print_expectations([c.record() for c in checks])

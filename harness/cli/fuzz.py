@@ -70,7 +70,7 @@ def fuzz_command(
     ):
         task = bar.add_task("", total=n)
         result = run_fuzz(
-            choice.engine.name,
+            choice.engine,
             choice.binary,
             n,
             seed_value,

@@ -32,7 +32,7 @@ from typing import Any
 
 from harness.check.compare import check_case
 from harness.check.ensemble import EnsembleCheck, check_ensemble
-from harness.engines.registry import production_engine
+from harness.engines.protocol import ProductionEngine
 from harness.fuzz.draw import draw
 from harness.fuzz.shrink import shrink
 from refmodel.case.model import Case
@@ -147,7 +147,7 @@ class Checked:
 
 def check_scenes(
     cases: list[Case],
-    engine: str,
+    engine: ProductionEngine,
     binary: str,
     workroot: Path,
     tick: Callable[[int], None] | None = None,
@@ -155,10 +155,9 @@ def check_scenes(
     """Run ``cases`` as ensembles in ``engine`` and in the reference, in groups of one
     mechanics-only reason; a group whose engine run fails is run again member by
     member, to name the members that fail. ``tick(members)`` after each group."""
-    eng = production_engine(engine)
     by_reason: dict[str | None, list[int]] = {}
     for k, c in enumerate(cases):
-        by_reason.setdefault(eng.mechanics_only_reason(c), []).append(k)
+        by_reason.setdefault(engine.mechanics_only_reason(c), []).append(k)
     out = Checked([])
 
     def run(indices: list[int], where: str) -> EnsembleCheck:
@@ -194,7 +193,7 @@ def _bad_members(result: EnsembleCheck, indices: list[int]) -> list[Bad]:
 
 def check_alone(
     cases: list[Case],
-    engine: str,
+    engine: ProductionEngine,
     binary: str,
     workroot: Path,
     tick: Callable[[int], None] | None = None,
@@ -219,7 +218,9 @@ def check_alone(
     return out
 
 
-def disagrees_alone(engine: str, binary: str, workroot: Path) -> Callable[[Case], bool]:
+def disagrees_alone(
+    engine: ProductionEngine, binary: str, workroot: Path
+) -> Callable[[Case], bool]:
     """Whether a case, checked alone as ``attrition check`` checks it (every sample),
     fails in ``engine``; each check in a folder of its own under ``workroot``."""
     counter = iter(range(10**9))
@@ -232,7 +233,7 @@ def disagrees_alone(engine: str, binary: str, workroot: Path) -> Callable[[Case]
 
 
 def run_fuzz(
-    engine: str,
+    engine: ProductionEngine,
     binary: str,
     n: int,
     seed: int,
@@ -253,8 +254,7 @@ def run_fuzz(
     (``attrition check``'s comparison of every sample, the assemblies' tolerances)."""
     say = progress or (lambda _: None)
     started = time.perf_counter()
-    eng = production_engine(engine)
-    drawn = draw(eng, n, seed, assemblies=assemblies)
+    drawn = draw(engine, n, seed, assemblies=assemblies)
     kinds: dict[str, int] = {}
     for c in drawn.cases:
         kind = "assembly" if len(c.bodies) > 2 else "sphere-wall" if c.walls else "sphere-sphere"
@@ -265,7 +265,7 @@ def run_fuzz(
     else:
         checked = check_scenes(drawn.cases, engine, binary, workroot, tick)
     say(
-        f"checked: {len(checked.bad)} disagree ({checked.processes} {engine} processes, "
+        f"checked: {len(checked.bad)} disagree ({checked.processes} {engine.name} processes, "
         f"{checked.engine_s:.1f} s; reference {checked.reference_s:.1f} s)"
     )
     # The ensemble is a fast screen: a member shifted in space rounds differently, and
@@ -300,13 +300,13 @@ def run_fuzz(
         if out is not None:
             d.path = out / f"{d.case}.toml"
             note = (
-                f"attrition fuzz --engine {engine} --seed {seed}: scene {d.member}"
+                f"attrition fuzz --engine {engine.name} --seed {seed}: scene {d.member}"
                 f"{', shrunk' if d.shrunk else ''}; {d.quantity or d.error} disagrees.\n"
-                f"Reproduce: attrition check {d.path.name} --engine {engine}"
+                f"Reproduce: attrition check {d.path.name} --engine {engine.name}"
             )
             d.path.write_text(case_toml(data, note))
     result = FuzzResult(
-        engine,
+        engine.name,
         binary,
         seed,
         n,
