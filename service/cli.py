@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import signal
 from typing import Annotated
 
 import typer
 
 from refmodel.console import Commands, fail
+from service.settings import Settings
 
 app = Commands()
 
@@ -22,12 +24,12 @@ def serve_command(
 ) -> None:
     """Serve the HTTP API (service/) with uvicorn; SIGTERM stops it with exit code 0.
     The service's settings come from ATTRITION_* variables (docs/service.md)."""
-    import signal
-
+    # imported here for start-up time alone: at module level, uvicorn and FastAPI
+    # (service.app) would add some 0.5 s, a third, to every command's start
+    # (`attrition --help`: 1.39 s of CPU, 1.92 s with them)
     import uvicorn
 
     from service.app import create_app
-    from service.settings import Settings
 
     try:
         settings = Settings.from_env()
