@@ -194,7 +194,7 @@ def fail(message: object, soft_wrap: bool = False) -> typer.Exit:
 
 
 def print_expectations(records: list[dict[str, Any]]) -> int:
-    """One line a sweep [[expect]] entry (refmodel.study.sweep_expect); how many fail."""
+    """One line a sweep [[expect]] entry (refmodel.study.sweep.expect); how many fail."""
     for r in records:
         of = f" of particle {r['particle']}" if "particle" in r else ""
         worst = (

@@ -29,7 +29,7 @@ from refmodel.case.model import Case
 from refmodel.case.outputs import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.case.schema import like, meta
 from refmodel.case.tables import ContactSettings, Interaction, Material, Particle, Simulation
-from refmodel.study.sweep import GENERATORS, Values
+from refmodel.study.sweep.values import GENERATORS, Values
 from service.fields import finite
 from service.settings import MAX_BATCH
 
@@ -414,7 +414,8 @@ class ValidationProblem(BaseModel):
 SweepNumber = Annotated[float, Field(allow_inf_nan=False)]
 #: a generator's start, stop and count
 Generator = Annotated[list[SweepNumber], Field(min_length=3, max_length=3)]
-#: the generators of refmodel.sweep.GENERATORS but ``values`` (a list of its own)
+#: the generators of refmodel.study.sweep.values.GENERATORS but ``values`` (a list of its
+#: own)
 GENERATOR_HELP = {
     "linspace": "count values evenly spaced from start to stop (numpy.linspace)",
     "logspace": "count values spaced geometrically from start to stop, both > 0 "

@@ -1,5 +1,5 @@
 """``attrition codes``: LAMMPS against LIGGGHTS, each difference attributed to a dialect
-switch by turning one switch at a time in the reference (harness/codes.py).
+switch by turning one switch at a time in the reference (harness/codes/).
 
 The physics checked: the reference's dialects are the two codes; a head-on impact has
 no difference at all; a switch that cannot act (a pair's history after a single impact,
@@ -27,7 +27,7 @@ from refmodel.case.files import with_changes
 from refmodel.case.model import Case
 from refmodel.contact.dialect import DIALECTS
 from refmodel.integrate.ensemble import run_members
-from refmodel.study.sweep import impact_frame
+from refmodel.study.sweep.frame import impact_frame
 
 runner = CliRunner()
 

@@ -1,4 +1,4 @@
-"""A sweep file's [[expect]] (refmodel.sweep_expect): closed forms every member is held
+"""A sweep file's [[expect]] (refmodel.study.sweep.expect): closed forms every member is held
 to, checked on the bundled sweeps and on planted failures."""
 
 from __future__ import annotations
@@ -7,9 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from refmodel.study.sweep import SWEEPS_DIR, SweepError, load_sweep_file
-from refmodel.study.sweep_expect import SweepExpectation, merged_records, parse_expect
-from refmodel.study.sweep_report import run_sweep
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.expect import SweepExpectation, merged_records, parse_expect
+from refmodel.study.sweep.files import SWEEPS_DIR, load_sweep_file
+from refmodel.study.sweep.run import run_sweep
 
 #: the bundled sweeps whose expectations are closed forms (cases/sweeps/)
 EXPECTING = ("chung_ooi_4_angles", "erosion_speed", "abrasion_friction")

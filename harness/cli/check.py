@@ -35,7 +35,8 @@ from refmodel.console import (
     table_title,
     verdict,
 )
-from refmodel.study.sweep import SweepError, sweep_from_arguments
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.files import sweep_from_arguments
 
 
 def _check_table(report: CaseReport) -> Table:

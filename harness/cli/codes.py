@@ -37,7 +37,9 @@ from harness.engines.registry import PRODUCTION_ENGINES
 from refmodel.case.errors import CaseError
 from refmodel.case.files import bundled_cases, load_case
 from refmodel.console import console, description_column, fail, progress_bar, verdict
-from refmodel.study.sweep import Sweep, SweepError, find_case, sweep_from_arguments
+from refmodel.study.sweep.errors import SweepError
+from refmodel.study.sweep.files import find_case, sweep_from_arguments
+from refmodel.study.sweep.spec import Sweep
 
 
 def codes_command(
