@@ -1,6 +1,12 @@
 """Velocity Verlet in the order of LIGGGHTS 3.8 (``fix nve/sphere``), with the
 contact forces and the wear of the active stages.
 
+One concept, one module past 600 lines: the :class:`Stepper` (a scene's state advanced
+one step at a time: candidates, forces, wear, the kicks and drift) and its run
+(:func:`run`, :func:`run_case`, and :func:`record`, which samples the stepper's arrays).
+Its parts share the stepper's per-contact and per-particle arrays on the hot path; the
+jobs that stand alone are modules of their own (neighbors, groups, results, modes).
+
 One run:
 
 - set-up: forces at t = 0 without updating contact history or wear
@@ -43,6 +49,7 @@ from refmodel.integrate.neighbors import (
     Candidates,
     MemberRebuilds,
     NeighborList,
+    Neighbors,
     all_pairs,
     all_walls,
     member_pairs,
@@ -151,7 +158,7 @@ class Stepper:
         self,
         scene: Scene,
         pipeline: Pipeline,
-        neighbors: str = "auto",
+        neighbors: Neighbors = "auto",
         diagnostics: bool = False,
         mode: FixedStepMode | None = None,
         members: Members | None = None,
@@ -674,7 +681,7 @@ def run(
     scene: Scene,
     pipeline: Pipeline | None = None,
     progress: Callable[[int, int], None] | None = None,
-    neighbors: str = "auto",
+    neighbors: Neighbors = "auto",
     diagnostics: bool = False,
     mode: FixedStepMode | None = None,
     trace: bool = False,
@@ -732,7 +739,7 @@ def run(
 def run_case(
     case: Case,
     progress: Callable[[int, int], None] | None = None,
-    neighbors: str = "auto",
+    neighbors: Neighbors = "auto",
     diagnostics: bool = False,
     mode: FixedStepMode | None = None,
     trace: bool = False,
