@@ -192,9 +192,8 @@ def accuracy_command(
             result = accuracy.sweep(case, steps, mode_list, usable, runners, done=done)
         except ValueError as err:
             raise fail(str(err)) from None
-        except (
-            RuntimeError
-        ) as err:  # harness.engines.liggghts.engine.LiggghtsError: a failed LIGGGHTS run
+        # harness.engines.liggghts.engine.LiggghtsError: a failed LIGGGHTS run
+        except RuntimeError as err:
             error(err, label="LIGGGHTS failed:")
             raise typer.Exit(1) from None
     files = accuracy.write_outputs(result, out)
