@@ -1,5 +1,5 @@
 """Examples of the request bodies in the OpenAPI schema (``/docs`` offers them, and
-tests/test_service_fuzz.py sends them and fuzzes from them).
+tests/service/test_service_fuzz.py sends them and fuzzes from them).
 
 Contacts are written here; a body that holds a case takes a bundled case as
 ``cases/`` has it, loaded when the service is imported, so that the examples stay

@@ -6,7 +6,7 @@ between two marker comments; everything outside the blocks is hand-written. Run
     python -m refmodel.case.schema_doc --write    # regenerate the blocks in place
     python -m refmodel.case.schema_doc            # check only: exit 1 and a diff if stale
 
-``tests/test_schema.py`` fails while the README and the schema differ. A new table
+``tests/refmodel/case/test_schema.py`` fails while the README and the schema differ. A new table
 needs its two markers placed by hand once (where its prose is); the check says which.
 """
 

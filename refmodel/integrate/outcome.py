@@ -216,7 +216,7 @@ class FirstContactMeter:
     """:func:`measure_states` of every member of an ensemble, step by step, without
     keeping every step's state: the same contacts in the same order, the same crossings,
     velocities and peak, on the same numbers, so each member's outcome equals that of
-    its run alone bit for bit (tests/test_ensemble.py).
+    its run alone bit for bit (tests/refmodel/integrate/test_ensemble.py).
 
     ``member`` (N,) and ``wall_member`` (W,): each particle's and wall's member
     (non-decreasing); ``walls``: all walls; ``dt`` s; ``gravity`` (3,) m/s^2. Call

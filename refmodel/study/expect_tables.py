@@ -1,7 +1,7 @@
 """The ``[[expect]]`` tables of cases/README.md, generated from the case format's
 vocabulary (refmodel.case.expectations) and the closed forms (refmodel.study.closed_forms):
 ``python -m refmodel.study.expect_tables --write`` rewrites them, without ``--write`` it
-checks them (tests/test_expect.py does too)."""
+checks them (tests/refmodel/study/test_expect.py does too)."""
 
 from __future__ import annotations
 

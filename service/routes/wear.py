@@ -62,7 +62,7 @@ def compute(req: WearRequest | WearBatchRequest) -> BatchWear:
 
 def compute_one(req: WearRequest) -> dict[str, Any]:
     """One contact through refmodel's ``wear_contact`` (``wear_batch`` on 0-d values:
-    the same bits, tests/test_service.py checks it): the answer of POST /v1/wear,
+    the same bits, tests/service/test_service.py checks it): the answer of POST /v1/wear,
     volume fractions; 422 as ``compute``."""
     if problems := req.missing():
         raise invalid(list(problems))

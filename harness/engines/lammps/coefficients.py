@@ -2,7 +2,7 @@
 coefficients: the keywords of a ``pair_coeff I J ...`` of ``pair_style granular`` or of a
 ``fix ID GROUP wall/gran granular ... PLANE LO NULL``, for the LAMMPS input writer
 (harness) and for anyone checking it. The reference's lammps dialect computes what LAMMPS
-computes with these coefficients (refmodel.contact.dialect; tests/test_dialect.py runs
+computes with these coefficients (refmodel.contact.dialect; tests/refmodel/contact/test_dialect.py runs
 LAMMPS itself against it).
 
 - Hertz: ``hertz KN C damping tsuji tangential mindlin KT XGT MU`` (``linear_nohistory

@@ -2,7 +2,7 @@
 at particle impact level", tests 1 to 4, on the bundled cases ``chung_ooi_*``.
 
 The cases' own expected values (Hertz overlap, duration, force and rebound, erosion,
-restitution) are their ``[[expect]]`` tables (tests/test_expect.py). Here: sweeps
+restitution) are their ``[[expect]]`` tables (tests/refmodel/study/test_expect.py). Here: sweeps
 that vary the cases, against closed forms (refmodel.analytic) and, for the
 restitution, a converged solution of the damped Hertz equation computed with SciPy.
 Tolerances are what the cases' time steps (t_c / 300 ... t_c / 400) allow; each test

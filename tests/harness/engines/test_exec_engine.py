@@ -1,5 +1,5 @@
 """``attrition check --engine exec:PROGRAM`` (harness/engines/exec_engine.py; docs/harness.md,
-"Bring your own engine"): the example engines of tests/engines through the protocol,
+"Bring your own engine"): the example engines of tests/harness/engines/programs through the protocol,
 and each defect of a program's output reported as what it is."""
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from refmodel.case.files import load_case, with_changes
 from refmodel.case.model import Case
 from service.schemas import SimulateRequest
 
-ENGINES = Path(__file__).resolve().parent / "engines"
+ENGINES = Path(__file__).resolve().parent / "programs"
 EXAMPLE = ENGINES / "reference_engine.py"
 BROKEN = ENGINES / "broken_engine.py"
 LIGGGHTS_ADAPTER = ENGINES / "liggghts_engine.py"

@@ -84,7 +84,7 @@ def marks_in(source: str, name: str) -> list[Mark]:
 def all_marks() -> list[Mark]:
     return [
         m
-        for path in sorted(TESTS.glob("test_*.py"))
+        for path in sorted(TESTS.rglob("test_*.py"))
         for m in marks_in(path.read_text(encoding="utf-8"), path.name)
     ]
 
@@ -92,7 +92,7 @@ def all_marks() -> list[Mark]:
 def defined_tests() -> dict[str, set[str]]:
     """Test function name -> the files that define one of that name."""
     names: dict[str, set[str]] = {}
-    for path in sorted(TESTS.glob("test_*.py")):
+    for path in sorted(TESTS.rglob("test_*.py")):
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
                 names.setdefault(node.name, set()).add(path.name)

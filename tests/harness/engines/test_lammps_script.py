@@ -52,7 +52,7 @@ def _lammps(name: str, **changes: Any) -> Case:
 def test_free_text_never_reaches_the_script(attack: str) -> None:
     """``description`` and an expectation's ``note`` are free text: accepted, never
     written. (Every other string field is refused by the validator unless it matches
-    its pattern or list: tests/test_script_safety.py; what does reach the script is
+    its pattern or list: tests/harness/engines/test_script_safety.py; what does reach the script is
     checked token by token below.)"""
     data = case_dict("slide_to_roll")
     data["description"] = attack
@@ -373,7 +373,10 @@ def test_lammps_runs_every_bundled_case_and_post_processes_the_wear_without_feed
     for name in BUNDLED:
         case = variant(name)
         reason = engine.mechanics_only_reason(case)
-        if name in ("species_mass_size", "heating_sliding"):  # tests/test_postprocess.py
+        if name in (
+            "species_mass_size",
+            "heating_sliding",
+        ):  # tests/harness/engines/test_postprocess.py
             assert reason is not None and reason.startswith("LAMMPS has no attrition model")
         else:
             assert reason is None, name

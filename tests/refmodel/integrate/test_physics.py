@@ -1,6 +1,6 @@
 """The model against closed forms and conservation laws (refmodel.analytic, never the
 model's own output). What a bundled case's run must give lives in its file's
-``[[expect]]`` tables (tests/test_expect.py); these tests vary cases or follow a run
+``[[expect]]`` tables (tests/refmodel/study/test_expect.py); these tests vary cases or follow a run
 through time."""
 
 from __future__ import annotations

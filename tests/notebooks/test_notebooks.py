@@ -48,7 +48,7 @@ from notebooks.execute import (
     to_html,
 )
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FOLDER = ROOT / "notebooks"
 NOTEBOOKS = notebook_paths()
 IDS = [p.stem for p in NOTEBOOKS]

@@ -3,7 +3,7 @@
 Expected values come from the closed forms of the wear laws applied to what the
 model saw (impact speed, steady normal force), never from a stored output. What the
 bundled cases themselves must give (a limit gating wear, a cap reached, a species
-consumed) is in their ``[[expect]]`` tables (tests/test_expect.py); these tests vary
+consumed) is in their ``[[expect]]`` tables (tests/refmodel/study/test_expect.py); these tests vary
 the cases around their keywords' edges."""
 
 from __future__ import annotations
