@@ -18,8 +18,8 @@ serve arrays and Python floats alike. The converged mode (refmodel.converged) ev
 one contact on Python floats, some 10^5 times a solve, where a NumPy call on a 3-vector
 costs about a microsecond; :func:`contact_velocity_floats` is the float form of the
 contact-point velocity for it, and :func:`contact_point_velocity` the (3,)-vector form
-for measuring outcomes. tests/refmodel/contact/test_law_forms.py holds both to :func:`pair_contacts` and
-:func:`wall_contacts` on random states (1e-14).
+for measuring outcomes. tests/refmodel/contact/test_law_forms.py holds both to :func:`pair_contacts`
+and :func:`wall_contacts` on random states (1e-14).
 
 A dialect (refmodel.contact.dialect) may compute the kinematics otherwise: LAMMPS takes the
 full radii as the lever of the contact-point velocity (:data:`RADIUS`) and the radius as a

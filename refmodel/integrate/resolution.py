@@ -2,7 +2,8 @@
 
 LIGGGHTS integrates whatever time step it is given, and so does the stepper (for
 parity). A step too large for a contact does not fail: it gives garbage without a
-word. Measured on a 10 mm sphere hitting a wall at 1 m/s (tests/refmodel/integrate/test_hard_cases.py):
+word. Measured on a 10 mm sphere hitting a wall at 1 m/s
+(tests/refmodel/integrate/test_hard_cases.py):
 two or more steps per Hertz contact time still dissipate, with the restitution off
 by up to a third; one step per contact time gains 30 times the impact's energy; at
 five contact times per step the sphere passes through the wall, and at twenty it

@@ -186,7 +186,8 @@ def radius_change(r0: float, a_from: float, a_to: float, cbrt_from: float) -> tu
     """The law of :func:`follow_attrition` on Python floats, for the converged mode: the
     change (m) of the radius ``r0 (1 - a)^(1/3)`` from attrition ``a_from`` (whose cube
     root of 1 - a_from is ``cbrt_from``) to ``a_to``, free of cancellation, and the
-    rate dr/da (m) at ``a_to``. Held to follow_attrition by tests/refmodel/contact/test_law_forms.py."""
+    rate dr/da (m) at ``a_to``. Held to follow_attrition by
+    tests/refmodel/contact/test_law_forms.py."""
     x = (1.0 - a_to) ** (1.0 / 3.0)
     z = cbrt_from
     return r0 * (a_from - a_to) / (x * x + x * z + z * z), -r0 * x / (3.0 * (1.0 - a_to))

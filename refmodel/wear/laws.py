@@ -87,7 +87,8 @@ def abrasion_float(
 ) -> float:
     """:func:`abrasion` of one contact on Python floats (the converged mode evaluates it
     some 10^5 times a solve, where NumPy's calls on scalars would dominate). The same
-    operations in the same order; tests/refmodel/contact/test_law_forms.py holds the two together."""
+    operations in the same order; tests/refmodel/contact/test_law_forms.py holds the two
+    together."""
     fn = abs(normal_force)
     if force_limit is not None and fn < force_limit:
         return 0.0

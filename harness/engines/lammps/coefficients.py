@@ -2,8 +2,8 @@
 coefficients: the keywords of a ``pair_coeff I J ...`` of ``pair_style granular`` or of a
 ``fix ID GROUP wall/gran granular ... PLANE LO NULL``, for the LAMMPS input writer
 (harness) and for anyone checking it. The reference's lammps dialect computes what LAMMPS
-computes with these coefficients (refmodel.contact.dialect; tests/refmodel/contact/test_dialect.py runs
-LAMMPS itself against it).
+computes with these coefficients (refmodel.contact.dialect; tests/refmodel/contact/test_dialect.py
+runs LAMMPS itself against it).
 
 - Hertz: ``hertz KN C damping tsuji tangential mindlin KT XGT MU`` (``linear_nohistory
   XGT MU`` for tangential no_history) with KN = 4/3 Y*, KT = 8 G*, XGT = 2 sqrt(G*/Y*)

@@ -10,8 +10,8 @@ moment; the touch tests, the lever arm R - delta/2 and the contact-point velocit
 refmodel.wear's; mass and size following the attrition are refmodel.wear.accounting's.
 Where this module needs a law on Python floats (its right-hand side is evaluated some
 10^5 times a solve), the law's home keeps a float form beside the array form, and
-tests/refmodel/contact/test_law_forms.py holds the two equal on random states (1e-14). The tangential
-model must declare a continuous limit (``continuous``): this module implements the
+tests/refmodel/contact/test_law_forms.py holds the two equal on random states (1e-14). The
+tangential model must declare a continuous limit (``continuous``): this module implements the
 history model's.
 
 The history model in the limit dt -> 0

@@ -1,6 +1,6 @@
 """``attrition check --engine exec:PROGRAM`` (harness/engines/exec_engine.py; docs/harness.md,
-"Bring your own engine"): the example engines of tests/harness/engines/programs through the protocol,
-and each defect of a program's output reported as what it is."""
+"Bring your own engine"): the example engines of tests/harness/engines/programs through the
+protocol, and each defect of a program's output reported as what it is."""
 
 from __future__ import annotations
 

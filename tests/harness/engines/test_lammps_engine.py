@@ -44,7 +44,8 @@ def test_every_one_and_two_body_case_passes(lammps: str, tmp_path: Path, name: s
     r = check_case(case, production_engine("lammps"), lammps, tmp_path)
     assert r.passed, r.failure_message()
     assert r.error is None  # every sample of the reference was dumped and compared
-    # the wear post-processed where it does not feed back (tests/harness/engines/test_postprocess.py)
+    # the wear post-processed where it does not feed back
+    # (tests/harness/engines/test_postprocess.py)
     assert r.mechanics_only == post_processed_reason(case)
     wear = {"attrition", "attritionFlux"} if r.mechanics_only is None else set()
     assert {q.name for q in r.quantities} >= {"x", "v", "omega"} | wear
