@@ -48,12 +48,7 @@ import copy
 import matplotlib.pyplot as plt
 import numpy as np
 
-from refmodel import analytic
-from refmodel.case.files import load_case, parse_case
-from refmodel.integrate.outcome import measure
-from refmodel.integrate.stepper import run_case
-from refmodel.study import advisor
-from refmodel.study.sweep.files import find_case
+from refmodel import advisor, analytic, find_case, load_case, measure, parse_case, run_case
 
 # %% [markdown]
 # ## The case

@@ -59,14 +59,9 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness import engine_binary
-from harness.check.accuracy import liggghts_runner
-from refmodel.case.files import load_case, with_changes
-from refmodel.integrate import modes
-from refmodel.integrate.outcome import measure
-from refmodel.integrate.stepper import run_case
-from refmodel.study import accuracy
-from refmodel.study.sweep.files import find_case
+import refmodel
+from harness import engine_binary, liggghts_runner
+from refmodel import accuracy, find_case, load_case, measure, run_case, with_changes
 
 
 def bundled(name):
@@ -104,7 +99,7 @@ def fit(points, q):
 # %%
 head = bundled("headon_pp_elastic")
 tc_head = accuracy.first_contact_time(head)
-converged = modes.mode("converged")  # rtol 1e-12
+converged = refmodel.mode("converged")  # rtol 1e-12
 ref_head = converged.outcome(head)
 print(f"Hertz t_c {tc_head:.12e} s, converged mode {ref_head.contact_duration:.12e} s")
 print(f"restitution {ref_head.restitution:.15f}")
@@ -115,7 +110,7 @@ print(f"restitution {ref_head.restitution:.15f}")
 # fixed-step error will be set against this shift.
 
 # %%
-tighter = modes.Converged(rtol=1e-13)
+tighter = refmodel.Converged(rtol=1e-13)
 shift_head = accuracy.errors(tighter.outcome(head), ref_head)
 for q, e in shift_head.items():
     print(f"{q:24s} rtol 1e-13 against 1e-12: {e:.1e}")
@@ -144,7 +139,7 @@ def counting_runner(case, mode):
     """The reference at the case's step in ``mode``: its outcome and the wall time (s)
     of the run; also notes the duration as (steps with overlap) x dt."""
     start = time.perf_counter()
-    result = run_case(case, mode=modes.fixed_step_mode(mode), trace=True)
+    result = run_case(case, mode=refmodel.fixed_step_mode(mode), trace=True)
     wall = time.perf_counter() - start
     x, radius = result.trajectory.x, result.trajectory.radius
     overlap = radius.sum(axis=1) - np.linalg.norm(x[:, 0] - x[:, 1], axis=1)
@@ -420,7 +415,7 @@ plt.show()
 # %%
 ladder = []
 for rtol in (1e-4, 1e-6, 1e-8, 1e-10):
-    outcome, wall = modes.Converged(rtol=rtol).timed_outcome(oblique)
+    outcome, wall = refmodel.Converged(rtol=rtol).timed_outcome(oblique)
     ladder.append((rtol, wall, accuracy.errors(outcome, ref_ob)))
 
 priced = ("velocity", "xi_abrasive")

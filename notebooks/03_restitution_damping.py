@@ -59,18 +59,21 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness import engine_binary
-from harness.check.ensemble import check_ensemble
-from refmodel import analytic
-from refmodel.case.files import load_case, with_changes
-from refmodel.contact import lammps_damping
-from refmodel.contact.properties import beta_from_restitution
-from refmodel.integrate.converged import converged
-from refmodel.integrate.stepper import run_case
-from refmodel.study import closed_forms
-from refmodel.study.sweep.chunks import run_chunks
-from refmodel.study.sweep.files import find_case, parse_vary
-from refmodel.study.sweep.spec import make_sweep
+from harness import check_ensemble, engine_binary
+from refmodel import (
+    analytic,
+    beta_from_restitution,
+    closed_forms,
+    converged,
+    find_case,
+    lammps_damping,
+    load_case,
+    make_sweep,
+    parse_vary,
+    run_case,
+    run_chunks,
+    with_changes,
+)
 
 
 def bundled(name):

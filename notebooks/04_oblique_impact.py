@@ -57,18 +57,20 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness import engine_binary
-from harness.check.ensemble import place
-from harness.codes import runs as codes
-from harness.engines.dumps import dumped_column
-from refmodel import analytic
-from refmodel.case.files import parse_case, with_changes
-from refmodel.contact.dialect import LAMMPS, LIGGGHTS
-from refmodel.integrate.ensemble import run_members
-from refmodel.integrate.stepper import run_case
-from refmodel.study import closed_forms
-from refmodel.study.sweep.files import SWEEPS_DIR, load_sweep_file, parse_vary
-from refmodel.study.sweep.spec import make_sweep
+from harness import codes, dumped_column, engine_binary, place
+from refmodel import (
+    SWEEPS_DIR,
+    analytic,
+    closed_forms,
+    dialect,
+    load_sweep_file,
+    make_sweep,
+    parse_case,
+    parse_vary,
+    run_case,
+    run_members,
+    with_changes,
+)
 
 # %% [markdown]
 # ## The sweep
@@ -360,8 +362,8 @@ print(f"θ_c = {predicted_edge:.3f} deg; impulse ratio - 1 there:", ratio - 1.0)
 # source lines), and a case runs in either with `contact.dialect`:
 
 # %%
-for switch, value in LAMMPS.differences(LIGGGHTS).items():
-    print(f"{switch:16s} LIGGGHTS {getattr(LIGGGHTS, switch):18s} LAMMPS {value}")
+for switch, value in dialect.LAMMPS.differences(dialect.LIGGGHTS).items():
+    print(f"{switch:16s} LIGGGHTS {getattr(dialect.LIGGGHTS, switch):18s} LAMMPS {value}")
 
 # %% [markdown]
 # To see which switch makes which part of the difference, run the liggghts dialect with

@@ -44,10 +44,7 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from refmodel import analytic
-from refmodel.case.files import load_case, parse_case, with_changes
-from refmodel.integrate.stepper import run_case
-from refmodel.study.sweep.files import find_case
+from refmodel import analytic, find_case, load_case, parse_case, run_case, with_changes
 
 # %% [markdown]
 # ## The case

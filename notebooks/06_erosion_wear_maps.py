@@ -56,14 +56,20 @@ import warnings
 import matplotlib.pyplot as plt
 import numpy as np
 
-from refmodel import analytic
-from refmodel.case.files import load_case, with_changes
-from refmodel.integrate.ensemble import run_members
-from refmodel.integrate.stepper import run_case
-from refmodel.study.sweep.files import SWEEPS_DIR, find_case, load_sweep_file
-from refmodel.study.sweep.spec import AxisSpec, make_sweep
-from refmodel.study.sweep.values import Values
-from refmodel.wear.laws import wear_contact
+from refmodel import (
+    SWEEPS_DIR,
+    AxisSpec,
+    Values,
+    analytic,
+    find_case,
+    load_case,
+    load_sweep_file,
+    make_sweep,
+    run_case,
+    run_members,
+    wear_contact,
+    with_changes,
+)
 from service.app import create_app
 
 with warnings.catch_warnings():

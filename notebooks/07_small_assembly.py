@@ -57,12 +57,8 @@ from matplotlib.collections import PatchCollection
 from matplotlib.colors import LogNorm
 from matplotlib.patches import Circle
 
-from harness import engine_binary
-from harness.check.compare import ASSEMBLY_HORIZON, mechanics_case, tolerance
-from refmodel import analytic
-from refmodel.case.files import load_case, parse_case, with_changes
-from refmodel.integrate.stepper import run_case
-from refmodel.study.sweep.files import find_case
+from harness import ASSEMBLY_HORIZON, engine_binary, mechanics_case, tolerance
+from refmodel import analytic, find_case, load_case, parse_case, run_case, with_changes
 
 # %% [markdown]
 # ## The case

@@ -23,6 +23,8 @@ from refmodel import analytic
 from refmodel.case.errors import CaseError
 from refmodel.case.files import bundled_cases, load_case, parse_case, with_changes
 from refmodel.case.model import Case
+from refmodel.contact import dialect, lammps_damping
+from refmodel.contact.properties import beta_from_restitution
 from refmodel.identity import REFERENCE, __version__
 from refmodel.integrate.contract import IntegrationMode
 from refmodel.integrate.converged import UnsupportedCase, converged
@@ -43,35 +45,41 @@ from refmodel.study import accuracy, advisor, closed_forms
 from refmodel.study.sweep.chunks import run_chunks
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.files import SWEEPS_DIR, find_case, load_sweep_file, parse_vary
-from refmodel.study.sweep.spec import Sweep, make_sweep
+from refmodel.study.sweep.spec import AxisSpec, Sweep, make_sweep
+from refmodel.study.sweep.values import Values
 from refmodel.wear.laws import abrasion, erosion, wear_contact
 
 __all__ = [
-    "MODES",
-    "REFERENCE",
-    "STANDARD",
-    "SWEEPS_DIR",
-    "SYNCHRONISED",
+    "AxisSpec",
     "Case",
     "CaseError",
     "ContactOutcome",
     "Converged",
     "IntegrationMode",
+    "MODES",
+    "REFERENCE",
     "Result",
+    "STANDARD",
+    "SWEEPS_DIR",
+    "SYNCHRONISED",
     "Sweep",
     "SweepError",
     "UnsupportedCase",
+    "Values",
     "__version__",
     "abrasion",
     "accuracy",
     "advisor",
     "analytic",
+    "beta_from_restitution",
     "bundled_cases",
     "closed_forms",
     "converged",
+    "dialect",
     "erosion",
     "find_case",
     "fixed_step_mode",
+    "lammps_damping",
     "load_case",
     "load_sweep_file",
     "make_sweep",

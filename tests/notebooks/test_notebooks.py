@@ -194,6 +194,54 @@ def test_imports_only_installed_packages(path: Path) -> None:
     assert found == [], f"{path.name} imports from the notebooks folder: {found}"
 
 
+#: the kit's libraries, whose public names (``__all__`` of the package) a notebook uses
+#: (the service's public face is its HTTP API: a notebook builds its app, service.app)
+KIT = ("refmodel", "harness")
+
+
+def _kit_imports(source: str) -> list[str]:
+    """The imports of ``source`` that reach past a kit package's public API: a submodule
+    imported, or a name its ``__all__`` does not hold (``line: module.name``)."""
+    import importlib
+
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] in KIT and "." in a.name:
+                    found.append(f"{node.lineno}: {a.name}")
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            top = node.module.split(".")[0]
+            if top not in KIT:
+                continue
+            if node.module != top:
+                found.append(f"{node.lineno}: {node.module}")
+                continue
+            public = set(importlib.import_module(top).__all__)
+            found += [f"{node.lineno}: {top}.{a.name}" for a in node.names if a.name not in public]
+    return found
+
+
+def test_public_imports_are_found() -> None:
+    source = (
+        "from refmodel import run_case, Stepper\nfrom refmodel.case.files import load_case\n"
+        "import refmodel\nimport harness.check.compare\nfrom harness import check_case\n"
+    )
+    assert _kit_imports(source) == [
+        "1: refmodel.Stepper",
+        "2: refmodel.case.files",
+        "4: harness.check.compare",
+    ]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_uses_only_the_public_api(path: Path) -> None:
+    """A notebook teaches with what refmodel and harness export at their top
+    (refmodel/__init__.py, harness/__init__.py), never a module inside them."""
+    found = _kit_imports(path.read_text(encoding="utf-8"))
+    assert found == [], f"{path.name} reaches past the public API: {found}"
+
+
 @functools.cache
 def _executed(path: Path) -> Executed:
     """One execution a notebook a worker, shared by the tests that need it run."""
