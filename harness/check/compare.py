@@ -150,6 +150,18 @@ class CaseReport:
         """Engine wall time / reference wall time, None if the reference did not run."""
         return self.engine_s / self.reference_s if self.reference_s > 0 else None
 
+    def run_notes(self) -> list[str]:
+        """What was run other than the case as written: an assembly shortened, the
+        mechanics alone (and why), the wear post-processed (and its wall time)."""
+        notes = []
+        if self.shortened_to is not None:
+            notes.append(f"shortened to its first {self.shortened_to} steps (an assembly)")
+        if self.mechanics_only is not None:
+            notes.append(f"mechanics only: {self.mechanics_only}")
+        if self.post_processed is not None:
+            notes.append(f"{self.post_processed}: {self.postprocess_s:.2f} s")
+        return notes
+
     def worst(self) -> QuantityReport | None:
         """The quantity furthest from (or beyond) its tolerance."""
         if not self.quantities:

@@ -97,13 +97,8 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
             f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
             f"wall time: {r.engine} {r.engine_s:.2f} s, reference {r.reference_s:.2f} s "
             f"(ratio {ratio(r.engine_s, r.reference_s)})",
+            *r.run_notes(),
         ]
-        if r.shortened_to is not None:
-            notes.append(f"shortened to its first {r.shortened_to} steps (an assembly)")
-        if r.mechanics_only is not None:
-            notes.append(f"mechanics only: {r.mechanics_only}")
-        if r.post_processed is not None:
-            notes.append(f"{r.post_processed}: {r.postprocess_s:.2f} s")
         lines += [f"- {n}" for n in notes] + [""]
         if r.error is not None:
             lines += [f"**{r.error}**", ""]

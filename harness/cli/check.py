@@ -46,13 +46,8 @@ def _check_table(report: CaseReport) -> Table:
         f"{report.bodies} bodies",
         f"{report.steps} steps",
         f"{report.engine} {report.engine_s:.2f} s, reference {report.reference_s:.2f} s",
+        *report.run_notes(),
     ]
-    if report.shortened_to is not None:
-        notes.append(f"shortened to its first {report.shortened_to} steps")
-    if report.mechanics_only is not None:
-        notes.append(f"mechanics only ({report.mechanics_only})")
-    if report.post_processed is not None:
-        notes.append(f"{report.post_processed}, {report.postprocess_s:.2f} s")
     table = Table(
         title=table_title(f"{report.case}: ", verdict(report.passed)), caption=", ".join(notes)
     )
