@@ -33,7 +33,8 @@ from refmodel.console import (
 from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.modes import DEFAULT, STANDARD, fixed_step_mode
 from refmodel.integrate.output import summary, write_outputs
-from refmodel.integrate.stepper import Result, run_case
+from refmodel.integrate.results import Result
+from refmodel.integrate.stepper import run_case
 from refmodel.study.advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from refmodel.study.expect import CaseChecks, UpdateError, check_case, run_for, update_file
 from refmodel.study.sweep.chunks import parse_shard, shard_range

@@ -45,13 +45,14 @@ from refmodel.case.fields import sphere_mass
 from refmodel.case.files import parse_case
 from refmodel.case.model import Case
 from refmodel.integrate.ensemble import (
+    MEMBER_ARRAYS,
     MemberResult,
     ensemble_key,
     group_members,
     material_key,
     run_members,
 )
-from refmodel.study.expect import RESULT_ARRAYS
+from refmodel.integrate.results import RESULT_ARRAYS
 
 Array = NDArray[np.float64]
 
@@ -215,7 +216,9 @@ def groups(cases: Sequence[Case]) -> list[list[int]]:
     return group_members(cases, key, CHUNK, MATERIAL_SETS)
 
 
-#: per-particle quantities compared (read from the dump by compare.dumped_column)
+#: per-particle quantities compared at the last step (read from the dump by
+#: harness.engines.dumps.dumped_column): the state and what a member's result holds
+FINAL_QUANTITIES = ("x", "v", "omega", *MEMBER_ARRAYS)
 FINAL_QUANTITIES = (
     "x",
     "v",

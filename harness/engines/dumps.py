@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from refmodel.case.outputs import wear_outputs
+from refmodel.case.model import CHECK_QUANTITIES
+from refmodel.case.outputs import WEAR_OUTPUTS, wear_outputs
 from refmodel.case.tables import ContactSettings, OnOffField
 
 #: dump columns of the vector quantities
@@ -21,6 +22,7 @@ VECTOR_COLUMNS = {
 }
 #: the wear outputs compared at every sample, in the order of the comparison's report
 #: (frictionalHeat, a sum over the run, is compared at the last step only)
+SAMPLED_WEAR = tuple(q for q in CHECK_QUANTITIES if q in WEAR_OUTPUTS and q != "frictionalHeat")
 SAMPLED_WEAR = (
     "attrition",
     "attritionFlux",

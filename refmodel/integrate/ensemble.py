@@ -43,7 +43,8 @@ from refmodel.contact.properties import PropertyTables
 from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.modes import STANDARD
 from refmodel.integrate.outcome import ContactOutcome, FirstContactMeter, Walls, measure
-from refmodel.integrate.stepper import Members, Result, Samples, Stepper, run_case
+from refmodel.integrate.results import Result, Samples
+from refmodel.integrate.stepper import Members, Stepper, run_case
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
@@ -76,6 +77,18 @@ class MemberResult:
     no_contact: str | None = None
 
 
+#: the per-particle outputs a MemberResult holds beside x, v and omega, by their output
+#: names (the field of each: refmodel.integrate.results.RESULT_ARRAYS where it differs)
+MEMBER_ARRAYS = (
+    "radius",
+    "mass",
+    "attrition",
+    "attrition_erosive",
+    "attrition_abrasive",
+    "coating",
+    "species_mass",
+    "frictionalHeat",
+)
 #: the wear outputs of a MemberResult, read from a Result by these names
 _WEAR = ("attrition", "erosive", "abrasive", "coating", "species_mass", "heat")
 

@@ -127,6 +127,15 @@ class Diagnostics:
     max_overlap: Array
 
 
+#: The Result property (and MemberResult field, refmodel.integrate.ensemble) of a
+#: per-particle output, where it is named otherwise.
+RESULT_ARRAYS = {
+    "attrition_erosive": "erosive",
+    "attrition_abrasive": "abrasive",
+    "frictionalHeat": "heat",
+}
+
+
 @dataclass
 class Result:
     """What one run produced. Per-particle outputs of stages that did not run are zeros."""

@@ -37,7 +37,8 @@ from refmodel.case.files import load_case_data, parse_case
 from refmodel.case.model import Case
 from refmodel.integrate.converged import converged_bodies
 from refmodel.integrate.outcome import ContactOutcome, measure
-from refmodel.integrate.stepper import Result, run_case
+from refmodel.integrate.results import RESULT_ARRAYS, Result
+from refmodel.integrate.stepper import run_case
 from refmodel.study.closed_forms import NotApplicable, evaluate
 from refmodel.write import atomic_write
 
@@ -137,15 +138,6 @@ def _peak_force(result: Result, k: int) -> float:
     s = result.scene
     accel = np.diff(traj.v[:, k, :], axis=0) / s.dt - s.gravity
     return float(s.particles.mass[k] * np.linalg.norm(accel, axis=1).max())
-
-
-#: The Result property (and MemberResult field, refmodel.integrate.ensemble) of a per-particle
-#: wear quantity, where it is named otherwise.
-RESULT_ARRAYS = {
-    "attrition_erosive": "erosive",
-    "attrition_abrasive": "abrasive",
-    "frictionalHeat": "heat",
-}
 
 
 def run_value(

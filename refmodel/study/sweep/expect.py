@@ -20,14 +20,13 @@ from typing import Any
 
 from refmodel.case.expectations import EXPECT_QUANTITIES
 from refmodel.case.model import Case
-from refmodel.integrate.ensemble import MemberResult
+from refmodel.integrate.ensemble import MEMBER_ARRAYS, MemberResult
+from refmodel.integrate.results import RESULT_ARRAYS
 from refmodel.study.closed_forms import CLOSED_FORMS, NotApplicable, evaluate
-from refmodel.study.expect import AXIS, RESULT_ARRAYS
+from refmodel.study.expect import AXIS
 
 #: keys of an ``[[expect]]`` table of a sweep file
 KEYS = ("quantity", "particle", "closed_form", "tolerance", "floor", "at_least", "note")
-#: the per-particle quantities a MemberResult holds an array of (its field named by
-#: refmodel.study.expect.RESULT_ARRAYS where the name differs)
 _ARRAYS = (
     "attrition",
     "attrition_erosive",
@@ -138,7 +137,7 @@ def reference_value(result: MemberResult, quantity: str, k: int | None) -> float
         if result.outcome is None:
             return None
         return float(getattr(result.outcome, quantity))
-    if quantity in _ARRAYS:
+    if quantity in MEMBER_ARRAYS:
         return float(getattr(result, RESULT_ARRAYS.get(quantity, quantity))[k])
     for prefix, array in (("omega", result.omega), ("v", result.v), ("", result.x)):
         if quantity.startswith(prefix) and quantity[len(prefix) :] in AXIS:

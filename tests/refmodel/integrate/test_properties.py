@@ -26,7 +26,8 @@ from hypothesis.extra import numpy as hnp
 from refmodel.case.errors import CaseError
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import parse_case
-from refmodel.integrate.stepper import Result, run_case
+from refmodel.integrate.results import Result
+from refmodel.integrate.stepper import run_case
 from refmodel.wear.laws import abrasion, clamp, erosion, wear_batch
 
 REL = 1e-12

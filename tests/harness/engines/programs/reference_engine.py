@@ -50,7 +50,8 @@ def run(case_json: Path, run_dir: Path, wear: bool) -> None:
     from refmodel.case.files import parse_case
     from refmodel.case.pipeline import compile_pipeline
     from refmodel.case.scene import build_scene
-    from refmodel.integrate.stepper import Samples, Stepper, record
+    from refmodel.integrate.results import Samples
+    from refmodel.integrate.stepper import Stepper, record
 
     case = parse_case(json.loads(case_json.read_text(encoding="utf-8"))["case"], str(case_json))
     scene, pipeline = build_scene(case), compile_pipeline(case)
