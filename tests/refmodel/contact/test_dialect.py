@@ -1,7 +1,7 @@
 """Dialects of the contact model (refmodel.contact.dialect): the lammps dialect against
 LAMMPS itself, each switch against a closed-form property of its variant, and the damping
 fit's inverse. The liggghts dialect is today's model bit for bit: the rest of the suite
-(and /work/tools/baseline.py) holds it; here only that it resolves to the same code."""
+(and tests/baseline/hashes.py) holds it; here only that it resolves to the same code."""
 
 from __future__ import annotations
 
