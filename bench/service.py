@@ -35,6 +35,7 @@ import orjson
 from bench import kernel
 from service.examples import LIMITED
 from service.process import ServerProcess, start_server
+from service.routes.wear import compute, decode_batch, encode_batch
 
 OURS = ["service.app:create_app", "--factory"]
 BARE = ["bench.bare_app:app"]
@@ -299,8 +300,6 @@ def stdlib_dumps(body: dict[str, Any]) -> bytes:
 def run_batch(n: int = BATCH_N, runs: int = BATCH_RUNS) -> dict[str, Any]:
     """End to end over loopback against one worker (the client with orjson), and the
     server's parts in-process with the route's own functions on the same body."""
-    from service.routes.wear import compute, decode_batch, encode_batch
-
     body = batch_body(n)
     ends: list[dict[str, float]] = []
     with uvicorn_server(OURS, 1) as server:

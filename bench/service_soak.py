@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from bench import kernel
-from bench.service import OURS, cpu_seconds, machine, uvicorn_server
+from bench.service import OURS, batch_body, cpu_seconds, machine, uvicorn_server
 from service.examples import SIMULATE
 
 SOAK, WARMUP, CLIENTS = 50_000, 5_000, 2
@@ -91,8 +91,6 @@ def _contact(columns: dict[str, np.ndarray], k: int, limits: bool) -> dict[str, 
 
 
 def _batch(seed: int) -> dict[str, Any]:
-    from bench.service import batch_body  # the service benchmark's batch, BATCH contacts
-
     return {
         k: v.tolist() if isinstance(v, np.ndarray) else v
         for k, v in batch_body(BATCH, seed).items()

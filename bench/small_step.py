@@ -29,7 +29,7 @@ from io import BytesIO
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # for the annotations alone: refmodel is imported by the functions
     from refmodel.case.model import Case
 
 #: the commit whose step the lean step (docs/performance.md, 2026-12-17) replaced

@@ -142,6 +142,7 @@ def report_junit(reports: Sequence[CaseReport]) -> str:
 
 def plot_case(r: CaseReport) -> bytes:
     """PNG of the reference and the engine against time (or a note if nothing ran)."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib
 
     matplotlib.use("Agg")

@@ -178,6 +178,7 @@ def error_map(result: SweepCheck) -> bytes:
     """PNG: each member's worst error as a fraction of its tolerance (log scale)
     against the sweep's axes of more than one value: a line for one, a heat map for
     two on a product grid, else a scatter of the first two."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib
 
     matplotlib.use("Agg")

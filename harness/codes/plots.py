@@ -31,6 +31,7 @@ SWITCH_STYLES = dict(zip(SWITCHES, ("-o", "--s", "-.^", "-v", ":x", "--+"), stri
 def _png(fig: Any) -> bytes:
     """The figure as a PNG of at most 128 colours: a third of the size of matplotlib's
     own for line and bar plots, so that docs/codes/ stays small in the repository."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib.pyplot as plt
     from PIL import Image
 

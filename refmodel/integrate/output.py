@@ -128,6 +128,7 @@ def timeseries_rows(result: Result) -> tuple[list[str], list[list[float | int]]]
 
 def plot_attrition(result: Result) -> bytes:
     """PNG of attrition against time, one line a particle (the first few)."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib
 
     matplotlib.use("Agg")

@@ -318,6 +318,7 @@ PLOTTED = ("velocity", "omega", "contact_duration", "attrition")
 
 def plot(result: Sweep, path: Path) -> None:
     """accuracy.png: error against wall time, log-log, one line per engine and mode."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib
 
     matplotlib.use("Agg")

@@ -535,6 +535,7 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
 def frontier_plot(summaries: Sequence[CaseSummary], path: Path) -> None:
     """frontier.png: per swept case the rebound-velocity error against wall time, one
     line per engine/mode, the converged mode's rtols as stars (filled: the chosen)."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib
 
     matplotlib.use("Agg")

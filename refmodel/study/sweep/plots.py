@@ -104,6 +104,7 @@ def plot_images(csv_path: Path, meta: dict[str, Any]) -> dict[str, bytes]:
 
 
 def _png(fig: Any) -> bytes:
+    # lazily, for start-up time: no plotting library at import
     import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
@@ -130,6 +131,7 @@ def _outcomes(
     meta: dict[str, Any],
     title: str,
 ) -> bytes:
+    # lazily, for start-up time: no plotting library at import
     import matplotlib.pyplot as plt
 
     x = data[path]
@@ -186,6 +188,7 @@ def _heat_maps(
     """Heat maps of ``column`` over the first two axes, one panel a combination of the
     others' values (at most MAX_PANELS, spread evenly): member index
     m = (i0 L1 + i1) R + r for values i0, i1 of the first two axes and panel r."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib.pyplot as plt
 
     lengths = [v.count for v in values]
@@ -256,6 +259,7 @@ def _scatter(
     title: str,
 ) -> bytes:
     """Every member a point at its values of the first two axes, coloured by ``column``."""
+    # lazily, for start-up time: no plotting library at import
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5.5), dpi=110, layout="constrained")
