@@ -366,20 +366,26 @@ class Case(StrictModel):
         effects = self.simulation.effects
         return effects is None or effect in effects
 
+    def initial_coating(self, n: int) -> float:
+        """Body n's coating at the start, a fraction of its volume: its own ``coating``,
+        else ``globals.coatingInit``, else 0."""
+        p = self.bodies[n]
+        return p.coating if p.coating is not None else (self.globals.coating_init or 0.0)
+
     def attrition_bounds(self, n: int, mass: float | None = None) -> list[float]:
         """The bounds the settings and effects put on body n's attrition (empty: it has
         none): attritionLimit (times the starting coating with coatingAttrition), the
         starting coating, and the coatingSpeciesName species over the body's mass
         (``mass`` kg, default sphere_mass's; the closed forms give their own)."""
         p, s = self.bodies[n], self.contact.settings
-        coating0 = p.coating if p.coating is not None else self.globals.coating_init
+        coating0 = self.initial_coating(n)
         coating = s.on("coating_attrition") and self.effect_allowed("coating")
         bounds = []
         if s.on("use_attrition_limit") and self.effect_allowed("attrition_limit"):
             limit = self.material(p.type).attrition_limit or 0.0  # required where it wears
-            bounds.append(limit * (coating0 or 0.0) if coating else limit)
+            bounds.append(limit * coating0 if coating else limit)
         if coating:
-            bounds.append(coating0 or 0.0)
+            bounds.append(coating0)
         name = s.coating_species_name
         if name is not None and self.effect_allowed("species"):
             m = sphere_mass(p.diameter, p.density) if mass is None else mass

@@ -79,8 +79,7 @@ def build_scene(case: Case) -> Scene:
     radius = np.array([p.radius for p in ps])
     density = np.array([p.density for p in ps])
     mass = np.array([sphere_mass(p.diameter, p.density) for p in ps])
-    coating_init = case.globals.coating_init
-    coating0 = np.array([p.coating if p.coating is not None else (coating_init or 0.0) for p in ps])
+    coating0 = np.array([case.initial_coating(k) for k in range(len(ps))])
     species = case.contact.settings.coating_species_name
     species0 = np.array([p.species_mass.get(species, 0.0) if species else 0.0 for p in ps])
     ids = np.array([p.id if p.id is not None else k + 1 for k, p in enumerate(ps)], dtype=np.int64)

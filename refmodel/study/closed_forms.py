@@ -403,7 +403,7 @@ def _attrition_cap(case: Case, quantity: str, particle: int | None) -> float:
     p, s = case.bodies[particle], case.contact.settings
     mat = case.material(p.type)
     m0 = case_mass(case, particle)
-    coating0 = p.coating if p.coating is not None else (case.globals.coating_init or 0.0)
+    coating0 = case.initial_coating(particle)
     bounds = case.attrition_bounds(particle, m0)
     if s.on("coating_attrition") and case.effect_allowed("coating"):
         liquid, most = p.surface_liquid_content or 0.0, mat.max_moisture or 0.0
