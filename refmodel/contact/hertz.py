@@ -8,7 +8,7 @@ With S = sqrt(R* deltan):
 
 The force is signed: with LIGGGHTS' default ``limitForce off`` the damping can make it
 attractive at the end of a contact. beta (< 0 for e < 1) comes from the restitution
-(refmodel.case.materials). So kn, kt ~ sqrt(delta) sqrt(R*) and gamman, gammat ~ delta^(1/4)
+(refmodel.contact.properties). So kn, kt ~ sqrt(delta) sqrt(R*) and gamman, gammat ~ delta^(1/4)
 R*^(1/4) m*^(1/2).
 """
 

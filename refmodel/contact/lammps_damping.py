@@ -11,7 +11,7 @@ evaluated in two ways: ``pair_style granular`` with ``square``, ``cube`` and ``p
 (src/GRANULAR/pair_granular.cpp:990, math_special.h), ``fix wall/gran granular`` with
 ``pow`` (src/GRANULAR/fix_wall_gran.cpp:537). About a third of the C give alphas an ulp or
 more apart, so the two are kept apart here. LIGGGHTS' gamma_n is LAMMPS' with alpha =
-sqrt(5) |beta|, beta = ln e / sqrt(ln^2 e + pi^2) (refmodel.case.materials), so the kit writes
+sqrt(5) |beta|, beta = ln e / sqrt(ln^2 e + pi^2) (refmodel.contact.properties), so the kit writes
 the C with p(C) = sqrt(5) |beta| (not e itself: e = 0.5 needs C = 0.3667), solved with the
 pair style's p for ``pair_coeff`` and with the wall's for ``fix wall/gran`` (``wall``).
 
