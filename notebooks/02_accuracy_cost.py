@@ -61,7 +61,7 @@ import numpy as np
 
 import refmodel
 from harness import engine_binary, liggghts_runner
-from refmodel import accuracy, find_case, load_case, measure, run_case, with_changes
+from refmodel import REFERENCE, accuracy, find_case, load_case, measure, run_case, with_changes
 
 
 def bundled(name):
@@ -151,15 +151,15 @@ sweep_head = accuracy.sweep(
     head,
     dts=log_steps(tc_head, 10, 1000, 7),
     modes=["standard"],
-    runners={accuracy.REFERENCE: counting_runner},
+    runners={REFERENCE: counting_runner},
     reference=ref_head,
     contact_time=tc_head,
 )
-line_head = sweep_head.line(accuracy.REFERENCE, "standard")
+line_head = sweep_head.line(REFERENCE, "standard")
 dt_head = np.array([p.dt for p in line_head])
 t_ref = ref_head.contact_duration
 naive = np.array([abs(counted[p.dt] - t_ref) for p in line_head]) / t_ref
-order_head = sweep_head.orders()[accuracy.REFERENCE, "standard"]
+order_head = sweep_head.orders()[REFERENCE, "standard"]
 order_naive = accuracy.observed_order(dt_head, naive)
 
 print(" steps  dt/t_c    duration   overlap    rebound v  duration counted in steps")
@@ -231,7 +231,7 @@ plt.show()
 oblique = bundled("oblique_pp_30")
 tc_ob = accuracy.first_contact_time(oblique)
 engine, binary = engine_binary("liggghts-attrition")
-engines, runners = [accuracy.REFERENCE], {}
+engines, runners = [REFERENCE], {}
 if binary is not None:
     engines.append(engine.name)
     runners[engine.name] = liggghts_runner(engine, binary)
@@ -243,8 +243,8 @@ sweep_ob = accuracy.sweep(
     contact_time=tc_ob,
 )
 ref_ob = sweep_ob.reference
-std_ob = sweep_ob.line(accuracy.REFERENCE, "standard")
-syn_ob = sweep_ob.line(accuracy.REFERENCE, "synchronised")
+std_ob = sweep_ob.line(REFERENCE, "standard")
+syn_ob = sweep_ob.line(REFERENCE, "synchronised")
 dt_ob = np.array([p.dt for p in std_ob])
 orders_ob = sweep_ob.orders()
 shown = ("velocity", "omega", "contact_duration", "xi_erosive", "xi_abrasive", "attrition")
@@ -376,13 +376,13 @@ abrasion_noise = np.max(np.abs(synchronised_head.xi_abrasive - standard_head["xi
 elastic = with_changes(oblique, interactions={"1-1": {"coefficientRestitution": 1.0}})
 tc_el = accuracy.first_contact_time(elastic)
 sweep_el = accuracy.sweep(elastic, dts=log_steps(tc_el, 20, 2000, 6), contact_time=tc_el)
-std_el = sweep_el.line(accuracy.REFERENCE, "standard")
-syn_el = sweep_el.line(accuracy.REFERENCE, "synchronised")
+std_el = sweep_el.line(REFERENCE, "standard")
+syn_el = sweep_el.line(REFERENCE, "synchronised")
 orders_el = sweep_el.orders()
 dt_el = np.array([p.dt for p in std_el])
 spin_q = ("tangential_restitution", "omega", "velocity")
 for mode, line in (("standard", std_el), ("synchronised", syn_el)):
-    o = orders_el[accuracy.REFERENCE, mode]
+    o = orders_el[REFERENCE, mode]
     print(
         f"{mode:12s} orders:",
         "  ".join(f"{q} {o[q]:.2f}" for q in (*spin_q, "contact_duration")),
@@ -550,7 +550,7 @@ assert order_naive < 1.5
 # the parts of the error that change sign, in a fit over two decades of dt
 for q in ("velocity", "contact_duration", "xi_abrasive"):
     for mode in ("standard", "synchronised"):
-        assert 0.75 < orders_ob[accuracy.REFERENCE, mode][q] < 1.25, (q, mode)
+        assert 0.75 < orders_ob[REFERENCE, mode][q] < 1.25, (q, mode)
 assert np.all(np.diff(errs(std_ob, "contact_duration")) < 0.0)
 assert np.all(np.diff(errs(std_ob, "xi_abrasive")) < 0.0)
 # the modes: the same mechanics, bit for bit, without tangential motion (the abrasion
@@ -560,7 +560,7 @@ assert np.all(np.diff(errs(std_ob, "xi_abrasive")) < 0.0)
 # standard's error there, is at least ten times more accurate at t_c/2000
 assert same_bits
 assert abrasion_noise <= accuracy.WEAR_ROUNDOFF * np.max(synchronised_head.attrition)
-assert 0.85 < orders_el[accuracy.REFERENCE, "standard"]["tangential_restitution"] < 1.15
+assert 0.85 < orders_el[REFERENCE, "standard"]["tangential_restitution"] < 1.15
 for q in spin_q:
     assert syn_el[-1].errors[q] < 0.1 * std_el[-1].errors[q], q
 # LIGGGHTS with the add-on is the reference's standard step: every quantity at every

@@ -16,10 +16,12 @@ from pathlib import Path
 import numpy as np
 
 from refmodel.case.model import Case
+from refmodel.identity import REFERENCE
 from refmodel.integrate.converged import UnsupportedCase, converged
 from refmodel.study import accuracy
 from refmodel.study.accuracy import Point, Sweep, two_body
 from refmodel.study.advisor import Advice, advise
+from refmodel.write import md_table
 
 #: the quantities whose orders the summary reports
 SUMMARY_ORDERS = ("velocity", "restitution", "contact_duration", "max_overlap", "attrition")
@@ -187,15 +189,11 @@ class CaseSummary:
         both swept)."""
         if self.sweep is None:
             return math.nan
-        ref = {
-            (p.mode, p.steps): p.outcome
-            for p in self.sweep.points
-            if p.engine == accuracy.REFERENCE
-        }
+        ref = {(p.mode, p.steps): p.outcome for p in self.sweep.points if p.engine == REFERENCE}
         diffs = [
             d
             for p in self.sweep.points
-            if p.engine != accuracy.REFERENCE
+            if p.engine != REFERENCE
             if p.outcome is not None and (r := ref.get((p.mode, p.steps))) is not None
             for d in accuracy.errors(p.outcome, r).values()
             if math.isfinite(d)
@@ -427,7 +425,7 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
         "## Observed orders (slope of log error over log dt)",
         "",
     ]
-    out += accuracy.md_table(
+    out += md_table(
         ["case", "engine / mode", *SUMMARY_ORDERS],
         (
             [s.case, f"{ln.engine} / {ln.mode}", *(_g(ln.orders[q]) for q in SUMMARY_ORDERS)]
@@ -474,7 +472,7 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
                     *(_reach(*ln.wall_to_1e6[q]) for q in ("velocity", "attrition")),
                 ],
             )
-    out += accuracy.md_table(header, rows)
+    out += md_table(header, rows)
     out += [
         "",
         f"## Converged to {CONVERGED_TARGET:g} against fixed step to {FIXED_TARGET:g}",
@@ -498,7 +496,7 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
                 wall_q = s.fixed_wall(q)
                 fixed.append(_g(wall_q) if math.isfinite(wall_q) else "not reached")
         rows.append([s.case, rtol, wall, *fixed, s.target()])
-    out += accuracy.md_table(
+    out += md_table(
         [
             "case",
             "converged rtol",
@@ -519,7 +517,7 @@ def summary_markdown(summaries: Sequence[CaseSummary]) -> str:
             "standard) at the same step, over the swept steps and the quantities above.",
             "",
         ]
-        out += accuracy.md_table(
+        out += md_table(
             ["case", "largest relative difference"], ([s.case, f"{d:.2e}"] for s, d in both)
         )
     skipped = [(s.case, e, why) for s in summaries for e, why in s.not_runnable.items()]
