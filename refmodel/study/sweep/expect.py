@@ -27,16 +27,6 @@ from refmodel.study.expect import AXIS
 
 #: keys of an ``[[expect]]`` table of a sweep file
 KEYS = ("quantity", "particle", "closed_form", "tolerance", "floor", "at_least", "note")
-_ARRAYS = (
-    "attrition",
-    "attrition_erosive",
-    "attrition_abrasive",
-    "coating",
-    "species_mass",
-    "frictionalHeat",
-    "radius",
-    "mass",
-)
 
 
 class SweepExpectError(ValueError):
