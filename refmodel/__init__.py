@@ -7,13 +7,19 @@ flow is: case file (refmodel.case) -> arrays (refmodel.case.scene) -> active sta
 
 What a notebook or a script needs is here, at the top::
 
+    from pathlib import Path
+
     import refmodel
+
     case = refmodel.load_case(refmodel.find_case("oblique_pw_45"))
-    result = refmodel.run_case(case)                  # LIGGGHTS' step
-    outcome = refmodel.measure(refmodel.run_case(case, mode=refmodel.SYNCHRONISED, trace=True))
-    exact = refmodel.converged(case)                  # the continuous model, to 1e-12
+    result = refmodel.run_case(case)  # LIGGGHTS' step
+    traced = refmodel.run_case(case, mode=refmodel.SYNCHRONISED, trace=True)
+    outcome = refmodel.measure(traced)  # restitution, contact time, wear ...
+    exact = refmodel.converged(case)  # the continuous model, to 1e-12
     sweep = refmodel.make_sweep(case, [refmodel.parse_vary("impact.angle=0,30,60")])
-    xi = refmodel.erosion(2.0, 2500.0, 1e-3, 1e-9)     # one impact: alpha_e u^2 rho d
+    sweep.validate()
+    refmodel.run_sweep(sweep, Path(out) / "angles")  # sweep.csv, sweep.json, plots
+    xi = refmodel.erosion(2.0, 2500.0, 1e-3, 1e-9)  # one impact: alpha_e u^2 rho d
 
 and the modules of closed forms: ``refmodel.analytic`` (formulas of the physics alone)
 and ``refmodel.closed_forms`` (those formulas evaluated for a case).
@@ -45,6 +51,7 @@ from refmodel.study import accuracy, advisor, closed_forms
 from refmodel.study.sweep.chunks import run_chunks
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.files import SWEEPS_DIR, find_case, load_sweep_file, parse_vary
+from refmodel.study.sweep.run import run_sweep
 from refmodel.study.sweep.spec import AxisSpec, Sweep, make_sweep
 from refmodel.study.sweep.values import Values
 from refmodel.wear.laws import abrasion, erosion, wear_contact
@@ -90,6 +97,7 @@ __all__ = [
     "run_case",
     "run_chunks",
     "run_members",
+    "run_sweep",
     "summary",
     "wear_contact",
     "with_changes",
