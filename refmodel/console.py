@@ -22,6 +22,7 @@ from typer.models import CommandFunctionType
 from refmodel.case.errors import CaseError
 from refmodel.case.files import load_case
 from refmodel.case.model import Case
+from refmodel.study.sweep.expect import CONVERGED
 
 T = TypeVar("T")
 
@@ -205,10 +206,11 @@ def print_expectations(records: list[dict[str, Any]]) -> int:
         few = f", needs {r['at_least']}" if r["applied"] + r["unavailable"] < r["at_least"] else ""
         mute = f", {r['unavailable']} not given by the engine" if r["unavailable"] else ""
         first = f"; first failure {r['first_failure']}" if r["first_failure"] else ""
+        held_to = r.get("closed_form", CONVERGED)
         console.print(
             Text.assemble(
                 verdict(r["passed"]),
-                f" {r['quantity']}{of} = {r['closed_form']}: {r['applied']} members"
+                f" {r['quantity']}{of} = {held_to}: {r['applied']} members"
                 f"{mute}{few}{worst}{first}",
             ),
             soft_wrap=True,

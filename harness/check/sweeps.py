@@ -1,5 +1,6 @@
 """``attrition check --sweep``: a whole sweep in a production engine against the reference,
-member by member, and the sweep's [[expect]] closed forms in both engines.
+member by member, and the sweep's [[expect]] (closed forms, the converged mode) in both
+engines.
 
 The members run as ensembles in the engine (harness/check/ensemble.py) and as reference ensembles
 (refmodel.integrate.ensemble), in blocks of at most ensemble.CHUNK members; each member's last
@@ -27,7 +28,12 @@ from harness.check import ensemble
 from harness.check.ensemble import MemberCheck, check_ensemble
 from harness.engines.dumps import VECTOR_COLUMNS, quantity_columns
 from harness.engines.protocol import ProductionEngine
-from refmodel.study.sweep.expect import ExpectCheck, check_expectations, reference_values
+from refmodel.study.sweep.expect import (
+    ExpectCheck,
+    check_expectations,
+    expected_values,
+    reference_values,
+)
 from refmodel.study.sweep.spec import Member, Sweep
 from refmodel.write import atomic_write
 
@@ -117,8 +123,11 @@ def check_sweep(
             break
         result.members += list(zip(block, checked.members, strict=True))
         indexed = [(m.index, c) for m, c in zip(block, cases, strict=True)]
-        check_expectations(result.engine_expect, indexed, _engine_values(checked.members))
-        check_expectations(result.reference_expect, indexed, reference_values(checked.reference))
+        wanted = expected_values(sweep.expect, indexed)  # one converged solve for both
+        check_expectations(result.engine_expect, indexed, _engine_values(checked.members), wanted)
+        check_expectations(
+            result.reference_expect, indexed, reference_values(checked.reference), wanted
+        )
         done += len(block)
         if progress is not None:
             progress(done)

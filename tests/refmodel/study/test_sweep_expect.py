@@ -1,8 +1,9 @@
-"""A sweep file's [[expect]] (refmodel.study.sweep.expect): closed forms every member is held
-to, checked on the bundled sweeps and on planted failures."""
+"""A sweep file's [[expect]] (refmodel.study.sweep.expect): closed forms or the converged mode
+every member is held to, checked on the bundled sweeps and on planted failures."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -12,12 +13,13 @@ from refmodel.study.sweep.expect import SweepExpectation, merged_records, parse_
 from refmodel.study.sweep.files import SWEEPS_DIR, load_sweep_file
 from refmodel.study.sweep.run import run_sweep
 
-#: the bundled sweeps whose expectations are closed forms (cases/sweeps/)
-EXPECTING = ("chung_ooi_4_angles", "erosion_speed", "abrasion_friction")
+#: the bundled sweeps with expectations (cases/sweeps/): closed forms, and in
+#: chung_ooi_4_chi the converged mode at every member across chi 0 to 10
+EXPECTING = ("chung_ooi_4_angles", "erosion_speed", "abrasion_friction", "chung_ooi_4_chi")
 
 
 @pytest.mark.parametrize("name", EXPECTING)
-def test_bundled_sweeps_meet_their_closed_forms(name: str, tmp_path: Path) -> None:
+def test_bundled_sweeps_meet_their_expectations(name: str, tmp_path: Path) -> None:
     sweep = load_sweep_file(SWEEPS_DIR / f"{name}.toml")
     assert sweep.expect
     meta = run_sweep(sweep, tmp_path)
@@ -32,6 +34,38 @@ def test_the_angle_sweep_spans_both_regimes() -> None:
     assert sweep.total >= 20
     sliding = [e for e in sweep.expect if e.closed_form == "oblique_gross_sliding"]
     assert sliding and all(e.at_least < sweep.total for e in sliding)
+
+
+def test_the_chi_sweep_holds_every_member_to_the_converged_mode() -> None:
+    """chi = tan(angle) / (mu (1 + e)) from 0 to 10, the band 3 to 3.5 among them, and
+    every quantity the converged mode gives held to it at every member."""
+    sweep = load_sweep_file(SWEEPS_DIR / "chung_ooi_4_chi.toml")
+    chi = [math.tan(math.radians(m.values[0])) / (0.092 * 1.98) for m in sweep.members()]
+    assert min(chi) == 0.0 and max(chi) == pytest.approx(10.0, rel=1e-5)
+    assert sum(3.0 <= c < 3.5 for c in chi) >= 6
+    held = {e.quantity for e in sweep.expect if e.closed_form is None}
+    assert held >= {"vx", "vz", "omegay", "restitution", "tangential_restitution"}
+    assert all(e.at_least >= sweep.total - 1 for e in sweep.expect if e.closed_form is None)
+
+
+def test_a_converged_entry_the_fixed_step_cannot_meet_fails(tmp_path: Path) -> None:
+    """The fixed step's vz differs from the converged mode's by 2e-6 to 2e-5 over
+    chung_ooi_4_chi (dt = t_c / 315): 1e-9 must fail at every member but the ones
+    whose error rounds below it. An entry that compared a member with itself would pass."""
+    text = (SWEEPS_DIR / "chung_ooi_4_chi.toml").read_text()
+    text = text.replace('case = "chung_ooi_4_alumina_oblique"', f'case = "{_chung_ooi_4()}"')
+    text += '\n[[expect]]\nquantity = "vz"\nparticle = 1\nconverged = true\ntolerance = 1e-9\n'
+    path = tmp_path / "planted.toml"
+    path.write_text(text)
+    meta = run_sweep(load_sweep_file(path), tmp_path / "out")
+    planted = meta["expect"][-1]
+    assert planted["converged"] is True and "closed_form" not in planted
+    assert not planted["passed"] and planted["failed"] >= 18
+    assert planted["worst"] > 1e3
+
+
+def _chung_ooi_4() -> Path:
+    return SWEEPS_DIR.parent / "chung_ooi_4_alumina_oblique.toml"
 
 
 def _planted(tmp_path: Path, tolerance: float) -> Path:
@@ -92,6 +126,37 @@ def test_a_bad_entry_names_its_key(table: dict[str, object], message: str) -> No
     with pytest.raises(ValueError, match=message) as err:
         parse_expect("s.toml", 3, table)
     assert "s.toml: expect[3]" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        (
+            {
+                "quantity": "restitution",
+                "converged": True,
+                "closed_form": "coefficient_restitution",
+                "tolerance": 1,
+            },
+            "not both",
+        ),
+        ({"quantity": "restitution", "converged": "yes", "tolerance": 1}, "converged: must be"),
+        ({"quantity": "x", "particle": 1, "converged": True, "tolerance": 1}, "gives no x"),
+        ({"quantity": "restitution", "converged": False, "tolerance": 1}, "closed_form"),
+    ],
+)
+def test_a_bad_converged_entry_names_its_key(table: dict[str, object], message: str) -> None:
+    with pytest.raises(ValueError, match=message) as err:
+        parse_expect("s.toml", 2, table)
+    assert "s.toml: expect[2]" in str(err.value)
+
+
+def test_a_converged_entry_reads_back_as_its_table() -> None:
+    e = parse_expect(
+        "s.toml", 0, {"quantity": "vx", "particle": 1, "converged": True, "tolerance": 1e-4}
+    )
+    assert e.closed_form is None and e.label == "vx of particle 1 = converged mode"
+    assert e.table()["converged"] is True and "closed_form" not in e.table()
 
 
 def test_a_bad_entry_in_a_sweep_file_is_a_sweep_error(tmp_path: Path) -> None:
