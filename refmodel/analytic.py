@@ -17,6 +17,8 @@
   duration sqrt(m* / kn) sqrt(pi^2 + ln^2 e) and its largest overlap.
 - The rebound of a central impact of rigid bodies with restitution e.
 - The frictional heat LIGGGHTS reports for a sphere sliding into rolling.
+- That sphere with LIGGGHTS' compliant contact: the lever arm R - delta/2, the damped
+  spring's start and its ringing after the slip (docs/model.md, "Fidelity").
 """
 
 from __future__ import annotations
@@ -135,6 +137,72 @@ def slide_to_roll_speed(v0: float) -> float:
     """Speed (m/s) at which a sphere put down sliding at v0 without spin ends rolling:
     friction keeps m v - I omega / r, so v = v0 / (1 + 2/5) = 5 v0 / 7."""
     return 5.0 * v0 / 7.0
+
+
+@dataclass(frozen=True)
+class CompliantRoll:
+    """How LIGGGHTS' compliant history contact shifts the rigid slide into rolling
+    (:func:`slide_to_roll_compliant`): relative changes, dimensionless."""
+
+    #: the abrasion's share of each cause: the lever arm R - delta/2, the damped
+    #: spring's start, the spring's ringing after the slip (fully decayed)
+    lever: float
+    start: float
+    ringing: float
+    #: the abrasion over the rigid closed form's, and the rolling speed's and spin's
+    abrasion: float
+    speed: float
+    spin: float
+
+
+def slide_to_roll_compliant(
+    mass: float,
+    radius: float,
+    g: float,
+    mu: float,
+    v0: float,
+    delta: float,
+    kt: float,
+    gammat: float,
+) -> CompliantRoll:
+    """The slide into rolling (:func:`slide_to_roll_abrasion`) on LIGGGHTS' history
+    contact at rest on a plane with static overlap delta (m), tangential stiffness kt
+    (N/m) and damping gammat (N s/m), to first order in each cause (kg, m, m/s^2, m/s).
+
+    - Lever arm: the contact point and the torque are at c = R - delta/2, so the slip
+      falls at mu g kappa, kappa = 1 + 5/2 (c/R)^2 instead of 7/2; the abrasion scales
+      as 7/2 / kappa, the rolling speed is v0 / (1 + 2/5 (R/c)^2) and the spin v / c.
+    - Start: the spring starts empty and the contact sticks until kt |s| reaches
+      mu F_n, s* = mu F_n / kt; meanwhile the damping gammat v_tr, uncapped by Coulomb,
+      adds gammat s* to the impulse and the spring lacks about mu F_n s* / (2 v0). The
+      slip is kappa J / m lower thereafter: the abrasion falls by 2 kappa J / (m v0).
+    - Ringing: when the slip ends the spring still holds mu F_n, which rolling does not
+      need; it rings at sqrt(kappa kt / m), damped at zeta = gammat sqrt(kappa) /
+      (2 sqrt(kt m)), and the contact point moves while it rings: a path of
+      s* (1 + q) / (1 - q), q = exp(-pi zeta / sqrt(1 - zeta^2)), abraded as well.
+
+    The speed and spin keep m v c + I omega (any force at the contact point does),
+    so only the lever arm moves them, once the ringing has died away."""
+    fn = mass * g
+    c = radius - 0.5 * delta
+    kappa0 = OBLIQUE_SLIDING_FROM
+    kappa = 1.0 + SPHERE_SPIN_FACTOR * (c / radius) ** 2
+    s_star = mu * fn / kt
+    impulse = s_star * (gammat - mu * fn / (2.0 * v0))
+    zeta = gammat * math.sqrt(kappa) / (2.0 * math.sqrt(kt * mass))
+    q = math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta * zeta))
+    lever = kappa0 / kappa - 1.0
+    start = -2.0 * kappa * impulse / (mass * v0)
+    ringing = s_star * (1.0 + q) / (1.0 - q) / slide_to_roll_distance(v0, mu, g)
+    speed = (1.0 - 1.0 / kappa) / slide_to_roll_speed(1.0)
+    return CompliantRoll(
+        lever=lever,
+        start=start,
+        ringing=ringing,
+        abrasion=(1.0 + lever) * (1.0 + start) + ringing,
+        speed=speed,
+        spin=speed * radius / c,
+    )
 
 
 def shear_eff(y_i: float, nu_i: float, y_j: float, nu_j: float) -> float:
