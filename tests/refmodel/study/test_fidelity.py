@@ -114,21 +114,31 @@ def test_the_slide_to_roll_case_gap_at_its_end_is_the_ringing_caught_mid_swing()
     assert 0.5 * envelope < abs(swing_v) <= envelope / math.sqrt(1 - zeta * zeta)
 
 
-def test_slide_to_roll_fixed_step_error_is_first_order_and_grows_with_stiffness() -> None:
-    """At the case's dt = 1e-5 s the fixed step's own error dominates a stiff sphere's
-    gap: against the converged mode, 5e8 Pa's abrasion is 8.3e-3 low (measured), 3.9e-3
-    at dt / 2 (first order: the ratio 0.47 measured; 0.35 to 0.65 allowed), while at
-    5e6 Pa (the case) it is 8.3e-4 (below 1e-3 asserted)."""
-    errors = {}
-    for y, dts in ((5e6, (1e-5,)), (5e8, (1e-5, 5e-6))):
-        case, _ = _sphere(y, 0.3, 0.06)
-        exact = converged(case).xi_abrasive[0]
-        for dt in dts:
-            fixed, _ = _sphere(y, 0.3, 0.06, dt)
-            errors[y, dt] = run_case(fixed).abrasive[0] / exact - 1
-    assert -1.2e-2 < errors[5e8, 1e-5] < -5e-3
-    assert 0.35 < errors[5e8, 5e-6] / errors[5e8, 1e-5] < 0.65
-    assert abs(errors[5e6, 1e-5]) < 1e-3
+@pytest.mark.parametrize(("y", "dt"), [(5e6, 1e-5), (5e8, 1e-5), (5e8, 5e-6)])
+def test_slide_to_roll_fixed_step_error_is_the_set_up_damping_kick(y: float, dt: float) -> None:
+    """The fixed step's own error (against the converged mode) is the start's: LIGGGHTS
+    evaluates the forces once before the first step with the spring still empty, so
+    the contact sticks there and the damping gammat v0, uncapped by Coulomb, acts for
+    the first half step: an impulse gammat v0 dt / 2 where the continuous contact has
+    gammat s* (s* = mu F_n / kt, the spring's Coulomb length). The slip is then
+    kappa / m times the difference lower, and the abrasion 2 kappa gammat (v0 dt / 2 -
+    s*) / (m v0) lower: +7.7e-4 at 5e6 Pa (s* is longer than v0 dt / 2 there), -8.6e-3
+    at 5e8 Pa, -4.0e-3 at dt / 2 (gammat grows as Y^(1/3), s* falls as Y^(-2/3): the
+    gap of a stiff sphere at a fixed dt is this). The kick is the error to 2.2e-4 at
+    dt = 1e-5 s and 9.8e-5 at 5e-6 (measured, the rest of the first-order error): 3e-4.
+    The speed and spin do not feel it (a force at the contact point)."""
+    mu = 0.3
+    delta = _compliant(y, mu)[1]
+    case, _ = _sphere(y, mu, 0.06)
+    exact = converged(case).xi_abrasive[0]
+    fixed, _ = _sphere(y, mu, 0.06, dt)
+    error = run_case(fixed).abrasive[0] / exact - 1
+    kt = 8.0 * analytic.shear_eff(y, NU, y, NU) * math.sqrt(R * delta)
+    beta = abs(math.log(E)) / math.hypot(math.log(E), math.pi)
+    gammat = 2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(kt * MASS)
+    kappa = 1 + 2.5 * ((R - delta / 2) / R) ** 2
+    kick = gammat * (V0 * dt / 2 - mu * MASS * G / kt)
+    assert error == pytest.approx(-2 * kappa * kick / (MASS * V0), abs=3e-4)
 
 
 # -- the oblique band below gross sliding ------------------------------------------------
