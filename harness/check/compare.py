@@ -24,7 +24,7 @@ import numpy as np
 from harness.engines.dumps import compared_quantities, dumped_column
 from harness.engines.liggghts.engine import LiggghtsError, run_liggghts
 from harness.engines.liggghts.limits import ADDON_TANGENTIAL
-from harness.engines.process import EngineError, mpi_launcher
+from harness.engines.process import EngineError, EngineNotRunnable, mpi_launcher
 from harness.engines.protocol import ProductionEngine
 from refmodel.case.files import with_changes
 from refmodel.case.model import CHECK_QUANTITIES, Case
@@ -109,8 +109,9 @@ class CaseReport:
     bodies: int
     steps: int
     passed: bool
-    #: why the engine cannot run the case (its limits), else None: then nothing ran,
-    #: and the case is neither passed nor failed
+    #: why the engine cannot run the case (its limits, or its own answer when asked to
+    #: run it), else None: then nothing was compared, and the case is neither passed
+    #: nor failed
     not_runnable: str | None = None
     #: the steps the case was shortened to (assemblies), else None
     shortened_to: int | None = None
@@ -249,16 +250,16 @@ def _series(
 ) -> Series:
     """Attrition of the most worn particle, or (no wear) the velocity component of the
     particle that changes most."""
-    s = result.samples
+    s, ids = result.samples, result.scene.particles.ids
     if wear:
         final = np.asarray(s.attrition[-1])
         k, d = int(np.argmax(final)), -1
-        label = f"attrition of particle {k + 1}"
+        label = f"attrition of particle {ids[k]}"
     else:
         v = np.asarray(s.v)
         spread = v.max(axis=0) - v.min(axis=0)
         k, d = (int(i) for i in np.unravel_index(int(np.argmax(spread)), spread.shape))
-        label = f"v{'xyz'[d]} of particle {k + 1} (m/s)"
+        label = f"v{'xyz'[d]} of particle {ids[k]} (m/s)"
     out = Series(label)
     for n, step in enumerate(s.step):
         if step not in frames:
@@ -321,8 +322,9 @@ def check_case(
 
     Where the engine runs only the mechanics of a case (``mechanics_only_reason``:
     stock LIGGGHTS, a setting the add-on lacks), both run the case without its wear
-    (:func:`mechanics_case`). A case outside the engine's limits is not run: its report
-    says why (``not_runnable``)."""
+    (:func:`mechanics_case`). A case outside the engine's limits is not run, and one the
+    engine refuses when run (EngineNotRunnable) is not compared: its report says why
+    (``not_runnable``)."""
     start = time.perf_counter()
     run, shortened_to = shortened(case)
     mechanics_only = engine.mechanics_only_reason(run)
@@ -350,7 +352,14 @@ def check_case(
         report.engine_s = out.wall_s
         report.post_processed = getattr(out, "post_processed", None)
         report.postprocess_s = getattr(out, "postprocess_s", 0.0)
-        frames = {f.step: f.columns for f in out.frames()}
+        # paired with the reference's particles by atom id, whatever order the engine
+        # gives (ValueError if its atoms are not the case's)
+        frames = {f.step: f.in_body_order(run.body_ids).columns for f in out.frames()}
+    except EngineNotRunnable as err:  # the engine's own answer, when asked to run it
+        report.engine_s = time.perf_counter() - started
+        report.not_runnable = str(err)
+        report.elapsed_s = time.perf_counter() - start
+        return report
     except EngineError as err:
         report.engine_s = time.perf_counter() - started
         report.error = str(err).splitlines()[0]

@@ -4,6 +4,7 @@ quantity is read from, and the quantities a run with given settings is compared 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,10 +43,33 @@ CHANGED_BY: tuple[tuple[str, OnOffField], ...] = (
 
 @dataclass
 class Frame:
-    """One dumped time step: per-atom columns, rows sorted by atom id."""
+    """One dumped time step: per-atom columns, rows sorted by atom id as read
+    (:func:`read_dump_custom`); an engine's run gives them in body order
+    (:meth:`in_body_order`)."""
 
     step: int
     columns: dict[str, NDArray[np.float64]]
+
+    def in_body_order(self, ids: Sequence[int]) -> Frame:
+        """This frame with row k the body whose atom id is ``ids[k]`` (the case's
+        ``body_ids``: a particle's ``id``, else its 1-based position): how a production
+        engine's samples are paired with the reference's particles, by id, never by the
+        order a code writes them in. ValueError if the frame's atoms are not those ids."""
+        got = self.columns["id"]
+        want = np.asarray(ids, dtype=np.float64)
+        order = np.argsort(got, kind="stable")
+        at = order[np.searchsorted(got[order], want).clip(0, max(len(got) - 1, 0))]
+        if len(got) != len(want) or not np.array_equal(got[at], want):
+            raise ValueError(
+                f"step {self.step}: the atoms are ids {_listed(got)}, not the case's "
+                f"{_listed(want)}"
+            )
+        return Frame(self.step, {name: column[at] for name, column in self.columns.items()})
+
+
+def _listed(ids: NDArray[np.float64], most: int = 5) -> str:
+    shown = ", ".join(str(int(i)) for i in sorted(ids)[:most])
+    return shown + (" ..." if len(ids) > most else "")
 
 
 def read_dump_custom(path: str | Path) -> list[Frame]:

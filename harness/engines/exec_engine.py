@@ -3,11 +3,12 @@ files (docs/harness.md, "Bring your own engine").
 
 The harness asks ``PROGRAM --describe`` once for a JSON object (:class:`Description`:
 name, version, the dialect of the contact model it speaks, whether it writes the wear
-quantities). For each case it writes ``case.json`` (a ``/v1/simulate`` request body,
-:func:`case_json`) into an empty run folder and runs ``PROGRAM case.json RUN_DIR`` there,
-with stdin closed and a time-out; the program writes ``RUN_DIR/samples.csv``, one row a
-particle a sample, which :func:`read_samples` validates and turns into the frames
-``check_case`` compares with the reference.
+quantities, the protocol version it speaks). For each case it writes ``case.json`` (a
+``/v1/simulate`` request body, :func:`case_json`) into an empty run folder and runs
+``PROGRAM case.json RUN_DIR`` there, with stdin closed and a time-out; the program writes
+``RUN_DIR/samples.csv``, one row a particle a sample, which :func:`read_samples` validates
+and turns into the frames ``check_case`` compares with the reference; or (protocol 2)
+``RUN_DIR/not_runnable.txt``, the reason it cannot run the case (:func:`read_refusal`).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.engines.dumps import VECTOR_COLUMNS, Frame, compared_quantities, quantity_columns
-from harness.engines.process import EngineError, run_command
+from harness.engines.process import EngineError, EngineNotRunnable, run_command
 from harness.engines.protocol import EXEC_PREFIX, UnknownEngine, in_dialect
 from refmodel.case.model import CHECK_QUANTITIES, Case
 from refmodel.case.outputs import wear_outputs
@@ -37,12 +38,22 @@ from refmodel.contact.dialect import DIALECTS as DIALECT_NAMES
 
 CASE_FILE = "case.json"
 SAMPLES_FILE = "samples.csv"
+#: protocol 2: the program's answer that it cannot run the case, one line, the reason
+REFUSAL_FILE = "not_runnable.txt"
+MAX_REASON = 300
+#: the protocol versions the harness speaks; a description without ``protocol`` is 1.
+#: 2: ``id`` is the body's atom id (the case's ``particles[K].id``, else K + 1), and a
+#: program may answer REFUSAL_FILE. 1: ``id`` is the body's 1-based position.
+PROTOCOLS = (1, 2)
+PROTOCOL = PROTOCOLS[-1]
 DESCRIBE_TIMEOUT_S = 30.0
 #: lines of the program's stderr a failed run's report shows
 TAIL_LINES = 15
 #: the dialects of the protocol: those of the production codes (refmodel's ``contact.dialect``)
 DIALECTS = tuple(DIALECT_NAMES)
 DESCRIPTION_FIELDS: dict[str, type] = {"name": str, "version": str, "dialect": str, "wear": bool}
+#: the optional field of the description, and its value when absent
+PROTOCOL_FIELD = "protocol"
 MAX_NAME = 80
 
 #: the columns every samples.csv has: the sample's step, the body's id, its state
@@ -62,17 +73,20 @@ class ExecEngineError(UnknownEngine):
 class Description:
     """What ``PROGRAM --describe`` prints: the program's name and version (shown in
     reports), the dialect of the contact model it runs (the reference runs the case in
-    it) and whether it writes the wear quantities (else only the mechanics are compared)."""
+    it), whether it writes the wear quantities (else only the mechanics are compared)
+    and the protocol version it speaks (one of PROTOCOLS; 1 if not given)."""
 
     name: str
     version: str
     dialect: str
     wear: bool
+    protocol: int = 1
 
 
 def parse_description(text: str) -> Description:
     """The description printed by ``--describe`` (one JSON object with exactly the fields
-    of :class:`Description`); ValueError saying what is wrong otherwise."""
+    of :class:`Description`, ``protocol`` optional); ValueError saying what is wrong
+    otherwise."""
     if not text.strip():
         raise ValueError("printed nothing, not a JSON object")
     try:
@@ -85,9 +99,15 @@ def parse_description(text: str) -> Description:
     missing = [f for f in DESCRIPTION_FIELDS if f not in data]
     if missing:
         raise ValueError(f"no field {', '.join(missing)} (fields: {', '.join(DESCRIPTION_FIELDS)})")
-    unknown = sorted(set(data) - set(DESCRIPTION_FIELDS))
+    unknown = sorted(set(data) - set(DESCRIPTION_FIELDS) - {PROTOCOL_FIELD})
     if unknown:
         raise ValueError(f"unknown field {', '.join(unknown)}")
+    protocol = data.get(PROTOCOL_FIELD, 1)
+    if type(protocol) is not int or protocol not in PROTOCOLS:
+        raise ValueError(
+            f"{PROTOCOL_FIELD}: {protocol!r} is not a protocol version the harness speaks: "
+            f"{', '.join(str(v) for v in PROTOCOLS)}"
+        )
     for key, kind in DESCRIPTION_FIELDS.items():
         if not isinstance(data[key], kind):
             kind_name = "boolean" if kind is bool else "string"
@@ -99,7 +119,7 @@ def parse_description(text: str) -> Description:
     dialect = data["dialect"]
     if dialect not in DIALECTS:
         raise ValueError(f"dialect: {dialect!r} is not one of {', '.join(DIALECTS)}")
-    return Description(data["name"], data["version"], dialect, data["wear"])
+    return Description(data["name"], data["version"], dialect, data["wear"], protocol)
 
 
 @cache
@@ -180,8 +200,16 @@ def _listed(values: Sequence[object]) -> str:
     return shown + (" ..." if len(values) > MAX_LISTED else "")
 
 
-def read_samples(path: Path, case: Case, needed: set[str]) -> list[Frame]:
-    """The frames of ``samples.csv`` (one a sample step, rows sorted by id; columns
+def sample_ids(case: Case, protocol: int) -> tuple[int, ...]:
+    """The ``id`` of each body, in body order, in samples.csv of a program speaking
+    ``protocol``: its atom id (``Case.body_ids``: ``particles[K].id``, else K + 1) from
+    protocol 2 on, its 1-based position in protocol 1."""
+    return case.body_ids if protocol >= 2 else tuple(range(1, len(case.bodies) + 1))
+
+
+def read_samples(path: Path, case: Case, needed: set[str], protocol: int = PROTOCOL) -> list[Frame]:
+    """The frames of ``samples.csv`` (one a sample step, rows in body order, ``id`` the
+    case's atom ids whatever the ``protocol``: :func:`sample_ids` maps them; columns
     named as the dump's) for ``case``; EngineError saying what is wrong otherwise.
     ``needed``: the frame columns the comparison reads (:func:`compared_columns`).
     Steps the reference does not sample are read and checked but never compared."""
@@ -213,7 +241,8 @@ def read_samples(path: Path, case: Case, needed: set[str]) -> list[Frame]:
         raise EngineError(
             f"{where}: no column {', '.join(names)}, which the comparison of this case needs"
         )
-    n_bodies = len(case.bodies)
+    ids = sample_ids(case, protocol)
+    known = set(ids)
     values = [c for c in header if c not in ("step", "id")]
     i_step, i_id = header.index("step"), header.index("id")
     i_values = [header.index(c) for c in values]
@@ -227,9 +256,9 @@ def read_samples(path: Path, case: Case, needed: set[str]) -> list[Frame]:
                 f"{where} line {line}: {len(row)} fields, the header has {len(header)}"
             )
         step, body = (_integer(where, line, header[i], row[i]) for i in (i_step, i_id))
-        if not 1 <= body <= n_bodies:
+        if body not in known:
             raise EngineError(
-                f"{where} line {line}: id {body} is not one of the bodies 1..{n_bodies}"
+                f"{where} line {line}: id {body} is not one of the bodies' ids {_ids(ids)}"
             )
         numbers = []
         for i in i_values:
@@ -247,7 +276,7 @@ def read_samples(path: Path, case: Case, needed: set[str]) -> list[Frame]:
             )
         at[body] = (line, numbers)
     for step, at in sorted(by_step.items()):
-        absent = [k for k in range(1, n_bodies + 1) if k not in at]
+        absent = [k for k in ids if k not in at]
         if absent:
             raise EngineError(f"{where}: step {step} has no row for id {_listed(absent)}")
     expected = sample_steps(case)
@@ -260,11 +289,35 @@ def read_samples(path: Path, case: Case, needed: set[str]) -> list[Frame]:
     names = [_frame_column(c) for c in values]
     frames = []
     for step, at in sorted(by_step.items()):
-        table = np.array([at[k][1] for k in range(1, n_bodies + 1)], dtype=np.float64)
-        columns = {"id": np.arange(1.0, n_bodies + 1.0)}
+        table = np.array([at[k][1] for k in ids], dtype=np.float64)
+        # the case's atom ids, whatever the protocol numbered the rows with
+        columns = {"id": np.array(case.body_ids, dtype=np.float64)}
         columns.update({name: table[:, c] for c, name in enumerate(names)})
         frames.append(Frame(step, columns))
     return frames
+
+
+def _ids(ids: tuple[int, ...]) -> str:
+    """``1..N`` for the ids 1..N in order, else the ids listed."""
+    if ids == tuple(range(1, len(ids) + 1)):
+        return f"1..{len(ids)}"
+    return _listed(ids)
+
+
+def read_refusal(path: Path) -> str:
+    """The reason in a program's not_runnable.txt: one line of 1 to MAX_REASON printable
+    characters (a final newline allowed); EngineError saying what is wrong otherwise."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise EngineError(f"cannot read {path.name}: {err}") from None
+    reason = text.removesuffix("\n").strip()
+    if not reason or "\n" in reason or len(reason) > MAX_REASON or not reason.isprintable():
+        raise EngineError(
+            f"{path.name}: not one line of 1 to {MAX_REASON} printable characters "
+            f"(the reason the case is not runnable)"
+        )
+    return reason
 
 
 def _integer(where: str, line: int, column: str, text: str) -> int:
@@ -339,7 +392,8 @@ class ExecEngine:
         return self.program if explicit is None else shutil.which(explicit)
 
     def not_runnable(self, case: Case) -> str | None:
-        """None: the program says what it cannot run by failing."""
+        """None: the program says what it cannot run when asked to run it (protocol 2:
+        not_runnable.txt; :meth:`run` raises EngineNotRunnable)."""
         return None
 
     def mechanics_only_reason(self, case: Case) -> str | None:
@@ -365,7 +419,8 @@ class ExecEngine:
     ) -> ExecRun:
         """Write ``case`` (in the program's dialect) as case.json into ``workdir`` (made
         empty), run ``binary case.json WORKDIR`` there behind ``launcher`` and read its
-        samples.csv; EngineError saying what failed."""
+        samples.csv; EngineError saying what failed, EngineNotRunnable with the
+        program's reason if it answered not_runnable.txt (protocol 2)."""
         started = time.perf_counter()
         prepare_run_folder(workdir)
         (workdir / CASE_FILE).write_text(case_json(self.reference_case(case)), encoding="utf-8")
@@ -385,9 +440,26 @@ class ExecEngine:
                 else f"exit status {proc.returncode}"
             )
             raise EngineError(f"{self.name} failed ({how}):\n{_tail(proc.stderr)}")
+        protocol = self.description.protocol
+        refusal = workdir / REFUSAL_FILE
+        if refusal.exists():
+            if protocol < 2:
+                raise EngineError(
+                    f"{self.name}: {REFUSAL_FILE} needs protocol 2 (its --describe says {protocol})"
+                )
+            if (workdir / SAMPLES_FILE).exists():
+                raise EngineError(
+                    f"{self.name}: both {REFUSAL_FILE} and {SAMPLES_FILE}: refuse or run"
+                )
+            try:
+                reason = read_refusal(refusal)
+            except EngineError as err:
+                raise EngineError(f"{self.name}: {err}") from None
+            raise EngineNotRunnable(reason)
         wear = self.mechanics_only_reason(case) is None
+        needed = compared_columns(case, wear)
         try:
-            samples = read_samples(workdir / SAMPLES_FILE, case, compared_columns(case, wear))
+            samples = read_samples(workdir / SAMPLES_FILE, case, needed, protocol)
         except EngineError as err:
             raise EngineError(f"{self.name}: {err}\n{_tail(proc.stderr)}") from None
         return ExecRun(workdir, log, wall, samples)

@@ -21,6 +21,12 @@ class EngineError(RuntimeError):
     the lines after it are the relevant lines of the engine's log."""
 
 
+class EngineNotRunnable(EngineError):
+    """A production engine that answers, when asked to run a case, that it cannot (an
+    exec program's ``not_runnable.txt``, harness/engines/exec_engine.py); the message is
+    its reason. ``attrition check`` reports the case as not runnable, not as failed."""
+
+
 def which_first(*candidates: str | None) -> str | None:
     """The path of the first candidate given that names an executable."""
     for candidate in candidates:

@@ -168,12 +168,14 @@ def contact_records(
     steps = case.simulation.steps
     if not np.array_equal(dump.step, np.arange(steps + 1)):
         raise ContactDumpError(f"{label}: steps {_span(dump.step)}, not every step 0..{steps}")
-    n = len(case.bodies)
+    ids = np.asarray(case.body_ids, dtype=np.float64)
+    n = len(ids)
     d = dump.data[1:]  # the set-up evaluation (step 0) wears nothing
-    if d.shape[1] != n or not np.array_equal(
-        d[:, :, 0], np.broadcast_to(np.arange(1, n + 1), d.shape[:2])
-    ):
-        raise ContactDumpError(f"{label}: not the atoms 1..{n} sorted by id at every step")
+    by_id = np.sort(ids)
+    if d.shape[1] != n or not np.array_equal(d[:, :, 0], np.broadcast_to(by_id, d.shape[:2])):
+        raise ContactDumpError(f"{label}: not the case's {n} atom ids, sorted by id, at every step")
+    # sorted by id, as dumped, to body order (the case's, the scene's): pairs by id
+    d = d[:, np.searchsorted(by_id, ids)]
     lammps = in_dialect(case, LAMMPS_NAME)  # LAMMPS' kinematics and law
     scene = build_scene(lammps)
     state = _half_step(scene, d)

@@ -69,7 +69,7 @@ def run_case_lammps(
     dumps = tuple(out.workdir / f for _, _, f in options.dumps(case))
     # LAMMPS' dump custom has LIGGGHTS' layout and names the columns as the comparison
     # does (x ... omegaz, radius, mass): CaseRun reads them as they are
-    return CaseRun(out.workdir, out.log, wall, dumps)
+    return CaseRun(out.workdir, out.log, wall, dumps, case.body_ids)
 
 
 @dataclass
@@ -150,7 +150,7 @@ class LammpsEngine:
         wear = post_processed_reason(case) is None
         options = LammpsOptions(contacts=wear)
         out = run_case_lammps(binary, case, workdir, options, timeout_s, launcher)
-        run = LammpsRun(out.workdir, out.log, out.wall_s, out.dumps)
+        run = LammpsRun(out.workdir, out.log, out.wall_s, out.dumps, out.ids)
         if wear:
             started = time.perf_counter()
             dump = out.workdir / options.contacts_file

@@ -25,8 +25,10 @@ from dataclasses import dataclass
 from harness.engines.lammps import coefficients as lammps
 from harness.engines.lammps.coefficients import lammps_unsupported
 from harness.engines.lammps.contacts import contact_columns
+from harness.engines.liggghts.limits import id_above
 from harness.engines.liggghts.script import (
     DUMP_COLUMNS,
+    atom_map,
     file_name,
     name,
     number,
@@ -74,13 +76,20 @@ class LammpsOptions:
 
 #: LAMMPS' largest number of groups (src/group.cpp: MAX_GROUP), ``all`` included
 MAX_GROUPS = 32
+#: LAMMPS' largest atom id: 32-bit tagint (``lmp -h``: LAMMPS_SMALLBIG), and an id of
+#: 2147483647 stops read_data with "One or more atom IDs is too big" (atom.cpp:892)
+MAX_ATOM_ID = 2**31 - 2
 
 
 def unsupported(case: Case, scene: Scene | None = None) -> str | None:
     """What of ``case`` LAMMPS cannot express as the reference's lammps dialect computes
     it (naming the case field), else None: harness.engines.lammps.coefficients.lammps_unsupported;
-    and what this script cannot write: LAMMPS has at most 32 groups, ``all`` and one a
-    particle type where there are walls. ``scene``: the case's, if built already."""
+    and what this script cannot write: an atom id above MAX_ATOM_ID; LAMMPS has at most
+    32 groups, ``all`` and one a particle type where there are walls. ``scene``: the
+    case's, if built already."""
+    too_large = id_above(case, MAX_ATOM_ID, "LAMMPS")
+    if too_large is not None:
+        return too_large
     types = len(particle_types(case))
     if case.walls and types > MAX_GROUPS - 1:
         return (
@@ -134,7 +143,7 @@ def write_script(case: Case, options: LammpsOptions = LammpsOptions()) -> str:
         f"# generated from case {name(case.name)}",
         "units si",
         "atom_style sphere",
-        "atom_modify map array",
+        f"atom_modify map {atom_map(case)}",
         "boundary f f f",
         # as LIGGGHTS' script: a pair across two ranks is computed on both
         "newton off",

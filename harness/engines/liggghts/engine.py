@@ -124,15 +124,18 @@ LIGGGHTS_PROGRAM = Program("LIGGGHTS", LiggghtsError, "in.liggghts", "log.ligggh
 @dataclass
 class CaseRun(RunOutput):
     """A finished run of a case: its folder, its log, the wall time (s) of writing
-    the script and data and running LIGGGHTS, and where the dumps are."""
+    the script and data and running LIGGGHTS, where the dumps are, and the case's atom
+    ids in body order (``Case.body_ids``, as the data file numbers the atoms)."""
 
     wall_s: float
     dumps: tuple[Path, ...]
+    ids: tuple[int, ...]
 
     def frames(self) -> list[Frame]:
-        """The frames of all dumps, one a step, in step order (raises OSError,
-        ValueError or IndexError on a bad dump)."""
-        return merged_frames(self.dumps)
+        """The frames of all dumps, one a step, in step order, each in body order
+        (``Frame.in_body_order``: row k the case's body k, found by its id); raises
+        OSError, ValueError or IndexError on a bad dump."""
+        return [f.in_body_order(self.ids) for f in merged_frames(self.dumps)]
 
 
 def merged_frames(dumps: Sequence[Path]) -> list[Frame]:
@@ -167,4 +170,4 @@ def run_case_liggghts(
     )
     wall = time.perf_counter() - started
     dumps = tuple(out.workdir / f for _, _, f in options.dumps(case))
-    return CaseRun(out.workdir, out.log, wall, dumps)
+    return CaseRun(out.workdir, out.log, wall, dumps, case.body_ids)

@@ -33,6 +33,9 @@ class LiggghtsLimits:
     #: above this youngsModulus LIGGGHTS 3.8 runs only with ``hard_particles yes``, which
     #: lifts that one check and changes nothing else: the script writer says it then
     hard_particles_above: float = 1.0e9
+    #: the largest atom id (``tagint`` is a 32-bit int: lmptype.h, LAMMPS_SMALLBIG);
+    #: 2147483647 runs, measured with ``atom_modify map hash``
+    max_atom_id: int = 2**31 - 1
     #: the contact models of the build, by their keywords (the case's names for them);
     #: the add-on adds ADDON_TANGENTIAL
     normal_models: tuple[str, ...] = ("hertz", "hooke")
@@ -52,6 +55,9 @@ class LiggghtsLimits:
         else None. Every type and type pair counts: the script writes them all."""
         if not self.has_normal(case.contact.normal):
             return f"contact.normal: LIGGGHTS has no normal model '{case.contact.normal}'"
+        too_large = id_above(case, self.max_atom_id, "LIGGGHTS")
+        if too_large is not None:
+            return too_large
         for t, m in sorted(case.materials.items(), key=lambda kv: int(kv[0])):
             if m.youngs_modulus < self.min_youngs_modulus:
                 return (
@@ -86,6 +92,16 @@ class LiggghtsLimits:
     def hard_particles(self, case: Case) -> bool:
         """Whether the script must say ``hard_particles yes`` (a material above the bound)."""
         return any(m.youngs_modulus > self.hard_particles_above for m in case.materials.values())
+
+
+def id_above(case: Case, largest: int, program: str) -> str | None:
+    """The first particle whose ``id`` is above ``largest``, the largest atom id
+    ``program`` takes (naming the field), else None: the engines' data files number the
+    atoms with the case's ids (harness.engines.liggghts.script.write_data)."""
+    for k, p in enumerate(case.particles):
+        if p.id is not None and p.id > largest:
+            return f"particles[{k}].id = {p.id} is above {program}' largest atom id {largest}"
+    return None
 
 
 #: Debian's LIGGGHTS-PUBLIC 3.8.0, which both LIGGGHTS engines run on

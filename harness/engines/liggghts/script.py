@@ -81,21 +81,22 @@ def addon_unsupported(case: Case) -> str | None:
 
 
 def _per_particle_sets(case: Case, s: ContactSettings) -> list[str]:
-    """``set atom K property/atom NAME VALUE`` for every particle whose initial coating
+    """``set atom ID property/atom NAME VALUE`` for every particle whose initial coating
     or surfaceLiquidContent differs from the value its fix property/atom starts with
     (coatingInit, 0), and for every particle's species_mass (coatingSpeciesName);
     ``s``: the settings the add-on is told (:func:`addon_settings`)."""
     lines = []
     species = s.coating_species_name
+    bodies = list(zip(case.body_ids, case.bodies, strict=True))
     if species is not None:
-        for k, p in enumerate(case.bodies, start=1):
+        for k, p in bodies:
             lines.append(
                 f"set atom {number(k)} property/atom species_mass {number(p.species_mass[species])}"
             )
     if not s.on("coating_attrition"):
         return lines
     coating_init = case.globals.coating_init or 0.0
-    for k, p in enumerate(case.bodies, start=1):
+    for k, p in bodies:
         if p.coating is not None and p.coating != coating_init:
             lines.append(f"set atom {number(k)} property/atom coating {number(p.coating)}")
         if p.surface_liquid_content:
@@ -229,7 +230,7 @@ def write_script(case: Case, options: ScriptOptions = ScriptOptions()) -> str:
     lines = [
         f"# generated from case {name(case.name)}",
         "atom_style granular",
-        "atom_modify map array",
+        f"atom_modify map {atom_map(case)}",
         "boundary f f f",
         "newton off",
         "communicate single vel yes",
@@ -330,7 +331,9 @@ def dump_columns(told: ContactSettings) -> tuple[str, ...]:
 def write_data(case: Case, program: str = "LIGGGHTS") -> str:
     """The ``read_data`` file of ``case``: box, atoms (type, diameter, density,
     position) and velocities (with spins), for atom_style granular (LIGGGHTS) and
-    sphere (LAMMPS: the same columns); ``program`` names the code in its title line."""
+    sphere (LAMMPS: the same columns); ``program`` names the code in its title line.
+    Atom ids are the case's (``body_ids``: a particle's ``id``, else its 1-based
+    position), so the dumps name the particles as the case and the reference do."""
     lo, hi = box(case)
     lines = [
         f"{name(program)} data file of case {name(case.name)}",
@@ -343,14 +346,20 @@ def write_data(case: Case, program: str = "LIGGGHTS") -> str:
         "Atoms",
         "",
     ]
+    bodies = list(zip(case.body_ids, case.bodies, strict=True))
     lines += [
         f"{number(k)} {number(p.type)} {number(p.diameter)} {number(p.density)} "
         f"{numbers(p.position)}"
-        for k, p in enumerate(case.bodies, start=1)
+        for k, p in bodies
     ]
     lines += ["", "Velocities", ""]
-    lines += [
-        f"{number(k)} {numbers(p.velocity)} {numbers(p.omega)}"
-        for k, p in enumerate(case.bodies, start=1)
-    ]
+    lines += [f"{number(k)} {numbers(p.velocity)} {numbers(p.omega)}" for k, p in bodies]
     return "\n".join(lines) + "\n"
+
+
+def atom_map(case: Case) -> str:
+    """How LIGGGHTS and LAMMPS find an atom by its id (``atom_modify map``): ``array``, a
+    table as long as the largest id, for the ids 1..N; ``hash`` where the case gives its
+    own ids (``particles[K].id``): an array would take 4 bytes an id up to the largest
+    (measured: 420 MB at id 1e8), a hash a few an atom. Both give the same bits."""
+    return "hash" if any(p.id is not None for p in case.particles) else "array"

@@ -19,6 +19,7 @@ from harness.check.compare import CaseReport, check_case, mechanics_case, tolera
 from harness.engines.dumps import Frame
 from harness.engines.exec_engine import (
     CASE_FILE,
+    REFUSAL_FILE,
     SAMPLES_FILE,
     case_json,
     compared_columns,
@@ -258,6 +259,14 @@ def test_a_bad_description_is_refused_before_any_run(
             '{"name": "a", "version": "1", "dialect": "yade", "wear": true}',
             "dialect: 'yade' is not one of liggghts, lammps",
         ),
+        *(
+            (
+                '{"name": "a", "version": "1", "dialect": "liggghts", "wear": true, '
+                f'"protocol": {bad}}}',
+                f"protocol: {shown} is not a protocol version the harness speaks: 1, 2",
+            )
+            for bad, shown in (("3", "3"), ('"2"', "'2'"), ("2.0", "2.0"), ("true", "True"))
+        ),
     ],
 )
 def test_descriptions_are_validated(text: str, error: str) -> None:
@@ -268,6 +277,71 @@ def test_descriptions_are_validated(text: str, error: str) -> None:
 def test_a_sound_description(tmp_path: Path) -> None:
     described = production_engine(_engine(tmp_path, EXAMPLE)).description
     assert (described.name, described.dialect, described.wear) == ("refmodel", "liggghts", True)
+    assert described.protocol == 2
+    old = '{"name": "a", "version": "1", "dialect": "liggghts", "wear": true}'
+    assert parse_description(old).protocol == 1  # a description of protocol 1 is one
+
+
+# -- "not runnable" (protocol 2) ------------------------------------------------------------
+
+CRADLE = "newtons_cradle"  # 6 bodies: the example with --max-bodies 2 refuses it
+
+
+def test_a_refused_case_is_listed_as_not_runnable_with_the_reason(tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    engine = _engine(tmp_path, EXAMPLE, "--max-bodies", "2")
+    paths = [str(CASES / f"{n}.toml") for n in (CRADLE, PAIR)]
+    result = runner.invoke(app, ["check", *paths, "--engine", engine, "--report", str(report)])
+    assert result.exit_code == 0, result.output  # not runnable is not failed
+    reason = "6 bodies; this engine runs at most 2"
+    text = _text(result.output)
+    assert f"{CRADLE}: not runnable in {engine}: {reason}" in text
+    assert "1 of 1 cases pass, 1 not runnable in" in text
+    data = json.loads((report / "report.json").read_text())
+    assert data["not_runnable"] == [{"case": CRADLE, "engine": engine, "reason": reason}]
+    (cradle,) = [r for r in data["reports"] if r["case"] == CRADLE]
+    assert cradle["not_runnable"] == reason and not cradle["passed"] and not cradle["quantities"]
+    assert (
+        f"- `{CRADLE}`: not runnable in `{engine}`: {reason}" in (report / "report.md").read_text()
+    )
+    assert "<skipped" in (report / "junit.xml").read_text()
+    run = report / "runs" / CRADLE
+    assert sorted(p.name for p in run.iterdir()) == [CASE_FILE, REFUSAL_FILE]
+
+
+def test_a_refused_case_beside_a_failed_one_exits_as_a_failure(tmp_path: Path) -> None:
+    engine = _engine(tmp_path, BROKEN, "exit-3")
+    paths = [str(CASES / f"{n}.toml") for n in (PAIR,)]
+    failed = runner.invoke(app, ["check", *paths, "--engine", engine])
+    assert failed.exit_code == 1, failed.output  # as before: a failure is a failure
+    refusing = _engine(tmp_path, EXAMPLE, "--max-bodies", "1")
+    refused = runner.invoke(app, ["check", *paths, "--engine", refusing])
+    assert refused.exit_code == 0, refused.output
+    assert "0 of 0 cases pass, 1 not runnable" in _text(refused.output)
+
+
+@pytest.mark.parametrize(
+    ("engine", "error"),
+    [
+        (
+            (BROKEN, "refuse-empty"),
+            "not_runnable.txt: not one line of 1 to 300 printable characters (the reason "
+            "the case is not runnable)",
+        ),
+        ((BROKEN, "refuse-and-run"), "both not_runnable.txt and samples.csv: refuse or run"),
+        (
+            (EXAMPLE, "--max-bodies", "1", "--protocol", "1"),
+            "not_runnable.txt needs protocol 2 (its --describe says 1)",
+        ),
+    ],
+)
+def test_a_malformed_refusal_is_a_failure(
+    engine: tuple[Path, ...], error: str, tmp_path: Path
+) -> None:
+    name = _engine(tmp_path, *engine)
+    report = _check(name, _case(PAIR), tmp_path)
+    assert report.failed and report.not_runnable is None
+    assert report.error == f"{name}: {error}"
 
 
 def test_engine_names_and_binaries(tmp_path: Path) -> None:
@@ -373,7 +447,7 @@ def _drop_column(column: str) -> Edit:
             "samples.csv line 4 (step 10, id 1), column attrition: -inf is not finite",
         ),
         (_set(2, "step", "0.5"), "samples.csv line 2, column step: '0.5' is not an integer"),
-        (_set(3, "id", "3"), "samples.csv line 3: id 3 is not one of the bodies 1..2"),
+        (_set(3, "id", "3"), "samples.csv line 3: id 3 is not one of the bodies' ids 1..2"),
         (_set(3, "id", "1"), "samples.csv line 3: step 0, id 1 again (first on line 2)"),
         (
             lambda lines: [x for n, x in enumerate(lines) if n != 4],

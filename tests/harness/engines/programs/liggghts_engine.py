@@ -5,8 +5,9 @@ engine"): the protocol's case.json in, the harness' own script and data writer
 samples.csv out.
 It shows that the protocol does not lean on the reference: what the harness compares
 comes from LIGGGHTS. Stock LIGGGHTS has no wear: it describes ``"wear": false``, and
-the harness sends it the case's mechanics. The binary: ``$LIGGGHTS``, else ``liggghts``
-on PATH.
+the harness sends it the case's mechanics. Protocol 2: ``id`` is the atom id, which the
+data file gives LIGGGHTS (the case's ``particles[K].id``, else K + 1). The binary:
+``$LIGGGHTS``, else ``liggghts`` on PATH.
 
     liggghts_engine.py --describe | case.json RUN_DIR
 """
@@ -24,7 +25,15 @@ from reference_engine import STATE, write_samples  # noqa: E402
 def main(argv: list[str]) -> int:
     if argv == ["--describe"]:
         print(
-            json.dumps({"name": "liggghts", "version": "3.8", "dialect": "liggghts", "wear": False})
+            json.dumps(
+                {
+                    "name": "liggghts",
+                    "version": "3.8",
+                    "dialect": "liggghts",
+                    "wear": False,
+                    "protocol": 2,
+                }
+            )
         )
         return 0
     from harness.engines.liggghts.engine import find_liggghts, run_case_liggghts

@@ -7,7 +7,9 @@ own engine"): the reference model itself, run through refmodel's public API.
 
 ``--no-wear`` describes ``"wear": false`` and writes the state only; ``--dialect D``
 describes dialect D (the harness then sends the case in it, and the reference runs it
-so). An adapter of another code has the same four parts: describe it, read the case,
+so); ``--protocol 1`` speaks protocol 1 (``id`` the body's position, not its atom id);
+``--max-bodies N`` answers a case of more than N bodies with not_runnable.txt (protocol
+2). An adapter of another code has the same four parts: describe it, read the case,
 run it sampling at the reference's steps, write one row a particle a sample.
 """
 
@@ -22,14 +24,25 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-#: the protocol's required columns: the sample's step, the body's id (1..N in body
-#: order), position (m), velocity (m/s), angular velocity (rad/s)
+#: the protocol's required columns: the sample's step, the body's id (protocol 2: its
+#: atom id, the case's particles[K].id or K + 1), position (m), velocity (m/s), angular
+#: velocity (rad/s)
 STATE = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
 SAMPLES = "samples.csv"
+REFUSAL = "not_runnable.txt"
+PROTOCOL = 2
 
 
-def description(wear: bool, dialect: str) -> dict[str, Any]:
-    return {"name": "refmodel", "version": "example-1", "dialect": dialect, "wear": wear}
+def description(wear: bool, dialect: str, protocol: int = PROTOCOL) -> dict[str, Any]:
+    described = {"name": "refmodel", "version": "example-1", "dialect": dialect, "wear": wear}
+    # protocol 1 had no such field: a program of protocol 1 describes itself without it
+    return described | ({"protocol": protocol} if protocol > 1 else {})
+
+
+def refuse(run_dir: Path, reason: str) -> None:
+    """Answer that the case is not runnable (protocol 2): ``RUN_DIR/not_runnable.txt``,
+    one line, the reason; no samples.csv."""
+    (run_dir / REFUSAL).write_text(reason + "\n", encoding="utf-8")
 
 
 def write_samples(run_dir: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:
@@ -45,8 +58,11 @@ def write_samples(run_dir: Path, header: Sequence[str], rows: Iterable[Sequence[
     os.replace(tmp, run_dir / SAMPLES)
 
 
-def run(case_json: Path, run_dir: Path, wear: bool) -> None:
-    """Run the case of ``case_json`` with the reference; write its samples."""
+def run(
+    case_json: Path, run_dir: Path, wear: bool, protocol: int = PROTOCOL, max_bodies: int = 0
+) -> None:
+    """Run the case of ``case_json`` with the reference; write its samples (or, a case
+    of more than ``max_bodies`` bodies if given, refuse it)."""
     from refmodel.case.files import parse_case
     from refmodel.case.pipeline import compile_pipeline
     from refmodel.case.scene import build_scene
@@ -54,6 +70,9 @@ def run(case_json: Path, run_dir: Path, wear: bool) -> None:
     from refmodel.integrate.stepper import Stepper, record
 
     case = parse_case(json.loads(case_json.read_text(encoding="utf-8"))["case"], str(case_json))
+    if max_bodies and len(case.bodies) > max_bodies:
+        refuse(run_dir, f"{len(case.bodies)} bodies; this engine runs at most {max_bodies}")
+        return
     scene, pipeline = build_scene(case), compile_pipeline(case)
     stepper = Stepper(scene, pipeline)
     samples = Samples()
@@ -83,12 +102,15 @@ def run(case_json: Path, run_dir: Path, wear: bool) -> None:
     header += ["species_mass"] if species else []
     header += ["frictionalHeatingPower", "frictionalHeat"] if heating else []
 
+    # protocol 2: the atom ids (the case's, else 1..N); protocol 1: the positions
+    ids = [int(i) for i in p.ids] if protocol > 1 else list(range(1, p.n + 1))
+
     def rows() -> Iterable[list[Any]]:
         s = samples
         for n, step in enumerate(s.step):
             a = s.attrition[n]
             for k in range(p.n):
-                row: list[Any] = [step, k + 1, *s.x[n][k], *s.v[n][k], *s.omega[n][k]]
+                row: list[Any] = [step, ids[k], *s.x[n][k], *s.v[n][k], *s.omega[n][k]]
                 row += [s.radius[n][k], s.mass[n][k]]
                 row += [a[k], s.flux[n][k]] if wears else []
                 row += [s.erosive[n][k], s.abrasive[n][k]] if separate else []
@@ -107,15 +129,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--describe", action="store_true", help="print the description")
     parser.add_argument("--no-wear", action="store_true", help="describe and write no wear")
     parser.add_argument("--dialect", default="liggghts", help="the dialect to describe")
+    parser.add_argument("--protocol", type=int, default=PROTOCOL, choices=(1, 2))
+    parser.add_argument("--max-bodies", type=int, default=0, help="refuse larger cases")
     parser.add_argument("case_json", nargs="?", type=Path)
     parser.add_argument("run_dir", nargs="?", type=Path)
     args = parser.parse_args(argv)
     if args.describe:
-        print(json.dumps(description(not args.no_wear, args.dialect)))
+        print(json.dumps(description(not args.no_wear, args.dialect, args.protocol)))
         return 0
     if args.case_json is None or args.run_dir is None:
         parser.error("give --describe, or case.json and RUN_DIR")
-    run(args.case_json, args.run_dir, not args.no_wear)
+    run(args.case_json, args.run_dir, not args.no_wear, args.protocol, args.max_bodies)
     return 0
 
 
