@@ -135,9 +135,10 @@ def test_the_addon_runs_the_case_ids(
     _passes_with_ids(report)
     assert report.mechanics_only is None and "attrition" in {q.name for q in report.quantities}
     assert all(sorted(ids) == sorted(IDS) for ids in _dumped_ids(tmp_path / "run"))
-    if name == COATED:  # the dry sphere (7) loses coating, the wet one (3) none
-        compared = {q.name: q for q in report.quantities}
-        assert compared["coating"].scale > 0 and compared["coating"].passed
+    if name == COATED:  # the dry sphere (7) wears, the wet one (3, `set atom 3`) does not
+        last = read_dump_custom(tmp_path / "run" / "dump.atoms")[-1].columns
+        worn = dict(zip(last["id"].astype(int).tolist(), last["f_attrition"].tolist()))
+        assert worn[7] > 1e-4 and worn[3] == 0.0, worn
 
 
 @pytest.mark.liggghts

@@ -111,6 +111,24 @@ def test_an_assembly_passes_within_its_looser_bound(lammps: str, tmp_path: Path)
     assert all(q["tolerance"] == 1e-6 for q in r["quantities"])
 
 
+def test_stream_on_layer_differs_as_another_summation_order(lammps: str, tmp_path: Path) -> None:
+    """LAMMPS' difference on the most chaotic assembly is what the reference's own
+    reorderings give (tests/harness/check/test_chaos_bound.py; docs/harness.md, "Chaos
+    and the bound of an assembly"): inside the band the case's [check] bound comes from."""
+    report = tmp_path / "report"
+    result = _check_lammps(CASES / "stream_on_layer.toml", lammps, "--report", str(report))
+    assert result.exit_code == 0, result.output
+    (r,) = json.loads((report / "report.json").read_text())["reports"]
+    assert r["passed"] and r["shortened_to"] == 4000
+    state = {q["name"]: q for q in r["quantities"] if q["name"] in ("x", "v", "omega")}
+    # measured: 2.9e-8, 2.6e-7, 5.3e-7; the band's lower end is mean - 4 sd of log10
+    lower = {"x": 1.7e-9, "v": 1.5e-8, "omega": 3.3e-8}
+    bound = load_case(CASES / "stream_on_layer.toml").check
+    for name, q in state.items():
+        assert q["tolerance"] == bound[name]
+        assert lower[name] <= q["max_rel"] <= bound[name], (name, q["max_rel"])
+
+
 def test_two_ranks_give_the_same_two_body_result(lammps: str, tmp_path: Path) -> None:
     report = tmp_path / "report"
     result = _check_lammps(
