@@ -10,6 +10,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import BUNDLED, CASES, ROOT
 from typer.testing import CliRunner
@@ -153,9 +154,23 @@ def test_an_engine_without_wear_is_compared_on_the_mechanics(tmp_path: Path) -> 
 
 
 def test_the_dialect_decides_the_reference(tmp_path: Path) -> None:
+    """An oblique pair, where the dialects differ (the lever of the slip velocity, the
+    cap): a check that ran the reference in the liggghts dialect would see the example's
+    lammps-dialect samples differ by 6e-2 of the largest spin, 1e-2 of the largest
+    speed (measured), far beyond the check's tolerance; in the engine's dialect they are
+    the same run, read back bit for bit."""
+    from refmodel.integrate.stepper import run_case
+
+    case = _case("oblique_pp_30")
+    liggghts = run_case(case).samples.omega
+    lammps = run_case(with_changes(case, contact={"dialect": "lammps"})).samples.omega
+    spin = float(np.max(np.abs(liggghts)))
+    assert float(np.max(np.abs(np.subtract(liggghts, lammps)))) > 1e-2 * spin  # 6.0e-2
     engine = _engine(tmp_path, EXAMPLE, "--dialect", "lammps")
-    report = _check(engine, _case(PAIR), tmp_path)
+    report = _check(engine, case, tmp_path)
     assert report.passed, report.failure_message()
+    assert {"x", "v", "omega", "attrition"} <= {q.name for q in report.quantities}
+    assert all(q.max_abs == 0.0 for q in report.quantities), report.quantities
     sent = json.loads((tmp_path / "run" / CASE_FILE).read_text())["case"]
     assert sent["contact"]["dialect"] == "lammps"
 
