@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import functools
+import json
 import math
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from refmodel.case.model import Case
 from refmodel.integrate.converged import converged
 from refmodel.integrate.modes import fixed_step_mode
 from refmodel.integrate.outcome import ContactOutcome, measure
+from refmodel.integrate.output import summary
 from refmodel.integrate.stepper import run_case
 from refmodel.study import accuracy
 
@@ -210,7 +212,24 @@ def test_run_takes_the_integrator(tmp_path: Path) -> None:
     ]
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
-    assert (tmp_path / "summary.json").exists()
+    written = json.loads((tmp_path / "summary.json").read_text())
+    case = variant("oblique_pp_30")
+    runs = {
+        m: summary(run_case(case, mode=fixed_step_mode(m))) for m in ("synchronised", "standard")
+    }
+    for data in (written, *runs.values()):
+        data.pop("elapsed_s")
+    # the synchronised mode's run, to the bit (JSON reads back every double)
+    assert written == json.loads(json.dumps(runs["synchronised"]))
+    # and the modes differ here: by 3.5e-6 m/s in a velocity (measured), so a CLI that
+    # ran the standard mode whatever it was given would fail the line above
+    gap = max(
+        float(np.max(np.abs(np.subtract(a["velocity"], b["velocity"]))))
+        for a, b in zip(
+            runs["synchronised"]["particles"], runs["standard"]["particles"], strict=True
+        )
+    )
+    assert gap > 1e-6
     bad = CliRunner().invoke(app, ["run", str(CASES / "oblique_pp_30.toml"), "--integrator", "x"])
     assert bad.exit_code == 2 and "--integrator" in bad.output
 
