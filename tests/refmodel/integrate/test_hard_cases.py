@@ -298,10 +298,11 @@ def test_youngs_modulus_over_six_decades(youngs: float) -> None:
     res = check_invariants(imp.case(), diagnostics=True)
     y_eff = analytic.youngs_eff(youngs, NU, youngs, NU)
     m, r = analytic.sphere_mass(imp.d, imp.rho), 0.5 * imp.d
-    assert res.max_overlap[0] == approx(analytic.hertz_max_overlap(m, r, y_eff, 0.5), 1e-3)
+    # the largest sampled overlap: 9.1e-5 off Hertz' at 100 steps a contact (measured)
+    assert res.max_overlap[0] == approx(analytic.hertz_max_overlap(m, r, y_eff, 0.5), 3e-4)
     t_c = analytic.hertz_contact_time(m, r, y_eff, 0.5)
     assert res.contact_steps[0] * res.scene.dt == approx(t_c, rel=2.0 / STEPS_PER_CONTACT)
-    assert res.scene.particles.v[0, 2] == approx(0.5, rel=1e-3)
+    assert res.scene.particles.v[0, 2] == approx(0.5, rel=5e-7)  # measured 8.7e-8
     reason = LIGGGHTS_3_8.not_runnable(res.scene.case)
     if youngs < MIN_YOUNGS_MODULUS:
         assert reason is not None and reason.startswith("materials.1.youngsModulus")
@@ -384,12 +385,14 @@ def test_restitution_one_is_elastic(d2: float | None) -> None:
     imp = Impact(e=1.0, d2=d2)
     res = check_invariants(imp.case())
     e = [mechanical_energy(res, n) for n in (0, len(res.samples.step) - 1)]
-    assert e[1] == approx(e[0], rel=VERLET_ENERGY_TOL)
+    # energy after the contact: 1.7e-7 off (measured; a hidden e = 0.9996 loses 8e-4)
+    assert e[1] == approx(e[0], rel=1e-6)
     v1, v2 = elastic_outcome(imp)
     v = res.scene.particles.v
-    assert v[0, 2] == approx(v1, abs=1e-3 * imp.speed)
+    # the rebound: 8.7e-8 (body 1), 4.3e-8 (body 2) of the speed off the elastic one (measured)
+    assert v[0, 2] == approx(v1, abs=5e-7 * imp.speed)
     if d2 is not None:
-        assert v[1, 2] == approx(v2, abs=1e-3 * imp.speed)
+        assert v[1, 2] == approx(v2, abs=5e-7 * imp.speed)
 
 
 # -- 3. friction and grazing impacts --------------------------------------------------
@@ -465,12 +468,14 @@ def _elastic_impact_matches_hertz(imp: Impact) -> Result:
     res = check_invariants(imp.case(), diagnostics=True)
     m_eff, r_eff, y_eff = imp.hertz()
     delta = analytic.hertz_max_overlap(m_eff, r_eff, y_eff, imp.normal_speed)
-    assert res.max_overlap[0] == approx(delta, rel=1e-3)
+    # measured over the callers' scenes: overlap 9.3e-5 off Hertz' (the largest sampled
+    # one, 100 steps a contact), rebound 2.0e-6 (body 1) and 8.7e-8 (body 2) of the speed
+    assert res.max_overlap[0] == approx(delta, rel=3e-4)
     v1, v2 = elastic_outcome(imp)
     v = res.scene.particles.v
-    assert v[0, 2] == approx(v1, abs=1e-3 * imp.speed)
+    assert v[0, 2] == approx(v1, abs=1e-5 * imp.speed)
     if imp.d2 is not None:
-        assert v[1, 2] == approx(v2, abs=1e-3 * imp.speed)
+        assert v[1, 2] == approx(v2, abs=5e-7 * imp.speed)
     assert len(res.impacts) == 1
     u = res.impacts.u[0]
     assert u == approx(imp.normal_speed, rel=4 * EPS)  # no gravity: the thrown speed
@@ -1021,8 +1026,9 @@ def test_hooke_at_its_stiffness_edges(youngs: float, vc: float, speed: float) ->
     data["simulation"].update(timestep=dt, duration=(2 + 2 * STEPS_PER_CONTACT) * dt)
     res = check_invariants(data, diagnostics=True)
     assert res.contact_steps[0] * dt == approx(t_c, rel=2.0 / STEPS_PER_CONTACT)
-    assert res.max_overlap[0] == approx(speed * math.sqrt(m / kn), rel=1e-3)
-    assert res.scene.particles.v[0, 2] == approx(speed, rel=1e-3)
+    # measured: the largest sampled overlap 1.2e-4 off, the rebound 6.2e-7
+    assert res.max_overlap[0] == approx(speed * math.sqrt(m / kn), rel=5e-4)
+    assert res.scene.particles.v[0, 2] == approx(speed, rel=3e-6)
 
 
 # -- 11. random hard scenes ------------------------------------------------------------

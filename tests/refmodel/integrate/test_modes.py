@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import run_named, variant
+from conftest import approx, run_named, variant
 
 from refmodel.case.scene import Particles
 from refmodel.contact.kinematics import ParticleColumns
@@ -23,7 +23,8 @@ def test_every_mode_measures_a_damped_impact(name: str) -> None:
     mode = modes.mode(name)
     out, wall = mode.timed_outcome(variant("normal_pw"))
     assert wall > 0.0
-    assert out.restitution == pytest.approx(0.7, rel=2e-3 if mode.fixed_step else 1e-9)
+    # measured: 1.3e-5 at the fixed steps, 2.7e-12 converged (rtol 1e-12)
+    assert out.restitution == approx(0.7, rel=5e-5 if mode.fixed_step else 1e-11)
     assert math.isfinite(out.contact_duration) and out.max_overlap > 0.0
 
 

@@ -87,10 +87,11 @@ def test_elastic_hertz_impact_matches_closed_form(wall: bool) -> None:
     assert len(touching) == 1
     k = touching[0]
     duration = result.contact_steps[k] * result.scene.dt
-    assert duration == pytest.approx(tc, rel=1e-3)
+    assert duration == approx(tc, rel=1.0 / 2000)  # whole steps: one of 2000 (measured 0)
     delta_max = analytic.hertz_max_overlap(m_eff, r_eff, y_eff, v)
-    assert result.max_overlap[k] == pytest.approx(delta_max, rel=1e-3)
-    assert _approach(result, wall) == pytest.approx(v, rel=1e-6)
+    # measured at t_c/2000: the largest sampled overlap 1.2e-7 off, the rebound 8.3e-12
+    assert result.max_overlap[k] == approx(delta_max, rel=1e-6)
+    assert _approach(result, wall) == approx(v, rel=5e-11)
 
 
 @pytest.mark.parametrize("restitution", [0.3, 0.5, 0.9])
