@@ -591,9 +591,13 @@ def test_whole_particle_loss_is_refused(variant: str, data: st.DataObject) -> No
 @settings(max_examples=25, deadline=None)
 @given(whole_loss_scenes("unlimited"))
 def test_attrition_never_exceeds_the_whole_particle(case_dict: dict[str, Any]) -> None:
-    """Without mass or size change, an overflowing request still stops at 1."""
+    """Without mass or size change, an overflowing request still stops at 1: the first
+    impact asks for 1.1 to 10 of the volume, the cap scales it to land exactly on 1
+    (R6), and nothing is added after."""
     settings_ = case_dict["contact"]["settings"]
     settings_["changeParticleMass"] = settings_["changeParticleSize"] = "off"
     result = run_case(parse_case(case_dict))
-    assert np.all(np.asarray(result.samples.attrition) <= 1.0)
+    attrition = np.asarray(result.samples.attrition)[:, 0]
+    assert attrition[0] == 0.0 and np.all(attrition <= 1.0)
+    assert attrition[-1] == 1.0  # exactly the cap: a model that never erodes, or caps below, fails
     assert np.all(np.isfinite(np.asarray(result.samples.x)))
