@@ -136,8 +136,12 @@ def test_the_addon_engine_measures_what_the_reference_measures(liggghts_attritio
         for q in accuracy.NAMES:
             if math.isnan(b.errors[q]):
                 assert math.isnan(a.errors[q])
-            elif b.errors[q] > 1e-9:  # the engines agree to 1e-9: so do their errors
-                assert a.errors[q] == approx(b.errors[q], rel=1e-4), q
+            else:
+                # every quantity, a zero error of the reference's too (its erosion is the
+                # closed form's): the errors are relative ones and the add-on's equal the
+                # reference's to 1.7e-16 (measured: its erosion, an ulp of LIGGGHTS'
+                # arithmetic, and its attrition's sum), so to 1e-15 absolute
+                assert a.errors[q] == approx(b.errors[q], abs=1e-15), q
 
 
 def test_cli_writes_the_table_the_csv_and_the_plot(tmp_path: Path, liggghts_attrition: str) -> None:
