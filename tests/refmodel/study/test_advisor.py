@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import BUNDLED, CASES, variant
+from conftest import BUNDLED, CASES, approx, variant
 from typer.testing import CliRunner
 
 from attrition.cli import app
@@ -25,9 +25,11 @@ def test_rayleigh_time_of_glass_by_hand() -> None:
     got = advisor.rayleigh_time(
         np.array([0.01]), np.array([2800.0]), np.array([4.8e10]), np.array([0.2])
     )
-    assert got[0] == pytest.approx(by_hand, rel=1e-12)
+    # the same formula in another order: measured equal to the bit; allow 1e-15 (a few ulps;
+    # pytest.approx's own abs 1e-12 would have allowed 8e-8 of these 1.3e-5 s)
+    assert got[0] == approx(by_hand, rel=1e-15)
     (glass,) = advise(variant("chung_ooi_1_glass_headon")).types
-    assert glass.rayleigh_time == pytest.approx(by_hand, rel=1e-12)
+    assert glass.rayleigh_time == approx(by_hand, rel=1e-15)
 
 
 def test_rayleigh_time_takes_the_hardest_particle_of_a_type() -> None:
