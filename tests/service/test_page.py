@@ -14,7 +14,7 @@ from typing import Any
 
 import httpx
 import pytest
-from conftest import BROWSER_WAIT, LiveServer
+from conftest import BROWSER_WAIT, LiveServer, approx
 
 WAIT = BROWSER_WAIT  # s, for any one thing the page does
 
@@ -93,9 +93,11 @@ def test_one_contact_and_its_plot(page: Any, live_server: LiveServer) -> None:
     erosion = CONTACT["erosiveWearSeverity"] * u**2 * CONTACT["density"] * CONTACT["diameter"]
     abrasion = CONTACT["abrasiveWearSeverity"] * abs(fn) * CONTACT["slidingDistance"]
     shown = {k: float(_text(page, k)) for k in ("xi_erosive", "xi_abrasive", "attrition")}
-    assert shown["xi_erosive"] == pytest.approx(erosion, rel=1e-12)
-    assert shown["xi_abrasive"] == pytest.approx(abrasion, rel=1e-12)
-    assert shown["attrition"] == pytest.approx(erosion + abrasion, rel=1e-12)
+    # measured equal to the bit (the page prints the shortest text of each double); 1e-15
+    # allows an ulp or two, where pytest.approx's abs 1e-12 would allow 5e-8 of xi_erosive
+    assert shown["xi_erosive"] == approx(erosion, rel=1e-15)
+    assert shown["xi_abrasive"] == approx(abrasion, rel=1e-15)
+    assert shown["attrition"] == approx(erosion + abrasion, rel=1e-15)
     assert _text(page, "limits") == "none"  # the first impact stays under the cap
 
     body = {**CONTACT, "useAttritionLimit": "on"}

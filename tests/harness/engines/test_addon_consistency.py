@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import pytest
+from conftest import approx
 
 from harness.engines.dumps import read_dump_custom
 from harness.engines.liggghts.engine import LiggghtsError, run_liggghts
@@ -143,12 +144,15 @@ def runs_and_wears(binary: str, text: str, work: Path) -> dict[str, float]:
 #: the sphere's initial mass (kg) and radius (m), from the data file
 M0 = 2500.0 * math.pi / 6.0 * 0.01**3
 R0 = 0.005
-#: what each setting does to the worn sphere, seen in its outputs (dump columns)
+#: what each setting does to the worn sphere, seen in its outputs (dump columns); the
+#: closed forms hold to 1.7e-16 (measured: coating and species mass to the bit, mass and
+#: radius an ulp off), so to 1e-15, without pytest.approx's abs 1e-12 (1e-6 of the
+#: species' 1e-6 kg)
 EFFECTS: dict[str, tuple[tuple[str, ...], Callable[[dict[str, float]], bool]]] = {
     "useAttritionLimit": ((), lambda f: f["f_attrition"] <= 0.5),
     "coatingAttrition": (
         ("f_coating",),
-        lambda f: f["f_coating"] == pytest.approx(0.01 - f["f_attrition"], rel=1e-12),
+        lambda f: f["f_coating"] == approx(0.01 - f["f_attrition"], rel=1e-15),
     ),
     "outputAttritionSeparate": (
         ("f_attrition_erosive", "f_attrition_abrasive"),
@@ -157,15 +161,15 @@ EFFECTS: dict[str, tuple[tuple[str, ...], Callable[[dict[str, float]], bool]]] =
     "heating_tangential_history": (("f_frictionalHeat",), lambda f: f["f_frictionalHeat"] > 0.0),
     "coatingSpeciesName": (
         ("f_species_mass",),
-        lambda f: f["f_species_mass"] == pytest.approx(1e-6 - f["f_attrition"] * M0, rel=1e-12),
+        lambda f: f["f_species_mass"] == approx(1e-6 - f["f_attrition"] * M0, rel=1e-15),
     ),
     "changeParticleMass": (
         ("mass",),
-        lambda f: f["mass"] == pytest.approx(M0 * (1.0 - f["f_attrition"]), rel=1e-12),
+        lambda f: f["mass"] == approx(M0 * (1.0 - f["f_attrition"]), rel=1e-15),
     ),
     "changeParticleSize": (
         ("radius",),
-        lambda f: f["radius"] == pytest.approx(R0 * (1.0 - f["f_attrition"]) ** (1 / 3), rel=1e-12),
+        lambda f: f["radius"] == approx(R0 * (1.0 - f["f_attrition"]) ** (1 / 3), rel=1e-15),
     ),
 }
 
