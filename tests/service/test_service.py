@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import kernel_answer, random_contact
+from conftest import approx, kernel_answer, random_contact
 from fastapi.testclient import TestClient
 
 from refmodel.wear.laws import wear_batch
@@ -161,7 +161,26 @@ def test_batch_of_100000(client: TestClient) -> None:
     }
     got = client.post("/v1/wear/batch", json=body).json()
     assert got["count"] == n and len(got["attrition"]) == n
-    assert np.isfinite(got["attrition"]).all()
+    # every contact against the closed forms (no limits, nothing worn before): Ghadiri &
+    # Zhang alpha_e u^2 rho d, Archard alpha_a |F_n| ds, and their sum
+    f, u = np.array(body["normalForce"]), np.array(body["impactSpeed"])
+    erosion = BASE["erosiveWearSeverity"] * u**2 * BASE["density"] * BASE["diameter"]
+    abrasion = BASE["abrasiveWearSeverity"] * np.abs(f) * 1e-3
+    # measured equal to the bit, all 100,000; 1e-15 allows an ulp or two of another order
+    for name, expected in (
+        ("xi_erosive", erosion),
+        ("xi_abrasive", abrasion),
+        ("attrition", erosion + abrasion),
+    ):
+        assert np.asarray(got[name]) == approx(expected, rel=1e-15), name
+    assert not any(any(got["limits"][k]) for k in ("velocity", "force", "attrition"))
+    # and a sample of them as single contacts, to the bit
+    for i in rng.choice(n, 5, replace=False).tolist():
+        one = {**BASE, "normalForce": body["normalForce"][i], "impactSpeed": body["impactSpeed"][i]}
+        single = client.post("/v1/wear", json=one).json()
+        assert [single[k] for k in ("xi_erosive", "xi_abrasive", "attrition")] == [
+            got[k][i] for k in ("xi_erosive", "xi_abrasive", "attrition")
+        ]
 
 
 def test_413_for_a_large_body() -> None:
