@@ -18,6 +18,7 @@ from harness.engines.lammps.contacts import contact_records, read_binary_dump
 from harness.engines.lammps.engine import post_processed_reason, run_case_lammps
 from harness.engines.lammps.script import LammpsOptions, wall_fixes
 from harness.engines.registry import production_engine
+from refmodel import analytic
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import load_case
 
@@ -135,14 +136,26 @@ def _planted_lammps(tmp_path: Path, real: str, command: str, word: int) -> Path:
     )
 
 
+def _wall_kn(name: str) -> float:
+    """LAMMPS' KN = 4/3 Y* (Pa; docs/model.md, "Dialects") of the case's sphere (type 1)
+    on its wall (type 2), Y* by the closed form from the case's materials."""
+    case = variant(name)
+    sphere, wall = case.material(1), case.material(2)
+    y_eff = analytic.youngs_eff(
+        sphere.youngs_modulus, sphere.poissons_ratio, wall.youngs_modulus, wall.poissons_ratio
+    )
+    return 4.0 / 3.0 * y_eff
+
+
 @pytest.mark.parametrize(
     ("case", "command", "word", "planted"),
     [
-        # the wall's KN (fix wall1_t1 type1 wall/gran granular hertz KN ...): stiffer
-        ("normal_pw", "fix wall1_t1 ", 6, "7578315.513036954"),
+        # the wall's KN (fix wall1_t1 type1 wall/gran granular hertz KN ...): stiffer, 1.01
+        # times 4/3 Y* of normal_pw's materials 1 and 2 (7578315.513036954 Pa)
+        ("normal_pw", "fix wall1_t1 ", 6, 1.01 * _wall_kn("normal_pw")),
         # the friction coefficient of the pair (pair_coeff 1 1 hertz KN C damping tsuji
-        # tangential mindlin KT XGT MU)
-        ("oblique_pp_30", "pair_coeff 1 1 ", 12, "0.303"),
+        # tangential mindlin KT XGT MU): 1.01 times the case's 0.3
+        ("oblique_pp_30", "pair_coeff 1 1 ", 12, 1.01 * 0.3),
     ],
     ids=["wall-stiffness", "friction"],
 )
@@ -152,7 +165,7 @@ def test_a_planted_disagreement_fails_and_names_the_quantity(
     case: str,
     command: str,
     word: int,
-    planted: str,
+    planted: float,
 ) -> None:
     unplanted = check_case(
         load_case(CASES / f"{case}.toml"), production_engine("lammps"), lammps, tmp_path / "as is"
@@ -165,7 +178,9 @@ def test_a_planted_disagreement_fails_and_names_the_quantity(
     # the wrapper really edited the script the harness wrote
     script = (report / "runs" / case / "in.lammps").read_text()
     (line,) = [ln for ln in script.splitlines() if ln.startswith(command)]
-    assert line.split()[word] == planted
+    # the script's number times 1.01 as the wrapper wrote it: measured equal to the bit to
+    # the value derived from the case (1e-15 allows an ulp of the script's text)
+    assert float(line.split()[word]) == approx(planted, rel=1e-15)
     (r,) = json.loads((report / "report.json").read_text())["reports"]
     assert r["error"] is None and not r["passed"]
     failed = {q["name"] for q in r["quantities"] if not q["passed"]}
