@@ -321,19 +321,33 @@ def test_a_perfectly_elastic_pair_has_no_damping_at_all() -> None:
     assert _pair_coeffs(write_script(case))[(1, 1)][3:5] == ["damping", "tsuji"]
 
 
+#: where p decreases: its only real critical point (p' = 0) is at C = 1.11859
+P_EDGE = float(max(r.real for r in TSUJI.deriv().roots() if r.imag == 0.0))
+
+
 @pytest.mark.parametrize(
-    ("e", "measured"),
-    [(0.5, 0.36665), (0.06, -0.04533), (0.9999, 1.0005)],
+    ("e", "low", "high"),
+    [(0.5, 0.0, 1.0), (0.06, -math.inf, 0.0), (0.9999, 1.0, P_EDGE)],
+    ids=["e=0.5", "e=0.06", "e=0.9999"],
 )
-def test_the_tsuji_argument_is_solved_from_the_restitution(e: float, measured: float) -> None:
-    """The script damps with the C whose p(C) is sqrt(5) |beta|, not with e: lammps.md
-    measured C = 0.36665 for e = 0.5; C is negative for e below 0.11 (p(0) = 1.2728) and
-    above 1 for e within 4e-4 of 1 (p(1) = 3e-4)."""
+def test_the_tsuji_argument_is_solved_from_the_restitution(
+    e: float, low: float, high: float
+) -> None:
+    """The script damps with the C whose p(C) is sqrt(5) |beta|, not with e, on the
+    branch where p decreases: C is negative for e below 0.11 (p(0) = 1.2728) and above
+    1 for e within 4e-4 of 1 (p(1) = 3e-4). Checked against LAMMPS' polynomial (TSUJI,
+    written out from its source) and the root of p(C) - sqrt(5) |beta| there that
+    NumPy's companion matrix finds."""
     case = _lammps("oblique_pw_45", **{"interactions.1-2.coefficientRestitution": e})
     c = float(_wall_coeffs(write_script(case))[(1, 1)][2])
-    assert round(c, len(str(measured).split(".")[1])) == measured
     beta = math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi**2)
-    assert float(TSUJI(c)) == approx(math.sqrt(5.0) * abs(beta), abs=4e-15)
+    target = math.sqrt(5.0) * abs(beta)
+    assert low < c < high
+    # measured: 2.9e-15 at e = 0.9999, where p is flattest (alpha is 3e-4 there)
+    assert float(TSUJI(c)) == approx(target, abs=4e-15)
+    (root,) = [r.real for r in (TSUJI - target).roots() if r.imag == 0.0 and r.real < P_EDGE]
+    # the eigenvalues' own error: measured 6.6e-15, 6.2e-17, 3.9e-14 (e = 0.5, 0.06, 0.9999)
+    assert c == approx(root, abs=2e-13)
 
 
 # --- Dumps, walls, what LAMMPS cannot run ----------------------------------------------
