@@ -390,10 +390,16 @@ def test_the_wall_contact_tests_of_both_codes_are_one() -> None:
 # -- the damping: LAMMPS' fit and its inverse ----------------------------------------------
 
 
+#: LAMMPS' fit p(C) (pair_granular.cpp:990-991), as written in its source
+TSUJI_COEFFS = ("1.2728", "-4.2783", "11.087", "-22.348", "27.467", "-18.022", "4.8218")
+TSUJI = np.polynomial.Polynomial([float(k) for k in TSUJI_COEFFS])
+#: p decreases up to its only real critical point, C = 1.11859
+P_EDGE = float(max(r.real for r in TSUJI.deriv().roots() if r.imag == 0.0))
+
+
 def _exact_p(c: float) -> Fraction:
-    coeffs = ("1.2728", "-4.2783", "11.087", "-22.348", "27.467", "-18.022", "4.8218")
     x = Fraction(c)
-    return sum((Fraction(k) * x**n for n, k in enumerate(coeffs)), Fraction(0))
+    return sum((Fraction(k) * x**n for n, k in enumerate(TSUJI_COEFFS)), Fraction(0))
 
 
 def test_the_fit_is_evaluated_as_lammps_writes_it() -> None:
@@ -421,12 +427,13 @@ def test_the_solved_coefficient_gives_lighgghts_damping_to_the_last_bits() -> No
         c_wall = lammps_damping.tsuji_coefficient(beta, wall=True)
         assert abs(lammps_damping.tsuji_alpha_wall(c_wall) - target) <= 1e-15, e
         assert abs(c_wall - c) <= 1e-13  # an ulp or a few apart
+        # the root of p(C) - sqrt(5) |beta| where p decreases, by NumPy's companion matrix
+        # (independent of the bisection): 7.7e-14 apart at most (measured, e = 0.973)
+        (root,) = [r.real for r in (TSUJI - target).roots() if r.imag == 0.0 and r.real < P_EDGE]
+        assert abs(c - root) <= 3e-13, e
         cs.append(c)
     order = np.argsort(es)
     assert np.all(np.diff(np.array(cs)[order]) > 0)  # C(e) increases with e
-    # the measured value of the design note (e = 0.5 gives C = 0.36665, not 0.5)
-    half = lammps_damping.tsuji_coefficient(float(beta_from_restitution(np.float64(0.5))))
-    assert half == pytest.approx(0.36665, abs=1e-5)
     c_of = dict(zip(es.tolist(), cs, strict=True))
     assert c_of[0.05] < 0.0 < c_of[0.2]  # e below 0.1136: C < 0
     assert c_of[0.9995] < 1.0 < c_of[0.9996]  # e within 4e-4 of 1: C > 1
