@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -15,7 +16,7 @@ from typer.testing import CliRunner, Result
 from attrition.cli import app
 from harness.check.compare import check_case, mechanics_case, tolerance
 from harness.engines.lammps.contacts import contact_records, read_binary_dump
-from harness.engines.lammps.engine import post_processed_reason, run_case_lammps
+from harness.engines.lammps.engine import find_lammps, post_processed_reason, run_case_lammps
 from harness.engines.lammps.script import LammpsOptions, wall_fixes
 from harness.engines.registry import production_engine
 from refmodel import analytic
@@ -236,6 +237,27 @@ def test_a_missing_lammps_binary_is_a_bad_argument(tmp_path: Path) -> None:
     result = _check_lammps(CASES / "normal_pw.toml", str(tmp_path / "no-lmp"))
     assert result.exit_code == 2, result.output
     assert "not an executable file" in _text(result.output)
+
+
+def test_the_lammps_binary_is_dollar_lammps_first(
+    lammps: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """$LAMMPS names the binary the harness and the suite's LAMMPS tests run (the
+    ``lammps`` fixture is find_lammps'), else ``lmp`` on PATH; a binary asked for is
+    never replaced by another. The run through $LAMMPS is a check that passes."""
+    marker = tmp_path / "ran"
+    wrapper = tmp_path / "my-lmp"
+    wrapper.write_text(f'#!/bin/sh\ntouch "{marker}"\nexec "{lammps}" "$@"\n')
+    wrapper.chmod(0o755)
+    monkeypatch.setenv("LAMMPS", str(wrapper))
+    engine = production_engine("lammps")
+    assert find_lammps() == engine.find() == str(wrapper)
+    case = load_case(CASES / "normal_pw.toml")
+    report = check_case(case, engine, engine.find() or "", tmp_path / "run")
+    assert report.passed and marker.is_file(), report.failure_message()
+    monkeypatch.delenv("LAMMPS")
+    assert find_lammps() == shutil.which("lmp")
+    assert find_lammps(str(tmp_path / "no-lmp")) is None
 
 
 def test_a_sweep_runs_as_lammps_ensembles(lammps: str) -> None:

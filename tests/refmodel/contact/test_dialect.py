@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import copy
 import math
-import shutil
 import subprocess
 import warnings
 from fractions import Fraction
@@ -16,7 +15,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import required_engine
 
 from harness.engines.lammps.coefficients import coefficients, lammps_unsupported
 from refmodel.case.errors import CaseError
@@ -511,10 +509,8 @@ def test_what_lammps_cannot_express_is_named() -> None:
 # -- LAMMPS itself ---------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="session")
-def lammps() -> str:
-    """Debian's LAMMPS (``lmp``, 20220106)."""
-    return required_engine(shutil.which("lmp"), "no LAMMPS binary (lmp) was found", "installs it")
+# ``lammps``: the fixture of tests/conftest.py, the binary the harness runs
+# (harness.engines.lammps.engine.find_lammps: $LAMMPS, else lmp on PATH)
 
 
 #: the columns of the dump, after id
