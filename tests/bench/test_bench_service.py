@@ -1,69 +1,105 @@
 """The service benchmark's pieces that can be checked without timing anything: the bare
-baseline takes what the service takes, wrk's output is read right, and the fast
+baseline takes what the service takes, a real wrk run's output is read right, and the fast
 one-contact path of the service gives wear_batch's bits at the limits' edges."""
 
 from __future__ import annotations
 
 import json
 import math
+import shutil
+import subprocess
+from typing import Any
 
 import numpy as np
 import pytest
-from conftest import limits_hit
+from conftest import approx, limits_hit
 from fastapi.testclient import TestClient
 
 from bench.bare_app import app as bare_app
-from bench.service import SINGLE, lua_script, parse_wrk, summarise_single
+from bench.service import (
+    BARE,
+    CONNECTIONS,
+    SINGLE,
+    THREADS,
+    lua_script,
+    parse_wrk,
+    summarise_single,
+    uvicorn_server,
+)
 from service.app import create_app
 from service.routes.wear import compute, compute_one, decode_batch, encode_batch
 from service.schemas import WearBatchRequest, WearRequest
 
-#: recorded from wrk 4.1.0 (Debian) against bench/bare_app.py, 1 s, 8 connections
-WRK_OK = """\
-Running 1s test @ http://127.0.0.1:32999/v1/wear
-  2 threads and 8 connections
-  Thread Stats   Avg      Stdev     Max   +/- Stdev
-    Latency     5.72ms    4.01ms  19.87ms   69.49%
-    Req/Sec   728.48    133.89     1.16k    85.71%
-  Latency Distribution
-     50%  812.00us
-     75%    8.71ms
-     90%   10.75ms
-     99%   16.52ms
-  1523 requests in 1.10s, 364.51KB read
-Requests/sec:   1389.78
-Transfer/sec:    332.63KB
-"""  # (the 50% line's unit changed to us, which wrk prints below a millisecond)
-
-#: recorded the same way against a path that does not exist
-WRK_404 = """\
-Running 1s test @ http://127.0.0.1:32999/nothing
-  2 threads and 8 connections
-  Thread Stats   Avg      Stdev     Max   +/- Stdev
-    Latency     4.01ms    2.91ms  14.05ms   63.04%
-    Req/Sec     1.06k    94.70     1.22k    75.00%
-  Latency Distribution
-     50%    3.96ms
-     75%    5.52ms
-     90%    8.17ms
-     99%   12.19ms
-  2123 requests in 1.00s, 319.41KB read
-  Non-2xx or 3xx responses: 2123
-  Socket errors: connect 0, read 1, write 0, timeout 2
-Requests/sec:   2114.74
-Transfer/sec:    318.17KB
+#: a wrk ``done`` hook: wrk's own figures of the run (requests, duration in us, non-2xx
+#: answers, socket errors, latency percentiles in us), one JSON line after its report
+DONE_HOOK = """
+done = function(summary, latency, requests)
+  local e = summary.errors
+  io.write(string.format(
+    '\\n{"requests": %d, "duration_us": %d, "status": %d, "socket": %d, '
+    .. '"p50": %.17g, "p75": %.17g, "p90": %.17g, "p99": %.17g}\\n',
+    summary.requests, summary.duration, e.status, e.connect + e.read + e.write + e.timeout,
+    latency:percentile(50), latency:percentile(75), latency:percentile(90),
+    latency:percentile(99)))
+end
 """
 
 
-def test_wrk_output_is_parsed() -> None:
-    ok = parse_wrk(WRK_OK)
-    assert ok["requests_per_s"] == 1389.78 and ok["requests"] == 1523
-    assert ok["p50_ms"] == pytest.approx(0.812) and ok["p99_ms"] == 16.52
-    assert ok["non_2xx"] == 0 and ok["socket_errors"] == 0
-    bad = parse_wrk(WRK_404)
-    assert bad["non_2xx"] == 2123 and bad["socket_errors"] == 3
+@pytest.fixture(scope="module")
+def wrk_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[str, dict[str, Any]]]:
+    """wrk (the bench's threads and connections, 1 s) against the bare app served by
+    uvicorn as the bench serves it, POSTing the bench's contact to /v1/wear and to a
+    path that does not exist: its report, and its own figures (DONE_HOOK)."""
+    from conftest import required_engine
+
+    wrk = required_engine(
+        shutil.which("wrk"), "wrk is missing", "installs it (make apt)", also_ci=True
+    )
+    script = tmp_path_factory.mktemp("wrk") / "post.lua"
+    script.write_text(lua_script(SINGLE) + DONE_HOOK)
+    runs = {}
+    with uvicorn_server(BARE, workers=1) as server:
+        for name, path in (("ok", "/v1/wear"), ("missing", "/nothing")):
+            done = subprocess.run(
+                [wrk, f"-t{THREADS}", f"-c{CONNECTIONS}", "-d1s", "--latency", "-s", str(script)]
+                + [server.url + path],
+                capture_output=True,
+                text=True,
+                timeout=60,
+                check=True,
+            )
+            report, own = done.stdout.rstrip().rsplit("\n", 1)
+            runs[name] = (report, json.loads(own))
+    return runs
+
+
+def _latency_digits(report: str, percent: int) -> float:
+    """The resolution (ms) of wrk's printed ``percent`` latency: 2 decimals in its unit."""
+    line = next(ln for ln in report.splitlines() if ln.strip().startswith(f"{percent}%"))
+    unit = {"us": 1e-3, "ms": 1.0, "s": 1e3}[line.strip()[-2:].lstrip("0123456789.")]
+    return 0.005 * unit
+
+
+def test_wrk_output_is_parsed(wrk_runs: dict[str, tuple[str, dict[str, Any]]]) -> None:
+    """parse_wrk on wrk's real reports, against wrk's own figures of the same runs: the
+    counts exactly, each latency to the 2 decimals wrk prints (in us, ms or s), the rate
+    to its 2 decimals of requests over the run's duration."""
+    for name, (report, own) in wrk_runs.items():
+        got = parse_wrk(report)
+        assert got["requests"] == own["requests"] > 0, name
+        assert got["non_2xx"] == own["status"] and got["socket_errors"] == own["socket"], name
+        for percent in (50, 75, 90, 99):
+            half_digit = _latency_digits(report, percent)
+            expected = own[f"p{percent}"] * 1e-3  # us to ms
+            assert got[f"p{percent}_ms"] == approx(expected, abs=half_digit), (name, percent)
+        rate = own["requests"] / (own["duration_us"] * 1e-6)
+        assert got["requests_per_s"] == approx(rate, abs=0.005), name
+    assert wrk_runs["ok"][1]["status"] == 0 and wrk_runs["ok"][1]["socket"] == 0
+    assert wrk_runs["missing"][1]["status"] == wrk_runs["missing"][1]["requests"]
+    report = wrk_runs["ok"][0]
+    cut = "\n".join(ln for ln in report.splitlines() if not ln.strip().startswith("50%"))
     with pytest.raises(ValueError, match="Requests/sec"):
-        parse_wrk(WRK_OK.replace("  Latency Distribution\n     50%  812.00us\n", ""))
+        parse_wrk(cut)
 
 
 def test_summary_pairs_rounds() -> None:
