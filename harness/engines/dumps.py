@@ -24,16 +24,6 @@ VECTOR_COLUMNS = {
 #: the wear outputs compared at every sample, in the order of the comparison's report
 #: (frictionalHeat, a sum over the run, is compared at the last step only)
 SAMPLED_WEAR = tuple(q for q in CHECK_QUANTITIES if q in WEAR_OUTPUTS and q != "frictionalHeat")
-SAMPLED_WEAR = (
-    "attrition",
-    "attritionFlux",
-    "attrition_erosive",
-    "attrition_abrasive",
-    "coating",
-    "surfaceLiquidContent",
-    "frictionalHeatingPower",
-    "species_mass",
-)
 #: the state that attrition changes, each with its setting: (quantity, ContactSettings attribute)
 CHANGED_BY: tuple[tuple[str, OnOffField], ...] = (
     ("mass", "change_particle_mass"),
