@@ -158,6 +158,11 @@ class Case(StrictModel):
             n -= count
         raise IndexError(n)
 
+    def origin(self, n: int) -> tuple[str, int]:
+        """Where body ``n`` comes from as a pydantic location: ``("particles", n)``, or
+        ``("particle_blocks", b)`` for a sphere of block b."""
+        return self._origin(n)[0]
+
     def label(self, n: int) -> str:
         """Where body ``n`` comes from, as a field path."""
         where, k = self._origin(n)

@@ -44,6 +44,7 @@ from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.modes import STANDARD
 from refmodel.integrate.outcome import ContactOutcome, FirstContactMeter, Walls, measure
 from refmodel.integrate.results import Result, Samples
+from refmodel.integrate.run_warnings import RunWarning, UnresolvedRun
 from refmodel.integrate.stepper import Members, Stepper, run_case
 
 Array = NDArray[np.float64]
@@ -75,6 +76,8 @@ class MemberResult:
     #: the first contact's outcome; None if the member had no contact (``no_contact``)
     outcome: ContactOutcome | None
     no_contact: str | None = None
+    #: what the member's run found about its numbers (refmodel.integrate.run_warnings)
+    warnings: tuple[RunWarning, ...] = ()
 
 
 #: the per-particle outputs a MemberResult holds beside x, v and omega, by their output
@@ -105,8 +108,10 @@ def _member_result(
     part: slice,
     outcome: ContactOutcome | None,
     why: str | None,
+    found: Sequence[RunWarning] = (),
 ) -> MemberResult:
-    """A MemberResult of particles ``part`` of ``p``, with ``wear`` (:func:`_wear_of`)."""
+    """A MemberResult of particles ``part`` of ``p``, with ``wear`` (:func:`_wear_of`)
+    and the warnings ``found``."""
     return MemberResult(
         x=p.x[part].copy(),
         v=p.v[part].copy(),
@@ -116,12 +121,14 @@ def _member_result(
         **{name: values[part].copy() for name, values in wear.items()},
         outcome=outcome,
         no_contact=why,
+        warnings=tuple(found),
     )
 
 
 def member_result(result: Result, outcome: ContactOutcome | None, why: str | None) -> MemberResult:
     """A MemberResult from a run of the member alone."""
-    return _member_result(result.scene.particles, _wear_of(result), slice(None), outcome, why)
+    p = result.scene.particles
+    return _member_result(p, _wear_of(result), slice(None), outcome, why, result.warnings)
 
 
 def run_alone(case: Case, mode: FixedStepMode = STANDARD) -> MemberResult:
@@ -185,8 +192,10 @@ class Ensemble:
         return np.searchsorted(self.members.particle, np.arange(len(self.cases)))
 
 
-def combine(cases: Sequence[Case]) -> Ensemble:
-    """One scene of ``cases``, which must share their :func:`ensemble_key`."""
+def combine(cases: Sequence[Case], numbers: Sequence[int] | None = None) -> Ensemble:
+    """One scene of ``cases``, which must share their :func:`ensemble_key`; ``numbers``
+    name the members in messages (default 0, 1, ...)."""
+    named = list(range(len(cases))) if numbers is None else list(numbers)
     key = ensemble_key(cases[0])
     material_sets: dict[str, int] = {}
     set_tables: list[PropertyTables] = []
@@ -226,15 +235,25 @@ def combine(cases: Sequence[Case]) -> Ensemble:
     particle_member = np.repeat(np.arange(len(cases)), [p.n for p in ps]).astype(np.intp)
     first = np.searchsorted(particle_member, np.arange(len(cases)))
 
+    def local_label(k: int) -> str:
+        m = int(particle_member[k])
+        return cases[m].label(k - int(first[m]))
+
     def label(k: int) -> str:
         m = int(particle_member[k])
-        return f"member {m} ({cases[m].name}): {cases[m].label(k - int(first[m]))}"
+        return f"member {named[m]} ({cases[m].name}): {local_label(k)}"
+
+    def origin(k: int) -> tuple[str | int, ...]:
+        m = int(particle_member[k])
+        return cases[m].origin(k - int(first[m]))
 
     members = Members(
         particle=particle_member,
         wall=np.repeat(np.arange(len(cases)), [w.n for w in ws]).astype(np.intp),
         skin=np.array([c.skin for c in cases]),
         label=label,
+        local_label=local_label,
+        origin=origin,
     )
     scene = replace(scenes[0], particles=particles, walls=walls, tables=tables)
     return Ensemble(tuple(cases), scene, members, Walls(walls.axis, walls.offset, walls.velocity))
@@ -244,10 +263,30 @@ def run_ensemble(
     cases: Sequence[Case],
     mode: FixedStepMode = STANDARD,
     progress: Callable[[int], None] | None = None,
+    numbers: Sequence[int] | None = None,
 ) -> list[MemberResult]:
-    """Run members that share their :func:`ensemble_key` as one vectorised run;
-    ``progress(step)`` is called every 100 steps."""
-    ens = combine(cases)
+    """Run members that share their :func:`ensemble_key` as one vectorised run
+    (``numbers`` name them in messages, default 0, 1, ...);
+    ``progress(step)`` is called every 100 steps. A member that cannot be physics
+    refuses the run (refmodel.integrate.run_warnings.UnresolvedRun, naming the member,
+    its ``member`` the member's number), as it would alone: its values are checked
+    every 100 steps and at the end."""
+    named = list(range(len(cases))) if numbers is None else list(numbers)
+    try:
+        return _run_ensemble(cases, mode, progress, named)
+    except UnresolvedRun as err:
+        if err.member is not None:
+            err.member = named[err.member]
+        raise
+
+
+def _run_ensemble(
+    cases: Sequence[Case],
+    mode: FixedStepMode,
+    progress: Callable[[int], None] | None,
+    numbers: list[int],
+) -> list[MemberResult]:
+    ens = combine(cases, numbers)
     scene, p = ens.scene, ens.scene.particles
     pipe = compile_pipeline(cases[0])
     stepper = Stepper(scene, pipe, mode=mode, members=ens.members)
@@ -255,12 +294,15 @@ def run_ensemble(
         ens.members.particle, ens.members.wall, ens.walls, scene.dt, scene.gravity
     )
     stepper.setup()
+    stepper.check_finite()
     meter.observe(0, p.x, p.v, p.omega, p.radius)
     for step in range(1, scene.steps + 1):
         stepper.advance()
         meter.observe(step, p.x, p.v, p.omega, p.radius)
-        if progress is not None and step % 100 == 0:
-            progress(step)
+        if step % 100 == 0 or step == scene.steps:
+            stepper.check_finite()
+            if progress is not None and step % 100 == 0:
+                progress(step)
     result = Result(
         scene=scene,
         pipeline=pipe,
@@ -285,7 +327,7 @@ def run_ensemble(
             )
         except ValueError as err:
             outcome, why = None, str(err)
-        out.append(_member_result(p, wear, part, outcome, why))
+        out.append(_member_result(p, wear, part, outcome, why, stepper.warnings(m)))
     return out
 
 
@@ -316,9 +358,12 @@ def run_members(
     cases: Sequence[Case],
     mode: FixedStepMode = STANDARD,
     progress: Callable[[int, int], None] | None = None,
+    numbers: Sequence[int] | None = None,
 ) -> list[MemberResult]:
     """Run every member, vectorised (module docstring), in the order given;
-    ``progress(done, total)`` counts members, a running chunk by its steps done."""
+    ``progress(done, total)`` counts members, a running chunk by its steps done.
+    ``numbers`` name the members in a refusal (default their positions)."""
+    named = list(range(len(cases))) if numbers is None else list(numbers)
     out: list[MemberResult | None] = [None] * len(cases)
     done, total = 0, len(cases)
     # a material set of a two-body member has at most two types
@@ -330,7 +375,8 @@ def run_members(
             if progress is not None:
                 progress(done + size * step // steps, total)
 
-        for n, result in zip(chunk, run_ensemble(members, mode, tick), strict=True):
+        ran = run_ensemble(members, mode, tick, [named[n] for n in chunk])
+        for n, result in zip(chunk, ran, strict=True):
             out[n] = result
         done += len(chunk)
         if progress is not None:

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from refmodel.case.pipeline import Pipeline
 from refmodel.case.scene import Scene
+from refmodel.integrate.run_warnings import RunWarning
 from refmodel.wear.accounting import HeatingState, WearState, coating_left, species_left
 
 Array = NDArray[np.float64]
@@ -151,6 +152,9 @@ class Result:
     elapsed_s: float
     #: every step's state (``run(..., trace=True)``), else None
     trajectory: Trajectory | None = None
+    #: what the run found about its own numbers (refmodel.integrate.run_warnings), in
+    #: order; the time-step advisor's come first where a case was run with its advice
+    warnings: list[RunWarning] = field(default_factory=list)
 
     def _or_zeros(self, state: WearState | HeatingState | None, name: str) -> Array:
         """``state.name``, or zeros per particle where that stage did not run."""

@@ -57,6 +57,7 @@ from refmodel.integrate.neighbors import (
 )
 from refmodel.integrate.resolution import ResolutionCheck
 from refmodel.integrate.results import Diagnostics, ImpactLog, Result, Samples, Trajectory
+from refmodel.integrate.run_warnings import RunWarning
 from refmodel.wear.accounting import Ledger, follow_attrition
 from refmodel.wear.laws import abrasion, erosion
 
@@ -134,8 +135,12 @@ class Members:
     particle: Index  # (N,)
     wall: Index  # (W,)
     skin: Array  # (M,)
-    #: names particle k for a warning (a member's case label)
+    #: names particle k for a warning or a refusal (its member and its case label)
     label: Callable[[int], str]
+    #: particle k's case label within its member (a warning record's, as alone)
+    local_label: Callable[[int], str]
+    #: particle k's field in its member's case (Case.origin)
+    origin: Callable[[int], tuple[str | int, ...]]
 
     @property
     def n(self) -> int:
@@ -152,7 +157,9 @@ class Stepper:
     ``members``: the scene is an ensemble of independent members (``neighbors`` is then
     ignored). ``contact_series``: keep, per particle, the
     normal force (N) and the largest overlap (m) of its contacts in the last force
-    evaluation (``contact_normal_force``, ``contact_overlap``), for the time series."""
+    evaluation (``contact_normal_force``, ``contact_overlap``), for the time series.
+    ``allow_unresolved``: a particle moving more than its radius in a step is the
+    ``tunnelling`` warning instead of a refusal (refmodel.integrate.resolution)."""
 
     def __init__(
         self,
@@ -163,6 +170,7 @@ class Stepper:
         mode: FixedStepMode | None = None,
         members: Members | None = None,
         contact_series: bool = False,
+        allow_unresolved: bool = False,
     ) -> None:
         self.mode = mode
         self.members = members
@@ -200,8 +208,18 @@ class Stepper:
         self.ledger = Ledger(scene, pipeline)
         self.wear, self.heating = self.ledger.wear, self.ledger.heating
         self.impacts = ImpactLog()
-        label = scene.case.label if members is None else members.label
-        self.resolution = ResolutionCheck(scene.dt, self.normal.tangent_factor, label)
+        case = scene.case
+        self.resolution = ResolutionCheck(
+            scene.dt,
+            self.normal.tangent_factor,
+            label=case.label if members is None else members.label,
+            ids=p.ids,
+            member=np.zeros(p.n, np.intp) if members is None else members.particle,
+            origin=case.origin if members is None else members.origin,
+            local_label=case.label if members is None else members.local_label,
+            allow_unresolved=allow_unresolved,
+            ensemble=members is not None,
+        )
         self.step = 0
         # the particles' v and omega as one (2, N, 3) array, for the half kicks
         self.motion = np.stack((p.v, p.omega))
@@ -620,7 +638,35 @@ class Stepper:
         self.motion += self.kick * self.loads
 
     def setup(self) -> None:
+        """The forces at the start, once the initial velocities are checked."""
+        p = self.scene.particles
+        self.resolution.start(p.v, p.radius)
         self.forces(update_history=False)
+
+    def check_finite(self) -> None:
+        """Refuse the run if a state, load, wear or heat value is not finite
+        (refmodel.integrate.resolution): at outputs and at the end, not every step."""
+        p, w, h = self.scene.particles, self.wear, self.heating
+        values: dict[str, Array | None] = {
+            "position": p.x,
+            "velocity": p.v,
+            "omega": p.omega,
+            "force": self.f,
+            "torque": self.torque,
+            "radius": p.radius,
+            "mass": p.mass,
+        }
+        if w is not None:
+            values.update(
+                attrition=w.attrition, attritionFlux=w.flux, erosive=w.erosive, abrasive=w.abrasive
+            )
+        if h is not None:
+            values.update(frictionalHeatingPower=h.power, frictionalHeat=h.heat)
+        self.resolution.finite(self.step, {k: v for k, v in values.items() if v is not None})
+
+    def warnings(self, member: int = 0) -> list[RunWarning]:
+        """The warnings of the run so far (of ``member`` in an ensemble)."""
+        return self.resolution.warnings(member)
 
     def advance(self) -> None:
         """One velocity-Verlet step, as fix nve/sphere."""
@@ -686,6 +732,7 @@ def run(
     mode: FixedStepMode | None = None,
     trace: bool = False,
     contact_series: bool = False,
+    allow_unresolved: bool = False,
 ) -> Result:
     """Run ``scene`` for its number of steps. ``progress(step, steps)`` is called some
     200 times, and at least every 100 steps. The scene's particle arrays are advanced in
@@ -693,7 +740,13 @@ def run(
     ``v`` and ``omega`` are views of it). ``mode``: see :class:`Stepper`; ``trace`` keeps
     every step's state (``Result.trajectory``); ``contact_series`` samples each
     particle's normal contact force (N) and overlap (m) with the time series
-    (``Samples.normal_force``, ``Samples.overlap``)."""
+    (``Samples.normal_force``, ``Samples.overlap``).
+
+    A run that cannot be physics is refused (refmodel.integrate.run_warnings.UnresolvedRun,
+    a CaseError): a particle moving more than its radius in a step (from
+    its initial velocity on; with ``allow_unresolved`` it is the ``tunnelling`` warning
+    instead), a value that is not finite (velocities every step, the rest at each
+    output and at the end). ``Result.warnings`` holds what the run found."""
     pipe = pipeline or compile_pipeline(scene.case)
     stepper = Stepper(
         scene,
@@ -702,11 +755,13 @@ def run(
         diagnostics=diagnostics,
         mode=mode,
         contact_series=contact_series,
+        allow_unresolved=allow_unresolved,
     )
     samples = Samples()
     recorder = TrajectoryRecorder() if trace else None
     start = time.perf_counter()
     stepper.setup()
+    stepper.check_finite()
     record(samples, stepper)
     if recorder is not None:
         recorder.add(stepper)
@@ -718,6 +773,7 @@ def run(
         if recorder is not None:
             recorder.add(stepper)
         if step % scene.output_every == 0 or step == scene.steps:
+            stepper.check_finite()
             record(samples, stepper)
         if progress is not None and step % every == 0:
             progress(step, scene.steps)
@@ -733,6 +789,7 @@ def run(
         neighbor_builds=stepper.neighbor_list.builds,
         elapsed_s=elapsed,
         trajectory=None if recorder is None else recorder.trajectory(),
+        warnings=stepper.warnings(),
     )
 
 
@@ -744,6 +801,7 @@ def run_case(
     mode: FixedStepMode | None = None,
     trace: bool = False,
     contact_series: bool = False,
+    allow_unresolved: bool = False,
 ) -> Result:
     """Build the scene of a validated case and run it (:func:`run` has the options)."""
     return run(
@@ -754,4 +812,5 @@ def run_case(
         mode=mode,
         trace=trace,
         contact_series=contact_series,
+        allow_unresolved=allow_unresolved,
     )

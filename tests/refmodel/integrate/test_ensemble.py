@@ -42,7 +42,7 @@ def assert_same(got: MemberResult, alone: MemberResult) -> None:
             if a is not None:
                 for g in dataclasses.fields(a):
                     assert _bits(getattr(a, g.name)) == _bits(getattr(b, g.name)), g.name
-        elif f.name == "no_contact":
+        elif f.name in ("no_contact", "warnings"):
             assert a == b
         else:
             assert _bits(a) == _bits(b), f.name

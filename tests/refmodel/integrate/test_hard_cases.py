@@ -177,12 +177,12 @@ SAMPLE_FIELDS = (
 )
 
 
-def _run_strict(case: Case, diagnostics: bool = False) -> Result:
+def _run_strict(case: Case, diagnostics: bool = False, allow_unresolved: bool = False) -> Result:
     """One run; ``diagnostics`` adds the contact diagnostics (steps in contact,
-    largest overlap)."""
+    largest overlap); ``allow_unresolved`` runs a tunnelling scene instead of refusing it."""
     # a division by zero or an invalid operation anywhere is a failure, not a NaN later
     with np.errstate(divide="raise", invalid="raise", over="raise"):
-        return run_case(case, diagnostics=diagnostics)
+        return run_case(case, diagnostics=diagnostics, allow_unresolved=allow_unresolved)
 
 
 def check_invariants(
@@ -966,10 +966,15 @@ def test_time_step_too_large_for_the_contact_warns(
     data = imp.case()
     dt = contacts_per_step * imp.contact_time()
     data["simulation"].update(timestep=dt, duration=10 * dt)
+    # such a step tunnels: refused by default (tests/refmodel/integrate/test_refusal.py),
+    # run here with the opt-out to show what it does
     with pytest.warns(UnresolvedContactWarning) as record:
-        res = _run_strict(parse_case(data))
+        res = _run_strict(parse_case(data), allow_unresolved=True)
     messages = [str(w.message) for w in record]
     assert any(re.search(r"particles\[[01]\] .*timestep", m) for m in messages), messages
+    # the records travel with the result, one a kind, the Python warnings' twins
+    assert [w.message for w in res.warnings] == messages
+    assert {w.code for w in res.warnings} <= {"contact_too_stiff", "tunnelling", "small_strain"}
     for name in SAMPLE_FIELDS:
         assert np.all(np.isfinite(np.asarray(getattr(res.samples, name)))), name
 
