@@ -206,7 +206,7 @@ t_rayleigh = advice.types[0].rayleigh_time
 print(f"time step {advice.timestep:.3g} s")
 print(f"{contact.label}: contact time {contact.contact_time:.4g} s, {contact.steps:.0f} steps")
 print(f"Rayleigh time {t_rayleigh:.4g} s: the step is {advice.timestep / t_rayleigh:.2e} of it")
-print("warnings:", advice.warnings or "none")
+print("warnings:", [w.message for w in advice.warnings] or "none")
 
 # %% [markdown]
 # ### Exercise 1

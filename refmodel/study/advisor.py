@@ -45,6 +45,8 @@ from refmodel.case.fields import sphere_mass
 from refmodel.case.materials import build_tables
 from refmodel.case.model import Case
 from refmodel.contact.properties import PropertyTables
+from refmodel.integrate.results import Result
+from refmodel.integrate.run_warnings import RunWarning
 
 Array = NDArray[np.float64]
 
@@ -107,14 +109,16 @@ class SpeedEstimate:
 
 @dataclass(frozen=True)
 class Advice:
-    """What the advisor found for one case; ``warnings`` is empty for a good time step."""
+    """What the advisor found for one case; ``warnings`` is empty for a good time step
+    (records of code ``steps_per_contact`` and ``rayleigh_time``, refmodel.integrate.run_warnings;
+    found before the run, so of no step, and of no particle)."""
 
     case: str
     timestep: float  # s
     speeds: SpeedEstimate
     types: list[TypeAdvice]
     contacts: list[ContactAdvice]
-    warnings: list[str] = field(default_factory=list)
+    warnings: list[RunWarning] = field(default_factory=list)
     suggested_timestep: float | None = None  # s, set when there are warnings
 
 
@@ -160,11 +164,12 @@ def contact_time(
     return model.contact_time(m_eff, r_eff, speed, **coefficients)
 
 
-def advise(case: Case) -> Advice:
+def advise(case: Case, tables: PropertyTables | None = None) -> Advice:
     """Rayleigh times, contact times and steps per contact of ``case``, with warnings
-    and a suggested time step when the case's time step is too long."""
+    and a suggested time step when the case's time step is too long. ``tables``: the
+    case's (refmodel.case.materials.build_tables), if already built."""
     dt = case.simulation.timestep
-    tables = build_tables(case)
+    tables = build_tables(case) if tables is None else tables
     bodies = case.bodies
     kind = np.array([p.type for p in bodies])
     radius = np.array([p.radius for p in bodies])
@@ -211,7 +216,7 @@ def advise(case: Case) -> Advice:
             i = hardest[ti]
             add(f"particle {ti} - wall {tw}", mass(i), float(radius[i]), ti, tw, speeds.wall_speed)
 
-    warnings: list[str] = []
+    warnings: list[RunWarning] = []
     timed = [c for c in contacts if c.contact_time is not None and c.steps is not None]
     shortest = min(timed, key=lambda c: c.steps or 0.0, default=None)
     if (
@@ -219,18 +224,20 @@ def advise(case: Case) -> Advice:
         and shortest.steps is not None
         and (shortest.steps < MIN_STEPS_PER_CONTACT)
     ):
-        warnings.append(
+        message = (
             f"contact {shortest.label}: about {shortest.steps:.0f} time steps per contact "
             f"(elastic contact time {shortest.contact_time:.3g} s at {shortest.speed:.3g} m/s), "
             f"fewer than {MIN_STEPS_PER_CONTACT}"
         )
+        warnings.append(RunWarning("steps_per_contact", None, None, message))
     rayleigh = min(types, key=lambda t: t.rayleigh_time)
     if dt > MAX_RAYLEIGH_FRACTION * rayleigh.rayleigh_time:
-        warnings.append(
+        message = (
             f"simulation.timestep {dt:.3g} s is {dt / rayleigh.rayleigh_time:.0%} of the "
             f"Rayleigh time {rayleigh.rayleigh_time:.3g} s of particle type {rayleigh.type}, "
             f"more than {MAX_RAYLEIGH_FRACTION:.0%}"
         )
+        warnings.append(RunWarning("rayleigh_time", None, None, message))
     suggested = None
     if warnings:
         bound = SUGGESTED_RAYLEIGH_FRACTION * rayleigh.rayleigh_time
@@ -238,3 +245,11 @@ def advise(case: Case) -> Advice:
             bound = min(bound, shortest.contact_time / SUGGESTED_STEPS_PER_CONTACT)
         suggested = _nice_floor(bound)
     return Advice(case.name, dt, speeds, types, contacts, warnings, suggested)
+
+
+def with_advice(result: Result, advice: Advice) -> Result:
+    """``result`` with ``advice``'s warnings in front of its own (``Result.warnings``):
+    what a run of a case is told before it starts travels with its numbers. Whoever
+    runs a case for a user calls this once (refmodel.study.runs)."""
+    result.warnings[:0] = advice.warnings
+    return result

@@ -67,8 +67,9 @@ def test_too_few_steps_a_contact_warns_and_the_suggestion_removes_it() -> None:
     """Test 2's contact lasts 7.3e-4 s: 2e-5 s gives it 37 steps."""
     advice = advise(variant("chung_ooi_2_al_plane", **{"simulation.timestep": 2.0e-5}))
     (warning,) = advice.warnings
-    assert "particle 1 - wall 2" in warning
-    assert f"fewer than {advisor.MIN_STEPS_PER_CONTACT}" in warning
+    assert (warning.code, warning.particle, warning.step) == ("steps_per_contact", None, None)
+    assert "particle 1 - wall 2" in warning.message
+    assert f"fewer than {advisor.MIN_STEPS_PER_CONTACT}" in warning.message
     assert advice.suggested_timestep is not None
     fixed = advise(
         variant("chung_ooi_2_al_plane", **{"simulation.timestep": advice.suggested_timestep})
@@ -82,7 +83,8 @@ def test_a_timestep_above_a_fifth_of_the_rayleigh_time_warns() -> None:
     slow = {"particles[0].velocity": [0.0, 0.0, -0.01], "simulation.duration": 3.0e-3}
     advice = advise(variant("chung_ooi_2_al_plane", **slow, **{"simulation.timestep": 2.5e-5}))
     (warning,) = advice.warnings
-    assert "Rayleigh time" in warning and "type 1" in warning
+    assert (warning.code, warning.particle, warning.step) == ("rayleigh_time", None, None)
+    assert "Rayleigh time" in warning.message and "type 1" in warning.message
     assert advice.suggested_timestep is not None
     assert advice.suggested_timestep <= 0.1 * 1.07e-4
     fixed = advise(
