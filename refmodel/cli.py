@@ -34,9 +34,9 @@ from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.modes import DEFAULT, STANDARD, fixed_step_mode
 from refmodel.integrate.output import summary, write_outputs
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
 from refmodel.study.advisor import MAX_RAYLEIGH_FRACTION, MIN_STEPS_PER_CONTACT, Advice, advise
 from refmodel.study.expect import CaseChecks, UpdateError, check_case, run_for, update_file
+from refmodel.study.runs import run_advised
 from refmodel.study.sweep.chunks import parse_shard, shard_range
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.files import sweep_from_arguments
@@ -47,8 +47,20 @@ from refmodel.study.sweep.run import run_sweep
 app = Commands()
 
 
-def _run_with_progress(case: Case, quiet: bool, mode: FixedStepMode = STANDARD) -> Result:
-    return with_steps(case.name, quiet, lambda tick: run_case(case, progress=tick, mode=mode))
+def _run_with_progress(
+    case: Case, quiet: bool, mode: FixedStepMode = STANDARD, advice: Advice | None = None
+) -> Result:
+    """The case's run with its advice's warnings (refmodel.study.runs); a run that cannot
+    be physics (refmodel.integrate.run_warnings.UnresolvedRun) is exit status 2, with
+    nothing written."""
+    try:
+        return with_steps(
+            case.name,
+            quiet,
+            lambda tick: run_advised(case, advice, progress=tick, mode=mode),
+        )
+    except CaseError as err:
+        raise fail(f"refused: {err}", soft_wrap=True) from None
 
 
 def _summary_table(result: Result) -> Table:
@@ -97,8 +109,9 @@ def run_command(
     if explain:
         console.print(compile_pipeline(case).explain(), highlight=False)
         return
-    _warn_timestep(advise(case))
-    result = _run_with_progress(case, quiet, mode)
+    advice = advise(case)
+    _warn_timestep(advice)
+    result = _run_with_progress(case, quiet, mode, advice)
     files = write_outputs(result, out)
     console.print(_summary_table(result))
     console.print(f"wrote {', '.join(str(f) for f in files.values())}", highlight=False)
@@ -106,8 +119,8 @@ def run_command(
 
 def _warn_timestep(advice: Advice) -> None:
     """The advisor's warnings on stderr; a warning, never an error."""
-    for line in advice.warnings:
-        warning(line)
+    for w in advice.warnings:
+        warning(w.message)
     if advice.suggested_timestep is not None:
         warning(
             f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s "
@@ -149,8 +162,8 @@ def advise_command(
     speeds, contact times and steps per contact, and a suggested timestep if needed."""
     advice = advise(load_or_exit(case_file))
     console.print(_advice_table(advice))
-    for line in advice.warnings:
-        warning(line, to=console)
+    for w in advice.warnings:
+        warning(w.message, to=console)
     if advice.suggested_timestep is not None:
         console.print(
             f"suggested simulation.timestep = {advice.suggested_timestep:.3g} s", highlight=False
@@ -356,9 +369,18 @@ def sweep_run_command(
             raise fail(err, soft_wrap=True) from None
     with progress_bar(sweep.name, "members", quiet, TimeRemainingColumn()) as bar:
         task = bar.add_task("run", total=stop - start)
-        meta = run_sweep(
-            sweep, out, stepping, start, stop, shard, lambda done: bar.update(task, completed=done)
-        )
+        try:
+            meta = run_sweep(
+                sweep,
+                out,
+                stepping,
+                start,
+                stop,
+                shard,
+                lambda done: bar.update(task, completed=done),
+            )
+        except CaseError as err:  # a member that cannot be physics: nothing written
+            raise fail(f"refused: {err}", soft_wrap=True) from None
     console.print(
         f"{stop - start} members in {meta['elapsed_s']:.2f} s; wrote {out}/sweep.csv, "
         f"sweep.json{''.join(', ' + p for p in meta['plots'])}",

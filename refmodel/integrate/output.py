@@ -1,4 +1,5 @@
-"""What a run writes: ``summary.json``, ``timeseries.csv`` and ``attrition.png``.
+"""What a run writes: ``summary.json`` (with the run's ``warnings``, records of
+refmodel.integrate.run_warnings), ``timeseries.csv`` and ``attrition.png``.
 
 Per-particle output names are the seed's (``attrition``, ``attritionFlux``,
 ``attrition_erosive``, ``attrition_abrasive``, ``coating``,
@@ -92,6 +93,8 @@ def summary(result: Result) -> dict[str, Any]:
         "elapsed_s": result.elapsed_s,
         "impacts": len(result.impacts),
         "particles": particles,
+        # what the run found about its numbers (refmodel.integrate.run_warnings)
+        "warnings": [w.record() for w in result.warnings],
     }
 
 

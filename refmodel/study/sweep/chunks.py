@@ -11,6 +11,7 @@ from refmodel.case.model import Case
 from refmodel.integrate.contract import FixedStepMode
 from refmodel.integrate.ensemble import MemberResult, run_members
 from refmodel.integrate.modes import STANDARD
+from refmodel.study.runs import advised_members
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.spec import Member, Sweep
 
@@ -58,7 +59,11 @@ def run_built_chunks(
     progress: Callable[[int], None] | None = None,
     chunk: int = CHUNK_MEMBERS,
 ) -> Iterator[tuple[list[Member], list[Case], list[MemberResult]]]:
-    """:func:`run_chunks` with each chunk's cases as well (as built to run them)."""
+    """:func:`run_chunks` with each chunk's cases as well (as built to run them). Each
+    member's result carries its advisor's warnings and its run's
+    (refmodel.study.runs.advised_members); a member that cannot be physics refuses
+    the sweep (refmodel.integrate.run_warnings.UnresolvedRun, naming the member by its
+    index in the sweep)."""
     stop = sweep.total if stop is None else stop
     done = 0
     members = sweep.members(start, stop)
@@ -73,6 +78,6 @@ def run_built_chunks(
             if progress is not None:
                 progress(offset + k)
 
-        results = run_members(cases, mode, tick)
+        results = advised_members(cases, run_members(cases, mode, tick, [m.index for m in block]))
         done += len(block)
         yield block, cases, results

@@ -39,10 +39,29 @@ def run_sweep(
 ) -> dict[str, Any]:
     """Run members ``start`` to ``stop`` (``shard`` "K/N" names the block) and write
     sweep.csv, sweep.json and the plots into ``out`` (created). The members must have
-    been validated (Sweep.validate): an error midway leaves no sweep.csv or sweep.json
-    of this run. Returns what sweep.json holds."""
+    been validated (Sweep.validate): an error midway (a member refused as not physics,
+    refmodel.integrate.run_warnings.UnresolvedRun) leaves no sweep.csv or sweep.json of
+    this run, nor the folder if it made it. Returns what sweep.json holds."""
     stop = sweep.total if stop is None else stop
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
+    try:
+        return _run_into(sweep, out, mode, start, stop, shard, progress)
+    except BaseException:
+        if created and not any(out.iterdir()):
+            out.rmdir()  # a refused sweep leaves no folder it made
+        raise
+
+
+def _run_into(
+    sweep: Sweep,
+    out: Path,
+    mode: FixedStepMode,
+    start: int,
+    stop: int,
+    shard: str | None,
+    progress: Callable[[int], None] | None,
+) -> dict[str, Any]:
     cols = columns(sweep)
     began = time.perf_counter()
     checks = [ExpectCheck(e) for e in sweep.expect]

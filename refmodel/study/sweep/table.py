@@ -18,6 +18,7 @@ from types import TracebackType
 from typing import Any
 
 from refmodel.integrate.ensemble import MemberResult
+from refmodel.integrate.run_warnings import codes
 from refmodel.study.sweep.spec import Member, Sweep
 
 
@@ -85,6 +86,8 @@ class Layout:
             *CONTACT_COLUMNS,
             *(c for k in ks for c in self.wear_columns(k)),
             Column("no_contact", ""),
+            # the codes of the member's warnings joined by ";" (docs/model.md, "Warnings")
+            Column("warnings", ""),
         ]
 
     def cells(self, result: MemberResult) -> list[str]:
@@ -115,6 +118,7 @@ class Layout:
                 wear.append(result.heat[i])
             out += [_num(x) for x in wear]
         out.append("" if o is not None else (result.no_contact or "no contact"))
+        out.append(codes(result.warnings))
         return out
 
 
