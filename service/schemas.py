@@ -30,6 +30,7 @@ from refmodel.case.model import Case
 from refmodel.case.outputs import CONTACT_SERIES, PARTICLE_OUTPUTS
 from refmodel.case.schema import like, meta
 from refmodel.case.tables import ContactSettings, Interaction, Material, Simulation
+from refmodel.integrate.run_warnings import WARNINGS
 from refmodel.study.sweep.values import GENERATORS, Values
 from service.fields import finite
 from service.settings import MAX_BATCH
@@ -365,6 +366,24 @@ class TimeSeries(BaseModel):
     rows: list[list[float]] = _field(unit=None, description="The rows, in sample order.")
 
 
+class RunWarningRecord(BaseModel):
+    """A warning about the run's numbers (docs/model.md, "Warnings")."""
+
+    code: str = _field(
+        unit=None,
+        description="What was found, one of: "
+        + "; ".join(f"{k.code} ({k.raised})" for k in WARNINGS.values())
+        + ".",
+    )
+    particle: int | None = _field(
+        unit=None, description="The particle's id (as in particles[].id); null for the case."
+    )
+    step: int | None = _field(
+        unit="1", description="The step it was found at; null if before the run (the advisor)."
+    )
+    message: str = _field(unit=None, description="The warning, for people.")
+
+
 class SimulateResponse(BaseModel):
     """The run's summary at its end."""
 
@@ -382,6 +401,11 @@ class SimulateResponse(BaseModel):
     )
     timeseries: TimeSeries | None = _field(
         None, unit=None, description="The time series, when asked for."
+    )
+    warnings: list[RunWarningRecord] = _field(
+        unit=None,
+        description="What the time-step advisor and the run found about these numbers, "
+        "in order (empty: nothing). A run that cannot be physics is refused (422) instead.",
     )
 
 
@@ -593,7 +617,8 @@ class SweepResponse(BaseModel):
         "an axis (by its path), vx_K ... omegaz_K, restitution, tangential_restitution, "
         "contact_duration, max_overlap, attrition_K, attrition_erosive_K, "
         "attrition_abrasive_K (and coating_K, species_mass_K, frictionalHeat_K as the "
-        "case's settings add them), no_contact (null, or why a member had no contact). "
+        "case's settings add them), no_contact (null, or why a member had no contact), "
+        "warnings (null, or the codes of the member's warnings joined by ;). "
         "Units in units.",
     )
     units: dict[str, str] = _field(
@@ -605,3 +630,8 @@ class SweepResponse(BaseModel):
         description="sha256 of the spec and mode, as sweep.json's: equal hashes, the same sweep.",
     )
     elapsed_s: float = _field(unit="s", description="Wall-clock time of the run.")
+    warnings: list[list[RunWarningRecord]] = _field(
+        unit=None,
+        description="One list a member, in member order: what the time-step advisor and the "
+        "member's run found about its numbers (the warnings column has their codes).",
+    )

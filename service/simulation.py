@@ -11,7 +11,8 @@ from typing import Any
 
 from refmodel.case.model import Case
 from refmodel.integrate.output import summary, timeseries_rows
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.run_warnings import UnresolvedRun
+from refmodel.study.runs import run_advised
 from service.errors import Problems, invalid
 from service.jobs import Deadline, WorkQueue
 from service.schemas import SimulateResponse
@@ -46,6 +47,12 @@ def check_limits(case: Case, timeseries: bool, settings: Settings, field: str) -
         raise invalid(problems)
 
 
+def refused(err: UnresolvedRun, field: str) -> Exception:
+    """The 422 of a run refused as not physics, at the case field it names (within the
+    request's ``field``: ``case.particles[0].velocity``)."""
+    return invalid([((field, *err.loc), str(err))])
+
+
 def _all_finite(value: Any) -> bool:
     if isinstance(value, float):
         return math.isfinite(value)
@@ -61,8 +68,12 @@ def _run(
 ) -> SimulateResponse:
     """The run and its answer, all on the worker: a long time series is checked and
     validated there, not on the event loop. ``contacts``: the time series has the
-    contact columns (refmodel.case.outputs.CONTACT_SERIES)."""
-    result = run_case(case, progress=deadline.check, contact_series=contacts)
+    contact columns (refmodel.case.outputs.CONTACT_SERIES). A run that cannot be physics
+    (refmodel.integrate.run_warnings.UnresolvedRun) is a 422 naming the case's field."""
+    try:
+        result = run_advised(case, progress=deadline.check, contact_series=contacts)
+    except UnresolvedRun as err:
+        raise refused(err, field) from None
     out = summary(result)
     if timeseries:
         columns, rows = timeseries_rows(result)

@@ -28,7 +28,9 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
 
 from refmodel.case.model import Case
+from refmodel.integrate.ensemble import MemberResult
 from refmodel.integrate.modes import fixed_step_mode
+from refmodel.integrate.run_warnings import UnresolvedRun
 from refmodel.study.sweep.chunks import run_chunks
 from refmodel.study.sweep.errors import SweepError
 from refmodel.study.sweep.paths import resolve_path
@@ -39,11 +41,14 @@ from service.errors import Problems, invalid
 from service.jobs import Deadline, WorkQueue
 from service.schemas import SweepRequest
 from service.settings import Settings
+from service.simulation import refused
 
 CSV_MEDIA_TYPE = "text/csv; charset=utf-8"
 #: an axis's label in refmodel.study.sweep's messages: ``axes[k]: reason``
 _LABELED = re.compile(r"axes\[(\d+)\]: (.*)", re.DOTALL)
 
+#: the columns of sweep.csv that hold text, not numbers
+TEXT_COLUMNS = ("no_contact", "warnings")
 #: the case fields a member's number of steps follows
 STEP_FIELDS = (("simulation", "duration"), ("simulation", "timestep"))
 
@@ -183,8 +188,9 @@ def check_work(sweep: Sweep, settings: Settings) -> None:
 
 def _cell(name: str, text: str) -> float | int | str | None:
     """A csv cell as JSON: the same number (``repr`` reads back exactly), an index, the
-    no_contact reason; null for an empty cell and a number that is not finite."""
-    if name == "no_contact":
+    no_contact reason, the warnings' codes; null for an empty cell and a number that is
+    not finite."""
+    if name in TEXT_COLUMNS:
         return text or None
     if text == "":
         return None
@@ -205,19 +211,32 @@ def _axis(sweep: Sweep, k: int) -> dict[str, Any]:
     }
 
 
-def run_table(sweep: Sweep, mode: str, deadline: Deadline) -> tuple[list[list[str]], float]:
+def run_table(
+    sweep: Sweep, mode: str, deadline: Deadline
+) -> tuple[list[list[str]], list[list[dict[str, Any]]], float]:
     """Build and validate every member (422 at the first invalid one, naming it), then
-    run them in chunks: sweep.csv's rows, and the run's wall-clock seconds."""
+    run them in chunks: sweep.csv's rows, each member's warning records, and the run's
+    wall-clock seconds. A member that cannot be physics refuses the sweep (422 naming
+    the case's field and, in the message, the member)."""
     try:
         sweep.validate(progress=deadline.check)
     except SweepError as err:
         raise invalid([("axes", str(err))]) from None
     began = time.perf_counter()
     table: list[list[str]] = []
+    found: list[list[dict[str, Any]]] = []
     stepping = fixed_step_mode(mode)
-    for members, results in run_chunks(sweep, mode=stepping, progress=deadline.check):
-        table.extend(rows(sweep, members, results))
-    return table, time.perf_counter() - began
+    try:
+        for members, results in run_chunks(sweep, mode=stepping, progress=deadline.check):
+            table.extend(rows(sweep, members, results))
+            found.extend(_records(r) for r in results)
+    except UnresolvedRun as err:
+        raise refused(err, "case") from None
+    return table, found, time.perf_counter() - began
+
+
+def _records(result: MemberResult) -> list[dict[str, Any]]:
+    return [w.record() for w in result.warnings]
 
 
 def csv_bytes(sweep: Sweep, table: list[list[str]]) -> bytes:
@@ -230,7 +249,13 @@ def csv_bytes(sweep: Sweep, table: list[list[str]]) -> bytes:
     return text.getvalue().encode("utf-8")
 
 
-def json_bytes(sweep: Sweep, mode: str, table: list[list[str]], elapsed: float) -> bytes:
+def json_bytes(
+    sweep: Sweep,
+    mode: str,
+    table: list[list[str]],
+    elapsed: float,
+    found: list[list[dict[str, Any]]] | None = None,
+) -> bytes:
     """The SweepResponse's JSON, written from the rows (orjson: shortest round-trip
     decimals, the same doubles as the csv's ``repr``)."""
     cols = columns(sweep)
@@ -248,6 +273,7 @@ def json_bytes(sweep: Sweep, mode: str, table: list[list[str]], elapsed: float) 
             "units": {c.name: c.unit for c in cols},
             "sweep_hash": sweep.sweep_hash(mode),
             "elapsed_s": elapsed,
+            "warnings": found if found is not None else [[] for _ in table],
         }
     )
 
@@ -268,9 +294,11 @@ async def run_sweep(
     check_work(sweep, settings)
 
     def job(deadline: Deadline) -> Response:
-        table, elapsed = run_table(sweep, req.mode, deadline)
+        table, found, elapsed = run_table(sweep, req.mode, deadline)
         if as_csv:
             return Response(csv_bytes(sweep, table), media_type=CSV_MEDIA_TYPE)
-        return Response(json_bytes(sweep, req.mode, table, elapsed), media_type="application/json")
+        return Response(
+            json_bytes(sweep, req.mode, table, elapsed, found), media_type="application/json"
+        )
 
     return await queue.run(Deadline(settings.sim_timeout_s), job)
