@@ -93,11 +93,16 @@ def shard(items: Sequence[Case], k: int, n: int) -> list[Case]:
 
 
 def _check_one(
-    case: Case, engine: ProductionEngine, binary: str, workroot: str | None, np: int
+    case: Case,
+    engine: ProductionEngine,
+    binary: str,
+    workroot: str | None,
+    np: int,
+    allow_unresolved: bool = False,
 ) -> CaseReport:
     root = Path(workroot) if workroot is not None else None
     with run_folder(root, case.name, "check") as workdir:
-        return check_case(case, engine, binary, workdir, np)
+        return check_case(case, engine, binary, workdir, np, allow_unresolved=allow_unresolved)
 
 
 def run_checks(
@@ -107,20 +112,26 @@ def run_checks(
     jobs: int = 1,
     workroot: Path | None = None,
     done: Callable[[CaseReport], None] | None = None,
+    allow_unresolved: bool = False,
 ) -> list[CaseReport]:
     """Check every case (``jobs`` at a time in a process pool); reports in case order.
-    ``done(report)`` is called as each case finishes."""
+    ``done(report)`` is called as each case finishes. ``allow_unresolved``: see
+    harness.check.compare.check_case."""
     root = str(workroot) if workroot is not None else None
     reports: dict[str, CaseReport] = {}
     if jobs <= 1 or len(cases) <= 1:
         for case in cases:
-            reports[case.name] = _check_one(case, choice.engine, choice.binary, root, np)
+            reports[case.name] = _check_one(
+                case, choice.engine, choice.binary, root, np, allow_unresolved
+            )
             if done is not None:
                 done(reports[case.name])
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = [
-                pool.submit(_check_one, case, choice.engine, choice.binary, root, np)
+                pool.submit(
+                    _check_one, case, choice.engine, choice.binary, root, np, allow_unresolved
+                )
                 for case in cases
             ]
             for future in as_completed(futures):

@@ -31,7 +31,8 @@ from refmodel.case.model import CHECK_QUANTITIES, Case
 from refmodel.case.scene import Particles
 from refmodel.case.tables import ContactSettings
 from refmodel.integrate.results import Result, Samples
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.run_warnings import UnresolvedRun
+from refmodel.study.runs import run_advised
 from refmodel.wear.accounting import coating_left, species_left
 
 #: assemblies (more than 2 bodies) are compared over their first steps only: granular
@@ -132,6 +133,15 @@ class CaseReport:
     #: wall time of the reference run alone (``run_case``), s; 0 if it did not run
     reference_s: float = 0.0
     series: Series | None = None
+    #: what the runs found about their numbers: records (code, particle, step, message,
+    #: refmodel.integrate.run_warnings) with the ``source`` that found them, "reference"
+    #: (its advisor and its run); the engines report none in a form read here
+    warnings: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def warning_codes(self) -> list[str]:
+        """The codes of :attr:`warnings`, each once, in order."""
+        return list(dict.fromkeys(w["code"] for w in self.warnings))
 
     @property
     def failed(self) -> bool:
@@ -167,6 +177,11 @@ class CaseReport:
         if not self.quantities:
             return None
         return max(self.quantities, key=lambda q: q.max_rel / q.tolerance)
+
+    def status_line(self) -> str:
+        """:attr:`status`, with the warnings' codes: ``pass (warnings: tunnelling)``."""
+        codes = self.warning_codes
+        return f"{self.status} (warnings: {', '.join(codes)})" if codes else self.status
 
     def failure_message(self) -> str:
         if self.not_runnable is not None:
@@ -315,9 +330,16 @@ def check_case(
     workdir: Path,
     np: int = 1,
     timeout_s: float = 600.0,
+    allow_unresolved: bool = False,
 ) -> CaseReport:
     """Run ``case`` with ``binary`` as the production ``engine`` and with the reference
     (in the engine's dialect: ``reference_case``); compare them.
+
+    A reference run that cannot be physics (a particle moving more than min(its
+    radius, the skin) in a step, a value not finite: refmodel.integrate.run_warnings
+    .UnresolvedRun) fails the case with the reason; with ``allow_unresolved`` both
+    codes run a tunnelling scene (parity is meaningful even when both tunnel) and the
+    report carries the ``tunnelling`` warning.
 
     Where the engine runs only the mechanics of a case (``mechanics_only_reason``:
     stock LIGGGHTS, a setting the add-on lacks), both run the case without its wear
@@ -363,8 +385,18 @@ def check_case(
         return report
     started = time.perf_counter()
     run = engine.reference_case(run)
-    result = run_case(run)
+    try:
+        result = run_advised(run, allow_unresolved=allow_unresolved)
+    except UnresolvedRun as err:
+        report.reference_s = time.perf_counter() - started
+        report.error = (
+            f"the reference refuses the run: {err} (attrition check --allow-unresolved "
+            "compares it all the same)"
+        )
+        report.elapsed_s = time.perf_counter() - start
+        return report
     report.reference_s = time.perf_counter() - started
+    report.warnings = [{**w.record(), "source": "reference"} for w in result.warnings]
     wear = mechanics_only is None
     report.quantities, report.samples = compare(run, result, frames, wear)
     missing = [step for step in result.samples.step if step not in frames]

@@ -1,5 +1,9 @@
 """The files of a cross-check: report.json, report.md, junit.xml and one PNG a case.
 
+Each case's warnings (harness.check.compare.CaseReport.warnings: code, particle, step,
+message and source) are in report.json, and in report.md on the case's line (their
+codes) and in its notes.
+
 A case not runnable in the engine is listed with the reason: in report.json under
 ``not_runnable``, in report.md in a section of its own, in junit.xml as skipped; it
 has no PNG, and it is neither passed nor failed."""
@@ -91,13 +95,20 @@ def report_markdown(reports: Sequence[CaseReport]) -> str:
         lines += [f"- `{r.case}`: not runnable in `{r.engine}`: {r.not_runnable}" for r in skipped]
         lines.append("")
     for r in ran:
-        lines += [f"## {r.case}: {r.status}", ""]
+        lines += [f"## {r.case}: {r.status_line()}", ""]
         notes = [
             f"engine `{r.engine}` ({r.binary}), np {r.np}, {r.bodies} bodies, "
             f"{r.steps} steps, {r.samples} samples compared, {r.elapsed_s:.1f} s",
             f"wall time: {r.engine} {r.engine_s:.2f} s, reference {r.reference_s:.2f} s "
             f"(ratio {ratio(r.engine_s, r.reference_s)})",
             *r.run_notes(),
+            *(
+                f"warning `{w['code']}` ({w['source']}"
+                + ("" if w["step"] is None else f", step {w['step']}")
+                + ("" if w["particle"] is None else f", particle {w['particle']}")
+                + f"): {w['message']}"
+                for w in r.warnings
+            ),
         ]
         lines += [f"- {n}" for n in notes] + [""]
         if r.error is not None:

@@ -47,9 +47,13 @@ def _check_table(report: CaseReport) -> Table:
         f"{report.steps} steps",
         f"{report.engine} {report.engine_s:.2f} s, reference {report.reference_s:.2f} s",
         *report.run_notes(),
+        *(f"warning {w['code']} ({w['source']}): {w['message']}" for w in report.warnings),
     ]
+    codes = report.warning_codes
+    flagged = f" (warnings: {', '.join(codes)})" if codes else ""
     table = Table(
-        title=table_title(f"{report.case}: ", verdict(report.passed)), caption=", ".join(notes)
+        title=table_title(f"{report.case}: ", verdict(report.passed), flagged),
+        caption=", ".join(notes),
     )
     for col in ("quantity", "max abs error", "max rel error", "tolerance", "worst step", ""):
         table.add_column(
@@ -122,6 +126,13 @@ def check_command(
     vary: VaryOption = None,
     zip_axes: ZipOption = False,
     seed: SeedOption = None,
+    allow_unresolved: Annotated[
+        bool,
+        typer.Option(
+            help="compare a scene whose particles move more than their radius in a "
+            "step (tunnelling) instead of refusing it; the report says so on the case's line"
+        ),
+    ] = False,
 ) -> None:
     """Run cases in a production engine and in the reference and compare them sample by
     sample;
@@ -158,7 +169,15 @@ def check_command(
         def done(r: CaseReport) -> None:
             bar.update(task, advance=1, description=f"{r.case} {r.status}")
 
-        reports = run_checks(selected, choice, np=np, jobs=jobs, workroot=workroot, done=done)
+        reports = run_checks(
+            selected,
+            choice,
+            np=np,
+            jobs=jobs,
+            workroot=workroot,
+            done=done,
+            allow_unresolved=allow_unresolved,
+        )
     ran = [r for r in reports if r.not_runnable is None]
     if not quiet:
         for r in ran:
@@ -171,6 +190,12 @@ def check_command(
         console.print(Text.assemble(f"{r.case}: ", (r.failure_message(), "yellow")), soft_wrap=True)
     for r in failed:
         console.print(Text.assemble(verdict(False), f" {r.case}: {r.failure_message()}"))
+    for r in ran:
+        if r.warnings:
+            console.print(
+                Text.assemble(f"{r.case}: ", (f"warnings: {', '.join(r.warning_codes)}", "yellow")),
+                soft_wrap=True,
+            )
     not_run = f", {len(skipped)} not runnable in {choice.engine.name}" if skipped else ""
     console.print(
         f"{len(ran) - len(failed)} of {len(ran)} cases pass{not_run} ({choice.engine.name}, "
