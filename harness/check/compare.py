@@ -365,6 +365,22 @@ def check_case(
     if report.not_runnable is not None:
         report.elapsed_s = time.perf_counter() - start
         return report
+    # the reference first: a run it refuses as not physics costs no engine time, and
+    # with allow_unresolved its warnings are reported even if the engine then fails
+    started = time.perf_counter()
+    reference = engine.reference_case(run)
+    try:
+        result = run_advised(reference, allow_unresolved=allow_unresolved)
+    except UnresolvedRun as err:
+        report.reference_s = time.perf_counter() - started
+        report.error = (
+            f"the reference refuses the run: {err} (attrition check --allow-unresolved "
+            "compares it all the same)"
+        )
+        report.elapsed_s = time.perf_counter() - start
+        return report
+    report.reference_s = time.perf_counter() - started
+    report.warnings = [{**w.record(), "source": "reference"} for w in result.warnings]
     launcher = mpi_launcher(np)
     started = time.perf_counter()
     try:
@@ -383,20 +399,7 @@ def check_case(
         report.error = f"cannot read the output of {engine.name}: {err}"
         report.elapsed_s = time.perf_counter() - start
         return report
-    started = time.perf_counter()
-    run = engine.reference_case(run)
-    try:
-        result = run_advised(run, allow_unresolved=allow_unresolved)
-    except UnresolvedRun as err:
-        report.reference_s = time.perf_counter() - started
-        report.error = (
-            f"the reference refuses the run: {err} (attrition check --allow-unresolved "
-            "compares it all the same)"
-        )
-        report.elapsed_s = time.perf_counter() - start
-        return report
-    report.reference_s = time.perf_counter() - started
-    report.warnings = [{**w.record(), "source": "reference"} for w in result.warnings]
+    run = reference
     wear = mechanics_only is None
     report.quantities, report.samples = compare(run, result, frames, wear)
     missing = [step for step in result.samples.step if step not in frames]

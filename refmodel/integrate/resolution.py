@@ -213,15 +213,17 @@ class ResolutionCheck:
         if np.count_nonzero(ok) == len(ok):  # all(): count_nonzero is the cheaper
             return
         bad = np.flatnonzero(~ok)
-        nan = bad[np.isnan(v_sq[bad])]
-        if len(nan):
-            k = int(nan[0])
+        # |v| without overflow: scaled by the largest component (> 0 here); NaN for a
+        # velocity with a NaN or an infinite component
+        top = np.abs(v[bad]).max(axis=1)
+        scaled = v[bad] / top[:, None]
+        speed = top * np.sqrt(np.einsum("ij,ij->i", scaled, scaled))
+        lost = bad[~np.isfinite(speed)]
+        if len(lost):
+            k = int(lost[0])
             where = "its initial velocity" if step == 0 else f"its velocity at step {step}"
             raise self._refusal(k, step, "velocity", f"{self.label(k)}: {where} is not finite")
         bound = radius[bad]
-        # |v| without overflow: scaled by the largest component (> 0 here)
-        top = np.abs(v[bad]).max(axis=1)
-        speed = top * np.sqrt(np.einsum("ij,ij->i", v[bad] / top[:, None], v[bad] / top[:, None]))
         ratio = speed * self.dt / bound
         over = ratio > 1.0
         if not np.count_nonzero(over):
