@@ -264,7 +264,10 @@ def expect_command(
     loaded = [load_or_exit(p) for p in (cases or bundled_cases())]
     missed = entries = 0
     for case in loaded:
-        result = with_steps(case.name, quiet, partial(run_for, case))
+        try:
+            result = with_steps(case.name, quiet, partial(run_for, case))
+        except CaseError as err:  # a run that cannot be physics
+            raise fail(f"refused: {err}", soft_wrap=True) from None
         checks = check_case(case, result)
         if checks.checks and not quiet:
             console.print(_expect_table(checks))

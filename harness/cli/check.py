@@ -236,9 +236,12 @@ def _check_sweep(
         workroot = report / "runs" if report is not None else Path(tmp)
         with progress_bar(swept.name, "members", quiet, TextColumn("")) as bar:
             task = bar.add_task("", total=swept.total)
-            result = check_sweep(
-                swept, engine, binary, workroot, np, lambda d: bar.update(task, completed=d)
-            )
+            try:
+                result = check_sweep(
+                    swept, engine, binary, workroot, np, lambda d: bar.update(task, completed=d)
+                )
+            except CaseError as err:  # a member the reference refuses as not physics
+                raise fail(f"refused: {err}", soft_wrap=True) from None
     if result.error is not None:
         console.print(Text.assemble(verdict(False), f" {swept.name}: {result.error}"))
     failed = result.failed_members

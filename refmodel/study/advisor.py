@@ -133,12 +133,16 @@ def estimate_speeds(case: Case) -> SpeedEstimate:
     bodies = case.bodies
     v = np.array([p.velocity for p in bodies], dtype=float)
     x = np.array([p.position for p in bodies], dtype=float)
+    # in units of the largest velocity component: a speed past 1e154 m/s squares to
+    # inf (scipy's pdist then refuses), a scaled one does not
+    scale = float(np.abs(v).max()) if len(bodies) else 0.0
+    scale = scale if scale > 0.0 else 1.0
     if len(bodies) < 2:
         pairs = 0.0
     elif len(bodies) <= EXACT_PAIRS_UP_TO:
-        pairs = float(pdist(v).max())
+        pairs = scale * float(pdist(v / scale).max())
     else:
-        pairs = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+        pairs = scale * float(np.linalg.norm((v.max(axis=0) - v.min(axis=0)) / scale))
     walls = max((float(np.abs(v[:, w.axis]).max()) for w in case.walls), default=0.0)
     shear = max((float(np.linalg.norm(w.velocity)) for w in case.walls), default=0.0)
     g = np.array(case.simulation.gravity, dtype=float)
