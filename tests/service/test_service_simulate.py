@@ -125,7 +125,7 @@ def test_over_the_work_limit_is_a_422_before_any_work(monkeypatch: pytest.Monkey
     def no_work(*_: object, **__: object) -> None:
         raise AssertionError("a refused simulation must not start")
 
-    monkeypatch.setattr("service.simulation.run_case", no_work)
+    monkeypatch.setattr("service.simulation.run_advised", no_work)
     d = case_dict("normal_pw")  # 1 particle x 3000 steps
     d["simulation"]["duration"] = 1e-2  # 20000 steps
     (err,) = _detail(client.post("/v1/simulate", json={"case": d}))

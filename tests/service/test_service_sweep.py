@@ -65,7 +65,7 @@ def test_a_head_on_speed_sweep_erodes_as_ghadiri_zhang(client: TestClient) -> No
     cols, units = body["columns"], body["units"]
     assert list(cols) == list(units)
     assert list(cols)[:3] == ["member", "impact.speed", "vx_1"]
-    assert list(cols)[-1] == "no_contact"
+    assert list(cols)[-2:] == ["no_contact", "warnings"]
     assert units["impact.speed"] == "m/s" and units["max_overlap"] == "m"
     assert units["attrition_erosive_1"] == "1" and units["contact_duration"] == "s"
     assert cols["member"] == list(range(8))
@@ -81,6 +81,8 @@ def test_a_head_on_speed_sweep_erodes_as_ghadiri_zhang(client: TestClient) -> No
     # head-on: no tangential velocity before, so no tangential restitution (NaN: null)
     assert cols["tangential_restitution"] == [None] * 8
     assert cols["no_contact"] == [None] * 8
+    # 1 to 4.5 m/s with normal_pw's step: resolved, no warning
+    assert cols["warnings"] == [None] * 8 and body["warnings"] == [[]] * 8
     assert body["elapsed_s"] > 0.0
 
 
@@ -136,8 +138,9 @@ def test_csv_is_the_bytes_of_the_cli_sweep_csv(client: TestClient, tmp_path: Pat
     for n, name in enumerate(header):
         for row, value in zip(cells, body["columns"][name], strict=True):
             text = row[n]
-            if name == "no_contact" or text == "" or math.isnan(float(text)):
-                assert value == (text or None) if name == "no_contact" else value is None
+            if name in ("no_contact", "warnings") or text == "" or math.isnan(float(text)):
+                text_column = name in ("no_contact", "warnings")
+                assert value == (text or None) if text_column else value is None
             else:
                 assert value == float(text)  # the same double, both ways
 

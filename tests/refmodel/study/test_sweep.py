@@ -286,7 +286,7 @@ def test_a_hundred_thousand_members_are_generated_lazily(monkeypatch: pytest.Mon
 def test_members_run_in_chunks_in_member_order(monkeypatch: pytest.MonkeyPatch) -> None:
     calls: list[list[float]] = []
 
-    def fake_run(cases: list[Case], mode: str, progress: Any) -> list[None]:
+    def fake_run(cases: list[Case], mode: str, progress: Any, numbers: Any) -> list[None]:
         calls.append([c.particles[0].velocity[2] for c in cases])
         return [None] * len(cases)
 
@@ -302,7 +302,7 @@ def test_members_run_in_chunks_in_member_order(monkeypatch: pytest.MonkeyPatch) 
 def test_a_failed_run_leaves_nothing_half_written(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
-    def failing(cases: list[Case], mode: str, progress: Any) -> list[None]:
+    def failing(cases: list[Case], mode: str, progress: Any, numbers: Any) -> list[None]:
         raise RuntimeError("engine failure")
 
     monkeypatch.setattr(chunks_module, "run_members", failing)
