@@ -58,6 +58,8 @@ MAX_RAYLEIGH_FRACTION = 0.2
 SUGGESTED_STEPS_PER_CONTACT = 100
 #: ... and is at most this fraction of the smallest Rayleigh time (twice the margin).
 SUGGESTED_RAYLEIGH_FRACTION = 0.1
+#: Speeds (m/s) up to which the estimate squares them as they are (far below overflow).
+UNSCALED_SPEED = 1e100
 #: Up to this many particles the largest relative speed is taken over all pairs.
 EXACT_PAIRS_UP_TO = 2000
 
@@ -133,10 +135,10 @@ def estimate_speeds(case: Case) -> SpeedEstimate:
     bodies = case.bodies
     v = np.array([p.velocity for p in bodies], dtype=float)
     x = np.array([p.position for p in bodies], dtype=float)
-    # in units of the largest velocity component: a speed past 1e154 m/s squares to
-    # inf (scipy's pdist then refuses), a scaled one does not
-    scale = float(np.abs(v).max()) if len(bodies) else 0.0
-    scale = scale if scale > 0.0 else 1.0
+    # a speed past 1e154 m/s squares to inf (scipy's pdist then refuses): such speeds
+    # in units of the largest component (only they: scaling rounds the last bits)
+    top = float(np.abs(v).max()) if len(bodies) else 0.0
+    scale = top if top > UNSCALED_SPEED else 1.0
     if len(bodies) < 2:
         pairs = 0.0
     elif len(bodies) <= EXACT_PAIRS_UP_TO:
