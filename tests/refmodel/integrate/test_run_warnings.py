@@ -195,3 +195,13 @@ def test_the_check_report_carries_the_warning(code: str, tmp_path: Path) -> None
     assert code in line.split("(warnings: ", 1)[1], line
     if not refused:
         assert report.passed, report.failure_message()  # a warning is not a failure
+
+
+def test_the_openapi_schema_documents_the_records(client: TestClient) -> None:
+    schemas = client.get("/openapi.json").json()["components"]["schemas"]
+    record = schemas["RunWarningRecord"]
+    assert set(record["properties"]) == {"code", "particle", "step", "message"}
+    for code in WARNINGS:  # each code named in the field's description
+        assert code in record["properties"]["code"]["description"], code
+    for response in ("SimulateResponse", "SweepResponse"):
+        assert "warnings" in schemas[response]["required"], response
