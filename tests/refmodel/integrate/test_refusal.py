@@ -7,12 +7,15 @@ initial velocity or at any step, and a value that is not finite. Refused by the 
 
 from __future__ import annotations
 
+import json
+import shlex
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from conftest import CASES, case_dict
+from conftest import CASES, ROOT, case_dict
 from fastapi.testclient import TestClient
 from typer.testing import CliRunner
 
@@ -178,3 +181,35 @@ def test_the_service_refuses_with_422_naming_the_velocity(speed: float, client: 
     (err,) = r.json()["detail"]
     assert err["field"] == "case.particles[0].velocity"
     assert err["msg"].startswith("member 0 (normal_pw): particles[0]: its initial velocity")
+
+
+def test_attrition_check_refuses_it_or_with_the_flag_reports_the_tunnelling(
+    tmp_path: Path,
+) -> None:
+    """The exec example engine (refmodel behind the protocol) as the production engine;
+    it refuses the scene itself, so the check fails either way: without the flag on the
+    reference's refusal (no engine run), with it on the engine's, the tunnelling on the
+    case's line."""
+    example = ROOT / "tests" / "harness" / "engines" / "programs" / "reference_engine.py"
+    wrapper = tmp_path / "engine"
+    wrapper.write_text(
+        f"#!/bin/sh\nexport PYTHONPATH={shlex.quote(str(ROOT))}\n"
+        f'exec {shlex.quote(sys.executable)} {shlex.quote(str(example))} "$@"\n'
+    )
+    wrapper.chmod(0o755)
+    path = tmp_path / "normal_pw.toml"
+    text = (CASES / "normal_pw.toml").read_text()
+    path.write_text(text.replace("velocity = [0.0, 0.0, -2.0]", "velocity = [0.0, 0.0, -1e308]"))
+    base = ["check", str(path), "--engine", f"exec:{wrapper}", "--quiet", "--report"]
+    r = runner.invoke(cli, [*base, str(tmp_path / "plain")])
+    assert r.exit_code == 1, r.output
+    (report,) = json.loads((tmp_path / "plain" / "report.json").read_text())["reports"]
+    assert report["error"].startswith("the reference refuses the run: particles[0]")
+    assert report["engine_s"] == 0.0 and report["warnings"] == []
+    r = runner.invoke(cli, [*base, str(tmp_path / "flagged"), "--allow-unresolved"])
+    assert r.exit_code == 1, r.output
+    (report,) = json.loads((tmp_path / "flagged" / "report.json").read_text())["reports"]
+    assert [w["code"] for w in report["warnings"]] == ["tunnelling"]
+    assert report["engine_s"] > 0.0  # the engine ran
+    md = (tmp_path / "flagged" / "report.md").read_text()
+    assert "## normal_pw: FAIL (warnings: tunnelling)" in md
