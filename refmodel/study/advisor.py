@@ -45,6 +45,8 @@ from refmodel.case.fields import sphere_mass
 from refmodel.case.materials import build_tables
 from refmodel.case.model import Case
 from refmodel.contact.properties import PropertyTables
+from refmodel.integrate.results import Result
+from refmodel.integrate.run_warnings import RunWarning
 
 Array = NDArray[np.float64]
 
@@ -56,6 +58,8 @@ MAX_RAYLEIGH_FRACTION = 0.2
 SUGGESTED_STEPS_PER_CONTACT = 100
 #: ... and is at most this fraction of the smallest Rayleigh time (twice the margin).
 SUGGESTED_RAYLEIGH_FRACTION = 0.1
+#: Speeds (m/s) up to which the estimate squares them as they are (far below overflow).
+UNSCALED_SPEED = 1e100
 #: Up to this many particles the largest relative speed is taken over all pairs.
 EXACT_PAIRS_UP_TO = 2000
 
@@ -107,14 +111,16 @@ class SpeedEstimate:
 
 @dataclass(frozen=True)
 class Advice:
-    """What the advisor found for one case; ``warnings`` is empty for a good time step."""
+    """What the advisor found for one case; ``warnings`` is empty for a good time step
+    (records of code ``steps_per_contact`` and ``rayleigh_time``, refmodel.integrate.run_warnings;
+    found before the run, so of no step, and of no particle)."""
 
     case: str
     timestep: float  # s
     speeds: SpeedEstimate
     types: list[TypeAdvice]
     contacts: list[ContactAdvice]
-    warnings: list[str] = field(default_factory=list)
+    warnings: list[RunWarning] = field(default_factory=list)
     suggested_timestep: float | None = None  # s, set when there are warnings
 
 
@@ -129,12 +135,16 @@ def estimate_speeds(case: Case) -> SpeedEstimate:
     bodies = case.bodies
     v = np.array([p.velocity for p in bodies], dtype=float)
     x = np.array([p.position for p in bodies], dtype=float)
+    # a speed past 1e154 m/s squares to inf (scipy's pdist then refuses): such speeds
+    # in units of the largest component (only they: scaling rounds the last bits)
+    top = float(np.abs(v).max()) if len(bodies) else 0.0
+    scale = top if top > UNSCALED_SPEED else 1.0
     if len(bodies) < 2:
         pairs = 0.0
     elif len(bodies) <= EXACT_PAIRS_UP_TO:
-        pairs = float(pdist(v).max())
+        pairs = scale * float(pdist(v / scale).max())
     else:
-        pairs = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+        pairs = scale * float(np.linalg.norm((v.max(axis=0) - v.min(axis=0)) / scale))
     walls = max((float(np.abs(v[:, w.axis]).max()) for w in case.walls), default=0.0)
     shear = max((float(np.linalg.norm(w.velocity)) for w in case.walls), default=0.0)
     g = np.array(case.simulation.gravity, dtype=float)
@@ -160,11 +170,12 @@ def contact_time(
     return model.contact_time(m_eff, r_eff, speed, **coefficients)
 
 
-def advise(case: Case) -> Advice:
+def advise(case: Case, tables: PropertyTables | None = None) -> Advice:
     """Rayleigh times, contact times and steps per contact of ``case``, with warnings
-    and a suggested time step when the case's time step is too long."""
+    and a suggested time step when the case's time step is too long. ``tables``: the
+    case's (refmodel.case.materials.build_tables), if already built."""
     dt = case.simulation.timestep
-    tables = build_tables(case)
+    tables = build_tables(case) if tables is None else tables
     bodies = case.bodies
     kind = np.array([p.type for p in bodies])
     radius = np.array([p.radius for p in bodies])
@@ -211,7 +222,7 @@ def advise(case: Case) -> Advice:
             i = hardest[ti]
             add(f"particle {ti} - wall {tw}", mass(i), float(radius[i]), ti, tw, speeds.wall_speed)
 
-    warnings: list[str] = []
+    warnings: list[RunWarning] = []
     timed = [c for c in contacts if c.contact_time is not None and c.steps is not None]
     shortest = min(timed, key=lambda c: c.steps or 0.0, default=None)
     if (
@@ -219,18 +230,20 @@ def advise(case: Case) -> Advice:
         and shortest.steps is not None
         and (shortest.steps < MIN_STEPS_PER_CONTACT)
     ):
-        warnings.append(
+        message = (
             f"contact {shortest.label}: about {shortest.steps:.0f} time steps per contact "
             f"(elastic contact time {shortest.contact_time:.3g} s at {shortest.speed:.3g} m/s), "
             f"fewer than {MIN_STEPS_PER_CONTACT}"
         )
+        warnings.append(RunWarning("steps_per_contact", None, None, message))
     rayleigh = min(types, key=lambda t: t.rayleigh_time)
     if dt > MAX_RAYLEIGH_FRACTION * rayleigh.rayleigh_time:
-        warnings.append(
+        message = (
             f"simulation.timestep {dt:.3g} s is {dt / rayleigh.rayleigh_time:.0%} of the "
             f"Rayleigh time {rayleigh.rayleigh_time:.3g} s of particle type {rayleigh.type}, "
             f"more than {MAX_RAYLEIGH_FRACTION:.0%}"
         )
+        warnings.append(RunWarning("rayleigh_time", None, None, message))
     suggested = None
     if warnings:
         bound = SUGGESTED_RAYLEIGH_FRACTION * rayleigh.rayleigh_time
@@ -238,3 +251,11 @@ def advise(case: Case) -> Advice:
             bound = min(bound, shortest.contact_time / SUGGESTED_STEPS_PER_CONTACT)
         suggested = _nice_floor(bound)
     return Advice(case.name, dt, speeds, types, contacts, warnings, suggested)
+
+
+def with_advice(result: Result, advice: Advice) -> Result:
+    """``result`` with ``advice``'s warnings in front of its own (``Result.warnings``):
+    what a run of a case is told before it starts travels with its numbers. Whoever
+    runs a case for a user calls this once (refmodel.study.runs)."""
+    result.warnings[:0] = advice.warnings
+    return result
