@@ -26,7 +26,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 # REQUIRE_LIGGGHTS is deliberately not set here: it is inherited from the environment.
 
-.PHONY: setup apt addon lint test run serve bench notebooks lab fuzz clean distclean
+.PHONY: setup apt addon lint test mutants run serve bench notebooks lab fuzz clean distclean
 
 setup: apt $(STAMP) addon
 
@@ -76,6 +76,12 @@ lint: setup
 
 test: setup lint
 	$(VENV)/bin/pytest -n 2
+
+# the mutation check: each defect of tests/mutants/*.toml planted in a throwaway copy of
+# the checkout, two at a time, and its tests run there; every one must make them fail
+# (out/mutants/mutants.md, mutants.json). Not part of test: some 10 to 20 minutes.
+mutants: setup
+	$(PY) tests/mutants/run.py
 
 # the bundled cases against the add-on and against LAMMPS (its dialect, mechanics only),
 # then every bundled sweep (cases/sweeps/) against the add-on
