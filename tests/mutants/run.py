@@ -11,7 +11,12 @@ copy's root on the path and then the original ``.venv``'s site-packages (with th
 finder and so never serves a module the copy holds). Whatever the tests start, the
 ``attrition`` console script, a server, a notebook's kernel (started without
 ``PYTHONPATH``), imports the copy; :func:`self_check` proves it before any mutant runs.
-``build/`` (the C++ add-on: mutants are Python-only) is a symlink to the original's.
+``build/`` is a symlink to the original's, except for a mutant of the C++ add-on (a file
+under ``harness/engines/liggghts/addon/``): its copy builds the add-on in its own
+``build/addon`` (``make addon`` in the copy: the Makefile's cmake flags) and its tests run
+that binary (``$LIGGGHTS_ATTRITION``, and the copy's ``find_addon`` is asked to prove it);
+a failed build is a broken mutant. The baseline runs the add-on mutants' guards against
+an unmutated add-on rebuilt the same way.
 
 A mutant is caught when pytest exits 1 (a test failed or errored), survives when it
 exits 0, and is broken on any other exit (collection error, no test collected) or a
@@ -48,6 +53,12 @@ KEYS = ("name", "file", "old", "new", "tests", "why")
 TIMEOUT_S = 1200.0
 #: the packages of the checkout that a subprocess must import from the copy
 PACKAGES = ("refmodel", "harness", "service", "attrition", "bench", "notebooks")
+#: a mutant of a file under here is C++: its copy builds the add-on itself
+ADDON_DIR = "harness/engines/liggghts/addon/"
+#: the add-on make addon builds, relative to the root (harness.engines.liggghts.engine)
+ADDON_BINARY = Path("build") / "addon" / "liggghts-attrition"
+#: s, for one build of the add-on (some 15 s alone; two mutants at a time share 2 cores)
+BUILD_TIMEOUT_S = 900.0
 
 
 @dataclass(frozen=True)
@@ -71,6 +82,7 @@ class Outcome:
     detail: str
     tests: list[str]
     source: str
+    build_seconds: float | None = None  # the add-on's build in the copy (C++ mutants)
 
 
 def load(folder: Path = MUTANTS) -> list[Mutant]:
@@ -140,6 +152,11 @@ def problems(mutants: list[Mutant], root: Path = ROOT) -> list[str]:
     return found
 
 
+def needs_addon(m: Mutant) -> bool:
+    """Whether ``m`` plants its defect in the C++ add-on (its copy must build it)."""
+    return m.file.startswith(ADDON_DIR)
+
+
 def mutate(text: str, m: Mutant) -> str:
     """``text`` with the mutant's ``old`` replaced by ``new``; refused unless ``old``
     occurs exactly once."""
@@ -195,15 +212,16 @@ def thin_venv(copy: Path, venv: Path) -> None:
             os.symlink(entry, dest)
 
 
-def make_copy(base: Path, m: Mutant | None, root: Path = ROOT) -> Path:
+def make_copy(base: Path, m: Mutant | None, root: Path = ROOT, own_build: bool = False) -> Path:
     """A throwaway copy of the checkout under ``base`` with ``m`` planted (none: as it
-    is), its own thin .venv and ``build`` linked to the original's."""
+    is), its own thin .venv and ``build`` linked to the original's (``own_build``: no
+    ``build`` at all, for :func:`build_addon`)."""
     copy = Path(tempfile.mkdtemp(prefix="mutant-", dir=base))
     for rel in checkout_files(root):
         dest = copy / rel
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(root / rel, dest)
-    if (root / "build").exists():
+    if (root / "build").exists() and not own_build:
         os.symlink(root / "build", copy / "build")
     thin_venv(copy, root / ".venv")
     if m is not None:
@@ -212,14 +230,53 @@ def make_copy(base: Path, m: Mutant | None, root: Path = ROOT) -> Path:
     return copy
 
 
-def environment(copy: Path) -> dict[str, str]:
+def environment(copy: Path, addon: Path | None = None) -> dict[str, str]:
     """The tests' environment in ``copy``: this one's (REQUIRE_LIGGGHTS among it), the
-    copy's root on PYTHONPATH, the thin .venv's bin first on PATH."""
+    copy's root on PYTHONPATH, the thin .venv's bin first on PATH; with ``addon`` (the
+    copy's own build), ``$LIGGGHTS_ATTRITION`` set to it, which ``find_addon`` takes
+    before build/addon (so an add-on named by this environment cannot be run instead)."""
     env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONHOME")}
     env["PYTHONPATH"] = str(copy)
     env["PATH"] = f"{copy / '.venv' / 'bin'}{os.pathsep}{env.get('PATH', '')}"
     env["VIRTUAL_ENV"] = str(copy / ".venv")
+    if addon is not None:
+        env["LIGGGHTS_ATTRITION"] = str(addon)
     return env
+
+
+def build_addon(copy: Path, timeout: float = BUILD_TIMEOUT_S) -> tuple[Path | None, float, str]:
+    """``make addon`` in ``copy`` (the Makefile's own recipe and cmake flags, into the
+    copy's build/addon), then the copy's ``find_addon`` asked, in the tests' environment,
+    which binary the tests will run: it must be that one. The binary (None: the build
+    failed, or another binary would run), the build's time (s) and, on failure, why."""
+    start = time.perf_counter()
+    binary = copy / ADDON_BINARY
+    try:
+        proc = subprocess.run(
+            ["make", "--no-print-directory", "-C", str(copy), "addon"],
+            env=environment(copy),
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
+    except subprocess.TimeoutExpired:
+        return None, time.perf_counter() - start, f"make addon timed out after {timeout:.0f} s"
+    seconds = time.perf_counter() - start
+    if proc.returncode != 0 or not binary.is_file():
+        tail = "\n".join((proc.stdout + proc.stderr).strip().splitlines()[-15:])
+        return None, seconds, f"make addon failed in the copy (exit {proc.returncode})\n{tail}"
+    code = "from harness.engines.liggghts.engine import find_addon; print(find_addon())"
+    ask = subprocess.run(
+        [str(copy / ".venv" / "bin" / "python"), "-c", code],
+        cwd=copy,
+        env=environment(copy, binary),
+        capture_output=True,
+        text=True,
+    )
+    found = ask.stdout.strip()
+    if ask.returncode != 0 or os.path.realpath(found) != os.path.realpath(binary):
+        return None, seconds, f"the copy's tests would run {found!r}, not {binary}: {ask.stderr}"
+    return binary, seconds, ""
 
 
 def self_check(base: Path) -> str:
@@ -271,13 +328,16 @@ def pytest_command(copy: Path, tests: list[str]) -> list[str]:
     ]
 
 
-def run_tests(copy: Path, tests: list[str], timeout: float) -> tuple[int | None, str]:
-    """pytest on ``tests`` in ``copy``: its exit code (None: timed out) and its output."""
+def run_tests(
+    copy: Path, tests: list[str], timeout: float, addon: Path | None = None
+) -> tuple[int | None, str]:
+    """pytest on ``tests`` in ``copy`` (with ``addon``: that add-on, :func:`environment`):
+    its exit code (None: timed out) and its output."""
     try:
         proc = subprocess.run(
             pytest_command(copy, tests),
             cwd=copy,
-            env=environment(copy),
+            env=environment(copy, addon),
             capture_output=True,
             text=True,
             timeout=timeout,
@@ -296,15 +356,22 @@ def failed_tests(output: str) -> list[str]:
 
 def run_one(m: Mutant, base: Path, timeout: float, keep: bool) -> Outcome:
     start = time.perf_counter()
-    copy = make_copy(base, m)
+    own_build = needs_addon(m)
+    copy = make_copy(base, m, own_build=own_build)
+    build_seconds: float | None = None
     try:
-        code, output = run_tests(copy, list(m.tests), timeout)
+        addon, why = None, ""
+        if own_build:
+            addon, build_seconds, why = build_addon(copy)
+        code, output = (None, "") if why else run_tests(copy, list(m.tests), timeout, addon)
     finally:
         if not keep:
             shutil.rmtree(copy, ignore_errors=True)
     seconds = time.perf_counter() - start
     tail = "\n".join(output.strip().splitlines()[-15:])
-    if code == 1:
+    if why:  # the add-on did not build (or would not be the one run): no test ran
+        status, caught, tail = "broken", [], why
+    elif code == 1:
         status, caught = "caught", failed_tests(output)
     elif code == 0:
         status, caught = "survived", []
@@ -320,24 +387,39 @@ def run_one(m: Mutant, base: Path, timeout: float, keep: bool) -> Outcome:
         detail="" if status == "caught" else tail,
         tests=list(m.tests),
         source=m.source,
+        build_seconds=build_seconds,
     )
 
 
 def baseline(base: Path, mutants: list[Mutant], timeout: float) -> None:
-    """Every guard test passes in an unmutated copy (else a catch would prove nothing)."""
-    tests = list(dict.fromkeys(t for m in mutants for t in m.tests))
-    copy = make_copy(base, None)
-    try:
+    """Every guard test passes in an unmutated copy (else a catch would prove nothing):
+    a Python mutant's with the original's build, a C++ mutant's against the add-on
+    built unmutated in the copy as a mutant's copy builds it (so a catch is the
+    defect's, not the rebuild's). Raises RuntimeError if not."""
+    for own_build in (False, True):
+        group = [m for m in mutants if needs_addon(m) == own_build]
+        tests = list(dict.fromkeys(t for m in group for t in m.tests))
+        if not tests:
+            continue
         start = time.perf_counter()
-        code, output = run_tests(copy, tests, timeout)
-    finally:
-        shutil.rmtree(copy, ignore_errors=True)
-    if code != 0:
-        tail = "\n".join(output.strip().splitlines()[-30:])
-        raise RuntimeError(f"the guard tests do not pass unmutated (exit {code}):\n{tail}")
-    print(
-        f"baseline: {len(tests)} guard tests pass unmutated ({time.perf_counter() - start:.0f} s)"
-    )
+        copy = make_copy(base, None, own_build=own_build)
+        try:
+            addon, built, why = build_addon(copy) if own_build else (None, 0.0, "")
+            if why:
+                raise RuntimeError(f"baseline: the unmutated add-on: {why}")
+            code, output = run_tests(copy, tests, timeout, addon)
+        finally:
+            shutil.rmtree(copy, ignore_errors=True)
+        what = "C++ mutants' guard" if own_build else "guard"
+        if code != 0:
+            tail = "\n".join(output.strip().splitlines()[-30:])
+            raise RuntimeError(f"the {what} tests do not pass unmutated (exit {code}):\n{tail}")
+        against = f"; built the add-on in the copy in {built:.0f} s" if own_build else ""
+        print(
+            f"baseline: {len(tests)} {what} tests pass unmutated"
+            f" ({time.perf_counter() - start:.0f} s{against})",
+            flush=True,
+        )
 
 
 def report(outcomes: list[Outcome], seconds: float) -> None:
@@ -359,7 +441,8 @@ def report(outcomes: list[Outcome], seconds: float) -> None:
             f"`{o.file}`",
             o.status,
             "<br>".join(f"`{t}`" for t in o.caught_by) or "-",
-            f"{o.seconds:.0f} s",
+            f"{o.seconds:.0f} s"
+            + ("" if o.build_seconds is None else f" (add-on built in {o.build_seconds:.0f} s)"),
         )
         for o in outcomes
     ]
@@ -431,9 +514,14 @@ def main(argv: list[str] | None = None) -> int:
                 with lock:
                     n = len(outcomes)
                     by = ", ".join(o.caught_by) or "nothing failed"
+                    built = (
+                        ""
+                        if o.build_seconds is None
+                        else f"  (built the add-on in the copy: {o.build_seconds:.0f} s)"
+                    )
                     print(
                         f"[{n:>{width}}/{len(mutants)}] {o.status:8} {o.seconds:5.0f} s  "
-                        f"{o.name}  <- {by}",
+                        f"{o.name}  <- {by}{built}",
                         flush=True,
                     )
                     if o.status != "caught":
