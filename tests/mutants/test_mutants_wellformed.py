@@ -7,6 +7,7 @@ Running the mutants themselves is ``make mutants``' job (minutes, not for ``make
 from __future__ import annotations
 
 import importlib.util
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -90,3 +91,36 @@ def test_a_mutant_is_planted_once() -> None:
     assert run.mutate("xa", m) == "xb"
     with pytest.raises(ValueError, match="2 times"):
         run.mutate("aa", m)
+
+
+def test_every_cpp_mutant_builds_the_addon_in_its_copy() -> None:
+    """A mutant of C++ (or of the add-on's CMakeLists) is one whose copy builds the
+    add-on: run against the original's build/ it would pass its guard unmutated and
+    survive (the species-mass mutant of issue21.toml did, pytest exit 0)."""
+    mutants = run.load()
+    cpp = [m for m in mutants if m.file.endswith((".h", ".cpp", "CMakeLists.txt"))]
+    assert cpp, "no C++ mutant: this test would prove nothing"
+    assert [m.name for m in cpp if not run.needs_addon(m)] == []
+    assert not any(run.needs_addon(m) for m in mutants if m.file.endswith(".py"))
+
+
+def test_the_copys_addon_is_the_one_its_tests_find(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The environment a C++ mutant's tests run in names the copy's add-on, and the
+    harness' find_addon takes it before the checkout's build/addon."""
+    from harness.engines.liggghts.engine import ADDON_BUILT, find_addon
+
+    binary = tmp_path / "build" / "addon" / "liggghts-attrition"
+    binary.parent.mkdir(parents=True)
+    binary.write_text("#!/bin/sh\n")
+    binary.chmod(0o755)
+    env = run.environment(tmp_path, binary)
+    assert env["LIGGGHTS_ATTRITION"] == str(binary)
+    # a Python mutant's copy keeps whatever add-on this environment names
+    assert run.environment(tmp_path).get("LIGGGHTS_ATTRITION") == os.environ.get(
+        "LIGGGHTS_ATTRITION"
+    )
+    monkeypatch.setenv("LIGGGHTS_ATTRITION", env["LIGGGHTS_ATTRITION"])
+    assert find_addon() == str(binary) != str(ADDON_BUILT)
+    assert run.ADDON_BINARY.as_posix() == ADDON_BUILT.relative_to(ROOT).as_posix()
