@@ -89,7 +89,10 @@ def test_wrk_output_is_parsed(wrk_runs: dict[str, tuple[str, dict[str, Any]]]) -
         assert got["requests"] == own["requests"] > 0, name
         assert got["non_2xx"] == own["status"] and got["socket_errors"] == own["socket"], name
         for percent in (50, 75, 90, 99):
-            half_digit = _latency_digits(report, percent)
+            # wrk prints its figure rounded to 2 decimals: half a digit off at most, and
+            # exactly half at a tie (1535 us printed 1.53ms), which doubles see as
+            # 1.2e-16 ms more (1.5350000000000001 - 1.53): hence the 1e-12 of a half digit
+            half_digit = _latency_digits(report, percent) * (1 + 1e-12)
             expected = own[f"p{percent}"] * 1e-3  # us to ms
             assert got[f"p{percent}_ms"] == approx(expected, abs=half_digit), (name, percent)
         rate = own["requests"] / (own["duration_us"] * 1e-6)
