@@ -29,11 +29,6 @@ from refmodel.study.sweep.values import Values
 from service.app import create_app
 from service.settings import Settings
 
-#: the sweep.csv columns that mark a quantity undefined with nan, as documented
-#: (service.schemas.SweepResponse: a contact that has not ended, a head-on contact's
-#: tangential restitution): they are outcomes, not state; the service answers null
-UNDEFINED_AS_NAN = {"restitution", "tangential_restitution", "contact_duration"}
-
 
 @st.composite
 def scenes(draw: st.DrawFn) -> dict[str, Any]:
@@ -104,8 +99,6 @@ def test_a_sweep_row_is_finite_or_the_sweep_refused(data: dict[str, Any]) -> Non
     (row,) = list(rows(sweep, members, results))
     for name, cell in zip(names, row, strict=True):
         if name in ("no_contact", "warnings") or cell == "":
-            continue
-        if name in UNDEFINED_AS_NAN and cell == "nan":
             continue
         assert math.isfinite(float(cell)), (name, cell)
 

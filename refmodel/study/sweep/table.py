@@ -9,6 +9,7 @@ Units: SI (m, s, m/s, rad/s, J, kg), attrition as a volume fraction.
 from __future__ import annotations
 
 import csv
+import math
 import os
 import tempfile
 from collections.abc import Iterable, Iterator, Sequence
@@ -99,8 +100,10 @@ class Layout:
         if o is None:
             out += [""] * len(CONTACT_COLUMNS)
         else:
+            # an outcome that is undefined (nan: a contact that has not ended, a head-on
+            # contact's tangential restitution) is an empty cell: no row holds a non-finite number
             out += [
-                _num(x)
+                _num(x) if math.isfinite(x) else ""
                 for x in (
                     o.restitution,
                     o.tangential_restitution,

@@ -137,7 +137,7 @@ def test_the_addon_runs_the_case_ids(
     assert all(sorted(ids) == sorted(IDS) for ids in _dumped_ids(tmp_path / "run"))
     if name == COATED:  # the dry sphere (7) wears, the wet one (3, `set atom 3`) does not
         last = read_dump_custom(tmp_path / "run" / "dump.atoms")[-1].columns
-        worn = dict(zip(last["id"].astype(int).tolist(), last["f_attrition"].tolist()))
+        worn = dict(zip(last["id"].astype(int).tolist(), last["f_attrition"].tolist(), strict=True))
         assert worn[7] > 1e-4 and worn[3] == 0.0, worn
 
 
