@@ -79,7 +79,7 @@ test: setup lint
 
 # the mutation check: each defect of tests/mutants/*.toml planted in a throwaway copy of
 # the checkout, two at a time, and its tests run there; every one must make them fail
-# (out/mutants/mutants.md, mutants.json). Not part of test: some 10 to 20 minutes.
+# (out/mutants/mutants.md, mutants.json). Not part of test: about 3 minutes (40 mutants, measured 2026-12-25).
 mutants: setup
 	$(PY) tests/mutants/run.py
 

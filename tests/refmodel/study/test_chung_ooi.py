@@ -216,8 +216,9 @@ def test_oblique_gross_sliding_matches_rigid_body_theory(
 def test_oblique_sticking_regime_is_bounded_and_monotonic(
     oblique: tuple[np.ndarray, Result],
 ) -> None:
-    """Below 7/2 the elastic contact's tangential compliance decides (Maw et al.): no
-    closed form, but bounds. Coulomb caps the tangential impulse at mu (1 + e) m v_n, so
+    """Below 7/2 the elastic contact's tangential compliance decides (Maw et al.; down to
+    chi = 3.09 it still slides throughout, below it sticks: docs/model.md, "Fidelity"):
+    no closed form, but bounds. Coulomb caps the tangential impulse at mu (1 + e) m v_n, so
     the spin stays below its sliding value and v_t' / v_t above 1 - 1/chi (LIGGGHTS'
     sticking damping may exceed the cap for a moment: 1e-3 of slack). The contact
     point's tangential velocity reverses at most fully, so that restitution lies in
