@@ -53,6 +53,8 @@ from refmodel.integrate.ensemble import (
     run_members,
 )
 from refmodel.integrate.results import RESULT_ARRAYS
+from refmodel.integrate.run_warnings import RunWarning
+from refmodel.study.runs import advised_members
 
 Array = NDArray[np.float64]
 
@@ -236,12 +238,15 @@ FINAL_QUANTITIES = (
 
 @dataclass
 class MemberCheck:
-    """One member compared: per quantity (relative error to its scale, tolerance), and
-    what the engine gave at the last step (dump columns, positions shifted home)."""
+    """One member compared: per quantity (relative error to its scale, tolerance), what
+    the engine gave at the last step (dump columns, positions shifted home), and the
+    warnings of the reference's run of it (the advisor's and the run's:
+    refmodel.study.runs.advised_members)."""
 
     member: int
     errors: dict[str, tuple[float, float]] = field(default_factory=dict)
     values: dict[str, Array] = field(default_factory=dict, repr=False)
+    warnings: tuple[RunWarning, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -330,7 +335,9 @@ def check_ensemble(
         if why is not None:
             return EnsembleCheck(engine.name, [], 0, 0.0, 0.0, mechanics_only, f"{c.name}: {why}")
     started = time.perf_counter()
-    ours = run_members([engine.reference_case(c) for c in run])
+    references = [engine.reference_case(c) for c in run]
+    # with the advisor's warnings, as a single case's reference run has them
+    ours = advised_members(references, run_members(references))
     reference_s = time.perf_counter() - started
     checks: list[MemberCheck | None] = [None] * len(run)
     launcher = mpi_launcher(np_ranks)
@@ -370,7 +377,9 @@ def check_ensemble(
             columns = {name: values[rows] for name, values in frame.columns.items()}
             for axis, name in enumerate(VECTOR_COLUMNS["x"]):
                 columns[name] = columns[name] - placed.offsets[k, axis]
-            checks[n] = MemberCheck(n, _compare(run[n], ours[n], columns), columns)
+            checks[n] = MemberCheck(
+                n, _compare(run[n], ours[n], columns), columns, ours[n].warnings
+            )
         done += len(indices)
         if progress is not None:
             progress(done, len(run))

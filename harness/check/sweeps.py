@@ -6,8 +6,10 @@ The members run as ensembles in the engine (harness/check/ensemble.py) and as re
 (refmodel.integrate.ensemble), in blocks of at most ensemble.CHUNK members; each member's last
 step is compared at the single-case tolerances. The report (``--report DIR``):
 ``sweep_check.csv`` (one row a member: its axis values, pass, its worst error as a
-fraction of its tolerance and that quantity, every quantity's error),
-``sweep_check.json`` (the run, the totals, the expectations in each engine) and
+fraction of its tolerance and that quantity, the codes of the reference's warnings of
+it, every quantity's error),
+``sweep_check.json`` (the run, the totals, the expectations in each engine, the
+warning records of each member that has any) and
 ``error_map.png`` (the worst error over the sweep's axes).
 """
 
@@ -28,6 +30,7 @@ from harness.check import ensemble
 from harness.check.ensemble import MemberCheck, check_ensemble
 from harness.engines.dumps import VECTOR_COLUMNS, quantity_columns
 from harness.engines.protocol import ProductionEngine
+from refmodel.integrate.run_warnings import codes
 from refmodel.study.sweep.expect import (
     ExpectCheck,
     check_expectations,
@@ -66,6 +69,16 @@ class SweepCheck:
     @property
     def failed_members(self) -> list[int]:
         return [m.index for m, c in self.members if not c.passed]
+
+    @property
+    def warning_counts(self) -> dict[str, int]:
+        """How many members have a warning of each code (the reference's), in order of
+        first appearance."""
+        counts: dict[str, int] = {}
+        for _, check in self.members:
+            for code in dict.fromkeys(w.code for w in check.warnings):
+                counts[code] = counts.get(code, 0) + 1
+        return counts
 
     @property
     def passed(self) -> bool:
@@ -140,18 +153,21 @@ def check_sweep(
 
 def sweep_check_csv(result: SweepCheck) -> str:
     """One row a member: its axis values, pass, the worst error over its tolerance
-    and its quantity, and every quantity's relative error."""
+    and its quantity, its warnings' codes joined by ``;`` (empty for none, as in
+    sweep.csv) and every quantity's relative error."""
     quantities = sorted({q for _, c in result.members for q in c.errors})
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(
         ["member", *(a.path for a in result.sweep.axes), "passed", "worst", "worst_quantity"]
+        + ["warnings"]
         + [f"error_{q}" for q in quantities]
     )
     for member, check in result.members:
         worst, name = check.worst_quantity
         writer.writerow(
             [member.index, *(repr(v) for v in member.values), check.passed, repr(worst), name]
+            + [codes(check.warnings)]
             + [repr(check.errors[q][0]) if q in check.errors else "" for q in quantities]
         )
     return buf.getvalue()
@@ -180,6 +196,15 @@ def sweep_check_json(result: SweepCheck) -> dict[str, Any]:
             result.engine: [c.record() for c in result.engine_expect],
             "reference": [c.record() for c in result.reference_expect],
         },
+        # the records of each member that has any, found by the reference's run
+        "member_warnings": [
+            {
+                "member": member.index,
+                "warnings": [{**w.record(), "source": "reference"} for w in check.warnings],
+            }
+            for member, check in result.members
+            if check.warnings
+        ],
     }
 
 

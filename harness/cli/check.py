@@ -256,6 +256,16 @@ def _check_sweep(
     )
     if result.mechanics_only:
         console.print(Text.assemble(("mechanics only:", "yellow"), f" {result.mechanics_only}"))
+    counts = result.warning_counts
+    if counts:
+        of = f"of {len(result.members)} members"
+        console.print(
+            Text.assemble(
+                ("warnings:", "yellow"),
+                " " + ", ".join(f"{c} in {n} {of}" for c, n in counts.items()),
+            ),
+            soft_wrap=True,
+        )
     expectations = (("reference", result.reference_expect), (engine.name, result.engine_expect))
     for name, checks in expectations:
         if checks:
