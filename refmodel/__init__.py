@@ -46,7 +46,7 @@ from refmodel.integrate.modes import (
 from refmodel.integrate.outcome import ContactOutcome, measure
 from refmodel.integrate.output import summary, write_outputs
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.study import accuracy, advisor, closed_forms
 from refmodel.study.sweep.chunks import run_chunks
 from refmodel.study.sweep.errors import SweepError

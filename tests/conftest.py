@@ -20,7 +20,7 @@ from refmodel.case.fields import sphere_mass
 from refmodel.case.files import parse_case
 from refmodel.case.model import Case
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.study.expect import needs_trace
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -4,7 +4,7 @@ backticks is there. A path is checked when its first part is a top-level entry o
 repository (``refmodel/case/model.py``, ``tests/``, ``cases/sweeps/*.toml``, ``x.py::name``
 too); generated folders (``out/``, ``build/``) and other projects' files
 (``src/GRANULAR/pair_granular.cpp``, ``/usr/bin/lmp``) are not. A dotted name of the
-kit's packages (``refmodel.integrate.stepper.run_case``) must import: a module, then
+kit's packages (``refmodel.integrate.runner.run_case``) must import: a module, then
 attributes of it."""
 
 from __future__ import annotations
@@ -103,7 +103,7 @@ def test_the_checks_see_what_is_missing() -> None:
     text = (
         "`refmodel/case/model.py` `refmodel/case.py` `cases/sweeps/*.toml` `cases/nope/*.toml` "
         "`out/report/report.json` `src/GRANULAR/pair_granular.cpp` `tests/conftest.py::variant` "
-        "`tests/conftest.py::nothing_of_that_name` `refmodel.integrate.stepper.run_case` "
+        "`tests/conftest.py::nothing_of_that_name` `refmodel.integrate.runner.run_case` "
         "`refmodel.integrate.run_case` `refmodel.modes`"
     )
     paths = named_paths(text)

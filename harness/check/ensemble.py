@@ -221,19 +221,6 @@ def groups(cases: Sequence[Case]) -> list[list[int]]:
 #: per-particle quantities compared at the last step (read from the dump by
 #: harness.engines.dumps.dumped_column): the state and what a member's result holds
 FINAL_QUANTITIES = ("x", "v", "omega", *MEMBER_ARRAYS)
-FINAL_QUANTITIES = (
-    "x",
-    "v",
-    "omega",
-    "radius",
-    "mass",
-    "attrition",
-    "attrition_erosive",
-    "attrition_abrasive",
-    "coating",
-    "species_mass",
-    "frictionalHeat",
-)
 
 
 @dataclass

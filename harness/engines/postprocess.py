@@ -393,7 +393,7 @@ def post_process(case: Case, records: ContactRecords) -> WearSamples:
 
 
 def _sample(out: WearSamples, ledger: Ledger, step: int) -> None:
-    """Sample the totals as refmodel.integrate.stepper.record does."""
+    """Sample the totals as refmodel.integrate.runner.record does."""
     w, n = ledger.wear, out.scene.particles.n
 
     def kept(values: Array | None) -> Array:

@@ -81,7 +81,7 @@ PARTICLE_OUTPUTS: dict[str, Output] = {
 
 
 #: The time series' contact columns, written only for a run with ``contact_series``
-#: (refmodel.integrate.stepper.run): the contact force's normal part and the overlap, as the
+#: (refmodel.integrate.runner.run): the contact force's normal part and the overlap, as the
 #: force evaluation of the sampled step computed them.
 CONTACT_SERIES: dict[str, Output] = {
     "normalForce": Output(

@@ -45,7 +45,8 @@ from refmodel.integrate.modes import STANDARD
 from refmodel.integrate.outcome import ContactOutcome, FirstContactMeter, Walls, measure
 from refmodel.integrate.results import Result, Samples
 from refmodel.integrate.run_warnings import RunWarning, UnresolvedRun
-from refmodel.integrate.stepper import Members, Stepper, run_case
+from refmodel.integrate.runner import run_case
+from refmodel.integrate.stepper import Members, Stepper
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]

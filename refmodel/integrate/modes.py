@@ -31,7 +31,7 @@ from refmodel.integrate import converged
 from refmodel.integrate.contract import FixedStepMode, IntegrationMode
 from refmodel.integrate.groups import Group
 from refmodel.integrate.outcome import ContactOutcome, measure
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 Array = NDArray[np.float64]
 

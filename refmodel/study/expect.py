@@ -38,7 +38,7 @@ from refmodel.case.model import Case
 from refmodel.integrate.converged import converged_bodies
 from refmodel.integrate.outcome import ContactOutcome, measure
 from refmodel.integrate.results import RESULT_ARRAYS, Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.study.closed_forms import NotApplicable, evaluate
 from refmodel.write import atomic_write
 

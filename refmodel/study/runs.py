@@ -4,7 +4,7 @@ warning travels with the numbers it concerns. ``attrition run``, the service, a 
 and ``attrition check``'s reference run all run cases through here.
 
 A run that cannot be physics is refused by the stepper (refmodel.integrate.run_warnings
-.UnresolvedRun, a CaseError) unless ``allow_unresolved`` (refmodel.integrate.stepper.run).
+.UnresolvedRun, a CaseError) unless ``allow_unresolved`` (refmodel.integrate.runner.run).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from refmodel.case.model import Case
 from refmodel.contact.properties import PropertyTables
 from refmodel.integrate.ensemble import MemberResult, material_key
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.study.advisor import Advice, advise, with_advice
 
 

@@ -92,7 +92,7 @@ def runs() -> Iterator[tuple[str, str]]:
     from refmodel.case.files import bundled_cases, load_case
     from refmodel.integrate.modes import MODES
     from refmodel.integrate.output import write_outputs
-    from refmodel.integrate.stepper import run_case
+    from refmodel.integrate.runner import run_case
 
     for path in bundled_cases():
         case = load_case(path)

@@ -15,7 +15,7 @@ from fastapi.testclient import TestClient
 from refmodel import analytic
 from refmodel.case.errors import CaseError
 from refmodel.case.files import parse_case
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from service.app import create_app
 from service.settings import Settings
 

@@ -19,7 +19,7 @@ from refmodel.case.files import load_case
 from refmodel.case.model import Case
 from refmodel.contact.dialect import LAMMPS_NAME
 from refmodel.integrate.results import Samples
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 #: the lower end of the band (mean - 4 sd of log10 over the 12 orders of the derivation);
 #: the upper end is the case's [check]

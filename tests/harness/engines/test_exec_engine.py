@@ -99,7 +99,7 @@ def test_case_json_is_a_simulate_request_that_gives_the_case_back(name: str) -> 
 
 
 def test_sample_steps_are_those_the_reference_records() -> None:
-    from refmodel.integrate.stepper import run_case
+    from refmodel.integrate.runner import run_case
 
     for case in (_case(WALL), _case(WALL, 505)):  # 505: no multiple of output_every 10
         assert sample_steps(case) == run_case(case).samples.step
@@ -160,7 +160,7 @@ def test_the_dialect_decides_the_reference(tmp_path: Path) -> None:
     lammps-dialect samples differ by 6e-2 of the largest spin, 1e-2 of the largest
     speed (measured), far beyond the check's tolerance; in the engine's dialect they are
     the same run, read back bit for bit."""
-    from refmodel.integrate.stepper import run_case
+    from refmodel.integrate.runner import run_case
 
     case = _case("oblique_pp_30")
     liggghts = run_case(case).samples.omega

@@ -28,7 +28,7 @@ from harness.engines.liggghts.script import write_data, write_script
 from harness.engines.registry import production_engine
 from refmodel.case.model import Case
 from refmodel.integrate.output import summary, timeseries_rows
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 IDS = (7, 3)
 PROGRAMS = Path(__file__).resolve().parent / "programs"

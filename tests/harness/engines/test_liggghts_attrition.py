@@ -28,7 +28,7 @@ from harness.engines.registry import production_engine
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import load_case
 from refmodel.case.model import Case
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 pytestmark = pytest.mark.liggghts
 

@@ -30,7 +30,7 @@ from harness.engines.liggghts.script import box
 from harness.engines.process import mpi_launcher
 from harness.engines.registry import LIGGGHTS_ENGINES
 from refmodel.case.model import Case
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 pytestmark = pytest.mark.liggghts
 

@@ -46,7 +46,7 @@ from refmodel.case.files import load_case, with_changes
 from refmodel.case.model import Case
 from refmodel.contact.kinematics import ParticleColumns
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.study.closed_forms import evaluate
 
 runner = CliRunner()

@@ -216,7 +216,7 @@ def test_random_assemblies_agree(
 
 def test_assemblies_collide_and_wear() -> None:
     """Most drawn assemblies wear several of their spheres within their run."""
-    from refmodel.integrate.stepper import run_case
+    from refmodel.integrate.runner import run_case
 
     cases = draw(production_engine("liggghts-attrition"), 6, 1, assemblies=True).cases
     worn = [int(np.count_nonzero(run_case(c).samples.attrition[-1])) for c in cases]

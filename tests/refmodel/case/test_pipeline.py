@@ -12,7 +12,8 @@ from conftest import variant
 from refmodel.case.model import Case
 from refmodel.case.pipeline import Pipeline, compile_pipeline
 from refmodel.case.scene import build_scene
-from refmodel.integrate.stepper import Stepper, run_case
+from refmodel.integrate.runner import run_case
+from refmodel.integrate.stepper import Stepper
 
 SETTINGS = "contact.settings."
 MECHANICS = ("contact_detection", "normal_force", "tangential_force")

@@ -23,7 +23,7 @@ from refmodel.case.outputs import PARTICLE_OUTPUTS
 from refmodel.case.schema import field_doc, field_docs, tables, undocumented
 from refmodel.case.tables import Globals, Interaction, Material
 from refmodel.integrate.output import summary
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from service import schemas
 
 README = ROOT / "cases" / "README.md"

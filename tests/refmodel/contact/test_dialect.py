@@ -29,7 +29,8 @@ from refmodel.contact.kinematics import ParticleColumns
 from refmodel.contact.properties import beta_from_restitution
 from refmodel.integrate.converged import UnsupportedCase, converged
 from refmodel.integrate.ensemble import ensemble_key, run_alone, run_members
-from refmodel.integrate.stepper import Stepper, run_case
+from refmodel.integrate.runner import run_case
+from refmodel.integrate.stepper import Stepper
 
 Array = np.ndarray
 

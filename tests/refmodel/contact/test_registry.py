@@ -20,7 +20,8 @@ from refmodel.contact import registry
 from refmodel.contact.base import NormalForce, TangentialForce, TangentialModel
 from refmodel.contact.kinematics import Kinematics
 from refmodel.integrate.converged import UnsupportedCase, converged
-from refmodel.integrate.stepper import Stepper, run_case
+from refmodel.integrate.runner import run_case
+from refmodel.integrate.stepper import Stepper
 
 Array = np.ndarray
 

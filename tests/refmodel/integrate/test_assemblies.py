@@ -25,7 +25,7 @@ from refmodel import analytic
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import parse_case
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 SETTINGS = "contact.settings."
 

@@ -25,7 +25,7 @@ from refmodel.integrate.converged import (
 )
 from refmodel.integrate.outcome import ContactOutcome
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 Y, NU, RHO, D = 5.0e6, 0.45, 2500.0, 0.01
 

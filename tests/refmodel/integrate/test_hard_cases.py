@@ -37,7 +37,7 @@ from refmodel.case.fields import MAX_INITIAL_OVERLAP, sphere_mass
 from refmodel.case.files import parse_case
 from refmodel.case.model import Case
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 #: LIGGGHTS' own bounds (not the model's): the scenes below go past them on purpose
 MIN_YOUNGS_MODULUS = LIGGGHTS_3_8.min_youngs_modulus

@@ -18,7 +18,7 @@ from conftest import approx, free_flight_contact, hertz_inputs, run_named, varia
 from refmodel import analytic
 from refmodel.integrate.output import summary, timeseries_rows
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.wear.laws import abrasion, erosion
 
 SETTINGS = "contact.settings."

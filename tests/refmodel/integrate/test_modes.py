@@ -12,7 +12,7 @@ from refmodel.case.scene import Particles
 from refmodel.contact.kinematics import ParticleColumns
 from refmodel.integrate import modes
 from refmodel.integrate.converged import UnsupportedCase
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 
 @pytest.mark.parametrize("name", sorted(modes.MODES))

@@ -23,7 +23,7 @@ from refmodel.case.files import parse_case
 from refmodel.case.model import Case
 from refmodel.integrate.converged import converged
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 Y, NU, RHO, D = 5.0e6, 0.45, 2500.0, 0.01
 EPS = float(np.finfo(float).eps)

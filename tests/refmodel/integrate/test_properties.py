@@ -5,7 +5,7 @@ Two levels:
 - the batch kernel ``refmodel.wear`` (erosion, abrasion, clamp, wear_batch), many
   examples of arbitrary finite non-negative inputs;
 - the time stepper, on small random two-body scenes built as case dicts and run
-  with ``refmodel.integrate.stepper.run_case``.
+  with ``refmodel.integrate.runner.run_case``.
 
 Every assertion is an invariant of the model (docs of ``refmodel.wear`` and the
 seed ``tangential-history-attrition``), never a number copied from the code's output.
@@ -27,7 +27,7 @@ from refmodel.case.errors import CaseError
 from refmodel.case.fields import sphere_mass
 from refmodel.case.files import parse_case
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.wear.laws import abrasion, clamp, erosion, wear_batch
 
 REL = 1e-12

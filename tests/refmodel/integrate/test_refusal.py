@@ -25,7 +25,8 @@ from refmodel.case.pipeline import compile_pipeline
 from refmodel.case.scene import build_scene
 from refmodel.integrate.ensemble import run_members
 from refmodel.integrate.run_warnings import UnresolvedRun
-from refmodel.integrate.stepper import Stepper, run, run_case
+from refmodel.integrate.runner import run, run_case
+from refmodel.integrate.stepper import Stepper
 from service.app import create_app
 from service.settings import Settings
 

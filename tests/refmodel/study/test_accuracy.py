@@ -23,7 +23,7 @@ from refmodel.integrate.converged import converged
 from refmodel.integrate.modes import fixed_step_mode
 from refmodel.integrate.outcome import ContactOutcome, measure
 from refmodel.integrate.output import summary
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.study import accuracy
 
 #: the oblique case made elastic (e = 1: no damping at all), so that the only

@@ -20,7 +20,7 @@ from scipy.integrate import solve_ivp
 
 from refmodel import analytic
 from refmodel.integrate.results import Result
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 
 # Test 4's sphere and contact (alumina on a rigid plane)
 V4, D4, MU4, E4 = 3.9, 0.005, 0.092, 0.98

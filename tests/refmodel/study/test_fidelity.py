@@ -21,7 +21,7 @@ from conftest import variant
 from refmodel import analytic
 from refmodel.integrate.converged import converged
 from refmodel.integrate.outcome import ContactOutcome
-from refmodel.integrate.stepper import run_case
+from refmodel.integrate.runner import run_case
 from refmodel.study.sweep.files import SWEEPS_DIR, load_sweep_file
 
 # slide_to_roll's sphere: 10 mm, 2500 kg/m^3, put down at 0.5 m/s on its own material

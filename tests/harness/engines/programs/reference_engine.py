@@ -67,7 +67,8 @@ def run(
     from refmodel.case.pipeline import compile_pipeline
     from refmodel.case.scene import build_scene
     from refmodel.integrate.results import Samples
-    from refmodel.integrate.stepper import Stepper, record
+    from refmodel.integrate.runner import record
+    from refmodel.integrate.stepper import Stepper
 
     case = parse_case(json.loads(case_json.read_text(encoding="utf-8"))["case"], str(case_json))
     if max_bodies and len(case.bodies) > max_bodies:
